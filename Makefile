@@ -1,0 +1,29 @@
+# The two commands of the README. Each installs what is missing, configures and
+# builds, so either one works alone on a fresh Debian 12 machine.
+BUILD_DIR ?= build
+JOBS ?= 2
+
+.PHONY: all deps configure build demo test bench clean install
+
+all: build
+
+deps:
+	@bash deploy/install-deps.sh
+
+configure: deps
+	@if [ ! -f $(BUILD_DIR)/build.ninja ]; then cmake --preset default -B $(BUILD_DIR); fi
+
+build: configure
+	cmake --build $(BUILD_DIR) -j$(JOBS)
+
+demo: build
+	$(BUILD_DIR)/bin/vacgrasp run config/graphs/demo.yaml --duration 20 --max-samples 3
+
+test: build
+	ctest --test-dir $(BUILD_DIR) -j$(JOBS) --output-on-failure --timeout 300
+
+bench: build
+	bash bench/run_all.sh $(BUILD_DIR)
+
+clean:
+	rm -rf $(BUILD_DIR)

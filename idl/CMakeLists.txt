@@ -1,0 +1,1 @@
+# message types from IDL (being written)

@@ -1,0 +1,1 @@
+# vacgrasp CLI (being written)

@@ -1,0 +1,287 @@
+// Single-view perception of objects on a table (MODEL.md sections 1-2, paper III-A to III-C).
+//
+//   cloud (CCS, metres) -> crop -> down-sample -> table plane -> clusters -> per-object estimate
+//
+// Plain C++17 + Eigen in this header; PCL and OpenCV stay in the .cc files.
+// Units: SI (metres, kilograms, radians) unless a name says _deg.
+// Frames: CCS = camera optical frame (x right, y down, z forward). Every pose
+// below says its frame in its name (_ccs, _rcs, _scs).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace vacgrasp {
+class Params;
+}
+
+namespace vacgrasp::perception {
+
+// ---------------------------------------------------------------- input
+
+// Pinhole intrinsics in pixels; all zero = unknown.
+struct CameraIntrinsics {
+  double fx = 0.0;
+  double fy = 0.0;
+  double cx = 0.0;
+  double cy = 0.0;
+  bool valid() const { return fx > 0.0 && fy > 0.0; }
+};
+
+// A non-owning view of x y z float triplets in CCS, metres, NaN = invalid.
+// Organized (height > 1): row-major image of width x height pixels.
+// Unorganized: height == 1, width = number of points.
+struct CloudView {
+  const float* xyz = nullptr;   // 3 * width * height floats
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  CameraIntrinsics intrinsics;  // optional; used for border checks and the --image output
+
+  std::size_t size() const { return static_cast<std::size_t>(width) * height; }
+  bool organized() const { return height > 1; }
+  Eigen::Vector3f point(std::size_t i) const { return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}; }
+};
+
+// Owning cloud (file readers, tests, the synthetic camera).
+struct Cloud {
+  std::vector<float> xyz;       // 3 * width * height floats
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  CameraIntrinsics intrinsics;
+  CloudView view() const { return {xyz.data(), width, height, intrinsics}; }
+};
+
+// ---------------------------------------------------------------- configuration
+
+// Segmentation (paper III-A). Defaults suit a Kinect-class camera (640x480,
+// fx ~ 525 px) looking down at a table from 0.5-1.5 m.
+struct SegmenterConfig {
+  // Algorithm: "organized" = fast image-space path (organized clouds; an
+  // unorganized cloud falls back to the voxel path of the same algorithm),
+  // "pcl_classic" = the paper's PCL chain (PassThrough, VoxelGrid,
+  // SACSegmentation, EuclideanClusterExtraction), for comparison.
+  std::string method = "organized";
+
+  // Workspace crop in CCS, metres: keep finite points with min <= p <= max on every axis.
+  Eigen::Vector3d crop_min_m{-1.0, -1.0, 0.3};   // default: +-1 m sideways, 0.3 m minimum range
+  Eigen::Vector3d crop_max_m{1.0, 1.0, 1.8};     // 1.8 m: the 0.5-1.5 m working range + margin
+
+  // Voxel grid leaf (edge) in metres. Default 0.005. The organized path uses it
+  // as the target point spacing of its sub-sampling, not as a 3-D voxel filter.
+  double leaf_size_m = 0.005;
+
+  // Table RANSAC.
+  double ransac_distance_m = 0.01;       // inlier band half-width, m. Default 0.01 (Kinect noise at 1.5 m ~ 6 mm)
+  int ransac_iterations = 200;           // hypotheses per plane. Default 200
+  std::uint32_t ransac_seed = 1;         // deterministic; default 1
+  // Up direction constraint: a plane counts as a table candidate only when its
+  // normal is within up_tolerance_deg of up_direction_ccs. Default: the camera
+  // looks down at the table from anywhere between horizontal and straight down,
+  // so "up" is between -y (horizontal camera) and -z (camera looking straight down).
+  bool use_up_direction = true;
+  Eigen::Vector3d up_direction_ccs{0.0, -0.70710678, -0.70710678};
+  double up_tolerance_deg = 60.0;        // default 60
+  // Several planes are extracted (largest first); the TABLE is the candidate
+  // nearest to the camera among those of at least min_table_area_m2, so a floor
+  // beyond the table (often larger than it) and a wall behind lose. A box top
+  // is smaller than min_table_area_m2 and cannot be chosen.
+  int max_plane_candidates = 3;          // default 3
+  double min_table_area_m2 = 0.04;       // default 0.04 (20 x 20 cm)
+
+  // Objects: points more than min_object_height_m above the table, below max_object_height_m.
+  double min_object_height_m = 0.012;    // default 0.012 (above the table noise band)
+  double max_object_height_m = 0.6;      // default 0.6
+
+  // Euclidean clustering.
+  double cluster_tolerance_m = 0.015;    // neighbour distance, m. Default 0.015
+  int cluster_min_points = 50;           // after down-sampling; smaller clusters are noise. Default 50
+  int cluster_max_points = 200000;       // larger clusters are dropped (not an object). Default 200000
+
+  // Beyond the paper: split touching / stacked objects. On the organized grid
+  // two neighbouring pixels join only when their 3-D distance is below the
+  // tolerance AND (when split_by_normals) their normals differ by less than
+  // split_normal_angle_deg where the depth step between them is larger than
+  // split_depth_step_m (a crease with a step = two objects).
+  bool split_touching = true;             // default true
+  double split_depth_step_m = 0.006;      // default 0.006
+  double split_normal_angle_deg = 50.0;   // default 50
+
+  // Work bound: clouds with more points than this are sub-sampled (with a
+  // stride) before anything else, so a 10-million-point cloud finishes quickly.
+  std::size_t max_input_points = 2000000; // default 2e6
+};
+
+// One material of config/materials.yaml.
+struct Material {
+  std::string name;
+  double density_kg_m3 = 1000.0;
+  bool hollow = false;                    // mass from the shell volume, not the filled volume
+  double wall_thickness_m = 0.0;          // shell thickness for hollow materials
+};
+
+// Object estimation (paper III-B, III-C).
+struct EstimatorConfig {
+  int fill_samples = 4000;                // K_T of eq. 3. Default 4000 (1.6 % std error at fill 0.5)
+  std::uint32_t fill_seed = 7;            // seed of the K_T samples. Default 7
+  double raster_cell_m = 0.003;           // top- and side-view silhouette raster cell, m. Default 0.003
+  int silhouette_close_cells = 1;         // morphological closing radius of the silhouettes (fills sensor holes) in cells. Default 1
+  // Footprint axes: "min_area_rect" (minimum-area rectangle of the hull of the
+  // top-view projection; immune to the side-wall bias) or "pca" (the paper).
+  std::string footprint_method = "min_area_rect";
+  double top_surface_tolerance_m = 0.008; // points within this of the top level belong to the top. Default 0.008
+  double top_surface_max_slope_deg = 15.0;// local surface within this of the table plane counts as flat. Default 15
+  double max_top_tilt_deg = 10.0;         // a top normal further than this from the table normal -> QUALITY_TILTED_TOP. Default 10
+  int min_reliable_points = 150;          // fewer -> QUALITY_FEW_POINTS. Default 150
+  // Lying-cylinder refinement (beyond the paper): when the end-view section is a
+  // circle arc resting on the table, the side silhouette is that disc instead of
+  // the region closed down to the table, so the volume of a cylinder is right.
+  bool cylinder_refinement = true;        // default true
+  // Materials by name; default_material applies to every object (one camera
+  // frame does not tell materials apart). known_mass_kg > 0 gives the mass outright.
+  std::map<std::string, Material> materials{{"default", {"default", 700.0, false, 0.0}}};
+  std::string default_material = "default";
+  double known_mass_kg = 0.0;             // 0 = unknown. Default 0
+  // Camera-to-robot extrinsic (4x4, maps CCS points to RCS). Default identity.
+  Eigen::Matrix4d T_rcs_ccs = Eigen::Matrix4d::Identity();
+};
+
+struct PerceptionConfig {
+  SegmenterConfig segmenter;
+  EstimatorConfig estimator;
+};
+
+// ---------------------------------------------------------------- results
+
+// Plane n . p + d = 0 in CCS, unit n pointing up (away from the table, towards the camera side).
+struct Plane {
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  double d = 0.0;
+  double distance(const Eigen::Vector3d& p) const { return normal.dot(p) + d; }
+};
+
+struct Cluster {
+  std::vector<std::uint32_t> indices;     // indices into the INPUT cloud (pixel index for organized clouds)
+  std::vector<Eigen::Vector3f> points;    // the (down-sampled) points used for estimation, CCS
+  bool touches_border = false;            // touches the image border or a crop limit
+  bool merged_suspected = false;          // a split criterion fired but was not applied
+};
+
+struct Segmentation {
+  bool table_found = false;
+  Plane table;
+  std::vector<Cluster> clusters;
+  std::size_t valid_points = 0;           // finite points inside the crop
+  std::size_t table_inliers = 0;
+  std::string status;                     // empty when fine; else why nothing was found
+  std::vector<std::string> warnings;      // e.g. "cloud looks like millimetres"
+};
+
+// Quality flags (same bits as idl/ObjectEstimate.idl).
+enum QualityFlag : std::uint32_t {
+  kCutByBorder = 1,
+  kFewPoints = 2,
+  kNoFlatTop = 4,
+  kTiltedTop = 8,
+  kMergedSuspected = 16,
+};
+
+enum class MassSource { kSolidFillRate, kHollowWall, kGiven };
+const char* to_string(MassSource source);
+
+struct Pose {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // columns = body axes in the parent frame
+  Eigen::Quaterniond quaternion() const { return Eigen::Quaterniond(rotation); }
+};
+
+struct ObjectEstimate {
+  std::uint32_t id = 0;
+  std::uint32_t point_count = 0;          // points of the cluster (down-sampled)
+  std::vector<std::uint32_t> indices;     // input-cloud indices of the cluster
+  Eigen::Vector3d g1_ccs = Eigen::Vector3d::Zero();     // top-view silhouette centroid, on the table plane
+  Eigen::Vector3d g2_ccs = Eigen::Vector3d::Zero();     // side-view silhouette centroid
+  Eigen::Vector3d g_obj_ccs = Eigen::Vector3d::Zero();  // estimated centroid
+  Pose ocs_in_ccs;                        // origin G_obj; X major, Y minor footprint axis, Z table normal
+  Pose scs_in_ccs;                        // origin top-surface midpoint; Z top normal; X, Y parallel to OCS
+  Pose ocs_in_rcs;
+  Pose scs_in_rcs;
+  Eigen::Vector3d side_view_normal_ccs = Eigen::Vector3d::Zero();  // n of eq. 1
+  std::vector<Eigen::Vector2d> top_surface_polygon_scs;  // convex, CCW, SCS x-y, m
+  std::vector<Eigen::Vector3f> top_surface_points_scs;
+  Eigen::Vector3d dimensions_m = Eigen::Vector3d::Zero();  // MVOBB along OCS X, Y, Z
+  Eigen::Vector3d mvobb_center_ccs = Eigen::Vector3d::Zero();
+  double volume_m3 = 0.0;
+  double fill_rate = 0.0;                 // K_t / K_T
+  double mass_kg = 0.0;
+  MassSource mass_source = MassSource::kSolidFillRate;
+  std::string material;
+  Eigen::Vector3d com_scs_m = Eigen::Vector3d::Zero();  // G_obj in SCS (z < 0)
+  std::uint32_t quality_flags = 0;        // QualityFlag bits
+};
+
+struct StageTiming {
+  double crop_ms = 0, downsample_ms = 0, table_ms = 0, cluster_ms = 0, estimate_ms = 0, total_ms = 0;
+};
+
+struct SceneEstimate {
+  bool table_found = false;
+  Plane table;
+  std::vector<ObjectEstimate> objects;
+  StageTiming timing;
+  std::string status;                     // empty when fine; else why nothing was estimated
+  std::vector<std::string> warnings;
+};
+
+// ---------------------------------------------------------------- functions
+
+// Throws std::invalid_argument naming the field when a value is out of range.
+void validate(const SegmenterConfig& config);
+void validate(const EstimatorConfig& config);
+
+// Stages 1-4. Never throws on bad clouds: an empty / all-NaN / table-less cloud
+// gives table_found=false or no clusters and a status that says why.
+Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, StageTiming* timing = nullptr);
+
+// Stage 5 for every cluster (independent of how the clusters were found).
+std::vector<ObjectEstimate> estimate_objects(const Segmentation& segmentation, const CloudView& cloud,
+                                             const EstimatorConfig& config);
+ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const EstimatorConfig& config,
+                               std::uint32_t id = 0);
+
+// Everything, with per-stage timing.
+SceneEstimate perceive(const CloudView& cloud, const PerceptionConfig& config);
+
+// ---------------------------------------------------------------- configuration I/O
+
+// Reads the segmenter parameters from `params` (a graph node's params map; names
+// are the field names above: crop_min_m: [x,y,z], leaf_size_m, ransac_distance_m,
+// ransac_iterations, ransac_seed, use_up_direction, up_direction_ccs,
+// up_tolerance_deg, max_plane_candidates, min_table_area_m2, min_object_height_m,
+// max_object_height_m, cluster_tolerance_m, cluster_min_points,
+// cluster_max_points, split_touching, split_depth_step_m,
+// split_normal_angle_deg, max_input_points, method). Bounds-checked; errors
+// (vacgrasp::ConfigError) name the file, line and value.
+SegmenterConfig segmenter_config_from_params(const Params& params);
+// Estimator parameters: fill_samples, fill_seed, raster_cell_m,
+// silhouette_close_cells, footprint_method, top_surface_tolerance_m,
+// top_surface_max_slope_deg, max_top_tilt_deg, min_reliable_points,
+// cylinder_refinement, material (default material name), known_mass_kg,
+// materials_file (path to a materials YAML, default none: built-in table),
+// materials (inline map {name: {density_kg_m3, hollow, wall_thickness_m}}).
+EstimatorConfig estimator_config_from_params(const Params& params);
+// A combined map: {segmenter: {...}, object_estimator: {...}} or one flat map
+// holding both sets of names.
+PerceptionConfig config_from_params(const Params& params);
+
+// config/materials.yaml: {materials: {name: {density_kg_m3, hollow, wall_thickness_m}}, default: name}
+std::map<std::string, Material> load_materials(const std::string& path);
+// A cell config: {T_rcs_ccs: [16 numbers, row-major]} (identity when absent).
+Eigen::Matrix4d load_cell_extrinsic(const std::string& path);
+
+}  // namespace vacgrasp::perception

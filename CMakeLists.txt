@@ -46,11 +46,14 @@ endif()
 
 # Adds every immediate sub-folder of DIR that has a CMakeLists.txt, in name
 # order, so a new component or library needs no edit here.
+# VACGRASP_EXCLUDE: folder names to leave out (e.g. -DVACGRASP_EXCLUDE="perception;mcap"),
+# for working on one part while another is broken.
+set(VACGRASP_EXCLUDE "" CACHE STRING "sub-folders of libs/components/tests/bench to skip")
 function(vacgrasp_add_subdirs dir)
   file(GLOB children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/${dir} ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*)
   list(SORT children)
   foreach(child ${children})
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${child}/CMakeLists.txt)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${child}/CMakeLists.txt AND NOT child IN_LIST VACGRASP_EXCLUDE)
       add_subdirectory(${dir}/${child})
     endif()
   endforeach()

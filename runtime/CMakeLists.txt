@@ -1,1 +1,48 @@
-# runtime (being written)
+# The SDK (what a component links: parameters + message types) and the
+# runtime (graph, plugin loading, lifecycle, DDS).
+
+add_library(vacgrasp_sdk SHARED src/params.cc src/message_json.cc)
+add_library(vacgrasp::sdk ALIAS vacgrasp_sdk)
+target_include_directories(vacgrasp_sdk PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(vacgrasp_sdk PUBLIC vacgrasp_msgs PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_options(vacgrasp_sdk PRIVATE ${VACGRASP_WARNINGS})
+set_target_properties(vacgrasp_sdk PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+
+add_library(vacgrasp_runtime SHARED
+  src/graph.cc
+  src/plugin_loader.cc
+  src/runtime.cc
+  src/transport.cc
+  fastdds/fastdds_transport.cc)
+add_library(vacgrasp::runtime ALIAS vacgrasp_runtime)
+target_link_libraries(vacgrasp_runtime PUBLIC vacgrasp_sdk Threads::Threads PRIVATE fastrtps yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_compile_options(vacgrasp_runtime PRIVATE ${VACGRASP_WARNINGS})
+target_compile_definitions(vacgrasp_runtime PRIVATE
+  VACGRASP_BUILD_PLUGIN_DIR="${VACGRASP_PLUGIN_BUILD_DIR}"
+  VACGRASP_INSTALL_PLUGIN_DIR="${VACGRASP_PLUGIN_INSTALL_DIR}")
+set_target_properties(vacgrasp_runtime PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+
+# vacgrasp_add_component(NAME file_sensor SOURCES a.cc b.cc [LIBS lib...])
+# Builds plugin `NAME` as vacgrasp_plugin_NAME.so into the build tree's plugin
+# folder and installs it. The same function ships in the CMake package, so an
+# out-of-tree component is built the same way.
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/vacgrasp_component.cmake)
+
+install(TARGETS vacgrasp_sdk vacgrasp_runtime EXPORT vacgrasp-targets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/vacgrasp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT vacgrasp-targets NAMESPACE vacgrasp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vacgrasp)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/vacgrasp-config.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/vacgrasp-config.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vacgrasp
+  PATH_VARS VACGRASP_PLUGIN_INSTALL_DIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vacgrasp-config-version.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES
+  ${CMAKE_CURRENT_BINARY_DIR}/vacgrasp-config.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/vacgrasp-config-version.cmake
+  cmake/vacgrasp_component.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vacgrasp)

@@ -89,6 +89,7 @@ class Output {
 struct TopicInfo {
   std::string name;
   std::string type_name;
+  std::string qos;  // e.g. "reliability=reliable durability=volatile history=keep_last depth=5"
 };
 
 class Context {
@@ -121,6 +122,14 @@ class Context {
   virtual void raw_input(const std::string& port, std::function<void(const RawSample&)> on_sample) = 0;
   // The topics bound to a raw port (a recorder's `topics:` port may have many).
   virtual std::vector<TopicInfo> bound_topics(const std::string& port) const = 0;
+
+  // Dynamic raw endpoints for generic tools whose topics are chosen at run
+  // time (a recorder with `all: true`, a player). QoS comes from the graph's
+  // topic declaration when there is one, else reliable, volatile, deep history.
+  virtual std::vector<TopicInfo> discovered_topics() const = 0;
+  virtual void subscribe_raw(const std::string& topic, const std::string& type_name,
+                             std::function<void(const RawSample&)> on_sample) = 0;
+  virtual RawOutput& advertise_raw(const std::string& topic, const std::string& type_name) = 0;
 
   // Runs `tick` every `period_s` seconds on the component's thread, from start().
   virtual void every(double period_s, std::function<void()> tick) = 0;

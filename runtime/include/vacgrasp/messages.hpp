@@ -32,7 +32,12 @@ VACGRASP_DECLARE_MESSAGE(vg::GraspCommand)
 VACGRASP_DECLARE_MESSAGE(vg::VacuumStatus)
 #undef VACGRASP_DECLARE_MESSAGE
 
-// Names of every message type, for tools and error messages.
+// Names of every message type ("vg::PointCloud", ...), for tools and errors.
 std::vector<std::string> known_message_types();
+// "PointCloud" or "vg::PointCloud" -> "vg::PointCloud"; "" when unknown.
+std::string resolve_message_type(const std::string& name);
+// The IDL text of a topic type with every type it uses, no preprocessor lines
+// (the omgidl schema that recordings carry). Throws for an unknown type.
+const std::string& message_schema_idl(const std::string& type_name);
 
 }  // namespace vacgrasp

@@ -13,6 +13,10 @@
 #include <string>
 #include <vector>
 
+namespace YAML {
+class Node;
+}
+
 namespace vacgrasp {
 
 // Thrown for any configuration mistake; what() is the full, located message.
@@ -89,6 +93,9 @@ class Params {
   std::string to_yaml() const;
 
   struct Impl;
+  // Wraps an already-parsed YAML map (the graph loader's `params:`).
+  friend Params make_params_from_node(const YAML::Node& node, const std::string& source,
+                                      const std::string& owner);
 
  private:
   explicit Params(std::shared_ptr<Impl> impl);

@@ -1,0 +1,59 @@
+// Reading depth-camera frames from files: .pcd and .ply (PCL io) and 16-bit
+// depth PNG plus intrinsics (OpenCV). No PCL or OpenCV in this header.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace vacgrasp {
+namespace cloud_io {
+
+struct Intrinsics {
+  double fx = 0, fy = 0, cx = 0, cy = 0;  // pixels; fx = 0 when unknown
+  bool valid() const { return fx > 0 && fy > 0; }
+};
+
+// x y z float triplets in the camera optical frame, metres, NaN = invalid.
+struct CloudFrame {
+  std::uint32_t width = 0;   // organized: columns; unorganized: points
+  std::uint32_t height = 0;  // organized: rows; unorganized: 1
+  std::vector<float> xyz;
+  std::vector<std::uint8_t> rgb;  // empty or 3 per point
+  Intrinsics intrinsics;
+  std::string source;        // the file it came from
+  bool is_dense() const;
+};
+
+struct DepthImageOptions {
+  Intrinsics intrinsics;          // required for depth PNGs
+  double depth_scale_m = 0.001;   // metres per depth unit (0.001: millimetres, Kinect/RealSense convention)
+};
+
+// Thrown for a missing, unreadable or malformed file; the message names the file.
+class CloudFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Reads one file by its extension (.pcd, .ply, .png).
+CloudFrame load_cloud_file(const std::string& path, const DepthImageOptions& depth = {});
+
+// Back-projects a depth image (row-major, `depth_units` per pixel, 0 = invalid).
+CloudFrame depth_to_cloud(const std::vector<std::uint16_t>& depth_units, std::uint32_t width, std::uint32_t height,
+                          const DepthImageOptions& options);
+
+// Expands a file, a folder (its .pcd/.ply/.png files) or a glob ("data/*.pcd")
+// into a sorted list of files. Throws CloudFileError when nothing matches.
+std::vector<std::string> expand_cloud_paths(const std::string& pattern);
+
+// Writes an organized or unorganized cloud as binary PCD (tests, tools).
+void save_pcd(const std::string& path, const CloudFrame& frame);
+
+// Reads intrinsics from a YAML file: {fx: .., fy: .., cx: .., cy: ..}
+// (also accepts a camera_info-style `K: [fx,0,cx, 0,fy,cy, 0,0,1]`).
+Intrinsics load_intrinsics_file(const std::string& path);
+
+}  // namespace cloud_io
+}  // namespace vacgrasp

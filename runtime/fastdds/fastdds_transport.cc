@@ -1,0 +1,360 @@
+// Fast DDS implementation of the transport seam. The only file of the runtime
+// that includes Fast DDS headers.
+//
+// One generic TopicDataType carries the CDR bytes of any topic type, under the
+// topic type's own name ("vg::PointCloud"), so it matches typed endpoints of any
+// vendor. It sends no TypeInformation (Cyclone rejects endpoints that do).
+#include <vacgrasp/runtime/transport.hpp>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TopicDataType.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstring>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+namespace vacgrasp {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+
+constexpr std::uint32_t kShmSegmentBytes = 32u * 1024u * 1024u;
+constexpr std::uint32_t kSocketBufferBytes = 4u * 1024u * 1024u;
+
+// A sample as bytes: what the generic type serializes from and into.
+using Bytes = std::vector<std::uint8_t>;
+
+class RawBytesType : public dds::TopicDataType {
+ public:
+  explicit RawBytesType(const std::string& type_name) {
+    setName(type_name.c_str());
+    // Initial payload size; the writer's and reader's pools grow on demand
+    // (PREALLOCATED_WITH_REALLOC), so larger samples still fit.
+    m_typeSize = 64 * 1024;
+    m_isGetKeyDefined = false;
+  }
+  bool serialize(void* data, rtps::SerializedPayload_t* payload) override {
+    const Bytes& bytes = *static_cast<const Bytes*>(data);
+    if (bytes.size() < 4) return false;
+    if (payload->max_size < bytes.size()) payload->reserve(static_cast<std::uint32_t>(bytes.size()));
+    std::memcpy(payload->data, bytes.data(), bytes.size());
+    payload->length = static_cast<std::uint32_t>(bytes.size());
+    payload->encapsulation = bytes[1] == 0 ? CDR_BE : CDR_LE;
+    return true;
+  }
+  bool deserialize(rtps::SerializedPayload_t* payload, void* data) override {
+    Bytes& bytes = *static_cast<Bytes*>(data);
+    bytes.assign(payload->data, payload->data + payload->length);
+    return true;
+  }
+  std::function<std::uint32_t()> getSerializedSizeProvider(void* data) override {
+    return [data]() { return static_cast<std::uint32_t>(static_cast<const Bytes*>(data)->size()); };
+  }
+  void* createData() override { return new Bytes(); }
+  void deleteData(void* data) override { delete static_cast<Bytes*>(data); }
+  bool getKey(void*, rtps::InstanceHandle_t*, bool) override { return false; }
+};
+
+dds::DataWriterQos writer_qos(dds::Publisher* publisher, const QosSpec& q) {
+  dds::DataWriterQos qos = publisher->get_default_datawriter_qos();
+  qos.reliability().kind = q.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = q.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  qos.history().kind = q.keep_all ? dds::KEEP_ALL_HISTORY_QOS : dds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = q.depth;
+  qos.endpoint().history_memory_policy = rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  // Synchronous publishing measured better than asynchronous for 5 MB clouds.
+  qos.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+  qos.resource_limits().max_samples = q.keep_all ? 5000 : std::max(q.depth, 1) + 1;
+  qos.resource_limits().max_instances = 1;
+  qos.resource_limits().max_samples_per_instance = qos.resource_limits().max_samples;
+  qos.resource_limits().allocated_samples = std::min(qos.resource_limits().max_samples, 4);
+  return qos;
+}
+
+dds::DataReaderQos reader_qos(dds::Subscriber* subscriber, const QosSpec& q) {
+  dds::DataReaderQos qos = subscriber->get_default_datareader_qos();
+  qos.reliability().kind = q.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = q.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  qos.history().kind = q.keep_all ? dds::KEEP_ALL_HISTORY_QOS : dds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = q.depth;
+  qos.endpoint().history_memory_policy = rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  qos.resource_limits().max_samples = q.keep_all ? 5000 : std::max(q.depth, 1) + 1;
+  qos.resource_limits().max_instances = 1;
+  qos.resource_limits().max_samples_per_instance = qos.resource_limits().max_samples;
+  qos.resource_limits().allocated_samples = std::min(qos.resource_limits().max_samples, 4);
+  return qos;
+}
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+class FastDdsTransport;
+
+class FastDdsWriter : public TransportWriter, public dds::DataWriterListener {
+ public:
+  FastDdsWriter(std::string topic, std::string type_name) : topic_(std::move(topic)), type_name_(std::move(type_name)) {}
+  void write(const std::vector<std::uint8_t>& cdr) override {
+    // DataWriter::write takes a non-const pointer but only reads through it.
+    if (!writer_->write(const_cast<std::vector<std::uint8_t>*>(&cdr))) {
+      throw std::runtime_error("DDS write failed on topic '" + topic_ + "' (" + std::to_string(cdr.size()) +
+                               " bytes)");
+    }
+  }
+  const std::string& topic() const override { return topic_; }
+  const std::string& type_name() const override { return type_name_; }
+  int matched_readers() const override { return matched_.load(); }
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& status) override {
+    matched_.store(status.current_count);
+  }
+
+  std::string topic_;
+  std::string type_name_;
+  dds::DataWriter* writer_ = nullptr;
+  std::function<void()> release;  // deletes the DDS entities
+  std::atomic<int> matched_{0};
+  ~FastDdsWriter() override {
+    if (release) release();
+  }
+};
+
+class FastDdsReader : public TransportReader, public dds::DataReaderListener {
+ public:
+  FastDdsReader(std::string topic, std::string type_name, SampleHandler handler)
+      : topic_(std::move(topic)), type_name_(std::move(type_name)), handler_(std::move(handler)) {}
+  int matched_writers() const override { return matched_.load(); }
+  void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& status) override {
+    matched_.store(status.current_count);
+  }
+  void on_data_available(dds::DataReader* reader) override {
+    dds::SampleInfo info;
+    for (;;) {
+      Bytes bytes;
+      if (reader->take_next_sample(&bytes, &info) != ReturnCode_t::RETCODE_OK) break;
+      if (!info.valid_data) continue;
+      RawSample sample;
+      sample.topic = topic_;
+      sample.type_name = type_name_;
+      sample.cdr = std::move(bytes);
+      sample.source_time_ns = info.source_timestamp.to_ns();
+      sample.receive_time_ns = now_ns();
+      handler_(std::move(sample));
+    }
+  }
+  ~FastDdsReader() override {
+    if (release) release();
+  }
+
+  std::string topic_;
+  std::string type_name_;
+  SampleHandler handler_;
+  std::function<void()> release;
+  std::atomic<int> matched_{0};
+};
+
+class DiscoveryListener : public dds::DomainParticipantListener {
+ public:
+  void on_publisher_discovery(dds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
+    update(info.info.topicName().to_string(), info.info.typeName().to_string(), info.info.guid(),
+           info.status == rtps::WriterDiscoveryInfo::DISCOVERED_WRITER, true,
+           info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER);
+  }
+  void on_subscriber_discovery(dds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) override {
+    update(info.info.topicName().to_string(), info.info.typeName().to_string(), info.info.guid(),
+           info.status == rtps::ReaderDiscoveryInfo::DISCOVERED_READER, false,
+           info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER);
+  }
+  std::vector<DiscoveredTopic> topics() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::map<std::string, DiscoveredTopic> by_name;
+    for (const auto& [guid, e] : endpoints_) {
+      auto& t = by_name[e.topic];
+      t.name = e.topic;
+      t.type_name = e.type_name;
+      (e.is_writer ? t.writers : t.readers)++;
+    }
+    std::vector<DiscoveredTopic> out;
+    for (auto& [name, t] : by_name) out.push_back(t);
+    return out;
+  }
+
+ private:
+  struct Endpoint {
+    std::string topic;
+    std::string type_name;
+    bool is_writer;
+  };
+  void update(const std::string& topic, const std::string& type_name, const rtps::GUID_t& guid, bool discovered,
+              bool is_writer, bool removed) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::ostringstream key;
+    key << guid;
+    if (removed) {
+      endpoints_.erase(key.str());
+    } else if (discovered) {
+      endpoints_[key.str()] = Endpoint{topic, type_name, is_writer};
+    }
+  }
+  mutable std::mutex mutex_;
+  std::map<std::string, Endpoint> endpoints_;
+};
+
+class FastDdsTransport : public Transport {
+ public:
+  explicit FastDdsTransport(const TransportConfig& config) {
+    auto* factory = dds::DomainParticipantFactory::get_instance();
+    factory->load_profiles();
+    dds::DomainParticipantQos qos = factory->get_default_participant_qos();
+    qos.name(config.participant_name);
+    qos.transport().use_builtin_transports = false;
+    if (config.shared_memory) {
+      auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+      shm->segment_size(kShmSegmentBytes);
+      qos.transport().user_transports.push_back(shm);
+    }
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->sendBufferSize = kSocketBufferBytes;
+    udp->receiveBufferSize = kSocketBufferBytes;
+    for (const auto& address : config.interfaces) udp->interfaceWhiteList.push_back(address);
+    qos.transport().user_transports.push_back(udp);
+    qos.transport().send_socket_buffer_size = kSocketBufferBytes;
+    qos.transport().listen_socket_buffer_size = kSocketBufferBytes;
+    for (const auto& peer : config.initial_peers) {
+      rtps::Locator_t locator;
+      eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, peer);
+      locator.kind = LOCATOR_KIND_UDPv4;
+      qos.wire_protocol().builtin.initialPeersList.push_back(locator);
+    }
+    participant_ = factory->create_participant(config.domain_id, qos, &discovery_, dds::StatusMask::none());
+    if (participant_ == nullptr) {
+      throw std::runtime_error("Fast DDS: cannot create a participant on domain " + std::to_string(config.domain_id));
+    }
+    publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+    subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+    if (publisher_ == nullptr || subscriber_ == nullptr) {
+      throw std::runtime_error("Fast DDS: cannot create publisher/subscriber");
+    }
+  }
+
+  ~FastDdsTransport() override {
+    participant_->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+
+  std::unique_ptr<TransportWriter> create_writer(const std::string& topic_name, const std::string& type_name,
+                                                 const QosSpec& q) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    dds::Topic* topic = acquire_topic(topic_name, type_name);
+    auto writer = std::make_unique<FastDdsWriter>(topic_name, type_name);
+    writer->writer_ = publisher_->create_datawriter(topic, writer_qos(publisher_, q), writer.get(),
+                                                    dds::StatusMask::publication_matched());
+    if (writer->writer_ == nullptr) {
+      release_topic(topic_name);
+      throw std::runtime_error("Fast DDS: cannot create a writer on topic '" + topic_name + "'");
+    }
+    writer->release = [this, w = writer->writer_, topic_name]() {
+      std::lock_guard<std::mutex> l(mutex_);
+      publisher_->delete_datawriter(w);
+      release_topic(topic_name);
+    };
+    return writer;
+  }
+
+  std::unique_ptr<TransportReader> create_reader(const std::string& topic_name, const std::string& type_name,
+                                                 const QosSpec& q, SampleHandler on_sample) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    dds::Topic* topic = acquire_topic(topic_name, type_name);
+    auto reader = std::make_unique<FastDdsReader>(topic_name, type_name, std::move(on_sample));
+    dds::DataReader* r = subscriber_->create_datareader(
+        topic, reader_qos(subscriber_, q), reader.get(),
+        dds::StatusMask::data_available() << dds::StatusMask::subscription_matched());
+    if (r == nullptr) {
+      release_topic(topic_name);
+      throw std::runtime_error("Fast DDS: cannot create a reader on topic '" + topic_name + "'");
+    }
+    reader->release = [this, r, topic_name]() {
+      std::lock_guard<std::mutex> l(mutex_);
+      // Detach the listener first: no callback may run into a dying reader.
+      r->set_listener(nullptr);
+      subscriber_->delete_datareader(r);
+      release_topic(topic_name);
+    };
+    return reader;
+  }
+
+  std::vector<DiscoveredTopic> discovered_topics() const override { return discovery_.topics(); }
+
+ private:
+  struct TopicEntry {
+    dds::Topic* topic;
+    int users;
+  };
+
+  dds::Topic* acquire_topic(const std::string& topic_name, const std::string& type_name) {
+    auto it = topics_.find(topic_name);
+    if (it != topics_.end()) {
+      if (it->second.topic->get_type_name() != type_name) {
+        throw std::runtime_error("topic '" + topic_name + "' is already used with type " +
+                                 it->second.topic->get_type_name() + ", not " + type_name);
+      }
+      it->second.users++;
+      return it->second.topic;
+    }
+    if (participant_->find_type(type_name).empty()) {
+      dds::TypeSupport type(new RawBytesType(type_name));
+      type->auto_fill_type_information(false);
+      type->auto_fill_type_object(false);
+      if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+        throw std::runtime_error("Fast DDS: cannot register type " + type_name);
+      }
+    }
+    dds::Topic* topic = participant_->create_topic(topic_name, type_name, dds::TOPIC_QOS_DEFAULT);
+    if (topic == nullptr) throw std::runtime_error("Fast DDS: cannot create topic '" + topic_name + "'");
+    topics_[topic_name] = TopicEntry{topic, 1};
+    return topic;
+  }
+
+  void release_topic(const std::string& topic_name) {
+    auto it = topics_.find(topic_name);
+    if (it == topics_.end()) return;
+    if (--it->second.users == 0) {
+      participant_->delete_topic(it->second.topic);
+      topics_.erase(it);
+    }
+  }
+
+  DiscoveryListener discovery_;
+  dds::DomainParticipant* participant_ = nullptr;
+  dds::Publisher* publisher_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+  std::mutex mutex_;
+  std::map<std::string, TopicEntry> topics_;
+};
+
+}  // namespace
+
+std::unique_ptr<Transport> make_fastdds_transport(const TransportConfig& config) {
+  return std::make_unique<FastDdsTransport>(config);
+}
+
+}  // namespace vacgrasp

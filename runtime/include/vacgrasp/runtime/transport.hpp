@@ -1,0 +1,67 @@
+// The middleware seam. The runtime and the tools talk to DDS only through
+// these classes; each vendor implements them in one folder (runtime/fastdds/).
+// Samples cross this seam as serialized CDR bytes, so one implementation serves
+// every topic type, and recorders see exactly the bytes that were on the wire.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <vacgrasp/component.hpp>
+
+namespace vacgrasp {
+
+struct QosSpec {
+  bool reliable = true;           // RELIABLE, else BEST_EFFORT
+  bool transient_local = false;   // TRANSIENT_LOCAL, else VOLATILE: late joiners get the last `depth` samples
+  bool keep_all = false;          // KEEP_ALL, else KEEP_LAST depth
+  int depth = 5;
+};
+
+struct TransportConfig {
+  std::string middleware = "fastdds";
+  int domain_id = 0;
+  // Network interfaces to use (IPv4 addresses); empty = all. Tests use 127.0.0.1.
+  std::vector<std::string> interfaces;
+  // Unicast discovery peers (IPv4 addresses); needed where multicast is absent (loopback).
+  std::vector<std::string> initial_peers;
+  bool shared_memory = true;          // same-host transport, 32 MiB segment
+  std::string participant_name = "vacgrasp";
+};
+
+struct DiscoveredTopic {
+  std::string name;
+  std::string type_name;
+  int writers = 0;
+  int readers = 0;
+};
+
+class TransportWriter : public RawOutput {};
+
+class TransportReader {
+ public:
+  virtual ~TransportReader() = default;
+  virtual int matched_writers() const = 0;
+};
+
+using SampleHandler = std::function<void(RawSample&&)>;
+
+class Transport {
+ public:
+  virtual ~Transport() = default;
+  virtual std::unique_ptr<TransportWriter> create_writer(const std::string& topic, const std::string& type_name,
+                                                         const QosSpec& qos) = 0;
+  // `on_sample` runs on a middleware thread: hand the sample over, don't work there.
+  virtual std::unique_ptr<TransportReader> create_reader(const std::string& topic, const std::string& type_name,
+                                                         const QosSpec& qos, SampleHandler on_sample) = 0;
+  // Every topic seen in discovery so far, ours included.
+  virtual std::vector<DiscoveredTopic> discovered_topics() const = 0;
+};
+
+// Throws std::runtime_error when the middleware is unknown or fails to start.
+std::unique_ptr<Transport> make_transport(const TransportConfig& config);
+
+}  // namespace vacgrasp

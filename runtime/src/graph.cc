@@ -1,0 +1,254 @@
+#include <vacgrasp/runtime/graph.hpp>
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace vacgrasp {
+
+Params make_params_from_node(const YAML::Node& node, const std::string& source, const std::string& owner);
+
+namespace {
+
+std::string at(const std::string& source, const YAML::Node& n) {
+  const auto m = n.Mark();
+  if (m.line < 0) return source;
+  return source + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+}
+
+// Collects located messages, so one run reports every mistake of a file.
+class Problems {
+ public:
+  explicit Problems(std::string source) : source_(std::move(source)) {}
+  void add(const YAML::Node& where, const std::string& message) { lines_.push_back(at(source_, where) + ": " + message); }
+  void add_text(const std::string& located_message) { lines_.push_back(located_message); }
+  void throw_if_any() const {
+    if (lines_.empty()) return;
+    std::string all;
+    for (const auto& l : lines_) all += (all.empty() ? "" : "\n") + l;
+    throw ConfigError(all);
+  }
+
+ private:
+  std::string source_;
+  std::vector<std::string> lines_;
+};
+
+void check_keys(const YAML::Node& map, const std::set<std::string>& allowed, const std::string& what,
+                Problems& problems) {
+  if (!map.IsMap()) return;
+  for (const auto& kv : map) {
+    const std::string key = kv.first.Scalar();
+    if (!allowed.count(key)) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      problems.add(kv.first, what + ": unknown field '" + key + "' (known: " + list + ")");
+    }
+  }
+}
+
+std::vector<PortBinding> parse_ports(const YAML::Node& node, const std::string& source, const std::string& what,
+                                     Problems& problems) {
+  std::vector<PortBinding> ports;
+  if (!node.IsDefined() || node.IsNull()) return ports;
+  if (!node.IsMap()) {
+    problems.add(node, what + ": expected a map {port: topic}");
+    return ports;
+  }
+  for (const auto& kv : node) {
+    PortBinding b;
+    b.port = kv.first.Scalar();
+    b.location = at(source, kv.second);
+    if (kv.second.IsScalar()) {
+      b.topics.push_back(kv.second.Scalar());
+    } else if (kv.second.IsSequence()) {
+      for (const auto& t : kv.second) {
+        if (t.IsScalar()) b.topics.push_back(t.Scalar());
+        else problems.add(t, what + "." + b.port + ": expected a topic name");
+      }
+    } else {
+      problems.add(kv.second, what + "." + b.port + ": expected a topic name or a list of topic names");
+      continue;
+    }
+    for (const auto& t : b.topics) {
+      if (t.empty()) problems.add(kv.second, what + "." + b.port + ": empty topic name");
+    }
+    ports.push_back(std::move(b));
+  }
+  return ports;
+}
+
+}  // namespace
+
+QosSpec parse_qos(const Params& q) {
+  QosSpec spec;
+  spec.reliable = q.get_string("reliability", "reliable", {"reliable", "best_effort"}) == "reliable";
+  spec.transient_local =
+      q.get_string("durability", "volatile", {"volatile", "transient_local"}) == "transient_local";
+  spec.keep_all = q.get_string("history", "keep_last", {"keep_last", "keep_all"}) == "keep_all";
+  spec.depth = static_cast<int>(q.get_int("depth", spec.depth, Bounds::between(1, 100000)));
+  const auto unknown = q.unread_keys();
+  if (!unknown.empty()) {
+    q.fail(unknown.front(), "unknown QoS field (known: reliability, durability, history, depth)");
+  }
+  return spec;
+}
+
+const TopicConfig* Graph::find_topic(const std::string& name) const {
+  for (const auto& t : topics) {
+    if (t.name == name) return &t;
+  }
+  return nullptr;
+}
+
+const ComponentConfig* Graph::find_component(const std::string& id) const {
+  for (const auto& c : components) {
+    if (c.id == id) return &c;
+  }
+  return nullptr;
+}
+
+Graph load_graph_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open graph file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return load_graph_text(text.str(), path);
+}
+
+Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
+  Graph g;
+  g.source = source;
+  g.yaml_text = yaml_text;
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                      ": invalid YAML: " + e.msg);
+  }
+  Problems problems(source);
+  if (!root.IsMap()) {
+    problems.add(root, "a graph file is a map with 'components' (and optionally 'topics', 'dds', 'plugin_path')");
+    problems.throw_if_any();
+  }
+  check_keys(root, {"dds", "plugin_path", "topics", "components", "name", "description"}, "graph", problems);
+  const std::filesystem::path base_dir = std::filesystem::absolute(source).parent_path();
+
+  // dds
+  if (root["dds"].IsDefined()) {
+    const YAML::Node dds = root["dds"];
+    try {
+      Params p = make_params_from_node(dds, source, "dds");
+      g.transport.middleware = p.get_string("middleware", "fastdds", {"fastdds", "cyclonedds"});
+      g.transport.domain_id = static_cast<int>(p.get_int("domain_id", 0, Bounds::between(0, 232)));
+      g.transport.interfaces = p.get_strings("interfaces", {});
+      g.transport.initial_peers = p.get_strings("initial_peers", {});
+      g.transport.shared_memory = p.get_bool("shared_memory", true);
+      for (const auto& k : p.unread_keys()) {
+        p.fail(k, "unknown field (known: middleware, domain_id, interfaces, initial_peers, shared_memory)");
+      }
+    } catch (const ConfigError& e) {
+      problems.add_text(e.what());
+    }
+  }
+
+  // plugin_path (relative entries are relative to the graph file)
+  if (root["plugin_path"].IsDefined()) {
+    const YAML::Node pp = root["plugin_path"];
+    if (!pp.IsSequence()) {
+      problems.add(pp, "plugin_path: expected a list of folders");
+    } else {
+      for (const auto& d : pp) {
+        std::filesystem::path dir(d.Scalar());
+        g.plugin_path.push_back((dir.is_absolute() ? dir : base_dir / dir).lexically_normal().string());
+      }
+    }
+  }
+
+  // topics
+  std::set<std::string> topic_names;
+  if (root["topics"].IsDefined()) {
+    const YAML::Node topics = root["topics"];
+    if (!topics.IsSequence()) problems.add(topics, "topics: expected a list of {name, type, qos}");
+    for (std::size_t i = 0; topics.IsSequence() && i < topics.size(); ++i) {
+      const YAML::Node t = topics[i];
+      if (!t.IsMap()) {
+        problems.add(t, "topics[" + std::to_string(i) + "]: expected a map {name, type, qos}");
+        continue;
+      }
+      check_keys(t, {"name", "type", "qos"}, "topics[" + std::to_string(i) + "]", problems);
+      TopicConfig tc;
+      tc.location = at(source, t);
+      if (!t["name"].IsScalar() || t["name"].Scalar().empty()) {
+        problems.add(t, "topics[" + std::to_string(i) + "]: missing 'name'");
+        continue;
+      }
+      tc.name = t["name"].Scalar();
+      if (!topic_names.insert(tc.name).second) {
+        problems.add(t["name"], "topic '" + tc.name + "' is declared twice");
+      }
+      if (t["type"].IsDefined()) {
+        const std::string given = t["type"].Scalar();
+        tc.type_name = resolve_message_type(given);
+        if (tc.type_name.empty() && given != "any") {
+          std::string list;
+          for (const auto& k : known_message_types()) list += (list.empty() ? "" : ", ") + k;
+          problems.add(t["type"], "topic '" + tc.name + "': unknown type '" + given + "' (known: " + list + ")");
+        }
+      }
+      if (t["qos"].IsDefined()) {
+        try {
+          tc.qos = parse_qos(make_params_from_node(t["qos"], source, "topic '" + tc.name + "' qos"));
+        } catch (const ConfigError& e) {
+          problems.add_text(e.what());
+        }
+      }
+      g.topics.push_back(std::move(tc));
+    }
+  }
+
+  // components
+  const YAML::Node comps = root["components"];
+  if (!comps.IsDefined() || !comps.IsSequence() || comps.size() == 0) {
+    problems.add(comps.IsDefined() ? comps : root, "components: expected a non-empty list of components");
+  }
+  std::set<std::string> ids;
+  for (std::size_t i = 0; comps.IsSequence() && i < comps.size(); ++i) {
+    const YAML::Node c = comps[i];
+    const std::string where = "components[" + std::to_string(i) + "]";
+    if (!c.IsMap()) {
+      problems.add(c, where + ": expected a map {id, plugin, params, inputs, outputs}");
+      continue;
+    }
+    check_keys(c, {"id", "plugin", "params", "inputs", "outputs", "description"}, where, problems);
+    ComponentConfig cc;
+    cc.location = at(source, c);
+    if (!c["id"].IsScalar() || c["id"].Scalar().empty()) {
+      problems.add(c, where + ": missing 'id' (a unique name for this component)");
+      continue;
+    }
+    cc.id = c["id"].Scalar();
+    if (!ids.insert(cc.id).second) problems.add(c["id"], "duplicate component id '" + cc.id + "'");
+    if (!c["plugin"].IsScalar() || c["plugin"].Scalar().empty()) {
+      problems.add(c, "component '" + cc.id + "': missing 'plugin' (the component library to load)");
+      continue;
+    }
+    cc.plugin = c["plugin"].Scalar();
+    try {
+      cc.params = make_params_from_node(c["params"], source, "component '" + cc.id + "'");
+    } catch (const ConfigError& e) {
+      problems.add_text(e.what());
+    }
+    cc.inputs = parse_ports(c["inputs"], source, "component '" + cc.id + "' inputs", problems);
+    cc.outputs = parse_ports(c["outputs"], source, "component '" + cc.id + "' outputs", problems);
+    g.components.push_back(std::move(cc));
+  }
+  problems.throw_if_any();
+  return g;
+}
+
+}  // namespace vacgrasp

@@ -1,0 +1,371 @@
+#include <vacgrasp/params.hpp>
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace vacgrasp {
+
+struct Params::Impl {
+  std::string source;   // file name for messages
+  std::string owner;    // "component 'seg'"
+  std::string prefix;   // dotted path of this map inside the root ("" for the root)
+  YAML::Node node;      // a map (or null when empty)
+  // Shared by a root and all its child views: which dotted keys were read,
+  // and which container keys were entered (so their own keys are checked).
+  std::shared_ptr<std::set<std::string>> read_keys;
+  std::shared_ptr<std::set<std::string>> entered_keys;
+};
+
+namespace {
+
+std::string mark_text(const std::string& source, const YAML::Mark& mark) {
+  if (mark.line < 0) return source;
+  return source + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+}
+
+std::string format_number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::string describe_value(const YAML::Node& n) {
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsSequence()) return "a list";
+  if (n.IsMap()) return "a map";
+  return "nothing";
+}
+
+std::string bounds_text(const Bounds& b) {
+  std::string t;
+  if (b.min) t += (b.min_exclusive ? "> " : ">= ") + format_number(*b.min);
+  if (b.max) t += std::string(t.empty() ? "" : " and ") + (b.max_exclusive ? "< " : "<= ") + format_number(*b.max);
+  return t;
+}
+
+bool within(const Bounds& b, double v) {
+  if (b.min && (b.min_exclusive ? !(v > *b.min) : !(v >= *b.min))) return false;
+  if (b.max && (b.max_exclusive ? !(v < *b.max) : !(v <= *b.max))) return false;
+  return true;
+}
+
+}  // namespace
+
+Params::Params(std::string owner) : impl_(std::make_shared<Impl>()) {
+  impl_->owner = std::move(owner);
+  impl_->source = "<parameters>";
+  impl_->node = YAML::Node(YAML::NodeType::Map);
+  impl_->read_keys = std::make_shared<std::set<std::string>>();
+  impl_->entered_keys = std::make_shared<std::set<std::string>>();
+}
+
+Params::Params(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Params::~Params() = default;
+Params::Params(Params&&) noexcept = default;
+Params& Params::operator=(Params&&) noexcept = default;
+Params::Params(const Params&) = default;
+Params& Params::operator=(const Params&) = default;
+
+Params Params::from_yaml_text(const std::string& yaml_text, const std::string& source,
+                              const std::string& owner) {
+  Params p(owner);
+  p.impl_->source = source;
+  YAML::Node node;
+  try {
+    node = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(mark_text(source, e.mark) + ": " + owner + ": invalid YAML: " + e.msg);
+  }
+  if (node.IsNull()) node = YAML::Node(YAML::NodeType::Map);
+  if (!node.IsMap()) {
+    throw ConfigError(mark_text(source, node.Mark()) + ": " + owner + ": expected a map of parameters, got " +
+                      describe_value(node));
+  }
+  p.impl_->node = node;
+  return p;
+}
+
+Params Params::from_yaml_file(const std::string& path, const std::string& owner) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": " + owner + ": cannot open file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return from_yaml_text(text.str(), path, owner);
+}
+
+
+bool Params::has(const std::string& name) const {
+  const YAML::Node& map = impl_->node;
+  return map.IsMap() && map[name].IsDefined() && !map[name].IsNull();
+}
+
+std::string Params::location(const std::string& name) const {
+  if (!name.empty() && impl_->node.IsMap()) {
+    for (const auto& kv : impl_->node) {
+      if (kv.first.Scalar() == name) return mark_text(impl_->source, kv.second.Mark());
+    }
+  }
+  return mark_text(impl_->source, impl_->node.Mark());
+}
+
+const std::string& Params::owner() const { return impl_->owner; }
+
+void Params::fail(const std::string& name, const std::string& message) const {
+  const std::string key = impl_->prefix.empty() ? name : (name.empty() ? impl_->prefix : impl_->prefix + "." + name);
+  throw ConfigError(location(name) + ": " + impl_->owner + ": " + (key.empty() ? "" : key + ": ") + message);
+}
+
+namespace {
+
+// A looked-up value; `present` is false when the key is absent or null.
+struct Found {
+  bool present = false;
+  YAML::Node node;
+  bool IsDefined() const { return present; }
+  bool IsScalar() const { return present && node.IsScalar(); }
+  bool IsSequence() const { return present && node.IsSequence(); }
+  bool IsMap() const { return present && node.IsMap(); }
+};
+
+// Looks a key up and marks it read.
+Found lookup(Params::Impl& impl, const std::string& name) {
+  impl.read_keys->insert(impl.prefix.empty() ? name : impl.prefix + "." + name);
+  if (!impl.node.IsMap()) return {};
+  const YAML::Node& map = impl.node;  // const: a lookup must not insert the key
+  YAML::Node n = map[name];
+  if (!n.IsDefined() || n.IsNull()) return {};
+  return {true, n};
+}
+
+}  // namespace
+
+double Params::get_double(const std::string& name, double default_value, Bounds bounds) const {
+  const Found f = lookup(*impl_, name);
+  const YAML::Node& n = f.node;
+  double v = default_value;
+  if (f.IsDefined()) {
+    if (!n.IsScalar()) fail(name, "expected a number, got " + describe_value(n));
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(name, "expected a number, got " + describe_value(n));
+    }
+    if (!std::isfinite(v)) fail(name, "expected a finite number, got " + describe_value(n));
+  }
+  if (!within(bounds, v)) fail(name, "expected " + bounds_text(bounds) + ", got " + format_number(v));
+  return v;
+}
+
+double Params::require_double(const std::string& name, Bounds bounds) const {
+  if (!has(name)) fail("", "missing required parameter '" + name + "' (a number" +
+                               (bounds_text(bounds).empty() ? "" : ", " + bounds_text(bounds)) + ")");
+  return get_double(name, 0.0, bounds);
+}
+
+std::int64_t Params::get_int(const std::string& name, std::int64_t default_value, Bounds bounds) const {
+  const Found f = lookup(*impl_, name);
+  const YAML::Node& n = f.node;
+  std::int64_t v = default_value;
+  if (f.IsDefined()) {
+    if (!n.IsScalar()) fail(name, "expected an integer, got " + describe_value(n));
+    try {
+      v = n.as<std::int64_t>();
+    } catch (const YAML::Exception&) {
+      fail(name, "expected an integer, got " + describe_value(n));
+    }
+  }
+  if (!within(bounds, static_cast<double>(v))) {
+    fail(name, "expected " + bounds_text(bounds) + ", got " + std::to_string(v));
+  }
+  return v;
+}
+
+bool Params::get_bool(const std::string& name, bool default_value) const {
+  const Found f = lookup(*impl_, name);
+  const YAML::Node& n = f.node;
+  if (!f.IsDefined()) return default_value;
+  try {
+    if (n.IsScalar()) return n.as<bool>();
+  } catch (const YAML::Exception&) {
+  }
+  fail(name, "expected true or false, got " + describe_value(n));
+}
+
+std::string Params::get_string(const std::string& name, const std::string& default_value,
+                               const std::vector<std::string>& one_of) const {
+  const Found f = lookup(*impl_, name);
+  const YAML::Node& n = f.node;
+  std::string v = default_value;
+  if (f.IsDefined()) {
+    if (!n.IsScalar()) fail(name, "expected a string, got " + describe_value(n));
+    v = n.Scalar();
+  }
+  if (!one_of.empty()) {
+    bool ok = false;
+    std::string list;
+    for (const auto& o : one_of) {
+      ok = ok || o == v;
+      list += (list.empty() ? "" : ", ") + o;
+    }
+    if (!ok) fail(name, "expected one of " + list + ", got '" + v + "'");
+  }
+  return v;
+}
+
+std::string Params::require_string(const std::string& name) const {
+  if (!has(name)) fail("", "missing required parameter '" + name + "' (a string)");
+  return get_string(name, "");
+}
+
+std::vector<double> Params::get_doubles(const std::string& name, const std::vector<double>& default_value,
+                                        std::size_t expected_size) const {
+  const Found f = lookup(*impl_, name);
+  const YAML::Node& n = f.node;
+  std::vector<double> v = default_value;
+  if (f.IsDefined()) {
+    if (!n.IsSequence()) fail(name, "expected a list of numbers, got " + describe_value(n));
+    v.clear();
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      try {
+        v.push_back(n[i].as<double>());
+      } catch (const YAML::Exception&) {
+        fail(name, "element " + std::to_string(i) + ": expected a number, got " + describe_value(n[i]));
+      }
+    }
+  }
+  if (expected_size != 0 && v.size() != expected_size) {
+    fail(name, "expected " + std::to_string(expected_size) + " numbers, got " + std::to_string(v.size()));
+  }
+  return v;
+}
+
+std::vector<std::string> Params::get_strings(const std::string& name,
+                                             const std::vector<std::string>& default_value) const {
+  const Found f = lookup(*impl_, name);
+  const YAML::Node& n = f.node;
+  if (!f.IsDefined()) return default_value;
+  if (n.IsScalar()) return {n.Scalar()};
+  if (!n.IsSequence()) fail(name, "expected a list of strings, got " + describe_value(n));
+  std::vector<std::string> v;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsScalar()) fail(name, "element " + std::to_string(i) + ": expected a string, got " + describe_value(n[i]));
+    v.push_back(n[i].Scalar());
+  }
+  return v;
+}
+
+Params Params::child(const std::string& name) const {
+  const Found f = lookup(*impl_, name);
+  const YAML::Node& n = f.node;
+  const std::string path = impl_->prefix.empty() ? name : impl_->prefix + "." + name;
+  impl_->entered_keys->insert(path);
+  if (f.IsDefined() && !n.IsMap()) fail(name, "expected a map, got " + describe_value(n));
+  auto impl = std::make_shared<Impl>(*impl_);
+  impl->prefix = path;
+  impl->node = f.IsDefined() ? n : YAML::Node(YAML::NodeType::Map);
+  return Params(impl);
+}
+
+std::vector<Params> Params::children(const std::string& name) const {
+  const Found f = lookup(*impl_, name);
+  const YAML::Node& n = f.node;
+  const std::string path = impl_->prefix.empty() ? name : impl_->prefix + "." + name;
+  impl_->entered_keys->insert(path);
+  std::vector<Params> out;
+  if (!f.IsDefined()) return out;
+  if (!n.IsSequence()) fail(name, "expected a list of maps, got " + describe_value(n));
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsMap()) fail(name, "element " + std::to_string(i) + ": expected a map, got " + describe_value(n[i]));
+    auto impl = std::make_shared<Impl>(*impl_);
+    impl->prefix = path + "[" + std::to_string(i) + "]";
+    impl->node = n[i];
+    impl_->entered_keys->insert(impl->prefix);
+    out.push_back(Params(impl));
+  }
+  return out;
+}
+
+std::vector<std::string> Params::keys() const {
+  std::vector<std::string> k;
+  if (!impl_->node.IsMap()) return k;
+  for (const auto& kv : impl_->node) k.push_back(kv.first.Scalar());
+  return k;
+}
+
+namespace {
+void collect_unread(const YAML::Node& node, const std::string& prefix, const std::set<std::string>& read,
+                    const std::set<std::string>& entered, std::vector<std::string>& out) {
+  if (!node.IsMap()) return;
+  for (const auto& kv : node) {
+    const std::string key = prefix.empty() ? kv.first.Scalar() : prefix + "." + kv.first.Scalar();
+    if (!read.count(key)) {
+      out.push_back(key);
+      continue;
+    }
+    if (!entered.count(key)) continue;
+    if (kv.second.IsMap()) collect_unread(kv.second, key, read, entered, out);
+    if (kv.second.IsSequence()) {
+      for (std::size_t i = 0; i < kv.second.size(); ++i) {
+        const std::string element = key + "[" + std::to_string(i) + "]";
+        if (entered.count(element)) collect_unread(kv.second[i], element, read, entered, out);
+      }
+    }
+  }
+}
+}  // namespace
+
+std::vector<std::string> Params::unread_keys() const {
+  std::vector<std::string> out;
+  collect_unread(impl_->node, impl_->prefix, *impl_->read_keys, *impl_->entered_keys, out);
+  return out;
+}
+
+void Params::set_from_text(const std::string& dotted_name, const std::string& yaml_value) {
+  YAML::Node value;
+  try {
+    value = YAML::Load(yaml_value);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(impl_->owner + ": " + dotted_name + ": cannot parse value '" + yaml_value + "': " + e.msg);
+  }
+  if (!impl_->node.IsMap()) impl_->node = YAML::Node(YAML::NodeType::Map);
+  YAML::Node cursor = impl_->node;
+  std::string rest = dotted_name;
+  for (;;) {
+    const auto dot = rest.find('.');
+    const std::string head = rest.substr(0, dot);
+    if (head.empty()) throw ConfigError(impl_->owner + ": empty parameter name in '" + dotted_name + "'");
+    if (dot == std::string::npos) {
+      cursor[head] = value;
+      return;
+    }
+    YAML::Node next = cursor[head];
+    if (!next.IsDefined() || next.IsNull() || !next.IsMap()) {
+      cursor[head] = YAML::Node(YAML::NodeType::Map);
+    }
+    cursor.reset(cursor[head]);
+    rest = rest.substr(dot + 1);
+  }
+}
+
+std::string Params::to_yaml() const {
+  YAML::Emitter out;
+  out << impl_->node;
+  return out.c_str();
+}
+
+Params make_params_from_node(const YAML::Node& node, const std::string& source, const std::string& owner) {
+  Params p(owner);
+  p.impl_->source = source;
+  p.impl_->node = node.IsDefined() && !node.IsNull() ? node : YAML::Node(YAML::NodeType::Map);
+  if (!p.impl_->node.IsMap()) {
+    throw ConfigError(mark_text(source, node.Mark()) + ": " + owner + ": params: expected a map, got " +
+                      describe_value(node));
+  }
+  return p;
+}
+
+}  // namespace vacgrasp

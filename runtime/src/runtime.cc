@@ -1,0 +1,683 @@
+#include <vacgrasp/runtime/runtime.hpp>
+
+#include <vacgrasp/runtime/plugin_loader.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+namespace vacgrasp {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string timestamp_text() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%H:%M:%S", &tm);
+  char out[48];
+  std::snprintf(out, sizeof out, "%s.%03d", buf, static_cast<int>(ms));
+  return out;
+}
+
+// One sink for every log line of the process, so lines never interleave.
+class LogSink {
+ public:
+  explicit LogSink(std::ostream& out) : out_(out) {}
+  void line(const char* level, const std::string& who, const std::string& text) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    out_ << timestamp_text() << " " << level << " [" << who << "] " << text << std::endl;
+  }
+
+ private:
+  std::ostream& out_;
+  std::mutex mutex_;
+};
+
+class ComponentLogger : public Logger {
+ public:
+  ComponentLogger(LogSink& sink, std::string who) : sink_(sink), who_(std::move(who)) {}
+  void info(const std::string& text) override { sink_.line("INFO ", who_, text); }
+  void warn(const std::string& text) override { sink_.line("WARN ", who_, text); }
+  void error(const std::string& text) override { sink_.line("ERROR", who_, text); }
+
+ private:
+  LogSink& sink_;
+  std::string who_;
+};
+
+std::string qos_text(const QosSpec& q) {
+  std::ostringstream s;
+  s << "reliability=" << (q.reliable ? "reliable" : "best_effort")
+    << " durability=" << (q.transient_local ? "transient_local" : "volatile")
+    << " history=" << (q.keep_all ? "keep_all" : "keep_last") << " depth=" << q.depth;
+  return s.str();
+}
+
+// Runs one component's callbacks, one at a time, on its own thread.
+class Executor {
+ public:
+  struct Task {
+    int lane;                      // input port index (-1 for timers and control)
+    std::function<void()> run;
+    std::string what;              // "input 'cloud' (topic /camera/cloud)"
+  };
+
+  Executor(std::string who, Logger& log) : who_(std::move(who)), log_(log) {}
+  ~Executor() { stop(); }
+
+  // `max_pending` per lane: when a lane is full its oldest task is dropped.
+  int add_lane(std::size_t max_pending) {
+    lanes_.push_back(max_pending);
+    return static_cast<int>(lanes_.size()) - 1;
+  }
+
+  void post(Task task) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stopping_) return;
+      if (task.lane >= 0) {
+        std::size_t pending = 0;
+        for (const auto& t : queue_) pending += t.lane == task.lane;
+        if (pending >= lanes_[task.lane]) {
+          auto oldest = std::find_if(queue_.begin(), queue_.end(), [&](const Task& t) { return t.lane == task.lane; });
+          queue_.erase(oldest);
+          dropped_++;
+        }
+      }
+      queue_.push_back(std::move(task));
+    }
+    cv_.notify_one();
+  }
+
+  void every(double period_s, std::function<void()> tick, std::string what) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s));
+    timers_.push_back(Timer{period, Clock::now() + period, std::move(tick), std::move(what)});
+  }
+
+  void start() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const auto now = Clock::now();
+      for (auto& t : timers_) t.next = now;  // first tick right away
+    }
+    thread_ = std::thread([this] { loop(); });
+  }
+
+  void stop() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stopping_ = true;
+      queue_.clear();
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+
+  std::uint64_t errors() const { return errors_.load(); }
+  std::uint64_t dropped() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return dropped_;
+  }
+
+ private:
+  struct Timer {
+    Clock::duration period;
+    Clock::time_point next;
+    std::function<void()> tick;
+    std::string what;
+  };
+
+  void loop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!stopping_) {
+      auto next_timer = std::min_element(timers_.begin(), timers_.end(),
+                                         [](const Timer& a, const Timer& b) { return a.next < b.next; });
+      if (!queue_.empty()) {
+        Task task = std::move(queue_.front());
+        queue_.pop_front();
+        lock.unlock();
+        invoke(task.run, task.what);
+        lock.lock();
+        continue;
+      }
+      if (next_timer != timers_.end() && next_timer->next <= Clock::now()) {
+        const std::size_t index = static_cast<std::size_t>(next_timer - timers_.begin());
+        // Keep the cadence; after a long stall, skip missed ticks instead of bursting.
+        next_timer->next += next_timer->period;
+        if (next_timer->next < Clock::now()) next_timer->next = Clock::now() + next_timer->period;
+        auto tick = timers_[index].tick;
+        auto what = timers_[index].what;
+        lock.unlock();
+        invoke(tick, what);
+        lock.lock();
+        continue;
+      }
+      if (next_timer != timers_.end()) {
+        cv_.wait_until(lock, next_timer->next);
+      } else {
+        cv_.wait(lock);
+      }
+    }
+  }
+
+  void invoke(const std::function<void()>& fn, const std::string& what) {
+    try {
+      fn();
+    } catch (const std::exception& e) {
+      errors_++;
+      log_.error("component '" + who_ + "' threw on " + what + ": " + e.what() + " (contained; it keeps running)");
+    } catch (...) {
+      errors_++;
+      log_.error("component '" + who_ + "' threw a non-standard exception on " + what + " (contained)");
+    }
+  }
+
+  std::string who_;
+  Logger& log_;
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Task> queue_;
+  std::vector<std::size_t> lanes_;
+  std::vector<Timer> timers_;
+  std::thread thread_;
+  bool stopping_ = false;
+  std::uint64_t dropped_ = 0;
+  std::atomic<std::uint64_t> errors_{0};
+};
+
+// The component's output before wiring: the DDS writer is attached at start(),
+// after every check passed.
+class ProxyOutput : public RawOutput {
+ public:
+  ProxyOutput(std::string component, std::string port, std::string type_name)
+      : component_(std::move(component)), port_(std::move(port)), type_name_(std::move(type_name)) {}
+  void write(const std::vector<std::uint8_t>& cdr) override {
+    if (writers_.empty()) {
+      if (!bound_) return;  // an unbound optional output: publishing is a no-op
+      throw std::logic_error("output '" + port_ + "' of component '" + component_ +
+                             "' was written before start(): publish from start() or callbacks only");
+    }
+    for (auto& w : writers_) w->write(cdr);
+  }
+  const std::string& topic() const override { return topics_.empty() ? empty_ : topics_.front(); }
+  const std::string& type_name() const override { return type_name_; }
+  int matched_readers() const override {
+    int n = 0;
+    for (const auto& w : writers_) n += w->matched_readers();
+    return n;
+  }
+
+  std::string component_;
+  std::string port_;
+  std::string type_name_;        // empty for raw ports until resolved
+  std::vector<std::string> topics_;
+  bool bound_ = false;
+  bool raw_ = false;
+  std::vector<std::unique_ptr<TransportWriter>> writers_;
+  std::string empty_;
+};
+
+struct InputDecl {
+  std::string port;
+  std::string type_name;  // empty for raw ports until resolved
+  bool raw = false;
+  std::function<void(const RawSample&)> handler;
+};
+
+}  // namespace
+
+struct Runtime::Impl {
+  Graph graph;
+  RuntimeOptions options;
+  std::unique_ptr<LogSink> sink;
+  PluginCatalog catalog;
+  std::unique_ptr<Transport> transport;  // declared before instances: destroyed after them
+  std::atomic<std::uint64_t> sink_samples{0};
+  std::atomic<bool> shutdown_requested{false};
+  std::mutex shutdown_mutex;
+  std::string shutdown_reason;
+  bool started = false;
+  bool stopped = false;
+
+  struct Instance;
+  std::vector<std::unique_ptr<Instance>> instances;
+
+  explicit Impl(Graph g, RuntimeOptions o)
+      : graph(std::move(g)), options(std::move(o)), catalog(graph.plugin_path) {}
+
+  QosSpec qos_for(const std::string& topic) const {
+    if (const TopicConfig* t = graph.find_topic(topic)) return t->qos;
+    QosSpec q;
+    return q;
+  }
+  void request_shutdown(const std::string& who, const std::string& why) {
+    std::lock_guard<std::mutex> lock(shutdown_mutex);
+    if (!shutdown_requested.exchange(true)) shutdown_reason = "component '" + who + "' asked to stop: " + why;
+  }
+};
+
+namespace {
+
+class ContextImpl : public Context {
+ public:
+  ContextImpl(Runtime::Impl& rt, const ComponentConfig& config, LogSink& sink)
+      : rt_(rt), config_(config), params_(config.params), logger_(sink, config.id), executor_(config.id, logger_) {}
+
+  const std::string& name() const override { return config_.id; }
+  Params& params() override { return params_; }
+  Logger& log() override { return logger_; }
+
+  RawOutput& raw_output(const std::string& port) override {
+    auto& out = add_output(port, "");
+    out.raw_ = true;
+    return out;
+  }
+  void raw_input(const std::string& port, std::function<void(const RawSample&)> on_sample) override {
+    inputs_.push_back(InputDecl{port, "", true, std::move(on_sample)});
+  }
+  std::vector<TopicInfo> bound_topics(const std::string& port) const override {
+    std::vector<TopicInfo> out;
+    for (const auto* list : {&config_.inputs, &config_.outputs}) {
+      for (const auto& b : *list) {
+        if (b.port != port) continue;
+        for (const auto& t : b.topics) {
+          const TopicConfig* tc = rt_.graph.find_topic(t);
+          out.push_back(TopicInfo{t, tc ? tc->type_name : resolved_type(t), qos_text(rt_.qos_for(t))});
+        }
+      }
+    }
+    return out;
+  }
+  std::vector<TopicInfo> discovered_topics() const override {
+    std::vector<TopicInfo> out;
+    if (!rt_.transport) return out;
+    for (const auto& d : rt_.transport->discovered_topics()) {
+      out.push_back(TopicInfo{d.name, d.type_name, qos_text(rt_.qos_for(d.name))});
+    }
+    return out;
+  }
+  void subscribe_raw(const std::string& topic, const std::string& type_name,
+                     std::function<void(const RawSample&)> on_sample) override {
+    if (!rt_.transport) throw std::logic_error("subscribe_raw before start()");
+    QosSpec q = rt_.qos_for(topic);
+    if (!rt_.graph.find_topic(topic)) {
+      q.keep_all = true;  // a generic tool must not lose what it did not ask to lose
+    }
+    const int lane = executor_.add_lane(q.keep_all ? SIZE_MAX : static_cast<std::size_t>(q.depth));
+    dynamic_readers_.push_back(make_reader(topic, type_name, q, lane, std::move(on_sample), "topic " + topic));
+  }
+  RawOutput& advertise_raw(const std::string& topic, const std::string& type_name) override {
+    if (!rt_.transport) throw std::logic_error("advertise_raw before start()");
+    auto out = std::make_unique<ProxyOutput>(config_.id, topic, type_name);
+    out->bound_ = true;
+    out->topics_.push_back(topic);
+    out->writers_.push_back(rt_.transport->create_writer(topic, type_name, rt_.qos_for(topic)));
+    dynamic_outputs_.push_back(std::move(out));
+    return *dynamic_outputs_.back();
+  }
+  void every(double period_s, std::function<void()> tick) override {
+    if (!(period_s > 0)) throw ConfigError("component '" + config_.id + "': every(): period must be > 0");
+    executor_.every(period_s, std::move(tick), "timer");
+  }
+  void request_shutdown(const std::string& why) override { rt_.request_shutdown(config_.id, why); }
+
+  // --- runtime side ---
+  ProxyOutput& add_output(const std::string& port, const std::string& type_name) {
+    for (auto& o : outputs_) {
+      if (o->port_ == port) throw ConfigError("component '" + config_.id + "': output '" + port + "' declared twice");
+    }
+    outputs_.push_back(std::make_unique<ProxyOutput>(config_.id, port, type_name));
+    return *outputs_.back();
+  }
+
+  std::string resolved_type(const std::string& topic) const {
+    auto it = topic_types_.find(topic);
+    return it == topic_types_.end() ? "" : it->second;
+  }
+
+  std::unique_ptr<TransportReader> make_reader(const std::string& topic, const std::string& type_name,
+                                               const QosSpec& q, int lane,
+                                               std::function<void(const RawSample&)> handler,
+                                               const std::string& what) {
+    auto shared_handler = std::make_shared<std::function<void(const RawSample&)>>(std::move(handler));
+    const bool is_sink = is_sink_;
+    return rt_.transport->create_reader(
+        topic, type_name, q, [this, lane, shared_handler, what, is_sink](RawSample&& sample) {
+          auto s = std::make_shared<RawSample>(std::move(sample));
+          executor_.post(Executor::Task{lane,
+                                        [this, shared_handler, s, is_sink] {
+                                          delivered_++;
+                                          (*shared_handler)(*s);
+                                          if (is_sink) rt_.sink_samples++;
+                                        },
+                                        what});
+        });
+  }
+
+  Runtime::Impl& rt_;
+  const ComponentConfig& config_;
+  Params params_;
+  ComponentLogger logger_;
+  Executor executor_;
+  std::vector<std::unique_ptr<ProxyOutput>> outputs_;
+  std::vector<InputDecl> inputs_;
+  std::map<std::string, std::string> topic_types_;  // resolved by the runtime
+  std::vector<std::unique_ptr<TransportReader>> readers_;
+  std::vector<std::unique_ptr<TransportReader>> dynamic_readers_;
+  std::vector<std::unique_ptr<ProxyOutput>> dynamic_outputs_;
+  std::atomic<std::uint64_t> delivered_{0};
+  bool is_sink_ = false;
+
+ protected:
+  RawOutput& declare_output(const std::string& port, const std::string& type_name) override {
+    return add_output(port, type_name);
+  }
+  void declare_input(const std::string& port, const std::string& type_name,
+                     std::function<void(const RawSample&)> on_sample) override {
+    for (const auto& i : inputs_) {
+      if (i.port == port) throw ConfigError("component '" + config_.id + "': input '" + port + "' declared twice");
+    }
+    inputs_.push_back(InputDecl{port, type_name, false, std::move(on_sample)});
+  }
+};
+
+}  // namespace
+
+struct Runtime::Impl::Instance {
+  const ComponentConfig* config = nullptr;
+  std::shared_ptr<PluginLibrary> library;  // outlives `component`
+  std::unique_ptr<ContextImpl> context;
+  Component* component = nullptr;
+
+  ~Instance() {
+    if (component != nullptr) library->info().destroy(component);
+  }
+};
+
+Runtime::Runtime(Graph graph, RuntimeOptions options)
+    : impl_(std::make_unique<Impl>(std::move(graph), std::move(options))) {
+  Impl& rt = *impl_;
+  rt.sink = std::make_unique<LogSink>(rt.options.log ? *rt.options.log : std::cerr);
+  if (rt.options.domain_id) rt.graph.transport.domain_id = *rt.options.domain_id;
+  std::vector<std::string> problems;
+
+  // Which components run here.
+  std::set<std::string> only(rt.options.only.begin(), rt.options.only.end());
+  for (const auto& id : only) {
+    if (!rt.graph.find_component(id)) {
+      std::string ids;
+      for (const auto& c : rt.graph.components) ids += (ids.empty() ? "" : ", ") + c.id;
+      problems.push_back(rt.graph.source + ": --only: no component '" + id + "' in the graph (components: " + ids + ")");
+    }
+  }
+  for (auto& [name, value] : rt.options.param_overrides) {
+    const auto dot = name.find('.');
+    const std::string id = name.substr(0, dot);
+    auto it = std::find_if(rt.graph.components.begin(), rt.graph.components.end(),
+                           [&](const ComponentConfig& c) { return c.id == id; });
+    if (dot == std::string::npos || it == rt.graph.components.end()) {
+      problems.push_back("--set " + name + ": expected COMPONENT.PARAM with a component id of the graph");
+      continue;
+    }
+    try {
+      it->params.set_from_text(name.substr(dot + 1), value);
+    } catch (const ConfigError& e) {
+      problems.push_back(std::string("--set: ") + e.what());
+    }
+  }
+
+  // Every plugin must exist and match the ABI, also those run elsewhere.
+  std::map<std::string, std::shared_ptr<PluginLibrary>> libraries;
+  for (const auto& c : rt.graph.components) {
+    try {
+      libraries[c.id] = rt.catalog.load(c.plugin);
+    } catch (const ConfigError& e) {
+      problems.push_back(c.location + ": component '" + c.id + "': " + e.what());
+    }
+  }
+
+  // Build the components of this process; each reads its parameters and declares its ports.
+  for (const auto& c : rt.graph.components) {
+    if (!only.empty() && !only.count(c.id)) continue;
+    if (!libraries.count(c.id)) continue;
+    auto inst = std::make_unique<Impl::Instance>();
+    inst->config = &c;
+    inst->library = libraries[c.id];
+    inst->context = std::make_unique<ContextImpl>(rt, c, *rt.sink);
+    try {
+      inst->component = inst->library->info().create(*inst->context);
+      if (inst->component == nullptr) throw ConfigError("the plugin returned no component");
+    } catch (const ConfigError& e) {
+      const std::string text = e.what();
+      // Params errors are already located; others get the component's location.
+      problems.push_back(text.find(c.id) != std::string::npos && text.find(':') != std::string::npos
+                             ? text
+                             : c.location + ": component '" + c.id + "': " + text);
+      continue;
+    } catch (const std::exception& e) {
+      problems.push_back(c.location + ": component '" + c.id + "' (plugin " + c.plugin +
+                         ") failed to construct: " + e.what());
+      continue;
+    }
+    for (const auto& key : inst->context->params_.unread_keys()) {
+      problems.push_back(inst->context->params_.location(key.substr(0, key.find_first_of(".["))) +
+                         ": component '" + c.id + "': unknown parameter '" + key + "' for plugin " + c.plugin +
+                         " (check the spelling; see the plugin's documentation)");
+    }
+    rt.instances.push_back(std::move(inst));
+  }
+
+  // Topic types: declared in `topics:`, else implied by the typed ports bound to them.
+  std::map<std::string, std::pair<std::string, std::string>> topic_type;  // topic -> {type, where}
+  for (const auto& t : rt.graph.topics) {
+    if (!t.type_name.empty()) topic_type[t.name] = {t.type_name, t.location + " (topics:)"};
+  }
+  auto bind_check = [&](Impl::Instance& inst, const std::string& port, const std::string& type_name, bool raw,
+                        bool is_input) {
+    const auto& bindings = is_input ? inst.config->inputs : inst.config->outputs;
+    auto b = std::find_if(bindings.begin(), bindings.end(), [&](const PortBinding& pb) { return pb.port == port; });
+    if (b == bindings.end()) return;
+    for (const auto& topic : b->topics) {
+      if (raw || type_name.empty()) continue;
+      auto it = topic_type.find(topic);
+      if (it == topic_type.end()) {
+        topic_type[topic] = {type_name, b->location + " (component '" + inst.config->id + "' port '" + port + "')"};
+      } else if (it->second.first != type_name) {
+        problems.push_back(b->location + ": component '" + inst.config->id + "': " + (is_input ? "input" : "output") +
+                           " port '" + port + "' carries " + type_name + " but topic '" + topic + "' is " +
+                           it->second.first + " (set at " + it->second.second +
+                           "): bind the port to a topic of its type");
+      }
+    }
+  };
+  for (auto& inst : rt.instances) {
+    for (const auto& o : inst->context->outputs_) bind_check(*inst, o->port_, o->type_name_, o->raw_, false);
+    for (const auto& i : inst->context->inputs_) bind_check(*inst, i.port, i.type_name, i.raw, true);
+  }
+
+  // Every binding names a declared port; every declared input is bound.
+  for (auto& inst : rt.instances) {
+    auto& ctx = *inst->context;
+    std::string in_ports, out_ports;
+    for (const auto& i : ctx.inputs_) in_ports += (in_ports.empty() ? "" : ", ") + i.port;
+    for (const auto& o : ctx.outputs_) out_ports += (out_ports.empty() ? "" : ", ") + o->port_;
+    for (const auto& b : inst->config->inputs) {
+      if (std::none_of(ctx.inputs_.begin(), ctx.inputs_.end(), [&](const InputDecl& i) { return i.port == b.port; })) {
+        problems.push_back(b.location + ": component '" + inst->config->id + "' (plugin " + inst->config->plugin +
+                           ") has no input port '" + b.port + "' (its inputs: " +
+                           (in_ports.empty() ? "none" : in_ports) + ")");
+      }
+    }
+    for (const auto& b : inst->config->outputs) {
+      if (std::none_of(ctx.outputs_.begin(), ctx.outputs_.end(),
+                       [&](const std::unique_ptr<ProxyOutput>& o) { return o->port_ == b.port; })) {
+        problems.push_back(b.location + ": component '" + inst->config->id + "' (plugin " + inst->config->plugin +
+                           ") has no output port '" + b.port + "' (its outputs: " +
+                           (out_ports.empty() ? "none" : out_ports) + ")");
+      }
+    }
+    for (const auto& i : ctx.inputs_) {
+      if (std::none_of(inst->config->inputs.begin(), inst->config->inputs.end(),
+                       [&](const PortBinding& b) { return b.port == i.port; })) {
+        problems.push_back(inst->config->location + ": component '" + inst->config->id + "': input port '" + i.port +
+                           "' is not bound: add `inputs: {" + i.port + ": TOPIC}`");
+      }
+    }
+    for (auto& o : ctx.outputs_) {
+      auto b = std::find_if(inst->config->outputs.begin(), inst->config->outputs.end(),
+                            [&](const PortBinding& pb) { return pb.port == o->port_; });
+      if (b != inst->config->outputs.end()) {
+        o->topics_ = b->topics;
+        o->bound_ = true;
+      }
+    }
+    // Raw ports take their type from the topic.
+    for (const auto* list : {&inst->config->inputs, &inst->config->outputs}) {
+      for (const auto& b : *list) {
+        for (const auto& topic : b.topics) {
+          auto it = topic_type.find(topic);
+          if (it != topic_type.end()) ctx.topic_types_[topic] = it->second.first;
+        }
+      }
+    }
+    auto raw_needs_type = [&](const std::string& port, const std::vector<PortBinding>& bindings) {
+      for (const auto& b : bindings) {
+        if (b.port != port) continue;
+        for (const auto& topic : b.topics) {
+          if (!ctx.topic_types_.count(topic)) {
+            problems.push_back(b.location + ": component '" + inst->config->id + "': port '" + port +
+                               "' is untyped and nothing gives topic '" + topic +
+                               "' a type: declare it under topics: with a type");
+          }
+        }
+      }
+    };
+    for (const auto& i : ctx.inputs_) {
+      if (i.raw) raw_needs_type(i.port, inst->config->inputs);
+    }
+    for (const auto& o : ctx.outputs_) {
+      if (o->raw_) raw_needs_type(o->port_, inst->config->outputs);
+    }
+    ctx.is_sink_ = ctx.outputs_.empty() && !ctx.inputs_.empty();
+  }
+
+  if (!problems.empty()) {
+    std::string all;
+    for (const auto& p : problems) all += (all.empty() ? "" : "\n") + p;
+    rt.instances.clear();
+    throw ConfigError(all);
+  }
+}
+
+Runtime::~Runtime() { stop(); }
+
+void Runtime::start() {
+  Impl& rt = *impl_;
+  if (rt.started) return;
+  rt.started = true;
+  rt.graph.transport.participant_name = "vacgrasp";
+  rt.transport = make_transport(rt.graph.transport);
+  // Writers first, so nothing a component publishes from start() is lost locally.
+  for (auto& inst : rt.instances) {
+    auto& ctx = *inst->context;
+    for (auto& o : ctx.outputs_) {
+      for (const auto& topic : o->topics_) {
+        const std::string type = o->raw_ ? ctx.topic_types_[topic] : o->type_name_;
+        o->writers_.push_back(rt.transport->create_writer(topic, type, rt.qos_for(topic)));
+      }
+    }
+  }
+  for (auto& inst : rt.instances) {
+    auto& ctx = *inst->context;
+    try {
+      inst->component->start();
+    } catch (const std::exception& e) {
+      ctx.logger_.error("start() failed: " + std::string(e.what()) + " (contained; the component gets no samples)");
+      continue;
+    }
+    ctx.executor_.start();
+    for (auto& i : ctx.inputs_) {
+      auto b = std::find_if(inst->config->inputs.begin(), inst->config->inputs.end(),
+                            [&](const PortBinding& pb) { return pb.port == i.port; });
+      for (const auto& topic : b->topics) {
+        const QosSpec q = rt.qos_for(topic);
+        const int lane = ctx.executor_.add_lane(q.keep_all ? SIZE_MAX : static_cast<std::size_t>(q.depth));
+        const std::string type = i.raw ? ctx.topic_types_[topic] : i.type_name;
+        ctx.readers_.push_back(
+            ctx.make_reader(topic, type, q, lane, i.handler, "input '" + i.port + "' (topic " + topic + ")"));
+      }
+    }
+  }
+}
+
+void Runtime::stop() {
+  Impl& rt = *impl_;
+  if (!rt.started || rt.stopped) return;
+  rt.stopped = true;
+  for (auto& inst : rt.instances) {
+    inst->context->readers_.clear();
+    inst->context->dynamic_readers_.clear();
+  }
+  for (auto& inst : rt.instances) inst->context->executor_.stop();
+  for (auto& inst : rt.instances) {
+    try {
+      inst->component->stop();
+    } catch (const std::exception& e) {
+      inst->context->logger_.error(std::string("stop() failed: ") + e.what());
+    }
+  }
+  rt.instances.clear();
+  rt.transport.reset();
+}
+
+std::string Runtime::run(const RunLimits& limits, const std::atomic<bool>& interrupted) {
+  Impl& rt = *impl_;
+  const auto begin = Clock::now();
+  for (;;) {
+    if (interrupted.load()) return "interrupted";
+    if (rt.shutdown_requested.load()) {
+      std::lock_guard<std::mutex> lock(rt.shutdown_mutex);
+      return rt.shutdown_reason;
+    }
+    if (limits.max_samples > 0 && rt.sink_samples.load() >= limits.max_samples) {
+      return "received " + std::to_string(rt.sink_samples.load()) + " samples (--max-samples)";
+    }
+    if (limits.duration_s > 0 &&
+        std::chrono::duration<double>(Clock::now() - begin).count() >= limits.duration_s) {
+      return "ran " + std::to_string(limits.duration_s) + " s (--duration)";
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+std::uint64_t Runtime::sink_samples() const { return impl_->sink_samples.load(); }
+
+std::vector<ComponentStats> Runtime::stats() const {
+  std::vector<ComponentStats> out;
+  for (const auto& inst : impl_->instances) {
+    ComponentStats s;
+    s.id = inst->config->id;
+    s.delivered = inst->context->delivered_.load();
+    s.dropped = inst->context->executor_.dropped();
+    s.errors = inst->context->executor_.errors();
+    out.push_back(s);
+  }
+  return out;
+}
+
+const Graph& Runtime::graph() const { return impl_->graph; }
+
+}  // namespace vacgrasp

@@ -1,0 +1,112 @@
+#include <iostream>
+#include <map>
+#include <set>
+
+#include <vacgrasp/runtime/graph.hpp>
+#include <vacgrasp/runtime/plugin_loader.hpp>
+
+#include "commands.hpp"
+
+namespace vacgrasp {
+namespace cli {
+
+int graph_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  std::string path;
+  bool dot = false;
+  for (const auto& a : args) {
+    if (a == "--dot") dot = true;
+    else if (a == "--help" || a == "-h") {
+      out << "usage: vacgrasp graph GRAPH.yaml [--dot]\n"
+             "  prints the components and the topics that connect them; --dot prints Graphviz\n"
+             "  (vacgrasp graph g.yaml --dot | dot -Tpng > g.png)\n";
+      return 0;
+    } else if (path.empty()) path = a;
+    else {
+      err << "vacgrasp graph: unexpected argument '" << a << "'\n";
+      return 2;
+    }
+  }
+  if (path.empty()) {
+    err << "usage: vacgrasp graph GRAPH.yaml [--dot]\n";
+    return 2;
+  }
+  Graph g;
+  try {
+    g = load_graph_file(path);
+  } catch (const ConfigError& e) {
+    err << e.what() << "\n";
+    return 3;
+  }
+  auto type_of = [&](const std::string& topic) {
+    const TopicConfig* t = g.find_topic(topic);
+    return t && !t->type_name.empty() ? t->type_name : std::string("(type from ports)");
+  };
+  if (dot) {
+    out << "digraph vacgrasp {\n  rankdir=LR;\n  node [fontname=\"Helvetica\"];\n";
+    std::set<std::string> topics;
+    for (const auto& c : g.components) {
+      out << "  \"" << c.id << "\" [shape=box, style=rounded, label=\"" << c.id << "\\n(" << c.plugin << ")\"];\n";
+      for (const auto& b : c.outputs) {
+        for (const auto& t : b.topics) {
+          topics.insert(t);
+          out << "  \"" << c.id << "\" -> \"topic:" << t << "\" [label=\"" << b.port << "\"];\n";
+        }
+      }
+      for (const auto& b : c.inputs) {
+        for (const auto& t : b.topics) {
+          topics.insert(t);
+          out << "  \"topic:" << t << "\" -> \"" << c.id << "\" [label=\"" << b.port << "\"];\n";
+        }
+      }
+    }
+    for (const auto& t : topics) {
+      out << "  \"topic:" << t << "\" [shape=ellipse, label=\"" << t << "\\n" << type_of(t) << "\"];\n";
+    }
+    out << "}\n";
+    return 0;
+  }
+  out << "graph " << path << "  (middleware " << g.transport.middleware << ", domain " << g.transport.domain_id
+      << ")\n";
+  for (const auto& c : g.components) {
+    out << "  " << c.id << " [" << c.plugin << "]\n";
+    for (const auto& b : c.inputs) {
+      for (const auto& t : b.topics) out << "    <- " << b.port << ": " << t << "  " << type_of(t) << "\n";
+    }
+    for (const auto& b : c.outputs) {
+      for (const auto& t : b.topics) out << "    -> " << b.port << ": " << t << "  " << type_of(t) << "\n";
+    }
+  }
+  // Topics nobody reads or nobody writes are worth a warning.
+  std::map<std::string, std::pair<int, int>> use;
+  for (const auto& c : g.components) {
+    for (const auto& b : c.outputs) for (const auto& t : b.topics) use[t].first++;
+    for (const auto& b : c.inputs) for (const auto& t : b.topics) use[t].second++;
+  }
+  for (const auto& [t, n] : use) {
+    if (n.first == 0) out << "  note: topic " << t << " has no writer in this graph (expected from outside?)\n";
+    if (n.second == 0) out << "  note: topic " << t << " has no reader in this graph\n";
+  }
+  return 0;
+}
+
+int plugins_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  PluginCatalog catalog(args);
+  for (const auto& name : catalog.available()) {
+    try {
+      auto lib = catalog.load(name);
+      out << name << "  " << lib->info().description << "\n    " << lib->path() << "\n";
+    } catch (const ConfigError& e) {
+      out << name << "  (cannot load: " << e.what() << ")\n";
+    }
+  }
+  if (catalog.available().empty()) {
+    err << "no plugins found; searched:";
+    for (const auto& d : catalog.search_dirs()) err << " " << d;
+    err << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace cli
+}  // namespace vacgrasp

@@ -1,0 +1,54 @@
+// vacgrasp: the one command-line entry point, in the habits of the ROS 2 CLI.
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+
+namespace {
+
+struct Verb {
+  const char* name;
+  const char* summary;
+  vacgrasp::cli::Command run;
+};
+
+const std::vector<Verb>& verbs() {
+  static const std::vector<Verb> table{
+      {"run", "run a graph (or part of it: --only) until stopped", vacgrasp::cli::run_command},
+      {"graph", "print or draw (--dot) the wiring of a graph file", vacgrasp::cli::graph_command},
+      {"topic", "list, echo or measure the rate of live topics", vacgrasp::cli::topic_command},
+      {"plugins", "list the component plugins the runtime can load", vacgrasp::cli::plugins_command},
+      VACGRASP_EXTRA_VERBS};
+  return table;
+}
+
+void usage(std::ostream& out) {
+  out << "usage: vacgrasp <command> [args]   (vacgrasp <command> --help for its options)\n\ncommands:\n";
+  for (const auto& v : verbs()) out << "  " << v.name << std::string(10 - std::strlen(v.name), ' ') << v.summary << "\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    usage(argc < 2 ? std::cerr : std::cout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string verb = argv[1];
+  std::vector<std::string> args(argv + 2, argv + argc);
+  for (const auto& v : verbs()) {
+    if (verb == v.name) {
+      try {
+        return v.run(args, std::cout, std::cerr);
+      } catch (const std::exception& e) {
+        std::cerr << "vacgrasp " << verb << ": " << e.what() << "\n";
+        return 1;
+      }
+    }
+  }
+  std::cerr << "vacgrasp: unknown command '" << verb << "'\n";
+  usage(std::cerr);
+  return 2;
+}

@@ -103,9 +103,8 @@ struct CameraPose {
 
   // Camera at eye, optical axis towards target, image "up" as close to world +Z
   // as possible (so a camera looking down at a table has the table's far edge at
-  // the top of the image). Throws std::invalid_argument when eye == target or
-  // the view is exactly vertical and no up direction is defined (then world +Y
-  // is image up).
+  // the top of the image); for a view straight down, world +Y is image up.
+  // Throws std::invalid_argument when eye == target.
   static CameraPose look_at(const Eigen::Vector3d& eye_world, const Eigen::Vector3d& target_world);
   // Camera at distance_m from target, raised elevation_deg above the table plane,
   // on the side given by azimuth_deg: azimuth 0 puts the camera on the world -Y

@@ -1,0 +1,9 @@
+add_executable(vacgrasp_synthetic_tests
+  synthetic_camera_test.cc
+  scene_file_test.cc)
+target_link_libraries(vacgrasp_synthetic_tests PRIVATE vacgrasp_synthetic GTest::gtest_main)
+target_compile_options(vacgrasp_synthetic_tests PRIVATE ${VACGRASP_WARNINGS})
+target_compile_definitions(vacgrasp_synthetic_tests PRIVATE
+  VACGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+include(GoogleTest)
+gtest_discover_tests(vacgrasp_synthetic_tests DISCOVERY_TIMEOUT 60)

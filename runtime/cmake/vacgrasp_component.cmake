@@ -1,9 +1,10 @@
-# vacgrasp_add_component(NAME <plugin> SOURCES <files...> [LIBS <targets...>])
+# vacgrasp_add_component(NAME <plugin> SOURCES <files...> [LIBS <targets...>] [TEST])
 # Builds the plugin library vacgrasp_plugin_<plugin>.so that `vacgrasp run`
 # loads by its plugin name. In the vacgrasp build tree it lands in the shared
-# plugin folder; elsewhere in the caller's build folder.
+# plugin folder; elsewhere in the caller's build folder. TEST plugins land in
+# <build>/test_plugins and are not installed.
 function(vacgrasp_add_component)
-  cmake_parse_arguments(ARG "" "NAME" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "TEST" "NAME" "SOURCES;LIBS" ${ARGN})
   if(NOT ARG_NAME OR NOT ARG_SOURCES)
     message(FATAL_ERROR "vacgrasp_add_component: NAME and SOURCES are required")
   endif()
@@ -17,8 +18,12 @@ function(vacgrasp_add_component)
   endif()
   target_compile_features(${target} PRIVATE cxx_std_17)
   if(DEFINED VACGRASP_PLUGIN_BUILD_DIR)
-    set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${VACGRASP_PLUGIN_BUILD_DIR})
     target_compile_options(${target} PRIVATE ${VACGRASP_WARNINGS})
-    install(TARGETS ${target} LIBRARY DESTINATION ${VACGRASP_PLUGIN_INSTALL_DIR})
+    if(ARG_TEST)
+      set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test_plugins)
+    else()
+      set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${VACGRASP_PLUGIN_BUILD_DIR})
+      install(TARGETS ${target} LIBRARY DESTINATION ${VACGRASP_PLUGIN_INSTALL_DIR})
+    endif()
   endif()
 endfunction()

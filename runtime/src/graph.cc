@@ -37,6 +37,13 @@ class Problems {
   std::vector<std::string> lines_;
 };
 
+// The scalar text at `key`, or "" when absent (a missing key of a const node
+// is invalid in yaml-cpp: only IsDefined() may be asked of it).
+std::string scalar_at(const YAML::Node& map, const char* key) {
+  const YAML::Node n = map[key];
+  return n.IsDefined() && n.IsScalar() ? n.Scalar() : std::string();
+}
+
 void check_keys(const YAML::Node& map, const std::set<std::string>& allowed, const std::string& what,
                 Problems& problems) {
   if (!map.IsMap()) return;
@@ -183,7 +190,7 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
       check_keys(t, {"name", "type", "qos"}, "topics[" + std::to_string(i) + "]", problems);
       TopicConfig tc;
       tc.location = at(source, t);
-      if (!t["name"].IsScalar() || t["name"].Scalar().empty()) {
+      if (scalar_at(t, "name").empty()) {
         problems.add(t, "topics[" + std::to_string(i) + "]: missing 'name'");
         continue;
       }
@@ -227,13 +234,13 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
     check_keys(c, {"id", "plugin", "params", "inputs", "outputs", "description"}, where, problems);
     ComponentConfig cc;
     cc.location = at(source, c);
-    if (!c["id"].IsScalar() || c["id"].Scalar().empty()) {
+    if (scalar_at(c, "id").empty()) {
       problems.add(c, where + ": missing 'id' (a unique name for this component)");
       continue;
     }
     cc.id = c["id"].Scalar();
     if (!ids.insert(cc.id).second) problems.add(c["id"], "duplicate component id '" + cc.id + "'");
-    if (!c["plugin"].IsScalar() || c["plugin"].Scalar().empty()) {
+    if (scalar_at(c, "plugin").empty()) {
       problems.add(c, "component '" + cc.id + "': missing 'plugin' (the component library to load)");
       continue;
     }

@@ -85,7 +85,7 @@ Params Params::from_yaml_text(const std::string& yaml_text, const std::string& s
     throw ConfigError(mark_text(source, node.Mark()) + ": " + owner + ": expected a map of parameters, got " +
                       describe_value(node));
   }
-  p.impl_->node = node;
+  p.impl_->node.reset(node);
   return p;
 }
 
@@ -266,7 +266,7 @@ Params Params::child(const std::string& name) const {
   if (f.IsDefined() && !n.IsMap()) fail(name, "expected a map, got " + describe_value(n));
   auto impl = std::make_shared<Impl>(*impl_);
   impl->prefix = path;
-  impl->node = f.IsDefined() ? n : YAML::Node(YAML::NodeType::Map);
+  impl->node.reset(f.IsDefined() ? n : YAML::Node(YAML::NodeType::Map));
   return Params(impl);
 }
 
@@ -282,7 +282,7 @@ std::vector<Params> Params::children(const std::string& name) const {
     if (!n[i].IsMap()) fail(name, "element " + std::to_string(i) + ": expected a map, got " + describe_value(n[i]));
     auto impl = std::make_shared<Impl>(*impl_);
     impl->prefix = path + "[" + std::to_string(i) + "]";
-    impl->node = n[i];
+    impl->node.reset(n[i]);
     impl_->entered_keys->insert(impl->prefix);
     out.push_back(Params(impl));
   }
@@ -331,7 +331,7 @@ void Params::set_from_text(const std::string& dotted_name, const std::string& ya
   } catch (const YAML::Exception& e) {
     throw ConfigError(impl_->owner + ": " + dotted_name + ": cannot parse value '" + yaml_value + "': " + e.msg);
   }
-  if (!impl_->node.IsMap()) impl_->node = YAML::Node(YAML::NodeType::Map);
+  if (!impl_->node.IsMap()) impl_->node.reset(YAML::Node(YAML::NodeType::Map));
   YAML::Node cursor = impl_->node;
   std::string rest = dotted_name;
   for (;;) {
@@ -360,7 +360,7 @@ std::string Params::to_yaml() const {
 Params make_params_from_node(const YAML::Node& node, const std::string& source, const std::string& owner) {
   Params p(owner);
   p.impl_->source = source;
-  p.impl_->node = node.IsDefined() && !node.IsNull() ? node : YAML::Node(YAML::NodeType::Map);
+  p.impl_->node.reset(node.IsDefined() && !node.IsNull() ? node : YAML::Node(YAML::NodeType::Map));
   if (!p.impl_->node.IsMap()) {
     throw ConfigError(mark_text(source, node.Mark()) + ": " + owner + ": params: expected a map, got " +
                       describe_value(node));

@@ -1,0 +1,24 @@
+add_subdirectory(plugins)
+
+set(runtime_test_defs
+  VACGRASP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
+  VACGRASP_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test_plugins"
+  VACGRASP_EXE="$<TARGET_FILE:vacgrasp>"
+  VACGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test_tmp)
+
+include(GoogleTest)
+function(vacgrasp_runtime_test name)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE vacgrasp_runtime GTest::gtest_main ${ARGN})
+  target_compile_definitions(${name} PRIVATE ${runtime_test_defs})
+  target_compile_options(${name} PRIVATE ${VACGRASP_WARNINGS})
+  add_dependencies(${name} vacgrasp vacgrasp_plugin_test_source vacgrasp_plugin_test_relay
+    vacgrasp_plugin_test_sink vacgrasp_plugin_test_bad_abi)
+  gtest_discover_tests(${name} PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 30)
+endfunction()
+
+vacgrasp_runtime_test(params_test)
+vacgrasp_runtime_test(graph_test)
+vacgrasp_runtime_test(runtime_test)
+vacgrasp_runtime_test(multiprocess_test)

@@ -1,0 +1,94 @@
+#include <gtest/gtest.h>
+
+#include <vacgrasp/runtime/graph.hpp>
+
+using vacgrasp::ConfigError;
+using vacgrasp::load_graph_text;
+
+namespace {
+
+std::string error_of(const std::string& yaml) {
+  try {
+    load_graph_text(yaml, "g.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(GraphFile, ParsesTopicsQosPortsAndDds) {
+  const auto g = load_graph_text(
+      "dds: {domain_id: 12, interfaces: [127.0.0.1]}\n"
+      "topics:\n"
+      "  - {name: /cloud, type: PointCloud, qos: {reliability: best_effort, depth: 3}}\n"
+      "  - {name: /grasps, type: vg::GraspCommand, qos: {durability: transient_local, history: keep_all}}\n"
+      "components:\n"
+      "  - id: cam\n"
+      "    plugin: file_sensor\n"
+      "    params: {path: a.pcd}\n"
+      "    outputs: {cloud: /cloud}\n"
+      "  - id: rec\n"
+      "    plugin: recorder\n"
+      "    inputs: {topics: [/cloud, /grasps]}\n",
+      "g.yaml");
+  EXPECT_EQ(g.transport.domain_id, 12);
+  EXPECT_EQ(g.transport.interfaces, std::vector<std::string>{"127.0.0.1"});
+  ASSERT_EQ(g.topics.size(), 2u);
+  EXPECT_EQ(g.topics[0].type_name, "vg::PointCloud");
+  EXPECT_FALSE(g.topics[0].qos.reliable);
+  EXPECT_EQ(g.topics[0].qos.depth, 3);
+  EXPECT_TRUE(g.topics[1].qos.transient_local);
+  EXPECT_TRUE(g.topics[1].qos.keep_all);
+  ASSERT_EQ(g.components.size(), 2u);
+  EXPECT_EQ(g.components[0].outputs[0].port, "cloud");
+  EXPECT_EQ(g.components[1].inputs[0].topics, (std::vector<std::string>{"/cloud", "/grasps"}));
+  EXPECT_EQ(g.components[0].params.require_string("path"), "a.pcd");
+}
+
+TEST(GraphFile, DuplicateComponentIdIsLocated) {
+  EXPECT_EQ(error_of("components:\n  - {id: a, plugin: x}\n  - {id: a, plugin: y}\n"),
+            "g.yaml:3:10: duplicate component id 'a'");
+}
+
+TEST(GraphFile, UnknownFieldListsTheKnownOnes) {
+  const auto e = error_of("components:\n  - {id: a, plugin: x, parmas: {}}\n");
+  EXPECT_NE(e.find("g.yaml:2:"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown field 'parmas'"), std::string::npos) << e;
+  EXPECT_NE(e.find("params"), std::string::npos) << e;
+}
+
+TEST(GraphFile, UnknownTopicTypeListsKnownTypes) {
+  const auto e = error_of("topics:\n  - {name: /a, type: Cloud}\ncomponents:\n  - {id: a, plugin: x}\n");
+  EXPECT_NE(e.find("g.yaml:2:"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown type 'Cloud'"), std::string::npos) << e;
+  EXPECT_NE(e.find("vg::PointCloud"), std::string::npos) << e;
+}
+
+TEST(GraphFile, BadQosValueNamesTheChoices) {
+  const auto e = error_of("topics:\n  - {name: /a, qos: {reliability: sometimes}}\ncomponents:\n  - {id: a, plugin: x}\n");
+  EXPECT_NE(e.find("reliability: expected one of reliable, best_effort, got 'sometimes'"), std::string::npos) << e;
+  EXPECT_NE(e.find("g.yaml:2:"), std::string::npos) << e;
+}
+
+TEST(GraphFile, MissingPluginAndMissingComponentsAreReported) {
+  EXPECT_NE(error_of("components:\n  - {id: a}\n").find("component 'a': missing 'plugin'"), std::string::npos);
+  EXPECT_NE(error_of("topics: []\n").find("components: expected a non-empty list"), std::string::npos);
+}
+
+TEST(GraphFile, EveryProblemIsReportedInOneGo) {
+  const auto e = error_of(
+      "dds: {domain_id: 999}\n"
+      "components:\n"
+      "  - {id: a, plugin: x}\n"
+      "  - {id: a, plugin: x}\n");
+  EXPECT_NE(e.find("domain_id: expected >= 0 and <= 232, got 999"), std::string::npos) << e;
+  EXPECT_NE(e.find("duplicate component id 'a'"), std::string::npos) << e;
+}
+
+TEST(GraphFile, InvalidYamlNamesTheLine) {
+  const auto e = error_of("components:\n  - {id: a, plugin: x\n");
+  EXPECT_EQ(e.rfind("g.yaml:", 0), 0u) << e;
+  EXPECT_NE(e.find("invalid YAML"), std::string::npos) << e;
+}
+
+}  // namespace

@@ -1,0 +1,97 @@
+#include <gtest/gtest.h>
+
+#include <vacgrasp/params.hpp>
+
+using vacgrasp::Bounds;
+using vacgrasp::ConfigError;
+using vacgrasp::Params;
+
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+const char* kYaml =
+    "leaf_size_m: -1\n"
+    "name: seg\n"
+    "crop: [1, 2, 3]\n"
+    "nested:\n"
+    "  a: 1\n"
+    "  b: 2\n"
+    "levels:\n"
+    "  - {name: I, force_n: 4}\n"
+    "flag: maybe\n";
+
+TEST(Params, OutOfBoundsValueNamesFileLineFieldAndValue) {
+  Params p = Params::from_yaml_text(kYaml, "seg.yaml", "component 'seg'");
+  EXPECT_EQ(error_of([&] { p.get_double("leaf_size_m", 0.005, Bounds::positive()); }),
+            "seg.yaml:1:14: component 'seg': leaf_size_m: expected > 0, got -1");
+}
+
+TEST(Params, DefaultAppliesWhenKeyAbsentAndIsStillChecked) {
+  Params p = Params::from_yaml_text(kYaml, "seg.yaml", "component 'seg'");
+  EXPECT_DOUBLE_EQ(p.get_double("absent_m", 0.25, Bounds::positive()), 0.25);
+  EXPECT_NE(error_of([&] { p.get_double("absent2_m", -3, Bounds::positive()); }).find("expected > 0, got -3"),
+            std::string::npos);
+}
+
+TEST(Params, WrongTypeIsReported) {
+  Params p = Params::from_yaml_text(kYaml, "seg.yaml", "component 'seg'");
+  EXPECT_EQ(error_of([&] { p.get_double("name", 1.0); }), "seg.yaml:2:7: component 'seg': name: expected a number, got 'seg'");
+  EXPECT_EQ(error_of([&] { p.get_bool("flag", false); }),
+            "seg.yaml:9:7: component 'seg': flag: expected true or false, got 'maybe'");
+  EXPECT_NE(error_of([&] { p.get_double("crop", 1.0); }).find("expected a number, got a list"), std::string::npos);
+}
+
+TEST(Params, MissingRequiredParameterIsNamed) {
+  Params p = Params::from_yaml_text(kYaml, "seg.yaml", "component 'seg'");
+  EXPECT_NE(error_of([&] { p.require_string("path"); }).find("missing required parameter 'path'"), std::string::npos);
+}
+
+TEST(Params, ListLengthAndChoicesAreChecked) {
+  Params p = Params::from_yaml_text(kYaml, "seg.yaml", "component 'seg'");
+  EXPECT_NE(error_of([&] { p.get_doubles("crop", {}, 2); }).find("crop: expected 2 numbers, got 3"), std::string::npos);
+  EXPECT_EQ(p.get_doubles("crop", {}, 3), (std::vector<double>{1, 2, 3}));
+  EXPECT_NE(error_of([&] { p.get_string("name", "", {"a", "b"}); }).find("expected one of a, b, got 'seg'"),
+            std::string::npos);
+}
+
+TEST(Params, UnreadKeysAreReportedIncludingNestedOnes) {
+  Params p = Params::from_yaml_text(kYaml, "seg.yaml", "component 'seg'");
+  p.get_double("leaf_size_m", 1.0);
+  p.child("nested").get_int("a", 0);
+  for (auto& l : p.children("levels")) l.get_string("name", "");
+  const auto unread = p.unread_keys();
+  EXPECT_EQ(unread, (std::vector<std::string>{"name", "crop", "nested.b", "levels[0].force_n", "flag"}));
+}
+
+TEST(Params, NestedErrorsCarryTheDottedPath) {
+  Params p = Params::from_yaml_text(kYaml, "seg.yaml", "component 'seg'");
+  auto levels = p.children("levels");
+  ASSERT_EQ(levels.size(), 1u);
+  EXPECT_NE(error_of([&] { levels[0].get_double("force_n", 0, Bounds::at_least(10)); })
+                .find("levels[0].force_n: expected >= 10, got 4"),
+            std::string::npos);
+}
+
+TEST(Params, CommandLineOverridesReplaceValues) {
+  Params p = Params::from_yaml_text(kYaml, "seg.yaml", "component 'seg'");
+  p.set_from_text("leaf_size_m", "0.01");
+  p.set_from_text("nested.c", "[1, 2]");
+  EXPECT_DOUBLE_EQ(p.get_double("leaf_size_m", 0, Bounds::positive()), 0.01);
+  EXPECT_EQ(p.child("nested").get_doubles("c", {}), (std::vector<double>{1, 2}));
+}
+
+TEST(Params, InvalidYamlReportsTheLine) {
+  const std::string e = error_of([] { Params::from_yaml_text("a: 1\nb: [1, 2\n", "x.yaml", "test"); });
+  EXPECT_NE(e.find("x.yaml:"), std::string::npos);
+  EXPECT_NE(e.find("invalid YAML"), std::string::npos);
+}
+
+}  // namespace

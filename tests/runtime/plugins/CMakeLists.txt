@@ -1,0 +1,3 @@
+foreach(p test_source test_relay test_sink test_bad_abi)
+  vacgrasp_add_component(NAME ${p} SOURCES ${p}.cc TEST)
+endforeach()

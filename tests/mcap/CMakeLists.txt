@@ -1,0 +1,30 @@
+# Tests of libs/mcap (no DDS): round trip, indexes, split, recovery, errors,
+# IDL/CDR decoding, bag commands, and the reference-reader (npm) check.
+add_executable(vacgrasp_mcap_tests
+  mcap_roundtrip_test.cc
+  mcap_recover_test.cc
+  cdr_idl_test.cc
+  bag_command_test.cc
+)
+target_link_libraries(vacgrasp_mcap_tests PRIVATE vacgrasp_mcap GTest::gtest_main Threads::Threads)
+target_compile_definitions(vacgrasp_mcap_tests PRIVATE VACGRASP_IDL_DIR="${CMAKE_SOURCE_DIR}/idl")
+target_compile_options(vacgrasp_mcap_tests PRIVATE ${VACGRASP_WARNINGS})
+if(TARGET vacgrasp_msgs)
+  # Known bytes from the fastddsgen classes (the lead's codec), when it exists.
+  target_sources(vacgrasp_mcap_tests PRIVATE cdr_fastcdr_test.cc)
+  target_link_libraries(vacgrasp_mcap_tests PRIVATE vacgrasp_msgs)
+endif()
+include(GoogleTest)
+gtest_discover_tests(vacgrasp_mcap_tests DISCOVERY_TIMEOUT 30)
+
+# Independence: @mcap/core + @foxglove/omgidl-serialization read our files.
+add_executable(vacgrasp_mcap_js_fixture js_fixture_main.cc)
+target_link_libraries(vacgrasp_mcap_js_fixture PRIVATE vacgrasp_mcap)
+target_compile_definitions(vacgrasp_mcap_js_fixture PRIVATE VACGRASP_IDL_DIR="${CMAKE_SOURCE_DIR}/idl")
+target_compile_options(vacgrasp_mcap_js_fixture PRIVATE ${VACGRASP_WARNINGS})
+find_program(VACGRASP_NODE node)
+find_program(VACGRASP_NPM npm)
+add_test(NAME McapFilesReadByReferenceTypeScriptReader
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/js/run_reference_check.sh
+          $<TARGET_FILE:vacgrasp_mcap_js_fixture> ${CMAKE_CURRENT_SOURCE_DIR}/js ${CMAKE_CURRENT_BINARY_DIR}/js)
+set_tests_properties(McapFilesReadByReferenceTypeScriptReader PROPERTIES TIMEOUT 240)

@@ -391,8 +391,10 @@ RayHit cast(const std::vector<Primitive>& prims, const Eigen::Vector3d& o, const
 
 // True when the segment start + s d, s in (0, 1), hits any primitive.
 bool shadowed(const std::vector<Primitive>& prims, const Eigen::Vector3d& start, const Eigen::Vector3d& d, int u,
-              int v, bool row_culling, bool projector_right) {
+              int v, bool row_culling, bool projector_right, bool objects_only) {
   for (const Primitive& p : prims) {
+    // Only objects rise above the table: the table and the floor can shadow the floor alone.
+    if (objects_only && p.label < 0) continue;
     if (row_culling && p.bounded) {
       if (v < p.v_min || v > p.v_max) continue;
       if (projector_right ? u > p.u_max : u < p.u_min) continue;
@@ -753,10 +755,15 @@ Frame render(const Scene& scene, std::uint64_t seed, std::uint64_t frame_index) 
         const Eigen::Vector3d to_projector = projector - point;
         if (normal.dot(to_projector) <= 0.0) continue;  // surface faces away from the projector
         const Eigen::Vector3d start = point + 1e-6 * normal;
-        if (shadowed(prims, start, projector - start, u, v, projector_on_x_axis, projector.x() > 0.0)) continue;
+        if (shadowed(prims, start, projector - start, u, v, projector_on_x_axis, projector.x() > 0.0,
+                     hit.label != kLabelFloor))
+          continue;
       }
       if (z < noise.min_depth_m || z > noise.max_depth_m) continue;
-      if (noise.grazing_dropout && rng.uniform() < noise.dropout_probability(incidence)) continue;
+      if (noise.grazing_dropout) {
+        const double p_drop = noise.dropout_probability(incidence);
+        if (p_drop > 0.0 && rng.uniform() < p_drop) continue;
+      }
       if (noise.random_dropout_probability > 0.0 && rng.uniform() < noise.random_dropout_probability) continue;
       if (noise.axial_noise) z += noise.axial_sigma_m(z, incidence) * rng.normal();
       if (noise.quantize_disparity) {

@@ -1,0 +1,250 @@
+// Reproduces the paper's Table I (position error of the SCS origin) on synthetic
+// scenes of its five objects at its rotations, over several noise seeds and
+// camera distances, with the project's perception (perceive()).
+//
+//   vacgrasp_bench_accuracy [--scenes DIR] [--seeds N] [--distances 0.6,0.7,...]
+//                           [--elevation-deg 50] [--lateral-px 0] [--verbose]
+//
+// Errors are measured in the TRUE SCS axes (x along the object's major axis,
+// y minor, z the top normal = height), the frame in which the paper's X/Y/Z
+// grasp-position errors are meaningful; medians over seeds x distances.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "vacgrasp/perception/perception.hpp"
+#include "vacgrasp/synthetic/synthetic_camera.hpp"
+
+namespace vs = vacgrasp::synthetic;
+namespace vp = vacgrasp::perception;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct PaperRow {
+  const char* scene;
+  const char* label;
+  double x_mm, y_mm, z_mm;
+};
+
+// Table I of the paper.
+const PaperRow kPaper[] = {
+    {"board_box_0deg", "Board box 0", 3.5, 2.4, 1.3},       {"board_box_45deg", "Board box 45", 1.9, 4.8, 2.4},
+    {"rolling_pin_0deg", "Rolling pin 0", 4.2, 1.1, 2.2},   {"rolling_pin_45deg", "Rolling pin 45", 3.3, 3.6, 1.8},
+    {"pvc_pipe_0deg", "PVC pipe 0", 7.2, 1.8, 20.6},        {"pvc_pipe_45deg", "PVC pipe 45", 10.2, 10.4, 20.5},
+    {"wood_stick_0deg", "Wood stick 0", 4.1, 1.1, 1.9},     {"wood_stick_30deg", "Wood stick 30", 3.8, 1.9, 1.1},
+    {"plastic_bottle_0deg", "Plastic bottle 0", 5.3, 2.2, 2.1},
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(q * v.size())) - 1);
+  return v[i];
+}
+
+std::vector<double> parse_list(const std::string& s) {
+  std::vector<double> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(std::stod(item));
+  return out;
+}
+
+struct Samples {
+  std::vector<double> ex, ey, ez, normal_deg, mass_pct, axis_deg, render_ms, perceive_ms;
+  int frames = 0, found = 0;
+  bool hollow = false;
+  double true_mass = 0.0;
+  std::vector<std::string> failures;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scene_dir = std::string(VACGRASP_SOURCE_DIR) + "/config/scenes";
+  int seeds = 5;
+  std::vector<double> distances = {0.6, 0.7, 0.8, 0.9, 1.0};
+  double elevation_deg = 50.0;
+  double lateral_px = 0.0;
+  bool verbose = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--scenes") scene_dir = next();
+    else if (a == "--seeds") seeds = std::stoi(next());
+    else if (a == "--distances") distances = parse_list(next());
+    else if (a == "--elevation-deg") elevation_deg = std::stod(next());
+    else if (a == "--lateral-px") lateral_px = std::stod(next());
+    else if (a == "--verbose") verbose = true;
+    else {
+      std::fprintf(stderr,
+                   "usage: %s [--scenes DIR] [--seeds N] [--distances a,b,..] [--elevation-deg E] "
+                   "[--lateral-px S] [--verbose]\n",
+                   argv[0]);
+      return 2;
+    }
+  }
+  if (seeds < 1 || distances.empty()) {
+    std::fprintf(stderr, "--seeds must be >= 1 and --distances non-empty\n");
+    return 2;
+  }
+
+  std::printf("Perception accuracy on synthetic Table I scenes: %d seeds x %zu distances (", seeds, distances.size());
+  for (std::size_t i = 0; i < distances.size(); ++i) std::printf("%s%.2f", i ? "," : "", distances[i]);
+  std::printf(" m camera to SCS origin), elevation %.0f deg, Kinect noise model%s\n", elevation_deg,
+              lateral_px > 0 ? " + lateral jitter" : "");
+
+  std::map<std::string, Samples> results;
+  for (const PaperRow& row : kPaper) {
+    const std::string path = scene_dir + "/" + row.scene + ".yaml";
+    vs::Scene scene;
+    try {
+      scene = vs::load_scene(path);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 1;
+    }
+    scene.noise.lateral_sigma_px = lateral_px;
+    const vs::SceneObject& obj = scene.objects.at(0);
+    Samples& s = results[row.scene];
+    const vs::SceneTruth truth0 = vs::compute_truth(scene);
+    s.hollow = truth0.objects[0].hollow;
+    s.true_mass = truth0.objects[0].mass_kg;
+
+    vp::PerceptionConfig config;
+    // The material as an operator would declare it in config: density, and for the
+    // board box and the pipe hollow with the wall thickness.
+    vp::Material mat;
+    mat.name = obj.material.name;
+    mat.density_kg_m3 = obj.material.density_kg_m3;
+    mat.hollow = truth0.objects[0].hollow;
+    mat.wall_thickness_m = obj.type == vs::ObjectType::kHollowPipe ? obj.pipe_wall_m : obj.material.wall_thickness_m;
+    config.estimator.materials = {{mat.name, mat}};
+    config.estimator.default_material = mat.name;
+
+    for (double distance : distances) {
+      // Orbit around the true SCS origin (in world: the object's top).
+      const Eigen::Vector3d target_world = truth0.T_world_camera * truth0.objects[0].scs_origin_ccs;
+      scene.camera = vs::CameraPose::orbit(target_world, distance, elevation_deg, 0.0);
+      for (int seed = 1; seed <= seeds; ++seed) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const vs::Frame frame = vs::render(scene, static_cast<std::uint64_t>(seed));
+        const auto t1 = std::chrono::steady_clock::now();
+        vp::Cloud cloud;
+        cloud.xyz = frame.xyz;
+        cloud.width = static_cast<std::uint32_t>(frame.width());
+        cloud.height = static_cast<std::uint32_t>(frame.height());
+        cloud.intrinsics = {frame.intrinsics.fx, frame.intrinsics.fy, frame.intrinsics.cx, frame.intrinsics.cy};
+        const vp::SceneEstimate est = vp::perceive(cloud.view(), config);
+        const auto t2 = std::chrono::steady_clock::now();
+        s.render_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        s.perceive_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+        ++s.frames;
+        const vs::ObjectTruth& t = frame.truth.objects[0];
+        // The estimate nearest to the true top midpoint, within 10 cm.
+        const vp::ObjectEstimate* best = nullptr;
+        double best_d = 0.10;
+        for (const auto& o : est.objects) {
+          const double d = (o.scs_in_ccs.position - t.scs_origin_ccs).norm();
+          if (d < best_d) {
+            best_d = d;
+            best = &o;
+          }
+        }
+        if (!best) {
+          std::ostringstream os;
+          os << "d=" << distance << " seed=" << seed << ": not found (" << est.objects.size()
+             << " objects, status '" << est.status << "')";
+          s.failures.push_back(os.str());
+          continue;
+        }
+        ++s.found;
+        const Eigen::Vector3d err_ccs = best->scs_in_ccs.position - t.scs_origin_ccs;
+        const Eigen::Vector3d err_scs = t.T_ccs_scs.linear().transpose() * err_ccs;
+        s.ex.push_back(std::abs(err_scs.x()) * 1000);
+        s.ey.push_back(std::abs(err_scs.y()) * 1000);
+        s.ez.push_back(std::abs(err_scs.z()) * 1000);
+        const Eigen::Vector3d n_est = best->scs_in_ccs.rotation.col(2);
+        s.normal_deg.push_back(std::acos(std::min(1.0, std::abs(n_est.dot(t.scs_z_ccs)))) * 180 / kPi);
+        const Eigen::Vector3d x_est = best->scs_in_ccs.rotation.col(0);
+        s.axis_deg.push_back(std::acos(std::min(1.0, std::abs(x_est.dot(t.scs_x_ccs)))) * 180 / kPi);
+        s.mass_pct.push_back(100.0 * (best->mass_kg - t.mass_kg) / t.mass_kg);
+        if (verbose) {
+          std::printf("  %-20s d=%.2f seed=%d err_scs_mm=(%+.1f %+.1f %+.1f) n=%.2f deg axis=%.1f deg mass %.3f/%.3f kg (%s) pts=%u\n",
+                      row.scene, distance, seed, err_scs.x() * 1000, err_scs.y() * 1000, err_scs.z() * 1000,
+                      s.normal_deg.back(), s.axis_deg.back(), best->mass_kg, t.mass_kg,
+                      vp::to_string(best->mass_source), best->point_count);
+        }
+      }
+    }
+  }
+
+  std::printf("\n%-17s | %-17s | %-24s | %-6s | %-6s | %-16s | %-5s | %s\n", "object rot(deg)", "paper X/Y/Z mm",
+              "ours median X/Y/Z mm", "p90 mm", "n deg", "mass err % (med)", "found", "target");
+  std::printf("%s\n", std::string(130, '-').c_str());
+  int failed_targets = 0;
+  for (const PaperRow& row : kPaper) {
+    const Samples& s = results[row.scene];
+    const double mx = median(s.ex), my = median(s.ey), mz = median(s.ez);
+    std::vector<double> norms;
+    for (std::size_t i = 0; i < s.ex.size(); ++i)
+      norms.push_back(std::sqrt(s.ex[i] * s.ex[i] + s.ey[i] * s.ey[i] + s.ez[i] * s.ez[i]));
+    std::vector<double> abs_mass;
+    for (double m : s.mass_pct) abs_mass.push_back(std::abs(m));
+    const double mass_med = median(s.mass_pct), mass_abs_med = median(abs_mass);
+    const double n_med = median(s.normal_deg);
+    const double mass_tol = s.hollow ? 15.0 : 5.0;
+    std::string verdict;
+    if (s.found < s.frames) verdict += "missed " + std::to_string(s.frames - s.found) + " ";
+    if (!(mx <= 2.0)) verdict += "X ";
+    if (!(my <= 2.0)) verdict += "Y ";
+    if (!(mz <= 2.0)) verdict += "Z ";
+    if (!(n_med <= 1.0)) verdict += "normal ";
+    if (!(mass_abs_med <= mass_tol)) verdict += "mass ";
+    if (verdict.empty()) verdict = "PASS";
+    else {
+      verdict = "FAIL: " + verdict;
+      ++failed_targets;
+    }
+    char paper[64], ours[64], mass[64];
+    std::snprintf(paper, sizeof paper, "%4.1f %4.1f %4.1f", row.x_mm, row.y_mm, row.z_mm);
+    std::snprintf(ours, sizeof ours, "%5.2f %5.2f %5.2f", mx, my, mz);
+    std::snprintf(mass, sizeof mass, "%+6.1f (%s<=%2.0f)", mass_med, s.hollow ? "hollow " : "solid ", mass_tol);
+    std::printf("%-17s | %-17s | %-24s | %6.2f | %6.2f | %-16s | %2d/%-2d | %s\n", row.label, paper, ours,
+                percentile(norms, 0.9), n_med, mass, s.found, s.frames, verdict.c_str());
+  }
+  std::vector<double> render_all, perceive_all;
+  for (const auto& kv : results) {
+    render_all.insert(render_all.end(), kv.second.render_ms.begin(), kv.second.render_ms.end());
+    perceive_all.insert(perceive_all.end(), kv.second.perceive_ms.begin(), kv.second.perceive_ms.end());
+  }
+  std::printf("\nmedian render %.1f ms/frame, median perceive %.1f ms/frame (wall clock, shared machine)\n",
+              median(render_all), median(perceive_all));
+  for (const auto& kv : results)
+    for (std::size_t i = 0; i < std::min<std::size_t>(3, kv.second.failures.size()); ++i)
+      std::printf("  %s: %s\n", kv.first.c_str(), kv.second.failures[i].c_str());
+  std::printf("targets: median |error| <= 2 mm per axis, normal <= 1 deg, mass <= 5 %% solid / 15 %% hollow: %d of %zu rows fail\n",
+              failed_targets, sizeof kPaper / sizeof kPaper[0]);
+  return 0;
+}

@@ -22,6 +22,9 @@ include(CTest)
 set(VACGRASP_PLUGIN_BUILD_DIR ${CMAKE_BINARY_DIR}/plugins)
 set(VACGRASP_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/vacgrasp/plugins)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# Installed binaries find our libraries relative to themselves: bin/ -> lib/,
+# lib/vacgrasp/plugins/ -> lib/.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR};$ORIGIN/../..")
 
 # Our own code is warning-clean; third-party headers are included as SYSTEM.
 set(VACGRASP_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)

@@ -51,7 +51,7 @@ target_include_directories(vacgrasp_msgs PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/runtime/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(vacgrasp_msgs PUBLIC fastcdr)
-set_target_properties(vacgrasp_msgs PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+set_target_properties(vacgrasp_msgs PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 EXPORT_NAME msgs)
 
 install(TARGETS vacgrasp_msgs EXPORT vacgrasp-targets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES ${gen_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vacgrasp/generated)

@@ -8,7 +8,7 @@ target_include_directories(vacgrasp_sdk PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(vacgrasp_sdk PUBLIC vacgrasp_msgs PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(vacgrasp_sdk PRIVATE ${VACGRASP_WARNINGS})
-set_target_properties(vacgrasp_sdk PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+set_target_properties(vacgrasp_sdk PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 EXPORT_NAME sdk)
 
 add_library(vacgrasp_runtime SHARED
   src/graph.cc
@@ -22,7 +22,7 @@ target_compile_options(vacgrasp_runtime PRIVATE ${VACGRASP_WARNINGS})
 target_compile_definitions(vacgrasp_runtime PRIVATE
   VACGRASP_BUILD_PLUGIN_DIR="${VACGRASP_PLUGIN_BUILD_DIR}"
   VACGRASP_INSTALL_PLUGIN_DIR="${VACGRASP_PLUGIN_INSTALL_DIR}")
-set_target_properties(vacgrasp_runtime PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+set_target_properties(vacgrasp_runtime PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 EXPORT_NAME runtime)
 
 # vacgrasp_add_component(NAME file_sensor SOURCES a.cc b.cc [LIBS lib...])
 # Builds plugin `NAME` as vacgrasp_plugin_NAME.so into the build tree's plugin

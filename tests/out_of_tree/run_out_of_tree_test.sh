@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs vacgrasp into a private prefix, builds an out-of-tree component with
+# find_package(vacgrasp), and runs it from the INSTALLED runtime next to an
+# installed plugin. Usage: run_out_of_tree_test.sh BUILD_DIR SOURCE_DIR WORK_DIR
+set -euo pipefail
+build_dir=$1; source_dir=$2; work=$3
+rm -rf "$work"; mkdir -p "$work"
+prefix="$work/prefix"
+cmake --install "$build_dir" --prefix "$prefix" > "$work/install.log"
+cmake -S "$source_dir/tests/out_of_tree/example" -B "$work/build" -G Ninja \
+  -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release > "$work/configure.log"
+cmake --build "$work/build" > "$work/build.log"
+test -f "$work/build/vacgrasp_plugin_example_ticker.so"
+cat > "$work/graph.yaml" <<YAML
+dds: {domain_id: 131, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}
+plugin_path: [build]
+components:
+  - {id: ticker, plugin: example_ticker, params: {height_m: 0.75}, outputs: {cloud: /ticks}}
+  - {id: printer, plugin: console_printer, params: {format: json}, inputs: {in: /ticks}}
+YAML
+out=$("$prefix/bin/vacgrasp" run "$work/graph.yaml" --max-samples 3 --duration 20 2>&1)
+echo "$out"
+echo "$out" | grep -q '"xyz":\[0.0,0.0,0.75\]' || { echo "FAIL: the installed runtime did not run the out-of-tree plugin"; exit 1; }
+echo "$out" | grep -q 'received 3 samples' || { echo "FAIL: fewer than 3 samples"; exit 1; }
+# The installed runtime lists both the installed and the out-of-tree plugins.
+plugins=$("$prefix/bin/vacgrasp" plugins "$work/build")
+echo "$plugins" | grep -q '^example_ticker' || { echo "FAIL: example_ticker not listed"; exit 1; }
+echo "$plugins" | grep -q "^console_printer" || { echo "FAIL: console_printer not listed"; exit 1; }
+echo "$plugins" | grep "console_printer" -A1 | grep -q "$prefix" || { echo "FAIL: console_printer not loaded from the prefix"; exit 1; }
+echo "out-of-tree component: OK"

@@ -88,11 +88,13 @@ struct SegmenterConfig {
   Eigen::Vector3d up_direction_ccs{0.0, -0.70710678, -0.70710678};
   double up_tolerance_deg = 60.0;        // default 60
   // Several planes are extracted (largest first); the TABLE is the candidate
-  // nearest to the camera among those of at least min_table_area_m2, so a floor
-  // beyond the table (often larger than it) and a wall behind lose. A box top
-  // is smaller than min_table_area_m2 and cannot be chosen.
+  // NEAREST TO THE CAMERA among the large ones: at least min_table_area_m2 and
+  // at least min_table_fraction of the points of the largest candidate. A floor
+  // beyond the table (often holding more points) and a wall behind are farther
+  // and lose; a box or laptop top is too small to count.
   int max_plane_candidates = 3;          // default 3
   double min_table_area_m2 = 0.04;       // default 0.04 (20 x 20 cm)
+  double min_table_fraction = 0.2;       // default 0.2
 
   // Objects: points more than min_object_height_m above the table, below max_object_height_m.
   double min_object_height_m = 0.012;    // default 0.012 (above the table noise band)
@@ -103,13 +105,12 @@ struct SegmenterConfig {
   int cluster_min_points = 50;           // after down-sampling; smaller clusters are noise. Default 50
   int cluster_max_points = 200000;       // larger clusters are dropped (not an object). Default 200000
 
-  // Beyond the paper: split touching / stacked objects. On the organized grid
-  // two neighbouring pixels join only when their 3-D distance is below the
-  // tolerance AND (when split_by_normals) their normals differ by less than
-  // split_normal_angle_deg where the depth step between them is larger than
-  // split_depth_step_m (a crease with a step = two objects).
+  // Beyond the paper: split touching / stacked objects (organized clouds). Two
+  // neighbouring pixels join when their 3-D distance is below the tolerance,
+  // except across a CONCAVE crease sharper than split_normal_angle_deg (the
+  // seam where a box stands on another box or touches it); a convex edge of
+  // one object (top face to side wall) keeps its faces together.
   bool split_touching = true;             // default true
-  double split_depth_step_m = 0.006;      // default 0.006
   double split_normal_angle_deg = 50.0;   // default 50
 
   // Work bound: clouds with more points than this are sub-sampled (with a
@@ -262,9 +263,10 @@ SceneEstimate perceive(const CloudView& cloud, const PerceptionConfig& config);
 // Reads the segmenter parameters from `params` (a graph node's params map; names
 // are the field names above: crop_min_m: [x,y,z], leaf_size_m, ransac_distance_m,
 // ransac_iterations, ransac_seed, use_up_direction, up_direction_ccs,
-// up_tolerance_deg, max_plane_candidates, min_table_area_m2, min_object_height_m,
+// up_tolerance_deg, max_plane_candidates, min_table_area_m2, min_table_fraction,
+// min_object_height_m,
 // max_object_height_m, cluster_tolerance_m, cluster_min_points,
-// cluster_max_points, split_touching, split_depth_step_m,
+// cluster_max_points, split_touching,
 // split_normal_angle_deg, max_input_points, method). Bounds-checked; errors
 // (vacgrasp::ConfigError) name the file, line and value.
 SegmenterConfig segmenter_config_from_params(const Params& params);
@@ -273,7 +275,9 @@ SegmenterConfig segmenter_config_from_params(const Params& params);
 // top_surface_max_slope_deg, max_top_tilt_deg, min_reliable_points,
 // cylinder_refinement, material (default material name), known_mass_kg,
 // materials_file (path to a materials YAML, default none: built-in table),
-// materials (inline map {name: {density_kg_m3, hollow, wall_thickness_m}}).
+// materials (inline map {name: {density_kg_m3, hollow, wall_thickness_m}}),
+// cell_file (cell config with T_rcs_ccs). Implemented in target
+// vacgrasp_perception_params (links the SDK's Params; vacgrasp_perception stays middleware-free).
 EstimatorConfig estimator_config_from_params(const Params& params);
 // A combined map: {segmenter: {...}, object_estimator: {...}} or one flat map
 // holding both sets of names.

@@ -1,0 +1,44 @@
+# Perception algorithms (no middleware). PCL / OpenCV only inside .cc files.
+add_library(vacgrasp_perception STATIC
+  src/config.cc
+  src/segment.cc
+  src/segment_pcl.cc
+  src/estimate.cc)
+target_include_directories(vacgrasp_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(vacgrasp_perception PUBLIC Eigen3::Eigen PRIVATE yaml-cpp ${PCL_LIBRARIES})
+target_include_directories(vacgrasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(vacgrasp_perception PRIVATE ${PCL_DEFINITIONS})
+target_compile_options(vacgrasp_perception PRIVATE ${VACGRASP_WARNINGS})
+
+# config_from_params: needs the SDK's Params (vacgrasp_params or vacgrasp_sdk).
+set(_vg_params_target "")
+if(TARGET vacgrasp_params)
+  set(_vg_params_target vacgrasp_params)
+elseif(TARGET vacgrasp_sdk)
+  set(_vg_params_target vacgrasp_sdk)
+endif()
+if(_vg_params_target)
+  add_library(vacgrasp_perception_params STATIC src/config_params.cc)
+  target_link_libraries(vacgrasp_perception_params PUBLIC vacgrasp_perception ${_vg_params_target})
+  target_compile_options(vacgrasp_perception_params PRIVATE ${VACGRASP_WARNINGS})
+endif()
+
+# `vacgrasp plan`: file readers (PCL io, OpenCV), JSON, the picture, the grasp solver when built.
+add_library(vacgrasp_perception_plan STATIC src/cloud_io.cc src/plan_command.cc)
+target_link_libraries(vacgrasp_perception_plan PUBLIC vacgrasp_perception
+  PRIVATE ${PCL_LIBRARIES} opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json yaml-cpp)
+target_include_directories(vacgrasp_perception_plan SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(vacgrasp_perception_plan PRIVATE ${PCL_DEFINITIONS})
+target_compile_options(vacgrasp_perception_plan PRIVATE ${VACGRASP_WARNINGS})
+if(_vg_params_target)
+  target_link_libraries(vacgrasp_perception_plan PRIVATE vacgrasp_perception_params)
+  target_compile_definitions(vacgrasp_perception_plan PRIVATE VACGRASP_PLAN_HAS_PARAMS=1)
+endif()
+if(TARGET vacgrasp_grasp)
+  target_link_libraries(vacgrasp_perception_plan PRIVATE vacgrasp_grasp)
+  target_compile_definitions(vacgrasp_perception_plan PRIVATE VACGRASP_PLAN_HAS_GRASP=1)
+endif()
+
+add_executable(vacgrasp_plan_dev tools/plan_dev_main.cc)
+target_link_libraries(vacgrasp_plan_dev PRIVATE vacgrasp_perception_plan)
+target_compile_options(vacgrasp_plan_dev PRIVATE ${VACGRASP_WARNINGS})

@@ -1,0 +1,410 @@
+// Per-object estimation (MODEL.md 2.5-2.6): top and side views, G1, G2, G_obj,
+// OCS, top surface and SCS, MVOBB, filling rate, volume, mass, COM.
+//
+// Silhouettes are rasters (cell raster_cell_m) closed morphologically and
+// hole-filled: the "concave hull" of the paper without PCL's ConcaveHull
+// (alpha-shape via qhull: slow, and its alpha must follow the point density).
+// Point-in-silhouette for the K_T samples is then one lookup.
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "geometry2d.hpp"
+#include "internal.hpp"
+
+namespace vacgrasp::perception {
+
+using detail::Raster;
+using detail::Vec2;
+
+namespace {
+
+Pose transform_pose(const Eigen::Matrix4d& T, const Pose& p) {
+  Pose out;
+  out.rotation = T.topLeftCorner<3, 3>() * p.rotation;
+  out.position = T.topLeftCorner<3, 3>() * p.position + T.topRightCorner<3, 1>();
+  return out;
+}
+
+double kth_largest(std::vector<double> v, std::size_t k) {
+  if (v.empty()) return 0;
+  k = std::min(k, v.size() - 1);
+  std::nth_element(v.begin(), v.begin() + k, v.end(), std::greater<double>());
+  return v[k];
+}
+
+// Circle through 2-D points (Kasa algebraic fit). Returns rms residual.
+bool fit_circle(const std::vector<Vec2>& pts, Vec2& center, double& radius, double& rms) {
+  if (pts.size() < 10) return false;
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (const Vec2& p : pts) {
+    const Eigen::Vector3d row(p.x(), p.y(), 1.0);
+    const double rhs = -(p.x() * p.x() + p.y() * p.y());
+    A += row * row.transpose();
+    b += row * rhs;
+  }
+  const Eigen::Vector3d s = A.ldlt().solve(b);
+  center = Vec2(-s(0) / 2, -s(1) / 2);
+  const double r2 = center.squaredNorm() - s(2);
+  if (!(r2 > 0)) return false;
+  radius = std::sqrt(r2);
+  double e2 = 0;
+  for (const Vec2& p : pts) {
+    const double e = (p - center).norm() - radius;
+    e2 += e * e;
+  }
+  rms = std::sqrt(e2 / pts.size());
+  return true;
+}
+
+}  // namespace
+
+ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const EstimatorConfig& config,
+                               std::uint32_t id) {
+  ObjectEstimate est;
+  est.id = id;
+  est.point_count = static_cast<std::uint32_t>(cluster.points.size());
+  est.indices = cluster.indices;
+  if (cluster.touches_border) est.quality_flags |= kCutByBorder;
+  if (cluster.merged_suspected) est.quality_flags |= kMergedSuspected;
+  if (static_cast<int>(cluster.points.size()) < config.min_reliable_points) est.quality_flags |= kFewPoints;
+  est.material = config.default_material;
+  if (cluster.points.size() < 3) {
+    est.quality_flags |= kFewPoints | kNoFlatTop;
+    return est;
+  }
+
+  // Table frame: Z = table normal (up); e1, e2 span the plane; origin p0 on the plane.
+  const Eigen::Vector3d Z = table.normal.normalized();
+  Eigen::Vector3d e1 = Eigen::Vector3d::UnitX() - Z * Z.x();
+  if (e1.norm() < 0.3) e1 = Eigen::Vector3d::UnitZ() - Z * Z.z();
+  e1.normalize();
+  const Eigen::Vector3d e2 = Z.cross(e1);
+  const Eigen::Vector3d p0 = -table.d * Z;
+
+  const std::size_t n = cluster.points.size();
+  std::vector<Vec2> xy(n);
+  std::vector<double> h(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d q = cluster.points[i].cast<double>() - p0;
+    xy[i] = Vec2(q.dot(e1), q.dot(e2));
+    h[i] = q.dot(Z);
+  }
+
+  // ---- Footprint axes: min-area rectangle of the hull (default) or PCA.
+  const std::vector<Vec2> hull = detail::convex_hull(xy);
+  Vec2 ax_major, ax_minor;
+  if (config.footprint_method == "pca") {
+    Vec2 mean = Vec2::Zero();
+    for (const Vec2& p : xy) mean += p;
+    mean /= static_cast<double>(n);
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (const Vec2& p : xy) cov += (p - mean) * (p - mean).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+    ax_major = es.eigenvectors().col(1);
+  } else {
+    ax_major = detail::min_area_rect(hull).axis_major;
+  }
+  // Deterministic sign: OCS X points to the camera's right (CCS +x) when it can.
+  Eigen::Vector3d X = (ax_major.x() * e1 + ax_major.y() * e2).normalized();
+  if (X.x() < 0 || (std::abs(X.x()) < 1e-9 && X.y() < 0)) X = -X;
+  Eigen::Vector3d Y = Z.cross(X);
+  ax_major = Vec2(X.dot(e1), X.dot(e2));
+  ax_minor = Vec2(Y.dot(e1), Y.dot(e2));
+
+  // Object-aligned 2-D coordinates (x along X, y along Y).
+  std::vector<Vec2> oxy(n);
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (std::size_t i = 0; i < n; ++i) {
+    oxy[i] = Vec2(xy[i].dot(ax_major), xy[i].dot(ax_minor));
+    x0 = std::min(x0, oxy[i].x()); x1 = std::max(x1, oxy[i].x());
+    y0 = std::min(y0, oxy[i].y()); y1 = std::max(y1, oxy[i].y());
+  }
+  // Robust top level: the k-th highest point (ignores a few flying pixels).
+  const double top_level = std::max(1e-4, kth_largest(h, std::max<std::size_t>(2, n / 200)));
+
+  // Raster cell: at least the point spacing of the top view, so closing fills the gaps.
+  const double hull_area = std::max(1e-8, detail::polygon_area(hull));
+  const double spacing = std::sqrt(hull_area / static_cast<double>(n));
+  const double cell = std::max(config.raster_cell_m, 1.2 * spacing);
+  const int radius = config.silhouette_close_cells;
+  const int margin = radius + 1;
+
+  // ---- Top-view silhouette and height map.
+  Raster top;
+  top.init(x0, y0, x1, y1, cell, margin);
+  std::vector<float> hmax(top.on.size(), -1e9f);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
+    if (!top.inside(a, b)) continue;
+    top.at(a, b) = 1;
+    float& m = hmax[static_cast<std::size_t>(b) * top.nx + a];
+    m = std::max(m, static_cast<float>(h[i]));
+  }
+  detail::close_and_fill(top, radius);
+
+  // ---- Side view (eq. 1): n = the footprint axis more parallel to the viewing direction.
+  const Eigen::Vector3d view = Eigen::Vector3d::UnitZ();
+  const bool n_is_major = std::abs(X.dot(view)) > std::abs(Y.dot(view));
+  est.side_view_normal_ccs = n_is_major ? X : Y;
+  // Side coordinate u along the other axis; v = height above the table.
+  double u0 = n_is_major ? y0 : x0, u1 = n_is_major ? y1 : x1;
+  Raster side;
+  side.init(u0, 0.0, u1, top_level, cell, margin);
+  {
+    std::vector<float> col_max(side.nx, -1.0f);
+    for (std::size_t i = 0; i < n; ++i) {
+      const int a = side.ix(n_is_major ? oxy[i].y() : oxy[i].x());
+      if (a >= 0 && a < side.nx) col_max[a] = std::max(col_max[a], static_cast<float>(std::min(h[i], top_level)));
+    }
+    // Closed down to the table: every column filled from the table to its highest point.
+    for (int a = 0; a < side.nx; ++a)
+      for (int b = 0; b < side.ny; ++b)
+        if (col_max[a] >= 0 && side.cell_center_y(b) <= col_max[a] + 0.5 * cell && side.cell_center_y(b) >= 0) side.at(a, b) = 1;
+    detail::close_and_fill(side, radius);
+  }
+
+  // ---- Lying-cylinder refinement: the end-view section (along X) a circle arc on the table?
+  bool cylinder = false;
+  Vec2 cyl_c;
+  double cyl_r = 0;
+  if (config.cylinder_refinement && (x1 - x0) > 1.5 * (y1 - y0)) {
+    std::vector<Vec2> sec(n);
+    for (std::size_t i = 0; i < n; ++i) sec[i] = Vec2(oxy[i].y(), h[i]);
+    double rms = 0;
+    if (fit_circle(sec, cyl_c, cyl_r, rms) && rms < std::max(0.0015, 0.08 * cyl_r) &&
+        std::abs(cyl_c.y() - cyl_r) < 0.25 * cyl_r + 0.003 && std::abs(2 * cyl_r - top_level) < 0.2 * top_level + 0.003 &&
+        2 * cyl_r < 1.6 * (y1 - y0) + 0.01) {
+      cylinder = true;
+      cyl_r = 0.5 * (cyl_r + 0.5 * top_level);  // resting on the table: centre at the radius, top at the diameter
+      y0 = cyl_c.x() - cyl_r;
+      y1 = cyl_c.x() + cyl_r;
+    }
+  }
+
+  // ---- G1: area centroid of the top-view silhouette (on the table plane).
+  Vec2 g1 = Vec2::Zero();
+  {
+    double cnt = 0;
+    for (int b = 0; b < top.ny; ++b)
+      for (int a = 0; a < top.nx; ++a)
+        if (top.at(a, b)) { g1 += Vec2(top.cell_center_x(a), top.cell_center_y(b)); cnt += 1; }
+    g1 = cnt > 0 ? Vec2(g1 / cnt) : Vec2(0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    if (cylinder) g1.y() = cyl_c.x();
+  }
+  // ---- G2: centroid of the side silhouette; its height gives G_obj's height.
+  double g2_u = 0, g2_h = 0;
+  {
+    double cnt = 0;
+    for (int b = 0; b < side.ny; ++b)
+      for (int a = 0; a < side.nx; ++a)
+        if (side.at(a, b)) { g2_u += side.cell_center_x(a); g2_h += side.cell_center_y(b); cnt += 1; }
+    if (cnt > 0) { g2_u /= cnt; g2_h /= cnt; } else { g2_u = n_is_major ? g1.y() : g1.x(); g2_h = 0.5 * top_level; }
+    g2_h = std::clamp(g2_h, 0.0, top_level);
+    if (cylinder) g2_h = cyl_r;
+  }
+  auto to_ccs = [&](double x, double y, double z) { return Eigen::Vector3d(p0 + (x * ax_major.x() + y * ax_minor.x()) * e1 + (x * ax_major.y() + y * ax_minor.y()) * e2 + z * Z); };
+  est.g1_ccs = to_ccs(g1.x(), g1.y(), 0.0);
+  est.g2_ccs = n_is_major ? to_ccs(g1.x(), g2_u, g2_h) : to_ccs(g2_u, g1.y(), g2_h);
+  est.g_obj_ccs = to_ccs(g1.x(), g1.y(), g2_h);
+  est.ocs_in_ccs.position = est.g_obj_ccs;
+  est.ocs_in_ccs.rotation.col(0) = X;
+  est.ocs_in_ccs.rotation.col(1) = Y;
+  est.ocs_in_ccs.rotation.col(2) = Z;
+
+  // ---- MVOBB.
+  est.dimensions_m = Eigen::Vector3d(x1 - x0, y1 - y0, top_level);
+  est.mvobb_center_ccs = to_ccs(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * top_level);
+
+  // ---- Top planar surface: points near the top level whose local surface is
+  // parallel to the table (slope from a local plane fit on the height map).
+  const double tan_max = std::tan(config.top_surface_max_slope_deg * M_PI / 180.0);
+  std::vector<unsigned char> flat(top.on.size(), 0);
+  const int w = std::max(1, static_cast<int>(std::ceil(0.006 / cell)));
+  for (int b = 0; b < top.ny; ++b)
+    for (int a = 0; a < top.nx; ++a) {
+      const float hc = hmax[static_cast<std::size_t>(b) * top.nx + a];
+      if (hc < top_level - config.top_surface_tolerance_m) continue;
+      // Least-squares plane h = c0 + c1 dx + c2 dy over the window.
+      Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d r = Eigen::Vector3d::Zero();
+      int cnt = 0;
+      for (int db = -w; db <= w; ++db)
+        for (int da = -w; da <= w; ++da) {
+          const int aa = a + da, bb = b + db;
+          if (!top.inside(aa, bb)) continue;
+          const float hv = hmax[static_cast<std::size_t>(bb) * top.nx + aa];
+          if (hv < -1e8f) continue;
+          const Eigen::Vector3d row(1.0, da * cell, db * cell);
+          A += row * row.transpose();
+          r += row * hv;
+          ++cnt;
+        }
+      if (cnt < 4 || std::abs(A.determinant()) < 1e-18) continue;
+      const Eigen::Vector3d coef = A.ldlt().solve(r);
+      if (std::hypot(coef(1), coef(2)) <= tan_max) flat[static_cast<std::size_t>(b) * top.nx + a] = 1;
+    }
+  // Largest 8-connected flat region.
+  std::vector<int> region(flat.size(), -1);
+  int best_region = -1;
+  std::size_t best_size = 0;
+  {
+    int next = 0;
+    std::vector<int> stack;
+    for (std::size_t k = 0; k < flat.size(); ++k) {
+      if (!flat[k] || region[k] >= 0) continue;
+      std::size_t size = 0;
+      region[k] = next;
+      stack.push_back(static_cast<int>(k));
+      while (!stack.empty()) {
+        const int q = stack.back();
+        stack.pop_back();
+        ++size;
+        const int qa = q % top.nx, qb = q / top.nx;
+        for (int db = -1; db <= 1; ++db)
+          for (int da = -1; da <= 1; ++da) {
+            const int aa = qa + da, bb = qb + db;
+            if (!top.inside(aa, bb)) continue;
+            const std::size_t kk = static_cast<std::size_t>(bb) * top.nx + aa;
+            if (flat[kk] && region[kk] < 0) { region[kk] = next; stack.push_back(static_cast<int>(kk)); }
+          }
+      }
+      if (size > best_size) { best_size = size; best_region = next; }
+      ++next;
+    }
+  }
+  std::vector<Eigen::Vector3f> top_pts;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (h[i] < top_level - config.top_surface_tolerance_m) continue;
+    const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
+    if (!top.inside(a, b) || region[static_cast<std::size_t>(b) * top.nx + a] != best_region) continue;
+    top_pts.push_back(cluster.points[i]);
+  }
+
+  Eigen::Vector3d sz = Z;
+  Plane top_plane{Z, -Z.dot(to_ccs(0, 0, top_level))};
+  if (top_pts.size() >= 6 && best_region >= 0) {
+    Plane fitted;
+    // A narrow strip (lying cylinder crest) does not define a tilt across it; keep the table normal then.
+    if (detail::fit_plane(top_pts, fitted)) {
+      if (fitted.normal.dot(Z) < 0) { fitted.normal = -fitted.normal; fitted.d = -fitted.d; }
+      if (!cylinder) { sz = fitted.normal; top_plane = fitted; }
+      else { top_plane.d = 0; Eigen::Vector3d m = Eigen::Vector3d::Zero(); for (auto& p : top_pts) m += p.cast<double>(); m /= top_pts.size(); top_plane.d = -Z.dot(m); }
+    }
+    if (std::acos(std::clamp(sz.dot(Z), -1.0, 1.0)) > config.max_top_tilt_deg * M_PI / 180.0) est.quality_flags |= kTiltedTop;
+  } else {
+    est.quality_flags |= kNoFlatTop;
+    top_pts.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      if (h[i] >= top_level - config.top_surface_tolerance_m) top_pts.push_back(cluster.points[i]);
+  }
+  // SCS axes: X = OCS X in the top plane.
+  Eigen::Vector3d sx = (X - sz * sz.dot(X)).normalized();
+  Eigen::Vector3d sy = sz.cross(sx);
+  // SCS origin: area centroid of the top surface's convex polygon, on the fitted top plane.
+  std::vector<Vec2> poly_pts;
+  poly_pts.reserve(top_pts.size());
+  const Eigen::Vector3d ref = to_ccs(0, 0, top_level);
+  for (const auto& p : top_pts) {
+    const Eigen::Vector3d q = p.cast<double>() - ref;
+    poly_pts.emplace_back(q.dot(sx), q.dot(sy));
+  }
+  std::vector<Vec2> poly = detail::convex_hull(poly_pts);
+  Vec2 mid = Vec2::Zero();
+  if (poly.size() >= 3) detail::polygon_area(poly, &mid);
+  else if (!poly.empty()) { for (auto& p : poly) mid += p; mid /= static_cast<double>(poly.size()); }
+  Eigen::Vector3d origin = ref + mid.x() * sx + mid.y() * sy;
+  origin -= sz * (top_plane.distance(origin) / std::max(1e-6, sz.dot(top_plane.normal)));  // onto the top plane
+  if (cylinder) {
+    // The crest line of the fitted cylinder: y at the circle centre, z at the diameter.
+    const Eigen::Vector3d o2 = to_ccs(0, cyl_c.x(), 2 * cyl_r);
+    origin = o2 + X * X.dot(origin - o2);
+  }
+  est.scs_in_ccs.position = origin;
+  est.scs_in_ccs.rotation.col(0) = sx;
+  est.scs_in_ccs.rotation.col(1) = sy;
+  est.scs_in_ccs.rotation.col(2) = sz;
+  for (Vec2& p : poly) p -= mid;
+  est.top_surface_polygon_scs = poly;
+  const Eigen::Matrix3d Rs = est.scs_in_ccs.rotation;
+  est.top_surface_points_scs.reserve(top_pts.size());
+  for (const auto& p : top_pts) est.top_surface_points_scs.push_back((Rs.transpose() * (p.cast<double>() - origin)).cast<float>());
+
+  // ---- Filling rate (eq. 3): K_T uniform samples of the MVOBB.
+  std::mt19937 rng(config.fill_seed);
+  std::uniform_real_distribution<double> ux(x0, x1), uy(y0, y1), uz(0.0, top_level);
+  int matched = 0;
+  const int K = config.fill_samples;
+  for (int k = 0; k < K; ++k) {
+    const double sx_ = ux(rng), sy_ = uy(rng), sz_ = uz(rng);
+    if (cylinder) {
+      // Section: the fitted disc; length: the top silhouette.
+      if (!top.test(sx_, cyl_c.x())) continue;
+      if ((Vec2(sy_, sz_) - Vec2(cyl_c.x(), cyl_r)).squaredNorm() > cyl_r * cyl_r) continue;
+      ++matched;
+      continue;
+    }
+    if (!top.test(sx_, sy_)) continue;
+    if (!side.test(n_is_major ? sy_ : sx_, sz_)) continue;
+    ++matched;
+  }
+  est.fill_rate = K > 0 ? static_cast<double>(matched) / K : 0.0;
+  const double box_volume = est.dimensions_m.prod();
+  const double solid_volume = box_volume * est.fill_rate;
+
+  // ---- Mass.
+  const auto mat_it = config.materials.find(config.default_material);
+  const Material mat = mat_it != config.materials.end() ? mat_it->second : Material{config.default_material, 1000.0, false, 0.0};
+  if (config.known_mass_kg > 0) {
+    est.volume_m3 = solid_volume;
+    est.mass_kg = config.known_mass_kg;
+    est.mass_source = MassSource::kGiven;
+  } else if (mat.hollow && mat.wall_thickness_m > 0) {
+    // Shell = filled volume minus the same shape shrunk by the wall on every side
+    // (exact for boxes and for cylinders; an open pipe's ends count as walls: 2t/L).
+    double inner = 1.0;
+    for (int a = 0; a < 3; ++a) inner *= std::max(0.0, 1.0 - 2.0 * mat.wall_thickness_m / std::max(1e-9, est.dimensions_m[a]));
+    est.volume_m3 = solid_volume * (1.0 - inner);
+    est.mass_kg = mat.density_kg_m3 * est.volume_m3;
+    est.mass_source = MassSource::kHollowWall;
+  } else {
+    est.volume_m3 = solid_volume;
+    est.mass_kg = mat.density_kg_m3 * solid_volume;
+    est.mass_source = MassSource::kSolidFillRate;
+  }
+
+  // ---- COM in SCS; robot-frame poses.
+  est.com_scs_m = Rs.transpose() * (est.g_obj_ccs - origin);
+  est.ocs_in_rcs = transform_pose(config.T_rcs_ccs, est.ocs_in_ccs);
+  est.scs_in_rcs = transform_pose(config.T_rcs_ccs, est.scs_in_ccs);
+  return est;
+}
+
+std::vector<ObjectEstimate> estimate_objects(const Segmentation& segmentation, const CloudView& /*cloud*/,
+                                             const EstimatorConfig& config) {
+  validate(config);
+  std::vector<ObjectEstimate> out;
+  if (!segmentation.table_found) return out;
+  out.reserve(segmentation.clusters.size());
+  for (std::size_t i = 0; i < segmentation.clusters.size(); ++i)
+    out.push_back(estimate_object(segmentation.clusters[i], segmentation.table, config, static_cast<std::uint32_t>(i)));
+  return out;
+}
+
+SceneEstimate perceive(const CloudView& cloud, const PerceptionConfig& config) {
+  SceneEstimate scene;
+  detail::Stopwatch total;
+  Segmentation seg = segment(cloud, config.segmenter, &scene.timing);
+  detail::Stopwatch sw;
+  scene.objects = estimate_objects(seg, cloud, config.estimator);
+  scene.timing.estimate_ms = sw.lap_ms();
+  scene.timing.total_ms = total.lap_ms();
+  scene.table_found = seg.table_found;
+  scene.table = seg.table;
+  scene.status = seg.status;
+  scene.warnings = seg.warnings;
+  return scene;
+}
+
+}  // namespace vacgrasp::perception

@@ -1,0 +1,191 @@
+// Small 2-D geometry used by the estimator (internal header).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace vacgrasp::perception::detail {
+
+using Vec2 = Eigen::Vector2d;
+
+inline double cross2(const Vec2& o, const Vec2& a, const Vec2& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+// Andrew's monotone chain; counter-clockwise, no repeated last point.
+inline std::vector<Vec2> convex_hull(std::vector<Vec2> pts) {
+  if (pts.size() < 3) return pts;
+  std::sort(pts.begin(), pts.end(), [](const Vec2& a, const Vec2& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  std::vector<Vec2> hull(2 * pts.size());
+  std::size_t k = 0;
+  for (const Vec2& p : pts) {
+    while (k >= 2 && cross2(hull[k - 2], hull[k - 1], p) <= 0) --k;
+    hull[k++] = p;
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
+    const Vec2& p = pts[i - 1];
+    while (k >= t && cross2(hull[k - 2], hull[k - 1], p) <= 0) --k;
+    hull[k++] = p;
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+// Area (positive for CCW) and area centroid of a simple polygon.
+inline double polygon_area(const std::vector<Vec2>& poly, Vec2* centroid = nullptr) {
+  double a2 = 0.0;
+  Vec2 c = Vec2::Zero();
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Vec2& p = poly[i];
+    const Vec2& q = poly[(i + 1) % poly.size()];
+    const double w = p.x() * q.y() - q.x() * p.y();
+    a2 += w;
+    c += (p + q) * w;
+  }
+  if (centroid) {
+    if (std::abs(a2) > 1e-18) {
+      *centroid = c / (3.0 * a2);
+    } else {
+      Vec2 mean = Vec2::Zero();
+      for (const Vec2& p : poly) mean += p;
+      *centroid = poly.empty() ? mean : Vec2(mean / static_cast<double>(poly.size()));
+    }
+  }
+  return 0.5 * a2;
+}
+
+struct Rect2 {
+  Vec2 axis_major = Vec2::UnitX();  // unit direction of the longer side
+  Vec2 axis_minor = Vec2::UnitY();
+  double min_major = 0, max_major = 0, min_minor = 0, max_minor = 0;  // extents along the axes
+  double area() const { return (max_major - min_major) * (max_minor - min_minor); }
+};
+
+// Minimum-area enclosing rectangle of a convex polygon (rotating calipers: one
+// side of the optimum is collinear with a hull edge).
+inline Rect2 min_area_rect(const std::vector<Vec2>& hull) {
+  Rect2 best;
+  double best_area = std::numeric_limits<double>::infinity();
+  const std::size_t n = hull.size();
+  if (n == 0) return best;
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec2 e = hull[(i + 1) % n] - hull[i];
+    if (e.norm() < 1e-12) continue;
+    e.normalize();
+    const Vec2 f(-e.y(), e.x());
+    double a0 = 1e300, a1 = -1e300, b0 = 1e300, b1 = -1e300;
+    for (const Vec2& p : hull) {
+      const double a = p.dot(e), b = p.dot(f);
+      a0 = std::min(a0, a); a1 = std::max(a1, a);
+      b0 = std::min(b0, b); b1 = std::max(b1, b);
+    }
+    const double area = (a1 - a0) * (b1 - b0);
+    if (area < best_area - 1e-15) {
+      best_area = area;
+      if (a1 - a0 >= b1 - b0) {
+        best.axis_major = e; best.axis_minor = f;
+        best.min_major = a0; best.max_major = a1; best.min_minor = b0; best.max_minor = b1;
+      } else {
+        best.axis_major = f; best.axis_minor = -e;
+        best.min_major = b0; best.max_major = b1; best.min_minor = -a1; best.max_minor = -a0;
+      }
+    }
+  }
+  if (!std::isfinite(best_area)) {  // degenerate (all points equal)
+    best.min_major = best.max_major = hull[0].x();
+    best.min_minor = best.max_minor = hull[0].y();
+  }
+  return best;
+}
+
+// A binary raster over an axis-aligned window, row-major.
+struct Raster {
+  double origin_x = 0, origin_y = 0, cell = 0.003;
+  int nx = 0, ny = 0;
+  std::vector<unsigned char> on;
+  void init(double x0, double y0, double x1, double y1, double cell_m, int margin) {
+    cell = cell_m;
+    origin_x = x0 - margin * cell;
+    origin_y = y0 - margin * cell;
+    nx = std::max(1, static_cast<int>(std::ceil((x1 - x0) / cell)) + 1 + 2 * margin);
+    ny = std::max(1, static_cast<int>(std::ceil((y1 - y0) / cell)) + 1 + 2 * margin);
+    on.assign(static_cast<std::size_t>(nx) * ny, 0);
+  }
+  int ix(double x) const { return static_cast<int>(std::floor((x - origin_x) / cell)); }
+  int iy(double y) const { return static_cast<int>(std::floor((y - origin_y) / cell)); }
+  bool inside(int i, int j) const { return i >= 0 && j >= 0 && i < nx && j < ny; }
+  unsigned char& at(int i, int j) { return on[static_cast<std::size_t>(j) * nx + i]; }
+  unsigned char at(int i, int j) const { return on[static_cast<std::size_t>(j) * nx + i]; }
+  bool test(double x, double y) const {
+    const int i = ix(x), j = iy(y);
+    return inside(i, j) && at(i, j) != 0;
+  }
+  void set(double x, double y) {
+    const int i = ix(x), j = iy(y);
+    if (inside(i, j)) at(i, j) = 1;
+  }
+  double cell_center_x(int i) const { return origin_x + (i + 0.5) * cell; }
+  double cell_center_y(int j) const { return origin_y + (j + 0.5) * cell; }
+};
+
+// Morphological closing (square structuring element of radius r) then hole filling.
+inline void close_and_fill(Raster& r, int radius) {
+  const int nx = r.nx, ny = r.ny;
+  auto morph = [&](bool dilate) {
+    // separable max / min filter
+    std::vector<unsigned char> tmp(r.on.size());
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        unsigned char v = dilate ? 0 : 1;
+        for (int k = -radius; k <= radius; ++k) {
+          const int ii = i + k;
+          const unsigned char s = (ii >= 0 && ii < nx) ? r.at(ii, j) : 0;
+          v = dilate ? std::max(v, s) : std::min(v, s);
+        }
+        tmp[static_cast<std::size_t>(j) * nx + i] = v;
+      }
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        unsigned char v = dilate ? 0 : 1;
+        for (int k = -radius; k <= radius; ++k) {
+          const int jj = j + k;
+          const unsigned char s = (jj >= 0 && jj < ny) ? tmp[static_cast<std::size_t>(jj) * nx + i] : 0;
+          v = dilate ? std::max(v, s) : std::min(v, s);
+        }
+        r.at(i, j) = v;
+      }
+  };
+  if (radius > 0) {
+    morph(true);
+    morph(false);
+  }
+  // Hole filling: flood the outside from the border; whatever is not reached is inside.
+  std::vector<unsigned char> outside(r.on.size(), 0);
+  std::vector<int> stack;
+  auto push = [&](int i, int j) {
+    const std::size_t k = static_cast<std::size_t>(j) * nx + i;
+    if (!r.on[k] && !outside[k]) {
+      outside[k] = 1;
+      stack.push_back(static_cast<int>(k));
+    }
+  };
+  for (int i = 0; i < nx; ++i) { push(i, 0); push(i, ny - 1); }
+  for (int j = 0; j < ny; ++j) { push(0, j); push(nx - 1, j); }
+  while (!stack.empty()) {
+    const int k = stack.back();
+    stack.pop_back();
+    const int i = k % nx, j = k / nx;
+    if (i > 0) push(i - 1, j);
+    if (i + 1 < nx) push(i + 1, j);
+    if (j > 0) push(i, j - 1);
+    if (j + 1 < ny) push(i, j + 1);
+  }
+  for (std::size_t k = 0; k < r.on.size(); ++k) r.on[k] = outside[k] ? 0 : 1;
+}
+
+}  // namespace vacgrasp::perception::detail

@@ -1,0 +1,67 @@
+// Internal helpers shared by the perception sources.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include "vacgrasp/perception/perception.hpp"
+
+namespace vacgrasp::perception::detail {
+
+class Stopwatch {
+ public:
+  Stopwatch() : start_(std::chrono::steady_clock::now()) {}
+  double lap_ms() {
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - start_).count();
+    start_ = now;
+    return ms;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_;
+};
+
+inline bool finite3(const float* p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
+
+// Least-squares plane through points (PCA); normal is the smallest eigenvector.
+template <class Points>
+inline bool fit_plane(const Points& pts, Plane& plane) {
+  if (pts.size() < 3) return false;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) mean += p.template cast<double>();
+  mean /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) {
+    const Eigen::Vector3d q = p.template cast<double>() - mean;
+    cov += q * q.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  if (es.info() != Eigen::Success) return false;
+  plane.normal = es.eigenvectors().col(0).normalized();
+  plane.d = -plane.normal.dot(mean);
+  return true;
+}
+
+// Orients a plane so the camera origin is on its positive side (d > 0).
+inline void orient_towards_camera(Plane& plane) {
+  if (plane.d < 0) {
+    plane.normal = -plane.normal;
+    plane.d = -plane.d;
+  }
+}
+
+// Warns when a cloud's depths look like millimetres. Returns the median |z| of a sample.
+double median_abs_depth(const CloudView& cloud, std::size_t max_samples = 4096);
+
+// The PCL classic chain (segment_pcl.cc).
+Segmentation segment_pcl_classic(const CloudView& cloud, const SegmenterConfig& config, StageTiming* timing);
+// Input indices of its clusters (nearest clustered point within the leaf); not part of the timing.
+void assign_input_indices(const CloudView& cloud, const SegmenterConfig& config, Segmentation& seg);
+
+}  // namespace vacgrasp::perception::detail

@@ -1,0 +1,529 @@
+// Segmentation (MODEL.md 2.1-2.4): crop, down-sample, table plane, clusters.
+//
+// Two working sets feed one plane / cluster stage:
+//  - organized clouds: a sub-grid of the depth image with a pixel step chosen
+//    so the point spacing at the median depth is about leaf_size_m. This is the
+//    voxel grid's job (uniform density, bounded work) without hashing every
+//    point, and it keeps the image neighbourhood for clustering.
+//  - unorganized clouds: a hashed voxel grid (centroid per voxel).
+// See docs/perception.md for the design and why not PCL here.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+
+#include "internal.hpp"
+
+namespace vacgrasp::perception {
+
+using detail::finite3;
+
+const char* to_string(MassSource source) {
+  switch (source) {
+    case MassSource::kSolidFillRate: return "solid_fill_rate";
+    case MassSource::kHollowWall: return "hollow_wall";
+    case MassSource::kGiven: return "given";
+  }
+  return "unknown";
+}
+
+namespace detail {
+
+double median_abs_depth(const CloudView& cloud, std::size_t max_samples) {
+  std::vector<float> z;
+  const std::size_t n = cloud.size();
+  if (n == 0 || cloud.xyz == nullptr) return 0.0;
+  const std::size_t step = std::max<std::size_t>(1, n / max_samples);
+  for (std::size_t i = 0; i < n; i += step) {
+    const float* p = cloud.xyz + 3 * i;
+    if (finite3(p)) z.push_back(std::abs(p[2]));
+  }
+  if (z.empty()) return 0.0;
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  return z[z.size() / 2];
+}
+
+}  // namespace detail
+
+namespace {
+
+// The working set after crop and down-sampling.
+struct WorkSet {
+  std::vector<Eigen::Vector3f> pts;      // NaN when invalid (organized) / always valid (unorganized)
+  std::vector<std::uint32_t> source;     // input index of each working point (organized)
+  std::vector<std::int32_t> voxel_of_input;  // unorganized: working point of each input point, -1 none
+  int grid_w = 0, grid_h = 0;            // organized sub-grid size, 0 for unorganized
+  int step = 1;                          // organized pixel step
+  double area_per_point_scale = 0.0;     // organized: step^2 / (fx fy); unorganized: leaf^2
+  std::size_t valid = 0;
+  bool organized() const { return grid_w > 0; }
+};
+
+bool in_crop(const float* p, const SegmenterConfig& c) {
+  return p[0] >= c.crop_min_m.x() && p[0] <= c.crop_max_m.x() && p[1] >= c.crop_min_m.y() &&
+         p[1] <= c.crop_max_m.y() && p[2] >= c.crop_min_m.z() && p[2] <= c.crop_max_m.z();
+}
+
+// Focal length in pixels: from the intrinsics, else from the data (z / spacing
+// of horizontal neighbours, median), else the Kinect value.
+double focal_px(const CloudView& cloud) {
+  if (cloud.intrinsics.valid()) return cloud.intrinsics.fx;
+  std::vector<double> f;
+  const std::size_t n = cloud.size();
+  const std::size_t step = std::max<std::size_t>(1, n / 4000);
+  for (std::size_t i = 0; i + 1 < n; i += step) {
+    if ((i + 1) % cloud.width == 0) continue;
+    const float* p = cloud.xyz + 3 * i;
+    const float* q = p + 3;
+    if (!finite3(p) || !finite3(q)) continue;
+    const double dx = std::abs(q[0] - p[0]);
+    if (dx < 1e-6 || std::abs(q[2] - p[2]) > 0.01 * std::abs(p[2])) continue;
+    f.push_back(std::abs(p[2]) / dx);
+  }
+  if (f.size() < 20) return 525.0;
+  std::nth_element(f.begin(), f.begin() + f.size() / 2, f.end());
+  return f[f.size() / 2];
+}
+
+WorkSet build_organized(const CloudView& cloud, const SegmenterConfig& c, double median_z) {
+  WorkSet ws;
+  const double fx = focal_px(cloud);
+  const double fy = cloud.intrinsics.valid() ? cloud.intrinsics.fy : fx;
+  int step = 1;
+  if (median_z > 0) step = std::max(1, static_cast<int>(std::floor(c.leaf_size_m * fx / median_z)));
+  // Bounded work: never more than max_input_points working points.
+  while (static_cast<double>(cloud.size()) / (static_cast<double>(step) * step) >
+         static_cast<double>(c.max_input_points))
+    ++step;
+  ws.step = step;
+  ws.grid_w = static_cast<int>((cloud.width + step - 1) / step);
+  ws.grid_h = static_cast<int>((cloud.height + step - 1) / step);
+  ws.area_per_point_scale = static_cast<double>(step) * step / (fx * fy);
+  const std::size_t n = static_cast<std::size_t>(ws.grid_w) * ws.grid_h;
+  ws.pts.assign(n, Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  ws.source.assign(n, 0);
+  for (int v = 0; v < ws.grid_h; ++v) {
+    for (int u = 0; u < ws.grid_w; ++u) {
+      const std::size_t src = static_cast<std::size_t>(v) * step * cloud.width + static_cast<std::size_t>(u) * step;
+      const std::size_t k = static_cast<std::size_t>(v) * ws.grid_w + u;
+      ws.source[k] = static_cast<std::uint32_t>(src);
+      const float* p = cloud.xyz + 3 * src;
+      if (finite3(p) && in_crop(p, c)) {
+        ws.pts[k] = Eigen::Vector3f(p[0], p[1], p[2]);
+        ++ws.valid;
+      }
+    }
+  }
+  return ws;
+}
+
+struct VoxelKeyHash {
+  std::size_t operator()(std::uint64_t k) const { return static_cast<std::size_t>(k * 0x9E3779B97F4A7C15ull); }
+};
+
+WorkSet build_voxels(const CloudView& cloud, const SegmenterConfig& c) {
+  WorkSet ws;
+  ws.area_per_point_scale = c.leaf_size_m * c.leaf_size_m;
+  const std::size_t n = cloud.size();
+  // Bounded work: a stride over the input when it is larger than max_input_points.
+  const std::size_t stride = std::max<std::size_t>(1, (n + c.max_input_points - 1) / c.max_input_points);
+  ws.voxel_of_input.assign(n, -1);
+  std::unordered_map<std::uint64_t, std::int32_t, VoxelKeyHash> voxels;
+  voxels.reserve(n / stride / 4 + 16);
+  std::vector<Eigen::Vector3d> sums;
+  std::vector<int> counts;
+  const double inv = 1.0 / c.leaf_size_m;
+  for (std::size_t i = 0; i < n; i += stride) {
+    const float* p = cloud.xyz + 3 * i;
+    if (!finite3(p) || !in_crop(p, c)) continue;
+    const auto ix = static_cast<std::int64_t>(std::floor((p[0] - c.crop_min_m.x()) * inv));
+    const auto iy = static_cast<std::int64_t>(std::floor((p[1] - c.crop_min_m.y()) * inv));
+    const auto iz = static_cast<std::int64_t>(std::floor((p[2] - c.crop_min_m.z()) * inv));
+    const std::uint64_t key = (static_cast<std::uint64_t>(ix) & 0x1FFFFF) |
+                              ((static_cast<std::uint64_t>(iy) & 0x1FFFFF) << 21) |
+                              ((static_cast<std::uint64_t>(iz) & 0x1FFFFF) << 42);
+    auto [it, inserted] = voxels.try_emplace(key, static_cast<std::int32_t>(sums.size()));
+    if (inserted) {
+      sums.emplace_back(Eigen::Vector3d::Zero());
+      counts.push_back(0);
+    }
+    sums[it->second] += Eigen::Vector3d(p[0], p[1], p[2]);
+    ++counts[it->second];
+    ws.voxel_of_input[i] = it->second;
+    ++ws.valid;
+  }
+  ws.pts.resize(sums.size());
+  for (std::size_t k = 0; k < sums.size(); ++k) ws.pts[k] = (sums[k] / counts[k]).cast<float>();
+  return ws;
+}
+
+struct PlaneCandidate {
+  Plane plane;
+  double area_m2 = 0;
+  std::size_t sample_inliers = 0;
+};
+
+double point_area(const WorkSet& ws, const Eigen::Vector3f& p, const Eigen::Vector3d& normal) {
+  if (!ws.organized()) return ws.area_per_point_scale;
+  const Eigen::Vector3d q = p.cast<double>();
+  const double r = q.norm();
+  if (r <= 0) return 0;
+  const double cos_off_axis = std::abs(q.z()) / r;
+  const double cos_incidence = std::max(0.1, std::abs(normal.dot(q) / r));
+  return q.z() * q.z() * ws.area_per_point_scale * cos_off_axis / cos_incidence;
+}
+
+// Sequential RANSAC on a random sample of the working points: up to
+// max_plane_candidates planes, largest first, each honouring the up constraint.
+std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vector<std::uint32_t>& valid_idx,
+                                             const SegmenterConfig& c) {
+  std::vector<PlaneCandidate> out;
+  std::mt19937 rng(c.ransac_seed);
+  const std::size_t kMaxSample = 3000;
+  std::vector<std::uint32_t> sample = valid_idx;
+  if (sample.size() > kMaxSample) {
+    std::shuffle(sample.begin(), sample.end(), rng);
+    sample.resize(kMaxSample);
+  }
+  const double scale = sample.empty() ? 0.0 : static_cast<double>(valid_idx.size()) / sample.size();
+  const Eigen::Vector3d up = c.up_direction_ccs.normalized();
+  const double cos_tol = std::cos(c.up_tolerance_deg * M_PI / 180.0);
+  std::vector<std::uint32_t> remaining = sample;
+  for (int cand = 0; cand < c.max_plane_candidates && remaining.size() >= 30; ++cand) {
+    std::uniform_int_distribution<std::size_t> pick(0, remaining.size() - 1);
+    Plane best;
+    std::size_t best_count = 0;
+    for (int it = 0; it < c.ransac_iterations; ++it) {
+      const Eigen::Vector3d a = ws.pts[remaining[pick(rng)]].cast<double>();
+      const Eigen::Vector3d b = ws.pts[remaining[pick(rng)]].cast<double>();
+      const Eigen::Vector3d d = ws.pts[remaining[pick(rng)]].cast<double>();
+      Eigen::Vector3d nrm = (b - a).cross(d - a);
+      const double len = nrm.norm();
+      if (len < 1e-9) continue;
+      Plane pl{nrm / len, 0.0};
+      pl.d = -pl.normal.dot(a);
+      detail::orient_towards_camera(pl);
+      if (c.use_up_direction && pl.normal.dot(up) < cos_tol) continue;
+      std::size_t count = 0;
+      for (std::uint32_t k : remaining) {
+        if (std::abs(pl.distance(ws.pts[k].cast<double>())) <= c.ransac_distance_m) ++count;
+      }
+      if (count > best_count) {
+        best_count = count;
+        best = pl;
+      }
+    }
+    if (best_count < std::max<std::size_t>(30, remaining.size() / 50)) break;
+    // Least-squares refinement on the inliers, then the final inlier set.
+    std::vector<Eigen::Vector3f> inl;
+    for (std::uint32_t k : remaining)
+      if (std::abs(best.distance(ws.pts[k].cast<double>())) <= c.ransac_distance_m) inl.push_back(ws.pts[k]);
+    Plane refined = best;
+    if (detail::fit_plane(inl, refined)) {
+      detail::orient_towards_camera(refined);
+      if (!c.use_up_direction || refined.normal.dot(up) >= cos_tol) best = refined;
+    }
+    PlaneCandidate pc;
+    pc.plane = best;
+    std::vector<std::uint32_t> rest;
+    rest.reserve(remaining.size());
+    for (std::uint32_t k : remaining) {
+      const Eigen::Vector3f& p = ws.pts[k];
+      if (std::abs(best.distance(p.cast<double>())) <= c.ransac_distance_m) {
+        ++pc.sample_inliers;
+        pc.area_m2 += point_area(ws, p, best.normal);
+      } else {
+        rest.push_back(k);
+      }
+    }
+    pc.area_m2 *= scale;
+    out.push_back(pc);
+    remaining.swap(rest);
+  }
+  return out;
+}
+
+// Union-find over working-point indices.
+struct DisjointSets {
+  std::vector<std::int32_t> parent;
+  explicit DisjointSets(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  std::int32_t find(std::int32_t x) {
+    while (parent[x] != x) {
+      parent[x] = parent[parent[x]];
+      x = parent[x];
+    }
+    return x;
+  }
+  void unite(std::int32_t a, std::int32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+}  // namespace
+
+Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, StageTiming* timing) {
+  validate(config);
+  if (config.method == "pcl_classic") {
+    Segmentation seg = detail::segment_pcl_classic(cloud, config, timing);
+    detail::assign_input_indices(cloud, config, seg);
+    return seg;
+  }
+
+  Segmentation seg;
+  StageTiming local;
+  StageTiming& t = timing ? *timing : local;
+  detail::Stopwatch sw;
+  if (cloud.xyz == nullptr || cloud.size() == 0) {
+    seg.status = "empty cloud: no points";
+    return seg;
+  }
+  const double median_z = detail::median_abs_depth(cloud);
+  if (median_z == 0.0) {
+    seg.status = "no finite point in the cloud (all NaN or infinite)";
+    return seg;
+  }
+  if (median_z > 20.0) {
+    std::ostringstream msg;
+    msg << "cloud looks like millimetres, not metres (median depth " << median_z
+        << "); scale it by 0.001 (for depth images: --depth-scale 0.001)";
+    seg.warnings.push_back(msg.str());
+  }
+
+  // Crop + down-sample.
+  WorkSet ws = cloud.organized() ? build_organized(cloud, config, median_z) : build_voxels(cloud, config);
+  const double crop_and_sample_ms = sw.lap_ms();
+  t.crop_ms = cloud.organized() ? crop_and_sample_ms : 0.0;  // organized: one pass does both
+  t.downsample_ms = cloud.organized() ? 0.0 : crop_and_sample_ms;
+  seg.valid_points = ws.valid;
+  if (ws.valid < 3) {
+    seg.status = "no valid point inside the workspace crop";
+    if (!seg.warnings.empty()) seg.status += " (" + seg.warnings.front() + ")";
+    return seg;
+  }
+  std::vector<std::uint32_t> valid_idx;
+  valid_idx.reserve(ws.valid);
+  for (std::size_t k = 0; k < ws.pts.size(); ++k)
+    if (std::isfinite(ws.pts[k].x())) valid_idx.push_back(static_cast<std::uint32_t>(k));
+
+  // Table: nearest large up-facing plane.
+  const std::vector<PlaneCandidate> cands = plane_candidates(ws, valid_idx, config);
+  const PlaneCandidate* table = nullptr;
+  double largest_area = 0;
+  std::size_t largest_points = 0;
+  for (const PlaneCandidate& pc : cands) largest_points = std::max(largest_points, pc.sample_inliers);
+  for (const PlaneCandidate& pc : cands) {
+    largest_area = std::max(largest_area, pc.area_m2);
+    if (pc.area_m2 < config.min_table_area_m2) continue;
+    if (static_cast<double>(pc.sample_inliers) < config.min_table_fraction * static_cast<double>(largest_points)) continue;
+    if (!table || pc.plane.d < table->plane.d) table = &pc;
+  }
+  if (!table) {
+    std::ostringstream msg;
+    msg << "no table found: " << cands.size() << " plane candidate(s)";
+    if (!cands.empty()) msg << ", largest " << largest_area << " m^2 < min_table_area_m2 " << config.min_table_area_m2;
+    if (config.use_up_direction) msg << " (normal within " << config.up_tolerance_deg << " deg of up_direction_ccs)";
+    seg.status = msg.str();
+    t.table_ms = sw.lap_ms();
+    return seg;
+  }
+  // Refit on all working points inside the band (two passes, the band follows the fit).
+  Plane plane = table->plane;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<Eigen::Vector3f> inl;
+    inl.reserve(valid_idx.size());
+    for (std::uint32_t k : valid_idx)
+      if (std::abs(plane.distance(ws.pts[k].cast<double>())) <= config.ransac_distance_m) inl.push_back(ws.pts[k]);
+    Plane refined;
+    if (inl.size() >= 3 && detail::fit_plane(inl, refined)) {
+      detail::orient_towards_camera(refined);
+      plane = refined;
+    }
+    seg.table_inliers = inl.size();
+  }
+  seg.table_found = true;
+  seg.table = plane;
+  t.table_ms = sw.lap_ms();
+
+  // Object points: above the table band.
+  std::vector<std::int32_t> candidate(ws.pts.size(), -1);
+  std::vector<std::uint32_t> obj;
+  for (std::uint32_t k : valid_idx) {
+    const double h = plane.distance(ws.pts[k].cast<double>());
+    if (h >= config.min_object_height_m && h <= config.max_object_height_m) {
+      candidate[k] = static_cast<std::int32_t>(obj.size());
+      obj.push_back(k);
+    }
+  }
+  if (obj.empty()) {
+    seg.status = "nothing on the table";
+    t.cluster_ms = sw.lap_ms();
+    return seg;
+  }
+
+  DisjointSets sets(obj.size());
+  std::vector<unsigned char> veil(obj.size(), 0);
+  const double tol2 = config.cluster_tolerance_m * config.cluster_tolerance_m;
+  if (ws.organized()) {
+    const int W = ws.grid_w, H = ws.grid_h;
+    // Normals from image neighbours (central differences), oriented to the camera.
+    std::vector<Eigen::Vector3f> normals(obj.size(), Eigen::Vector3f::Zero());
+    auto valid_at = [&](int u, int v) -> const Eigen::Vector3f* {
+      if (u < 0 || v < 0 || u >= W || v >= H) return nullptr;
+      const Eigen::Vector3f& p = ws.pts[static_cast<std::size_t>(v) * W + u];
+      return std::isfinite(p.x()) ? &p : nullptr;
+    };
+    const double cos_veil = std::cos(84.0 * M_PI / 180.0);
+    for (std::size_t i = 0; i < obj.size(); ++i) {
+      const int u = static_cast<int>(obj[i] % W), v = static_cast<int>(obj[i] / W);
+      const Eigen::Vector3f& p = ws.pts[obj[i]];
+      const Eigen::Vector3f* l = valid_at(u - 1, v);
+      const Eigen::Vector3f* r = valid_at(u + 1, v);
+      const Eigen::Vector3f* a = valid_at(u, v - 1);
+      const Eigen::Vector3f* b = valid_at(u, v + 1);
+      auto near = [&](const Eigen::Vector3f* q) { return q && (*q - p).squaredNorm() <= tol2; };
+      Eigen::Vector3f dx, dy;
+      if (near(l) && near(r)) dx = *r - *l; else if (near(r)) dx = *r - p; else if (near(l)) dx = p - *l; else continue;
+      if (near(a) && near(b)) dy = *b - *a; else if (near(b)) dy = *b - p; else if (near(a)) dy = p - *a; else continue;
+      Eigen::Vector3f n = dx.cross(dy);
+      const float len = n.norm();
+      if (len < 1e-12f) continue;
+      n /= len;
+      if (n.dot(p) > 0) n = -n;
+      normals[i] = n;
+      // Veil (mixed) pixels at depth edges: surface almost parallel to the ray.
+      if (std::abs(n.dot(p.normalized())) < cos_veil) veil[i] = 1;
+    }
+    const double cos_split = std::cos(config.split_normal_angle_deg * M_PI / 180.0);
+    auto try_join = [&](std::size_t i, int u, int v) {
+      if (u < 0 || v < 0 || u >= W || v >= H) return;
+      const std::int32_t j = candidate[static_cast<std::size_t>(v) * W + u];
+      if (j < 0 || veil[j]) return;
+      const Eigen::Vector3f& p = ws.pts[obj[i]];
+      const Eigen::Vector3f& q = ws.pts[obj[j]];
+      const Eigen::Vector3f dpq = p - q;
+      if (dpq.squaredNorm() > tol2) return;
+      if (config.split_touching) {
+        const Eigen::Vector3f& np = normals[i];
+        const Eigen::Vector3f& nq = normals[j];
+        // Concave crease (normals converge) with a sharp angle = the seam between
+        // two objects (stacked box on box, touching objects). A convex edge of one
+        // object keeps its faces together.
+        if (np.squaredNorm() > 0 && nq.squaredNorm() > 0 && np.dot(nq) < cos_split && (np - nq).dot(dpq) < 0)
+          return;
+      }
+      sets.unite(static_cast<std::int32_t>(i), j);
+    };
+    for (std::size_t i = 0; i < obj.size(); ++i) {
+      if (veil[i]) continue;
+      const int u = static_cast<int>(obj[i] % W), v = static_cast<int>(obj[i] / W);
+      try_join(i, u + 1, v);
+      try_join(i, u, v + 1);
+      try_join(i, u + 1, v + 1);
+      try_join(i, u - 1, v + 1);
+    }
+  } else {
+    // Euclidean clustering with a hash grid of cell = tolerance (27 neighbour cells).
+    const double inv = 1.0 / config.cluster_tolerance_m;
+    std::unordered_map<std::uint64_t, std::vector<std::int32_t>, VoxelKeyHash> grid;
+    grid.reserve(obj.size());
+    auto key_of = [&](const Eigen::Vector3f& p, int dx, int dy, int dz) {
+      const auto ix = static_cast<std::int64_t>(std::floor(p.x() * inv)) + dx + (1 << 20);
+      const auto iy = static_cast<std::int64_t>(std::floor(p.y() * inv)) + dy + (1 << 20);
+      const auto iz = static_cast<std::int64_t>(std::floor(p.z() * inv)) + dz + (1 << 20);
+      return (static_cast<std::uint64_t>(ix) & 0x1FFFFF) | ((static_cast<std::uint64_t>(iy) & 0x1FFFFF) << 21) |
+             ((static_cast<std::uint64_t>(iz) & 0x1FFFFF) << 42);
+    };
+    for (std::size_t i = 0; i < obj.size(); ++i) grid[key_of(ws.pts[obj[i]], 0, 0, 0)].push_back(static_cast<std::int32_t>(i));
+    for (std::size_t i = 0; i < obj.size(); ++i) {
+      const Eigen::Vector3f& p = ws.pts[obj[i]];
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            auto it = grid.find(key_of(p, dx, dy, dz));
+            if (it == grid.end()) continue;
+            for (std::int32_t j : it->second)
+              if (j > static_cast<std::int32_t>(i) && (ws.pts[obj[j]] - p).squaredNorm() <= tol2)
+                sets.unite(static_cast<std::int32_t>(i), j);
+          }
+    }
+  }
+
+  // Components -> clusters (size limits).
+  std::unordered_map<std::int32_t, std::vector<std::int32_t>> comps;
+  for (std::size_t i = 0; i < obj.size(); ++i)
+    if (!veil[i]) comps[sets.find(static_cast<std::int32_t>(i))].push_back(static_cast<std::int32_t>(i));
+  std::vector<std::vector<std::int32_t>> kept;
+  for (auto& [root, members] : comps) {
+    if (static_cast<int>(members.size()) < config.cluster_min_points) continue;
+    if (static_cast<int>(members.size()) > config.cluster_max_points) continue;
+    kept.push_back(std::move(members));
+  }
+  // Deterministic order: left to right in the image (by mean CCS x).
+  std::vector<double> mean_x(kept.size(), 0);
+  for (std::size_t c = 0; c < kept.size(); ++c) {
+    for (std::int32_t i : kept[c]) mean_x[c] += ws.pts[obj[i]].x();
+    mean_x[c] /= static_cast<double>(kept[c].size());
+  }
+  std::vector<std::size_t> order(kept.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return mean_x[a] < mean_x[b]; });
+
+  const float edge = static_cast<float>(config.leaf_size_m);
+  std::vector<std::int32_t> label_of_work(ws.pts.size(), -1);
+  for (std::size_t oc = 0; oc < order.size(); ++oc) {
+    const auto& members = kept[order[oc]];
+    Cluster cl;
+    cl.points.reserve(members.size());
+    for (std::int32_t i : members) {
+      const std::uint32_t k = obj[i];
+      const Eigen::Vector3f& p = ws.pts[k];
+      cl.points.push_back(p);
+      label_of_work[k] = static_cast<std::int32_t>(oc);
+      if (ws.organized()) {
+        const int u = static_cast<int>(k % ws.grid_w), v = static_cast<int>(k / ws.grid_w);
+        if (u == 0 || v == 0 || u == ws.grid_w - 1 || v == ws.grid_h - 1) cl.touches_border = true;
+      }
+      for (int a = 0; a < 3; ++a)
+        if (p[a] - config.crop_min_m[a] < edge || config.crop_max_m[a] - p[a] < edge) cl.touches_border = true;
+    }
+    seg.clusters.push_back(std::move(cl));
+  }
+
+  // Input indices of every cluster.
+  if (ws.organized()) {
+    // Each input pixel joins the cluster of its nearest working point when it is
+    // itself an object point close to that working point.
+    const int s = ws.step;
+    for (std::size_t v = 0; v < cloud.height; ++v) {
+      const int gv = std::min(ws.grid_h - 1, static_cast<int>((v + s / 2) / s));
+      for (std::size_t u = 0; u < cloud.width; ++u) {
+        const int gu = std::min(ws.grid_w - 1, static_cast<int>((u + s / 2) / s));
+        const std::size_t k = static_cast<std::size_t>(gv) * ws.grid_w + gu;
+        const std::int32_t lab = label_of_work[k];
+        if (lab < 0) continue;
+        const std::size_t src = v * cloud.width + u;
+        const float* p = cloud.xyz + 3 * src;
+        if (!finite3(p) || !in_crop(p, config)) continue;
+        const Eigen::Vector3f q(p[0], p[1], p[2]);
+        const double h = plane.distance(q.cast<double>());
+        if (h < config.min_object_height_m || h > config.max_object_height_m) continue;
+        if ((q - ws.pts[k]).squaredNorm() > tol2) continue;
+        seg.clusters[lab].indices.push_back(static_cast<std::uint32_t>(src));
+      }
+    }
+  } else {
+    for (std::size_t i = 0; i < ws.voxel_of_input.size(); ++i) {
+      const std::int32_t vox = ws.voxel_of_input[i];
+      if (vox < 0 || label_of_work[vox] < 0) continue;
+      seg.clusters[label_of_work[vox]].indices.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  if (seg.clusters.empty()) seg.status = "nothing on the table (no cluster of at least cluster_min_points points)";
+  t.cluster_ms = sw.lap_ms();
+  return seg;
+}
+
+}  // namespace vacgrasp::perception

@@ -15,6 +15,7 @@
 #include <fnmatch.h>
 #include <fstream>
 #include <limits>
+#include <sstream>
 
 namespace vacgrasp {
 namespace cloud_io {
@@ -65,6 +66,63 @@ CloudFrame from_blob(const pcl::PCLPointCloud2& blob, const std::string& path) {
     }
   }
   return frame;
+}
+
+// PCL's readers crash on some malformed files (a PCD without a header
+// segfaults after "No points to read"), so the header is checked here first,
+// with an error that says what is wrong.
+void check_pcd_header(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CloudFileError(path + ": cannot open");
+  const std::vector<std::string> required{"FIELDS", "SIZE", "TYPE", "WIDTH", "POINTS", "DATA"};
+  std::vector<std::string> seen;
+  std::string line;
+  int line_number = 0;
+  std::size_t width = 0, height = 1, points = 0;
+  std::string data;
+  while (std::getline(in, line) && line_number < 64) {
+    ++line_number;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    static const std::vector<std::string> known{"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT",
+                                                "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      throw CloudFileError(path + ":" + std::to_string(line_number) +
+                           ": not a valid pcd file: expected a header line (VERSION, FIELDS, SIZE, TYPE, COUNT, "
+                           "WIDTH, HEIGHT, VIEWPOINT, POINTS, DATA), got '" + line.substr(0, 40) + "'");
+    }
+    seen.push_back(key);
+    if (key == "WIDTH") words >> width;
+    if (key == "HEIGHT") words >> height;
+    if (key == "POINTS") words >> points;
+    if (key == "DATA") {
+      words >> data;
+      break;
+    }
+  }
+  for (const auto& r : required) {
+    if (std::find(seen.begin(), seen.end(), r) == seen.end()) {
+      throw CloudFileError(path + ": not a valid pcd file: the header has no " + r + " line");
+    }
+  }
+  if (data != "ascii" && data != "binary" && data != "binary_compressed") {
+    throw CloudFileError(path + ": not a valid pcd file: DATA must be ascii, binary or binary_compressed, got '" +
+                         data + "'");
+  }
+  if (width * height != points) {
+    throw CloudFileError(path + ": not a valid pcd file: WIDTH x HEIGHT = " + std::to_string(width * height) +
+                         " but POINTS = " + std::to_string(points));
+  }
+}
+
+void check_ply_header(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string magic;
+  std::getline(in, magic);
+  if (!magic.empty() && magic.back() == '\r') magic.pop_back();
+  if (magic != "ply") throw CloudFileError(path + ": not a valid ply file: it does not start with 'ply'");
 }
 
 }  // namespace
@@ -125,9 +183,11 @@ CloudFrame load_cloud_file(const std::string& path, const DepthImageOptions& dep
   pcl::PCLPointCloud2 blob;
   int rc = -1;
   if (ext == ".pcd") {
+    check_pcd_header(path);
     pcl::PCDReader reader;
     rc = reader.read(path, blob);
   } else if (ext == ".ply") {
+    check_ply_header(path);
     pcl::PLYReader reader;
     rc = reader.read(path, blob);
   } else {

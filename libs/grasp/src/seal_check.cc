@@ -1,0 +1,109 @@
+#include <vacgrasp/grasp/seal_check.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "format.hpp"
+
+namespace vacgrasp::grasp {
+
+SealCheckResult check_seal(const std::vector<float>& xyz, Vec2 centre, double radius, const SealCheckParams& prm) {
+  SealCheckResult out;
+  const int sectors = std::max(1, prm.sectors);
+  std::vector<int> per_sector(static_cast<std::size_t>(sectors), 0);
+  std::vector<double> xs, ys, zs;
+  const double inner = std::max(0.0, radius - 0.5 * prm.ring_band_m), outer = radius + 0.5 * prm.ring_band_m;
+  for (std::size_t i = 0; i + 2 < xyz.size(); i += 3) {
+    const double dx = xyz[i] - centre.x, dy = xyz[i + 1] - centre.y;
+    const double rr = std::hypot(dx, dy);
+    if (!std::isfinite(rr) || rr < inner || rr > outer) continue;
+    double angle = std::atan2(dy, dx);  // (-pi, pi]
+    int s = static_cast<int>(std::floor((angle + M_PI) / (2 * M_PI) * sectors));
+    s = std::clamp(s, 0, sectors - 1);
+    ++per_sector[static_cast<std::size_t>(s)];
+    xs.push_back(xyz[i]);
+    ys.push_back(xyz[i + 1]);
+    zs.push_back(xyz[i + 2]);
+  }
+  out.points_under_lip = static_cast<int>(xs.size());
+  // Gaps: runs of sectors with too few points (cyclic).
+  int run = 0, longest = 0;
+  for (int k = 0; k < 2 * sectors; ++k) {
+    if (per_sector[static_cast<std::size_t>(k % sectors)] < prm.min_points_per_sector) {
+      ++run;
+      longest = std::max(longest, std::min(run, sectors));
+    } else {
+      run = 0;
+    }
+  }
+  for (int c : per_sector) out.empty_sectors += c < prm.min_points_per_sector ? 1 : 0;
+  out.largest_gap_deg = 360.0 * longest / sectors;
+  std::ostringstream why;
+  if (out.points_under_lip < 3) {
+    why << "no measured surface under the lip (" << out.points_under_lip << " points within " << fmt(inner) << "-"
+        << fmt(outer) << " m of the cup centre): the cup would sit on a hole or beside the object";
+    out.reason = why.str();
+    return out;
+  }
+  if (out.empty_sectors > 0) {
+    why << "the lip ring has a gap: " << out.empty_sectors << " of " << sectors << " sectors hold fewer than "
+        << prm.min_points_per_sector << " points (largest gap " << fmt(out.largest_gap_deg)
+        << " deg): an edge or a hole under the lip";
+    out.reason = why.str();
+    return out;
+  }
+  // Least-squares plane z = a x + b y + c through the lip points (centred for conditioning).
+  const double n = static_cast<double>(xs.size());
+  double mx = 0, my = 0, mz = 0;
+  for (std::size_t i = 0; i < xs.size(); ++i) { mx += xs[i]; my += ys[i]; mz += zs[i]; }
+  mx /= n; my /= n; mz /= n;
+  double sxx = 0, sxy = 0, syy = 0, sxz = 0, syz = 0;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const double x = xs[i] - mx, y = ys[i] - my, z = zs[i] - mz;
+    sxx += x * x; sxy += x * y; syy += y * y; sxz += x * z; syz += y * z;
+  }
+  const double det = sxx * syy - sxy * sxy;
+  double a = 0, b = 0;
+  if (std::abs(det) > 1e-30) {
+    a = (sxz * syy - syz * sxy) / det;
+    b = (syz * sxx - sxz * sxy) / det;
+  }
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const double fit = mz + a * (xs[i] - mx) + b * (ys[i] - my);
+    // distance to the plane, not the vertical residual
+    out.max_deviation_m = std::max(out.max_deviation_m, std::abs(zs[i] - fit) / std::sqrt(1 + a * a + b * b));
+  }
+  out.tilt_deg = std::atan(std::hypot(a, b)) * 180.0 / M_PI;
+  if (out.max_deviation_m > prm.flatness_tolerance_m) {
+    why << "the surface under the lip is not flat: a lip point is " << fmt(out.max_deviation_m)
+        << " m off the lip plane (tolerance " << fmt(prm.flatness_tolerance_m)
+        << " m): an edge, a step or a curvature too tight for the lip";
+    out.reason = why.str();
+    return out;
+  }
+  if (out.tilt_deg > prm.max_tilt_deg) {
+    why << "the surface under the lip is tilted " << fmt(out.tilt_deg) << " deg from the top surface (limit "
+        << fmt(prm.max_tilt_deg) << " deg)";
+    out.reason = why.str();
+    return out;
+  }
+  out.ok = true;
+  return out;
+}
+
+std::string seal_reason(const std::vector<float>& xyz, const SurfacePose& pose, const Gripper& gripper,
+                        const SealCheckParams& params) {
+  const auto cups = cup_centers(pose, gripper.cup_distance_m);
+  std::string why;
+  for (int i = 0; i < 2; ++i) {
+    const SealCheckResult r = check_seal(xyz, cups[static_cast<std::size_t>(i)], gripper.cup_radius_m, params);
+    if (!r.ok) {
+      why += (why.empty() ? "" : "; ") + std::string("cup ") + std::to_string(i + 1) + " at (" + fmt(cups[i].x) +
+             ", " + fmt(cups[i].y) + ") m: " + r.reason;
+    }
+  }
+  return why;
+}
+
+}  // namespace vacgrasp::grasp

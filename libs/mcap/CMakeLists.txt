@@ -10,7 +10,9 @@ add_library(vacgrasp_mcap
   src/bag_command.cc
 )
 target_include_directories(vacgrasp_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(vacgrasp_mcap PRIVATE PkgConfig::ZSTD PkgConfig::LZ4)
+# zlib for its fast CRC-32 (Debian: zlib1g-dev, already pulled in by PCL/Fast DDS).
+find_package(ZLIB REQUIRED)
+target_link_libraries(vacgrasp_mcap PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB)
 target_compile_options(vacgrasp_mcap PRIVATE ${VACGRASP_WARNINGS})
 
 # Developer executable until `vacgrasp bag ...` is wired into the main CLI.

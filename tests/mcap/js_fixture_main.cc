@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
       for (int i = 0; i < clouds + statuses; ++i) {
         const std::uint64_t t = 1'700'000'000'000'000'000ull + static_cast<std::uint64_t>(i) * 11'000'000ull;
         if (i % 4 == 0) {
-          const auto d = vgtest::point_cloud_cdr(cloud_seq, 200);
+          // every 5th cloud is larger than a chunk: it gets a chunk of its own
+          const auto d = vgtest::point_cloud_cdr(cloud_seq, cloud_seq % 5 == 0 ? 2000 : 200);
           writer.write_message(c1, cloud_seq++, t, t, d.data(), d.size());
         } else {
           const auto d = vgtest::vacuum_status_cdr(status_seq, status_seq % 5, -0.5, status_seq % 7 == 3 ? 9 : 0);

@@ -298,6 +298,44 @@ TEST(McapSplit, SplitBySizeAndByDurationLosesNoMessage) {
   }
 }
 
+TEST(McapWriter, MessagesLargerThanAChunkGetAChunkOfTheirOwnWithValidCrcs) {
+  vgtest::TempDir dir;
+  const std::string path = dir.file("big.mcap");
+  WriterOptions options;
+  options.chunk_size_bytes = 2000;
+  std::vector<std::vector<std::uint8_t>> sent;
+  {
+    Writer writer(path, options);
+    const auto s = writer.add_schema("vg::PointCloud", "omgidl", vgtest::schema_text("PointCloud.idl"));
+    const auto c = writer.add_channel(s, "/camera/cloud", "cdr");
+    for (int i = 0; i < 30; ++i) {
+      sent.push_back(vgtest::point_cloud_cdr(i, i % 3 == 0 ? 400 : 20));  // 4.8 kB or 300 B
+      writer.write_message(c, i, 100 + i, 0, sent.back().data(), sent.back().size());
+    }
+  }
+  std::size_t n = 0;
+  ScanCallbacks cb;
+  cb.on_message = [&](const Message& m) { EXPECT_EQ(m.data, sent[n++]); };
+  EXPECT_TRUE(scan_file(path, cb).clean);  // strict: chunk CRCs, order, footer
+  EXPECT_EQ(n, sent.size());
+  Reader reader(path);
+  std::size_t single = 0;
+  for (const auto& ci : reader.chunk_indexes()) {
+    const auto indexes = reader.read_message_indexes(ci);
+    if (ci.uncompressed_size > options.chunk_size_bytes) {
+      ++single;
+      ASSERT_EQ(indexes.size(), 1u);
+      EXPECT_EQ(indexes.begin()->second.size(), 1u);
+    }
+  }
+  EXPECT_EQ(single, 10u);
+  auto it = reader.messages();
+  Message m;
+  n = 0;
+  while (it.next(m)) EXPECT_EQ(m.data, sent[n++]);
+  EXPECT_EQ(n, sent.size());
+}
+
 TEST(McapWriter, EmptyFileIsValidAndHasZeroMessages) {
   vgtest::TempDir dir;
   { Writer w(dir.file("e.mcap")); }

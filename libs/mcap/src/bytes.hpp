@@ -118,6 +118,9 @@ class Cursor {
   const char* what_;
 };
 
+// CRC of A followed by B, from the CRCs of A and B (zlib).
+std::uint32_t crc32_combine(std::uint32_t crc_a, std::uint32_t crc_b, std::uint64_t size_b);
+
 // Compression of chunk records (compression.cc).
 void compress(Compression compression, int level, const std::vector<std::uint8_t>& in,
               std::vector<std::uint8_t>& out);

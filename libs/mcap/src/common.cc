@@ -1,4 +1,8 @@
-#include <array>
+#include <zlib.h>
+
+#include <limits>
+
+#include <algorithm>
 
 #include <vacgrasp/mcap/records.hpp>
 
@@ -46,44 +50,30 @@ std::string position_text(const std::string& file, std::uint64_t offset, const s
   return (file.empty() ? std::string() : file + ": ") + "offset " + std::to_string(offset) + ": " + what;
 }
 
-// Slicing-by-8 tables: the writer CRCs every byte it records, so this has to
-// run well above the 300 MB/s recording target.
-struct CrcTables {
-  std::array<std::array<std::uint32_t, 256>, 8> t{};
-  CrcTables() {
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[0][i] = c;
-    }
-    for (std::uint32_t i = 0; i < 256; ++i)
-      for (int s = 1; s < 8; ++s) t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xFF];
-  }
-};
-const CrcTables& crc_tables() {
-  static const CrcTables tables;  // function-local constant, built once
-  return tables;
-}
 }  // namespace
 
 McapError::McapError(const std::string& file, std::uint64_t offset, const std::string& what)
     : std::runtime_error(position_text(file, offset, what)), offset_(offset), has_offset_(true) {}
 McapError::McapError(const std::string& what) : std::runtime_error(what) {}
 
+// zlib's CRC-32 is the same polynomial and runs at several GB/s (braided):
+// the writer CRCs every byte it records, so this must stay far above 300 MB/s.
 std::uint32_t crc32(const void* data, std::size_t size, std::uint32_t crc) {
-  const auto& t = crc_tables().t;
-  const auto* p = static_cast<const std::uint8_t*>(data);
-  std::uint32_t c = ~crc;
-  while (size >= 8) {
-    const std::uint32_t lo = c ^ (static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 |
-                                  static_cast<std::uint32_t>(p[2]) << 16 | static_cast<std::uint32_t>(p[3]) << 24);
-    c = t[7][lo & 0xFF] ^ t[6][(lo >> 8) & 0xFF] ^ t[5][(lo >> 16) & 0xFF] ^ t[4][lo >> 24] ^
-        t[3][p[4]] ^ t[2][p[5]] ^ t[1][p[6]] ^ t[0][p[7]];
-    p += 8;
-    size -= 8;
+  const auto* p = static_cast<const Bytef*>(data);
+  uLong c = crc;
+  while (size > 0) {
+    const uInt n = static_cast<uInt>(std::min<std::size_t>(size, std::numeric_limits<uInt>::max()));
+    c = ::crc32(c, p, n);
+    p += n;
+    size -= n;
   }
-  while (size--) c = t[0][(c ^ *p++) & 0xFF] ^ (c >> 8);
-  return ~c;
+  return static_cast<std::uint32_t>(c);
 }
+
+namespace detail {
+std::uint32_t crc32_combine(std::uint32_t crc_a, std::uint32_t crc_b, std::uint64_t size_b) {
+  return static_cast<std::uint32_t>(::crc32_combine(crc_a, crc_b, static_cast<z_off_t>(size_b)));
+}
+}  // namespace detail
 
 }  // namespace vacgrasp::mcap

@@ -43,6 +43,14 @@ void Writer::write_raw(const void* data, std::size_t size) {
   offset_ += size;
 }
 
+void Writer::write_raw_known_crc(const void* data, std::size_t size, std::uint32_t crc) {
+  if (size == 0) return;
+  if (std::fwrite(data, 1, size, file_) != size)
+    throw McapError(path_, offset_, std::string("write failed: ") + std::strerror(errno));
+  if (options_.compute_crcs) data_crc_ = crc32_combine(data_crc_, crc, size);
+  offset_ += size;
+}
+
 void Writer::write_record(Opcode opcode, const std::vector<std::uint8_t>& content) {
   std::uint8_t prefix[kRecordPrefixSize];
   prefix[0] = static_cast<std::uint8_t>(opcode);
@@ -115,6 +123,10 @@ void Writer::write_message(std::uint16_t channel_id, std::uint32_t sequence, std
                            std::uint64_t publish_time_ns, const std::uint8_t* data, std::size_t size) {
   if (closed_) throw McapError(path_ + ": write_message after close");
   if (!has_channel(channel_id)) throw McapError("write_message: unknown channel id " + std::to_string(channel_id));
+  if (size + kRecordPrefixSize + 22 >= options_.chunk_size_bytes && options_.compression == Compression::None) {
+    write_single_message_chunk(channel_id, sequence, log_time_ns, publish_time_ns, data, size);
+    return;
+  }
   if (chunk_message_count_ == 0) {
     chunk_opened_at_ = std::chrono::steady_clock::now();
     chunk_start_time_ = log_time_ns;
@@ -144,7 +156,68 @@ void Writer::write_message(std::uint16_t channel_id, std::uint32_t sequence, std
   }
   it->second.emplace_back(log_time_ns, offset_in_chunk);
   ++chunk_message_count_;
+  count_message(channel_id, log_time_ns);
 
+  if (chunk_records_.size() >= options_.chunk_size_bytes) {
+    flush();
+  } else {
+    poll();
+  }
+}
+
+// A message as large as a chunk gets a chunk of its own, written straight
+// from the caller's buffer: no copy, and each byte is CRC'd once.
+void Writer::write_single_message_chunk(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
+                                        std::uint64_t publish_time_ns, const std::uint8_t* data, std::size_t size) {
+  flush_open_chunk_only();
+  std::uint8_t record[kRecordPrefixSize + 22];
+  record[0] = static_cast<std::uint8_t>(Opcode::Message);
+  set_u64(record + 1, 22 + size);
+  record[9] = static_cast<std::uint8_t>(channel_id);
+  record[10] = static_cast<std::uint8_t>(channel_id >> 8);
+  for (int i = 0; i < 4; ++i) record[11 + i] = static_cast<std::uint8_t>(sequence >> (8 * i));
+  set_u64(record + 15, log_time_ns);
+  set_u64(record + 23, publish_time_ns);
+  const std::uint64_t records_size = sizeof record + size;
+  const std::uint32_t data_crc = options_.compute_crcs ? crc32(data, size) : 0;
+  const std::uint32_t header_crc = options_.compute_crcs ? crc32(record, sizeof record) : 0;
+  const std::uint32_t records_crc = options_.compute_crcs ? crc32_combine(header_crc, data_crc, size) : 0;
+
+  ChunkIndex index;
+  index.message_start_time = log_time_ns;
+  index.message_end_time = log_time_ns;
+  index.chunk_start_offset = offset_;
+  index.compressed_size = records_size;
+  index.uncompressed_size = records_size;
+  scratch_.clear();
+  put_u8(scratch_, static_cast<std::uint8_t>(Opcode::Chunk));
+  put_u64(scratch_, 8 + 8 + 8 + 4 + 4 + 8 + records_size);
+  put_u64(scratch_, log_time_ns);
+  put_u64(scratch_, log_time_ns);
+  put_u64(scratch_, records_size);
+  put_u32(scratch_, records_crc);
+  put_string(scratch_, "");
+  put_u64(scratch_, records_size);
+  write_raw(scratch_.data(), scratch_.size());
+  write_raw_known_crc(record, sizeof record, header_crc);
+  write_raw_known_crc(data, size, data_crc);
+  index.chunk_length = offset_ - index.chunk_start_offset;
+  index.message_index_offsets[channel_id] = offset_;
+  scratch_.clear();
+  put_u16(scratch_, channel_id);
+  put_u32(scratch_, 16);
+  put_u64(scratch_, log_time_ns);
+  put_u64(scratch_, 0);
+  const std::uint64_t message_index_start = offset_;
+  write_record(Opcode::MessageIndex, scratch_);
+  index.message_index_length = offset_ - message_index_start;
+  chunk_indexes_.push_back(std::move(index));
+  ++stats_.chunk_count;
+  count_message(channel_id, log_time_ns);
+  if (std::fflush(file_) != 0) throw McapError(path_, offset_, std::string("flush failed: ") + std::strerror(errno));
+}
+
+void Writer::count_message(std::uint16_t channel_id, std::uint64_t log_time_ns) {
   if (stats_.message_count == 0) {
     stats_.message_start_time = log_time_ns;
     stats_.message_end_time = log_time_ns;
@@ -153,12 +226,10 @@ void Writer::write_message(std::uint16_t channel_id, std::uint32_t sequence, std
   stats_.message_end_time = std::max(stats_.message_end_time, log_time_ns);
   ++stats_.message_count;
   ++stats_.channel_message_counts[channel_id];
+}
 
-  if (chunk_records_.size() >= options_.chunk_size_bytes) {
-    flush();
-  } else {
-    poll();
-  }
+void Writer::flush_open_chunk_only() {
+  if (chunk_message_count_ > 0) close_chunk();
 }
 
 void Writer::poll() {
@@ -195,7 +266,11 @@ void Writer::close_chunk() {
   put_string(scratch_, compression);
   put_u64(scratch_, payload->size());
   write_raw(scratch_.data(), scratch_.size());
-  write_raw(payload->data(), payload->size());
+  if (payload == &chunk_records_) {
+    write_raw_known_crc(payload->data(), payload->size(), crc);  // CRC'd once
+  } else {
+    write_raw(payload->data(), payload->size());
+  }
   index.chunk_length = offset_ - index.chunk_start_offset;
 
   const std::uint64_t message_index_start = offset_;

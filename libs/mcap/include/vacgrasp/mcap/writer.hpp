@@ -73,6 +73,11 @@ class Writer {
 
  private:
   void write_raw(const void* data, std::size_t size);
+  void write_raw_known_crc(const void* data, std::size_t size, std::uint32_t crc);
+  void write_single_message_chunk(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
+                                  std::uint64_t publish_time_ns, const std::uint8_t* data, std::size_t size);
+  void count_message(std::uint16_t channel_id, std::uint64_t log_time_ns);
+  void flush_open_chunk_only();
   void write_record(Opcode opcode, const std::vector<std::uint8_t>& content);
   void close_chunk();
   bool has_channel(std::uint16_t id) const;

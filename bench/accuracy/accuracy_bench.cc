@@ -3,7 +3,7 @@
 // camera distances, with the project's perception (perceive()).
 //
 //   vacgrasp_bench_accuracy [--scenes DIR] [--seeds N] [--distances 0.6,0.7,...]
-//                           [--elevation-deg 50] [--lateral-px 0] [--verbose]
+//                           [--elevation-deg 50] [--lateral-px 0] [--only NAME_PART] [--verbose]
 //
 // Errors are measured in the TRUE SCS axes (x along the object's major axis,
 // y minor, z the top normal = height), the frame in which the paper's X/Y/Z
@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
   double elevation_deg = 50.0;
   double lateral_px = 0.0;
   bool verbose = false;
+  std::string only;  // run only the scenes whose name contains this
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -97,10 +98,11 @@ int main(int argc, char** argv) {
     else if (a == "--elevation-deg") elevation_deg = std::stod(next());
     else if (a == "--lateral-px") lateral_px = std::stod(next());
     else if (a == "--verbose") verbose = true;
+    else if (a == "--only") only = next();
     else {
       std::fprintf(stderr,
                    "usage: %s [--scenes DIR] [--seeds N] [--distances a,b,..] [--elevation-deg E] "
-                   "[--lateral-px S] [--verbose]\n",
+                   "[--lateral-px S] [--only NAME_PART] [--verbose]\n",
                    argv[0]);
       return 2;
     }
@@ -117,6 +119,7 @@ int main(int argc, char** argv) {
 
   std::map<std::string, Samples> results;
   for (const PaperRow& row : kPaper) {
+    if (!only.empty() && std::string(row.scene).find(only) == std::string::npos) continue;
     const std::string path = scene_dir + "/" + row.scene + ".yaml";
     vs::Scene scene;
     try {
@@ -200,11 +203,12 @@ int main(int argc, char** argv) {
     }
   }
 
-  std::printf("\n%-17s | %-17s | %-24s | %-6s | %-6s | %-16s | %-5s | %s\n", "object rot(deg)", "paper X/Y/Z mm",
-              "ours median X/Y/Z mm", "p90 mm", "n deg", "mass err % (med)", "found", "target");
-  std::printf("%s\n", std::string(130, '-').c_str());
+  std::printf("\n%-17s | %-17s | %-24s | %-6s | %-6s | %-19s | %-5s | %s\n", "object rot(deg)", "paper X/Y/Z mm",
+              "ours median X/Y/Z mm", "p90 mm", "n deg", "mass |err| sgn %", "found", "target");
+  std::printf("%s\n", std::string(128, '-').c_str());
   int failed_targets = 0;
   for (const PaperRow& row : kPaper) {
+    if (results.count(row.scene) == 0) continue;
     const Samples& s = results[row.scene];
     const double mx = median(s.ex), my = median(s.ey), mz = median(s.ez);
     std::vector<double> norms;
@@ -230,8 +234,8 @@ int main(int argc, char** argv) {
     char paper[64], ours[64], mass[64];
     std::snprintf(paper, sizeof paper, "%4.1f %4.1f %4.1f", row.x_mm, row.y_mm, row.z_mm);
     std::snprintf(ours, sizeof ours, "%5.2f %5.2f %5.2f", mx, my, mz);
-    std::snprintf(mass, sizeof mass, "%+6.1f (%s<=%2.0f)", mass_med, s.hollow ? "hollow " : "solid ", mass_tol);
-    std::printf("%-17s | %-17s | %-24s | %6.2f | %6.2f | %-16s | %2d/%-2d | %s\n", row.label, paper, ours,
+    std::snprintf(mass, sizeof mass, "%5.1f %+6.1f %s", mass_abs_med, mass_med, s.hollow ? "hollow" : "solid");
+    std::printf("%-17s | %-17s | %-24s | %6.2f | %6.2f | %-19s | %2d/%-2d | %s\n", row.label, paper, ours,
                 percentile(norms, 0.9), n_med, mass, s.found, s.frames, verdict.c_str());
   }
   std::vector<double> render_all, perceive_all;
@@ -244,7 +248,8 @@ int main(int argc, char** argv) {
   for (const auto& kv : results)
     for (std::size_t i = 0; i < std::min<std::size_t>(3, kv.second.failures.size()); ++i)
       std::printf("  %s: %s\n", kv.first.c_str(), kv.second.failures[i].c_str());
+  std::printf("p90 mm: 90th percentile of the 3-D error; mass: median |error| and median signed error, %%\n");
   std::printf("targets: median |error| <= 2 mm per axis, normal <= 1 deg, mass <= 5 %% solid / 15 %% hollow: %d of %zu rows fail\n",
-              failed_targets, sizeof kPaper / sizeof kPaper[0]);
+              failed_targets, results.size());
   return 0;
 }

@@ -3,7 +3,7 @@
 // Output ports:
 //   cloud (vg::PointCloud)  one frame per tick, CCS, metres
 // Parameters:
-//   path            file, folder or glob of .pcd / .ply / 16-bit depth .png (relative: to the working dir)
+//   path            file, folder or glob of .pcd / .ply / 16-bit depth .png (relative: to the graph file)
 //   rate_hz         frames per second (default 1)
 //   loop            start over after the last file (default false)
 //   intrinsics      [fx, fy, cx, cy] for depth PNGs and for PCD/PLY consumers (default none)
@@ -28,7 +28,7 @@ class FileSensor : public vacgrasp::Component {
  public:
   explicit FileSensor(vacgrasp::Context& ctx) : ctx_(ctx), out_(ctx.output<vg::PointCloud>("cloud")) {
     const auto& p = ctx.params();
-    const std::string pattern = p.require_string("path");
+    const std::string pattern = p.require_path("path");
     rate_hz_ = p.get_double("rate_hz", 1.0, Bounds{0.0, 1000.0, true, false});
     loop_ = p.get_bool("loop", false);
     frame_id_ = p.get_string("frame_id", "ccs");
@@ -42,7 +42,7 @@ class FileSensor : public vacgrasp::Component {
       depth_.intrinsics = {k[0], k[1], k[2], k[3]};
       if (!depth_.intrinsics.valid()) p.fail("intrinsics", "fx and fy must be > 0");
     }
-    const std::string intrinsics_file = p.get_string("intrinsics_file", "");
+    const std::string intrinsics_file = p.get_path("intrinsics_file", "");
     try {
       if (!intrinsics_file.empty()) depth_.intrinsics = vacgrasp::cloud_io::load_intrinsics_file(intrinsics_file);
       files_ = vacgrasp::cloud_io::expand_cloud_paths(pattern);

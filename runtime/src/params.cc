@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -256,6 +257,19 @@ std::vector<std::string> Params::get_strings(const std::string& name,
     v.push_back(n[i].Scalar());
   }
   return v;
+}
+
+std::string Params::get_path(const std::string& name, const std::string& default_value) const {
+  const std::string value = get_string(name, default_value);
+  if (value.empty() || value[0] == '/') return value;
+  const std::filesystem::path source(impl_->source);
+  if (impl_->source.empty() || impl_->source[0] == '<' || !source.has_parent_path()) return value;
+  return (source.parent_path() / value).lexically_normal().string();
+}
+
+std::string Params::require_path(const std::string& name) const {
+  if (!has(name)) fail("", "missing required parameter '" + name + "' (a path)");
+  return get_path(name, "");
 }
 
 Params Params::child(const std::string& name) const {

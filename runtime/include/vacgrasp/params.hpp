@@ -67,6 +67,11 @@ class Params {
   std::vector<std::string> get_strings(const std::string& name,
                                        const std::vector<std::string>& default_value) const;
 
+  // A file or folder path (globs allowed). A relative path is taken relative
+  // to the folder of the file that holds it, so graphs can be run from anywhere.
+  std::string get_path(const std::string& name, const std::string& default_value) const;
+  std::string require_path(const std::string& name) const;
+
   // Required parameters: absent is an error.
   double require_double(const std::string& name, Bounds bounds = {}) const;
   std::string require_string(const std::string& name) const;

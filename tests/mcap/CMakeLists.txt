@@ -5,6 +5,7 @@ add_executable(vacgrasp_mcap_tests
   mcap_recover_test.cc
   cdr_idl_test.cc
   bag_command_test.cc
+  recorder_player_test.cc
 )
 target_link_libraries(vacgrasp_mcap_tests PRIVATE vacgrasp_mcap GTest::gtest_main Threads::Threads)
 target_compile_definitions(vacgrasp_mcap_tests PRIVATE VACGRASP_IDL_DIR="${CMAKE_SOURCE_DIR}/idl")

@@ -387,7 +387,47 @@ std::size_t count(const Type& t, Cursor& c) {
   return total;
 }
 
+void skip_value(const Type& t, Cursor& c) {
+  if (is_primitive(t.kind)) read_scalar(t.kind, c, "value");
+  else if (t.kind == Kind::String) read_string(c, "value");
+  else if (t.kind == Kind::Struct)
+    for (const auto& m : t.struct_def->members) skip_value(*m.type, c);
+  else {
+    const std::uint64_t n = element_count(t, c, "value");
+    for (std::uint64_t i = 0; i < n; ++i) skip_value(*t.element, c);
+  }
+}
+
 }  // namespace
+
+std::optional<double> read_number(const StructDef& root, const std::uint8_t* data, std::size_t size,
+                                  const std::string& dotted_path) {
+  Cursor c(data, size);
+  const StructDef* current = &root;
+  std::size_t start = 0;
+  while (current) {
+    const std::size_t dot = dotted_path.find('.', start);
+    const std::string head = dotted_path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const StructDef* next = nullptr;
+    for (const auto& m : current->members) {
+      if (m.name != head) {
+        skip_value(*m.type, c);
+        continue;
+      }
+      if (dot == std::string::npos) {
+        if (!is_primitive(m.type->kind)) return std::nullopt;
+        return read_scalar(m.type->kind, c, m.name.c_str()).as_double();
+      }
+      if (m.type->kind != Kind::Struct) return std::nullopt;
+      next = m.type->struct_def;
+      break;
+    }
+    if (!next) return std::nullopt;
+    current = next;
+    start = dot + 1;
+  }
+  return std::nullopt;
+}
 
 void print_message(const StructDef& root, const std::uint8_t* data, std::size_t size, std::ostream& out,
                    const PrintOptions& options) {

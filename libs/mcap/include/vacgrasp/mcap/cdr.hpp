@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <ostream>
 #include <stdexcept>
 #include <string>
@@ -51,6 +52,12 @@ struct Difference {
 // max_differences); empty when equal within tolerance.
 std::vector<Difference> compare_messages(const idl::StructDef& root, const std::uint8_t* a, std::size_t a_size,
                                          const std::uint8_t* b, std::size_t b_size, const CompareOptions& options);
+
+// The numeric value (integer, float, boolean or enum) of the field at a
+// dotted path without indices, e.g. "header.seq" or "fault_code"; nullopt when
+// the path names no numeric field. Throws CdrError on malformed bytes before it.
+std::optional<double> read_number(const idl::StructDef& root, const std::uint8_t* data, std::size_t size,
+                                  const std::string& dotted_path);
 
 // Counts the leaf values of a message (checks that it decodes fully).
 std::size_t count_values(const idl::StructDef& root, const std::uint8_t* data, std::size_t size);

@@ -1,0 +1,1 @@
+vacgrasp_add_component(NAME player SOURCES player.cc LIBS vacgrasp_mcap)

@@ -1,0 +1,1 @@
+vacgrasp_add_component(NAME recorder SOURCES recorder.cc LIBS vacgrasp_mcap)

@@ -1,0 +1,209 @@
+// recorder: writes DDS topics losslessly to MCAP (exact CDR bytes off the wire).
+//
+// Input ports:
+//   topics (any type, optional)  topics bound in the graph are recorded too
+// Parameters (names match vacgrasp::mcap::RecorderOptions):
+//   output             file (default recording.mcap); with split: output_000.mcap ...
+//   topics             list of topic names to record
+//   all                record every discovered topic (default false)
+//   exclude            ECMAScript regex of topics never recorded
+//   compression        none | zstd | lz4 (default none)
+//   chunk_size_kib     chunk size (default 4096)
+//   flush_interval_ms  a chunk is on disk at most this long after its first message (default 500)
+//   split_size_mb      start a new file past this size (default 0: off)
+//   split_duration_s   start a new file after this much recorded time (default 0: off)
+//   snapshot_s         > 0: snapshot mode, keep the last N seconds in memory and
+//                      write them on trigger (VacuumStatus fault, SIGUSR1)
+//   snapshot_max_mb    memory cap of the snapshot buffer (default 1024)
+//   snapshot_on_fault  trigger on a VacuumStatus fault (default true)
+//   attachments        files stored as attachments (graph YAML, cell config)
+//   stats_period_s     log per-topic counts this often (default 5; 0: only at the end)
+//   discovery_period_s look for new topics this often (default 0.5)
+//   pid_file           write the process id here, for `bag snapshot` (default: output + ".pid" in snapshot mode)
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include <vacgrasp/component.hpp>
+#include <vacgrasp/mcap/recorder.hpp>
+
+namespace {
+
+using vacgrasp::Bounds;
+namespace mcap = vacgrasp::mcap;
+
+// A signal handler can only touch a lock-free atomic of static storage; the
+// component polls it from its timer. This is the one global of the plugin.
+std::atomic<int> g_snapshot_signals{0};
+extern "C" void on_sigusr1(int) { g_snapshot_signals.fetch_add(1, std::memory_order_relaxed); }
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read '" + path + "'");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string media_type_of(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".yaml" || ext == ".yml") return "application/yaml";
+  if (ext == ".json") return "application/json";
+  if (ext == ".idl" || ext == ".txt" || ext == ".md") return "text/plain";
+  return "application/octet-stream";
+}
+
+class Recorder : public vacgrasp::Component {
+ public:
+  explicit Recorder(vacgrasp::Context& ctx) : ctx_(ctx) {
+    const auto& p = ctx.params();
+    mcap::RecorderOptions o;
+    o.output = p.get_string("output", "recording.mcap");
+    o.topics = p.get_strings("topics", {});
+    o.all = p.get_bool("all", false);
+    o.exclude = p.get_string("exclude", "");
+    try {
+      o.writer.compression = mcap::parse_compression(p.get_string("compression", "none"));
+    } catch (const mcap::McapError& e) {
+      p.fail("compression", e.what());
+    }
+    o.writer.chunk_size_bytes = static_cast<std::uint64_t>(p.get_int("chunk_size_kib", 4096, Bounds{1, 1 << 20})) * 1024;
+    o.writer.flush_interval_ms = p.get_int("flush_interval_ms", 500, Bounds{0, 60000});
+    o.split.max_file_bytes = static_cast<std::uint64_t>(p.get_double("split_size_mb", 0, Bounds::non_negative()) * 1e6);
+    o.split.max_duration_ns = static_cast<std::int64_t>(p.get_double("split_duration_s", 0, Bounds::non_negative()) * 1e9);
+    o.snapshot_s = p.get_double("snapshot_s", 0, Bounds::non_negative());
+    o.snapshot_max_bytes = static_cast<std::uint64_t>(p.get_double("snapshot_max_mb", 1024, Bounds::positive()) * 1e6);
+    o.snapshot_on_fault = p.get_bool("snapshot_on_fault", true);
+    stats_period_s_ = p.get_double("stats_period_s", 5, Bounds::non_negative());
+    const double discovery_period_s = p.get_double("discovery_period_s", 0.5, Bounds::positive());
+    pid_file_ = p.get_string("pid_file", o.snapshot_s > 0 ? o.output + ".pid" : "");
+    bound_ = ctx.bound_topics("topics");
+    if (!bound_.empty()) {
+      // Topics bound in the graph count as named topics.
+      for (const auto& t : bound_) o.topics.push_back(t.name);
+    }
+    try {
+      o.validate();
+    } catch (const mcap::McapError& e) {
+      const std::string what = e.what();
+      const std::string field = what.substr(0, what.find(':'));
+      p.fail(field == "topics" || field == "exclude" || field == "output" || field == "snapshot_s" ? field : "output", what);
+    }
+    std::vector<std::pair<std::string, std::string>> attachments;
+    for (const auto& path : p.get_strings("attachments", {})) {
+      try {
+        attachments.emplace_back(path, read_file(path));
+      } catch (const std::exception& e) {
+        p.fail("attachments", e.what());
+      }
+    }
+    core_ = std::make_unique<mcap::RecorderCore>(o, [](const std::string& type) {
+      return vacgrasp::message_schema_idl(type);
+    });
+    for (const auto& [path, data] : attachments)
+      core_->add_attachment(std::filesystem::path(path).filename().string(), media_type_of(path), data);
+    if (!bound_.empty()) {
+      ctx.raw_input("topics", [this](const vacgrasp::RawSample& s) { record(s); });
+      for (const auto& t : bound_) {
+        core_->add_topic(t.name, t.type_name, t.qos);
+        subscribed_.insert(t.name);
+      }
+    }
+    ctx.every(discovery_period_s, [this] { discover(); });
+    ctx.every(0.1, [this] { tick(); });
+  }
+
+  void start() override {
+    if (core_->options().snapshot_s > 0) {
+      struct sigaction sa {};
+      sa.sa_handler = on_sigusr1;
+      sigemptyset(&sa.sa_mask);
+      sa.sa_flags = SA_RESTART;
+      sigaction(SIGUSR1, &sa, nullptr);
+    }
+    if (!pid_file_.empty()) std::ofstream(pid_file_) << ::getpid() << "\n";
+    discover();
+    ctx_.log().info(std::string(core_->options().snapshot_s > 0 ? "snapshot mode (" +
+                                                                      std::to_string(core_->options().snapshot_s) + " s)"
+                                                                : "recording") +
+                    " to " + core_->options().output);
+  }
+
+  void stop() override {
+    core_->close();
+    if (!pid_file_.empty()) std::filesystem::remove(pid_file_);
+    ctx_.log().info("final counts:\n" + core_->counts_text() + "files: " + join(core_->files()));
+    std::uint64_t lost = 0;
+    for (const auto& c : core_->counts()) lost += c.lost;
+    if (lost) ctx_.log().warn(std::to_string(lost) + " samples lost upstream (gaps in header.seq)");
+  }
+
+ private:
+  static std::string join(const std::vector<std::string>& v) {
+    std::string s;
+    for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+    return s;
+  }
+
+  void record(const vacgrasp::RawSample& s) {
+    try {
+      core_->on_sample(s.topic, s.type_name, s.cdr.data(), s.cdr.size(), s.receive_time_ns, s.source_time_ns);
+    } catch (const mcap::McapError& e) {
+      // A write failure (disk full) must be loud; the runtime logs and goes on.
+      throw std::runtime_error(std::string("recording failed: ") + e.what());
+    }
+  }
+
+  void discover() {
+    for (const auto& t : ctx_.discovered_topics()) {
+      if (subscribed_.count(t.name) || t.type_name.empty() || !core_->options().selects(t.name)) continue;
+      subscribed_.insert(t.name);
+      try {
+        core_->add_topic(t.name, t.type_name, t.qos);
+      } catch (const std::exception& e) {
+        ctx_.log().warn("not recording " + t.name + " (" + t.type_name + "): " + e.what());
+        continue;
+      }
+      ctx_.subscribe_raw(t.name, t.type_name, [this](const vacgrasp::RawSample& s) { record(s); });
+      ctx_.log().info("recording " + t.name + " (" + t.type_name + ")");
+    }
+  }
+
+  void tick() {
+    core_->poll();
+    const int signals = g_snapshot_signals.exchange(0);
+    if (signals > 0) snapshot("SIGUSR1");
+    if (core_->take_fault_trigger()) snapshot("VacuumStatus fault");
+    if (stats_period_s_ > 0) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_stats_ >= std::chrono::duration<double>(stats_period_s_)) {
+        last_stats_ = now;
+        const std::string text = core_->counts_text();
+        if (!text.empty()) ctx_.log().info("counts:\n" + text);
+      }
+    }
+  }
+
+  void snapshot(const std::string& reason) {
+    const std::string file = core_->trigger_snapshot(reason);
+    if (!file.empty()) ctx_.log().info("snapshot (" + reason + ") written to " + file);
+  }
+
+  vacgrasp::Context& ctx_;
+  std::unique_ptr<mcap::RecorderCore> core_;
+  std::vector<vacgrasp::TopicInfo> bound_;
+  std::set<std::string> subscribed_;
+  double stats_period_s_ = 5;
+  std::chrono::steady_clock::time_point last_stats_ = std::chrono::steady_clock::now();
+  std::string pid_file_;
+};
+
+}  // namespace
+
+VACGRASP_PLUGIN(Recorder, "recorder", "Records DDS topics losslessly to MCAP (exact CDR, QoS, attachments, snapshots)")

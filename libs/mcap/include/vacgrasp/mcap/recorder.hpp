@@ -1,0 +1,116 @@
+// The recorder's logic without DDS: topic selection, lossless writing of the
+// exact CDR bytes, per-topic counts, file splitting and snapshot mode. The
+// recorder component (components/recorder) feeds it samples from DDS; tests
+// and the `vacgrasp record` CLI use the same option struct.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include <vacgrasp/mcap/writer.hpp>
+
+namespace vacgrasp::mcap {
+
+namespace idl {
+class Definitions;
+struct StructDef;
+}  // namespace idl
+
+struct RecorderOptions {
+  std::string output = "recording.mcap";  // with split: output_000.mcap, output_001.mcap ...
+  std::vector<std::string> topics;        // exact topic names
+  bool all = false;                       // every discovered topic
+  std::string exclude;                    // ECMAScript regex; matching topics are never recorded
+  WriterOptions writer;                   // compression, chunk size, flush interval (crash safety)
+  SplitOptions split;                     // by size and/or duration
+  // Snapshot mode (> 0): keep the last snapshot_s seconds in memory only and
+  // write them to output_snapshot_<time>.mcap when triggered.
+  double snapshot_s = 0;
+  std::uint64_t snapshot_max_bytes = 1ull << 30;
+  // In snapshot mode, a VacuumStatus with state GRIPPER_FAULT or fault_code != 0 triggers.
+  bool snapshot_on_fault = true;
+
+  // Throws McapError naming the bad field (`exclude: invalid regex ...`).
+  void validate() const;
+  bool selects(const std::string& topic) const;  // name list / all, minus exclude
+};
+
+struct TopicCounts {
+  std::string topic;
+  std::string type_name;
+  std::uint64_t received = 0;  // samples handed to the recorder
+  std::uint64_t written = 0;   // messages in the output file(s)
+  std::uint64_t lost = 0;      // gaps in header.seq: samples the recorder never saw
+};
+
+class RecorderCore {
+ public:
+  // `schema_for(type_name)` returns the omgidl text of a type (with its
+  // includes inlined); it may throw for an unknown type.
+  RecorderCore(RecorderOptions options, std::function<std::string(const std::string&)> schema_for);
+  ~RecorderCore();
+  RecorderCore(const RecorderCore&) = delete;
+  RecorderCore& operator=(const RecorderCore&) = delete;
+
+  // Attachments (graph YAML, cell config) go into every output file.
+  void add_attachment(const std::string& name, const std::string& media_type, const std::string& data);
+  // Declares a topic before its first sample (so its channel exists even if
+  // nothing arrives). `qos` is "key=value key=value", stored in channel metadata.
+  void add_topic(const std::string& topic, const std::string& type_name, const std::string& qos);
+  // One sample as it came off the wire. Times in ns since the epoch
+  // (receive time is the MCAP log time). Returns false when not selected.
+  bool on_sample(const std::string& topic, const std::string& type_name, const std::uint8_t* cdr, std::size_t size,
+                 std::int64_t receive_time_ns, std::int64_t source_time_ns);
+  // Closes chunks older than the flush interval; call it periodically.
+  void poll();
+  // Snapshot mode: writes the buffer to a new file and returns its path
+  // ("" when the buffer is empty). Continuous mode: flushes, returns "".
+  std::string trigger_snapshot(const std::string& reason);
+  // Set when a fault sample arrived in snapshot mode (cleared by take_fault_trigger).
+  bool take_fault_trigger();
+  void close();
+
+  std::vector<TopicCounts> counts() const;
+  std::string counts_text() const;  // one line per topic
+  std::vector<std::string> files() const;
+  const RecorderOptions& options() const { return options_; }
+
+ private:
+  struct Topic;
+  Topic& topic_for(const std::string& topic, const std::string& type_name, const std::string& qos);
+  void write_snapshot_file(const std::string& path);
+  static KeyValueMap qos_metadata(const std::string& qos);
+
+  RecorderOptions options_;
+  std::function<std::string(const std::string&)> schema_for_;
+  std::optional<std::regex> exclude_;
+  std::unique_ptr<RotatingWriter> writer_;
+  std::map<std::string, std::unique_ptr<Topic>> topics_;
+  std::map<std::string, std::string> topic_qos_;
+  std::map<std::string, std::uint16_t> schema_ids_;
+  std::vector<Attachment> attachments_;
+  std::vector<std::string> snapshot_files_;
+  bool fault_pending_ = false;
+  bool closed_ = false;
+  std::uint32_t next_channel_id_ = 1;
+  std::uint32_t next_schema_id_ = 1;
+
+  struct Buffered {
+    std::uint16_t channel_id;
+    std::uint32_t sequence;
+    std::uint64_t log_time_ns;
+    std::uint64_t publish_time_ns;
+    std::vector<std::uint8_t> data;
+  };
+  std::deque<Buffered> ring_;
+  std::uint64_t ring_bytes_ = 0;
+};
+
+}  // namespace vacgrasp::mcap

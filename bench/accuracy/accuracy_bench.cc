@@ -3,7 +3,8 @@
 // camera distances, with the project's perception (perceive()).
 //
 //   vacgrasp_bench_accuracy [--scenes DIR] [--seeds N] [--distances 0.6,0.7,...]
-//                           [--elevation-deg 50] [--lateral-px 0] [--only NAME_PART] [--verbose]
+//                           [--elevation-deg 50] [--lateral-px 0] [--noise kinect|none]
+//                           [--only NAME_PART] [--verbose]
 //
 // Errors are measured in the TRUE SCS axes (x along the object's major axis,
 // y minor, z the top normal = height), the frame in which the paper's X/Y/Z
@@ -82,6 +83,7 @@ int main(int argc, char** argv) {
   double elevation_deg = 50.0;
   double lateral_px = 0.0;
   bool verbose = false;
+  std::string noise_model = "kinect";
   std::string only;  // run only the scenes whose name contains this
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -99,13 +101,18 @@ int main(int argc, char** argv) {
     else if (a == "--lateral-px") lateral_px = std::stod(next());
     else if (a == "--verbose") verbose = true;
     else if (a == "--only") only = next();
+    else if (a == "--noise") noise_model = next();
     else {
       std::fprintf(stderr,
                    "usage: %s [--scenes DIR] [--seeds N] [--distances a,b,..] [--elevation-deg E] "
-                   "[--lateral-px S] [--only NAME_PART] [--verbose]\n",
+                   "[--lateral-px S] [--noise kinect|none] [--only NAME_PART] [--verbose]\n",
                    argv[0]);
       return 2;
     }
+  }
+  if (noise_model != "kinect" && noise_model != "none") {
+    std::fprintf(stderr, "--noise: expected kinect or none, got '%s'\n", noise_model.c_str());
+    return 2;
   }
   if (seeds < 1 || distances.empty()) {
     std::fprintf(stderr, "--seeds must be >= 1 and --distances non-empty\n");
@@ -114,8 +121,8 @@ int main(int argc, char** argv) {
 
   std::printf("Perception accuracy on synthetic Table I scenes: %d seeds x %zu distances (", seeds, distances.size());
   for (std::size_t i = 0; i < distances.size(); ++i) std::printf("%s%.2f", i ? "," : "", distances[i]);
-  std::printf(" m camera to SCS origin), elevation %.0f deg, Kinect noise model%s\n", elevation_deg,
-              lateral_px > 0 ? " + lateral jitter" : "");
+  std::printf(" m camera to SCS origin), elevation %.0f deg, noise model %s%s\n", elevation_deg,
+              noise_model.c_str(), lateral_px > 0 ? " + lateral jitter" : "");
 
   std::map<std::string, Samples> results;
   for (const PaperRow& row : kPaper) {
@@ -128,6 +135,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s\n", e.what());
       return 1;
     }
+    if (noise_model == "none") scene.noise = vs::NoiseModel::none();
     scene.noise.lateral_sigma_px = lateral_px;
     const vs::SceneObject& obj = scene.objects.at(0);
     Samples& s = results[row.scene];

@@ -1,0 +1,1 @@
+vacgrasp_add_component(NAME synthetic_sensor SOURCES synthetic_sensor.cc LIBS vacgrasp_synthetic)

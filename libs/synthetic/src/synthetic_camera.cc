@@ -41,18 +41,23 @@ class PixelRng {
     z ^= z >> 31;
     return static_cast<double>(z >> 11) * 0x1.0p-53;
   }
-  // Standard normal, Box-Muller; the second variate is kept for the next call.
+  // Standard normal, Marsaglia's polar method (no trigonometry); the second
+  // variate is kept for the next call.
   double normal() {
     if (has_spare_) {
       has_spare_ = false;
       return spare_;
     }
-    const double u1 = 1.0 - uniform();  // (0, 1]
-    const double u2 = uniform();
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    spare_ = r * std::sin(2.0 * kPi * u2);
+    double x, y, r2;
+    do {
+      x = 2.0 * uniform() - 1.0;
+      y = 2.0 * uniform() - 1.0;
+      r2 = x * x + y * y;
+    } while (r2 >= 1.0 || r2 == 0.0);
+    const double f = std::sqrt(-2.0 * std::log(r2) / r2);
+    spare_ = y * f;
     has_spare_ = true;
-    return r * std::cos(2.0 * kPi * u2);
+    return x * f;
   }
 
  private:
@@ -719,6 +724,8 @@ Frame render(const Scene& scene, std::uint64_t seed, std::uint64_t frame_index) 
   const Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   const Eigen::Vector3d projector = noise.projector_offset_ccs_m;
   const double max_incidence = deg2rad(89.999);
+  const double inv_fx = 1.0 / in.fx, inv_fy = 1.0 / in.fy;
+  const double fb_sub = in.fx * noise.baseline_m * noise.disparity_subpixel;
   // With the projector on the camera's x axis the shadow segment of a pixel lies
   // in its epipolar plane, which projects onto the pixel's own image row: only
   // primitives whose image rectangle covers that row (on the projector's side)
@@ -735,7 +742,7 @@ Frame render(const Scene& scene, std::uint64_t seed, std::uint64_t frame_index) 
         su += noise.lateral_sigma_px * rng.normal();
         sv += noise.lateral_sigma_px * rng.normal();
       }
-      const Eigen::Vector3d dir((su - in.cx) / in.fx, (sv - in.cy) / in.fy, 1.0);
+      const Eigen::Vector3d dir((su - in.cx) * inv_fx, (sv - in.cy) * inv_fy, 1.0);
       const RayHit hit = cast(prims, origin, dir, 0.0, kInf, su, sv);
       frame.labels[idx] = hit.label;
       if (hit.label == kLabelNothing) continue;
@@ -767,15 +774,15 @@ Frame render(const Scene& scene, std::uint64_t seed, std::uint64_t frame_index) 
       if (noise.random_dropout_probability > 0.0 && rng.uniform() < noise.random_dropout_probability) continue;
       if (noise.axial_noise) z += noise.axial_sigma_m(z, incidence) * rng.normal();
       if (noise.quantize_disparity) {
-        const double fb = in.fx * noise.baseline_m;
-        const double disparity = std::round(fb / z * noise.disparity_subpixel) / noise.disparity_subpixel;
-        if (!(disparity > 0.0)) continue;
-        z = fb / disparity;
+        // Quantised disparity in 1/subpixel steps: k = round(f b subpixel / z), z = f b subpixel / k.
+        const double steps = std::nearbyint(fb_sub / z);
+        if (!(steps > 0.0)) continue;
+        z = fb_sub / steps;
       }
       if (!(z > 0.0) || !std::isfinite(z)) continue;
       // Back-project through the pixel centre (the sensor reports the pixel, not the jittered ray).
-      frame.xyz[3 * idx + 0] = static_cast<float>((u - in.cx) / in.fx * z);
-      frame.xyz[3 * idx + 1] = static_cast<float>((v - in.cy) / in.fy * z);
+      frame.xyz[3 * idx + 0] = static_cast<float>((u - in.cx) * inv_fx * z);
+      frame.xyz[3 * idx + 1] = static_cast<float>((v - in.cy) * inv_fy * z);
       frame.xyz[3 * idx + 2] = static_cast<float>(z);
       frame.depth_m[idx] = static_cast<float>(z);
       if (hit.label >= 0) ++valid[hit.label];

@@ -14,6 +14,8 @@
 //   lockstep_timeout_s    give up waiting after this (default 10)
 //   wait_for_readers_s    before playing, wait this long for every output to have a reader (default 2)
 //   shutdown_when_done    stop the process when playback ends (default true)
+//   linger_s              after the last message, wait this long before stopping, so
+//                         downstream components and recorders get the last answers (default 0.5)
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
@@ -53,6 +55,7 @@ class Player : public vacgrasp::Component {
     o.lockstep_timeout_s = p.get_double("lockstep_timeout_s", 10, Bounds::positive());
     wait_for_readers_s_ = p.get_double("wait_for_readers_s", 2, Bounds::non_negative());
     shutdown_when_done_ = p.get_bool("shutdown_when_done", true);
+    linger_s_ = p.get_double("linger_s", 0.5, Bounds::non_negative());
     if (o.files.empty()) p.fail("files", "give the recording to play (file: or files:)");
     try {
       core_ = std::make_unique<mcap::PlayerCore>(o);
@@ -77,6 +80,7 @@ class Player : public vacgrasp::Component {
     }
     if (!reply_topic_.empty()) {
       if (reply_type_.empty()) reply_type_ = discover_type(reply_topic_);
+      reply_type_ = scoped_type(reply_type_);
       ctx_.subscribe_raw(reply_topic_, reply_type_, [this](const vacgrasp::RawSample&) {
         {
           std::lock_guard<std::mutex> lock(mutex_);
@@ -95,6 +99,16 @@ class Player : public vacgrasp::Component {
   }
 
  private:
+  // "PointCloud" (as graphs write it) -> "vg::PointCloud".
+  static std::string scoped_type(const std::string& type) {
+    if (type.find("::") != std::string::npos) return type;
+    for (const auto& known : vacgrasp::known_message_types()) {
+      const auto sep = known.rfind("::");
+      if (sep != std::string::npos && known.substr(sep + 2) == type) return known;
+    }
+    return type;
+  }
+
   std::string discover_type(const std::string& topic) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(std::max(wait_for_readers_s_, 1.0));
     while (std::chrono::steady_clock::now() < until) {
@@ -138,6 +152,9 @@ class Player : public vacgrasp::Component {
     std::string summary = "played " + std::to_string(result.published) + " messages";
     if (!reply_topic_.empty()) summary += ", " + std::to_string(result.lockstep_timeouts) + " lockstep timeouts";
     ctx_.log().info(summary);
+    const auto linger_until = std::chrono::steady_clock::now() + std::chrono::duration<double>(linger_s_);
+    while (!stop_requested_ && std::chrono::steady_clock::now() < linger_until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     if (shutdown_when_done_ && !stop_requested_) ctx_.request_shutdown("playback finished");
   }
 
@@ -147,6 +164,7 @@ class Player : public vacgrasp::Component {
   std::string reply_topic_, reply_type_;
   double wait_for_readers_s_ = 2;
   bool shutdown_when_done_ = true;
+  double linger_s_ = 0.5;
   std::thread worker_;
   std::atomic<bool> stop_requested_{false};
   std::mutex mutex_;

@@ -18,6 +18,19 @@ endif()
 include(GoogleTest)
 gtest_discover_tests(vacgrasp_mcap_tests DISCOVERY_TIMEOUT 30)
 
+# Recorder and player components in real graphs (Fast DDS, loopback).
+if(TARGET vacgrasp_runtime)  # test_source/test_relay come from tests/runtime
+  add_executable(vacgrasp_mcap_dds_tests recorder_dds_test.cc)
+  target_link_libraries(vacgrasp_mcap_dds_tests PRIVATE vacgrasp_mcap vacgrasp_runtime GTest::gtest_main)
+  target_compile_definitions(vacgrasp_mcap_dds_tests PRIVATE
+    VACGRASP_IDL_DIR="${CMAKE_SOURCE_DIR}/idl"
+    VACGRASP_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test_plugins")
+  target_compile_options(vacgrasp_mcap_dds_tests PRIVATE ${VACGRASP_WARNINGS})
+  add_dependencies(vacgrasp_mcap_dds_tests vacgrasp_plugin_recorder vacgrasp_plugin_player
+    vacgrasp_plugin_test_source vacgrasp_plugin_test_relay)
+  gtest_discover_tests(vacgrasp_mcap_dds_tests PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 30)
+endif()
+
 # Independence: @mcap/core + @foxglove/omgidl-serialization read our files.
 add_executable(vacgrasp_mcap_js_fixture js_fixture_main.cc)
 target_link_libraries(vacgrasp_mcap_js_fixture PRIVATE vacgrasp_mcap)

@@ -1,0 +1,168 @@
+// The recorder and player components in a real graph (Fast DDS, loopback,
+// private domains): lossless recording with QoS and schemas, and
+// player -> component under test -> recorder in lockstep and timed modes.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+
+#include <vacgrasp/mcap/cdr.hpp>
+#include <vacgrasp/mcap/idl.hpp>
+#include <vacgrasp/mcap/reader.hpp>
+#include <vacgrasp/mcap/writer.hpp>
+#include <vacgrasp/messages.hpp>
+#include <vacgrasp/runtime/runtime.hpp>
+
+#include "test_support.hpp"
+
+using namespace vacgrasp::mcap;
+
+namespace {
+
+std::string dds_header(int domain) {
+  return "dds: {domain_id: " + std::to_string(domain) +
+         ", interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}\n"
+         "plugin_path: [" VACGRASP_TEST_PLUGIN_DIR "]\n";
+}
+
+std::string run_graph(const std::string& yaml, double max_s, std::uint64_t max_samples = 0) {
+  vacgrasp::Runtime rt(vacgrasp::load_graph_text(yaml, "test.yaml"), vacgrasp::RuntimeOptions{});
+  rt.start();
+  std::atomic<bool> interrupted{false};
+  vacgrasp::RunLimits limits;
+  limits.duration_s = max_s;
+  limits.max_samples = max_samples;
+  const std::string why = rt.run(limits, interrupted);
+  rt.stop();
+  return why;
+}
+
+std::vector<std::uint64_t> header_seqs(const std::string& path, const std::string& topic) {
+  Reader reader(path);
+  const Channel* channel = nullptr;
+  for (const auto& [id, c] : reader.channels())
+    if (c.topic == topic) channel = &c;
+  if (!channel) return {};
+  const auto defs = idl::Definitions::parse(reader.schema_of(*channel)->data);
+  const idl::StructDef* root = defs.find_struct(reader.schema_of(*channel)->name);
+  std::vector<std::uint64_t> out;
+  ReadOptions ro;
+  ro.topics = {topic};
+  auto it = reader.messages(ro);
+  Message m;
+  while (it.next(m)) out.push_back(static_cast<std::uint64_t>(*cdr::read_number(*root, m.data.data(), m.data.size(), "header.seq")));
+  return out;
+}
+
+TEST(RecorderComponent, RecordsEverySampleWithSchemaQosAndAttachment) {
+  vgtest::TempDir dir;
+  const std::string out = dir.file("rec.mcap");
+  const std::string graph_file = dir.file("graph.yaml");
+  std::ofstream(graph_file) << "# attached graph\n";
+  const int count = 300;
+  const std::string yaml = dds_header(151) +
+                           "topics:\n"
+                           "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, durability: volatile, history: keep_all}}\n"
+                           "components:\n"
+                           "  - {id: src, plugin: test_source, params: {count: " + std::to_string(count) + ", rate_hz: 300}, outputs: {out: /camera/cloud}}\n"
+                           "  - {id: rec, plugin: recorder, params: {output: " + out + ", stats_period_s: 0, attachments: [" + graph_file + "]},"
+                           " inputs: {topics: [/camera/cloud]}}\n";
+  run_graph(yaml, 15, count);
+  Reader reader(out);
+  ASSERT_TRUE(reader.has_summary());
+  ASSERT_EQ(reader.channels().size(), 1u);
+  const Channel& c = reader.channels().begin()->second;
+  EXPECT_EQ(c.topic, "/camera/cloud");
+  EXPECT_EQ(c.message_encoding, "cdr");
+  EXPECT_EQ(c.metadata.at("qos.reliability"), "reliable");
+  EXPECT_EQ(c.metadata.at("qos.history"), "keep_all");
+  EXPECT_EQ(reader.schema_of(c)->name, "vg::PointCloud");
+  EXPECT_EQ(reader.schema_of(c)->data, vacgrasp::message_schema_idl("vg::PointCloud"));
+  ASSERT_EQ(reader.attachment_indexes().size(), 1u);
+  EXPECT_EQ(reader.attachment_indexes()[0].name, "graph.yaml");
+  const auto seqs = header_seqs(out, "/camera/cloud");
+  ASSERT_EQ(seqs.size(), static_cast<std::size_t>(count)) << "every published sample must be recorded";
+  for (int i = 0; i < count; ++i) EXPECT_EQ(seqs[i], static_cast<std::uint64_t>(i));
+  // The bytes decode with the generated codec: nothing was re-serialised wrongly.
+  auto it = reader.messages();
+  Message m;
+  ASSERT_TRUE(it.next(m));
+  vg::PointCloud cloud;
+  vacgrasp::deserialize_message(m.data, cloud);
+  EXPECT_EQ(cloud.xyz().size(), 3u);
+  EXPECT_FLOAT_EQ(cloud.xyz()[2], 0.5f);
+}
+
+// A recording of `count` clouds `period_ms` apart on `topic`.
+std::vector<std::vector<std::uint8_t>> make_input(const std::string& path, const std::string& topic, int count, int period_ms) {
+  Writer w(path);
+  const auto s = w.add_schema("vg::PointCloud", "omgidl", vacgrasp::message_schema_idl("vg::PointCloud"));
+  const auto c = w.add_channel(s, topic, "cdr", {{"qos.reliability", "reliable"}});
+  std::vector<std::vector<std::uint8_t>> sent;
+  for (int i = 0; i < count; ++i) {
+    vg::PointCloud cloud;
+    cloud.header().seq(static_cast<std::uint64_t>(i));
+    cloud.width(2);
+    cloud.height(1);
+    cloud.xyz({0.1f * i, 0.2f, 0.3f, 0.4f, 0.5f, 0.6f});
+    sent.emplace_back();
+    vacgrasp::serialize_message(cloud, sent.back());
+    const std::uint64_t t = 2'000'000'000ull + static_cast<std::uint64_t>(i) * period_ms * 1'000'000ull;
+    w.write_message(c, i, t, t, sent.back().data(), sent.back().size());
+  }
+  return sent;
+}
+
+TEST(PlayerComponent, LockstepThroughAComponentUnderTestIsCompleteAndInOrder) {
+  vgtest::TempDir dir;
+  const std::string in = dir.file("in.mcap"), out = dir.file("out.mcap");
+  const auto sent = make_input(in, "/in", 40, 1000);  // 1 s apart: lockstep must not wait for that
+  const std::string yaml = dds_header(152) +
+                           "topics:\n"
+                           "  - {name: /in, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
+                           "  - {name: /out, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
+                           "components:\n"
+                           "  - {id: play, plugin: player, params: {file: " + in + ", lockstep_reply_topic: /out, lockstep_reply_type: PointCloud, lockstep_timeout_s: 5}}\n"
+                           "  - {id: relay, plugin: test_relay, inputs: {in: /in}, outputs: {out: /out}}\n"
+                           "  - {id: rec, plugin: recorder, params: {output: " + out + ", stats_period_s: 0}, inputs: {topics: [/out]}}\n";
+  const auto t0 = std::chrono::steady_clock::now();
+  run_graph(yaml, 30);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20.0);
+  const auto seqs = header_seqs(out, "/out");
+  ASSERT_EQ(seqs.size(), sent.size());
+  for (std::size_t i = 0; i < seqs.size(); ++i) EXPECT_EQ(seqs[i], i);
+  Reader reader(out);
+  auto it = reader.messages();
+  Message m;
+  std::size_t i = 0;
+  while (it.next(m)) EXPECT_EQ(m.data, sent[i++]) << "the relay forwards the message unchanged";
+}
+
+TEST(PlayerComponent, TimedPlaybackKeepsTheRecordedIntervals) {
+  vgtest::TempDir dir;
+  const std::string in = dir.file("in.mcap"), out = dir.file("out.mcap");
+  make_input(in, "/camera/cloud", 60, 20);
+  const std::string yaml = dds_header(153) +
+                           "topics:\n"
+                           "  - {name: /replayed, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
+                           "components:\n"
+                           "  - {id: play, plugin: player, params: {file: " + in + ", remap: [\"/camera/cloud:=/replayed\"]}}\n"
+                           "  - {id: rec, plugin: recorder, params: {output: " + out + ", stats_period_s: 0}, inputs: {topics: [/replayed]}}\n";
+  run_graph(yaml, 30);
+  Reader reader(out);
+  auto it = reader.messages();
+  Message m;
+  std::vector<std::uint64_t> times;
+  while (it.next(m)) times.push_back(m.log_time_ns);
+  ASSERT_EQ(times.size(), 60u);
+  std::vector<double> errors_ms;
+  for (std::size_t i = 1; i < times.size(); ++i) errors_ms.push_back(std::fabs((times[i] - times[i - 1]) / 1e6 - 20.0));
+  std::sort(errors_ms.begin(), errors_ms.end());
+  EXPECT_LT(errors_ms[errors_ms.size() / 2], 2.0) << "median interval error (ms), through DDS on a shared machine";
+  const double total_s = (times.back() - times.front()) / 1e9;
+  EXPECT_NEAR(total_s, 59 * 0.020, 0.05);
+}
+
+}  // namespace

@@ -69,13 +69,23 @@ async function checkFile(path, expected) {
       check(path, Math.abs(decoded.xyz[1] - 0.001 * (1 + message.sequence)) < 1e-6, `xyz[1] ${decoded.xyz[1]}`);
       check(path, decoded.intrinsics.cx === 319.5, `intrinsics.cx ${decoded.intrinsics.cx}`);
     }
+    if (decoder.topic === "/grasp/command") {
+      check(path, decoded.grasps.length === 1 && decoded.grasps[0].cup_centers_rcs[1].y === -0.0125 &&
+                  decoded.grasps[0].vacuum_level.name === "medium" && decoded.pick_order === "highest_first",
+            `grasp command ${JSON.stringify(decoded.grasps[0])}`);
+    }
+    if (decoder.topic === "/perception/objects") {
+      check(path, decoded.objects.length === 1 && decoded.objects[0].top_surface_points_scs.length === 3 &&
+                  decoded.objects[0].top_surface_points_scs[1] === 0.25, `objects ${JSON.stringify(decoded.objects)}`);
+    }
     if (decoder.topic === "/gripper/status") {
       check(path, decoded.cup_pressure_bar.length === 2 && decoded.seal_ok[0] === true && decoded.seal_ok[1] === false,
             `arrays ${JSON.stringify(decoded.cup_pressure_bar)} ${JSON.stringify(decoded.seal_ok)}`);
       check(path, decoded.fault_text === (decoded.fault_code ? "leak" : ""), `fault_text ${decoded.fault_text}`);
     }
   }
-  check(path, JSON.stringify(counts) === JSON.stringify(expected.counts),
+  const sorted = (o) => JSON.stringify(Object.keys(o).sort().map((k) => [k, o[k]]));
+  check(path, sorted(counts) === sorted(expected.counts),
         `counts ${JSON.stringify(counts)} != expected ${JSON.stringify(expected.counts)}`);
   check(path, reader.statistics && Number(reader.statistics.messageCount) === total,
         `statistics messageCount ${reader.statistics?.messageCount} != ${total}`);

@@ -182,7 +182,10 @@ LpResult solve_clp(const LpRequest& rq) {
                                  element.data());
     model.primal();
   } else {
-    model.dual();
+    // initialSolve (presolve + dual, primal cleanup) rather than a bare
+    // dual(): on these small degenerate LPs the bare dual simplex declared
+    // a feasible ring case infeasible (tests/grasp FixedPoseLp.*).
+    model.initialSolve();
   }
   LpResult out;
   const int status = model.status();

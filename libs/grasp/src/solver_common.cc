@@ -11,7 +11,7 @@
 
 namespace vacgrasp::grasp::detail {
 
-double force_tolerance(double force_n) { return 1e-7 * std::max(1.0, std::abs(force_n)); }
+double force_tolerance(double force_n) { return 1e-9 * std::max(1.0, std::abs(force_n)); }
 
 bool better_candidate(const Candidate& a, const Candidate& b) {
   const double tol = force_tolerance(std::min(a.force_n, b.force_n));
@@ -138,12 +138,25 @@ std::string explain_no_pose(const GraspProblem& p, const std::vector<double>& ya
       return why;
     }
   }
-  // Not a geometry or structure problem: explain from one fitting pose.
+  // Not a geometry or structure problem: explain from one fitting pose (for
+  // the point model, one on the cup line through the pierce point).
   const auto edges = edge_half_planes(p.surface_polygon_m);
-  for (double yaw : yaws) {
+  const YawStructure s = analyse_yaw_structure(p);
+  const bool point = p.gripper.contact_model == ContactModel::point;
+  std::vector<double> try_yaws = yaws;
+  if (point && s.kind == YawStructure::Kind::fixed_yaw) try_yaws = {s.yaw_rad};
+  for (double yaw : try_yaws) {
     const auto region = midpoint_region(edges, p.gripper.cup_radius_m, p.gripper.cup_distance_m, yaw);
     if (region.empty()) continue;
-    const Vec2 c = polygon_centroid(region);
+    Vec2 c = polygon_centroid(region);
+    if (point && !s.points.empty()) {
+      // The point of the line through Q nearest the region's centroid, if inside.
+      const double ux = std::cos(yaw), uy = std::sin(yaw);
+      const double t = (c.x - s.points[0].x) * ux + (c.y - s.points[0].y) * uy;
+      const Vec2 on{s.points[0].x + t * ux, s.points[0].y + t * uy};
+      if (std::hypot(nearest_point(region, on).x - on.x, nearest_point(region, on).y - on.y) > 1e-9) continue;
+      c = on;
+    }
     const FixedPoseForce f = min_vacuum_force(p, {c.x, c.y, yaw});
     if (!f.feasible) {
       flags = f.reject_flags;

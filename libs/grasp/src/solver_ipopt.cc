@@ -342,7 +342,7 @@ class IpoptSolver final : public GraspSolver {
     const char* level = std::getenv("VACGRASP_IPOPT_PRINT_LEVEL");
     app_->Options()->SetIntegerValue("print_level", level ? std::atoi(level) : 0);
     app_->Options()->SetStringValue("sb", "yes");
-    app_->Options()->SetNumericValue("tol", 1e-9);
+    app_->Options()->SetNumericValue("tol", 1e-8);
     app_->Options()->SetNumericValue("constr_viol_tol", 1e-9);
     app_->Options()->SetIntegerValue("max_iter", 200);
     app_->Options()->SetStringValue("mu_strategy", "adaptive");
@@ -351,7 +351,7 @@ class IpoptSolver final : public GraspSolver {
     // edge would then hang 10 nm over it. 1e-10 stays inside the 1 nm slack
     // of the on-surface check.
     app_->Options()->SetNumericValue("bound_relax_factor", 1e-10);
-    app_->Initialize();
+    app_->Initialize("");  // no ipopt.opt from the working directory: options are ours alone
   }
   std::string name() const override { return "ipopt"; }
 
@@ -364,7 +364,7 @@ class IpoptSolver final : public GraspSolver {
 
  private:
   SearchOutcome search(const GraspProblem& p, const SolveOptions& options) const {
-    const std::vector<double> grid = candidate_yaws(p.surface_polygon_m, p.gripper.cup_radius_m, p.gripper.cup_distance_m, 36);
+    const std::vector<double> grid = candidate_yaws(p, 36);
     SearchOutcome outcome = structural_failure(p, grid);
     if (!outcome.reason.empty()) return outcome;
     const bool point = p.gripper.contact_model == ContactModel::point;
@@ -504,7 +504,7 @@ class IpoptSolver final : public GraspSolver {
       for (const Start& st : starts)
         if (std::abs(std::remainder(st.yaw - sc.start.yaw, M_PI)) < 0.05) close = true;
       if (!close) starts.push_back(sc.start);
-      if (starts.size() >= 3) break;
+      if (starts.size() >= 2) break;
     }
     return starts;
   }

@@ -119,7 +119,7 @@ void refine(YawSearch& search, double a, double b, double tol_rad) {
 }
 
 SearchOutcome search_lp(const GraspProblem& p, const SolveOptions& options) {
-  const std::vector<double> grid = candidate_yaws(p.surface_polygon_m, p.gripper.cup_radius_m, p.gripper.cup_distance_m, options.yaw_samples);
+  const std::vector<double> grid = candidate_yaws(p, options.yaw_samples);
   SearchOutcome outcome = structural_failure(p, grid);
   if (!outcome.reason.empty()) return outcome;
 

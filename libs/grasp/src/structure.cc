@@ -150,6 +150,16 @@ std::vector<double> candidate_yaws(const std::vector<Vec2>& polygon, double cup_
   return unique;
 }
 
+std::vector<double> candidate_yaws(const GraspProblem& p, int n) {
+  std::vector<double> yaws = candidate_yaws(p.surface_polygon_m, p.gripper.cup_radius_m, p.gripper.cup_distance_m, n);
+  const YawStructure s = analyse_yaw_structure(p);
+  if (s.kind == YawStructure::Kind::fixed_yaw) {
+    yaws.push_back(normalise_yaw(s.yaw_rad));
+    std::sort(yaws.begin(), yaws.end());
+  }
+  return yaws;
+}
+
 std::string no_fit_reason(const GraspProblem& p, const std::vector<double>& yaws) {
   const auto edges = edge_half_planes(p.surface_polygon_m);
   for (double yaw : yaws)
@@ -201,15 +211,17 @@ std::string point_model_no_pose_reason(const GraspProblem& p, const YawStructure
       why << ", but at that yaw the cups do not fit on the surface";
     } else if (!s.points.empty()) {
       const double dist = nearest_fitting_line_distance(p, s.points[0], {s.yaw_rad});
+      if (dist <= 1e-12) return "";
       why << ", but that line passes " << fmt(dist) << " m beside every pose that keeps both cups on the surface";
     } else {
-      why << ", and no pose along it balances the load";
+      return "";
     }
     why << "; a tilt about the cup line or a COM beside it is infeasible with point contacts (the ring contact model can carry it)";
     return why.str();
   }
   if (!s.points.empty()) {
     const double dist = nearest_fitting_line_distance(p, s.points[0], yaws);
+    if (dist <= 1e-12) return "";  // a fitting line through Q exists: not a geometry problem
     why << "point contact model: the line of action of the load through the COM meets the surface at "
         << s.describe_points() << ", and every cup line that keeps both cups on the surface passes at least "
         << fmt(dist) << " m beside it; two point contacts cannot resist the moment of a COM beside the cup "

@@ -36,6 +36,9 @@ double normalise_yaw(double yaw_rad);
 // plus every edge direction of the polygon (a tight fit is along an edge),
 // plus the ends of the yaw ranges in which both cups fit.
 std::vector<double> candidate_yaws(const std::vector<Vec2>& polygon, double cup_radius_m, double cup_distance_m, int n);
+// The same for a problem, plus the yaw the point model's structure fixes
+// (a good candidate for the ring model too: the moment about the cup line vanishes there).
+std::vector<double> candidate_yaws(const GraspProblem& problem, int n);
 
 // "no pose keeps both cups on the surface" with the sizes, or "" if some yaw fits.
 std::string no_fit_reason(const GraspProblem& problem, const std::vector<double>& yaws);

@@ -1,0 +1,85 @@
+// Grasp solver timings (plain timed loops, one thread): the fixed-pose LP in
+// each backend and the optimal pose with each solver. Prints the median and
+// the 90th percentile per case. Usage: vacgrasp_grasp_bench [repetitions]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <vacgrasp/grasp/fixed_pose.hpp>
+#include <vacgrasp/grasp/solver.hpp>
+
+using namespace vacgrasp::grasp;
+
+namespace {
+
+GraspProblem rolling_pin(ContactModel model, std::vector<LoadCase> cases) {
+  GraspProblem p;
+  p.mass_kg = 0.544;
+  p.com_scs_m = {0.0, 0.0, -0.025};
+  p.surface_polygon_m = {{-0.2, -0.012}, {0.2, -0.012}, {0.2, 0.012}, {-0.2, 0.012}};
+  p.gripper.cup_radius_m = 0.008;
+  p.gripper.cup_distance_m = 0.0392;
+  p.gripper.friction = 0.5;
+  p.gripper.contact_model = model;
+  p.gripper.vacuum_levels = {{"I", 0.6, 4.0}, {"II", 0.8, 8.0}, {"III", 1.4, 11.0}};
+  p.load_cases = std::move(cases);
+  return p;
+}
+
+GraspProblem box(ContactModel model) {
+  GraspProblem p = rolling_pin(model, {LoadCase::tilt_x(0), LoadCase::gravity({0, 0, -9.81}, {3.0, 0.0, 0.0})});
+  p.mass_kg = 1.2;
+  p.com_scs_m = {0.01, -0.005, -0.06};
+  p.surface_polygon_m = {{-0.1, -0.07}, {0.1, -0.07}, {0.1, 0.07}, {-0.1, 0.07}};
+  p.gripper.min_contact_force_n = 0.5;
+  return p;
+}
+
+void report(const std::string& name, int reps, const std::function<void()>& body) {
+  std::vector<double> us;
+  body();  // warm-up
+  for (int i = 0; i < reps; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    body();
+    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(us.begin(), us.end());
+  std::printf("%-58s median %10.2f us   p90 %10.2f us   (n=%d)\n", name.c_str(), us[us.size() / 2],
+              us[us.size() * 9 / 10], reps);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int reps = argc > 1 ? std::max(5, std::atoi(argv[1])) : 200;
+  const SurfacePose offset{0.04, 0.0, 0.0};
+  for (ContactModel model : {ContactModel::point, ContactModel::ring}) {
+    const std::string m = to_string(model);
+    const GraspProblem p = rolling_pin(model, {LoadCase::tilt_x(0)});
+    for (auto [backend, bname] : {std::pair{LpBackend::closed_form, "closed_form"}, std::pair{LpBackend::glpk, "glpk"},
+                                  std::pair{LpBackend::clp, "clp"}}) {
+      report("fixed-pose LP, " + m + ", 1 case, " + bname, backend == LpBackend::closed_form ? reps * 50 : reps,
+             [&] { volatile double f = min_vacuum_force(p, offset, backend, false).vacuum_force_min_n; (void)f; });
+    }
+    const GraspProblem two = box(model);
+    report("fixed-pose LP, " + m + ", 2 cases, closed_form", reps * 50,
+           [&] { volatile double f = min_vacuum_force(two, offset, LpBackend::closed_form, false).vacuum_force_min_n; (void)f; });
+  }
+  const int solve_reps = std::max(5, reps / 10);
+  for (const std::string solver : {"ipopt", "lp"}) {
+    auto s = make_solver(solver);
+    for (ContactModel model : {ContactModel::point, ContactModel::ring}) {
+      const std::string m = to_string(model);
+      const GraspProblem pin = rolling_pin(model, {LoadCase::tilt_x(0)});
+      report("optimal pose, " + solver + ", " + m + ", rolling pin, static", solve_reps, [&] { s->solve(pin); });
+      const GraspProblem b = box(model);
+      report("optimal pose, " + solver + ", " + m + ", box, static + 3 m/s^2 sideways", solve_reps, [&] { s->solve(b); });
+    }
+  }
+  return 0;
+}

@@ -13,7 +13,7 @@ macro(vacgrasp_verb target verb summary function header)
 endmacro()
 vacgrasp_verb(vacgrasp_grasp solve "solve one grasp problem file (MODEL.md section 5)"
   vacgrasp::grasp::run_solve_command vacgrasp/grasp/solve_command.hpp)
-vacgrasp_verb(vacgrasp_perception plan "perceive (and plan) one cloud file, print JSON"
+vacgrasp_verb(vacgrasp_perception_plan plan "perceive (and plan) one cloud file, print JSON"
   vacgrasp::perception::run_plan_command vacgrasp/perception/plan_command.hpp)
 vacgrasp_verb(vacgrasp_mcap bag "inspect, recover and compare MCAP recordings"
   vacgrasp::mcap::run_bag_command vacgrasp/mcap/bag_command.hpp)

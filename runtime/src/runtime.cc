@@ -79,6 +79,7 @@ class Executor {
 
   // `max_pending` per lane: when a lane is full its oldest task is dropped.
   int add_lane(std::size_t max_pending) {
+    std::lock_guard<std::mutex> lock(mutex_);  // lanes may be added while running (dynamic subscriptions)
     lanes_.push_back(max_pending);
     return static_cast<int>(lanes_.size()) - 1;
   }
@@ -102,9 +103,12 @@ class Executor {
   }
 
   void every(double period_s, std::function<void()> tick, std::string what) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s));
-    timers_.push_back(Timer{period, Clock::now() + period, std::move(tick), std::move(what)});
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s));
+      timers_.push_back(Timer{period, started_ ? Clock::now() : Clock::now() + period, std::move(tick), std::move(what)});
+    }
+    cv_.notify_one();
   }
 
   void start() {
@@ -112,6 +116,7 @@ class Executor {
       std::lock_guard<std::mutex> lock(mutex_);
       const auto now = Clock::now();
       for (auto& t : timers_) t.next = now;  // first tick right away
+      started_ = true;
     }
     thread_ = std::thread([this] { loop(); });
   }
@@ -194,6 +199,7 @@ class Executor {
   std::vector<Timer> timers_;
   std::thread thread_;
   bool stopping_ = false;
+  bool started_ = false;
   std::uint64_t dropped_ = 0;
   std::atomic<std::uint64_t> errors_{0};
 };

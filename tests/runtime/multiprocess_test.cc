@@ -39,6 +39,36 @@ TEST(MultiProcess, TwoProcessesRunHalvesOfOneGraphOverDds) {
   EXPECT_NE(producer.output().find("stopping: interrupted"), std::string::npos) << producer.output();
 }
 
+TEST(MultiProcess, FullSizeCloudsCrossProcessesIntact) {
+  TempDir dir("two_process_large");
+  // 640x480 depth frames (3.7 MB per cloud) at 10 Hz from one process to another.
+  const std::string data = std::string(VACGRASP_SOURCE_DIR) + "/config/data/demo";
+  const std::string graph = dir.write(
+      "g.yaml", dds_header(125) +
+                    "topics:\n  - {name: /cloud, type: PointCloud, qos: {reliability: reliable, depth: 4}}\n"
+                    "components:\n"
+                    "  - id: cam\n    plugin: file_sensor\n"
+                    "    params: {path: " + data + "/frame_*.png, intrinsics_file: " + data +
+                    "/intrinsics.yaml, rate_hz: 10, loop: true}\n"
+                    "    outputs: {cloud: /cloud}\n"
+                    "  - {id: out, plugin: console_printer, inputs: {in: /cloud}}\n");
+  BackgroundProcess consumer(vacgrasp_exe() + " run " + graph + " --only out --max-samples 10 --duration 40",
+                             dir.file("consumer.log"));
+  BackgroundProcess producer(vacgrasp_exe() + " run " + graph + " --only cam --duration 40", dir.file("producer.log"));
+  EXPECT_EQ(consumer.wait(50), 0) << consumer.output();
+  producer.signal(SIGTERM);
+  producer.wait(10);
+  const std::string out = consumer.output();
+  EXPECT_NE(out.find("received 10 samples"), std::string::npos) << out;
+  // Every cloud arrives whole: 640 x 480 points and the full CDR size.
+  std::size_t whole = 0;
+  for (std::size_t at = out.find("cloud 640 x 480, 3686492 bytes"); at != std::string::npos;
+       at = out.find("cloud 640 x 480, 3686492 bytes", at + 1)) {
+    whole++;
+  }
+  EXPECT_GE(whole, 10u) << out;
+}
+
 TEST(Cli, RunRefusesABrokenGraphWithExitCode3AndLocatedErrors) {
   TempDir dir("cli_broken");
   const std::string graph = dir.write("bad.yaml", dds_header(122) +

@@ -171,7 +171,8 @@ class Executor {
         continue;
       }
       if (next_timer != timers_.end()) {
-        cv_.wait_until(lock, next_timer->next);
+        const Clock::time_point wake = next_timer->next;  // a copy: timers_ may grow while we wait
+        cv_.wait_until(lock, wake);
       } else {
         cv_.wait(lock);
       }

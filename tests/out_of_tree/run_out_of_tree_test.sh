@@ -22,6 +22,15 @@ out=$("$prefix/bin/vacgrasp" run "$work/graph.yaml" --max-samples 3 --duration 2
 echo "$out"
 echo "$out" | grep -q '"xyz":\[0.0,0.0,0.75\]' || { echo "FAIL: the installed runtime did not run the out-of-tree plugin"; exit 1; }
 echo "$out" | grep -q 'received 3 samples' || { echo "FAIL: fewer than 3 samples"; exit 1; }
+# The same graph without plugin_path finds the plugin through VACGRASP_PLUGIN_PATH.
+grep -v '^plugin_path' "$work/graph.yaml" > "$work/graph_env.yaml"
+if "$prefix/bin/vacgrasp" run "$work/graph_env.yaml" --max-samples 1 --duration 5 > "$work/noenv.log" 2>&1; then
+  echo "FAIL: without plugin_path or VACGRASP_PLUGIN_PATH the plugin must not be found"; exit 1
+fi
+grep -q "unknown plugin 'example_ticker'" "$work/noenv.log" || { cat "$work/noenv.log"; echo "FAIL: no clear error"; exit 1; }
+VACGRASP_PLUGIN_PATH="$work/build" "$prefix/bin/vacgrasp" run "$work/graph_env.yaml" --max-samples 2 --duration 20 \
+  > "$work/env.log" 2>&1 || { cat "$work/env.log"; echo "FAIL: VACGRASP_PLUGIN_PATH not used"; exit 1; }
+grep -q 'received 2 samples' "$work/env.log" || { cat "$work/env.log"; echo "FAIL: VACGRASP_PLUGIN_PATH run"; exit 1; }
 # The installed runtime lists both the installed and the out-of-tree plugins.
 plugins=$("$prefix/bin/vacgrasp" plugins "$work/build")
 echo "$plugins" | grep -q '^example_ticker' || { echo "FAIL: example_ticker not listed"; exit 1; }

@@ -186,7 +186,11 @@ int main(int argc, char** argv) {
         if (!best) {
           std::ostringstream os;
           os << "d=" << distance << " seed=" << seed << ": not found (" << est.objects.size()
-             << " objects, status '" << est.status << "')";
+             << " objects, status '" << est.status << "'";
+          for (const auto& o : est.objects)
+            os << "; object " << o.id << " SCS origin " << 1000 * (o.scs_in_ccs.position - t.scs_origin_ccs).norm()
+               << " mm off, dims " << o.dimensions_m.transpose();
+          os << ")";
           s.failures.push_back(os.str());
           continue;
         }
@@ -202,10 +206,21 @@ int main(int argc, char** argv) {
         s.axis_deg.push_back(std::acos(std::min(1.0, std::abs(x_est.dot(t.scs_x_ccs)))) * 180 / kPi);
         s.mass_pct.push_back(100.0 * (best->mass_kg - t.mass_kg) / t.mass_kg);
         if (verbose) {
-          std::printf("  %-20s d=%.2f seed=%d err_scs_mm=(%+.1f %+.1f %+.1f) n=%.2f deg axis=%.1f deg mass %.3f/%.3f kg (%s) pts=%u\n",
+          // Where the top surface was found, in the estimate's SCS x (along the major axis).
+          double top_min = 1e9, top_max = -1e9;
+          for (const auto& q : best->top_surface_points_scs) {
+            top_min = std::min<double>(top_min, q.x());
+            top_max = std::max<double>(top_max, q.x());
+          }
+          const Eigen::Vector3d g_err = t.T_ccs_scs.linear().transpose() * (best->g_obj_ccs - t.centroid_ccs);
+          std::printf("  %-20s d=%.2f seed=%d err_scs_mm=(%+.1f %+.1f %+.1f) n=%.2f deg axis=%.1f deg mass %.3f/%.3f kg (%s) "
+                      "pts=%u dims=(%.3f %.3f %.3f)/(%.3f %.3f %.3f) top_x=[%+.3f %+.3f] n_top=%zu G_obj_err_mm=(%+.1f %+.1f %+.1f) flags=%u\n",
                       row.scene, distance, seed, err_scs.x() * 1000, err_scs.y() * 1000, err_scs.z() * 1000,
                       s.normal_deg.back(), s.axis_deg.back(), best->mass_kg, t.mass_kg,
-                      vp::to_string(best->mass_source), best->point_count);
+                      vp::to_string(best->mass_source), best->point_count, best->dimensions_m.x(),
+                      best->dimensions_m.y(), best->dimensions_m.z(), t.dimensions_m.x(), t.dimensions_m.y(),
+                      t.dimensions_m.z(), top_min, top_max, best->top_surface_points_scs.size(), g_err.x() * 1000,
+                      g_err.y() * 1000, g_err.z() * 1000, best->quality_flags);
         }
       }
     }

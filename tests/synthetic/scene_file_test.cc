@@ -151,3 +151,18 @@ TEST(SceneFile, ShippedScenesLoadAndShowEveryObject) {
   }
   EXPECT_GE(files, 10);
 }
+
+// The floor scene exists to trap a "largest plane = table" perception: the floor must win on points.
+TEST(SceneFile, FloorBeyondTheTableSceneShowsMoreFloorThanTable) {
+  const vs::Scene s =
+      vs::load_scene(std::string(VACGRASP_SOURCE_DIR) + "/config/scenes/floor_beyond_table.yaml");
+  const vs::Frame f = vs::render(s);
+  std::size_t table = 0, floor = 0;
+  for (std::size_t i = 0; i < f.labels.size(); ++i) {
+    if (!std::isfinite(f.depth_m[i])) continue;
+    table += f.labels[i] == vs::kLabelTable;
+    floor += f.labels[i] == vs::kLabelFloor;
+  }
+  EXPECT_GT(table, 20000u);
+  EXPECT_GT(floor, 2 * table);
+}

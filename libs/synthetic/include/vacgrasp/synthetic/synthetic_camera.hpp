@@ -185,8 +185,9 @@ class SceneError : public std::runtime_error {
 Scene load_scene(const std::string& path);
 // The same from YAML text; source_name appears in error messages.
 Scene parse_scene(const std::string& yaml_text, const std::string& source_name = "<scene>");
-// Checks a programmatically built scene (positive sizes, wall < radius, objects
-// inside the image...). Throws SceneError naming the object and field.
+// Checks a programmatically built scene (positive sizes, wall < radius, a proper
+// rotation, sane noise parameters). Throws SceneError naming the object and field.
+// It does not check that objects are visible or do not overlap.
 void validate_scene(const Scene& scene);
 
 // ---------------------------------------------------------- ground truth ----

@@ -23,9 +23,16 @@ if(_vg_params_target)
   target_compile_options(vacgrasp_perception_params PRIVATE ${VACGRASP_WARNINGS})
 endif()
 
-# `vacgrasp plan`: file readers (PCL io, OpenCV), JSON, the picture, the grasp solver when built.
-add_library(vacgrasp_perception_plan STATIC src/cloud_io.cc src/plan_command.cc)
-target_link_libraries(vacgrasp_perception_plan PUBLIC vacgrasp_perception
+# Cloud files: .pcd / .ply (PCL io), 16-bit depth PNG (OpenCV).
+add_library(vacgrasp_perception_io STATIC src/cloud_io.cc)
+target_link_libraries(vacgrasp_perception_io PUBLIC vacgrasp_perception PRIVATE ${PCL_LIBRARIES} opencv_core opencv_imgcodecs)
+target_include_directories(vacgrasp_perception_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(vacgrasp_perception_io PRIVATE ${PCL_DEFINITIONS})
+target_compile_options(vacgrasp_perception_io PRIVATE ${VACGRASP_WARNINGS})
+
+# `vacgrasp plan`: JSON, the picture, the grasp solver when built.
+add_library(vacgrasp_perception_plan STATIC src/plan_command.cc)
+target_link_libraries(vacgrasp_perception_plan PUBLIC vacgrasp_perception vacgrasp_perception_io
   PRIVATE ${PCL_LIBRARIES} opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json yaml-cpp)
 target_include_directories(vacgrasp_perception_plan SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(vacgrasp_perception_plan PRIVATE ${PCL_DEFINITIONS})

@@ -1,4 +1,4 @@
-#include "cloud_io.hpp"
+#include "vacgrasp/perception/cloud_io.hpp"
 
 #include <filesystem>
 #include <fstream>

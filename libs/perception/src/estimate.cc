@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <cstdio>
+#include <cstdlib>
 
 #include "geometry2d.hpp"
 #include "internal.hpp"
@@ -126,7 +128,17 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
 
   // Raster cell: at least the point spacing of the top view, so closing fills the gaps.
   const double hull_area = std::max(1e-8, detail::polygon_area(hull));
-  const double spacing = std::sqrt(hull_area / static_cast<double>(n));
+  double spacing = std::sqrt(hull_area / static_cast<double>(n));
+  {
+    // The top is sampled more sparsely than the walls seen edge-on: take its own spacing.
+    std::vector<Vec2> band;
+    for (std::size_t i = 0; i < n; ++i)
+      if (h[i] >= top_level - config.top_surface_tolerance_m) band.push_back(xy[i]);
+    if (band.size() >= 10) {
+      const double band_area = detail::polygon_area(detail::convex_hull(band));
+      spacing = std::max(spacing, std::sqrt(std::max(0.0, band_area) / static_cast<double>(band.size())));
+    }
+  }
   const double cell = std::max(config.raster_cell_m, 1.2 * spacing);
   const int radius = config.silhouette_close_cells;
   const int margin = radius + 1;
@@ -143,6 +155,20 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
     m = std::max(m, static_cast<float>(h[i]));
   }
   detail::close_and_fill(top, radius);
+  // Empty cells inside the silhouette take the highest neighbouring height
+  // (one pass), so the top surface has no pinholes.
+  {
+    std::vector<float> filled = hmax;
+    for (int b = 0; b < top.ny; ++b)
+      for (int a = 0; a < top.nx; ++a) {
+        const std::size_t k = static_cast<std::size_t>(b) * top.nx + a;
+        if (hmax[k] > -1e8f || !top.at(a, b)) continue;
+        for (int db = -1; db <= 1; ++db)
+          for (int da = -1; da <= 1; ++da)
+            if (top.inside(a + da, b + db)) filled[k] = std::max(filled[k], hmax[static_cast<std::size_t>(b + db) * top.nx + a + da]);
+      }
+    hmax.swap(filled);
+  }
 
   // ---- Side view (eq. 1): n = the footprint axis more parallel to the viewing direction.
   const Eigen::Vector3d view = Eigen::Vector3d::UnitZ();
@@ -151,6 +177,7 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
   // Side coordinate u along the other axis; v = height above the table.
   double u0 = n_is_major ? y0 : x0, u1 = n_is_major ? y1 : x1;
   Raster side;
+  std::vector<Vec2> side_hull;
   side.init(u0, 0.0, u1, top_level, cell, margin);
   {
     std::vector<float> col_max(side.nx, -1.0f);
@@ -158,6 +185,17 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
       const int a = side.ix(n_is_major ? oxy[i].y() : oxy[i].x());
       if (a >= 0 && a < side.nx) col_max[a] = std::max(col_max[a], static_cast<float>(std::min(h[i], top_level)));
     }
+    // The silhouette rasters over-cover by up to a cell at their border; the
+    // convex hulls below trim that (exact for convex shapes, the raster keeps
+    // the concavities).
+    std::vector<Vec2> side_pts;
+    side_pts.reserve(2 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double u = n_is_major ? oxy[i].y() : oxy[i].x();
+      side_pts.emplace_back(u, std::min(h[i], top_level));
+      side_pts.emplace_back(u, 0.0);  // closed down to the table
+    }
+    side_hull = detail::convex_hull(side_pts);
     // Closed down to the table: every column filled from the table to its highest point.
     for (int a = 0; a < side.nx; ++a)
       for (int b = 0; b < side.ny; ++b)
@@ -274,11 +312,31 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
       ++next;
     }
   }
+  // The region loses its border cells: visible side walls project onto the
+  // silhouette border, so their upper few millimetres would otherwise join the
+  // top and tilt it towards the camera. Erosion is symmetric: the midpoint stays.
+  std::vector<unsigned char> inner(region.size(), 0);
+  std::size_t inner_count = 0;
+  for (int b = 0; b < top.ny; ++b)
+    for (int a = 0; a < top.nx; ++a) {
+      const std::size_t k = static_cast<std::size_t>(b) * top.nx + a;
+      if (best_region < 0 || region[k] != best_region) continue;
+      bool interior = true;
+      for (int db = -1; db <= 1 && interior; ++db)
+        for (int da = -1; da <= 1; ++da) {
+          const int aa = a + da, bb = b + db;
+          if (!top.inside(aa, bb) || region[static_cast<std::size_t>(bb) * top.nx + aa] != best_region) { interior = false; break; }
+        }
+      if (interior) { inner[k] = 1; ++inner_count; }
+    }
+  const bool use_inner = inner_count >= 4 && !cylinder;
   std::vector<Eigen::Vector3f> top_pts;
   for (std::size_t i = 0; i < n; ++i) {
     if (h[i] < top_level - config.top_surface_tolerance_m) continue;
     const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
-    if (!top.inside(a, b) || region[static_cast<std::size_t>(b) * top.nx + a] != best_region) continue;
+    if (!top.inside(a, b)) continue;
+    const std::size_t k = static_cast<std::size_t>(b) * top.nx + a;
+    if (use_inner ? !inner[k] : region[k] != best_region) continue;
     top_pts.push_back(cluster.points[i]);
   }
 
@@ -288,6 +346,14 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
     Plane fitted;
     // A narrow strip (lying cylinder crest) does not define a tilt across it; keep the table normal then.
     if (detail::fit_plane(top_pts, fitted)) {
+      // One trimmed refit: drop points beyond 2.5 sigma of the first fit.
+      double var = 0;
+      for (const auto& p : top_pts) var += std::pow(fitted.distance(p.cast<double>()), 2);
+      const double lim = 2.5 * std::sqrt(var / top_pts.size()) + 1e-4;
+      std::vector<Eigen::Vector3f> kept;
+      for (const auto& p : top_pts) if (std::abs(fitted.distance(p.cast<double>())) <= lim) kept.push_back(p);
+      Plane refit;
+      if (kept.size() >= 6 && detail::fit_plane(kept, refit)) fitted = refit;
       if (fitted.normal.dot(Z) < 0) { fitted.normal = -fitted.normal; fitted.d = -fitted.d; }
       if (!cylinder) { sz = fitted.normal; top_plane = fitted; }
       else { top_plane.d = 0; Eigen::Vector3d m = Eigen::Vector3d::Zero(); for (auto& p : top_pts) m += p.cast<double>(); m /= top_pts.size(); top_plane.d = -Z.dot(m); }
@@ -317,9 +383,10 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
   Eigen::Vector3d origin = ref + mid.x() * sx + mid.y() * sy;
   origin -= sz * (top_plane.distance(origin) / std::max(1e-6, sz.dot(top_plane.normal)));  // onto the top plane
   if (cylinder) {
-    // The crest line of the fitted cylinder: y at the circle centre, z at the diameter.
-    const Eigen::Vector3d o2 = to_ccs(0, cyl_c.x(), 2 * cyl_r);
-    origin = o2 + X * X.dot(origin - o2);
+    // The crest line of the fitted cylinder: y at the circle centre, z at the
+    // diameter, x at the middle of its length (the crest strip fades near the caps).
+    origin = to_ccs(0.5 * (x0 + x1), cyl_c.x(), 2 * cyl_r);
+    mid = Vec2((origin - ref).dot(sx), (origin - ref).dot(sy));
   }
   est.scs_in_ccs.position = origin;
   est.scs_in_ccs.rotation.col(0) = sx;
@@ -332,6 +399,7 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
   for (const auto& p : top_pts) est.top_surface_points_scs.push_back((Rs.transpose() * (p.cast<double>() - origin)).cast<float>());
 
   // ---- Filling rate (eq. 3): K_T uniform samples of the MVOBB.
+  std::vector<Vec2> top_hull = detail::convex_hull(oxy);
   std::mt19937 rng(config.fill_seed);
   std::uniform_real_distribution<double> ux(x0, x1), uy(y0, y1), uz(0.0, top_level);
   int matched = 0;
@@ -345,8 +413,9 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
       ++matched;
       continue;
     }
-    if (!top.test(sx_, sy_)) continue;
-    if (!side.test(n_is_major ? sy_ : sx_, sz_)) continue;
+    if (!top.test(sx_, sy_) || !detail::in_convex(top_hull, Vec2(sx_, sy_))) continue;
+    const Vec2 side_p(n_is_major ? sy_ : sx_, sz_);
+    if (!side.test(side_p.x(), side_p.y()) || !detail::in_convex(side_hull, side_p)) continue;
     ++matched;
   }
   est.fill_rate = K > 0 ? static_cast<double>(matched) / K : 0.0;

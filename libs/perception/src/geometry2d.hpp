@@ -59,6 +59,14 @@ inline double polygon_area(const std::vector<Vec2>& poly, Vec2* centroid = nullp
   return 0.5 * a2;
 }
 
+// Point in a counter-clockwise convex polygon (boundary included).
+inline bool in_convex(const std::vector<Vec2>& poly, const Vec2& p) {
+  if (poly.size() < 3) return false;
+  for (std::size_t i = 0; i < poly.size(); ++i)
+    if (cross2(poly[i], poly[(i + 1) % poly.size()], p) < 0) return false;
+  return true;
+}
+
 struct Rect2 {
   Vec2 axis_major = Vec2::UnitX();  // unit direction of the longer side
   Vec2 axis_minor = Vec2::UnitY();

@@ -11,7 +11,7 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "cloud_io.hpp"
+#include "vacgrasp/perception/cloud_io.hpp"
 #include "vacgrasp/perception/perception.hpp"
 
 #ifdef VACGRASP_PLAN_HAS_PARAMS

@@ -1,4 +1,4 @@
-// Reading clouds from files (internal to the plan command and the benchmarks).
+// Reading clouds from files (the plan command, tests, benchmarks). Target vacgrasp_perception_plan.
 #pragma once
 
 #include <string>

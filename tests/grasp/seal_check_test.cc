@@ -32,7 +32,7 @@ TEST(SealCheck, CupOverTheEdgeHasAGap) {
   const auto pts = grid(0.05, 0.05, [](double, double) { return 0.0; });
   const SealCheckResult r = check_seal(pts, {0.045, 0.0}, 0.01);
   EXPECT_FALSE(r.ok);
-  EXPECT_GT(r.empty_sectors, 0);
+  EXPECT_GT(r.largest_gap_deg, 90.0);
   EXPECT_NE(r.reason.find("the lip ring has a gap"), std::string::npos) << r.reason;
 }
 

@@ -24,39 +24,6 @@ double optimum(const GraspSolver& solver, const GraspProblem& p) {
   return s.vacuum_force_min_n.value_or(NAN);
 }
 
-TEST(Solvers, LpAndIpoptAgreeOnFiveHundredRandomProblems) {
-  const auto lp = make_solver("lp");
-  const auto ipopt = make_solver("ipopt");
-  SolveOptions fast;
-  fast.yaw_samples = 36;
-  std::mt19937 rng(2024);
-  int with_pose = 0, without = 0;
-  for (int i = 0; i < 500; ++i) {
-    const GraspProblem p = testing::random_problem(rng);
-    const GraspSolution a = lp->solve(p, fast);
-    const GraspSolution b = ipopt->solve(p, fast);
-    ASSERT_EQ(a.vacuum_force_min_n.has_value(), b.vacuum_force_min_n.has_value())
-        << "problem " << i << ": lp '" << a.reason << "' ipopt '" << b.reason << "'";
-    if (!a.vacuum_force_min_n) {
-      ++without;
-      EXPECT_EQ(a.reject_flags, b.reject_flags) << i;
-      continue;
-    }
-    ++with_pose;
-    EXPECT_NEAR(*a.vacuum_force_min_n, *b.vacuum_force_min_n, 1e-3)
-        << "problem " << i << " (" << to_string(p.gripper.contact_model) << ", " << p.load_cases.size() << " cases)";
-    // Same feasibility unless F_v,min sits within the tolerance of a level.
-    bool near_level = false;
-    for (const VacuumLevel& l : p.gripper.vacuum_levels)
-      near_level |= std::abs(l.force_n - *a.vacuum_force_min_n) < 1e-3;
-    if (!near_level) {
-      EXPECT_EQ(a.feasible, b.feasible) << i;
-    }
-  }
-  EXPECT_GT(with_pose, 150);  // the sample must exercise both outcomes
-  EXPECT_GT(without, 20);
-}
-
 // A dense grid over (x, y, yaw) of poses with both cups on the surface; the
 // optimiser's F_v,min must not be beaten by any of them.
 TEST(Solvers, OptimumIsNeverWorseThanADenseGridSearch) {

@@ -10,35 +10,18 @@ namespace vacgrasp::grasp {
 
 SealCheckResult check_seal(const std::vector<float>& xyz, Vec2 centre, double radius, const SealCheckParams& prm) {
   SealCheckResult out;
-  const int sectors = std::max(1, prm.sectors);
-  std::vector<int> per_sector(static_cast<std::size_t>(sectors), 0);
-  std::vector<double> xs, ys, zs;
+  std::vector<double> xs, ys, zs, angles;
   const double inner = std::max(0.0, radius - 0.5 * prm.ring_band_m), outer = radius + 0.5 * prm.ring_band_m;
   for (std::size_t i = 0; i + 2 < xyz.size(); i += 3) {
     const double dx = xyz[i] - centre.x, dy = xyz[i + 1] - centre.y;
     const double rr = std::hypot(dx, dy);
-    if (!std::isfinite(rr) || rr < inner || rr > outer) continue;
-    double angle = std::atan2(dy, dx);  // (-pi, pi]
-    int s = static_cast<int>(std::floor((angle + M_PI) / (2 * M_PI) * sectors));
-    s = std::clamp(s, 0, sectors - 1);
-    ++per_sector[static_cast<std::size_t>(s)];
+    if (!std::isfinite(rr) || !std::isfinite(xyz[i + 2]) || rr < inner || rr > outer) continue;
+    angles.push_back(std::atan2(dy, dx) * 180.0 / M_PI);
     xs.push_back(xyz[i]);
     ys.push_back(xyz[i + 1]);
     zs.push_back(xyz[i + 2]);
   }
   out.points_under_lip = static_cast<int>(xs.size());
-  // Gaps: runs of sectors with too few points (cyclic).
-  int run = 0, longest = 0;
-  for (int k = 0; k < 2 * sectors; ++k) {
-    if (per_sector[static_cast<std::size_t>(k % sectors)] < prm.min_points_per_sector) {
-      ++run;
-      longest = std::max(longest, std::min(run, sectors));
-    } else {
-      run = 0;
-    }
-  }
-  for (int c : per_sector) out.empty_sectors += c < prm.min_points_per_sector ? 1 : 0;
-  out.largest_gap_deg = 360.0 * longest / sectors;
   std::ostringstream why;
   if (out.points_under_lip < 3) {
     why << "no measured surface under the lip (" << out.points_under_lip << " points within " << fmt(inner) << "-"
@@ -46,10 +29,12 @@ SealCheckResult check_seal(const std::vector<float>& xyz, Vec2 centre, double ra
     out.reason = why.str();
     return out;
   }
-  if (out.empty_sectors > 0) {
-    why << "the lip ring has a gap: " << out.empty_sectors << " of " << sectors << " sectors hold fewer than "
-        << prm.min_points_per_sector << " points (largest gap " << fmt(out.largest_gap_deg)
-        << " deg): an edge or a hole under the lip";
+  std::sort(angles.begin(), angles.end());
+  out.largest_gap_deg = angles.front() + 360.0 - angles.back();
+  for (std::size_t i = 1; i < angles.size(); ++i) out.largest_gap_deg = std::max(out.largest_gap_deg, angles[i] - angles[i - 1]);
+  if (out.largest_gap_deg > prm.max_gap_deg) {
+    why << "the lip ring has a gap: no measured point over " << fmt(out.largest_gap_deg) << " deg of it (limit "
+        << fmt(prm.max_gap_deg) << " deg): an edge or a hole under the lip";
     out.reason = why.str();
     return out;
   }

@@ -130,6 +130,51 @@ SearchOutcome structural_failure(const GraspProblem& p, const std::vector<double
   return out;
 }
 
+std::vector<Candidate> spread_candidates(const GraspProblem& p) {
+  std::vector<Candidate> out;
+  const auto edges = edge_half_planes(p.surface_polygon_m);
+  const YawStructure s = analyse_yaw_structure(p);
+  const bool point = p.gripper.contact_model == ContactModel::point;
+  if (point && s.kind == YawStructure::Kind::inconsistent) return out;
+  std::vector<double> yaws;
+  if (point && s.kind == YawStructure::Kind::fixed_yaw) yaws = {s.yaw_rad};
+  else for (int k = 0; k < 36; ++k) yaws.push_back(normalise_yaw(-M_PI / 2 + M_PI * (k + 0.5) / 36));
+  for (double yaw : yaws) {
+    const auto region = midpoint_region(edges, p.gripper.cup_radius_m, p.gripper.cup_distance_m, yaw);
+    if (region.empty()) continue;
+    std::vector<Vec2> trial;
+    const double ux = std::cos(yaw), uy = std::sin(yaw);
+    if (point && !s.points.empty()) {
+      double lo = 1e300, hi = -1e300;
+      for (const Vec2& v : region) {
+        const double t = (v.x - s.points[0].x) * ux + (v.y - s.points[0].y) * uy;
+        lo = std::min(lo, t);
+        hi = std::max(hi, t);
+      }
+      for (int i = 0; i <= 24; ++i) {
+        const double t = lo + (hi - lo) * i / 24;
+        trial.push_back({s.points[0].x + t * ux, s.points[0].y + t * uy});
+      }
+    } else {
+      double lx = 1e300, hx = -1e300, ly = 1e300, hy = -1e300;
+      for (const Vec2& v : region) {
+        lx = std::min(lx, v.x); hx = std::max(hx, v.x);
+        ly = std::min(ly, v.y); hy = std::max(hy, v.y);
+      }
+      for (int i = 0; i <= 10; ++i)
+        for (int j = 0; j <= 10; ++j) trial.push_back({lx + (hx - lx) * i / 10, ly + (hy - ly) * j / 10});
+    }
+    for (const Vec2& t : trial) {
+      const SurfacePose pose{t.x, t.y, yaw};
+      if (!cups_off_surface_reason(p.surface_polygon_m, pose, p.gripper).empty()) continue;
+      const FixedPoseForce f = min_vacuum_force(p, pose, LpBackend::automatic, false);
+      if (f.feasible) out.push_back({pose, f.vacuum_force_min_n});
+    }
+  }
+  std::sort(out.begin(), out.end(), better_candidate);
+  return out;
+}
+
 std::string explain_no_pose(const GraspProblem& p, const std::vector<double>& yaws, std::uint32_t& flags) {
   if (p.gripper.contact_model == ContactModel::point) {
     const std::string why = point_model_no_pose_reason(p, analyse_yaw_structure(p), yaws);
@@ -192,6 +237,21 @@ GraspSolution finish(const GraspProblem& p, const SearchOutcome& outcome, const 
     }
     chosen = &c;
     break;
+  }
+  std::vector<Candidate> fallback;
+  if (!chosen && options.pose_filter) {
+    // Every optimum the search offered was rejected (a hole, an edge under a
+    // lip): offer poses spread over the surface instead, best force first.
+    fallback = spread_candidates(p);
+    int tried = 0;
+    for (const Candidate& c : fallback) {
+      if (++tried > 5000) break;
+      if (options.pose_filter(c.pose).empty()) {
+        chosen = &c;
+        break;
+      }
+    }
+    rejected += tried;
   }
   if (!chosen) {
     out.reason = "every candidate pose (" + std::to_string(rejected) + ") failed the seal check; " + first_rejection;

@@ -43,6 +43,11 @@ double force_tolerance(double force_n);
 // What must be true about the geometry/structure before searching: "" or reason.
 SearchOutcome structural_failure(const GraspProblem& problem, const std::vector<double>& yaws);
 
+// Poses spread over the surface (36 yaws x a grid of midpoints; along the
+// cup line through the pierce point for the point model), feasible ones only,
+// best first: the fallback when a pose filter rejects every optimum.
+std::vector<Candidate> spread_candidates(const GraspProblem& problem);
+
 // Why a search found no pose although some yaw fits (structure, friction).
 std::string explain_no_pose(const GraspProblem& problem, const std::vector<double>& yaws, std::uint32_t& flags);
 

@@ -423,10 +423,14 @@ class IpoptSolver final : public GraspSolver {
     }
     const bool yaw_free = !(point && s.kind == YawStructure::Kind::fixed_yaw);
     if (yaw_free && !phase1.empty()) {
+      // From the two best phase-1 optima (different basins of the yaw).
       std::sort(phase1.begin(), phase1.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-      const auto& x = phase1.front().second;
-      Start st{x[kX], x[kY], x[kYaw], false, x};
-      run(st);
+      const std::size_t n = std::min<std::size_t>(phase1.size(), 2);
+      const auto best_phase1 = phase1;  // run() appends to phase1 only for fixed yaws
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto& x = best_phase1[i].second;
+        run(Start{x[kX], x[kY], x[kYaw], false, x});
+      }
     }
     if (outcome.candidates.empty()) {
       outcome.reason = explain_no_pose(p, grid, outcome.reject_flags);
@@ -491,11 +495,36 @@ class IpoptSolver final : public GraspSolver {
         if (on_line) trial.push_back(mid);
       }
       Scored best{std::numeric_limits<double>::infinity(), {}};
-      for (const Vec2& t : trial) {
+      auto force_at = [&](Vec2 t) {
+        if (!cups_off_surface_reason(p.surface_polygon_m, {t.x, t.y, yaw}, g).empty())
+          return std::numeric_limits<double>::infinity();
         const FixedPoseForce f = min_vacuum_force(p, {t.x, t.y, yaw}, LpBackend::automatic, false);
-        if (f.feasible && f.vacuum_force_min_n < best.force) best = {f.vacuum_force_min_n, {t.x, t.y, yaw, false, {}}};
+        return f.feasible ? f.vacuum_force_min_n : std::numeric_limits<double>::infinity();
+      };
+      for (const Vec2& t : trial) {
+        const double f = force_at(t);
+        if (f < best.force) best = {f, {t.x, t.y, yaw, false, {}}};
       }
-      if (std::isfinite(best.force)) scored.push_back(best);
+      if (!std::isfinite(best.force)) continue;
+      // A short compass search in P (along the cup line only for the point
+      // model, to stay on its manifold) sharpens the ranking.
+      double step = 0.25 * g.cup_distance_m;
+      const std::vector<Vec2> dirs = point ? std::vector<Vec2>{{ux, uy}, {-ux, -uy}}
+                                           : std::vector<Vec2>{{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {ux, uy}, {-ux, -uy}, {-uy, ux}, {uy, -ux}};
+      for (int it = 0; it < 24 && step > 1e-5; ++it) {
+        bool moved = false;
+        for (const Vec2& dir : dirs) {
+          const Vec2 t{best.start.x + step * dir.x, best.start.y + step * dir.y};
+          const double f = force_at(t);
+          if (f < best.force - 1e-12) {
+            best = {f, {t.x, t.y, yaw, false, {}}};
+            moved = true;
+            break;
+          }
+        }
+        if (!moved) step *= 0.5;
+      }
+      scored.push_back(best);
     }
     std::stable_sort(scored.begin(), scored.end(), [](const Scored& a, const Scored& b) { return a.force < b.force; });
     // The best few, spread over distinct yaws.
@@ -504,7 +533,7 @@ class IpoptSolver final : public GraspSolver {
       for (const Start& st : starts)
         if (std::abs(std::remainder(st.yaw - sc.start.yaw, M_PI)) < 0.05) close = true;
       if (!close) starts.push_back(sc.start);
-      if (starts.size() >= 2) break;
+      if (starts.size() >= 3) break;
     }
     return starts;
   }

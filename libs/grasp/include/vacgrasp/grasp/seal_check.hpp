@@ -12,19 +12,20 @@
 namespace vacgrasp::grasp {
 
 struct SealCheckParams {
-  double ring_band_m = 0.003;          // points within r +/- band/2 of the cup centre are "under the lip"
+  double ring_band_m = 0.004;          // points within r +/- band/2 of the cup centre are "under the lip"
   double flatness_tolerance_m = 0.0015; // largest distance of a lip point from the lip's fitted plane
   double max_tilt_deg = 10.0;          // largest angle between that plane and the SCS x-y plane
-  int sectors = 8;                     // the ring is split into this many equal angular sectors...
-  int min_points_per_sector = 1;       // ...and each must hold this many points (else: a gap)
+  // Largest angle around the cup centre between two consecutive lip points;
+  // wider is a gap (an edge or a hole under the lip). 45 deg tolerates the
+  // spacing of a 3-5 mm voxel grid on a 16 mm cup.
+  double max_gap_deg = 45.0;
 };
 
 struct SealCheckResult {
   bool ok = false;
   std::string reason;            // "" when ok; else what failed, with the numbers
   int points_under_lip = 0;
-  int empty_sectors = 0;
-  double largest_gap_deg = 0.0;  // widest run of empty sectors
+  double largest_gap_deg = 0.0;  // widest angle around the centre with no lip point
   double max_deviation_m = 0.0;  // from the fitted lip plane
   double tilt_deg = 0.0;
 };

@@ -1,0 +1,213 @@
+#include "grasp_planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+namespace vacgrasp::grasp_component {
+
+namespace {
+
+Eigen::Quaterniond to_eigen(const vg::Quaternion& q) { return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()); }
+Eigen::Vector3d to_eigen(const vg::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+
+vg::Vector3 to_msg(const Eigen::Vector3d& v) {
+  vg::Vector3 out;
+  out.x(v.x());
+  out.y(v.y());
+  out.z(v.z());
+  return out;
+}
+
+vg::Pose to_msg(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation) {
+  vg::Pose pose;
+  pose.position(to_msg(position));
+  const Eigen::Quaterniond q = orientation.normalized();
+  vg::Quaternion m;
+  m.x(q.x());
+  m.y(q.y());
+  m.z(q.z());
+  m.w(q.w());
+  pose.orientation(m);
+  return pose;
+}
+
+grasp::Vec3 vec3_param(const Params& p, const std::string& name, grasp::Vec3 fallback) {
+  const auto v = p.get_doubles(name, {fallback.x, fallback.y, fallback.z}, 3);
+  return {v[0], v[1], v[2]};
+}
+
+}  // namespace
+
+const std::vector<std::string>& pick_orders() {
+  static const std::vector<std::string> orders{"highest_first", "least_vacuum_first", "input_order"};
+  return orders;
+}
+
+PlannerConfig read_config(const Params& p) {
+  PlannerConfig c;
+  const bool file = p.has("gripper_file"), inline_map = p.has("gripper");
+  if (file == inline_map) p.fail(file ? "gripper" : "", "give exactly one of gripper_file and gripper");
+  try {
+    if (file) {
+      c.gripper = grasp::parse_gripper_file(p.require_path("gripper_file"));
+    } else {
+      c.gripper = grasp::parse_gripper_text(p.child("gripper").to_yaml(), p.location("gripper") + ": gripper");
+      // parse_gripper_text read every key itself; mark them read for the runtime.
+      Params g = p.child("gripper");
+      for (const std::string& key : g.keys()) {
+        if (key == "vacuum_levels") {
+          for (const Params& level : g.children(key))
+            for (const std::string& k : level.keys()) (void)level.get_string(k, "");
+        } else if (key == "description" || key == "contact_model") {
+          (void)g.get_string(key, "");
+        } else {
+          (void)g.get_double(key, 0.0);
+        }
+      }
+    }
+  } catch (const grasp::ProblemFileError& e) {
+    p.fail(file ? "gripper_file" : "gripper", e.what());
+  }
+  for (const Params& lc : p.children("load_cases")) {
+    const bool tilt = lc.has("tilt_x_deg"), grav = lc.has("gravity_scs_mps2");
+    if (tilt && grav) lc.fail("gravity_scs_mps2", "give tilt_x_deg or gravity_scs_mps2, not both");
+    const grasp::Vec3 accel = vec3_param(lc, "accel_scs_mps2", {});
+    if (tilt) {
+      c.load_cases.push_back(grasp::LoadCase::tilt_x(lc.get_double("tilt_x_deg", 0.0, Bounds::between(-90, 90)), accel));
+    } else {
+      c.load_cases.push_back(grasp::LoadCase::gravity(vec3_param(lc, "gravity_scs_mps2", {0, 0, -grasp::kStandardGravityMps2}), accel));
+    }
+  }
+  c.safety_factor = p.get_double("safety_factor", 1.0, Bounds::at_least(1.0));
+  c.pick_order = p.get_string("pick_order", c.pick_order, pick_orders());
+  c.stand_off_m = p.get_double("stand_off_m", c.gripper.stand_off_m, Bounds::non_negative());
+  c.seal_check = p.get_bool("seal_check", true);
+  c.seal.ring_band_m = p.get_double("seal_ring_band_m", c.seal.ring_band_m, Bounds::positive());
+  c.seal.flatness_tolerance_m = p.get_double("seal_flatness_tolerance_m", c.seal.flatness_tolerance_m, Bounds::positive());
+  c.seal.max_tilt_deg = p.get_double("seal_max_tilt_deg", c.seal.max_tilt_deg, Bounds::between(0, 90));
+  c.seal.max_gap_deg = p.get_double("seal_max_gap_deg", c.seal.max_gap_deg, Bounds::between(1, 360));
+  c.yaw_samples = static_cast<int>(p.get_int("yaw_samples", c.yaw_samples, Bounds::between(4, 3600)));
+  return c;
+}
+
+grasp::GraspProblem problem_for(const vg::EstimatedObject& o, const PlannerConfig& c) {
+  grasp::GraspProblem p;
+  p.mass_kg = o.mass_kg();
+  p.com_scs_m = {o.com_scs_m().x(), o.com_scs_m().y(), o.com_scs_m().z()};
+  for (const vg::Point2& v : o.top_surface_polygon_scs()) p.surface_polygon_m.push_back({v.x(), v.y()});
+  p.gripper = c.gripper.gripper;
+  p.safety_factor = c.safety_factor;
+  p.load_cases = c.load_cases;
+  return p;
+}
+
+vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerConfig& c,
+                             const grasp::GraspSolver& solver) {
+  struct Planned {
+    vg::Grasp grasp;
+    double height_m = 0.0;
+    std::size_t index = 0;
+  };
+  std::vector<Planned> planned;
+  for (std::size_t i = 0; i < estimate.objects().size(); ++i) {
+    const vg::EstimatedObject& o = estimate.objects()[i];
+    Planned pl;
+    pl.index = i;
+    vg::Grasp& g = pl.grasp;
+    g.object_id(o.id());
+    g.solver(solver.name());
+    const Eigen::Quaterniond q_scs = to_eigen(o.scs_in_rcs().orientation()).normalized();
+    const Eigen::Vector3d t_scs = to_eigen(o.scs_in_rcs().position());
+    pl.height_m = t_scs.z();
+    const grasp::GraspProblem problem = problem_for(o, c);
+    grasp::GraspSolution s;
+    try {
+      grasp::validate(problem);
+      grasp::SolveOptions options;
+      options.yaw_samples = c.yaw_samples;
+      const auto& points = o.top_surface_points_scs();
+      if (c.seal_check && !points.empty()) {
+        options.pose_filter = [&points, &c](const grasp::SurfacePose& pose) {
+          return grasp::seal_reason(points, pose, c.gripper.gripper, c.seal);
+        };
+      }
+      s = solver.solve(problem, options);
+    } catch (const std::invalid_argument& e) {
+      s.feasible = false;
+      s.reason = std::string("object ") + std::to_string(o.id()) + ": no usable top surface or mass: " + e.what();
+      s.reject_flags = grasp::kRejectNoSurface;
+      s.solver = solver.name();
+    }
+    if (o.quality_flags() & vg::QUALITY_NO_FLAT_TOP) {
+      s.feasible = false;
+      s.reject_flags |= grasp::kRejectNoSurface;
+      s.reason = "perception found no flat top surface" + (s.reason.empty() ? "" : "; " + s.reason);
+    }
+    g.feasible(s.feasible);
+    g.reason(s.reason);
+    g.reject_flags(s.reject_flags);
+    g.solve_ms(s.solve_ms);
+    if (s.vacuum_force_min_n) g.vacuum_force_min_n(*s.vacuum_force_min_n);
+    if (s.vacuum_level) {
+      g.has_vacuum_level(true);
+      vg::VacuumLevel level;
+      level.name(s.vacuum_level->name);
+      level.pressure_bar(s.vacuum_level->pressure_bar);
+      level.force_n(s.vacuum_level->force_n);
+      g.vacuum_level(level);
+    }
+    if (s.pose) {
+      g.x_scs_m(s.pose->x_m);
+      g.y_scs_m(s.pose->y_m);
+      g.yaw_rad(s.pose->yaw_rad);
+      // Tool frame in SCS: x along the cup line, z into the surface (-z_scs).
+      const double cy = std::cos(s.pose->yaw_rad), sy = std::sin(s.pose->yaw_rad);
+      Eigen::Matrix3d r_tool_scs;
+      r_tool_scs.col(0) = Eigen::Vector3d(cy, sy, 0.0);
+      r_tool_scs.col(1) = Eigen::Vector3d(sy, -cy, 0.0);
+      r_tool_scs.col(2) = Eigen::Vector3d(0.0, 0.0, -1.0);
+      const Eigen::Quaterniond q_tool = q_scs * Eigen::Quaterniond(r_tool_scs);
+      const Eigen::Vector3d p_tcp = t_scs + q_scs * Eigen::Vector3d(s.pose->x_m, s.pose->y_m, 0.0);
+      const Eigen::Vector3d normal = q_scs * Eigen::Vector3d::UnitZ();
+      g.tcp_in_rcs(to_msg(p_tcp, q_tool));
+      g.pre_grasp_in_rcs(to_msg(p_tcp + c.stand_off_m * normal, q_tool));
+      const auto cups = grasp::cup_centers(*s.pose, problem.gripper.cup_distance_m);
+      std::array<vg::Vector3, 2> cups_rcs;
+      for (int k = 0; k < 2; ++k) cups_rcs[k] = to_msg(t_scs + q_scs * Eigen::Vector3d(cups[k].x, cups[k].y, 0.0));
+      g.cup_centers_rcs(cups_rcs);
+    }
+    planned.push_back(std::move(pl));
+  }
+  auto force = [](const Planned& p) { return p.grasp.vacuum_force_min_n(); };
+  std::stable_sort(planned.begin(), planned.end(), [&](const Planned& a, const Planned& b) {
+    if (a.grasp.feasible() != b.grasp.feasible()) return a.grasp.feasible();
+    if (!a.grasp.feasible()) return a.index < b.index;
+    if (c.pick_order == "highest_first") {
+      if (std::abs(a.height_m - b.height_m) > 1e-3) return a.height_m > b.height_m;
+      return force(a) < force(b);
+    }
+    if (c.pick_order == "least_vacuum_first") {
+      if (std::abs(force(a) - force(b)) > 1e-9) return force(a) < force(b);
+      return a.index < b.index;
+    }
+    return a.index < b.index;
+  });
+  vg::GraspCommand out;
+  out.header().frame_id("rcs");
+  out.header().source_stamp(estimate.header().source_stamp());
+  const auto now = std::chrono::system_clock::now().time_since_epoch();
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(now).count();
+  out.header().stamp().sec(static_cast<int32_t>(ns / 1000000000));
+  out.header().stamp().nanosec(static_cast<uint32_t>(ns % 1000000000));
+  out.pick_order(c.pick_order);
+  for (std::size_t r = 0; r < planned.size(); ++r) {
+    planned[r].grasp.rank(static_cast<uint32_t>(r));
+    out.grasps().push_back(planned[r].grasp);
+  }
+  return out;
+}
+
+}  // namespace vacgrasp::grasp_component

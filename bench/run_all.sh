@@ -17,3 +17,5 @@ run() {
 run "$BIN/vacgrasp_bench_render" --frames 30
 # Perception accuracy on synthetic Table I scenes (paper's five objects and rotations).
 run "$BIN/vacgrasp_bench_accuracy" --seeds 5 --distances 0.6,0.7,0.8,0.9,1.0
+# Grasp solver: fixed-pose LP per backend and optimal pose per solver (one thread).
+run "$BIN/vacgrasp_grasp_bench" 200

@@ -125,7 +125,8 @@ class Recorder : public vacgrasp::Component {
       sa.sa_handler = on_sigusr1;
       sigemptyset(&sa.sa_mask);
       sa.sa_flags = SA_RESTART;
-      sigaction(SIGUSR1, &sa, nullptr);
+      sigaction(SIGUSR1, &sa, &previous_sigusr1_);
+      handler_installed_ = true;
     }
     if (!pid_file_.empty()) std::ofstream(pid_file_) << ::getpid() << "\n";
     discover();
@@ -136,6 +137,9 @@ class Recorder : public vacgrasp::Component {
   }
 
   void stop() override {
+    // The handler lives in this plugin: never leave it installed after it may be unloaded.
+    if (handler_installed_) sigaction(SIGUSR1, &previous_sigusr1_, nullptr);
+    handler_installed_ = false;
     core_->close();
     if (!pid_file_.empty()) std::filesystem::remove(pid_file_);
     ctx_.log().info("final counts:\n" + core_->counts_text() + "files: " + join(core_->files()));
@@ -202,6 +206,8 @@ class Recorder : public vacgrasp::Component {
   double stats_period_s_ = 5;
   std::chrono::steady_clock::time_point last_stats_ = std::chrono::steady_clock::now();
   std::string pid_file_;
+  struct sigaction previous_sigusr1_ {};
+  bool handler_installed_ = false;
 };
 
 }  // namespace

@@ -24,10 +24,11 @@ if(TARGET vacgrasp_runtime)  # test_source/test_relay come from tests/runtime
   target_link_libraries(vacgrasp_mcap_dds_tests PRIVATE vacgrasp_mcap vacgrasp_runtime GTest::gtest_main)
   target_compile_definitions(vacgrasp_mcap_dds_tests PRIVATE
     VACGRASP_IDL_DIR="${CMAKE_SOURCE_DIR}/idl"
-    VACGRASP_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test_plugins")
+    VACGRASP_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test_plugins"
+    VACGRASP_EXE="$<TARGET_FILE:vacgrasp>")
   target_compile_options(vacgrasp_mcap_dds_tests PRIVATE ${VACGRASP_WARNINGS})
   add_dependencies(vacgrasp_mcap_dds_tests vacgrasp_plugin_recorder vacgrasp_plugin_player
-    vacgrasp_plugin_test_source vacgrasp_plugin_test_relay)
+    vacgrasp_plugin_test_source vacgrasp_plugin_test_relay vacgrasp)
   gtest_discover_tests(vacgrasp_mcap_dds_tests PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 30)
 endif()
 

@@ -7,7 +7,16 @@
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <thread>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <sstream>
+
+#include <vacgrasp/mcap/bag_command.hpp>
 #include <vacgrasp/mcap/cdr.hpp>
 #include <vacgrasp/mcap/idl.hpp>
 #include <vacgrasp/mcap/reader.hpp>
@@ -163,6 +172,95 @@ TEST(PlayerComponent, TimedPlaybackKeepsTheRecordedIntervals) {
   EXPECT_LT(errors_ms[errors_ms.size() / 2], 2.0) << "median interval error (ms), through DDS on a shared machine";
   const double total_s = (times.back() - times.front()) / 1e9;
   EXPECT_NEAR(total_s, 59 * 0.020, 0.05);
+}
+
+TEST(RecorderComponent, AllTopicsMinusExcludedAreFoundByDiscovery) {
+  vgtest::TempDir dir;
+  const std::string out = dir.file("all.mcap");
+  const std::string yaml = dds_header(155) +
+                           "components:\n"
+                           "  - {id: a, plugin: test_source, params: {count: 30, rate_hz: 30, wait_for_readers_s: 3}, outputs: {out: /camera/cloud}}\n"
+                           "  - {id: b, plugin: test_source, params: {count: 30, rate_hz: 30, wait_for_readers_s: 3}, outputs: {out: /debug/cloud}}\n"
+                           "  - {id: rec, plugin: recorder, params: {output: " + out + ", all: true, exclude: \"^/debug/\", stats_period_s: 0,"
+                           " discovery_period_s: 0.05}}\n";
+  run_graph(yaml, 4);
+  Reader reader(out);
+  ASSERT_EQ(reader.channels().size(), 1u);
+  EXPECT_EQ(reader.channels().begin()->second.topic, "/camera/cloud");
+  const auto seqs = header_seqs(out, "/camera/cloud");
+  ASSERT_EQ(seqs.size(), 30u);
+  EXPECT_EQ(seqs.front(), 0u);
+}
+
+TEST(RecorderComponent, SnapshotOnSigusr1WritesTheLastSeconds) {
+  vgtest::TempDir dir;
+  const std::string out = dir.file("snap.mcap");
+  const std::string yaml = dds_header(156) +
+                           "topics:\n"
+                           "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
+                           "components:\n"
+                           "  - {id: src, plugin: test_source, params: {count: 100000, rate_hz: 100}, outputs: {out: /camera/cloud}}\n"
+                           "  - {id: rec, plugin: recorder, params: {output: " + out + ", snapshot_s: 0.5, stats_period_s: 0},"
+                           " inputs: {topics: [/camera/cloud]}}\n";
+  vacgrasp::Runtime rt(vacgrasp::load_graph_text(yaml, "test.yaml"), vacgrasp::RuntimeOptions{});
+  rt.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  EXPECT_TRUE(std::filesystem::exists(out + ".pid"));
+  // The CLI call: `vacgrasp bag snapshot OUTPUT.mcap` signals the pid in OUTPUT.mcap.pid.
+  std::ostringstream cli_out, cli_err;
+  ASSERT_EQ(run_bag_command({"snapshot", out}, cli_out, cli_err), 0) << cli_err.str();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  rt.stop();
+  EXPECT_FALSE(std::filesystem::exists(out)) << "snapshot mode writes no continuous file";
+  std::vector<std::string> snapshots;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(out).parent_path()))
+    if (e.path().filename().string().rfind("snap_snapshot_", 0) == 0) snapshots.push_back(e.path().string());
+  ASSERT_EQ(snapshots.size(), 1u);
+  Reader reader(snapshots[0]);
+  const auto& st = *reader.statistics();
+  EXPECT_LE(st.message_end_time - st.message_start_time, 500'000'000ull);
+  EXPECT_GE(st.message_count, 30u);  // ~50 at 100 Hz on an idle machine
+  EXPECT_LE(st.message_count, 52u);
+  const auto seqs = header_seqs(snapshots[0], "/camera/cloud");
+  for (std::size_t i = 1; i < seqs.size(); ++i) EXPECT_EQ(seqs[i], seqs[i - 1] + 1);
+  EXPECT_GT(seqs.front(), 50u) << "only the last half second, not the start";
+}
+
+TEST(RecorderComponent, KillMinus9LeavesAFileThatRecoversToTheLastSecond) {
+  vgtest::TempDir dir;
+  const std::string out = dir.file("killed.mcap");
+  const std::string graph = dir.file("graph.yaml");
+  std::ofstream(graph) << dds_header(154) +
+                              "topics:\n"
+                              "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
+                              "components:\n"
+                              "  - {id: src, plugin: test_source, params: {count: 100000, rate_hz: 100}, outputs: {out: /camera/cloud}}\n"
+                              "  - {id: rec, plugin: recorder, params: {output: " + out + ", flush_interval_ms: 200, stats_period_s: 0},"
+                              " inputs: {topics: [/camera/cloud]}}\n";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const std::string log = dir.file("run.log");
+    const std::string cmd = std::string("exec ") + VACGRASP_EXE + " run " + graph + " > " + log + " 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(3500));
+  const auto kill_time = static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
+  ASSERT_EQ(kill(child, SIGKILL), 0);
+  waitpid(child, nullptr, 0);
+
+  std::string info_out, info_err;
+  ASSERT_TRUE(std::filesystem::exists(out)) << vgtest::read_text(dir.file("run.log"));
+  const RecoverReport report = recover_file(out, dir.file("recovered.mcap"));
+  EXPECT_FALSE(report.input_was_clean);
+  ASSERT_GT(report.messages, 50u) << vgtest::read_text(dir.file("run.log"));
+  const auto seqs = header_seqs(dir.file("recovered.mcap"), "/camera/cloud");
+  ASSERT_EQ(seqs.size(), report.messages);
+  for (std::size_t i = 0; i < seqs.size(); ++i) ASSERT_EQ(seqs[i], i) << "recovered messages must be gap-free";
+  Reader reader(dir.file("recovered.mcap"));
+  EXPECT_GE(reader.statistics()->message_end_time + 1'000'000'000ull, kill_time) << "more than 1 s lost";
 }
 
 }  // namespace

@@ -1,6 +1,11 @@
 #include <vacgrasp/mcap/bag_command.hpp>
 
+#include <signal.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
 #include <cmath>
 #include <ctime>
 #include <iomanip>
@@ -461,6 +466,27 @@ int cmd_verify(const std::vector<std::string>& args, std::ostream& out, std::ost
   return 0;
 }
 
+// ---- snapshot: ask a recorder in snapshot mode to write its buffer
+
+int cmd_snapshot(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  const Parsed p = parse_args(args, 1, {});
+  if (p.positional.size() != 1) throw UsageError("bag snapshot: expected the recorder's OUTPUT.mcap (or its .pid file)");
+  std::string pid_file = p.positional[0];
+  if (pid_file.size() < 4 || pid_file.compare(pid_file.size() - 4, 4, ".pid") != 0) pid_file += ".pid";
+  std::ifstream in(pid_file);
+  long pid = 0;
+  if (!(in >> pid) || pid <= 1) {
+    err << "bag snapshot: " << pid_file << ": no recorder in snapshot mode is running for it (no valid pid)\n";
+    return 2;
+  }
+  if (::kill(static_cast<pid_t>(pid), SIGUSR1) != 0) {
+    err << "bag snapshot: cannot signal recorder process " << pid << ": " << std::strerror(errno) << "\n";
+    return 2;
+  }
+  out << "asked recorder process " << pid << " to write a snapshot\n";
+  return 0;
+}
+
 }  // namespace
 
 std::string bag_usage() {
@@ -472,7 +498,8 @@ std::string bag_usage() {
          "               [--ignore FIELD[,FIELD]] [--topics T1,T2] [--max-diffs N]\n"
          "                                     compare topic by topic, field by field (exit 1 if different)\n"
          "  bag echo FILE [--topic T] [--limit N] [--max-elements N]\n"
-         "  bag verify FILE                    strict check: CRCs, indexes, every message decodes\n";
+         "  bag verify FILE                    strict check: CRCs, indexes, every message decodes\n"
+         "  bag snapshot OUTPUT.mcap           make a recorder in snapshot mode write its buffer (SIGUSR1)\n";
 }
 
 int run_bag_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
@@ -487,6 +514,7 @@ int run_bag_command(const std::vector<std::string>& args, std::ostream& out, std
     if (cmd == "diff") return cmd_diff(args, out, err);
     if (cmd == "echo") return cmd_echo(args, out, err);
     if (cmd == "verify") return cmd_verify(args, out, err);
+    if (cmd == "snapshot") return cmd_snapshot(args, out, err);
     throw UsageError("unknown bag command '" + cmd + "'");
   } catch (const UsageError& e) {
     err << "bag: " << e.what() << "\n" << bag_usage();

@@ -4,6 +4,7 @@
 //   bag diff A B [--tolerance X] [--rel-tolerance X] [--ignore FIELD]... [--topics T1,T2] [--max-diffs N]
 //   bag echo FILE [--topic T] [--limit N] [--max-elements N]
 //   bag verify FILE
+//   bag snapshot OUTPUT.mcap   (a recorder in snapshot mode writes its buffer)
 // `args` starts after "bag" (e.g. {"info", "run.mcap"}). Exit codes: 0 fine,
 // 1 differences found / file damaged, 2 usage error or unreadable input.
 #pragma once

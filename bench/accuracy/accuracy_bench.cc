@@ -173,11 +173,12 @@ int main(int argc, char** argv) {
         s.perceive_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
         ++s.frames;
         const vs::ObjectTruth& t = frame.truth.objects[0];
-        // The estimate nearest to the true top midpoint, within 10 cm.
+        // The estimate whose centroid is nearest to the true centroid, within 10 cm
+        // (matching on the centroid keeps a wrong SCS origin in the statistics).
         const vp::ObjectEstimate* best = nullptr;
         double best_d = 0.10;
         for (const auto& o : est.objects) {
-          const double d = (o.scs_in_ccs.position - t.scs_origin_ccs).norm();
+          const double d = (o.g_obj_ccs - t.centroid_ccs).norm();
           if (d < best_d) {
             best_d = d;
             best = &o;
@@ -189,7 +190,8 @@ int main(int argc, char** argv) {
              << " objects, status '" << est.status << "'";
           for (const auto& o : est.objects)
             os << "; object " << o.id << " SCS origin " << 1000 * (o.scs_in_ccs.position - t.scs_origin_ccs).norm()
-               << " mm off, dims " << o.dimensions_m.transpose();
+               << " mm off, centroid " << 1000 * (o.g_obj_ccs - t.centroid_ccs).norm() << " mm off, dims "
+               << o.dimensions_m.transpose();
           os << ")";
           s.failures.push_back(os.str());
           continue;

@@ -216,13 +216,14 @@ int main(int argc, char** argv) {
           }
           const Eigen::Vector3d g_err = t.T_ccs_scs.linear().transpose() * (best->g_obj_ccs - t.centroid_ccs);
           std::printf("  %-20s d=%.2f seed=%d err_scs_mm=(%+.1f %+.1f %+.1f) n=%.2f deg axis=%.1f deg mass %.3f/%.3f kg (%s) "
-                      "pts=%u dims=(%.3f %.3f %.3f)/(%.3f %.3f %.3f) top_x=[%+.3f %+.3f] n_top=%zu G_obj_err_mm=(%+.1f %+.1f %+.1f) flags=%u\n",
+                      "pts=%u dims=(%.3f %.3f %.3f)/(%.3f %.3f %.3f) top_x=[%+.3f %+.3f] n_top=%zu G_obj_err_mm=(%+.1f %+.1f %+.1f) fill=%.3f/%.3f flags=%u\n",
                       row.scene, distance, seed, err_scs.x() * 1000, err_scs.y() * 1000, err_scs.z() * 1000,
                       s.normal_deg.back(), s.axis_deg.back(), best->mass_kg, t.mass_kg,
                       vp::to_string(best->mass_source), best->point_count, best->dimensions_m.x(),
                       best->dimensions_m.y(), best->dimensions_m.z(), t.dimensions_m.x(), t.dimensions_m.y(),
                       t.dimensions_m.z(), top_min, top_max, best->top_surface_points_scs.size(), g_err.x() * 1000,
-                      g_err.y() * 1000, g_err.z() * 1000, best->quality_flags);
+                      g_err.y() * 1000, g_err.z() * 1000, best->fill_rate,
+                      t.envelope_volume_m3 / t.dimensions_m.prod(), best->quality_flags);
         }
       }
     }

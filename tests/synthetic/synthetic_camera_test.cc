@@ -385,3 +385,32 @@ TEST(SyntheticCamera, InvalidProgrammaticSceneNamesTheField) {
     EXPECT_NE(std::string(e.what()).find("-0.1"), std::string::npos) << e.what();
   }
 }
+
+TEST(SyntheticCamera, EmptySceneIsAllNaNAndObjectsBehindTheCameraAreNotSeen) {
+  vs::Scene s = top_down_scene(1.0);
+  s.noise = vs::NoiseModel::kinect();
+  s.table.present = false;
+  const vs::Frame empty = vs::render(s);
+  EXPECT_EQ(empty.valid_points(), 0u);
+  // A box above the camera (behind it: the camera looks down) and one straddling the camera plane.
+  vs::SceneObject above = box(0.2, 0.2, 0.2);
+  above.base_z_m = 1.5;
+  vs::SceneObject straddling = box(0.2, 0.2, 0.4);
+  straddling.x_m = 0.2;
+  straddling.base_z_m = 0.8;
+  s.objects = {above, straddling};
+  const vs::Frame f = vs::render(s);
+  EXPECT_EQ(f.truth.objects[0].visible_pixels, 0);
+  EXPECT_GT(f.truth.objects[1].visible_pixels, 0);  // its lower part is in front of the camera
+  for (std::size_t i = 0; i < f.labels.size(); ++i) {
+    if (std::isfinite(f.depth_m[i])) {
+      EXPECT_GT(f.depth_m[i], 0.0f);
+    }
+  }
+}
+
+TEST(SyntheticCamera, OversizedImageIsRejectedBeforeAllocating) {
+  vs::Scene s = top_down_scene(1.0);
+  s.intrinsics.width = 100000;
+  EXPECT_THROW(vs::render(s), vs::SceneError);
+}

@@ -133,9 +133,9 @@ void parse_camera(const Reader& r, const YAML::Node& cam, Scene& scene) {
     Intrinsics& k = scene.intrinsics;
     const double w = r.positive(in, "camera.intrinsics", "width", k.width);
     const double h = r.positive(in, "camera.intrinsics", "height", k.height);
-    if (w != std::floor(w) || w > 16384) r.fail(in["width"], "camera.intrinsics.width", "expected an integer 1..16384");
-    if (h != std::floor(h) || h > 16384)
-      r.fail(in["height"], "camera.intrinsics.height", "expected an integer 1..16384");
+    if (w != std::floor(w) || w > 4096) r.fail(in["width"], "camera.intrinsics.width", "expected an integer 1..4096");
+    if (h != std::floor(h) || h > 4096)
+      r.fail(in["height"], "camera.intrinsics.height", "expected an integer 1..4096");
     k.width = static_cast<int>(w);
     k.height = static_cast<int>(h);
     k.fx = r.positive(in, "camera.intrinsics", "fx", k.fx);

@@ -517,8 +517,8 @@ void require_non_negative(const std::string& where, const std::string& field, do
 void validate_scene(const Scene& scene) {
   const std::string where = scene.name.empty() ? std::string("scene") : "scene '" + scene.name + "'";
   const Intrinsics& in = scene.intrinsics;
-  if (in.width <= 0 || in.width > 16384) fail(where, "camera.intrinsics.width", "expected 1..16384", in.width);
-  if (in.height <= 0 || in.height > 16384) fail(where, "camera.intrinsics.height", "expected 1..16384", in.height);
+  if (in.width <= 0 || in.width > 4096) fail(where, "camera.intrinsics.width", "expected 1..4096", in.width);
+  if (in.height <= 0 || in.height > 4096) fail(where, "camera.intrinsics.height", "expected 1..4096", in.height);
   require_positive(where, "camera.intrinsics.fx", in.fx);
   require_positive(where, "camera.intrinsics.fy", in.fy);
   if (!std::isfinite(in.cx)) fail(where, "camera.intrinsics.cx", "expected a finite number", in.cx);

@@ -74,33 +74,33 @@ class RawBytesType : public dds::TopicDataType {
   bool getKey(void*, rtps::InstanceHandle_t*, bool) override { return false; }
 };
 
-dds::DataWriterQos writer_qos(dds::Publisher* publisher, const QosSpec& q) {
-  dds::DataWriterQos qos = publisher->get_default_datawriter_qos();
+// The policies writers and readers share, from the graph's QoS.
+template <class EndpointQos>
+void apply_qos(EndpointQos& qos, const QosSpec& q) {
   qos.reliability().kind = q.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
   qos.durability().kind = q.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
   qos.history().kind = q.keep_all ? dds::KEEP_ALL_HISTORY_QOS : dds::KEEP_LAST_HISTORY_QOS;
   qos.history().depth = q.depth;
+  // Samples grow beyond the initial payload size (clouds): reallocate on demand.
   qos.endpoint().history_memory_policy = rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
-  // Synchronous publishing measured better than asynchronous for 5 MB clouds.
-  qos.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+  // Unkeyed topics: one instance. KEEP_ALL is bounded so a stalled peer cannot exhaust memory.
   qos.resource_limits().max_samples = q.keep_all ? 5000 : std::max(q.depth, 1) + 1;
   qos.resource_limits().max_instances = 1;
   qos.resource_limits().max_samples_per_instance = qos.resource_limits().max_samples;
   qos.resource_limits().allocated_samples = std::min(qos.resource_limits().max_samples, 4);
+}
+
+dds::DataWriterQos writer_qos(dds::Publisher* publisher, const QosSpec& q) {
+  dds::DataWriterQos qos = publisher->get_default_datawriter_qos();
+  apply_qos(qos, q);
+  // Synchronous publishing measured better than asynchronous for 5 MB clouds.
+  qos.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
   return qos;
 }
 
 dds::DataReaderQos reader_qos(dds::Subscriber* subscriber, const QosSpec& q) {
   dds::DataReaderQos qos = subscriber->get_default_datareader_qos();
-  qos.reliability().kind = q.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
-  qos.durability().kind = q.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
-  qos.history().kind = q.keep_all ? dds::KEEP_ALL_HISTORY_QOS : dds::KEEP_LAST_HISTORY_QOS;
-  qos.history().depth = q.depth;
-  qos.endpoint().history_memory_policy = rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
-  qos.resource_limits().max_samples = q.keep_all ? 5000 : std::max(q.depth, 1) + 1;
-  qos.resource_limits().max_instances = 1;
-  qos.resource_limits().max_samples_per_instance = qos.resource_limits().max_samples;
-  qos.resource_limits().allocated_samples = std::min(qos.resource_limits().max_samples, 4);
+  apply_qos(qos, q);
   return qos;
 }
 

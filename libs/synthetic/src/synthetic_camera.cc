@@ -20,6 +20,12 @@ constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
 
 double deg2rad(double deg) { return deg * kPi / 180.0; }
 
+// acos on [0, 1], Abramowitz & Stegun 4.4.45: |error| <= 6.7e-5 rad (0.004 deg),
+// far below what the noise model can resolve, and ~4x cheaper than std::acos.
+inline double acos_unit(double x) {
+  return std::sqrt(1.0 - x) * (1.5707288 + x * (-0.2121144 + x * (0.0742610 - 0.0187293 * x)));
+}
+
 // ------------------------------------------------------------ random numbers
 // Counter-based: every pixel gets its own stream keyed by (seed, frame, pixel),
 // so frames are reproducible and independent of evaluation order.
@@ -755,7 +761,7 @@ Frame render(const Scene& scene, std::uint64_t seed, std::uint64_t frame_index) 
       double incidence = 0.0;
       if ((noise.axial_noise && noise.axial_angle_coeff > 0.0) || noise.grazing_dropout) {
         const double cos_inc = std::min(1.0, -normal.dot(dir) / dir.norm());
-        incidence = std::min(std::acos(cos_inc), max_incidence);
+        incidence = std::min(acos_unit(std::max(0.0, cos_inc)), max_incidence);
       }
 
       if (noise.projector_shadow) {

@@ -212,19 +212,22 @@ MetadataIndex parse_metadata_index(Cursor c) {
 }
 
 // The records of one chunk after decompression and CRC check.
+// For uncompressed chunks `data` points into the chunk Record's content (no
+// copy: keep the Record alive); otherwise into `owned`.
 struct DecodedChunk {
   std::string compression;
   std::uint64_t compressed_size = 0;
-  std::vector<std::uint8_t> records;
+  const std::uint8_t* data = nullptr;
+  std::size_t size = 0;
+  std::vector<std::uint8_t> owned;
 };
 
-DecodedChunk decode_chunk(const Record& r, const std::string& path) {
+void decode_chunk_into(const Record& r, const std::string& path, DecodedChunk& out) {
   Cursor c = cursor(r, path);
   const std::uint64_t start = c.u64("message_start_time");
   const std::uint64_t end = c.u64("message_end_time");
   const std::uint64_t uncompressed_size = c.u64("uncompressed_size");
   const std::uint32_t crc = c.u32("uncompressed_crc");
-  DecodedChunk out;
   out.compression = c.string("compression");
   const std::uint64_t records_offset = c.absolute();
   auto [p, n] = c.bytes64("records");
@@ -242,13 +245,28 @@ DecodedChunk decode_chunk(const Record& r, const std::string& path) {
   if (uncompressed_size > (static_cast<std::uint64_t>(n) + 64) * 256)
     throw McapError(path, r.offset, "chunk uncompressed_size " + std::to_string(uncompressed_size) +
                                         " is implausible for " + std::to_string(n) + " compressed bytes");
-  decompress(compression, p, n, static_cast<std::size_t>(uncompressed_size), out.records, path, records_offset);
+  if (compression == Compression::None) {
+    if (n != uncompressed_size)
+      throw McapError(path, records_offset, "uncompressed chunk holds " + std::to_string(n) +
+                                                " bytes but its header says " + std::to_string(uncompressed_size));
+    out.data = p;
+    out.size = n;
+  } else {
+    decompress(compression, p, n, static_cast<std::size_t>(uncompressed_size), out.owned, path, records_offset);
+    out.data = out.owned.data();
+    out.size = out.owned.size();
+  }
   out.compressed_size = n;
   if (crc != 0) {
-    const std::uint32_t actual = crc32(out.records.data(), out.records.size());
+    const std::uint32_t actual = crc32(out.data, out.size);
     if (actual != crc)
       throw McapError(path, r.offset, "chunk CRC mismatch: record says " + hex32(crc) + ", records give " + hex32(actual));
   }
+}
+
+DecodedChunk decode_chunk(const Record& r, const std::string& path) {
+  DecodedChunk out;
+  decode_chunk_into(r, path, out);
   return out;
 }
 
@@ -258,20 +276,21 @@ template <class OnRecord>
 void for_each_chunk_record(const DecodedChunk& chunk, std::uint64_t chunk_offset, const std::string& path,
                            OnRecord&& on_record) {
   std::size_t pos = 0;
-  const auto& d = chunk.records;
-  while (pos < d.size()) {
-    if (d.size() - pos < kRecordPrefixSize)
+  const std::uint8_t* d = chunk.data;
+  const std::size_t d_size = chunk.size;
+  while (pos < d_size) {
+    if (d_size - pos < kRecordPrefixSize)
       throw McapError(path, chunk_offset, "chunk records: truncated record header at record offset " + std::to_string(pos));
     const std::uint8_t opcode = d[pos];
-    const std::uint64_t length = get_le(d.data() + pos + 1, 8);
-    if (length > d.size() - pos - kRecordPrefixSize)
+    const std::uint64_t length = get_le(d + pos + 1, 8);
+    if (length > d_size - pos - kRecordPrefixSize)
       throw McapError(path, chunk_offset, std::string("chunk records: ") + opcode_name(opcode) + " at record offset " +
                                               std::to_string(pos) + " has length " + std::to_string(length) +
                                               ", more than the chunk holds");
     // Positions inside a compressed chunk have no file offset: report the
     // chunk's offset plus the position within its records.
     const std::string where = path + ": chunk at offset " + std::to_string(chunk_offset) + ", record offset";
-    Cursor c(d.data() + pos + kRecordPrefixSize, static_cast<std::size_t>(length), pos + kRecordPrefixSize, &where,
+    Cursor c(d + pos + kRecordPrefixSize, static_cast<std::size_t>(length), pos + kRecordPrefixSize, &where,
              opcode_name(opcode));
     on_record(opcode, pos, c);
     pos += kRecordPrefixSize + static_cast<std::size_t>(length);
@@ -398,7 +417,7 @@ ScanResult scan_file(const std::string& path, const ScanCallbacks& cb, bool tole
             }
           }
           ++result.chunks;
-          if (cb.on_chunk) cb.on_chunk(chunk.compression, chunk.compressed_size, chunk.records.size());
+          if (cb.on_chunk) cb.on_chunk(chunk.compression, chunk.compressed_size, chunk.size);
           break;
         }
         case Opcode::Attachment: {
@@ -599,7 +618,8 @@ Metadata Reader::read_metadata(const MetadataIndex& index) const {
 std::vector<std::uint8_t> Reader::read_chunk_records(const ChunkIndex& index) const {
   const Record r = record_from(read_at(index.chunk_start_offset, index.chunk_length, "chunk"),
                                index.chunk_start_offset, Opcode::Chunk, path_);
-  return decode_chunk(r, path_).records;
+  const DecodedChunk chunk = decode_chunk(r, path_);
+  return std::vector<std::uint8_t>(chunk.data, chunk.data + chunk.size);
 }
 
 std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> Reader::read_message_indexes(
@@ -639,14 +659,79 @@ struct MessageIterator::State {
   // indexed
   std::vector<ChunkIndex> pending;
   std::size_t next_chunk = 0;
+  // A loaded chunk stays alive while the heap holds one of its messages; its
+  // buffers are recycled, so big clouds cost no fresh allocation (and no page
+  // faults) per message.
+  struct LoadedChunk {
+    Record raw;
+    DecodedChunk decoded;
+  };
   struct Entry {
     std::uint64_t log_time;
     std::uint64_t order;
-    std::shared_ptr<Message> message;
+    std::shared_ptr<LoadedChunk> chunk;
+    std::uint16_t channel_id;
+    std::uint32_t sequence;
+    std::uint64_t publish_time;
+    std::size_t data_offset, data_size;  // within chunk->decoded
     bool operator>(const Entry& o) const { return log_time != o.log_time ? log_time > o.log_time : order > o.order; }
   };
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
   std::uint64_t order = 0;
+  std::vector<std::shared_ptr<LoadedChunk>> spare;
+
+  void load_chunk(const ChunkIndex& ci) {
+    std::shared_ptr<LoadedChunk> chunk;
+    if (!spare.empty()) {
+      chunk = std::move(spare.back());
+      spare.pop_back();
+    } else {
+      chunk = std::make_shared<LoadedChunk>();
+    }
+    if (ci.chunk_length < kRecordPrefixSize || ci.chunk_start_offset > reader->file_size() ||
+        ci.chunk_length > reader->file_size() - ci.chunk_start_offset)
+      throw McapError(reader->path(), ci.chunk_start_offset, "chunk index points outside the file");
+    if (!file) file = std::make_unique<InFile>(reader->path());
+    read_record(*file, ci.chunk_start_offset, chunk->raw);
+    if (chunk->raw.opcode != static_cast<std::uint8_t>(Opcode::Chunk) || chunk->raw.total_size() != ci.chunk_length)
+      throw McapError(reader->path(), ci.chunk_start_offset,
+                      std::string("chunk index points at a ") + opcode_name(chunk->raw.opcode) + " record of " +
+                          std::to_string(chunk->raw.total_size()) + " bytes, expected a Chunk of " +
+                          std::to_string(ci.chunk_length));
+    decode_chunk_into(chunk->raw, reader->path(), chunk->decoded);
+    const std::uint8_t* base = chunk->decoded.data;
+    for_each_chunk_record(chunk->decoded, ci.chunk_start_offset, reader->path(), [&](std::uint8_t opcode, std::size_t, Cursor& c) {
+      if (opcode != static_cast<std::uint8_t>(Opcode::Message)) return;
+      Entry e;
+      e.channel_id = c.u16("channel_id");
+      e.sequence = c.u32("sequence");
+      e.log_time = c.u64("log_time");
+      e.publish_time = c.u64("publish_time");
+      e.data_size = c.remaining();
+      e.data_offset = static_cast<std::size_t>(c.take(e.data_size, "data") - base);
+      if (!channels.count(e.channel_id) || e.log_time < options.start_time_ns || e.log_time > options.end_time_ns) return;
+      e.order = order++;
+      e.chunk = chunk;
+      heap.push(std::move(e));
+    });
+  }
+
+  bool next_indexed(Message& out) {
+    while (next_chunk < pending.size() && (heap.empty() || pending[next_chunk].message_start_time <= heap.top().log_time))
+      load_chunk(pending[next_chunk++]);
+    if (heap.empty()) return false;
+    Entry e = heap.top();
+    heap.pop();
+    out.channel_id = e.channel_id;
+    out.sequence = e.sequence;
+    out.log_time_ns = e.log_time;
+    out.publish_time_ns = e.publish_time;
+    const std::uint8_t* p = e.chunk->decoded.data + e.data_offset;
+    out.data.assign(p, p + e.data_size);  // reuses out's capacity
+    if (e.chunk.use_count() == 1 && spare.size() < 4) spare.push_back(std::move(e.chunk));
+    return true;
+  }
+
   // linear
   bool linear = false;
   std::unique_ptr<InFile> file;
@@ -657,27 +742,6 @@ struct MessageIterator::State {
 
   bool wanted(const Message& m) const {
     return channels.count(m.channel_id) && m.log_time_ns >= options.start_time_ns && m.log_time_ns <= options.end_time_ns;
-  }
-
-  void load_chunk(const ChunkIndex& ci) {
-    const Record r = record_from(reader->read_at(ci.chunk_start_offset, ci.chunk_length, "chunk"), ci.chunk_start_offset,
-                                 Opcode::Chunk, reader->path());
-    const DecodedChunk chunk = decode_chunk(r, reader->path());
-    for_each_chunk_record(chunk, ci.chunk_start_offset, reader->path(), [&](std::uint8_t opcode, std::size_t, Cursor& c) {
-      if (opcode != static_cast<std::uint8_t>(Opcode::Message)) return;
-      auto m = std::make_shared<Message>();
-      parse_message(c, *m);
-      if (wanted(*m)) heap.push(Entry{m->log_time_ns, order++, std::move(m)});
-    });
-  }
-
-  bool next_indexed(Message& out) {
-    while (next_chunk < pending.size() && (heap.empty() || pending[next_chunk].message_start_time <= heap.top().log_time))
-      load_chunk(pending[next_chunk++]);
-    if (heap.empty()) return false;
-    out = std::move(*heap.top().message);
-    heap.pop();
-    return true;
   }
 
   bool next_linear(Message& out) {

@@ -19,3 +19,5 @@ run "$BIN/vacgrasp_bench_render" --frames 30
 run "$BIN/vacgrasp_bench_accuracy" --seeds 5 --distances 0.6,0.7,0.8,0.9,1.0
 # Grasp solver: fixed-pose LP per backend and optimal pose per solver (one thread).
 run "$BIN/vacgrasp_grasp_bench" 200
+# Runtime transport: 640x480 clouds at 30 Hz, same participant and across participants.
+run "$BIN/transport_bench" 200

@@ -20,6 +20,8 @@ gtest_discover_tests(vacgrasp_mcap_tests DISCOVERY_TIMEOUT 30)
 
 # Recorder and player components in real graphs (Fast DDS, loopback).
 if(TARGET vacgrasp_runtime)  # test_source/test_relay come from tests/runtime
+  # 640x480 cloud source, shared with bench/mcap.
+  vacgrasp_add_component(NAME bench_cloud_source SOURCES plugins/bench_cloud_source.cc TEST)
   add_executable(vacgrasp_mcap_dds_tests recorder_dds_test.cc)
   target_link_libraries(vacgrasp_mcap_dds_tests PRIVATE vacgrasp_mcap vacgrasp_runtime GTest::gtest_main)
   target_compile_definitions(vacgrasp_mcap_dds_tests PRIVATE
@@ -28,7 +30,7 @@ if(TARGET vacgrasp_runtime)  # test_source/test_relay come from tests/runtime
     VACGRASP_EXE="$<TARGET_FILE:vacgrasp>")
   target_compile_options(vacgrasp_mcap_dds_tests PRIVATE ${VACGRASP_WARNINGS})
   add_dependencies(vacgrasp_mcap_dds_tests vacgrasp_plugin_recorder vacgrasp_plugin_player
-    vacgrasp_plugin_test_source vacgrasp_plugin_test_relay vacgrasp)
+    vacgrasp_plugin_test_source vacgrasp_plugin_test_relay vacgrasp_plugin_bench_cloud_source vacgrasp)
   gtest_discover_tests(vacgrasp_mcap_dds_tests PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 30)
 endif()
 

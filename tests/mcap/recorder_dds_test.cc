@@ -174,6 +174,33 @@ TEST(PlayerComponent, TimedPlaybackKeepsTheRecordedIntervals) {
   EXPECT_NEAR(total_s, 59 * 0.020, 0.05);
 }
 
+// The short version of the benchmark: 640x480 clouds at 30 Hz, every one
+// written (counted on both sides).
+TEST(RecorderComponent, FullResolutionCloudsAt30HzAreAllRecorded) {
+  vgtest::TempDir dir;
+  const std::string out = dir.file("vga.mcap"), count_file = dir.file("sent.txt");
+  const int frames = 90;  // 3 s
+  const std::string yaml = dds_header(157) +
+                           "topics:\n"
+                           "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
+                           "components:\n"
+                           "  - {id: src, plugin: bench_cloud_source, params: {frames: " + std::to_string(frames) +
+                           ", rate_hz: 30, count_file: " + count_file + "}, outputs: {out: /camera/cloud}}\n"
+                           "  - {id: rec, plugin: recorder, params: {output: " + out + ", stats_period_s: 0}, inputs: {topics: [/camera/cloud]}}\n";
+  run_graph(yaml, 30, frames);
+  std::uint64_t sent = 0;
+  std::ifstream(count_file) >> sent;
+  EXPECT_EQ(sent, static_cast<std::uint64_t>(frames));
+  const auto seqs = header_seqs(out, "/camera/cloud");
+  ASSERT_EQ(seqs.size(), sent);
+  for (std::size_t i = 0; i < seqs.size(); ++i) EXPECT_EQ(seqs[i], i);
+  Reader reader(out);
+  auto it = reader.messages();
+  Message m;
+  ASSERT_TRUE(it.next(m));
+  EXPECT_GT(m.data.size(), 640u * 480u * 12u);
+}
+
 TEST(RecorderComponent, AllTopicsMinusExcludedAreFoundByDiscovery) {
   vgtest::TempDir dir;
   const std::string out = dir.file("all.mcap");

@@ -118,6 +118,7 @@ TEST(FixedPoseLp, ClosedFormsGlpkAndClpAgreeOnRandomPoses) {
   for (int i = 0; i < 300; ++i) {
     GraspProblem p = testing::random_problem(rng);
     if (i % 3 == 0) p.gripper.friction = 0.0;  // friction-free corner cases
+    if (i % 5 == 1) p.gripper.friction = 0.03;  // slippery: large forces, wide brackets
     SurfacePose pose{(u(rng) - 0.5) * 0.05, (u(rng) - 0.5) * 0.05, (u(rng) - 0.5) * M_PI};
     if (p.gripper.contact_model == ContactModel::point && i % 2 == 0) {
       // Put the cup line through the first case's pierce point so the point model is feasible.
@@ -144,6 +145,22 @@ TEST(FixedPoseLp, ClosedFormsGlpkAndClpAgreeOnRandomPoses) {
   }
   EXPECT_GT(compared, 100);
   EXPECT_GT(infeasible, 10);
+}
+
+TEST(FixedPoseLp, RingReductionStaysExactWhenLowFrictionNeedsHugeForces) {
+  // mu = 0.02 and a sideways load: F_v,min is dozens of times the weight and
+  // N_1 - N_2 far beyond the initial bracket of the reduction.
+  GraspProblem p = rolling_pin(ContactModel::ring);
+  p.surface_polygon_m = testing::rectangle(0.1, 0.1);
+  p.gripper.friction = 0.02;
+  p.com_scs_m = {0.01, 0.004, -0.05};
+  p.load_cases = {LoadCase::gravity({0, 0, -kG}, {6.0, -2.0, 0.0})};
+  for (double yaw : {0.0, 0.4, 1.3}) {
+    const double exact = force_at(p, {0.005, -0.003, yaw}, LpBackend::closed_form);
+    const double glpk = force_at(p, {0.005, -0.003, yaw}, LpBackend::glpk);
+    EXPECT_GT(exact, 10 * p.mass_kg * kG);
+    EXPECT_NEAR(exact, glpk, 1e-6 * glpk) << yaw;
+  }
 }
 
 TEST(FixedPoseLp, SharedVacuumEqualsTheLargestPerCaseForce) {

@@ -252,12 +252,25 @@ CaseForce ring_case_exact(const GraspProblem& p, const LoadCase& lc, const Surfa
     out.reject_flags = kRejectForce;
     return out;
   }
-  // Bracket for D: the conditions bound it, or |D| beyond any useful value.
-  const double span = 4.0 * (norm3(fe) + std::sqrt(mo.x * mo.x + mo.y * mo.y + mo.z * mo.z) / h +
-                             g.min_contact_force_n) + 1.0;
+  // Bracket for D: the conditions bound it; an unbounded end is pushed out
+  // until the envelope turns upwards beyond it (F_v,min(D) is convex, so the
+  // minimum then lies inside).
+  double span = 4.0 * (norm3(fe) + std::sqrt(mo.x * mo.x + mo.y * mo.y + mo.z * mo.z) / h +
+                       g.min_contact_force_n) + 1.0;
   double left = std::isfinite(env.d_lo) ? env.d_lo : -span;
   double right = std::isfinite(env.d_hi) ? env.d_hi : span;
   if (left > right) std::swap(left, right);
+  for (int grow = 0; grow < 200; ++grow) {
+    double v, sl;
+    int k;
+    bool moved = false;
+    env.at(left, v, sl, k);
+    if (sl > 0.0 && !std::isfinite(env.d_lo)) { left -= span; moved = true; }
+    env.at(right, v, sl, k);
+    if (sl < 0.0 && !std::isfinite(env.d_hi)) { right += span; moved = true; }
+    if (!moved) break;
+    span *= 2.0;
+  }
   double value, slope;
   int kind;
   env.at(left, value, slope, kind);

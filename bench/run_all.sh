@@ -21,3 +21,10 @@ run "$BIN/vacgrasp_bench_accuracy" --seeds 5 --distances 0.6,0.7,0.8,0.9,1.0
 run "$BIN/vacgrasp_grasp_bench" 200
 # Runtime transport: 640x480 clouds at 30 Hz, same participant and across participants.
 run "$BIN/transport_bench" 200
+# MCAP recording: the writer alone (to local disk, fsync'd), then through Fast DDS
+# (60 s of 640x480 clouds at 30 Hz, and as fast as possible), and playback timing.
+run "$BIN/vacgrasp_mcap_writer_bench" --dir "$BUILD_DIR" --frames 600 --compression none
+run "$BIN/vacgrasp_mcap_writer_bench" --dir "$BUILD_DIR" --frames 600 --compression zstd
+run "$BIN/vacgrasp_mcap_record_bench" --dir "$BUILD_DIR" --rate 30 --frames 1800
+run "$BIN/vacgrasp_mcap_record_bench" --dir "$BUILD_DIR" --rate 0 --frames 600
+run "$BIN/vacgrasp_mcap_play_bench" --dir "$BUILD_DIR" --messages 300

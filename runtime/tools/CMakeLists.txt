@@ -17,15 +17,11 @@ vacgrasp_verb(vacgrasp_perception_plan plan "perceive (and plan) one cloud file,
   vacgrasp::perception::run_plan_command vacgrasp/perception/plan_command.hpp)
 vacgrasp_verb(vacgrasp_mcap bag "inspect, recover and compare MCAP recordings"
   vacgrasp::mcap::run_bag_command vacgrasp/mcap/bag_command.hpp)
-vacgrasp_verb(vacgrasp_recording record "record topics to an MCAP file"
-  vacgrasp::recording::run_record_command vacgrasp/recording/record_command.hpp)
-vacgrasp_verb(vacgrasp_recording play "play an MCAP recording back onto its topics"
-  vacgrasp::recording::run_play_command vacgrasp/recording/play_command.hpp)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/extra_verbs.hpp.new
   "#pragma once\n${extra_decls}#define VACGRASP_EXTRA_VERBS ${extra_verbs}\n")
 file(COPY_FILE ${CMAKE_CURRENT_BINARY_DIR}/extra_verbs.hpp.new ${CMAKE_CURRENT_BINARY_DIR}/extra_verbs.hpp ONLY_IF_DIFFERENT)
 
-add_executable(vacgrasp main.cc run_command.cc graph_command.cc topic_command.cc)
+add_executable(vacgrasp main.cc run_command.cc graph_command.cc topic_command.cc record_play_command.cc)
 target_include_directories(vacgrasp PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(vacgrasp PRIVATE vacgrasp_runtime ${extra_libs})
 target_compile_options(vacgrasp PRIVATE ${VACGRASP_WARNINGS})

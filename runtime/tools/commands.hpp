@@ -12,6 +12,8 @@ using Command = int (*)(const std::vector<std::string>& args, std::ostream& out,
 int run_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int graph_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int topic_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int record_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int play_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int plugins_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
 }  // namespace cli

@@ -19,6 +19,8 @@ const std::vector<Verb>& verbs() {
       {"run", "run a graph (or part of it: --only) until stopped", vacgrasp::cli::run_command},
       {"graph", "print or draw (--dot) the wiring of a graph file", vacgrasp::cli::graph_command},
       {"topic", "list, echo or measure the rate of live topics", vacgrasp::cli::topic_command},
+      {"record", "record topics to an MCAP file (the recorder component)", vacgrasp::cli::record_command},
+      {"play", "play MCAP recordings back onto their topics (the player component)", vacgrasp::cli::play_command},
       {"plugins", "list the component plugins the runtime can load", vacgrasp::cli::plugins_command},
       VACGRASP_EXTRA_VERBS};
   return table;

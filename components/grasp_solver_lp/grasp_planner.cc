@@ -105,7 +105,7 @@ grasp::GraspProblem problem_for(const vg::EstimatedObject& o, const PlannerConfi
 }
 
 vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerConfig& c,
-                             const grasp::GraspSolver& solver) {
+                             const grasp::GraspSolver& solver, std::vector<std::string>* notes) {
   struct Planned {
     vg::Grasp grasp;
     double height_m = 0.0;
@@ -146,6 +146,7 @@ vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerCo
       s.reject_flags |= grasp::kRejectNoSurface;
       s.reason = "perception found no flat top surface" + (s.reason.empty() ? "" : "; " + s.reason);
     }
+    if (notes && !s.notes.empty()) notes->push_back("object " + std::to_string(o.id()) + ": " + s.notes);
     g.feasible(s.feasible);
     g.reason(s.reason);
     g.reject_flags(s.reject_flags);

@@ -46,7 +46,10 @@ PlannerConfig read_config(const Params& params);
 grasp::GraspProblem problem_for(const vg::EstimatedObject& object, const PlannerConfig& config);
 
 // One Grasp per object, ranked (rank 0 first) by config.pick_order.
+// `notes`, when given, receives one line per object whose best poses the seal
+// check rejected (the Grasp itself carries REJECT_NO_SEAL; its reason stays
+// empty when it is feasible).
 vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerConfig& config,
-                             const grasp::GraspSolver& solver);
+                             const grasp::GraspSolver& solver, std::vector<std::string>* notes = nullptr);
 
 }  // namespace vacgrasp::grasp_component

@@ -32,7 +32,9 @@ class GraspSolverComponent : public Component {
 
  private:
   void on_objects(const vg::ObjectEstimate& in) {
-    vg::GraspCommand cmd = plan_grasps(in, config_, *solver_);
+    std::vector<std::string> notes;
+    vg::GraspCommand cmd = plan_grasps(in, config_, *solver_, &notes);
+    for (const std::string& note : notes) ctx_.log().info(note);
     cmd.header().seq(seq_++);
     out_.publish(cmd);
   }

@@ -138,9 +138,13 @@ TEST(Planner, SealCheckRejectsACupOverAHoleAndSaysWhy) {
     for (double y = -0.05; y <= 0.05; y += 0.002)
       if (std::hypot(x, y) > 0.03) o.top_surface_points_scs().insert(o.top_surface_points_scs().end(), {float(x), float(y), 0.0f});
   in.objects().push_back(o);
-  const vg::GraspCommand cmd = plan_grasps(in, c, *grasp::make_solver("lp"));
+  std::vector<std::string> notes;
+  const vg::GraspCommand cmd = plan_grasps(in, c, *grasp::make_solver("lp"), &notes);
   const vg::Grasp& g = cmd.grasps()[0];
   ASSERT_TRUE(g.feasible()) << g.reason() << " flags " << g.reject_flags();
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("object 0: "), std::string::npos);
+  EXPECT_NE(notes[0].find("no measured surface under the lip"), std::string::npos) << notes[0];
   EXPECT_TRUE(g.reject_flags() & vg::REJECT_NO_SEAL);  // the centred pose was rejected
   const double dist1 = std::hypot(g.cup_centers_rcs()[0].x() - 0.3, g.cup_centers_rcs()[0].y());
   const double dist2 = std::hypot(g.cup_centers_rcs()[1].x() - 0.3, g.cup_centers_rcs()[1].y());

@@ -281,8 +281,9 @@ GraspSolution finish(const GraspProblem& p, const SearchOutcome& outcome, const 
   out.limited_by = force.cases[static_cast<std::size_t>(force.binding_case)].limited_by;
   out.feasible = true;
   choose_level(p, force, "at the best pose " + pose_text(pose), out);
-  if (out.feasible && rejected > 0) {
-    out.reject_flags |= kRejectNoSeal;  // feasible, but better poses were rejected
+  if (rejected > 0) {
+    out.reject_flags |= kRejectNoSeal;  // better poses were rejected by the filter
+    out.notes = std::to_string(rejected) + " better pose(s) rejected; " + first_rejection;
   }
   out.solve_ms = elapsed_ms(start);
   return out;

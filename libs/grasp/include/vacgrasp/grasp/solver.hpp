@@ -24,6 +24,7 @@ struct GraspSolution {
   std::optional<VacuumLevel> vacuum_level;   // the weakest with force_n >= F_v,min
   int binding_case = -1;                  // the load case that needs the most force
   std::string limited_by;                 // which constraint of that case sets F_v,min
+  std::string notes;                      // feasible but better poses were rejected: the first rejection
   std::string solver;                     // "lp" or "ipopt"
   double solve_ms = 0.0;
 };

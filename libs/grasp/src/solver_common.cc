@@ -261,6 +261,7 @@ GraspSolution finish(const GraspProblem& p, const SearchOutcome& outcome, const 
   }
   SurfacePose pose = chosen->pose;
   pose.yaw_rad = normalise_yaw(pose.yaw_rad);
+  if (std::abs(pose.yaw_rad) < 1e-12) pose.yaw_rad = 0.0;  // round-off of a zero yaw
   out.pose = pose;
   // Re-evaluate exactly at the chosen pose: the reported force is the LP's at
   // the reported pose, and the binding case and constraint come with it.

@@ -10,6 +10,7 @@ add_library(vacgrasp_mcap
   src/bag_command.cc
   src/recorder.cc
   src/player.cc
+  src/cli.cc
 )
 target_include_directories(vacgrasp_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # zlib for its fast CRC-32 (Debian: zlib1g-dev, already pulled in by PCL/Fast DDS).

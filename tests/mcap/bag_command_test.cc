@@ -133,3 +133,34 @@ TEST(BagEcho, PrintsDecodedMessages) {
 }
 
 }  // namespace
+
+#include <vacgrasp/mcap/cli.hpp>
+
+namespace {
+
+TEST(RecordPlayCli, ArgumentsBecomeComponentParameters) {
+  EXPECT_EQ(record_params_from_args({"-o", "run.mcap", "/camera/cloud", "/grasp/command", "--compression", "zstd",
+                                     "--split-size-mb", "500", "--attach", "g.yaml"}),
+            "{output: \"run.mcap\", topics: [\"/camera/cloud\", \"/grasp/command\"], compression: \"zstd\", "
+            "split_size_mb: 500, attachments: [\"g.yaml\"]}");
+  EXPECT_EQ(record_params_from_args({"--all", "--exclude", "^/debug/\"x", "--snapshot", "30"}),
+            "{output: \"recording.mcap\", all: true, exclude: \"^/debug/\\\"x\", snapshot_s: 30}");
+  EXPECT_EQ(play_params_from_args({"a.mcap", "b.mcap", "--rate", "2", "--loop", "--remap", "/a:=/b", "--lockstep", "/reply"}),
+            "{files: [\"a.mcap\", \"b.mcap\"], rate: 2, loop: true, remap: [\"/a:=/b\"], lockstep_reply_topic: \"/reply\"}");
+  auto error = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const McapError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error([] { record_params_from_args({"-o", "x.mcap"}); }), "record: give topic names or --all");
+  EXPECT_EQ(error([] { play_params_from_args({"a.mcap", "--rate", "fast"}); }), "--rate: expected a number > 0, got 'fast'");
+  EXPECT_EQ(error([] { play_params_from_args({"a.mcap", "--remap", "nope"}); }), "remap: expected FROM:=TO, got 'nope'");
+  EXPECT_EQ(error([] { record_params_from_args({"--all", "--compression", "gzip"}); }),
+            "compression: expected none, zstd or lz4, got 'gzip'");
+  EXPECT_EQ(error([] { play_params_from_args({"--bogus"}); }), "unknown option '--bogus'");
+}
+
+}  // namespace

@@ -5,6 +5,7 @@
 //   vacgrasp_bench_accuracy [--scenes DIR] [--seeds N] [--distances 0.6,0.7,...]
 //                           [--elevation-deg 50] [--lateral-px 0] [--noise kinect|none]
 //                           [--only NAME_PART] [--verbose]
+//   vacgrasp_bench_accuracy --scene config/scenes/touching_objects.yaml [--seeds N]
 //
 // Errors are measured in the TRUE SCS axes (x along the object's major axis,
 // y minor, z the top normal = height), the frame in which the paper's X/Y/Z
@@ -74,6 +75,76 @@ struct Samples {
   std::vector<std::string> failures;
 };
 
+// --scene FILE: every object of one scene at the scene's own camera, over the
+// seeds: how often each object gets its own estimate (matched by centroid) and
+// how far its SCS origin is; and how many estimates each frame produced.
+int run_scene(const std::string& path, int seeds, bool verbose) {
+  vs::Scene scene;
+  try {
+    scene = vs::load_scene(path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  }
+  vp::PerceptionConfig config;
+  std::vector<Samples> per_object(scene.objects.size());
+  std::vector<double> estimates_per_frame;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const vs::Frame frame = vs::render(scene, static_cast<std::uint64_t>(seed));
+    vp::Cloud cloud;
+    cloud.xyz = frame.xyz;
+    cloud.width = static_cast<std::uint32_t>(frame.width());
+    cloud.height = static_cast<std::uint32_t>(frame.height());
+    cloud.intrinsics = {frame.intrinsics.fx, frame.intrinsics.fy, frame.intrinsics.cx, frame.intrinsics.cy};
+    const vp::SceneEstimate est = vp::perceive(cloud.view(), config);
+    estimates_per_frame.push_back(static_cast<double>(est.objects.size()));
+    if (verbose) {
+      const Eigen::Vector3d n_true = frame.truth.table_ccs.normal;
+      std::printf("seed %d: table %s, normal error %.2f deg, offset error %.1f mm; %zu estimates\n", seed,
+                  est.table_found ? "found" : "NOT found",
+                  std::acos(std::min(1.0, std::abs(est.table.normal.dot(n_true)))) * 180 / kPi,
+                  1000 * (est.table.d - frame.truth.table_ccs.d), est.objects.size());
+      for (const auto& o : est.objects)
+        std::printf("  estimate %u: %u points, centroid %.3f m above the true table, dims %.3f %.3f %.3f\n", o.id,
+                    o.point_count, n_true.dot(o.g_obj_ccs) + frame.truth.table_ccs.d, o.dimensions_m.x(),
+                    o.dimensions_m.y(), o.dimensions_m.z());
+    }
+    for (std::size_t k = 0; k < frame.truth.objects.size(); ++k) {
+      const vs::ObjectTruth& t = frame.truth.objects[k];
+      Samples& s = per_object[k];
+      ++s.frames;
+      const vp::ObjectEstimate* best = nullptr;
+      double best_d = 0.10;
+      for (const auto& o : est.objects) {
+        const double d = (o.g_obj_ccs - t.centroid_ccs).norm();
+        if (d < best_d) {
+          best_d = d;
+          best = &o;
+        }
+      }
+      if (!best) continue;
+      ++s.found;
+      const Eigen::Vector3d e = t.T_ccs_scs.linear().transpose() * (best->scs_in_ccs.position - t.scs_origin_ccs);
+      s.ex.push_back(std::abs(e.x()) * 1000);
+      s.ey.push_back(std::abs(e.y()) * 1000);
+      s.ez.push_back(std::abs(e.z()) * 1000);
+      s.axis_deg.push_back(100.0 * (best->dimensions_m.x() - t.dimensions_m.x()) / t.dimensions_m.x());
+    }
+  }
+  std::printf("%s: %zu objects, %d seeds, estimates per frame: median %.0f (min %.0f, max %.0f)\n", path.c_str(),
+              scene.objects.size(), seeds, median(estimates_per_frame),
+              *std::min_element(estimates_per_frame.begin(), estimates_per_frame.end()),
+              *std::max_element(estimates_per_frame.begin(), estimates_per_frame.end()));
+  // No mass column: perception applies one material to every object of a frame.
+  std::printf("%-16s | found | median SCS error X/Y/Z mm | length err %%\n", "object");
+  for (std::size_t k = 0; k < per_object.size(); ++k) {
+    const Samples& s = per_object[k];
+    std::printf("%-16s | %2d/%-2d | %6.1f %6.1f %6.1f       | %+8.1f\n", scene.objects[k].name.c_str(), s.found,
+                s.frames, median(s.ex), median(s.ey), median(s.ez), median(s.axis_deg));
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -84,6 +155,7 @@ int main(int argc, char** argv) {
   double lateral_px = 0.0;
   bool verbose = false;
   std::string noise_model = "kinect";
+  std::string single_scene;  // --scene FILE: score every object of one scene instead of Table I
   std::string only;  // run only the scenes whose name contains this
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -102,10 +174,11 @@ int main(int argc, char** argv) {
     else if (a == "--verbose") verbose = true;
     else if (a == "--only") only = next();
     else if (a == "--noise") noise_model = next();
+    else if (a == "--scene") single_scene = next();
     else {
       std::fprintf(stderr,
                    "usage: %s [--scenes DIR] [--seeds N] [--distances a,b,..] [--elevation-deg E] "
-                   "[--lateral-px S] [--noise kinect|none] [--only NAME_PART] [--verbose]\n",
+                   "[--lateral-px S] [--noise kinect|none] [--only NAME_PART] [--verbose] | --scene FILE [--seeds N]\n",
                    argv[0]);
       return 2;
     }
@@ -118,6 +191,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "--seeds must be >= 1 and --distances non-empty\n");
     return 2;
   }
+  if (!single_scene.empty()) return run_scene(single_scene, seeds, verbose);
 
   std::printf("Perception accuracy on synthetic Table I scenes: %d seeds x %zu distances (", seeds, distances.size());
   for (std::size_t i = 0; i < distances.size(); ++i) std::printf("%s%.2f", i ? "," : "", distances[i]);

@@ -17,6 +17,10 @@ run() {
 run "$BIN/vacgrasp_bench_render" --frames 30
 # Perception accuracy on synthetic Table I scenes (paper's five objects and rotations).
 run "$BIN/vacgrasp_bench_accuracy" --seeds 5 --distances 0.6,0.7,0.8,0.9,1.0
+# The same perception on touching, stacked and floor-beyond-the-table scenes.
+for scene in touching_objects stacked_boxes floor_beyond_table; do
+  run "$BIN/vacgrasp_bench_accuracy" --scene "config/scenes/$scene.yaml" --seeds 5
+done
 # Grasp solver: fixed-pose LP per backend and optimal pose per solver (one thread).
 run "$BIN/vacgrasp_grasp_bench" 200
 # Runtime transport: 640x480 clouds at 30 Hz, same participant and across participants.

@@ -163,6 +163,38 @@ TEST(Properties, RingContactNeverNeedsMoreThanPointContact) {
   EXPECT_GE(fixed_checked, 0);
 }
 
+TEST(Solvers, NoNetLoadNeedsNoVacuumAndTiesResolveToTheCentreAtYawZero) {
+  GraspProblem p = rolling_pin(ContactModel::point);
+  p.surface_polygon_m = testing::rectangle(0.05, 0.05);
+  // Weightless, and pushed into the cups by a downward acceleration beyond g.
+  p.load_cases = {LoadCase::gravity({0, 0, 0}), LoadCase::gravity({0, 0, -kG}, {0, 0, -15})};
+  for (const std::string name : {"lp", "ipopt"}) {
+    const GraspSolution s = make_solver(name)->solve(p);
+    ASSERT_TRUE(s.feasible) << name << ": " << s.reason;
+    EXPECT_NEAR(*s.vacuum_force_min_n, 0.0, 1e-9) << name;
+    EXPECT_NEAR(std::hypot(s.pose->x_m, s.pose->y_m), 0.0, 1e-9) << name;
+    EXPECT_EQ(s.pose->yaw_rad, 0.0) << name;
+    EXPECT_EQ(s.vacuum_level->name, "I");
+  }
+}
+
+TEST(Solvers, SidewaysGravityAlongTheCupLineIsHeldByFrictionAtYawNinety) {
+  // tilt 90 deg: gravity along -y, parallel to the surface. Point contacts need
+  // the cup line along the force; Ipopt's equality rows are rank-deficient here.
+  GraspProblem p = rolling_pin(ContactModel::point);
+  p.mass_kg = 0.3;
+  p.com_scs_m = {0, 0, -0.02};
+  p.surface_polygon_m = testing::rectangle(0.05, 0.05);
+  p.load_cases = {LoadCase::tilt_x(90)};
+  const GraspSolution a = make_solver("lp")->solve(p), b = make_solver("ipopt")->solve(p);
+  ASSERT_TRUE(a.feasible) << a.reason;
+  ASSERT_TRUE(b.feasible) << b.reason;
+  EXPECT_NEAR(a.pose->yaw_rad, M_PI / 2, 1e-9);
+  EXPECT_NEAR(b.pose->yaw_rad, M_PI / 2, 1e-9);
+  EXPECT_NEAR(*a.vacuum_force_min_n, *b.vacuum_force_min_n, 1e-6);
+  EXPECT_NEAR(b.pose->y_m, a.pose->y_m, 1e-6);  // both slid to the tie nearest the origin
+}
+
 TEST(Solvers, WeakestSufficientVacuumLevelIsChosen) {
   GraspProblem p = rolling_pin();
   p.gripper.vacuum_levels = {{"III", 1.4, 11.0}, {"I", 0.6, 4.0}, {"II", 0.8, 8.0}};  // any order

@@ -209,7 +209,7 @@ std::string explain_no_pose(const GraspProblem& p, const std::vector<double>& ya
     }
   }
   flags = kRejectForce;
-  return "no pose found that balances every load case";
+  return kNoPoseFound;
 }
 
 GraspSolution finish(const GraspProblem& p, const SearchOutcome& outcome, const SolveOptions& options,

@@ -48,7 +48,10 @@ SearchOutcome structural_failure(const GraspProblem& problem, const std::vector<
 // best first: the fallback when a pose filter rejects every optimum.
 std::vector<Candidate> spread_candidates(const GraspProblem& problem);
 
-// Why a search found no pose although some yaw fits (structure, friction).
+constexpr const char* kNoPoseFound = "no pose found that balances every load case";
+
+// Why a search found no pose although some yaw fits (structure, friction);
+// kNoPoseFound when nothing explains it.
 std::string explain_no_pose(const GraspProblem& problem, const std::vector<double>& yaws, std::uint32_t& flags);
 
 }  // namespace vacgrasp::grasp::detail

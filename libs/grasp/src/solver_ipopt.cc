@@ -351,7 +351,10 @@ class IpoptSolver final : public GraspSolver {
     // edge would then hang 10 nm over it. 1e-10 stays inside the 1 nm slack
     // of the on-surface check.
     app_->Options()->SetNumericValue("bound_relax_factor", 1e-10);
-    app_->Initialize("");  // no ipopt.opt from the working directory: options are ours alone
+    // No ipopt.opt from the working directory: options are ours alone, unless
+    // VACGRASP_IPOPT_OPTIONS_FILE names a file (for tuning experiments).
+    const char* options_file = std::getenv("VACGRASP_IPOPT_OPTIONS_FILE");
+    app_->Initialize(options_file ? options_file : "");
   }
   std::string name() const override { return "ipopt"; }
 
@@ -381,8 +384,19 @@ class IpoptSolver final : public GraspSolver {
     auto run = [&](const Start& st) -> bool {
       if (debug) std::fprintf(stderr, "ipopt start x %g y %g yaw %g deg fixed %d\n", st.x, st.y, st.yaw * 180 / M_PI, st.yaw_fixed);
       Ipopt::SmartPtr<GraspNlp> nlp = new GraspNlp(p, st);
-      const Ipopt::ApplicationReturnStatus status = app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
-      if (status != Ipopt::Solve_Succeeded && status != Ipopt::Solved_To_Acceptable_Level) return false;
+      auto ok = [](Ipopt::ApplicationReturnStatus status) {
+        return status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+      };
+      if (!ok(app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp))))) {
+        // Rank-deficient equality rows (e.g. a purely sideways load along the
+        // cup line makes one moment row a multiple of the force row) stall the
+        // restoration phase; always perturbing the constraint block fixes it.
+        app_->Options()->SetStringValue("perturb_always_cd", "yes");
+        nlp = new GraspNlp(p, st);
+        const bool retried = ok(app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp))));
+        app_->Options()->SetStringValue("perturb_always_cd", "no");
+        if (!retried) return false;
+      }
       const auto& x = nlp->solution();
       if (debug) std::fprintf(stderr, "  -> x %g y %g yaw %g deg F %g\n", x[kX], x[kY], x[kYaw] * 180 / M_PI, x[kFv]);
       SurfacePose pose{x[kX], x[kY], x[kYaw]};
@@ -404,7 +418,41 @@ class IpoptSolver final : public GraspSolver {
         if (debug) std::fprintf(stderr, "ipopt result rejected: %s\n", f.reason.c_str());
         return false;
       }
-      outcome.candidates.push_back({pose, f.vacuum_force_min_n});
+      // Ties: Ipopt stops anywhere on a flat stretch of equal force. Slide P
+      // towards the SCS origin (point model: along the cup line, to stay on
+      // the manifold) as far as the exact force stays within the tie
+      // tolerance; force and "cups on the surface" are convex along the way,
+      // so bisection finds the end.
+      {
+        const double ux = std::cos(pose.yaw_rad), uy = std::sin(pose.yaw_rad);
+        Vec2 target{0.0, 0.0};
+        if (point) {
+          const double t = -(pose.x_m * ux + pose.y_m * uy);
+          target = {pose.x_m + t * ux, pose.y_m + t * uy};
+        }
+        const double limit = f.vacuum_force_min_n + force_tolerance(f.vacuum_force_min_n);
+        auto acceptable = [&](double t) {
+          const SurfacePose q{pose.x_m + t * (target.x - pose.x_m), pose.y_m + t * (target.y - pose.y_m), pose.yaw_rad};
+          if (!cups_off_surface_reason(p.surface_polygon_m, q, p.gripper).empty()) return false;
+          const FixedPoseForce fq = min_vacuum_force(p, q, LpBackend::automatic, false);
+          return fq.feasible && fq.vacuum_force_min_n <= limit;
+        };
+        double lo = 0.0, hi = 1.0;
+        if (acceptable(1.0)) {
+          lo = 1.0;
+        } else {
+          for (int it = 0; it < 40; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (acceptable(mid) ? lo : hi) = mid;
+          }
+        }
+        if (lo > 0.0) {
+          pose.x_m += lo * (target.x - pose.x_m);
+          pose.y_m += lo * (target.y - pose.y_m);
+        }
+      }
+      const FixedPoseForce f_final = min_vacuum_force(p, pose, LpBackend::automatic, false);
+      outcome.candidates.push_back({pose, f_final.feasible ? f_final.vacuum_force_min_n : f.vacuum_force_min_n});
       if (st.yaw_fixed) phase1.emplace_back(f.vacuum_force_min_n, x);
       // Ties: Ipopt stops anywhere on a plateau of equal force. Offer the
       // same midpoint at yaw 0 and 90 deg; the exact LP decides.
@@ -434,6 +482,10 @@ class IpoptSolver final : public GraspSolver {
     }
     if (outcome.candidates.empty()) {
       outcome.reason = explain_no_pose(p, grid, outcome.reject_flags);
+      if (outcome.reason == kNoPoseFound) {
+        outcome.reason = "Ipopt converged from none of its " + std::to_string(starts.size()) +
+                         " starts (the exact-LP solver 'lp' may still find a pose)";
+      }
       return outcome;
     }
     std::sort(outcome.candidates.begin(), outcome.candidates.end(), better_candidate);

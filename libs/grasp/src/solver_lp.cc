@@ -177,11 +177,16 @@ SearchOutcome search_lp(const GraspProblem& p, const SolveOptions& options) {
       outcome.candidates.push_back({{e.position.x, e.position.y, yaw}, e.force_n});
     }
   }
-  std::sort(tied.begin(), tied.end());
+  // Equal distances (to 1 nm) prefer the smaller |yaw|, so a plateau over
+  // every yaw resolves to yaw 0.
+  std::sort(tied.begin(), tied.end(), [](const auto& a, const auto& b) {
+    if (std::abs(a.first - b.first) > 1e-9) return a.first < b.first;
+    return std::abs(a.second) < std::abs(b.second);
+  });
   for (std::size_t i = 0; i < tied.size(); ++i) {
     const double yaw = tied[i].second;
     // L-inf is within sqrt 2 of the Euclidean distance.
-    if (i < 8 && tied[i].first <= tied[0].first * std::sqrt(2.0) + 1e-9) {
+    if (i < 8 && tied[i].first <= tied[0].first * std::sqrt(2.0) + 1e-9) {  // (sorted: i = 0 is the best)
       outcome.candidates.push_back(search.nearest(yaw));
     } else {
       const YawEval& e = search.eval(yaw);

@@ -160,7 +160,7 @@ inline Scene three_object_scene(double noise = 0.0015) {
   Scene sc;
   Shape box;
   box.size = {0.10, 0.07, 0.12};
-  box.center_xy = {-0.15, 0.02};
+  box.center_xy = {-0.19, 0.03};
   box.yaw_rad = 0.4;
   Shape pin;
   pin.kind = Shape::kLyingCylinder;

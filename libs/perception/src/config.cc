@@ -41,6 +41,7 @@ void validate(const SegmenterConfig& c) {
   in_range("max_plane_candidates", c.max_plane_candidates, 1, 10);
   non_negative("min_table_area_m2", c.min_table_area_m2);
   in_range("min_table_fraction", c.min_table_fraction, 0, 1);
+  non_negative("min_table_height_m", c.min_table_height_m);
   non_negative("min_object_height_m", c.min_object_height_m);
   if (!(c.max_object_height_m > c.min_object_height_m)) bad("max_object_height_m", "> min_object_height_m", c.max_object_height_m);
   positive("cluster_tolerance_m", c.cluster_tolerance_m);

@@ -43,6 +43,7 @@ SegmenterConfig segmenter_config_from_params(const Params& p) {
   c.max_plane_candidates = static_cast<int>(p.get_int("max_plane_candidates", c.max_plane_candidates, Bounds::between(1, 10)));
   c.min_table_area_m2 = p.get_double("min_table_area_m2", c.min_table_area_m2, Bounds::non_negative());
   c.min_table_fraction = p.get_double("min_table_fraction", c.min_table_fraction, Bounds::between(0, 1));
+  c.min_table_height_m = p.get_double("min_table_height_m", c.min_table_height_m, Bounds::non_negative());
   c.min_object_height_m = p.get_double("min_object_height_m", c.min_object_height_m, Bounds::non_negative());
   c.max_object_height_m = p.get_double("max_object_height_m", c.max_object_height_m, Bounds::positive());
   c.cluster_tolerance_m = p.get_double("cluster_tolerance_m", c.cluster_tolerance_m, Bounds::between(1e-4, 1.0));

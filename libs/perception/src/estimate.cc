@@ -10,6 +10,8 @@
 #include <random>
 #include <cstdio>
 #include <cstdlib>
+#include <cstdio>
+#include <cstdlib>
 
 #include "geometry2d.hpp"
 #include "internal.hpp"
@@ -259,27 +261,35 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
   // parallel to the table (slope from a local plane fit on the height map).
   const double tan_max = std::tan(config.top_surface_max_slope_deg * M_PI / 180.0);
   std::vector<unsigned char> flat(top.on.size(), 0);
+  // Local slope from a least-squares plane through the POINTS of the top band in
+  // a window of cells (moments per cell, summed over the window): far less
+  // noisy than a height map of per-cell maxima.
   const int w = std::max(1, static_cast<int>(std::ceil(0.006 / cell)));
+  struct Moments { double n = 0, x = 0, y = 0, h = 0, xx = 0, xy = 0, yy = 0, xh = 0, yh = 0; };
+  std::vector<Moments> mom(top.on.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (h[i] < top_level - config.top_surface_tolerance_m) continue;
+    const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
+    if (!top.inside(a, b)) continue;
+    Moments& m = mom[static_cast<std::size_t>(b) * top.nx + a];
+    const double x = oxy[i].x() - x0, y = oxy[i].y() - y0, z = h[i];
+    m.n += 1; m.x += x; m.y += y; m.h += z; m.xx += x * x; m.xy += x * y; m.yy += y * y; m.xh += x * z; m.yh += y * z;
+  }
   for (int b = 0; b < top.ny; ++b)
     for (int a = 0; a < top.nx; ++a) {
-      const float hc = hmax[static_cast<std::size_t>(b) * top.nx + a];
-      if (hc < top_level - config.top_surface_tolerance_m) continue;
-      // Least-squares plane h = c0 + c1 dx + c2 dy over the window.
-      Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-      Eigen::Vector3d r = Eigen::Vector3d::Zero();
-      int cnt = 0;
+      if (mom[static_cast<std::size_t>(b) * top.nx + a].n == 0) continue;
+      Moments s;
       for (int db = -w; db <= w; ++db)
         for (int da = -w; da <= w; ++da) {
-          const int aa = a + da, bb = b + db;
-          if (!top.inside(aa, bb)) continue;
-          const float hv = hmax[static_cast<std::size_t>(bb) * top.nx + aa];
-          if (hv < -1e8f) continue;
-          const Eigen::Vector3d row(1.0, da * cell, db * cell);
-          A += row * row.transpose();
-          r += row * hv;
-          ++cnt;
+          if (!top.inside(a + da, b + db)) continue;
+          const Moments& m = mom[static_cast<std::size_t>(b + db) * top.nx + a + da];
+          s.n += m.n; s.x += m.x; s.y += m.y; s.h += m.h; s.xx += m.xx; s.xy += m.xy; s.yy += m.yy; s.xh += m.xh; s.yh += m.yh;
         }
-      if (cnt < 4 || std::abs(A.determinant()) < 1e-18) continue;
+      if (s.n < 4) continue;
+      Eigen::Matrix3d A;
+      A << s.n, s.x, s.y, s.x, s.xx, s.xy, s.y, s.xy, s.yy;
+      const Eigen::Vector3d r(s.h, s.xh, s.yh);
+      if (std::abs(A.determinant()) < 1e-18) continue;
       const Eigen::Vector3d coef = A.ldlt().solve(r);
       if (std::hypot(coef(1), coef(2)) <= tan_max) flat[static_cast<std::size_t>(b) * top.nx + a] = 1;
     }
@@ -392,6 +402,32 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
   est.scs_in_ccs.rotation.col(0) = sx;
   est.scs_in_ccs.rotation.col(1) = sy;
   est.scs_in_ccs.rotation.col(2) = sz;
+  // The published surface: every point of the flat region (border cells too)
+  // that lies on the fitted top plane, so the cups get the whole top, not the
+  // eroded core used for the fit and the midpoint.
+  if (use_inner) {
+    std::vector<Vec2> full;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (h[i] < top_level - config.top_surface_tolerance_m) continue;
+      const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
+      if (!top.inside(a, b) || region[static_cast<std::size_t>(b) * top.nx + a] != best_region) continue;
+      const Eigen::Vector3d q = cluster.points[i].cast<double>();
+      if (std::abs(top_plane.distance(q)) > 0.5 * config.top_surface_tolerance_m) continue;
+      full.emplace_back((q - ref).dot(sx), (q - ref).dot(sy));
+    }
+    std::vector<Vec2> full_hull = detail::convex_hull(full);
+    if (full_hull.size() >= 3) {
+      // Its area centroid is the midpoint: the wall points kept by the band lie
+      // on the rim, so they do not bias it (they would bias a point mean).
+      poly.swap(full_hull);
+      Vec2 full_mid;
+      detail::polygon_area(poly, &full_mid);
+      const Eigen::Vector3d o = ref + full_mid.x() * sx + full_mid.y() * sy;
+      origin = o - sz * (top_plane.distance(o) / std::max(1e-6, sz.dot(top_plane.normal)));
+      mid = Vec2((origin - ref).dot(sx), (origin - ref).dot(sy));
+      est.scs_in_ccs.position = origin;
+    }
+  }
   for (Vec2& p : poly) p -= mid;
   est.top_surface_polygon_scs = poly;
   const Eigen::Matrix3d Rs = est.scs_in_ccs.rotation;

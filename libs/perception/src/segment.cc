@@ -8,6 +8,8 @@
 //  - unorganized clouds: a hashed voxel grid (centroid per voxel).
 // See docs/perception.md for the design and why not PCL here.
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <numeric>
 #include <map>
@@ -319,15 +321,29 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
 
   // Table: nearest large up-facing plane.
   const std::vector<PlaneCandidate> cands = plane_candidates(ws, valid_idx, config);
+  // Large candidates, nearest first. A candidate less than min_table_height_m
+  // above a farther, parallel large candidate is an object's top (a laptop on
+  // the floor, a big box on the table), not the table.
   const PlaneCandidate* table = nullptr;
   double largest_area = 0;
   std::size_t largest_points = 0;
   for (const PlaneCandidate& pc : cands) largest_points = std::max(largest_points, pc.sample_inliers);
+  std::vector<const PlaneCandidate*> large;
   for (const PlaneCandidate& pc : cands) {
     largest_area = std::max(largest_area, pc.area_m2);
     if (pc.area_m2 < config.min_table_area_m2) continue;
     if (static_cast<double>(pc.sample_inliers) < config.min_table_fraction * static_cast<double>(largest_points)) continue;
-    if (!table || pc.plane.d < table->plane.d) table = &pc;
+    large.push_back(&pc);
+  }
+  std::sort(large.begin(), large.end(), [](const PlaneCandidate* a, const PlaneCandidate* b) { return a->plane.d < b->plane.d; });
+  const double cos_parallel = std::cos(10.0 * M_PI / 180.0);
+  for (std::size_t i = 0; i < large.size() && !table; ++i) {
+    bool object_top = false;
+    for (std::size_t j = i + 1; j < large.size(); ++j)
+      if (large[j]->plane.normal.dot(large[i]->plane.normal) > cos_parallel &&
+          large[j]->plane.d - large[i]->plane.d < config.min_table_height_m)
+        object_top = true;
+    if (!object_top) table = large[i];
   }
   if (!table) {
     std::ostringstream msg;

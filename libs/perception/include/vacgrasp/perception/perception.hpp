@@ -88,13 +88,16 @@ struct SegmenterConfig {
   Eigen::Vector3d up_direction_ccs{0.0, -0.70710678, -0.70710678};
   double up_tolerance_deg = 60.0;        // default 60
   // Several planes are extracted (largest first); the TABLE is the candidate
-  // NEAREST TO THE CAMERA among the large ones: at least min_table_area_m2 and
-  // at least min_table_fraction of the points of the largest candidate. A floor
-  // beyond the table (often holding more points) and a wall behind are farther
-  // and lose; a box or laptop top is too small to count.
+  // NEAREST TO THE CAMERA among the large ones (at least min_table_area_m2 and
+  // at least min_table_fraction of the points of the largest candidate) that is
+  // not an object top: a large plane less than min_table_height_m above a
+  // farther parallel large plane is the top of something standing on it (a
+  // laptop on the floor, a big box on the table). So a floor beyond the table
+  // (often holding more points) and a wall behind it lose, and so does a laptop.
   int max_plane_candidates = 3;          // default 3
   double min_table_area_m2 = 0.04;       // default 0.04 (20 x 20 cm)
-  double min_table_fraction = 0.2;       // default 0.2
+  double min_table_fraction = 0.05;      // default 0.05
+  double min_table_height_m = 0.3;       // default 0.3 (coffee tables are ~0.45 m)
 
   // Objects: points more than min_object_height_m above the table, below max_object_height_m.
   double min_object_height_m = 0.012;    // default 0.012 (above the table noise band)
@@ -264,6 +267,7 @@ SceneEstimate perceive(const CloudView& cloud, const PerceptionConfig& config);
 // are the field names above: crop_min_m: [x,y,z], leaf_size_m, ransac_distance_m,
 // ransac_iterations, ransac_seed, use_up_direction, up_direction_ccs,
 // up_tolerance_deg, max_plane_candidates, min_table_area_m2, min_table_fraction,
+// min_table_height_m,
 // min_object_height_m,
 // max_object_height_m, cluster_tolerance_m, cluster_min_points,
 // cluster_max_points, split_touching,

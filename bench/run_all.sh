@@ -32,3 +32,7 @@ run "$BIN/vacgrasp_mcap_writer_bench" --dir "$BUILD_DIR" --frames 600 --compress
 run "$BIN/vacgrasp_mcap_record_bench" --dir "$BUILD_DIR" --rate 30 --frames 1800
 run "$BIN/vacgrasp_mcap_record_bench" --dir "$BUILD_DIR" --rate 0 --frames 600
 run "$BIN/vacgrasp_mcap_play_bench" --dir "$BUILD_DIR" --messages 300
+# Perception: per-stage timing on one core next to the classic PCL chain (same
+# cloud, same binary), then the mOSD segmentation scores (skips without the data).
+run env OMP_NUM_THREADS=1 taskset -c 0 "$BIN/perception_speed_bench" 50
+run "$BIN/perception_mosd_bench"

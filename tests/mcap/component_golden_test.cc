@@ -1,0 +1,96 @@
+// Component-wise test as a graph, the way users test one component alone:
+// a recording made by the test from the synthetic camera, replayed in lockstep
+// into the grasp solver, its output recorded and compared with `bag diff`
+// against a golden run.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <sstream>
+
+#include <vacgrasp/mcap/bag_command.hpp>
+#include <vacgrasp/mcap/reader.hpp>
+#include <vacgrasp/messages.hpp>
+#include <vacgrasp/runtime/runtime.hpp>
+
+#include "test_support.hpp"
+
+using namespace vacgrasp::mcap;
+
+namespace {
+
+std::string dds_header(int domain) {
+  return "dds: {domain_id: " + std::to_string(domain) + ", interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}\n";
+}
+
+void run_graph(const std::string& yaml, double max_s, std::uint64_t max_samples = 0) {
+  vacgrasp::Runtime rt(vacgrasp::load_graph_text(yaml, "test.yaml"), vacgrasp::RuntimeOptions{});
+  rt.start();
+  std::atomic<bool> interrupted{false};
+  vacgrasp::RunLimits limits;
+  limits.duration_s = max_s;
+  limits.max_samples = max_samples;
+  rt.run(limits, interrupted);
+  rt.stop();
+}
+
+std::string solver_graph(int domain, const std::string& in, const std::string& out) {
+  return dds_header(domain) +
+         "topics:\n"
+         "  - {name: /perception/objects, type: ObjectEstimate, qos: {reliability: reliable, history: keep_all}}\n"
+         "  - {name: /grasp/command, type: GraspCommand, qos: {reliability: reliable, history: keep_all}}\n"
+         "components:\n"
+         "  - {id: play, plugin: player, params: {file: " + in + ", topics: [/truth/objects],"
+         " remap: ['/truth/objects:=/perception/objects'], lockstep_reply_topic: /grasp/command,"
+         " lockstep_reply_type: GraspCommand, lockstep_timeout_s: 20}}\n"
+         "  - {id: solver, plugin: grasp_solver_lp, params: {gripper_file: " VACGRASP_SOURCE_DIR "/config/grippers/paper_two_cup.yaml},"
+         " inputs: {objects: /perception/objects}, outputs: {grasps: /grasp/command}}\n"
+         "  - {id: rec, plugin: recorder, params: {output: " + out + ", stats_period_s: 0}, inputs: {topics: [/grasp/command]}}\n";
+}
+
+TEST(ComponentGolden, GraspSolverReplayedFromASyntheticRecordingMatchesItsGoldenRun) {
+  vgtest::TempDir dir;
+  const std::string scene = dir.file("scene.mcap");
+  const int frames = 3;
+  // 1. Record the synthetic camera (cloud + ground-truth objects).
+  run_graph(dds_header(161) +
+                "topics:\n"
+                "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
+                "  - {name: /truth/objects, type: ObjectEstimate, qos: {reliability: reliable, history: keep_all}}\n"
+                "components:\n"
+                "  - {id: cam, plugin: synthetic_sensor, params: {scene_file: " VACGRASP_SOURCE_DIR
+                "/config/scenes/demo_three_objects.yaml, max_frames: " + std::to_string(frames) + ", rate_hz: 4},"
+                " outputs: {cloud: /camera/cloud, truth: /truth/objects}}\n"
+                "  - {id: rec, plugin: recorder, params: {output: " + scene + ", stats_period_s: 0},"
+                " inputs: {topics: [/camera/cloud, /truth/objects]}}\n",
+            60, 2 * frames);
+  {
+    Reader reader(scene);
+    ASSERT_EQ(reader.statistics()->message_count, 2u * frames);
+  }
+  // 2. Golden run and a second run of the solver alone, in lockstep.
+  const std::string golden = dir.file("golden.mcap"), again = dir.file("again.mcap");
+  run_graph(solver_graph(162, scene, golden), 60);
+  run_graph(solver_graph(163, scene, again), 60);
+  Reader reader(golden);
+  ASSERT_EQ(reader.statistics()->message_count, static_cast<std::uint64_t>(frames)) << "one answer per replayed estimate";
+  auto it = reader.messages();
+  Message m;
+  ASSERT_TRUE(it.next(m));
+  vg::GraspCommand command;
+  vacgrasp::deserialize_message(m.data, command);
+  EXPECT_EQ(command.grasps().size(), 3u) << "one grasp per object of the demo scene";
+
+  // 3. bag diff: identical up to timing fields.
+  std::ostringstream out, err;
+  const int rc = run_bag_command({"diff", golden, again, "--tolerance", "1e-9", "--ignore", "header.stamp,grasps.solve_ms"},
+                                 out, err);
+  EXPECT_EQ(rc, 0) << out.str() << err.str();
+  EXPECT_NE(out.str().find("/grasp/command (vg::GraspCommand): 3 vs 3 messages, 0 differ -> same"), std::string::npos)
+      << out.str();
+  // And the diff does notice a change: compare with timing fields included.
+  std::ostringstream out2, err2;
+  EXPECT_EQ(run_bag_command({"diff", golden, again, "--ignore", "header.stamp"}, out2, err2), 1) << out2.str();
+  EXPECT_NE(out2.str().find("solve_ms"), std::string::npos) << out2.str();
+}
+
+}  // namespace

@@ -126,13 +126,23 @@ RecorderCore::Topic& RecorderCore::topic_for(const std::string& topic, const std
 }
 
 void RecorderCore::add_topic(const std::string& topic, const std::string& type_name, const std::string& qos) {
-  if (!options_.selects(topic)) return;
+  if (!selected(topic)) return;
   topic_for(topic, type_name, qos);
+}
+
+bool RecorderCore::selected(const std::string& topic) {
+  // Cached: the exclude regex is not evaluated per sample.
+  auto it = selection_.find(topic);
+  if (it != selection_.end()) return it->second;
+  const bool named = options_.all || std::find(options_.topics.begin(), options_.topics.end(), topic) != options_.topics.end();
+  const bool yes = named && !(exclude_ && std::regex_search(topic, *exclude_));
+  selection_[topic] = yes;
+  return yes;
 }
 
 bool RecorderCore::on_sample(const std::string& topic, const std::string& type_name, const std::uint8_t* cdr,
                              std::size_t size, std::int64_t receive_time_ns, std::int64_t source_time_ns) {
-  if (closed_ || !options_.selects(topic)) return false;
+  if (closed_ || !selected(topic)) return false;
   Topic& t = topic_for(topic, type_name, "");
   ++t.counts.received;
   const std::uint64_t log_time = static_cast<std::uint64_t>(std::max<std::int64_t>(receive_time_ns, 0));

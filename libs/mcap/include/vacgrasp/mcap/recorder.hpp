@@ -84,6 +84,7 @@ class RecorderCore {
 
  private:
   struct Topic;
+  bool selected(const std::string& topic);
   Topic& topic_for(const std::string& topic, const std::string& type_name, const std::string& qos);
   void write_snapshot_file(const std::string& path);
   static KeyValueMap qos_metadata(const std::string& qos);
@@ -94,6 +95,7 @@ class RecorderCore {
   std::unique_ptr<RotatingWriter> writer_;
   std::map<std::string, std::unique_ptr<Topic>> topics_;
   std::map<std::string, std::string> topic_qos_;
+  std::map<std::string, bool> selection_;
   std::map<std::string, std::uint16_t> schema_ids_;
   std::vector<Attachment> attachments_;
   std::vector<std::string> snapshot_files_;

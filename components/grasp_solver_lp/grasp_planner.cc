@@ -39,6 +39,32 @@ grasp::Vec3 vec3_param(const Params& p, const std::string& name, grasp::Vec3 fal
   return {v[0], v[1], v[2]};
 }
 
+// Convex hull, counter-clockwise, without repeated or collinear points
+// (Andrew's monotone chain). Perception promises a convex CCW polygon; this
+// also accepts a clockwise or slightly concave one (a concave notch is then
+// covered by the hull, and the seal check rejects a lip over it).
+std::vector<grasp::Vec2> convex_hull(std::vector<grasp::Vec2> pts) {
+  std::sort(pts.begin(), pts.end(), [](const grasp::Vec2& a, const grasp::Vec2& b) {
+    return a.x < b.x || (a.x == b.x && a.y < b.y);
+  });
+  if (pts.size() < 3) return pts;
+  auto cross = [](const grasp::Vec2& o, const grasp::Vec2& a, const grasp::Vec2& b) {
+    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+  };
+  std::vector<grasp::Vec2> hull(2 * pts.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
 }  // namespace
 
 const std::vector<std::string>& pick_orders() {
@@ -97,7 +123,9 @@ grasp::GraspProblem problem_for(const vg::EstimatedObject& o, const PlannerConfi
   grasp::GraspProblem p;
   p.mass_kg = o.mass_kg();
   p.com_scs_m = {o.com_scs_m().x(), o.com_scs_m().y(), o.com_scs_m().z()};
-  for (const vg::Point2& v : o.top_surface_polygon_scs()) p.surface_polygon_m.push_back({v.x(), v.y()});
+  std::vector<grasp::Vec2> polygon;
+  for (const vg::Point2& v : o.top_surface_polygon_scs()) polygon.push_back({v.x(), v.y()});
+  p.surface_polygon_m = convex_hull(std::move(polygon));
   p.gripper = c.gripper.gripper;
   p.safety_factor = c.safety_factor;
   p.load_cases = c.load_cases;

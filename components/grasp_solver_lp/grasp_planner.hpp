@@ -42,7 +42,8 @@ struct PlannerConfig {
 //   seal_max_tilt_deg, seal_max_gap_deg, yaw_samples
 PlannerConfig read_config(const Params& params);
 
-// The grasp problem of one estimated object.
+// The grasp problem of one estimated object (its top polygon taken as the
+// convex hull of the given vertices, so a clockwise one is accepted too).
 grasp::GraspProblem problem_for(const vg::EstimatedObject& object, const PlannerConfig& config);
 
 // One Grasp per object, ranked (rank 0 first) by config.pick_order.

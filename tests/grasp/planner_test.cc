@@ -2,6 +2,7 @@
 // ObjectEstimate -> GraspCommand, robot-frame poses and the pick order.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Geometry>
@@ -117,6 +118,15 @@ TEST(Planner, RanksHighestFirstAndPutsInfeasibleLast) {
   EXPECT_EQ(cmd.grasps()[2].reject_flags(), vg::REJECT_FORCE);
   EXPECT_NE(cmd.grasps()[3].reason().find("no pose keeps both cups on the surface"), std::string::npos);
   EXPECT_TRUE(cmd.grasps()[3].reject_flags() & vg::REJECT_OFF_SURFACE);
+}
+
+TEST(Planner, ClockwisePolygonFromPerceptionIsAccepted) {
+  vg::EstimatedObject o = object(0, 0.3, {0.3, 0.0, 0.05}, 0.0);
+  std::reverse(o.top_surface_polygon_scs().begin(), o.top_surface_polygon_scs().end());
+  const PlannerConfig c = read_config(params("gripper_file: " + kSource + "/config/grippers/paper_two_cup.yaml\n"));
+  const grasp::GraspProblem p = problem_for(o, c);
+  EXPECT_NO_THROW(grasp::validate(p));
+  EXPECT_EQ(p.surface_polygon_m.size(), 4u);
 }
 
 TEST(Planner, LeastVacuumFirstOrdersByForce) {

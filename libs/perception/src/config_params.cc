@@ -68,7 +68,7 @@ EstimatorConfig estimator_config_from_params(const Params& p) {
   c.max_top_tilt_deg = p.get_double("max_top_tilt_deg", c.max_top_tilt_deg, Bounds::between(0, 90));
   c.min_reliable_points = static_cast<int>(p.get_int("min_reliable_points", c.min_reliable_points, Bounds::non_negative()));
   c.cylinder_refinement = p.get_bool("cylinder_refinement", c.cylinder_refinement);
-  const std::string file = p.get_string("materials_file", "");
+  const std::string file = p.get_path("materials_file", "");
   if (!file.empty()) {
     try {
       c.materials = load_materials(file);
@@ -97,7 +97,7 @@ EstimatorConfig estimator_config_from_params(const Params& p) {
     p.fail("material", "unknown material '" + c.default_material + "' (known: " + names + ")");
   }
   c.known_mass_kg = p.get_double("known_mass_kg", c.known_mass_kg, Bounds::non_negative());
-  const std::string cell = p.get_string("cell_file", "");
+  const std::string cell = p.get_path("cell_file", "");
   if (!cell.empty()) {
     try {
       c.T_rcs_ccs = load_cell_extrinsic(cell);

@@ -29,6 +29,9 @@ run "$BIN/transport_bench" 200
 # (60 s of 640x480 clouds at 30 Hz, and as fast as possible), and playback timing.
 run "$BIN/vacgrasp_mcap_writer_bench" --dir "$BUILD_DIR" --frames 600 --compression none
 run "$BIN/vacgrasp_mcap_writer_bench" --dir "$BUILD_DIR" --frames 600 --compression zstd
+if [ -d ../shared/data/real/mosd ]; then
+  run "$BIN/vacgrasp_mcap_writer_bench" --dir "$BUILD_DIR" --frames 600 --compression lz4 --real ../shared/data/real/mosd
+fi
 run "$BIN/vacgrasp_mcap_record_bench" --dir "$BUILD_DIR" --rate 30 --frames 1800
 run "$BIN/vacgrasp_mcap_record_bench" --dir "$BUILD_DIR" --rate 0 --frames 600
 run "$BIN/vacgrasp_mcap_play_bench" --dir "$BUILD_DIR" --messages 300

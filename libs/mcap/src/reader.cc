@@ -516,7 +516,13 @@ void Reader::read_summary(const Footer& footer) {
     throw McapError(path_, footer_offset, "footer summary_offset_start " + std::to_string(footer.summary_offset_start) +
                                               " is outside the summary");
   const std::uint64_t size = footer_offset - footer.summary_start;
-  // The summary is small (indexes), but a hostile footer could point at a huge range.
+  // The summary is small (indexes: ~100 bytes per chunk), but a damaged footer
+  // could point at most of the file; refuse rather than load gigabytes.
+  constexpr std::uint64_t kMaxSummaryBytes = 256ull << 20;
+  if (size > kMaxSummaryBytes)
+    throw McapError(path_, footer_offset, "footer says the summary starts at " + std::to_string(footer.summary_start) +
+                                              ", " + std::to_string(size) + " bytes before the footer: more than the " +
+                                              std::to_string(kMaxSummaryBytes >> 20) + " MiB a summary can be (damaged footer?)");
   std::vector<std::uint8_t> summary(static_cast<std::size_t>(size + 1 + 8 + 8 + 8));
   file.read(footer.summary_start, summary.data(), summary.size(), "summary");
   if (footer.summary_crc != 0) {

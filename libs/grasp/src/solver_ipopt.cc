@@ -54,6 +54,7 @@ struct Start {
   double x, y, yaw;
   bool yaw_fixed;
   std::vector<double> full;  // a whole previous solution to start from (same layout), or empty
+  std::vector<double> z_lower, z_upper, lambda;  // its multipliers (warm start), or empty
 };
 
 class GraspNlp final : public Ipopt::TNLP {
@@ -75,10 +76,20 @@ class GraspNlp final : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_starting_point(Index n, bool init_x, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_l, Number* z_u, Index m,
+                          bool init_lambda, Number* lambda) override {
     if (init_x) {
       if (start_.full.size() == x0_.size()) std::copy(start_.full.begin(), start_.full.end(), x);
       else std::copy(x0_.begin(), x0_.end(), x);
+    }
+    if (init_z) {
+      if (start_.z_lower.size() != static_cast<std::size_t>(n) || start_.z_upper.size() != static_cast<std::size_t>(n)) return false;
+      std::copy(start_.z_lower.begin(), start_.z_lower.end(), z_l);
+      std::copy(start_.z_upper.begin(), start_.z_upper.end(), z_u);
+    }
+    if (init_lambda) {
+      if (start_.lambda.size() != static_cast<std::size_t>(m)) return false;
+      std::copy(start_.lambda.begin(), start_.lambda.end(), lambda);
     }
     return true;
   }
@@ -157,12 +168,18 @@ class GraspNlp final : public Ipopt::TNLP {
     }
     return true;
   }
-  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*, const Number*, Index,
-                         const Number*, const Number*, Number, const Ipopt::IpoptData*,
+  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number* z_l, const Number* z_u,
+                         Index m, const Number*, const Number* lambda, Number, const Ipopt::IpoptData*,
                          Ipopt::IpoptCalculatedQuantities*) override {
     status_ = status;
     solution_.assign(x, x + n);
+    z_lower_.assign(z_l, z_l + n);
+    z_upper_.assign(z_u, z_u + n);
+    lambda_.assign(lambda, lambda + m);
   }
+  const std::vector<double>& z_lower() const { return z_lower_; }
+  const std::vector<double>& z_upper() const { return z_upper_; }
+  const std::vector<double>& lambda() const { return lambda_; }
 
   Ipopt::SolverReturn status() const { return status_; }
   const std::vector<double>& solution() const { return solution_; }
@@ -305,7 +322,7 @@ class GraspNlp final : public Ipopt::TNLP {
   std::vector<std::pair<Index, Index>> jac_, hess_;
   std::map<std::pair<Index, Index>, std::size_t> jac_map_, hess_map_;
   Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
-  std::vector<double> solution_;
+  std::vector<double> solution_, z_lower_, z_upper_, lambda_;
 };
 
 // The part of the line {q + t u} inside a convex polygon, as its midpoint;
@@ -380,7 +397,7 @@ class IpoptSolver final : public GraspSolver {
     // Phase 1: each start with its yaw held (a convex programme in P and the
     // forces: Ipopt finds that yaw's global optimum). Phase 2: from the best
     // phase-1 result with the yaw free (the nonlinear part).
-    std::vector<std::pair<double, std::vector<double>>> phase1;  // (force, solution)
+    std::vector<std::pair<double, Start>> phase1;  // (force, the solution as a warm start)
     auto run = [&](const Start& st) -> bool {
       if (debug) std::fprintf(stderr, "ipopt start x %g y %g yaw %g deg fixed %d\n", st.x, st.y, st.yaw * 180 / M_PI, st.yaw_fixed);
       Ipopt::SmartPtr<GraspNlp> nlp = new GraspNlp(p, st);
@@ -453,7 +470,10 @@ class IpoptSolver final : public GraspSolver {
       }
       const FixedPoseForce f_final = min_vacuum_force(p, pose, LpBackend::automatic, false);
       outcome.candidates.push_back({pose, f_final.feasible ? f_final.vacuum_force_min_n : f.vacuum_force_min_n});
-      if (st.yaw_fixed) phase1.emplace_back(f.vacuum_force_min_n, x);
+      if (st.yaw_fixed) {
+        Start warm{x[kX], x[kY], x[kYaw], false, x, nlp->z_lower(), nlp->z_upper(), nlp->lambda()};
+        phase1.emplace_back(f.vacuum_force_min_n, std::move(warm));
+      }
       // Ties: Ipopt stops anywhere on a plateau of equal force. Offer the
       // same midpoint at yaw 0 and 90 deg; the exact LP decides.
       for (double yaw : {0.0, M_PI / 2}) {
@@ -475,10 +495,17 @@ class IpoptSolver final : public GraspSolver {
       std::sort(phase1.begin(), phase1.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
       const std::size_t n = std::min<std::size_t>(phase1.size(), 2);
       const auto best_phase1 = phase1;  // run() appends to phase1 only for fixed yaws
-      for (std::size_t i = 0; i < n; ++i) {
-        const auto& x = best_phase1[i].second;
-        run(Start{x[kX], x[kY], x[kYaw], false, x});
-      }
+      // Warm start: from the phase-1 optimum and its multipliers, Ipopt only
+      // has to follow the yaw (a few iterations instead of a cold start's ~15).
+      Ipopt::SmartPtr<Ipopt::OptionsList> o = app_->Options();
+      o->SetStringValue("warm_start_init_point", "yes");
+      o->SetNumericValue("warm_start_bound_push", 1e-9);
+      o->SetNumericValue("warm_start_slack_bound_push", 1e-9);
+      o->SetNumericValue("warm_start_mult_bound_push", 1e-9);
+      o->SetNumericValue("mu_init", 1e-6);
+      for (std::size_t i = 0; i < n; ++i) run(best_phase1[i].second);
+      o->SetStringValue("warm_start_init_point", "no");
+      o->SetNumericValue("mu_init", 0.1);
     }
     if (outcome.candidates.empty()) {
       outcome.reason = explain_no_pose(p, grid, outcome.reject_flags);
@@ -506,7 +533,7 @@ class IpoptSolver final : public GraspSolver {
       const auto region = midpoint_region(edges, g.cup_radius_m, g.cup_distance_m, s.yaw_rad);
       Vec2 mid = polygon_centroid(region);
       if (!s.points.empty() && !chord_midpoint(region, q, s.yaw_rad, mid)) return starts;
-      starts.push_back({mid.x, mid.y, s.yaw_rad, true, {}});
+      starts.push_back({mid.x, mid.y, s.yaw_rad, true, {}, {}, {}, {}});
       return starts;
     }
     // Any yaw: a coarse exact pre-scan ranks the starts. For each yaw of the
@@ -555,7 +582,7 @@ class IpoptSolver final : public GraspSolver {
       };
       for (const Vec2& t : trial) {
         const double f = force_at(t);
-        if (f < best.force) best = {f, {t.x, t.y, yaw, false, {}}};
+        if (f < best.force) best = {f, {t.x, t.y, yaw, false, {}, {}, {}, {}}};
       }
       if (!std::isfinite(best.force)) continue;
       // A short compass search in P (along the cup line only for the point
@@ -569,7 +596,7 @@ class IpoptSolver final : public GraspSolver {
           const Vec2 t{best.start.x + step * dir.x, best.start.y + step * dir.y};
           const double f = force_at(t);
           if (f < best.force - 1e-12) {
-            best = {f, {t.x, t.y, yaw, false, {}}};
+            best = {f, {t.x, t.y, yaw, false, {}, {}, {}, {}}};
             moved = true;
             break;
           }

@@ -172,7 +172,10 @@ int main(int argc, char** argv) {
   std::printf("%-34s %10s %10.3f\n", "concave hull + PCA (paper)", "-", median(c_hull));
   std::printf("%-34s %10.3f %10.3f\n", "object estimation", median(estimate), median(c_est));
   std::printf("%-34s %10.3f %10.3f\n", "TOTAL", median(total), median(c_total));
-  std::printf("speed-up: %.1fx\n", median(c_total) / std::max(1e-9, median(total)));
+  std::printf("%-34s %10.3f %10.3f\n", "TOTAL, fastest run", *std::min_element(total.begin(), total.end()),
+              *std::min_element(c_total.begin(), c_total.end()));
+  std::printf("speed-up: %.1fx (medians), %.1fx (fastest runs)\n", median(c_total) / std::max(1e-9, median(total)),
+              *std::min_element(c_total.begin(), c_total.end()) / std::max(1e-9, *std::min_element(total.begin(), total.end())));
   std::printf("\naccuracy (mean over matched objects)   ours      classic\n");
   std::printf("objects matched (of 3)          %8d  %8d\n", ours.matched, classic.matched);
   std::printf("centroid error, mm              %8.1f  %8.1f\n", ours.centroid_err_mm, classic.centroid_err_mm);

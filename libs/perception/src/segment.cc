@@ -194,7 +194,9 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
   const Eigen::Vector3d up = c.up_direction_ccs.normalized();
   const double cos_tol = std::cos(c.up_tolerance_deg * M_PI / 180.0);
   std::vector<std::uint32_t> remaining = sample;
-  for (int cand = 0; cand < c.max_plane_candidates && remaining.size() >= 30; ++cand) {
+  // Stop once what remains is a tenth of the sample: that is objects, not planes.
+  const std::size_t min_remaining = std::max<std::size_t>(30, sample.size() / 10);
+  for (int cand = 0; cand < c.max_plane_candidates && remaining.size() >= min_remaining; ++cand) {
     std::uniform_int_distribution<std::size_t> pick(0, remaining.size() - 1);
     Plane best;
     std::size_t best_count = 0;
@@ -359,14 +361,17 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
   for (int pass = 0; pass < 2; ++pass) {
     std::vector<Eigen::Vector3f> inl;
     inl.reserve(valid_idx.size());
-    for (std::uint32_t k : valid_idx)
+    // Every 4th point: the fit is as good and four times cheaper.
+    for (std::size_t i = 0; i < valid_idx.size(); i += 4) {
+      const std::uint32_t k = valid_idx[i];
       if (std::abs(plane.distance(ws.pts[k].cast<double>())) <= config.ransac_distance_m) inl.push_back(ws.pts[k]);
+    }
     Plane refined;
     if (inl.size() >= 3 && detail::fit_plane(inl, refined)) {
       detail::orient_towards_camera(refined);
       plane = refined;
     }
-    seg.table_inliers = inl.size();
+    seg.table_inliers = 4 * inl.size();
   }
   seg.table_found = true;
   seg.table = plane;
@@ -675,24 +680,28 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
   if (ws.organized()) {
     // Each input pixel joins the cluster of its nearest working point when it is
     // itself an object point close to that working point.
+    // Only the s x s blocks around labelled working points are visited.
     const int s = ws.step;
-    for (std::size_t v = 0; v < cloud.height; ++v) {
-      const int gv = std::min(ws.grid_h - 1, static_cast<int>((v + s / 2) / s));
-      for (std::size_t u = 0; u < cloud.width; ++u) {
-        const int gu = std::min(ws.grid_w - 1, static_cast<int>((u + s / 2) / s));
+    for (int gv = 0; gv < ws.grid_h; ++gv)
+      for (int gu = 0; gu < ws.grid_w; ++gu) {
         const std::size_t k = static_cast<std::size_t>(gv) * ws.grid_w + gu;
         const std::int32_t lab = label_of_work[k];
         if (lab < 0) continue;
-        const std::size_t src = v * cloud.width + u;
-        const float* p = cloud.xyz + 3 * src;
-        if (!finite3(p) || !in_crop(p, config)) continue;
-        const Eigen::Vector3f q(p[0], p[1], p[2]);
-        const double h = plane.distance(q.cast<double>());
-        if (h < config.min_object_height_m || h > config.max_object_height_m) continue;
-        if ((q - ws.pts[k]).squaredNorm() > tol2) continue;
-        seg.clusters[lab].indices.push_back(static_cast<std::uint32_t>(src));
+        const int v0 = std::max(0, gv * s - s / 2), v1 = std::min<int>(static_cast<int>(cloud.height), gv * s - s / 2 + s);
+        const int u0 = std::max(0, gu * s - s / 2), u1 = std::min<int>(static_cast<int>(cloud.width), gu * s - s / 2 + s);
+        for (int v = v0; v < v1; ++v)
+          for (int u = u0; u < u1; ++u) {
+            const std::size_t src = static_cast<std::size_t>(v) * cloud.width + u;
+            const float* p = cloud.xyz + 3 * src;
+            if (!finite3(p) || !in_crop(p, config)) continue;
+            const Eigen::Vector3f q(p[0], p[1], p[2]);
+            const double h = plane.distance(q.cast<double>());
+            if (h < config.min_object_height_m || h > config.max_object_height_m) continue;
+            if ((q - ws.pts[k]).squaredNorm() > tol2) continue;
+            seg.clusters[lab].indices.push_back(static_cast<std::uint32_t>(src));
+          }
       }
-    }
+    for (auto& c : seg.clusters) std::sort(c.indices.begin(), c.indices.end());
   } else {
     for (std::size_t i = 0; i < ws.voxel_of_input.size(); ++i) {
       const std::int32_t vox = ws.voxel_of_input[i];

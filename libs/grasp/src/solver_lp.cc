@@ -73,12 +73,20 @@ class YawSearch {
   double linf_distance(double yaw) {
     yaw = normalise_yaw(yaw);
     const YawEval& e = cache_.at(yaw);
+    if (e.nearest_done) return std::max(std::abs(e.position.x), std::abs(e.position.y));
     LpRequest rq = request(yaw);
     rq.force_cap_n = e.force_n + force_tolerance(e.force_n) * 0.5;
     rq.minimise_linf_position = true;
     const LpResult r = solve_glpk(rq);
-    return r.status == LpStatus::optimal ? std::max(std::abs(r.position.x), std::abs(r.position.y))
-                                         : std::hypot(e.position.x, e.position.y);
+    if (r.status != LpStatus::optimal) return std::hypot(e.position.x, e.position.y);
+    const double d = std::max(std::abs(r.position.x), std::abs(r.position.y));
+    if (d <= 1e-12) {
+      // The origin itself is optimal: that is the nearest point, no QP needed.
+      YawEval& mutable_e = cache_.at(yaw);
+      mutable_e.position = {0.0, 0.0};
+      mutable_e.nearest_done = true;
+    }
+    return d;
   }
 
   const std::map<double, YawEval>& all() const { return cache_; }

@@ -137,3 +137,25 @@ TEST(PlanCommand, NoArgumentsPrintsUsage) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("usage"), std::string::npos);
 }
+
+#ifdef VACGRASP_TEST_HAS_GRASP
+TEST(PlanCommand, PlansAGraspPerObjectWithAGripper) {
+  const Result r = plan({scene_pcd(), "--gripper", std::string(VACGRASP_SOURCE_DIR) + "/config/grippers/paper_two_cup.yaml"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  int feasible = 0;
+  for (const auto& o : j["objects"]) {
+    ASSERT_TRUE(o.contains("grasp"));
+    EXPECT_TRUE(o["grasp"].contains("feasible"));
+    if (o["grasp"]["feasible"].get<bool>()) {
+      ++feasible;
+      EXPECT_EQ(o["grasp"]["cup_centers_m"].size(), 2u);
+      EXPECT_GT(o["grasp"]["vacuum_force_min_n"].get<double>(), 0.0);
+    }
+  }
+  EXPECT_GE(feasible, 1) << r.out;  // the 10 x 7 cm box top holds two 8 mm cups
+  const Result none = plan({scene_pcd(), "--no-grasp"});
+  ASSERT_EQ(none.code, 0);
+  EXPECT_FALSE(nlohmann::json::parse(none.out)["objects"][0].contains("grasp"));
+}
+#endif

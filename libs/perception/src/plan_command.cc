@@ -17,6 +17,11 @@
 #ifdef VACGRASP_PLAN_HAS_PARAMS
 #include <vacgrasp/params.hpp>
 #endif
+#ifdef VACGRASP_PLAN_HAS_GRASP
+#include <filesystem>
+#include <vacgrasp/grasp/problem_file.hpp>
+#include <vacgrasp/grasp/solver.hpp>
+#endif
 
 namespace vacgrasp::perception {
 
@@ -27,8 +32,20 @@ using nlohmann::json;
 const char* kUsage =
     "usage: vacgrasp plan CLOUD [--json] [--cell FILE] [--intrinsics fx,fy,cx,cy | --intrinsics FILE.yaml]\n"
     "                     [--depth-scale M_PER_UNIT] [--set NAME.PARAM=VALUE]... [--image OUT.png]\n"
+    "                     [--gripper FILE.yaml] [--solver lp|ipopt] [--no-grasp]\n"
     "  CLOUD: .pcd, .ply or 16-bit depth .png (needs --intrinsics; --depth-scale default 0.001)\n"
-    "  NAME:  segmenter | object_estimator (the component ids of the graph)\n";
+    "  NAME:  segmenter | object_estimator (the component ids of the graph)\n"
+    "  grasp: planned per object with --gripper (default config/grippers/paper_two_cup.yaml when present)\n";
+
+struct Grasp {
+  bool planned = false;
+  bool feasible = false;
+  std::string reason;
+  double x_m = 0, y_m = 0, yaw_rad = 0;
+  std::vector<Eigen::Vector2d> cups_scs;
+  double cup_radius_m = 0;
+  nlohmann::json json;
+};
 
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
@@ -95,7 +112,7 @@ CameraIntrinsics picture_intrinsics(const Cloud& cloud) {
   return {su(0), sv(0), su(1), sv(1)};
 }
 
-void write_picture(const std::string& path, const Cloud& cloud, const SceneEstimate& scene) {
+void write_picture(const std::string& path, const Cloud& cloud, const SceneEstimate& scene, const std::vector<Grasp>& grasps) {
   const CloudView view = cloud.view();
   if (!view.organized()) throw std::runtime_error("--image: needs an organized cloud (an image), got an unorganized one");
   const int W = static_cast<int>(cloud.width), H = static_cast<int>(cloud.height);
@@ -129,6 +146,18 @@ void write_picture(const std::string& path, const Cloud& cloud, const SceneEstim
     cv::arrowedLine(img, project(c), project(c + len * o.scs_in_ccs.rotation.col(1)), {0, 255, 0}, 2);
     cv::arrowedLine(img, project(c), project(c + len * o.scs_in_ccs.rotation.col(2)), {255, 0, 0}, 2);
     cv::putText(img, std::to_string(o.id), project(c) + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.6, colors[o.id % 6], 2);
+    if (o.id < grasps.size() && grasps[o.id].planned) {
+      const Grasp& g = grasps[o.id];
+      for (const Eigen::Vector2d& cup : g.cups_scs) {
+        std::vector<cv::Point> ring;
+        for (int k = 0; k < 24; ++k) {
+          const double a = 2 * M_PI * k / 24;
+          const Eigen::Vector3d q(cup.x() + g.cup_radius_m * std::cos(a), cup.y() + g.cup_radius_m * std::sin(a), 0.0);
+          ring.push_back(project(c + o.scs_in_ccs.rotation * q));
+        }
+        cv::polylines(img, ring, true, g.feasible ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255), 2);
+      }
+    }
   }
   if (!cv::imwrite(path, img)) throw std::runtime_error("--image " + path + ": cannot write the picture");
 }
@@ -136,7 +165,8 @@ void write_picture(const std::string& path, const Cloud& cloud, const SceneEstim
 }  // namespace
 
 int run_plan_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  std::string cloud_path, cell_path, image_path, intrinsics_text, debug_height_path;
+  std::string cloud_path, cell_path, image_path, intrinsics_text, debug_height_path, gripper_path, solver_name = "lp";
+  bool no_grasp = false;
   double depth_scale = 0.001;
   std::vector<std::string> sets;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -154,6 +184,9 @@ int run_plan_command(const std::vector<std::string>& args, std::ostream& out, st
       else if (a == "--intrinsics") intrinsics_text = value("--intrinsics");
       else if (a == "--depth-scale") depth_scale = std::stod(value("--depth-scale"));
       else if (a == "--set") sets.push_back(value("--set"));
+      else if (a == "--gripper") gripper_path = value("--gripper");
+      else if (a == "--solver") solver_name = value("--solver");
+      else if (a == "--no-grasp") no_grasp = true;
       else if (a.rfind("--", 0) == 0) throw std::runtime_error("unknown option '" + a + "'");
       else if (cloud_path.empty()) cloud_path = a;
       else throw std::runtime_error("more than one cloud given ('" + cloud_path + "', '" + a + "')");
@@ -196,6 +229,61 @@ int run_plan_command(const std::vector<std::string>& args, std::ostream& out, st
     const Cloud cloud = read_cloud_file(cloud_path, intr, depth_scale);
     const SceneEstimate scene = perceive(cloud.view(), config);
 
+    std::vector<std::string> warnings = scene.warnings;
+    std::vector<Grasp> grasps(scene.objects.size());
+#ifdef VACGRASP_PLAN_HAS_GRASP
+    if (!no_grasp) {
+      if (gripper_path.empty() && std::filesystem::exists("config/grippers/paper_two_cup.yaml"))
+        gripper_path = "config/grippers/paper_two_cup.yaml";
+      if (gripper_path.empty()) {
+        warnings.push_back("no grasp planned: no --gripper given and config/grippers/paper_two_cup.yaml not found");
+      } else {
+        const grasp::GripperConfig gripper = grasp::parse_gripper_file(gripper_path);
+        const std::unique_ptr<grasp::GraspSolver> solver = grasp::make_solver(solver_name);
+        for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+          const ObjectEstimate& o = scene.objects[i];
+          Grasp& g = grasps[i];
+          g.cup_radius_m = gripper.gripper.cup_radius_m;
+          grasp::GraspProblem problem;
+          problem.mass_kg = o.mass_kg;
+          problem.com_scs_m = {o.com_scs_m.x(), o.com_scs_m.y(), o.com_scs_m.z()};
+          for (const auto& p : o.top_surface_polygon_scs) problem.surface_polygon_m.push_back({p.x(), p.y()});
+          problem.gripper = gripper.gripper;
+          try {
+            const grasp::GraspSolution sol = solver->solve(problem);
+            g.planned = sol.pose.has_value();
+            g.feasible = sol.feasible;
+            json gj = {{"feasible", sol.feasible}, {"reason", sol.reason}, {"solver", sol.solver}, {"solve_ms", sol.solve_ms}};
+            if (sol.pose) {
+              g.x_m = sol.pose->x_m;
+              g.y_m = sol.pose->y_m;
+              g.yaw_rad = sol.pose->yaw_rad;
+              gj["pose"] = {{"x_m", g.x_m}, {"y_m", g.y_m}, {"yaw_deg", g.yaw_rad * 180.0 / M_PI}};
+              const auto cups = grasp::cup_centers(*sol.pose, gripper.gripper.cup_distance_m);
+              gj["cup_centers_m"] = json::array();
+              for (const auto& c : cups) {
+                g.cups_scs.emplace_back(c.x, c.y);
+                gj["cup_centers_m"].push_back({c.x, c.y});
+              }
+            } else {
+              gj["pose"] = nullptr;
+            }
+            gj["vacuum_force_min_n"] = sol.vacuum_force_min_n ? json(*sol.vacuum_force_min_n) : json(nullptr);
+            gj["vacuum_level"] = sol.vacuum_level ? json{{"name", sol.vacuum_level->name},
+                                                         {"pressure_bar", sol.vacuum_level->pressure_bar},
+                                                         {"force_n", sol.vacuum_level->force_n}}
+                                                  : json(nullptr);
+            g.json = gj;
+          } catch (const std::exception& e) {
+            g.json = {{"feasible", false}, {"reason", std::string("no grasp problem for this object: ") + e.what()}};
+          }
+        }
+      }
+    }
+#else
+    if (!no_grasp) warnings.push_back("no grasp planned: this build has no grasp solver (libs/grasp)");
+#endif
+
     json j;
     j["objects"] = json::array();
     json robot_objects = json::array();
@@ -216,6 +304,7 @@ int run_plan_command(const std::vector<std::string>& args, std::ostream& out, st
                               {"ocs", pose_json(o.ocs_in_ccs)},
                               {"top_surface_polygon_scs_m", poly},
                               {"quality_flags", o.quality_flags}});
+      if (!grasps[o.id].json.is_null()) j["objects"].back()["grasp"] = grasps[o.id].json;
       robot_objects.push_back({{"id", o.id},
                                {"centroid_m", vec(o.ocs_in_rcs.position)},
                                {"scs", scs_json(o.scs_in_rcs)},
@@ -233,8 +322,8 @@ int run_plan_command(const std::vector<std::string>& args, std::ostream& out, st
     }
     j["robot"] = {{"frame", "rcs"}, {"T_rcs_ccs", T}, {"objects", robot_objects}};
     j["status"] = scene.status;
-    j["warnings"] = scene.warnings;
-    if (!image_path.empty()) write_picture(image_path, cloud, scene);
+    j["warnings"] = warnings;
+    if (!image_path.empty()) write_picture(image_path, cloud, scene, grasps);
     if (!debug_height_path.empty() && scene.table_found && cloud.view().organized()) {
       cv::Mat img(static_cast<int>(cloud.height), static_cast<int>(cloud.width), CV_8UC3, cv::Scalar(0, 0, 0));
       for (std::size_t i = 0; i < cloud.view().size(); ++i) {
@@ -249,7 +338,7 @@ int run_plan_command(const std::vector<std::string>& args, std::ostream& out, st
       cv::imwrite(debug_height_path, img);
     }
     out << j.dump() << "\n";
-    for (const std::string& w : scene.warnings) err << "vacgrasp plan: warning: " << w << "\n";
+    for (const std::string& w : warnings) err << "vacgrasp plan: warning: " << w << "\n";
     return 0;
   } catch (const std::exception& e) {
     err << "vacgrasp plan: " << e.what() << "\n";

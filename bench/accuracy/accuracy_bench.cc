@@ -283,19 +283,21 @@ int main(int argc, char** argv) {
         s.mass_pct.push_back(100.0 * (best->mass_kg - t.mass_kg) / t.mass_kg);
         if (verbose) {
           // Where the top surface was found, in the estimate's SCS x (along the major axis).
-          double top_min = 1e9, top_max = -1e9;
+          double top_min = 1e9, top_max = -1e9, top_ymin = 1e9, top_ymax = -1e9;
           for (const auto& q : best->top_surface_points_scs) {
             top_min = std::min<double>(top_min, q.x());
             top_max = std::max<double>(top_max, q.x());
+            top_ymin = std::min<double>(top_ymin, q.y());
+            top_ymax = std::max<double>(top_ymax, q.y());
           }
           const Eigen::Vector3d g_err = t.T_ccs_scs.linear().transpose() * (best->g_obj_ccs - t.centroid_ccs);
           std::printf("  %-20s d=%.2f seed=%d err_scs_mm=(%+.1f %+.1f %+.1f) n=%.2f deg axis=%.1f deg mass %.3f/%.3f kg (%s) "
-                      "pts=%u dims=(%.3f %.3f %.3f)/(%.3f %.3f %.3f) top_x=[%+.3f %+.3f] n_top=%zu G_obj_err_mm=(%+.1f %+.1f %+.1f) fill=%.3f/%.3f flags=%u\n",
+                      "pts=%u dims=(%.3f %.3f %.3f)/(%.3f %.3f %.3f) top_x=[%+.3f %+.3f] top_y=[%+.3f %+.3f] n_top=%zu G_obj_err_mm=(%+.1f %+.1f %+.1f) fill=%.3f/%.3f flags=%u\n",
                       row.scene, distance, seed, err_scs.x() * 1000, err_scs.y() * 1000, err_scs.z() * 1000,
                       s.normal_deg.back(), s.axis_deg.back(), best->mass_kg, t.mass_kg,
                       vp::to_string(best->mass_source), best->point_count, best->dimensions_m.x(),
                       best->dimensions_m.y(), best->dimensions_m.z(), t.dimensions_m.x(), t.dimensions_m.y(),
-                      t.dimensions_m.z(), top_min, top_max, best->top_surface_points_scs.size(), g_err.x() * 1000,
+                      t.dimensions_m.z(), top_min, top_max, top_ymin, top_ymax, best->top_surface_points_scs.size(), g_err.x() * 1000,
                       g_err.y() * 1000, g_err.z() * 1000, best->fill_rate,
                       t.envelope_volume_m3 / t.dimensions_m.prod(), best->quality_flags);
         }

@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
     report("player core, release time - schedule", e);
   }
   const std::string yaml =
-      "dds: {domain_id: 172, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}\n"
+      "dds: {domain_id: 232, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}\n"
       "topics:\n"
       "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, durability: volatile, history: keep_all}}\n"
       "components:\n"

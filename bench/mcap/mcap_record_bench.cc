@@ -15,7 +15,7 @@
 int main(int argc, char** argv) {
   double rate = 30;
   int frames = 1800;  // 60 s at 30 Hz
-  int domain = 171;
+  int domain = 231;
   std::string dir = std::filesystem::temp_directory_path().string(), compression = "none";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];

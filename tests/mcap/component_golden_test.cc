@@ -33,11 +33,13 @@ void run_graph(const std::string& yaml, double max_s, std::uint64_t max_samples 
   rt.stop();
 }
 
+// transient_local + keep_all: a recorder that discovers a writer late still
+// gets every sample, so the counts below do not depend on discovery timing.
 std::string solver_graph(int domain, const std::string& in, const std::string& out) {
   return dds_header(domain) +
          "topics:\n"
          "  - {name: /perception/objects, type: ObjectEstimate, qos: {reliability: reliable, history: keep_all}}\n"
-         "  - {name: /grasp/command, type: GraspCommand, qos: {reliability: reliable, history: keep_all}}\n"
+         "  - {name: /grasp/command, type: GraspCommand, qos: {reliability: reliable, durability: transient_local, history: keep_all}}\n"
          "components:\n"
          "  - {id: play, plugin: player, params: {file: " + in + ", topics: [/truth/objects],"
          " remap: ['/truth/objects:=/perception/objects'], lockstep_reply_topic: /grasp/command,"
@@ -52,10 +54,10 @@ TEST(ComponentGolden, GraspSolverReplayedFromASyntheticRecordingMatchesItsGolden
   const std::string scene = dir.file("scene.mcap");
   const int frames = 3;
   // 1. Record the synthetic camera (cloud + ground-truth objects).
-  run_graph(dds_header(161) +
+  run_graph(dds_header(221) +
                 "topics:\n"
-                "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
-                "  - {name: /truth/objects, type: ObjectEstimate, qos: {reliability: reliable, history: keep_all}}\n"
+                "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, durability: transient_local, history: keep_all}}\n"
+                "  - {name: /truth/objects, type: ObjectEstimate, qos: {reliability: reliable, durability: transient_local, history: keep_all}}\n"
                 "components:\n"
                 "  - {id: cam, plugin: synthetic_sensor, params: {scene_file: " VACGRASP_SOURCE_DIR
                 "/config/scenes/demo_three_objects.yaml, max_frames: " + std::to_string(frames) + ", rate_hz: 4},"
@@ -69,8 +71,8 @@ TEST(ComponentGolden, GraspSolverReplayedFromASyntheticRecordingMatchesItsGolden
   }
   // 2. Golden run and a second run of the solver alone, in lockstep.
   const std::string golden = dir.file("golden.mcap"), again = dir.file("again.mcap");
-  run_graph(solver_graph(162, scene, golden), 60);
-  run_graph(solver_graph(163, scene, again), 60);
+  run_graph(solver_graph(222, scene, golden), 60);
+  run_graph(solver_graph(223, scene, again), 60);
   Reader reader(golden);
   ASSERT_EQ(reader.statistics()->message_count, static_cast<std::uint64_t>(frames)) << "one answer per replayed estimate";
   auto it = reader.messages();

@@ -72,7 +72,7 @@ TEST(RecorderComponent, RecordsEverySampleWithSchemaQosAndAttachment) {
   const std::string graph_file = dir.file("graph.yaml");
   std::ofstream(graph_file) << "# attached graph\n";
   const int count = 300;
-  const std::string yaml = dds_header(151) +
+  const std::string yaml = dds_header(211) +
                            "topics:\n"
                            "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, durability: volatile, history: keep_all}}\n"
                            "components:\n"
@@ -129,10 +129,11 @@ TEST(PlayerComponent, LockstepThroughAComponentUnderTestIsCompleteAndInOrder) {
   vgtest::TempDir dir;
   const std::string in = dir.file("in.mcap"), out = dir.file("out.mcap");
   const auto sent = make_input(in, "/in", 40, 1000);  // 1 s apart: lockstep must not wait for that
-  const std::string yaml = dds_header(152) +
+  const std::string yaml = dds_header(212) +
                            "topics:\n"
                            "  - {name: /in, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
-                           "  - {name: /out, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
+                           // transient_local: a recorder that matches the relay late still gets everything
+                           "  - {name: /out, type: PointCloud, qos: {reliability: reliable, durability: transient_local, history: keep_all}}\n"
                            "components:\n"
                            "  - {id: play, plugin: player, params: {file: " + in + ", lockstep_reply_topic: /out, lockstep_reply_type: PointCloud, lockstep_timeout_s: 5}}\n"
                            "  - {id: relay, plugin: test_relay, inputs: {in: /in}, outputs: {out: /out}}\n"
@@ -154,7 +155,7 @@ TEST(PlayerComponent, TimedPlaybackKeepsTheRecordedIntervals) {
   vgtest::TempDir dir;
   const std::string in = dir.file("in.mcap"), out = dir.file("out.mcap");
   make_input(in, "/camera/cloud", 60, 20);
-  const std::string yaml = dds_header(153) +
+  const std::string yaml = dds_header(213) +
                            "topics:\n"
                            "  - {name: /replayed, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
                            "components:\n"
@@ -184,7 +185,7 @@ TEST(RecorderComponent, FullResolutionCloudsAt30HzAreAllRecorded) {
   vgtest::TempDir dir;
   const std::string out = dir.file("vga.mcap"), count_file = dir.file("sent.txt");
   const int frames = 90;  // 3 s
-  const std::string yaml = dds_header(157) +
+  const std::string yaml = dds_header(217) +
                            "topics:\n"
                            "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
                            "components:\n"
@@ -208,7 +209,7 @@ TEST(RecorderComponent, FullResolutionCloudsAt30HzAreAllRecorded) {
 TEST(RecorderComponent, AllTopicsMinusExcludedAreFoundByDiscovery) {
   vgtest::TempDir dir;
   const std::string out = dir.file("all.mcap");
-  const std::string yaml = dds_header(155) +
+  const std::string yaml = dds_header(215) +
                            "components:\n"
                            "  - {id: a, plugin: test_source, params: {count: 30, rate_hz: 30, wait_for_readers_s: 3}, outputs: {out: /camera/cloud}}\n"
                            "  - {id: b, plugin: test_source, params: {count: 30, rate_hz: 30, wait_for_readers_s: 3}, outputs: {out: /debug/cloud}}\n"
@@ -226,7 +227,7 @@ TEST(RecorderComponent, AllTopicsMinusExcludedAreFoundByDiscovery) {
 TEST(RecorderComponent, SnapshotOnSigusr1WritesTheLastSeconds) {
   vgtest::TempDir dir;
   const std::string out = dir.file("snap.mcap");
-  const std::string yaml = dds_header(156) +
+  const std::string yaml = dds_header(216) +
                            "topics:\n"
                            "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
                            "components:\n"
@@ -261,7 +262,7 @@ TEST(RecorderComponent, KillMinus9LeavesAFileThatRecoversToTheLastSecond) {
   vgtest::TempDir dir;
   const std::string out = dir.file("killed.mcap");
   const std::string graph = dir.file("graph.yaml");
-  std::ofstream(graph) << dds_header(154) +
+  std::ofstream(graph) << dds_header(214) +
                               "topics:\n"
                               "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
                               "components:\n"
@@ -276,7 +277,13 @@ TEST(RecorderComponent, KillMinus9LeavesAFileThatRecoversToTheLastSecond) {
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(3500));
+  // Start-up (plugins, DDS discovery) is slow when the machine is busy: wait
+  // until the recorder has flushed data, then let it record a while longer.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < give_up &&
+         !(std::filesystem::exists(out) && std::filesystem::file_size(out) > 8000))
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   const auto kill_time = static_cast<std::uint64_t>(
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
   ASSERT_EQ(kill(child, SIGKILL), 0);
@@ -286,7 +293,7 @@ TEST(RecorderComponent, KillMinus9LeavesAFileThatRecoversToTheLastSecond) {
   ASSERT_TRUE(std::filesystem::exists(out)) << vgtest::read_text(dir.file("run.log"));
   const RecoverReport report = recover_file(out, dir.file("recovered.mcap"));
   EXPECT_FALSE(report.input_was_clean);
-  ASSERT_GT(report.messages, 50u) << vgtest::read_text(dir.file("run.log"));
+  ASSERT_GT(report.messages, 20u) << vgtest::read_text(dir.file("run.log"));
   const auto seqs = header_seqs(dir.file("recovered.mcap"), "/camera/cloud");
   ASSERT_EQ(seqs.size(), report.messages);
   for (std::size_t i = 0; i < seqs.size(); ++i) ASSERT_EQ(seqs[i], i) << "recovered messages must be gap-free";

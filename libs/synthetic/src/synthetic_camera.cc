@@ -401,8 +401,9 @@ RayHit cast(const std::vector<Primitive>& prims, const Eigen::Vector3d& o, const
 }
 
 // True when the segment start + s d, s in (0, 1), hits any primitive.
-bool shadowed(const std::vector<Primitive>& prims, const Eigen::Vector3d& start, const Eigen::Vector3d& d, int u,
-              int v, bool row_culling, bool projector_right, bool objects_only) {
+// (u, v): the image position the hit point projects to (the jittered ray's).
+bool shadowed(const std::vector<Primitive>& prims, const Eigen::Vector3d& start, const Eigen::Vector3d& d, double u,
+              double v, bool row_culling, bool projector_right, bool objects_only) {
   for (const Primitive& p : prims) {
     // Only objects rise above the table: the table and the floor can shadow the floor alone.
     if (objects_only && p.label < 0) continue;
@@ -768,7 +769,7 @@ Frame render(const Scene& scene, std::uint64_t seed, std::uint64_t frame_index) 
         const Eigen::Vector3d to_projector = projector - point;
         if (normal.dot(to_projector) <= 0.0) continue;  // surface faces away from the projector
         const Eigen::Vector3d start = point + 1e-6 * normal;
-        if (shadowed(prims, start, projector - start, u, v, projector_on_x_axis, projector.x() > 0.0,
+        if (shadowed(prims, start, projector - start, su, sv, projector_on_x_axis, projector.x() > 0.0,
                      hit.label != kLabelFloor))
           continue;
       }

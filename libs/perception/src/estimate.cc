@@ -96,6 +96,9 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
     h[i] = q.dot(Z);
   }
 
+  // Robust top level: the k-th highest point (ignores a few flying pixels).
+  double top_level = std::max(1e-4, kth_largest(h, std::max<std::size_t>(2, n / 200)));
+
   // ---- Footprint axes: min-area rectangle of the hull (default) or PCA.
   const std::vector<Vec2> hull = detail::convex_hull(xy);
   Vec2 ax_major, ax_minor;
@@ -108,7 +111,27 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
     ax_major = es.eigenvectors().col(1);
   } else {
-    ax_major = detail::min_area_rect(hull).axis_major;
+    const detail::Rect2 rect = detail::min_area_rect(hull);
+    ax_major = rect.axis_major;
+    // Long thin objects (a stick, a rolling pin): the hull's few extreme points
+    // leave the rectangle's angle a fraction of a degree loose, which over half a
+    // metre smears the end view. The top band of such an object is a line; its
+    // PCA gives the axis from hundreds of points (the walls do not enter it).
+    const double len = rect.max_major - rect.min_major, wid = rect.max_minor - rect.min_minor;
+    if (len > 1.5 * wid) {
+      std::vector<Vec2> band;
+      for (std::size_t i = 0; i < n; ++i)
+        if (h[i] >= top_level - config.top_surface_tolerance_m) band.push_back(xy[i]);
+      if (band.size() >= 20) {
+        Vec2 mean = Vec2::Zero();
+        for (const Vec2& p : band) mean += p;
+        mean /= static_cast<double>(band.size());
+        Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+        for (const Vec2& p : band) cov += (p - mean) * (p - mean).transpose();
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+        if (es.eigenvalues()(1) > 25.0 * std::max(1e-12, es.eigenvalues()(0))) ax_major = es.eigenvectors().col(1);
+      }
+    }
   }
   // Deterministic sign: OCS X points to the camera's right (CCS +x) when it can.
   Eigen::Vector3d X = (ax_major.x() * e1 + ax_major.y() * e2).normalized();
@@ -125,8 +148,6 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
     x0 = std::min(x0, oxy[i].x()); x1 = std::max(x1, oxy[i].x());
     y0 = std::min(y0, oxy[i].y()); y1 = std::max(y1, oxy[i].y());
   }
-  // Robust top level: the k-th highest point (ignores a few flying pixels).
-  const double top_level = std::max(1e-4, kth_largest(h, std::max<std::size_t>(2, n / 200)));
 
   // Raster cell: at least the point spacing of the top view, so closing fills the gaps.
   const double hull_area = std::max(1e-8, detail::polygon_area(hull));
@@ -213,13 +234,36 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
     std::vector<Vec2> sec(n);
     for (std::size_t i = 0; i < n; ++i) sec[i] = Vec2(oxy[i].y(), h[i]);
     double rms = 0;
-    if (fit_circle(sec, cyl_c, cyl_r, rms) && rms < std::max(0.0015, 0.08 * cyl_r) &&
-        std::abs(cyl_c.y() - cyl_r) < 0.25 * cyl_r + 0.003 && std::abs(2 * cyl_r - top_level) < 0.2 * top_level + 0.003 &&
-        2 * cyl_r < 1.6 * (y1 - y0) + 0.01) {
-      cylinder = true;
-      cyl_r = 0.5 * (cyl_r + 0.5 * top_level);  // resting on the table: centre at the radius, top at the diameter
-      y0 = cyl_c.x() - cyl_r;
-      y1 = cyl_c.x() + cyl_r;
+    if (fit_circle(sec, cyl_c, cyl_r, rms) && std::abs(cyl_c.y() - cyl_r) < 0.25 * cyl_r + 0.003) {
+      // Refit with the circle resting on the table (centre height = radius):
+      // Gauss-Newton on (c, r), residual |p - (c, r)| - r.
+      double c = cyl_c.x(), r = 0.5 * (cyl_r + cyl_c.y());
+      for (int it = 0; it < 15; ++it) {
+        Eigen::Matrix2d JtJ = Eigen::Matrix2d::Zero();
+        Eigen::Vector2d Jte = Eigen::Vector2d::Zero();
+        for (const Vec2& p : sec) {
+          const double dy = p.x() - c, dh = p.y() - r, d = std::max(1e-9, std::hypot(dy, dh));
+          const Eigen::Vector2d J(-dy / d, -dh / d - 1.0);
+          JtJ += J * J.transpose();
+          Jte += J * (d - r);
+        }
+        const Eigen::Vector2d step = JtJ.ldlt().solve(-Jte);
+        c += step(0);
+        r += step(1);
+        if (step.norm() < 1e-7) break;
+      }
+      double e2 = 0;
+      for (const Vec2& p : sec) e2 += std::pow(std::hypot(p.x() - c, p.y() - r) - r, 2);
+      rms = std::sqrt(e2 / static_cast<double>(sec.size()));
+      if (r > 0 && rms < std::max(0.0025, 0.1 * r) && std::abs(2 * r - top_level) < 0.2 * top_level + 0.004 &&
+          2 * r < 1.6 * (y1 - y0) + 0.01) {
+        cylinder = true;
+        cyl_c = Vec2(c, r);
+        cyl_r = r;
+        top_level = 2 * r;  // the crest of the fitted circle, not the noisiest point
+        y0 = c - r;
+        y1 = c + r;
+      }
     }
   }
 

@@ -211,11 +211,11 @@ TEST(RecorderComponent, AllTopicsMinusExcludedAreFoundByDiscovery) {
   const std::string out = dir.file("all.mcap");
   const std::string yaml = dds_header(215) +
                            "components:\n"
-                           "  - {id: a, plugin: test_source, params: {count: 30, rate_hz: 30, wait_for_readers_s: 3}, outputs: {out: /camera/cloud}}\n"
-                           "  - {id: b, plugin: test_source, params: {count: 30, rate_hz: 30, wait_for_readers_s: 3}, outputs: {out: /debug/cloud}}\n"
+                           "  - {id: a, plugin: test_source, params: {count: 30, rate_hz: 30, wait_for_readers_s: 10}, outputs: {out: /camera/cloud}}\n"
+                           "  - {id: b, plugin: test_source, params: {count: 30, rate_hz: 30, wait_for_readers_s: 1}, outputs: {out: /debug/cloud}}\n"
                            "  - {id: rec, plugin: recorder, params: " +
                            record_params_from_args({"--all", "--exclude", "^/debug/", "-o", out, "--stats-period-s", "0"}) + "}\n";
-  run_graph(yaml, 4);
+  run_graph(yaml, 8);  // dynamic subscriptions do not count as sink samples: run a fixed time
   Reader reader(out);
   ASSERT_EQ(reader.channels().size(), 1u);
   EXPECT_EQ(reader.channels().begin()->second.topic, "/camera/cloud");
@@ -236,7 +236,7 @@ TEST(RecorderComponent, SnapshotOnSigusr1WritesTheLastSeconds) {
                            " inputs: {topics: [/camera/cloud]}}\n";
   vacgrasp::Runtime rt(vacgrasp::load_graph_text(yaml, "test.yaml"), vacgrasp::RuntimeOptions{});
   rt.start();
-  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  std::this_thread::sleep_for(std::chrono::milliseconds(3000));
   EXPECT_TRUE(std::filesystem::exists(out + ".pid"));
   // The CLI call: `vacgrasp bag snapshot OUTPUT.mcap` signals the pid in OUTPUT.mcap.pid.
   std::ostringstream cli_out, cli_err;

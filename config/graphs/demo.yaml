@@ -1,6 +1,7 @@
 # The demo graph: bundled depth frames of three objects on a table
 # (config/data/demo, rendered from config/scenes/demo_three_objects.yaml)
 # -> perception -> grasp solver -> console. `make demo` runs it.
+# Swap the solver by changing one line: plugin: grasp_solver_ipopt.
 name: demo
 dds:
   domain_id: 0
@@ -11,16 +12,38 @@ topics:
   - name: /camera/cloud
     type: PointCloud
     qos: {reliability: reliable, durability: volatile, history: keep_last, depth: 2}
+  - name: /vacgrasp/objects
+    type: ObjectEstimate
+    qos: {reliability: reliable, durability: transient_local, history: keep_last, depth: 1}
+  - name: /vacgrasp/grasps
+    type: GraspCommand
+    # Commands a late joiner (robot, PLC bridge) must not miss.
+    qos: {reliability: reliable, durability: transient_local, history: keep_last, depth: 1}
 components:
   - id: camera
     plugin: file_sensor
     params:
       path: ../data/demo/frame_*.png
       intrinsics_file: ../data/demo/intrinsics.yaml
-      rate_hz: 2
+      rate_hz: 1
       loop: true
     outputs: {cloud: /camera/cloud}
+  - id: perception
+    plugin: perception
+    params:
+      object_estimator:
+        cell_file: ../cells/default.yaml
+        materials_file: ../materials.yaml
+    inputs: {cloud: /camera/cloud}
+    outputs: {objects: /vacgrasp/objects}
+  - id: grasp_solver
+    plugin: grasp_solver_lp
+    params:
+      gripper_file: ../grippers/paper_two_cup.yaml
+      pick_order: highest_first
+    inputs: {objects: /vacgrasp/objects}
+    outputs: {grasps: /vacgrasp/grasps}
   - id: console
     plugin: console_printer
     params: {format: summary}
-    inputs: {in: [/camera/cloud]}
+    inputs: {in: [/vacgrasp/objects, /vacgrasp/grasps]}

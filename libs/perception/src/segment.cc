@@ -409,10 +409,11 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
     for (std::size_t i = 0; i < obj.size(); ++i) {
       const int u = static_cast<int>(obj[i] % W), v = static_cast<int>(obj[i] / W);
       const Eigen::Vector3f& p = ws.pts[obj[i]];
-      // Baseline of two pixels where the surface continues (less noise), else one.
+      // Baseline of three pixels where the surface continues (less noise, and
+      // smooths the terraces of disparity quantisation), else fewer.
       auto near = [&](const Eigen::Vector3f* q, float k) { return q && (*q - p).squaredNorm() <= k * k * tol2; };
       auto diff = [&](int du, int dv, Eigen::Vector3f& d) {
-        for (int k = 2; k >= 1; --k) {
+        for (int k = 3; k >= 1; --k) {
           const Eigen::Vector3f* m = valid_at(u - k * du, v - k * dv);
           const Eigen::Vector3f* q = valid_at(u + k * du, v + k * dv);
           if (near(m, k) && near(q, k)) { d = *q - *m; return true; }
@@ -473,7 +474,7 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
           const Eigen::Vector3f& np = normal_at(ui - 2 * d[0], vi - 2 * d[1], i);
           const Eigen::Vector3f& nq = normal_at(ui + 3 * d[0], vi + 3 * d[1], static_cast<std::size_t>(j));
           const Eigen::Vector3f dpq = (ws.pts[obj[i]] - ws.pts[obj[j]]).normalized();
-          if (np.squaredNorm() > 0 && nq.squaredNorm() > 0 && np.dot(nq) < cos_split && (np - nq).dot(dpq) < -0.15f) {
+          if (np.squaredNorm() > 0 && nq.squaredNorm() > 0 && np.dot(nq) < cos_split && (np - nq).dot(dpq) < -0.35f) {
             crease[i] = 1;
             crease[j] = 1;
           }

@@ -211,12 +211,24 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
     // The silhouette rasters over-cover by up to a cell at their border; the
     // convex hulls below trim that (exact for convex shapes, the raster keeps
     // the concavities).
-    std::vector<Vec2> side_pts;
-    side_pts.reserve(2 * n);
+    // Per column: its lowest and highest u and its highest point, plus the
+    // feet on the table: the same hull as all points closed down, from a few.
+    std::vector<double> cu0(side.nx, 1e300), cu1(side.nx, -1e300), ch(side.nx, -1.0);
     for (std::size_t i = 0; i < n; ++i) {
       const double u = n_is_major ? oxy[i].y() : oxy[i].x();
-      side_pts.emplace_back(u, std::min(h[i], top_level));
-      side_pts.emplace_back(u, 0.0);  // closed down to the table
+      const int a = side.ix(u);
+      if (a < 0 || a >= side.nx) continue;
+      cu0[a] = std::min(cu0[a], u);
+      cu1[a] = std::max(cu1[a], u);
+      ch[a] = std::max(ch[a], std::min(h[i], top_level));
+    }
+    std::vector<Vec2> side_pts;
+    for (int a = 0; a < side.nx; ++a) {
+      if (ch[a] < 0) continue;
+      for (double u : {cu0[a], cu1[a]}) {
+        side_pts.emplace_back(u, ch[a]);
+        side_pts.emplace_back(u, 0.0);  // closed down to the table
+      }
     }
     side_hull = detail::convex_hull(side_pts);
     // Closed down to the table: every column filled from the table to its highest point.
@@ -479,7 +491,25 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
   for (const auto& p : top_pts) est.top_surface_points_scs.push_back((Rs.transpose() * (p.cast<double>() - origin)).cast<float>());
 
   // ---- Filling rate (eq. 3): K_T uniform samples of the MVOBB.
-  std::vector<Vec2> top_hull = detail::convex_hull(oxy);
+  // The hull of the object-aligned points is the table-frame hull, rotated.
+  std::vector<Vec2> top_hull;
+  top_hull.reserve(hull.size());
+  for (const Vec2& p : hull) top_hull.emplace_back(p.dot(ax_major), p.dot(ax_minor));
+  if (detail::polygon_area(top_hull) < 0) std::reverse(top_hull.begin(), top_hull.end());
+  // Cells whose 8 neighbours are all on: inside both the raster and the hull.
+  auto core_of = [](const Raster& r) {
+    std::vector<unsigned char> core(r.on.size(), 0);
+    for (int b = 1; b + 1 < r.ny; ++b)
+      for (int a = 1; a + 1 < r.nx; ++a) {
+        bool all = true;
+        for (int db = -1; db <= 1 && all; ++db)
+          for (int da = -1; da <= 1; ++da)
+            if (!r.at(a + da, b + db)) { all = false; break; }
+        core[static_cast<std::size_t>(b) * r.nx + a] = all;
+      }
+    return core;
+  };
+  const std::vector<unsigned char> top_core = core_of(top), side_core = core_of(side);
   std::mt19937 rng(config.fill_seed);
   std::uniform_real_distribution<double> ux(x0, x1), uy(y0, y1), uz(0.0, top_level);
   int matched = 0;
@@ -493,9 +523,14 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
       ++matched;
       continue;
     }
-    if (!top.test(sx_, sy_) || !detail::in_convex(top_hull, Vec2(sx_, sy_))) continue;
+    // Raster first (one lookup); the hull test only near the raster's border.
+    const int ta = top.ix(sx_), tb = top.iy(sy_);
+    if (!top.inside(ta, tb) || !top.at(ta, tb)) continue;
+    if (!top_core[static_cast<std::size_t>(tb) * top.nx + ta] && !detail::in_convex(top_hull, Vec2(sx_, sy_))) continue;
     const Vec2 side_p(n_is_major ? sy_ : sx_, sz_);
-    if (!side.test(side_p.x(), side_p.y()) || !detail::in_convex(side_hull, side_p)) continue;
+    const int sa = side.ix(side_p.x()), sb = side.iy(side_p.y());
+    if (!side.inside(sa, sb) || !side.at(sa, sb)) continue;
+    if (!side_core[static_cast<std::size_t>(sb) * side.nx + sa] && !detail::in_convex(side_hull, side_p)) continue;
     ++matched;
   }
   est.fill_rate = K > 0 ? static_cast<double>(matched) / K : 0.0;

@@ -187,7 +187,11 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
   const std::size_t kMaxSample = 2000;
   std::vector<std::uint32_t> sample = valid_idx;
   if (sample.size() > kMaxSample) {
-    std::shuffle(sample.begin(), sample.end(), rng);
+    // Partial Fisher-Yates: only the first kMaxSample places are drawn.
+    for (std::size_t i = 0; i < kMaxSample; ++i) {
+      std::uniform_int_distribution<std::size_t> pick_rest(i, sample.size() - 1);
+      std::swap(sample[i], sample[pick_rest(rng)]);
+    }
     sample.resize(kMaxSample);
   }
   const double scale = sample.empty() ? 0.0 : static_cast<double>(valid_idx.size()) / sample.size();
@@ -702,7 +706,6 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
             seg.clusters[lab].indices.push_back(static_cast<std::uint32_t>(src));
           }
       }
-    for (auto& c : seg.clusters) std::sort(c.indices.begin(), c.indices.end());
   } else {
     for (std::size_t i = 0; i < ws.voxel_of_input.size(); ++i) {
       const std::int32_t vox = ws.voxel_of_input[i];

@@ -159,3 +159,19 @@ TEST(PlanCommand, PlansAGraspPerObjectWithAGripper) {
   EXPECT_FALSE(nlohmann::json::parse(none.out)["objects"][0].contains("grasp"));
 }
 #endif
+
+TEST(PlanCommand, ReadsAnAsciiPly) {
+  const vp::Cloud c = vg_test::render(vg_test::three_object_scene(0.0015));
+  const std::string path = testing::TempDir() + "scene.ply";
+  {
+    std::ofstream f(path);
+    std::size_t valid = 0;
+    for (std::size_t i = 0; i < c.view().size(); ++i) valid += std::isfinite(c.xyz[3 * i + 2]) ? 1 : 0;
+    f << "ply\nformat ascii 1.0\nelement vertex " << valid << "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+    for (std::size_t i = 0; i < c.view().size(); ++i)
+      if (std::isfinite(c.xyz[3 * i + 2])) f << c.xyz[3 * i] << " " << c.xyz[3 * i + 1] << " " << c.xyz[3 * i + 2] << "\n";
+  }
+  const Result r = plan({path, "--no-grasp"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["objects"].size(), 3u);  // unorganized: the voxel path
+}

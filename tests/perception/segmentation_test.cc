@@ -218,3 +218,31 @@ TEST(Segmentation, BadConfigurationNamesTheField) {
     EXPECT_NE(std::string(e.what()).find("-1"), std::string::npos) << e.what();
   }
 }
+
+TEST(Segmentation, TenMillionPixelOrganizedCloudIsStridedAndQuick) {
+  // 4000 x 2500 organized: a table 1 m below a camera looking straight down, a 10 cm cube on it.
+  vp::Cloud cloud;
+  cloud.width = 4000;
+  cloud.height = 2500;
+  cloud.xyz.resize(3ull * cloud.width * cloud.height);
+  const double f = 3000.0;
+  for (std::uint32_t v = 0; v < cloud.height; ++v)
+    for (std::uint32_t u = 0; u < cloud.width; ++u) {
+      const double rx = (u - 2000.0) / f, ry = (v - 1250.0) / f;
+      double z = 1.0;
+      if (std::abs(rx * 0.9) < 0.05 && std::abs(ry * 0.9) < 0.05) z = 0.9;  // the cube's top
+      const std::size_t i = 3ull * (static_cast<std::size_t>(v) * cloud.width + u);
+      cloud.xyz[i] = static_cast<float>(rx * z);
+      cloud.xyz[i + 1] = static_cast<float>(ry * z);
+      cloud.xyz[i + 2] = static_cast<float>(z);
+    }
+  vp::PerceptionConfig cfg;
+  cfg.segmenter.up_direction_ccs = {0, 0, -1};
+  const auto t0 = std::chrono::steady_clock::now();
+  const vp::SceneEstimate s = vp::perceive(cloud.view(), cfg);
+  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(sec, 5.0);
+  ASSERT_TRUE(s.table_found) << s.status;
+  ASSERT_EQ(s.objects.size(), 1u);
+  EXPECT_NEAR(s.objects[0].dimensions_m.z(), 0.1, 0.01);
+}

@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 
+#include <vacgrasp/grasp/geometry.hpp>
+
 namespace vacgrasp::grasp_component {
 
 namespace {
@@ -157,9 +159,16 @@ vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerCo
       grasp::SolveOptions options;
       options.yaw_samples = c.yaw_samples;
       const auto& points = o.top_surface_points_scs();
+      grasp::SealCheckParams seal = c.seal;
+      // The band, gap and flatness limits follow the density and the noise of
+      // what perception measured: the check must not see holes the sensor cannot resolve.
+      const grasp::SurfaceSampling sampling =
+          grasp::estimate_sampling(points, grasp::polygon_area(problem.surface_polygon_m));
+      seal.point_spacing_m = sampling.point_spacing_m;
+      seal.noise_sigma_m = sampling.noise_sigma_m;
       if (c.seal_check && !points.empty()) {
-        options.pose_filter = [&points, &c](const grasp::SurfacePose& pose) {
-          return grasp::seal_reason(points, pose, c.gripper.gripper, c.seal);
+        options.pose_filter = [&points, &c, seal](const grasp::SurfacePose& pose) {
+          return grasp::seal_reason(points, pose, c.gripper.gripper, seal);
         };
       }
       s = solver.solve(problem, options);

@@ -51,7 +51,8 @@ TEST(SealCheck, StepUnderTheLipIsNotFlat) {
   const SealCheckResult r = check_seal(pts, {0.0, 0.0}, 0.01);
   EXPECT_FALSE(r.ok);
   EXPECT_GT(r.max_deviation_m, 0.0015);
-  EXPECT_NE(r.reason.find("not flat"), std::string::npos) << r.reason;
+  // A plane fitted across the step is either rough or tilted: both say "no seal".
+  EXPECT_TRUE(r.reason.find("not flat") != std::string::npos || r.reason.find("tilted") != std::string::npos) << r.reason;
 }
 
 TEST(SealCheck, TightCurvatureIsNotFlatButAGentleOneSeals) {
@@ -86,6 +87,71 @@ TEST(SealCheck, PoseReasonNamesTheCup) {
   const std::string why = seal_reason(pts, {0.02, 0.0, 0.0}, g);  // cup 2 at x = 0.05: on the edge
   EXPECT_NE(why.find("cup 2 at (0.05, 0) m"), std::string::npos) << why;
   EXPECT_EQ(why.find("cup 1"), std::string::npos) << why;
+}
+
+}  // namespace
+}  // namespace vacgrasp::grasp
+
+namespace vacgrasp::grasp {
+namespace {
+
+// A 20 x 20 cm top seen obliquely: 3 mm between points along x, 9 mm along y,
+// with Gaussian depth noise, optionally a round hole or a step.
+std::vector<float> oblique_surface(double noise_m, double hole_radius_m, double step_m, unsigned seed) {
+  std::vector<float> xyz;
+  std::uint64_t state = seed * 6364136223846793005ull + 1442695040888963407ull;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return ((state >> 11) + 0.5) / 9007199254740992.0;
+  };
+  for (double y = -0.1; y <= 0.1; y += 0.009) {
+    for (double x = -0.1; x <= 0.1; x += 0.003) {
+      if (std::hypot(x - 0.02, y) < hole_radius_m) continue;
+      const double gauss = std::sqrt(-2 * std::log(uniform())) * std::cos(2 * M_PI * uniform());
+      const double z = noise_m * gauss + (x > 0.02 ? step_m : 0.0);
+      xyz.insert(xyz.end(), {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)});
+    }
+  }
+  return xyz;
+}
+
+SealCheckParams adapted(const std::vector<float>& xyz) {
+  SealCheckParams p;
+  const SurfaceSampling s = estimate_sampling(xyz, 0.2 * 0.2);
+  p.point_spacing_m = s.point_spacing_m;
+  p.noise_sigma_m = s.noise_sigma_m;
+  return p;
+}
+
+TEST(SealCheckSampling, EstimatesTheCoarseSpacingAndTheNoiseOfAnObliqueView) {
+  const auto xyz = oblique_surface(0.0015, 0, 0, 1);
+  const SurfaceSampling s = estimate_sampling(xyz, 0.2 * 0.2);
+  EXPECT_NEAR(s.point_spacing_m, 0.009, 0.0015);
+  EXPECT_NEAR(s.noise_sigma_m, 0.0015, 0.0002);
+}
+
+TEST(SealCheckSampling, SparseNoisyFlatSurfaceSealsOnceTheCheckKnowsItsSampling) {
+  const auto xyz = oblique_surface(0.0015, 0, 0, 2);
+  // Judged as if it were dense and noise-free, a flat top looks like holes and steps...
+  EXPECT_FALSE(check_seal(xyz, {0.02, 0.0}, 0.008).ok);
+  // ...with its measured sampling it seals.
+  const SealCheckResult r = check_seal(xyz, {0.02, 0.0}, 0.008, adapted(xyz));
+  EXPECT_TRUE(r.ok) << r.reason;
+}
+
+TEST(SealCheckSampling, AHoleWiderThanTheSamplingStillLeaks) {
+  const auto xyz = oblique_surface(0.0015, 0.012, 0, 3);
+  const SealCheckResult r = check_seal(xyz, {0.02, 0.0}, 0.008, adapted(xyz));
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(r.reason.find("no measured surface under the lip") != std::string::npos || r.reason.find("gap") != std::string::npos) << r.reason;
+}
+
+TEST(SealCheckSampling, AStepFarAboveTheNoiseIsStillAnEdge) {
+  const auto xyz = oblique_surface(0.001, 0, 0.008, 4);
+  const SealCheckResult r = check_seal(xyz, {0.02, 0.0}, 0.008, adapted(xyz));
+  EXPECT_FALSE(r.ok);
+  // A plane fitted across the step is either rough or tilted: both say "no seal".
+  EXPECT_TRUE(r.reason.find("not flat") != std::string::npos || r.reason.find("tilted") != std::string::npos) << r.reason;
 }
 
 }  // namespace

@@ -2,16 +2,50 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "format.hpp"
 
 namespace vacgrasp::grasp {
 
+SurfaceSampling estimate_sampling(const std::vector<float>& xyz, double area_m2) {
+  SurfaceSampling out;
+  const std::size_t n = xyz.size() / 3;
+  if (n < 2) return out;
+  double sum_z2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) sum_z2 += static_cast<double>(xyz[3 * i + 2]) * xyz[3 * i + 2];
+  out.noise_sigma_m = std::sqrt(sum_z2 / static_cast<double>(n));
+  // Median nearest-neighbour distance of up to 64 evenly chosen points.
+  const std::size_t samples = std::min<std::size_t>(64, n);
+  std::vector<double> nearest;
+  for (std::size_t k = 0; k < samples; ++k) {
+    const std::size_t i = k * n / samples;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const double d = std::hypot(xyz[3 * i] - xyz[3 * j], xyz[3 * i + 1] - xyz[3 * j + 1]);
+      if (d > 0) best = std::min(best, d);
+    }
+    if (std::isfinite(best)) nearest.push_back(best);
+  }
+  if (nearest.empty()) return out;
+  std::nth_element(nearest.begin(), nearest.begin() + nearest.size() / 2, nearest.end());
+  const double nn = nearest[nearest.size() / 2];
+  // Area per point divided by the fine spacing gives the coarse one.
+  const double coarse = area_m2 > 0 ? area_m2 / (static_cast<double>(n) * nn) : nn;
+  out.point_spacing_m = std::max(nn, coarse);
+  return out;
+}
+
 SealCheckResult check_seal(const std::vector<float>& xyz, Vec2 centre, double radius, const SealCheckParams& prm) {
   SealCheckResult out;
   std::vector<double> xs, ys, zs, angles;
-  const double inner = std::max(0.0, radius - 0.5 * prm.ring_band_m), outer = radius + 0.5 * prm.ring_band_m;
+  const double band = std::max(prm.ring_band_m, prm.point_spacing_m);
+  const double max_gap_deg =
+      std::max(prm.max_gap_deg, 2.0 * prm.point_spacing_m / std::max(radius, 1e-6) * 180.0 / M_PI);
+  const double flatness_limit_m = std::max(prm.flatness_tolerance_m, 2.0 * prm.noise_sigma_m);
+  const double inner = std::max(0.0, radius - 0.5 * band), outer = radius + 0.5 * band;
   for (std::size_t i = 0; i + 2 < xyz.size(); i += 3) {
     const double dx = xyz[i] - centre.x, dy = xyz[i + 1] - centre.y;
     const double rr = std::hypot(dx, dy);
@@ -32,9 +66,9 @@ SealCheckResult check_seal(const std::vector<float>& xyz, Vec2 centre, double ra
   std::sort(angles.begin(), angles.end());
   out.largest_gap_deg = angles.front() + 360.0 - angles.back();
   for (std::size_t i = 1; i < angles.size(); ++i) out.largest_gap_deg = std::max(out.largest_gap_deg, angles[i] - angles[i - 1]);
-  if (out.largest_gap_deg > prm.max_gap_deg) {
+  if (out.largest_gap_deg > max_gap_deg) {
     why << "the lip ring has a gap: no measured point over " << fmt(out.largest_gap_deg) << " deg of it (limit "
-        << fmt(prm.max_gap_deg) << " deg): an edge or a hole under the lip";
+        << fmt(max_gap_deg) << " deg): an edge or a hole under the lip";
     out.reason = why.str();
     return out;
   }
@@ -54,15 +88,20 @@ SealCheckResult check_seal(const std::vector<float>& xyz, Vec2 centre, double ra
     a = (sxz * syy - syz * sxy) / det;
     b = (syz * sxx - sxz * sxy) / det;
   }
+  std::vector<double> deviation;
   for (std::size_t i = 0; i < xs.size(); ++i) {
     const double fit = mz + a * (xs[i] - mx) + b * (ys[i] - my);
     // distance to the plane, not the vertical residual
-    out.max_deviation_m = std::max(out.max_deviation_m, std::abs(zs[i] - fit) / std::sqrt(1 + a * a + b * b));
+    deviation.push_back(std::abs(zs[i] - fit) / std::sqrt(1 + a * a + b * b));
   }
+  // The 90th percentile: one noisy pixel is not an edge.
+  const std::size_t p90 = std::min(deviation.size() - 1, (deviation.size() * 9) / 10);
+  std::nth_element(deviation.begin(), deviation.begin() + static_cast<std::ptrdiff_t>(p90), deviation.end());
+  out.max_deviation_m = deviation[p90];
   out.tilt_deg = std::atan(std::hypot(a, b)) * 180.0 / M_PI;
-  if (out.max_deviation_m > prm.flatness_tolerance_m) {
-    why << "the surface under the lip is not flat: a lip point is " << fmt(out.max_deviation_m)
-        << " m off the lip plane (tolerance " << fmt(prm.flatness_tolerance_m)
+  if (out.max_deviation_m > flatness_limit_m) {
+    why << "the surface under the lip is not flat: 10% of the lip points are more than " << fmt(out.max_deviation_m)
+        << " m off the lip plane (limit " << fmt(flatness_limit_m)
         << " m): an edge, a step or a curvature too tight for the lip";
     out.reason = why.str();
     return out;

@@ -19,7 +19,27 @@ struct SealCheckParams {
   // wider is a gap (an edge or a hole under the lip). 45 deg tolerates the
   // spacing of a 3-5 mm voxel grid on a 16 mm cup.
   double max_gap_deg = 45.0;
+  // Typical spacing of the measured points (perception sub-samples its
+  // clouds, ~5 mm by default). 0 = as dense as the band needs. A sparse cloud
+  // widens the band to 2 spacings and the gap limit to 2.5 spacings of arc,
+  // so a good surface is not mistaken for a hole; a real hole or edge is still
+  // wider than that.
+  double point_spacing_m = 0.0;
+  // Depth noise of the surface points (RMS distance from the surface plane).
+  // A depth camera at 1 m has 1-2 mm of it, more than a lip notices, so the
+  // flatness limit is at least 2 sigma and applies to the 90th percentile of
+  // the lip points' distances, not to the single worst (noisiest) point.
+  double noise_sigma_m = 0.0;
 };
+
+// How densely and how noisily a surface was measured: the coarser of the
+// nearest-neighbour spacing and the spacing the area implies (an oblique view
+// samples one direction more coarsely), and the RMS of the points' SCS z.
+struct SurfaceSampling {
+  double point_spacing_m = 0.0;
+  double noise_sigma_m = 0.0;
+};
+SurfaceSampling estimate_sampling(const std::vector<float>& xyz_scs, double surface_area_m2);
 
 struct SealCheckResult {
   bool ok = false;

@@ -16,7 +16,8 @@
 //                      write them on trigger (VacuumStatus fault, SIGUSR1)
 //   snapshot_max_mb    memory cap of the snapshot buffer (default 1024)
 //   snapshot_on_fault  trigger on a VacuumStatus fault (default true)
-//   attachments        files stored as attachments (graph YAML, cell config)
+//   attachments        files stored as attachments (the cell config, ...)
+//   attach_graph       store the graph this recorder runs in as graph.yaml (default true)
 //   stats_period_s     log per-topic counts this often (default 5; 0: only at the end)
 //   discovery_period_s look for new topics this often (default 0.5)
 //   pid_file           write the process id here, for `bag snapshot` (default: output + ".pid" in snapshot mode)
@@ -108,6 +109,9 @@ class Recorder : public vacgrasp::Component {
     });
     for (const auto& [path, data] : attachments)
       core_->add_attachment(std::filesystem::path(path).filename().string(), media_type_of(path), data);
+    if (p.get_bool("attach_graph", true) && !ctx.graph_yaml().empty()) {
+      core_->add_attachment("graph.yaml", "application/yaml", ctx.graph_yaml());
+    }
     if (!bound_.empty()) {
       ctx.raw_input("topics", [this](const vacgrasp::RawSample& s) { record(s); });
       for (const auto& t : bound_) {

@@ -284,6 +284,7 @@ class ContextImpl : public Context {
       : rt_(rt), config_(config), params_(config.params), logger_(sink, config.id), executor_(config.id, logger_) {}
 
   const std::string& name() const override { return config_.id; }
+  const std::string& graph_yaml() const override { return rt_.graph.yaml_text; }
   Params& params() override { return params_; }
   Logger& log() override { return logger_; }
 

@@ -40,6 +40,7 @@ std::vector<std::string> split_commas(const std::string& s) {
 struct Common {
   std::string dds = "{domain_id: 0}";
   std::string topics_yaml;  // the `topics:` of a --graph, for QoS and types
+  std::string graph_path;   // --graph, stored with a recording
   std::optional<int> domain;
   bool loopback = false;
   double duration_s = 0;
@@ -56,7 +57,8 @@ bool common_option(const std::vector<std::string>& args, std::size_t& i, Common&
   else if (a == "--loopback") c.loopback = true;
   else if (a == "--duration") c.duration_s = std::stod(value());
   else if (a == "--graph") {
-    const Graph g = load_graph_file(value());
+    c.graph_path = value();
+    const Graph g = load_graph_file(c.graph_path);
     c.domain = c.domain ? c.domain : std::optional<int>(g.transport.domain_id);
     std::ostringstream t;
     for (const auto& topic : g.topics) {
@@ -141,6 +143,7 @@ int record_command(const std::vector<std::string>& args, std::ostream& out, std:
       return 2;
     } else topics.push_back(a);
   }
+  if (!c.graph_path.empty()) attachments.push_back(c.graph_path);  // the deployment the recording came from
   if (output.empty() || (topics.empty() && !all)) {
     err << "vacgrasp record: give -o FILE.mcap and topics (or --all)\n" << kRecordUsage;
     return 2;

@@ -3,6 +3,8 @@
 // player -> component under test -> recorder in lockstep and timed modes.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -69,8 +71,8 @@ std::vector<std::uint64_t> header_seqs(const std::string& path, const std::strin
 TEST(RecorderComponent, RecordsEverySampleWithSchemaQosAndAttachment) {
   vgtest::TempDir dir;
   const std::string out = dir.file("rec.mcap");
-  const std::string graph_file = dir.file("graph.yaml");
-  std::ofstream(graph_file) << "# attached graph\n";
+  const std::string graph_file = dir.file("cell.yaml");
+  std::ofstream(graph_file) << "# attached cell config\n";
   const int count = 300;
   const std::string yaml = dds_header(211) +
                            "topics:\n"
@@ -90,8 +92,11 @@ TEST(RecorderComponent, RecordsEverySampleWithSchemaQosAndAttachment) {
   EXPECT_EQ(c.metadata.at("qos.history"), "keep_all");
   EXPECT_EQ(reader.schema_of(c)->name, "vg::PointCloud");
   EXPECT_EQ(reader.schema_of(c)->data, vacgrasp::message_schema_idl("vg::PointCloud"));
-  ASSERT_EQ(reader.attachment_indexes().size(), 1u);
-  EXPECT_EQ(reader.attachment_indexes()[0].name, "graph.yaml");
+  // The listed file, and the graph the recorder ran in (attach_graph, default on).
+  ASSERT_EQ(reader.attachment_indexes().size(), 2u);
+  std::set<std::string> names;
+  for (const auto& a : reader.attachment_indexes()) names.insert(a.name);
+  EXPECT_EQ(names, (std::set<std::string>{"cell.yaml", "graph.yaml"}));
   const auto seqs = header_seqs(out, "/camera/cloud");
   ASSERT_EQ(seqs.size(), static_cast<std::size_t>(count)) << "every published sample must be recorded";
   for (int i = 0; i < count; ++i) EXPECT_EQ(seqs[i], static_cast<std::uint64_t>(i));

@@ -97,6 +97,9 @@ class Context {
   virtual ~Context() = default;
 
   virtual const std::string& name() const = 0;  // the node id in the graph
+  // The text of the graph file this component was configured from (a
+  // recorder stores it with the recording).
+  virtual const std::string& graph_yaml() const = 0;
   virtual Params& params() = 0;
   virtual Logger& log() = 0;
 

@@ -333,7 +333,9 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
   }
   for (int b = 0; b < top.ny; ++b)
     for (int a = 0; a < top.nx; ++a) {
-      if (mom[static_cast<std::size_t>(b) * top.nx + a].n == 0) continue;
+      // Every silhouette cell, with or without its own points: an exact sensor
+      // samples a plane in rows that can leave whole rows of cells empty.
+      if (!top.at(a, b)) continue;
       Moments s;
       for (int db = -w; db <= w; ++db)
         for (int da = -w; da <= w; ++da) {

@@ -6,7 +6,14 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 mapfile -t wanted < <(grep -vE '^\s*(#|$)' "$here/apt-packages.txt")
 missing=()
-for pkg in "${wanted[@]}"; do
+for entry in "${wanted[@]}"; do
+  # "package:command" is satisfied when the command exists (npm ships inside
+  # some nodejs builds, which then conflict with Debian's npm package).
+  pkg=${entry%%:*}
+  cmd=${entry#*:}
+  if [[ "$entry" == *:* ]] && command -v "$cmd" > /dev/null 2>&1; then
+    continue
+  fi
   if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$pkg")
   fi

@@ -12,7 +12,8 @@ namespace {
 
 std::string source_graph(int domain, int count) {
   return dds_header(domain) +
-         "topics:\n  - {name: /nums, type: PointCloud, qos: {reliability: reliable, depth: 50}}\n"
+         // transient_local: a recorder that discovers the writer late still gets every sample.
+         "topics:\n  - {name: /nums, type: PointCloud, qos: {reliability: reliable, durability: transient_local, depth: 50}}\n"
          "components:\n"
          "  - {id: src, plugin: test_source, params: {count: " + std::to_string(count) +
          ", rate_hz: 20}, outputs: {out: /nums}}\n";
@@ -21,28 +22,28 @@ std::string source_graph(int domain, int count) {
 TEST(RecordPlayCli, RecordsALiveTopicAndPlaysItBackToAnotherGraph) {
   TempDir dir("record_play_cli");
   const std::string bag = dir.file("nums.mcap");
-  const std::string rec_domain = " --domain 151 --loopback";
-  BackgroundProcess recorder(vacgrasp_exe() + " record /nums -o " + bag + " --duration 8" + rec_domain,
+  const std::string src_graph = dir.write("src.yaml", source_graph(151, 20));
+  // --graph: the recorder takes the domain and the topics' QoS from the graph it records.
+  BackgroundProcess recorder(vacgrasp_exe() + " record /nums -o " + bag + " --duration 8 --loopback --graph " + src_graph,
                              dir.file("record.log"));
-  BackgroundProcess source(vacgrasp_exe() + " run " + dir.write("src.yaml", source_graph(151, 20)) + " --duration 6",
-                           dir.file("source.log"));
+  BackgroundProcess source(vacgrasp_exe() + " run " + src_graph + " --duration 6", dir.file("source.log"));
   EXPECT_EQ(source.wait(20), 0) << source.output();
   EXPECT_EQ(recorder.wait(20), 0) << recorder.output();
   const auto info = run_process(vacgrasp_exe() + " bag info " + bag);
   EXPECT_EQ(info.exit_code, 0) << info.output;
   EXPECT_NE(info.output.find("/nums"), std::string::npos) << info.output;
   EXPECT_NE(info.output.find("vg::PointCloud"), std::string::npos) << info.output;
-  EXPECT_NE(info.output.find("20"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("graph.yaml"), std::string::npos) << "the recorded graph is attached: " << info.output;
 
   // Play it into a consumer graph on another domain; the sink logs each seq.
   const std::string sink_graph = dir.write(
       "sink.yaml", dds_header(152) +
-                       "topics:\n  - {name: /nums, type: PointCloud, qos: {reliability: reliable, depth: 50}}\n"
+                       "topics:\n  - {name: /nums, type: PointCloud, qos: {reliability: reliable, durability: transient_local, depth: 50}}\n"
                        "components:\n  - {id: sink, plugin: test_sink, params: {output_file: " + dir.file("seq") +
                        "}, inputs: {in: /nums}}\n");
   BackgroundProcess consumer(vacgrasp_exe() + " run " + sink_graph + " --max-samples 20 --duration 30",
                              dir.file("consumer.log"));
-  const auto play = run_process(vacgrasp_exe() + " play " + bag + " --rate 4 --domain 152 --loopback");
+  const auto play = run_process(vacgrasp_exe() + " play " + bag + " --rate 4 --loopback --graph " + sink_graph);
   EXPECT_EQ(play.exit_code, 0) << play.output;
   EXPECT_EQ(consumer.wait(30), 0) << consumer.output();
   const auto seqs = read_lines(dir.file("seq"));

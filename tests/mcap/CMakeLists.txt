@@ -50,14 +50,15 @@ add_test(NAME McapFilesReadByReferenceTypeScriptReader
           $<TARGET_FILE:vacgrasp_mcap_js_fixture> ${CMAKE_CURRENT_SOURCE_DIR}/js ${CMAKE_CURRENT_BINARY_DIR}/js)
 set_tests_properties(McapFilesReadByReferenceTypeScriptReader PROPERTIES TIMEOUT 240)
 
-# Component-wise golden test: synthetic camera -> recording -> player -> grasp solver -> recorder -> bag diff.
-if(TARGET vacgrasp_runtime AND TARGET vacgrasp_plugin_grasp_solver_lp AND TARGET vacgrasp_plugin_synthetic_sensor)
+# Component-wise golden tests: synthetic camera -> recording -> player -> perception or grasp solver -> recorder -> bag diff.
+if(TARGET vacgrasp_runtime AND TARGET vacgrasp_plugin_grasp_solver_lp AND TARGET vacgrasp_plugin_synthetic_sensor
+   AND TARGET vacgrasp_plugin_perception)
   add_executable(vacgrasp_mcap_component_tests component_golden_test.cc)
   target_link_libraries(vacgrasp_mcap_component_tests PRIVATE vacgrasp_mcap vacgrasp_runtime GTest::gtest_main)
   target_compile_definitions(vacgrasp_mcap_component_tests PRIVATE
     VACGRASP_IDL_DIR="${CMAKE_SOURCE_DIR}/idl" VACGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   target_compile_options(vacgrasp_mcap_component_tests PRIVATE ${VACGRASP_WARNINGS})
   add_dependencies(vacgrasp_mcap_component_tests vacgrasp_plugin_recorder vacgrasp_plugin_player
-    vacgrasp_plugin_grasp_solver_lp vacgrasp_plugin_synthetic_sensor)
+    vacgrasp_plugin_grasp_solver_lp vacgrasp_plugin_synthetic_sensor vacgrasp_plugin_perception)
   gtest_discover_tests(vacgrasp_mcap_component_tests PROPERTIES TIMEOUT 180 DISCOVERY_TIMEOUT 30)
 endif()

@@ -95,4 +95,60 @@ TEST(ComponentGolden, GraspSolverReplayedFromASyntheticRecordingMatchesItsGolden
   EXPECT_NE(out2.str().find("solve_ms"), std::string::npos) << out2.str();
 }
 
+// The same for perception: recorded synthetic clouds replayed in lockstep into
+// the perception component, its ObjectEstimates recorded and diffed.
+std::string perception_graph(int domain, const std::string& in, const std::string& out) {
+  return dds_header(domain) +
+         "topics:\n"
+         "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
+         "  - {name: /perception/objects, type: ObjectEstimate, qos: {reliability: reliable, durability: transient_local, history: keep_all}}\n"
+         "components:\n"
+         "  - {id: play, plugin: player, params: {file: " + in + ", topics: [/camera/cloud],"
+         " lockstep_reply_topic: /perception/objects, lockstep_reply_type: ObjectEstimate, lockstep_timeout_s: 20}}\n"
+         "  - {id: perception, plugin: perception, params: {object_estimator: {cell_file: " VACGRASP_SOURCE_DIR
+         "/config/cells/default.yaml}}, inputs: {cloud: /camera/cloud}, outputs: {objects: /perception/objects}}\n"
+         "  - {id: rec, plugin: recorder, params: {output: " + out + ", stats_period_s: 0}, inputs: {topics: [/perception/objects]}}\n";
+}
+
+TEST(ComponentGolden, PerceptionReplayedFromASyntheticRecordingMatchesItsGoldenRun) {
+  vgtest::TempDir dir;
+  const std::string scene = dir.file("scene.mcap");
+  const int frames = 3;
+  run_graph(dds_header(224) +
+                "topics:\n"
+                "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, durability: transient_local, history: keep_all}}\n"
+                "components:\n"
+                "  - {id: cam, plugin: synthetic_sensor, params: {scene_file: " VACGRASP_SOURCE_DIR
+                "/config/scenes/demo_three_objects.yaml, max_frames: " + std::to_string(frames) + ", rate_hz: 4},"
+                " outputs: {cloud: /camera/cloud}}\n"
+                "  - {id: rec, plugin: recorder, params: {output: " + scene + ", stats_period_s: 0},"
+                " inputs: {topics: [/camera/cloud]}}\n",
+            60, frames);
+  {
+    Reader reader(scene);
+    ASSERT_EQ(reader.statistics()->message_count, static_cast<std::uint64_t>(frames));
+  }
+  const std::string golden = dir.file("golden.mcap"), again = dir.file("again.mcap");
+  run_graph(perception_graph(225, scene, golden), 60);
+  run_graph(perception_graph(226, scene, again), 60);
+  Reader reader(golden);
+  ASSERT_EQ(reader.statistics()->message_count, static_cast<std::uint64_t>(frames)) << "one estimate per replayed cloud";
+  auto it = reader.messages();
+  Message m;
+  while (it.next(m)) {
+    vg::ObjectEstimate estimate;
+    vacgrasp::deserialize_message(m.data, estimate);
+    EXPECT_TRUE(estimate.table_found()) << estimate.status();
+    EXPECT_EQ(estimate.objects().size(), 3u) << "the demo scene has three objects";
+  }
+  std::ostringstream out, err;
+  const int rc = run_bag_command(
+      {"diff", golden, again, "--tolerance", "1e-9", "--ignore", "header.stamp,header.source_stamp,perception_ms"}, out,
+      err);
+  EXPECT_EQ(rc, 0) << out.str() << err.str();
+  EXPECT_NE(out.str().find("/perception/objects (vg::ObjectEstimate): 3 vs 3 messages, 0 differ -> same"),
+            std::string::npos)
+      << out.str();
+}
+
 }  // namespace

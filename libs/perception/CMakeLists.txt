@@ -25,7 +25,7 @@ endif()
 
 # Cloud files: .pcd / .ply (PCL io), 16-bit depth PNG (OpenCV).
 add_library(vacgrasp_perception_io STATIC src/cloud_io.cc)
-target_link_libraries(vacgrasp_perception_io PUBLIC vacgrasp_perception PRIVATE ${PCL_LIBRARIES} opencv_core opencv_imgcodecs)
+target_link_libraries(vacgrasp_perception_io PUBLIC vacgrasp_perception PRIVATE vacgrasp_cloud_io pcl_io pcl_common)
 target_include_directories(vacgrasp_perception_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(vacgrasp_perception_io PRIVATE ${PCL_DEFINITIONS})
 target_compile_options(vacgrasp_perception_io PRIVATE ${VACGRASP_WARNINGS})

@@ -96,7 +96,7 @@ TEST(PlanCommand, FileThatIsNotACloudGivesAClearMessage) {
   std::ofstream(path) << "hello, I am a text file\n";
   const Result r = plan({path});
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("not a pcd point cloud"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("not a valid pcd file"), std::string::npos) << r.err;
   const Result missing = plan({testing::TempDir() + "nowhere.ply"});
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("no such file"), std::string::npos) << missing.err;

@@ -15,6 +15,7 @@ add_library(vacgrasp_runtime SHARED
   src/plugin_loader.cc
   src/runtime.cc
   src/transport.cc
+  src/allocator.cc
   fastdds/fastdds_transport.cc)
 add_library(vacgrasp::runtime ALIAS vacgrasp_runtime)
 target_link_libraries(vacgrasp_runtime PUBLIC vacgrasp_sdk Threads::Threads PRIVATE fastrtps yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})

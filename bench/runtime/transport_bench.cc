@@ -2,8 +2,9 @@
 // runtime's Fast DDS transport, at 30 Hz, reliable keep_last 4:
 //   same participant (components of one process) and two participants
 //   (two processes on one host: shared memory + UDP loopback).
-// Usage: transport_bench [samples=200] [domain=201]
+// Usage: transport_bench [samples=200] [domain=201] [--glibc-defaults]
 #include <vacgrasp/messages.hpp>
+#include <vacgrasp/runtime/allocator.hpp>
 #include <vacgrasp/runtime/transport.hpp>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <chrono>
 #include <cstdio>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -66,6 +68,9 @@ void run_case(const char* name, Transport& pub_side, Transport& sub_side, int sa
 }  // namespace
 
 int main(int argc, char** argv) {
+  // --glibc-defaults: measure without the runtime's allocator policy.
+  const bool glibc_defaults = argc > 3 && std::string(argv[3]) == "--glibc-defaults";
+  if (!glibc_defaults) tune_allocator_for_large_samples();
   const int samples = argc > 1 ? std::atoi(argv[1]) : 200;
   const int domain = argc > 2 ? std::atoi(argv[2]) : 201;
   TransportConfig config;

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <vacgrasp/runtime/allocator.hpp>
+
 #include "commands.hpp"
 
 namespace {
@@ -34,6 +36,7 @@ void usage(std::ostream& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  vacgrasp::tune_allocator_for_large_samples();
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
     usage(argc < 2 ? std::cerr : std::cout);
     return argc < 2 ? 2 : 0;

@@ -24,3 +24,11 @@ vacgrasp_runtime_test(runtime_test)
 vacgrasp_runtime_test(multiprocess_test)
 vacgrasp_runtime_test(record_play_cli_test)
 add_dependencies(record_play_cli_test vacgrasp_plugin_recorder vacgrasp_plugin_player)
+
+# The IDL must stay compilable by Cyclone's idlc unchanged (a later backend
+# generates its C types from the same files).
+find_program(IDLC idlc)
+if(IDLC)
+  add_test(NAME Idl.EveryTopicFileCompilesWithCycloneIdlcUnchanged
+    COMMAND sh -c "set -e; out=${CMAKE_BINARY_DIR}/test_tmp/idlc; rm -rf $out; mkdir -p $out; cd $out; for f in ${PROJECT_SOURCE_DIR}/idl/*.idl; do ${IDLC} -f case-sensitive -I ${PROJECT_SOURCE_DIR}/idl $f; done; test -f $out/GraspCommand.h && test -f $out/PointCloud.c")
+endif()

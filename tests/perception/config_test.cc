@@ -6,6 +6,13 @@
 #include "vacgrasp/perception/perception.hpp"
 #ifdef VACGRASP_TEST_HAS_PARAMS
 #include <vacgrasp/params.hpp>
+
+#include <unistd.h>
+
+// Per-process file names: ctest runs each test as its own process, in parallel.
+static std::string temp_path(const std::string& name) {
+  return testing::TempDir() + "vg_perception_" + std::to_string(::getpid()) + "_" + name;
+}
 #endif
 
 namespace vp = vacgrasp::perception;
@@ -13,7 +20,7 @@ namespace vp = vacgrasp::perception;
 namespace {
 
 std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = testing::TempDir() + name;
+  const std::string path = temp_path(name);
   std::ofstream(path) << text;
   return path;
 }

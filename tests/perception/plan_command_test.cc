@@ -10,6 +10,13 @@
 #include "test_scene.hpp"
 #include "vacgrasp/perception/plan_command.hpp"
 
+#include <unistd.h>
+
+// Per-process file names: ctest runs each test as its own process, in parallel.
+static std::string temp_path(const std::string& name) {
+  return testing::TempDir() + "vg_perception_" + std::to_string(::getpid()) + "_" + name;
+}
+
 namespace vp = vacgrasp::perception;
 
 namespace {
@@ -28,7 +35,7 @@ Result plan(const std::vector<std::string>& args) {
 // An organized ASCII PCD of the three-object scene.
 std::string write_scene_pcd(const std::string& name) {
   const vp::Cloud c = vg_test::render(vg_test::three_object_scene(0.0015));
-  const std::string path = testing::TempDir() + name;
+  const std::string path = temp_path(name);
   std::ofstream f(path);
   f << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " << c.width
     << "\nHEIGHT " << c.height << "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << c.width * c.height << "\nDATA ascii\n";
@@ -92,12 +99,12 @@ TEST(PlanCommand, UnknownOrOutOfRangeParameterIsAnError) {
 #endif
 
 TEST(PlanCommand, FileThatIsNotACloudGivesAClearMessage) {
-  const std::string path = testing::TempDir() + "not_a_cloud.pcd";
+  const std::string path = temp_path("not_a_cloud.pcd");
   std::ofstream(path) << "hello, I am a text file\n";
   const Result r = plan({path});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("not a valid pcd file"), std::string::npos) << r.err;
-  const Result missing = plan({testing::TempDir() + "nowhere.ply"});
+  const Result missing = plan({temp_path("nowhere.ply")});
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("no such file"), std::string::npos) << missing.err;
   const Result txt = plan({path + ".txt"});
@@ -111,7 +118,7 @@ TEST(PlanCommand, ReadsA16BitDepthPngWithIntrinsics) {
     const float z = c.xyz[3 * i + 2];
     if (std::isfinite(z)) depth.at<std::uint16_t>(static_cast<int>(i / c.width), static_cast<int>(i % c.width)) = static_cast<std::uint16_t>(std::lround(z * 1000));
   }
-  const std::string path = testing::TempDir() + "depth.png";
+  const std::string path = temp_path("depth.png");
   ASSERT_TRUE(cv::imwrite(path, depth));
   const Result no_k = plan({path});
   EXPECT_EQ(no_k.code, 2);
@@ -122,7 +129,7 @@ TEST(PlanCommand, ReadsA16BitDepthPngWithIntrinsics) {
 }
 
 TEST(PlanCommand, WritesAPicture) {
-  const std::string png = testing::TempDir() + "plan.png";
+  const std::string png = temp_path("plan.png");
   std::remove(png.c_str());
   const Result r = plan({scene_pcd(), "--image", png});
   ASSERT_EQ(r.code, 0) << r.err;
@@ -162,7 +169,7 @@ TEST(PlanCommand, PlansAGraspPerObjectWithAGripper) {
 
 TEST(PlanCommand, ReadsAnAsciiPly) {
   const vp::Cloud c = vg_test::render(vg_test::three_object_scene(0.0015));
-  const std::string path = testing::TempDir() + "scene.ply";
+  const std::string path = temp_path("scene.ply");
   {
     std::ofstream f(path);
     std::size_t valid = 0;

@@ -1,6 +1,8 @@
 // Problem files, malformed-file messages and the `vacgrasp solve` command.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -123,7 +125,8 @@ TEST(ProblemFile, GripperFileOfTheRepositoryIsReadable) {
 // --- the command ------------------------------------------------------------
 
 std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
+  // Per-process names: ctest runs each test as its own process, in parallel.
+  const std::string path = ::testing::TempDir() + "vg_grasp_" + std::to_string(::getpid()) + "_" + name;
   std::ofstream(path) << text;
   return path;
 }

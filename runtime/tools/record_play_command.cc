@@ -4,6 +4,7 @@
 #include <iostream>
 #include <sstream>
 
+#include <vacgrasp/mcap/cli.hpp>
 #include <vacgrasp/runtime/runtime.hpp>
 
 #include "commands.hpp"
@@ -20,21 +21,6 @@ std::string quoted(const std::string& s) {
   std::string out = "'";
   for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
   return out + "'";
-}
-
-std::string list(const std::vector<std::string>& items) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + quoted(items[i]);
-  return out + "]";
-}
-
-std::vector<std::string> split_commas(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
 }
 
 struct Common {
@@ -99,96 +85,59 @@ int run_one_node(const std::string& yaml, const Common& c, const std::string& ve
   return 0;
 }
 
-const char* kRecordUsage =
-    "usage: vacgrasp record [TOPIC...] [--all] [--exclude REGEX] -o FILE.mcap\n"
-    "         [--compression none|zstd|lz4] [--split-size MB] [--split-duration S]\n"
-    "         [--snapshot S] [--attach FILE]... [--duration S]\n"
-    "         [--domain D] [--loopback] [--graph G.yaml (DDS settings and topic QoS of a graph)]\n"
-    "  Ctrl-C stops and closes the file. Per-topic counts are shown live and at the end.\n";
+const char* kCommonUsage =
+    "         [--duration S] [--domain D] [--loopback] [--graph G.yaml (DDS settings and topic QoS of a graph)]\n";
 
-const char* kPlayUsage =
-    "usage: vacgrasp play FILE.mcap [FILE...] [--rate R] [--loop] [--topics A,B] [--start-offset S]\n"
-    "         [--remap FROM:=TO]... [--as-fast-as-possible] [--lockstep REPLY_TOPIC]\n"
-    "         [--domain D] [--loopback] [--graph G.yaml]\n";
+// Splits the options this file handles (DDS, duration) from the component's,
+// which vacgrasp::mcap turns into the recorder's or player's parameters.
+std::vector<std::string> take_common(const std::vector<std::string>& args, Common& c) {
+  std::vector<std::string> rest;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (!common_option(args, i, c)) rest.push_back(args[i]);
+  }
+  return rest;
+}
+
+bool wants_help(const std::vector<std::string>& args) {
+  for (const auto& a : args) {
+    if (a == "--help" || a == "-h") return true;
+  }
+  return false;
+}
+
+int run_component_verb(const std::vector<std::string>& args, std::ostream& out, std::ostream& err,
+                       const std::string& verb, const std::string& plugin,
+                       std::string (*params_from_args)(const std::vector<std::string>&), const std::string& usage) {
+  if (wants_help(args)) {
+    out << usage << kCommonUsage;
+    return 0;
+  }
+  Common c;
+  std::vector<std::string> rest = take_common(args, c);
+  if (verb == "record" && !c.graph_path.empty()) {  // the deployment the recording came from
+    rest.push_back("--attach");
+    rest.push_back(c.graph_path);
+  }
+  std::string params;
+  try {
+    params = params_from_args(rest);
+  } catch (const std::exception& e) {
+    err << "vacgrasp " << verb << ": " << e.what() << "\n" << usage << kCommonUsage;
+    return 2;
+  }
+  const std::string yaml = dds_yaml(c) + "components:\n  - id: " + verb + "\n    plugin: " + plugin +
+                           "\n    params: " + params + "\n";
+  return run_one_node(yaml, c, verb, err);
+}
 
 }  // namespace
 
 int record_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  Common c;
-  std::vector<std::string> topics, attachments;
-  std::ostringstream params;
-  std::string output;
-  bool all = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw std::invalid_argument(a + " needs a value");
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      out << kRecordUsage;
-      return 0;
-    }
-    if (common_option(args, i, c)) continue;
-    if (a == "-o" || a == "--output") output = value();
-    else if (a == "--all") all = true;
-    else if (a == "--exclude") params << ", exclude: " << quoted(value());
-    else if (a == "--compression") params << ", compression: " << quoted(value());
-    else if (a == "--split-size") params << ", split_size_mb: " << std::stod(value());
-    else if (a == "--split-duration") params << ", split_duration_s: " << std::stod(value());
-    else if (a == "--snapshot") params << ", snapshot_s: " << std::stod(value());
-    else if (a == "--attach") attachments.push_back(value());
-    else if (!a.empty() && a[0] == '-') {
-      err << "vacgrasp record: unknown option '" << a << "'\n" << kRecordUsage;
-      return 2;
-    } else topics.push_back(a);
-  }
-  if (!c.graph_path.empty()) attachments.push_back(c.graph_path);  // the deployment the recording came from
-  if (output.empty() || (topics.empty() && !all)) {
-    err << "vacgrasp record: give -o FILE.mcap and topics (or --all)\n" << kRecordUsage;
-    return 2;
-  }
-  std::string yaml = dds_yaml(c) + "components:\n  - id: recorder\n    plugin: recorder\n    params: {output: " +
-                     quoted(output) + ", all: " + (all ? "true" : "false") +
-                     (topics.empty() ? "" : ", topics: " + list(topics)) +
-                     (attachments.empty() ? "" : ", attachments: " + list(attachments)) + params.str() + "}\n";
-  return run_one_node(yaml, c, "record", err);
+  return run_component_verb(args, out, err, "record", "recorder", mcap::record_params_from_args, mcap::record_usage());
 }
 
 int play_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  Common c;
-  std::vector<std::string> files, remaps;
-  std::ostringstream params;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw std::invalid_argument(a + " needs a value");
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      out << kPlayUsage;
-      return 0;
-    }
-    if (common_option(args, i, c)) continue;
-    if (a == "--rate") params << ", rate: " << std::stod(value());
-    else if (a == "--loop") params << ", loop: true";
-    else if (a == "--topics") params << ", topics: " << list(split_commas(value()));
-    else if (a == "--start-offset") params << ", start_offset_s: " << std::stod(value());
-    else if (a == "--remap") remaps.push_back(value());
-    else if (a == "--as-fast-as-possible") params << ", as_fast_as_possible: true";
-    else if (a == "--lockstep") params << ", lockstep_reply_topic: " << quoted(value());
-    else if (!a.empty() && a[0] == '-') {
-      err << "vacgrasp play: unknown option '" << a << "'\n" << kPlayUsage;
-      return 2;
-    } else files.push_back(a);
-  }
-  if (files.empty()) {
-    err << kPlayUsage;
-    return 2;
-  }
-  std::string yaml = dds_yaml(c) + "components:\n  - id: player\n    plugin: player\n    params: {files: " +
-                     list(files) + (remaps.empty() ? "" : ", remap: " + list(remaps)) + params.str() + "}\n";
-  return run_one_node(yaml, c, "play", err);
+  return run_component_verb(args, out, err, "play", "player", mcap::play_params_from_args, mcap::play_usage());
 }
 
 }  // namespace cli

@@ -51,10 +51,13 @@ TEST(RecordPlayCli, RecordsALiveTopicAndPlaysItBackToAnotherGraph) {
   for (int i = 0; i < 20; ++i) EXPECT_EQ(seqs[i], std::to_string(i));
 }
 
-TEST(RecordPlayCli, RecordWithoutOutputOrTopicsExplainsWhatIsMissing) {
-  const auto r = run_process(vacgrasp_exe() + " record /a");
+TEST(RecordPlayCli, BadArgumentsAreExplainedAndNothingRuns) {
+  const auto r = run_process(vacgrasp_exe() + " record -o x.mcap --domain 153 --loopback");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("give -o FILE.mcap and topics (or --all)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("give topic names or --all"), std::string::npos) << r.output;
+  const auto bad = run_process(vacgrasp_exe() + " play a.mcap --rate fast");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--rate: expected a number > 0, got 'fast'"), std::string::npos) << bad.output;
   const auto p = run_process(vacgrasp_exe() + " play /no/such/file.mcap --domain 153 --loopback");
   EXPECT_NE(p.exit_code, 0) << p.output;
   EXPECT_NE(p.output.find("/no/such/file.mcap"), std::string::npos) << p.output;

@@ -13,20 +13,15 @@
 #include <vacgrasp/grasp/fixed_pose.hpp>
 #include <vacgrasp/grasp/solver.hpp>
 
+#include "../../tests/grasp/fixtures.hpp"
+
 using namespace vacgrasp::grasp;
 
 namespace {
 
+// The tests' Table III rolling pin, with the load cases of each benchmark.
 GraspProblem rolling_pin(ContactModel model, std::vector<LoadCase> cases) {
-  GraspProblem p;
-  p.mass_kg = 0.544;
-  p.com_scs_m = {0.0, 0.0, -0.025};
-  p.surface_polygon_m = {{-0.2, -0.012}, {0.2, -0.012}, {0.2, 0.012}, {-0.2, 0.012}};
-  p.gripper.cup_radius_m = 0.008;
-  p.gripper.cup_distance_m = 0.0392;
-  p.gripper.friction = 0.5;
-  p.gripper.contact_model = model;
-  p.gripper.vacuum_levels = {{"I", 0.6, 4.0}, {"II", 0.8, 8.0}, {"III", 1.4, 11.0}};
+  GraspProblem p = testing::rolling_pin(model);
   p.load_cases = std::move(cases);
   return p;
 }

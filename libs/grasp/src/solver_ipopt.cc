@@ -362,7 +362,14 @@ class IpoptSolver final : public GraspSolver {
     app_->Options()->SetNumericValue("tol", 1e-8);
     app_->Options()->SetNumericValue("constr_viol_tol", 1e-9);
     app_->Options()->SetIntegerValue("max_iter", 200);
-    app_->Options()->SetStringValue("mu_strategy", "adaptive");
+    // Monotone barrier updates: on these small, nearly linear programmes the
+    // adaptive strategy's extra backsolves per iteration cost more than the
+    // iterations they save (measured 1.3-2x slower per solve).
+    app_->Options()->SetStringValue("mu_strategy", "monotone");
+    // MUMPS reserves 1000 % extra workspace by default, allocated afresh in
+    // every factorization; these KKT systems are tiny (Ipopt grows it again
+    // if MUMPS ever asks).
+    app_->Options()->SetIntegerValue("mumps_mem_percent", 5);
     app_->Options()->SetStringValue("bound_mult_init_method", "mu-based");
     // Ipopt relaxes every bound by 1e-8 by default: a cup computed to touch an
     // edge would then hang 10 nm over it. 1e-10 stays inside the 1 nm slack

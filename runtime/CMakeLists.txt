@@ -10,15 +10,19 @@ target_link_libraries(vacgrasp_sdk PUBLIC vacgrasp_msgs PRIVATE yaml-cpp nlohman
 target_compile_options(vacgrasp_sdk PRIVATE ${VACGRASP_WARNINGS})
 set_target_properties(vacgrasp_sdk PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 EXPORT_NAME sdk)
 
+# Cyclone DDS (C API) for `middleware: cyclonedds`; used by runtime/cyclonedds/ only.
+find_package(CycloneDDS REQUIRED)
+
 add_library(vacgrasp_runtime SHARED
   src/graph.cc
   src/plugin_loader.cc
   src/runtime.cc
   src/transport.cc
   src/allocator.cc
-  fastdds/fastdds_transport.cc)
+  fastdds/fastdds_transport.cc
+  cyclonedds/cyclonedds_transport.cc)
 add_library(vacgrasp::runtime ALIAS vacgrasp_runtime)
-target_link_libraries(vacgrasp_runtime PUBLIC vacgrasp_sdk Threads::Threads PRIVATE fastrtps yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_link_libraries(vacgrasp_runtime PUBLIC vacgrasp_sdk Threads::Threads PRIVATE fastrtps CycloneDDS::ddsc yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_options(vacgrasp_runtime PRIVATE ${VACGRASP_WARNINGS})
 target_compile_definitions(vacgrasp_runtime PRIVATE
   VACGRASP_BUILD_PLUGIN_DIR="${VACGRASP_PLUGIN_BUILD_DIR}"

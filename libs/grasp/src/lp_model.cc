@@ -248,6 +248,14 @@ LpResult solve_glpk(const LpRequest& rq) {
       out.status = LpStatus::optimal;
       out.force_n = glp_get_col_prim(lp, layout.fv + 1);
       out.position = {glp_get_col_prim(lp, layout.px + 1), glp_get_col_prim(lp, layout.py + 1)};
+      out.columns.resize(static_cast<std::size_t>(cols));
+      out.column_duals.resize(static_cast<std::size_t>(cols));
+      out.row_duals.resize(static_cast<std::size_t>(rows));
+      for (int j = 0; j < cols; ++j) {
+        out.columns[static_cast<std::size_t>(j)] = glp_get_col_prim(lp, j + 1);
+        out.column_duals[static_cast<std::size_t>(j)] = glp_get_col_dual(lp, j + 1);
+      }
+      for (int i = 0; i < rows; ++i) out.row_duals[static_cast<std::size_t>(i)] = glp_get_row_dual(lp, i + 1);
     } else if (status == GLP_NOFEAS) {
       out.status = LpStatus::infeasible;
     }

@@ -31,6 +31,13 @@ struct LpResult {
   LpStatus status = LpStatus::failed;
   double force_n = 0.0;
   Vec2 position;
+  // solve_glpk only, when optimal: every column (F_v, x, y, then per case and
+  // cup N, Tx, Ty[, Mx, My, Mz]), the columns' reduced costs and the rows'
+  // duals (per case: force x, y, z, moment about P x, y, z, then per cup the
+  // two rows of each bound-by-N in that order; then one row per edge), in
+  // GLPK's sign convention (reduced cost = c - A' dual). The ipopt solver
+  // warm-starts from them.
+  std::vector<double> columns, column_duals, row_duals;
 };
 
 LpResult solve_clp(const LpRequest& request);

@@ -1,15 +1,26 @@
 // The "ipopt" solver: the full nonlinear programme of MODEL.md section 3 in
 // Ipopt. Unknowns: the pose (x_v, y_v, yaw), F_v and every contact force and
-// lip moment of every load case, together. Objective F_v (plus a 1e-6 N-scale
-// pull towards the SCS origin, the paper's tie-break). The moment rows are
-// bilinear (cup position x cup force) and the "disk on the surface" rows are
-// trigonometric in the yaw; first and second derivatives are exact.
+// lip moment of every load case, together. Objective F_v (plus a 1e-7 N-scale
+// pull towards the SCS origin, the paper's tie-break). Moments are taken about
+// the cup midpoint P (the force balance turns (c - P) x F_e into the moment
+// of the cup forces about the origin), so every row is linear in P and the
+// forces, and only the yaw enters nonlinearly: through cos/sin times a force
+// in the moment rows and times a constant in the "disk on the surface" rows.
+// First and second derivatives are exact.
 //
-// Point model: the feasible poses have zero area, so a start anywhere would
-// have to find a thin manifold. The starts are placed on it instead: the yaw
-// fixed when the structure fixes it, P on the cup line through the pierce
-// point Q otherwise; after the solve P is projected back onto that line so
-// the exact LP at the reported pose holds to round-off.
+// Starts (the multi-start): for a fixed yaw this programme is a linear one,
+// so an exact LP per yaw of a coarse grid (GLPK) maps the yaw landscape and
+// gives, at each local minimum, the optimal P, forces and multipliers. Ipopt
+// starts from the best of them, primal and dual (a warm start: it then only
+// has to follow the yaw), and from the other minima whose force is close.
+// Each Ipopt iteration costs about 0.3-0.5 ms with Debian 12's Ipopt 3.11
+// and MUMPS (docs/benchmarks.md), so the starts are few and good rather
+// than many.
+//
+// Point model: the feasible poses have zero area. The LP's equality rows put
+// each start exactly on that manifold, and after the solve P is projected
+// back onto the cup line through the pierce point Q, so the exact LP at the
+// reported pose holds to round-off.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -23,6 +34,7 @@
 #include <vacgrasp/grasp/geometry.hpp>
 #include <vacgrasp/grasp/solver.hpp>
 
+#include "lp_model.hpp"
 #include "solver_common.hpp"
 #include "structure.hpp"
 
@@ -36,12 +48,12 @@ using Ipopt::Number;
 constexpr int kX = 0, kY = 1, kYaw = 2, kFv = 3;
 constexpr double kBig = 1e19;  // Ipopt's infinity (nlp_lower/upper_bound_inf = +-1e19)
 
-enum class Geom { one, px, py };  // factor: 1, x + s h cos(yaw), y + s h sin(yaw)
+enum class Geom { one, ux, uy };  // factor: 1, sigma h cos(yaw), sigma h sin(yaw)
 
 struct Term {
   double coef;
   Geom geom;
-  double sigma;  // cup side for px/py
+  double sigma;  // cup side (-1, +1) for ux/uy
   int var;       // -1: constant 1
 };
 
@@ -51,11 +63,20 @@ struct Row {
 };
 
 struct Start {
-  double x, y, yaw;
-  bool yaw_fixed;
-  std::vector<double> full;  // a whole previous solution to start from (same layout), or empty
+  double x = 0.0, y = 0.0, yaw = 0.0;
+  bool yaw_fixed = false;
+  std::vector<double> full;  // a whole solution to start from (the NLP's layout), or empty
   std::vector<double> z_lower, z_upper, lambda;  // its multipliers (warm start), or empty
+  double prescan_force_n = 0.0;  // the exact LP force at this start's yaw
 };
+
+// Another local minimum of the yaw grid gets its own Ipopt solve when its
+// force is within this fraction of the best one's, up to kMaxStarts solves.
+constexpr double kBasinMargin = 0.05;
+constexpr std::size_t kMaxStarts = 3;
+// The pre-scan's yaw grid over the half turn (plus the edge directions and
+// fit-range ends of candidate_yaws).
+constexpr int kPrescanYaws = 18;
 
 class GraspNlp final : public Ipopt::TNLP {
  public:
@@ -119,18 +140,11 @@ class GraspNlp final : public Ipopt::TNLP {
       return true;
     }
     std::fill(values, values + nele, 0.0);
-    const double c = std::cos(x[kYaw]), s = std::sin(x[kYaw]);
     for (std::size_t j = 0; j < rows_.size(); ++j) {
       for (const Term& t : rows_[j].terms) {
         const double v = t.var < 0 ? 1.0 : x[t.var];
         if (t.var >= 0) values[jac_index(j, t.var)] += t.coef * geom(t, x);
-        if (t.geom == Geom::px) {
-          values[jac_index(j, kX)] += t.coef * v;
-          values[jac_index(j, kYaw)] += t.coef * (-t.sigma * h_ * s) * v;
-        } else if (t.geom == Geom::py) {
-          values[jac_index(j, kY)] += t.coef * v;
-          values[jac_index(j, kYaw)] += t.coef * (t.sigma * h_ * c) * v;
-        }
+        if (t.geom != Geom::one) values[jac_index(j, kYaw)] += t.coef * geom_d(t, x) * v;
       }
     }
     return true;
@@ -144,26 +158,14 @@ class GraspNlp final : public Ipopt::TNLP {
     std::fill(values, values + nele, 0.0);
     values[hess_index(kX, kX)] += obj_factor * 2.0 * eps_;
     values[hess_index(kY, kY)] += obj_factor * 2.0 * eps_;
-    const double c = std::cos(x[kYaw]), s = std::sin(x[kYaw]);
     for (std::size_t j = 0; j < rows_.size(); ++j) {
       const double l = lambda[j];
       if (l == 0.0) continue;
       for (const Term& t : rows_[j].terms) {
         if (t.geom == Geom::one) continue;
         const double v = t.var < 0 ? 1.0 : x[t.var];
-        if (t.geom == Geom::px) {
-          if (t.var >= 0) {
-            values[hess_index(t.var, kX)] += l * t.coef;
-            values[hess_index(t.var, kYaw)] += l * t.coef * (-t.sigma * h_ * s);
-          }
-          values[hess_index(kYaw, kYaw)] += l * t.coef * (-t.sigma * h_ * c) * v;
-        } else {
-          if (t.var >= 0) {
-            values[hess_index(t.var, kY)] += l * t.coef;
-            values[hess_index(t.var, kYaw)] += l * t.coef * (t.sigma * h_ * c);
-          }
-          values[hess_index(kYaw, kYaw)] += l * t.coef * (-t.sigma * h_ * s) * v;
-        }
+        if (t.var >= 0) values[hess_index(t.var, kYaw)] += l * t.coef * geom_d(t, x);
+        values[hess_index(kYaw, kYaw)] += l * t.coef * geom_dd(t, x) * v;
       }
     }
     return true;
@@ -185,13 +187,30 @@ class GraspNlp final : public Ipopt::TNLP {
   const std::vector<double>& solution() const { return solution_; }
 
  private:
+  // The yaw factor of a term, and its first and second yaw derivatives.
   double geom(const Term& t, const Number* x) const {
     switch (t.geom) {
       case Geom::one: return 1.0;
-      case Geom::px: return x[kX] + t.sigma * h_ * std::cos(x[kYaw]);
-      case Geom::py: return x[kY] + t.sigma * h_ * std::sin(x[kYaw]);
+      case Geom::ux: return t.sigma * h_ * std::cos(x[kYaw]);
+      case Geom::uy: return t.sigma * h_ * std::sin(x[kYaw]);
     }
     return 1.0;
+  }
+  double geom_d(const Term& t, const Number* x) const {
+    switch (t.geom) {
+      case Geom::one: return 0.0;
+      case Geom::ux: return -t.sigma * h_ * std::sin(x[kYaw]);
+      case Geom::uy: return t.sigma * h_ * std::cos(x[kYaw]);
+    }
+    return 0.0;
+  }
+  double geom_dd(const Term& t, const Number* x) const {
+    switch (t.geom) {
+      case Geom::one: return 0.0;
+      case Geom::ux: return -t.sigma * h_ * std::cos(x[kYaw]);
+      case Geom::uy: return -t.sigma * h_ * std::sin(x[kYaw]);
+    }
+    return 0.0;
   }
 
   int add_var(double lo, double hi, double start) {
@@ -237,19 +256,22 @@ class GraspNlp final : public Ipopt::TNLP {
           mz[i] = add_var(-kBig, kBig, 0.0);
         }
       }
+      // The rows of lp_model.cc in its order (the warm start maps its duals
+      // one to one): force balance, moments about P, the bounds by N.
       rows_.push_back({{{1, Geom::one, 0, tx[0]}, {1, Geom::one, 0, tx[1]}}, -fe.x, -fe.x});
       rows_.push_back({{{1, Geom::one, 0, ty[0]}, {1, Geom::one, 0, ty[1]}}, -fe.y, -fe.y});
       rows_.push_back({{{2, Geom::one, 0, kFv}, {-1, Geom::one, 0, n[0]}, {-1, Geom::one, 0, n[1]}}, -fe.z, -fe.z});
-      // Moments about the SCS origin: c x F_e + sum p_i x f_i + sum M_i = 0.
+      // (c - P) x F_e + sum q_i x f_i + sum M_i = 0, q_i = sigma_i h u, f_i = (Tx, Ty, F_v - N_i);
+      // the F_v terms cancel (sigma sums to zero).
       const Vec3 m0{c.y * fe.z - c.z * fe.y, c.z * fe.x - c.x * fe.z, c.x * fe.y - c.y * fe.x};
-      Row rx{{}, -m0.x, -m0.x}, ry{{}, -m0.y, -m0.y}, rz{{}, -m0.z, -m0.z};
+      Row rx{{{-fe.z, Geom::one, 0, kY}}, -m0.x, -m0.x};
+      Row ry{{{fe.z, Geom::one, 0, kX}}, -m0.y, -m0.y};
+      Row rz{{{-fe.y, Geom::one, 0, kX}, {fe.x, Geom::one, 0, kY}}, -m0.z, -m0.z};
       for (int i = 0; i < 2; ++i) {
-        rx.terms.push_back({1, Geom::py, sigma[i], kFv});
-        rx.terms.push_back({-1, Geom::py, sigma[i], n[i]});
-        ry.terms.push_back({-1, Geom::px, sigma[i], kFv});
-        ry.terms.push_back({1, Geom::px, sigma[i], n[i]});
-        rz.terms.push_back({1, Geom::px, sigma[i], ty[i]});
-        rz.terms.push_back({-1, Geom::py, sigma[i], tx[i]});
+        rx.terms.push_back({-1, Geom::uy, sigma[i], n[i]});
+        ry.terms.push_back({1, Geom::ux, sigma[i], n[i]});
+        rz.terms.push_back({1, Geom::ux, sigma[i], ty[i]});
+        rz.terms.push_back({-1, Geom::uy, sigma[i], tx[i]});
         if (ring) {
           rx.terms.push_back({1, Geom::one, 0, mx[i]});
           ry.terms.push_back({1, Geom::one, 0, my[i]});
@@ -273,24 +295,24 @@ class GraspNlp final : public Ipopt::TNLP {
         }
       }
     }
+    // Both disks on the surface: n . (P + sigma h u) <= offset - r, per edge and cup.
     for (const HalfPlane& e : edge_half_planes(p_.surface_polygon_m)) {
       for (int i = 0; i < 2; ++i) {
-        rows_.push_back({{{e.normal.x, Geom::px, sigma[i], -1}, {e.normal.y, Geom::py, sigma[i], -1}}, -kBig,
-                         e.offset - g.cup_radius_m});
+        rows_.push_back({{{e.normal.x, Geom::one, 0, kX},
+                          {e.normal.y, Geom::one, 0, kY},
+                          {e.normal.x, Geom::ux, sigma[i], -1},
+                          {e.normal.y, Geom::uy, sigma[i], -1}},
+                         -kBig, e.offset - g.cup_radius_m});
       }
     }
     // Sparsity patterns.
     for (std::size_t j = 0; j < rows_.size(); ++j) {
       for (const Term& t : rows_[j].terms) {
         if (t.var >= 0) add_jac(j, t.var);
-        if (t.geom == Geom::px) { add_jac(j, kX); add_jac(j, kYaw); }
-        if (t.geom == Geom::py) { add_jac(j, kY); add_jac(j, kYaw); }
         if (t.geom != Geom::one) {
+          add_jac(j, kYaw);
           add_hess(kYaw, kYaw);
-          if (t.var >= 0) {
-            add_hess(t.var, t.geom == Geom::px ? kX : kY);
-            add_hess(t.var, kYaw);
-          }
+          if (t.var >= 0) add_hess(t.var, kYaw);
         }
       }
     }
@@ -324,33 +346,6 @@ class GraspNlp final : public Ipopt::TNLP {
   Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
   std::vector<double> solution_, z_lower_, z_upper_, lambda_;
 };
-
-// The part of the line {q + t u} inside a convex polygon, as its midpoint;
-// false when the line misses it.
-bool chord_midpoint(const std::vector<Vec2>& region, Vec2 q, double yaw, Vec2& mid) {
-  const double ux = std::cos(yaw), uy = std::sin(yaw);
-  double t_lo = 1e300, t_hi = -1e300;
-  const std::size_t n = region.size();
-  if (n == 0) return false;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec2 a = region[i], b = region[(i + 1) % n];
-    const double sa = (a.x - q.x) * uy - (a.y - q.y) * ux, sb = (b.x - q.x) * uy - (b.y - q.y) * ux;
-    auto take = [&](Vec2 pt) {
-      const double t = (pt.x - q.x) * ux + (pt.y - q.y) * uy;
-      t_lo = std::min(t_lo, t);
-      t_hi = std::max(t_hi, t);
-    };
-    if (std::abs(sa) <= 1e-12) take(a);
-    if ((sa < 0 && sb > 0) || (sa > 0 && sb < 0)) {
-      const double f = sa / (sa - sb);
-      take({a.x + f * (b.x - a.x), a.y + f * (b.y - a.y)});
-    }
-  }
-  if (t_lo > t_hi) return false;
-  const double t = 0.5 * (t_lo + t_hi);
-  mid = {q.x + t * ux, q.y + t * uy};
-  return true;
-}
 
 class IpoptSolver final : public GraspSolver {
  public:
@@ -391,36 +386,18 @@ class IpoptSolver final : public GraspSolver {
 
  private:
   SearchOutcome search(const GraspProblem& p, const SolveOptions& options) const {
-    const std::vector<double> grid = candidate_yaws(p, 36);
+    const std::vector<double> grid = candidate_yaws(p, 36);  // for the reasons, as the lp solver's
     SearchOutcome outcome = structural_failure(p, grid);
     if (!outcome.reason.empty()) return outcome;
     const bool point = p.gripper.contact_model == ContactModel::point;
-    // The pierce points guide the ring model's starts too; only the point
-    // model is restricted to them.
     YawStructure s = analyse_yaw_structure(p);
-    if (!point) s.kind = YawStructure::Kind::any_yaw;
-    const std::vector<Start> starts = make_starts(p, s, grid);
+    if (!point) s.kind = YawStructure::Kind::any_yaw;  // only the point model is bound to the pierce points
+    const std::vector<Start> starts = prescan(p, s, outcome.candidates);
     const bool debug = std::getenv("VACGRASP_IPOPT_PRINT_LEVEL") != nullptr;
-    // Phase 1: each start with its yaw held (a convex programme in P and the
-    // forces: Ipopt finds that yaw's global optimum). Phase 2: from the best
-    // phase-1 result with the yaw free (the nonlinear part).
-    std::vector<std::pair<double, Start>> phase1;  // (force, the solution as a warm start)
     auto run = [&](const Start& st) -> bool {
-      if (debug) std::fprintf(stderr, "ipopt start x %g y %g yaw %g deg fixed %d\n", st.x, st.y, st.yaw * 180 / M_PI, st.yaw_fixed);
-      Ipopt::SmartPtr<GraspNlp> nlp = new GraspNlp(p, st);
-      auto ok = [](Ipopt::ApplicationReturnStatus status) {
-        return status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
-      };
-      if (!ok(app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp))))) {
-        // Rank-deficient equality rows (e.g. a purely sideways load along the
-        // cup line makes one moment row a multiple of the force row) stall the
-        // restoration phase; always perturbing the constraint block fixes it.
-        app_->Options()->SetStringValue("perturb_always_cd", "yes");
-        nlp = new GraspNlp(p, st);
-        const bool retried = ok(app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp))));
-        app_->Options()->SetStringValue("perturb_always_cd", "no");
-        if (!retried) return false;
-      }
+      if (debug) std::fprintf(stderr, "ipopt start x %g y %g yaw %g deg fixed %d warm %d\n", st.x, st.y, st.yaw * 180 / M_PI, st.yaw_fixed, !st.lambda.empty());
+      Ipopt::SmartPtr<GraspNlp> nlp;
+      if (!optimize(p, st, nlp)) return false;
       const auto& x = nlp->solution();
       if (debug) std::fprintf(stderr, "  -> x %g y %g yaw %g deg F %g\n", x[kX], x[kY], x[kYaw] * 180 / M_PI, x[kFv]);
       SurfacePose pose{x[kX], x[kY], x[kYaw]};
@@ -477,10 +454,6 @@ class IpoptSolver final : public GraspSolver {
       }
       const FixedPoseForce f_final = min_vacuum_force(p, pose, LpBackend::automatic, false);
       outcome.candidates.push_back({pose, f_final.feasible ? f_final.vacuum_force_min_n : f.vacuum_force_min_n});
-      if (st.yaw_fixed) {
-        Start warm{x[kX], x[kY], x[kYaw], false, x, nlp->z_lower(), nlp->z_upper(), nlp->lambda()};
-        phase1.emplace_back(f.vacuum_force_min_n, std::move(warm));
-      }
       // Ties: Ipopt stops anywhere on a plateau of equal force. Offer the
       // same midpoint at yaw 0 and 90 deg; the exact LP decides.
       for (double yaw : {0.0, M_PI / 2}) {
@@ -492,33 +465,15 @@ class IpoptSolver final : public GraspSolver {
       }
       return true;
     };
-    for (Start st : starts) {
-      st.yaw_fixed = true;
-      run(st);
-    }
-    const bool yaw_free = !(point && s.kind == YawStructure::Kind::fixed_yaw);
-    if (yaw_free && !phase1.empty()) {
-      // From the two best phase-1 optima (different basins of the yaw).
-      std::sort(phase1.begin(), phase1.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-      const std::size_t n = std::min<std::size_t>(phase1.size(), 2);
-      const auto best_phase1 = phase1;  // run() appends to phase1 only for fixed yaws
-      // Warm start: from the phase-1 optimum and its multipliers, Ipopt only
-      // has to follow the yaw (a few iterations instead of a cold start's ~15).
-      Ipopt::SmartPtr<Ipopt::OptionsList> o = app_->Options();
-      o->SetStringValue("warm_start_init_point", "yes");
-      o->SetNumericValue("warm_start_bound_push", 1e-9);
-      o->SetNumericValue("warm_start_slack_bound_push", 1e-9);
-      o->SetNumericValue("warm_start_mult_bound_push", 1e-9);
-      o->SetNumericValue("mu_init", 1e-6);
-      for (std::size_t i = 0; i < n; ++i) run(best_phase1[i].second);
-      o->SetStringValue("warm_start_init_point", "no");
-      o->SetNumericValue("mu_init", 0.1);
-    }
+    for (const Start& st : starts) run(st);
     if (outcome.candidates.empty()) {
       outcome.reason = explain_no_pose(p, grid, outcome.reject_flags);
       if (outcome.reason == kNoPoseFound) {
-        outcome.reason = "Ipopt converged from none of its " + std::to_string(starts.size()) +
-                         " starts (the exact-LP solver 'lp' may still find a pose)";
+        outcome.reason = starts.empty()
+                             ? "the exact LP found no feasible pose at any of the pre-scan's yaws (the 'lp' solver "
+                               "searches a finer grid and may still find one)"
+                             : "Ipopt converged from none of its " + std::to_string(starts.size()) +
+                                   " starts (the exact-LP solver 'lp' may still find a pose)";
       }
       return outcome;
     }
@@ -528,100 +483,148 @@ class IpoptSolver final : public GraspSolver {
     return outcome;
   }
 
-  // Starts on the structure. A cheap geometric score ranks yaws: how far the
-  // cup line must stay from the load's pierce point (the lever arm a ring
-  // must carry, or that a point contact cannot).
-  std::vector<Start> make_starts(const GraspProblem& p, const YawStructure& s, const std::vector<double>& grid) const {
-    const auto edges = edge_half_planes(p.surface_polygon_m);
-    const Gripper& g = p.gripper;
-    const Vec2 q = !s.points.empty() ? s.points[0] : Vec2{p.com_scs_m.x, p.com_scs_m.y};
-    std::vector<Start> starts;
-    if (s.kind == YawStructure::Kind::fixed_yaw) {
-      const auto region = midpoint_region(edges, g.cup_radius_m, g.cup_distance_m, s.yaw_rad);
-      Vec2 mid = polygon_centroid(region);
-      if (!s.points.empty() && !chord_midpoint(region, q, s.yaw_rad, mid)) return starts;
-      starts.push_back({mid.x, mid.y, s.yaw_rad, true, {}, {}, {}, {}});
-      return starts;
+  // One Ipopt solve from `start`: warm (primal and dual) when the start has
+  // multipliers, and again from the primal point alone if that fails.
+  bool optimize(const GraspProblem& p, const Start& start, Ipopt::SmartPtr<GraspNlp>& nlp) const {
+    auto ok = [](Ipopt::ApplicationReturnStatus status) {
+      return status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+    };
+    Ipopt::SmartPtr<Ipopt::OptionsList> o = app_->Options();
+    if (!start.lambda.empty()) {
+      // At the start's yaw this is already the optimum: a barrier parameter
+      // near zero and bound pushes near zero keep Ipopt there, so it only
+      // has to follow the yaw (a cold start spends ~8 iterations re-centring).
+      o->SetStringValue("warm_start_init_point", "yes");
+      o->SetNumericValue("warm_start_bound_push", 1e-9);
+      o->SetNumericValue("warm_start_bound_frac", 1e-9);
+      o->SetNumericValue("warm_start_slack_bound_push", 1e-9);
+      o->SetNumericValue("warm_start_slack_bound_frac", 1e-9);
+      o->SetNumericValue("warm_start_mult_bound_push", 1e-9);
+      o->SetNumericValue("mu_init", 1e-9);
+      nlp = new GraspNlp(p, start);
+      const bool warm_ok = ok(app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp))));
+      o->SetStringValue("warm_start_init_point", "no");
+      o->SetNumericValue("mu_init", 0.1);
+      if (warm_ok) return true;
     }
-    // Any yaw: a coarse exact pre-scan ranks the starts. For each yaw of the
-    // grid, the exact fixed-pose force (closed form, a few microseconds) at
-    // the region's vertices, its centroid and the point nearest q (point
-    // model: the ends, middle and nearest point of the chord through q).
-    struct Scored { double force; Start start; };
-    std::vector<Scored> scored;
-    const bool point = g.contact_model == ContactModel::point;
-    for (double yaw : grid) {
-      const auto region = midpoint_region(edges, g.cup_radius_m, g.cup_distance_m, yaw);
-      if (region.empty()) continue;
-      const double ux = std::cos(yaw), uy = std::sin(yaw);
-      std::vector<Vec2> trial;
-      Vec2 mid;
-      const bool on_line = chord_midpoint(region, q, yaw, mid);
-      if (point) {
-        if (!on_line) continue;  // off the manifold
-        // Chord ends: walk from its middle to the region's boundary.
-        double t_lo = 1e300, t_hi = -1e300;
-        for (const Vec2& v : region) {
-          const double t = (v.x - q.x) * ux + (v.y - q.y) * uy;
-          t_lo = std::min(t_lo, t);
-          t_hi = std::max(t_hi, t);
-        }
-        const double tm = (mid.x - q.x) * ux + (mid.y - q.y) * uy;
-        for (double t : {tm, 0.0, t_lo, t_hi}) {
-          const Vec2 cand{q.x + t * ux, q.y + t * uy};
-          const Vec2 inside = nearest_point(region, cand);
-          // Keep it on the line: project the clamped point back onto it.
-          const double tc = (inside.x - q.x) * ux + (inside.y - q.y) * uy;
-          trial.push_back({q.x + tc * ux, q.y + tc * uy});
-        }
-      } else {
-        trial = region;
-        trial.push_back(polygon_centroid(region));
-        trial.push_back(nearest_point(region, q));
-        if (on_line) trial.push_back(mid);
-      }
-      Scored best{std::numeric_limits<double>::infinity(), {}};
-      auto force_at = [&](Vec2 t) {
-        if (!cups_off_surface_reason(p.surface_polygon_m, {t.x, t.y, yaw}, g).empty())
-          return std::numeric_limits<double>::infinity();
-        const FixedPoseForce f = min_vacuum_force(p, {t.x, t.y, yaw}, LpBackend::automatic, false);
-        return f.feasible ? f.vacuum_force_min_n : std::numeric_limits<double>::infinity();
-      };
-      for (const Vec2& t : trial) {
-        const double f = force_at(t);
-        if (f < best.force) best = {f, {t.x, t.y, yaw, false, {}, {}, {}, {}}};
-      }
-      if (!std::isfinite(best.force)) continue;
-      // A short compass search in P (along the cup line only for the point
-      // model, to stay on its manifold) sharpens the ranking.
-      double step = 0.25 * g.cup_distance_m;
-      const std::vector<Vec2> dirs = point ? std::vector<Vec2>{{ux, uy}, {-ux, -uy}}
-                                           : std::vector<Vec2>{{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {ux, uy}, {-ux, -uy}, {-uy, ux}, {uy, -ux}};
-      for (int it = 0; it < 24 && step > 1e-5; ++it) {
-        bool moved = false;
-        for (const Vec2& dir : dirs) {
-          const Vec2 t{best.start.x + step * dir.x, best.start.y + step * dir.y};
-          const double f = force_at(t);
-          if (f < best.force - 1e-12) {
-            best = {f, {t.x, t.y, yaw, false, {}, {}, {}, {}}};
-            moved = true;
-            break;
+    Start cold = start;
+    cold.z_lower.clear();
+    cold.z_upper.clear();
+    cold.lambda.clear();
+    nlp = new GraspNlp(p, cold);
+    if (ok(app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp))))) return true;
+    // Rank-deficient equality rows (e.g. a purely sideways load along the
+    // cup line makes one moment row a multiple of the force row) stall the
+    // restoration phase; always perturbing the constraint block fixes it.
+    o->SetStringValue("perturb_always_cd", "yes");
+    nlp = new GraspNlp(p, cold);
+    const bool retried = ok(app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp))));
+    o->SetStringValue("perturb_always_cd", "no");
+    return retried;
+  }
+
+  // The exact LP (P and forces free, yaw fixed) on a coarse yaw grid, or at
+  // the one yaw the point model's structure allows. Every optimum becomes a
+  // candidate pose; the local minima over the grid, best first, become the
+  // starts, each with the LP's primal and dual solution mapped onto the NLP.
+  std::vector<Start> prescan(const GraspProblem& p, const YawStructure& s, std::vector<Candidate>& candidates) const {
+    const bool fixed = p.gripper.contact_model == ContactModel::point && s.kind == YawStructure::Kind::fixed_yaw;
+    std::vector<double> yaws = fixed ? std::vector<double>{s.yaw_rad} : candidate_yaws(p, kPrescanYaws);
+    for (double& yaw : yaws) yaw = normalise_yaw(yaw);
+    std::sort(yaws.begin(), yaws.end());
+    yaws.erase(std::unique(yaws.begin(), yaws.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+               yaws.end());
+    const std::vector<HalfPlane> edges = edge_half_planes(p.surface_polygon_m);
+    const std::vector<LoadCase> cases = effective_load_cases(p);
+    struct Scan { double yaw; LpResult lp; double force_n; };
+    std::vector<Scan> scan;
+    for (double yaw : yaws) {
+      Scan sc{yaw, {}, std::numeric_limits<double>::infinity()};
+      if (!midpoint_region(edges, p.gripper.cup_radius_m, p.gripper.cup_distance_m, yaw).empty()) {
+        LpRequest rq;
+        rq.problem = &p;
+        rq.cases = cases;
+        rq.yaw_rad = yaw;
+        rq.position_free = true;
+        rq.edges = &edges;
+        sc.lp = solve_glpk(rq);
+        if (sc.lp.status == LpStatus::optimal) {
+          const SurfacePose pose{sc.lp.position.x, sc.lp.position.y, yaw};
+          const FixedPoseForce f = min_vacuum_force(p, pose, LpBackend::automatic, false);
+          if (f.feasible && cups_off_surface_reason(p.surface_polygon_m, pose, p.gripper).empty()) {
+            sc.force_n = f.vacuum_force_min_n;
+            candidates.push_back({pose, f.vacuum_force_min_n});
           }
         }
-        if (!moved) step *= 0.5;
       }
-      scored.push_back(best);
+      scan.push_back(std::move(sc));
     }
-    std::stable_sort(scored.begin(), scored.end(), [](const Scored& a, const Scored& b) { return a.force < b.force; });
-    // The best few, spread over distinct yaws.
-    for (const Scored& sc : scored) {
-      bool close = false;
-      for (const Start& st : starts)
-        if (std::abs(std::remainder(st.yaw - sc.start.yaw, M_PI)) < 0.05) close = true;
-      if (!close) starts.push_back(sc.start);
-      if (starts.size() >= 3) break;
+    // Local minima over the half turn (cyclic), best first.
+    std::vector<std::size_t> minima;
+    const std::size_t n = scan.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double f = scan[i].force_n;
+      if (!std::isfinite(f)) continue;
+      if (n == 1 || (f <= scan[(i + n - 1) % n].force_n && f <= scan[(i + 1) % n].force_n)) minima.push_back(i);
+    }
+    std::stable_sort(minima.begin(), minima.end(),
+                     [&](std::size_t a, std::size_t b) { return scan[a].force_n < scan[b].force_n; });
+    std::vector<Start> starts;
+    for (std::size_t i : minima) {
+      const Scan& sc = scan[i];
+      if (!starts.empty() && !(sc.force_n <= starts.front().prescan_force_n * (1.0 + kBasinMargin) +
+                                                 force_tolerance(starts.front().prescan_force_n)))
+        break;
+      Start st = warm_start_from_lp(p, edges, cases.size(), sc.yaw, sc.lp);
+      st.yaw_fixed = fixed;
+      st.prescan_force_n = sc.force_n;
+      starts.push_back(std::move(st));
+      if (starts.size() >= kMaxStarts) break;
     }
     return starts;
+  }
+
+  // The LP's solution in the NLP's layout. Columns: LP (F_v, x, y, forces...)
+  // -> NLP (x, y, yaw, F_v, forces...), the forces in the same order. Rows:
+  // the per-case rows are the same rows in the same order; the LP's one row
+  // per edge is the NLP's row of the cup farther along that edge's normal.
+  // Signs: GLPK's reduced cost d = c - A'pi and Ipopt's grad f + J'lambda =
+  // z_L - z_U give lambda = -pi, z_L = max(d, 0), z_U = max(-d, 0).
+  static Start warm_start_from_lp(const GraspProblem& p, const std::vector<HalfPlane>& edges, std::size_t case_count,
+                                  double yaw, const LpResult& lp) {
+    Start st;
+    st.x = lp.position.x;
+    st.y = lp.position.y;
+    st.yaw = yaw;
+    const bool ring = p.gripper.contact_model == ContactModel::ring;
+    const std::size_t per_cup = ring ? 6 : 3, bounds_per_cup = ring ? 5 : 2;
+    const std::size_t lp_cols = 3 + case_count * 2 * per_cup;
+    const std::size_t case_rows = case_count * (6 + 2 * 2 * bounds_per_cup);
+    if (lp.columns.size() != lp_cols || lp.column_duals.size() != lp_cols ||
+        lp.row_duals.size() != case_rows + edges.size())
+      return st;  // no full solution: a cold start from P and the yaw
+    const std::size_t n = lp_cols + 1;
+    st.full.assign(n, 0.0);
+    st.z_lower.assign(n, 0.0);
+    st.z_upper.assign(n, 0.0);
+    auto put = [&](std::size_t nlp, std::size_t col) {
+      st.full[nlp] = lp.columns[col];
+      st.z_lower[nlp] = std::max(lp.column_duals[col], 0.0);
+      st.z_upper[nlp] = std::max(-lp.column_duals[col], 0.0);
+    };
+    put(kX, 1);
+    put(kY, 2);
+    st.full[kYaw] = yaw;
+    put(kFv, 0);
+    for (std::size_t j = 3; j < lp_cols; ++j) put(j + 1, j);
+    st.lambda.assign(case_rows + 2 * edges.size(), 0.0);
+    for (std::size_t i = 0; i < case_rows; ++i) st.lambda[i] = -lp.row_duals[i];
+    const double ux = std::cos(yaw), uy = std::sin(yaw);
+    for (std::size_t e = 0; e < edges.size(); ++e) {
+      const std::size_t cup = edges[e].normal.x * ux + edges[e].normal.y * uy >= 0.0 ? 1 : 0;
+      st.lambda[case_rows + 2 * e + cup] = -lp.row_duals[case_rows + e];
+    }
+    return st;
   }
 
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;

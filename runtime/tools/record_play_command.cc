@@ -28,6 +28,7 @@ struct Common {
   std::string topics_yaml;  // the `topics:` of a --graph, for QoS and types
   std::string graph_path;   // --graph, stored with a recording
   std::optional<int> domain;
+  std::string middleware;  // empty: fastdds, or the --graph's
   bool loopback = false;
   double duration_s = 0;
 };
@@ -40,12 +41,14 @@ bool common_option(const std::vector<std::string>& args, std::size_t& i, Common&
     return args[++i];
   };
   if (a == "--domain") c.domain = std::stoi(value());
+  else if (a == "--middleware") c.middleware = value();
   else if (a == "--loopback") c.loopback = true;
   else if (a == "--duration") c.duration_s = std::stod(value());
   else if (a == "--graph") {
     c.graph_path = value();
     const Graph g = load_graph_file(c.graph_path);
     c.domain = c.domain ? c.domain : std::optional<int>(g.transport.domain_id);
+    if (c.middleware.empty()) c.middleware = g.transport.middleware;
     std::ostringstream t;
     for (const auto& topic : g.topics) {
       t << "  - {name: " << quoted(topic.name);
@@ -62,6 +65,7 @@ bool common_option(const std::vector<std::string>& args, std::size_t& i, Common&
 
 std::string dds_yaml(const Common& c) {
   std::string s = "dds: {domain_id: " + std::to_string(c.domain.value_or(0));
+  if (!c.middleware.empty()) s += ", middleware: " + quoted(c.middleware);  // the graph loader checks the name
   if (c.loopback) s += ", interfaces: [127.0.0.1], initial_peers: [127.0.0.1]";
   return s + "}\n" + (c.topics_yaml.empty() ? "" : "topics:\n" + c.topics_yaml);
 }
@@ -86,7 +90,8 @@ int run_one_node(const std::string& yaml, const Common& c, const std::string& ve
 }
 
 const char* kCommonUsage =
-    "         [--duration S] [--domain D] [--loopback] [--graph G.yaml (DDS settings and topic QoS of a graph)]\n";
+    "         [--duration S] [--domain D] [--loopback] [--middleware fastdds|cyclonedds]\n"
+    "         [--graph G.yaml (DDS settings and topic QoS of a graph)]\n";
 
 // Splits the options this file handles (DDS, duration) from the component's,
 // which vacgrasp::mcap turns into the recorder's or player's parameters.

@@ -26,11 +26,12 @@ std::vector<std::string> split(const std::string& s, char sep) {
 
 const char* kRunUsage =
     "usage: vacgrasp run GRAPH.yaml [--only ID[,ID...]] [--duration S] [--max-samples N]\n"
-    "                    [--domain D] [--set ID.PARAM=VALUE]...\n"
+    "                    [--domain D] [--middleware fastdds|cyclonedds] [--set ID.PARAM=VALUE]...\n"
     "  --only         run only these components (the rest of the graph runs elsewhere)\n"
     "  --duration     stop after S seconds\n"
     "  --max-samples  stop after N samples reached the sink components (those with no outputs)\n"
     "  --domain       DDS domain id (overrides dds.domain_id)\n"
+    "  --middleware   DDS implementation (overrides dds.middleware)\n"
     "  --set          override a component parameter, e.g. --set camera.rate_hz=5\n";
 
 }  // namespace
@@ -39,6 +40,7 @@ int run_command(const std::vector<std::string>& args, std::ostream& out, std::os
   std::string graph_path;
   RuntimeOptions options;
   RunLimits limits;
+  std::string middleware;  // empty: the graph's
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&](const char* flag) -> std::string {
@@ -56,6 +58,8 @@ int run_command(const std::vector<std::string>& args, std::ostream& out, std::os
       limits.max_samples = std::stoull(value("--max-samples"));
     } else if (a == "--domain") {
       options.domain_id = std::stoi(value("--domain"));
+    } else if (a == "--middleware") {
+      middleware = value("--middleware");
     } else if (a == "--set") {
       const std::string kv = value("--set");
       const auto eq = kv.find('=');
@@ -77,7 +81,9 @@ int run_command(const std::vector<std::string>& args, std::ostream& out, std::os
   }
   std::unique_ptr<Runtime> runtime;
   try {
-    runtime = std::make_unique<Runtime>(load_graph_file(graph_path), options);
+    Graph graph = load_graph_file(graph_path);
+    if (!middleware.empty()) graph.transport.middleware = middleware;  // checked by make_transport at start
+    runtime = std::make_unique<Runtime>(std::move(graph), options);
   } catch (const ConfigError& e) {
     err << "vacgrasp run: the graph has errors; nothing was started:\n" << e.what() << "\n";
     return 3;

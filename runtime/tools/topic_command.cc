@@ -27,6 +27,7 @@ const char* kTopicUsage =
     "       vacgrasp topic hz TOPIC [OPTIONS] [--window N]\n"
     "       vacgrasp topic echo TOPIC [OPTIONS] [--format text|yaml|json] [--max-elements N]\n"
     "options: --domain D  --graph G.yaml (take the DDS settings of a graph)  --loopback\n"
+    "         --middleware fastdds|cyclonedds (default fastdds, or the graph's)\n"
     "         --wait S (discovery time, default 2)  --count N (stop after N samples)  --duration S\n";
 
 struct TopicOptions {
@@ -146,6 +147,7 @@ int topic_command(const std::vector<std::string>& args, std::ostream& out, std::
   TopicOptions o;
   Graph graph;
   std::optional<int> domain;
+  std::string middleware;
   bool loopback = false;
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -154,6 +156,7 @@ int topic_command(const std::vector<std::string>& args, std::ostream& out, std::
       return args[++i];
     };
     if (a == "--domain") domain = std::stoi(value());
+    else if (a == "--middleware") middleware = value();
     else if (a == "--graph") {
       graph = load_graph_file(value());
       o.transport = graph.transport;
@@ -180,6 +183,7 @@ int topic_command(const std::vector<std::string>& args, std::ostream& out, std::
     }
   }
   if (domain) o.transport.domain_id = *domain;
+  if (!middleware.empty()) o.transport.middleware = middleware;
   if (loopback) {
     o.transport.interfaces = {"127.0.0.1"};
     o.transport.initial_peers = {"127.0.0.1"};

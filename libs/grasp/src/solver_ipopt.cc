@@ -1,7 +1,9 @@
 // The "ipopt" solver: the full nonlinear programme of MODEL.md section 3 in
 // Ipopt. Unknowns: the pose (x_v, y_v, yaw), F_v and every contact force and
-// lip moment of every load case, together. Objective F_v (plus a 1e-7 N-scale
-// pull towards the SCS origin, the paper's tie-break). Moments are taken about
+// lip moment of every load case, together; objective F_v. (The paper's tie-break,
+// nearest the SCS origin, is applied afterwards on the exact LP: a tiny
+// distance term in the objective made Ipopt wander along plateaus of equal
+// force for ~10 iterations.) Moments are taken about
 // the cup midpoint P (the force balance turns (c - P) x F_e into the moment
 // of the cup forces about the origin), so every row is linear in P and the
 // forces, and only the yaw enters nonlinearly: through cos/sin times a force
@@ -77,6 +79,8 @@ constexpr std::size_t kMaxStarts = 3;
 // The pre-scan's yaw grid over the half turn (plus the edge directions and
 // fit-range ends of candidate_yaws).
 constexpr int kPrescanYaws = 18;
+// Pre-scan poses tied with the best force that get the nearest-origin slide.
+constexpr std::size_t kTiesSlid = 4;
 
 class GraspNlp final : public Ipopt::TNLP {
  public:
@@ -116,14 +120,12 @@ class GraspNlp final : public Ipopt::TNLP {
   }
 
   bool eval_f(Index, const Number* x, bool, Number& f) override {
-    f = x[kFv] + eps_ * (x[kX] * x[kX] + x[kY] * x[kY]);
+    f = x[kFv];
     return true;
   }
   bool eval_grad_f(Index n, const Number* x, bool, Number* g) override {
     std::fill(g, g + n, 0.0);
     g[kFv] = 1.0;
-    g[kX] = 2.0 * eps_ * x[kX];
-    g[kY] = 2.0 * eps_ * x[kY];
     return true;
   }
   bool eval_g(Index, const Number* x, bool, Index m, Number* g) override {
@@ -156,8 +158,6 @@ class GraspNlp final : public Ipopt::TNLP {
       return true;
     }
     std::fill(values, values + nele, 0.0);
-    values[hess_index(kX, kX)] += obj_factor * 2.0 * eps_;
-    values[hess_index(kY, kY)] += obj_factor * 2.0 * eps_;
     for (std::size_t j = 0; j < rows_.size(); ++j) {
       const double l = lambda[j];
       if (l == 0.0) continue;
@@ -224,15 +224,12 @@ class GraspNlp final : public Ipopt::TNLP {
     const Gripper& g = p_.gripper;
     const bool ring = g.contact_model == ContactModel::ring;
     h_ = 0.5 * g.cup_distance_m;
-    double extent = 1e-3;
-    for (const Vec2& v : p_.surface_polygon_m) extent = std::max(extent, std::hypot(v.x, v.y));
     const auto cases = effective_load_cases(p_);
     double weight = 0.0;
     for (const LoadCase& lc : cases) {
       const Vec3 f = external_force_n(p_, lc);
       weight = std::max(weight, std::sqrt(f.x * f.x + f.y * f.y + f.z * f.z));
     }
-    eps_ = 1e-7 * std::max(1.0, weight) / (extent * extent);
     add_var(-kBig, kBig, start_.x);
     add_var(-kBig, kBig, start_.y);
     if (start_.yaw_fixed) add_var(start_.yaw, start_.yaw, start_.yaw);
@@ -316,8 +313,6 @@ class GraspNlp final : public Ipopt::TNLP {
         }
       }
     }
-    add_hess(kX, kX);
-    add_hess(kY, kY);
   }
 
   void add_jac(std::size_t row, int col) {
@@ -337,7 +332,7 @@ class GraspNlp final : public Ipopt::TNLP {
 
   const GraspProblem& p_;
   Start start_;
-  double h_ = 0.0, eps_ = 0.0;
+  double h_ = 0.0;
   int n_ = 0;
   std::vector<double> lo_, hi_, x0_;
   std::vector<Row> rows_;
@@ -347,6 +342,39 @@ class GraspNlp final : public Ipopt::TNLP {
   std::vector<double> solution_, z_lower_, z_upper_, lambda_;
 };
 
+// Ties: Ipopt and the LP stop anywhere on a flat stretch of equal force.
+// Slides P towards the SCS origin (point model: along the cup line, to stay
+// on the manifold) as far as the exact force stays within the tie tolerance
+// of `force_n`; force and "cups on the surface" are convex along the way, so
+// bisection finds the end.
+SurfacePose slide_towards_origin(const GraspProblem& p, SurfacePose pose, double force_n) {
+  const double ux = std::cos(pose.yaw_rad), uy = std::sin(pose.yaw_rad);
+  Vec2 target{0.0, 0.0};
+  if (p.gripper.contact_model == ContactModel::point) {
+    const double t = -(pose.x_m * ux + pose.y_m * uy);
+    target = {pose.x_m + t * ux, pose.y_m + t * uy};
+  }
+  const double limit = force_n + force_tolerance(force_n);
+  auto acceptable = [&](double t) {
+    const SurfacePose q{pose.x_m + t * (target.x - pose.x_m), pose.y_m + t * (target.y - pose.y_m), pose.yaw_rad};
+    if (!cups_off_surface_reason(p.surface_polygon_m, q, p.gripper).empty()) return false;
+    const FixedPoseForce fq = min_vacuum_force(p, q, LpBackend::automatic, false);
+    return fq.feasible && fq.vacuum_force_min_n <= limit;
+  };
+  double lo = 0.0, hi = 1.0;
+  if (acceptable(1.0)) {
+    lo = 1.0;
+  } else {
+    for (int it = 0; it < 30; ++it) {  // 1e-9 of the way: below a nanometre
+      const double mid = 0.5 * (lo + hi);
+      (acceptable(mid) ? lo : hi) = mid;
+    }
+  }
+  pose.x_m += lo * (target.x - pose.x_m);
+  pose.y_m += lo * (target.y - pose.y_m);
+  return pose;
+}
+
 class IpoptSolver final : public GraspSolver {
  public:
   IpoptSolver() : app_(IpoptApplicationFactory()) {
@@ -354,8 +382,13 @@ class IpoptSolver final : public GraspSolver {
     const char* level = std::getenv("VACGRASP_IPOPT_PRINT_LEVEL");
     app_->Options()->SetIntegerValue("print_level", level ? std::atoi(level) : 0);
     app_->Options()->SetStringValue("sb", "yes");
-    app_->Options()->SetNumericValue("tol", 1e-8);
-    app_->Options()->SetNumericValue("constr_viol_tol", 1e-9);
+    // Every pose Ipopt returns is re-evaluated with the exact fixed-pose LP,
+    // so Ipopt's tolerances only decide how close to stationary the yaw and
+    // P are. 1e-8 N / m of constraint violation is what GLPK's starts carry
+    // (a tighter limit made Ipopt iterate away from an already optimal warm
+    // start just to polish round-off).
+    app_->Options()->SetNumericValue("tol", 1e-7);
+    app_->Options()->SetNumericValue("constr_viol_tol", 1e-8);
     app_->Options()->SetIntegerValue("max_iter", 200);
     // Monotone barrier updates: on these small, nearly linear programmes the
     // adaptive strategy's extra backsolves per iteration cost more than the
@@ -419,39 +452,7 @@ class IpoptSolver final : public GraspSolver {
         if (debug) std::fprintf(stderr, "ipopt result rejected: %s\n", f.reason.c_str());
         return false;
       }
-      // Ties: Ipopt stops anywhere on a flat stretch of equal force. Slide P
-      // towards the SCS origin (point model: along the cup line, to stay on
-      // the manifold) as far as the exact force stays within the tie
-      // tolerance; force and "cups on the surface" are convex along the way,
-      // so bisection finds the end.
-      {
-        const double ux = std::cos(pose.yaw_rad), uy = std::sin(pose.yaw_rad);
-        Vec2 target{0.0, 0.0};
-        if (point) {
-          const double t = -(pose.x_m * ux + pose.y_m * uy);
-          target = {pose.x_m + t * ux, pose.y_m + t * uy};
-        }
-        const double limit = f.vacuum_force_min_n + force_tolerance(f.vacuum_force_min_n);
-        auto acceptable = [&](double t) {
-          const SurfacePose q{pose.x_m + t * (target.x - pose.x_m), pose.y_m + t * (target.y - pose.y_m), pose.yaw_rad};
-          if (!cups_off_surface_reason(p.surface_polygon_m, q, p.gripper).empty()) return false;
-          const FixedPoseForce fq = min_vacuum_force(p, q, LpBackend::automatic, false);
-          return fq.feasible && fq.vacuum_force_min_n <= limit;
-        };
-        double lo = 0.0, hi = 1.0;
-        if (acceptable(1.0)) {
-          lo = 1.0;
-        } else {
-          for (int it = 0; it < 40; ++it) {
-            const double mid = 0.5 * (lo + hi);
-            (acceptable(mid) ? lo : hi) = mid;
-          }
-        }
-        if (lo > 0.0) {
-          pose.x_m += lo * (target.x - pose.x_m);
-          pose.y_m += lo * (target.y - pose.y_m);
-        }
-      }
+      pose = slide_towards_origin(p, pose, f.vacuum_force_min_n);
       const FixedPoseForce f_final = min_vacuum_force(p, pose, LpBackend::automatic, false);
       outcome.candidates.push_back({pose, f_final.feasible ? f_final.vacuum_force_min_n : f.vacuum_force_min_n});
       // Ties: Ipopt stops anywhere on a plateau of equal force. Offer the
@@ -465,7 +466,22 @@ class IpoptSolver final : public GraspSolver {
       }
       return true;
     };
+    const std::size_t scanned = outcome.candidates.size();
     for (const Start& st : starts) run(st);
+    // The pre-scan's poses tied with the best get the same tie-break.
+    double best = std::numeric_limits<double>::infinity();
+    for (const Candidate& c : outcome.candidates) best = std::min(best, c.force_n);
+    // On a plateau every yaw ties: slide the few nearest the origin.
+    std::vector<std::size_t> tied;
+    for (std::size_t i = 0; i < scanned; ++i)
+      if (outcome.candidates[i].force_n <= best + force_tolerance(best)) tied.push_back(i);
+    auto distance = [&](std::size_t i) { return std::hypot(outcome.candidates[i].pose.x_m, outcome.candidates[i].pose.y_m); };
+    std::sort(tied.begin(), tied.end(), [&](std::size_t a, std::size_t b) { return distance(a) < distance(b); });
+    if (tied.size() > kTiesSlid) tied.resize(kTiesSlid);
+    for (std::size_t i : tied) {
+      Candidate& c = outcome.candidates[i];
+      c.pose = slide_towards_origin(p, c.pose, c.force_n);
+    }
     if (outcome.candidates.empty()) {
       outcome.reason = explain_no_pose(p, grid, outcome.reject_flags);
       if (outcome.reason == kNoPoseFound) {

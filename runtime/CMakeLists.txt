@@ -23,6 +23,7 @@ add_library(vacgrasp_runtime SHARED
   cyclonedds/cyclonedds_transport.cc)
 add_library(vacgrasp::runtime ALIAS vacgrasp_runtime)
 target_link_libraries(vacgrasp_runtime PUBLIC vacgrasp_sdk Threads::Threads PRIVATE fastrtps CycloneDDS::ddsc yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_include_directories(vacgrasp_runtime PRIVATE src)  # transport_detail.hpp, shared by the vendor transports
 target_compile_options(vacgrasp_runtime PRIVATE ${VACGRASP_WARNINGS})
 target_compile_definitions(vacgrasp_runtime PRIVATE
   VACGRASP_BUILD_PLUGIN_DIR="${VACGRASP_PLUGIN_BUILD_DIR}"

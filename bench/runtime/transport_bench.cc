@@ -1,11 +1,17 @@
 // Latency and loss of 640x480 PointCloud samples (3.7 MB CDR) through the
-// runtime's Fast DDS transport, at 30 Hz, reliable keep_last 4:
-//   same participant (components of one process) and two participants
-//   (two processes on one host: shared memory + UDP loopback).
+// runtime's transports, at 30 Hz, reliable keep_last 4:
+//   same participant (components of one process), two participants of one
+//   process, and two processes on one host (the writer is a forked child).
 // Usage: transport_bench [samples=200] [domain=201] [--glibc-defaults]
+//                        [--middleware fastdds|cyclonedds]
+// With --middleware cyclonedds it measures Cyclone DDS alone and against Fast
+// DDS in both directions (two processes, UDP loopback).
 #include <vacgrasp/messages.hpp>
 #include <vacgrasp/runtime/allocator.hpp>
 #include <vacgrasp/runtime/transport.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -21,23 +27,53 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+// CLOCK_MONOTONIC: comparable between the processes of one host.
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
 }
 
-void run_case(const char* name, Transport& pub_side, Transport& sub_side, int samples) {
+QosSpec bench_qos() {
   QosSpec qos;
   qos.depth = 4;
-  std::mutex mutex;
-  std::vector<double> latency_ms;
-  auto reader = sub_side.create_reader("/bench/cloud", "vg::PointCloud", qos, [&](RawSample&& s) {
-    vg::PointCloud m;
-    deserialize_message(s.cdr, m);
-    const std::int64_t sent = static_cast<std::int64_t>(m.header().stamp().sec()) * 1000000000 + m.header().stamp().nanosec();
-    std::lock_guard<std::mutex> lock(mutex);
-    latency_ms.push_back((now_ns() - sent) / 1e6);
-  });
-  auto writer = pub_side.create_writer("/bench/cloud", "vg::PointCloud", qos);
+  return qos;
+}
+
+// Decodes each cloud and records its latency from the stamp the writer set.
+class LatencyReader {
+ public:
+  explicit LatencyReader(Transport& side) {
+    reader_ = side.create_reader("/bench/cloud", "vg::PointCloud", bench_qos(), [this](RawSample&& s) {
+      vg::PointCloud m;
+      deserialize_message(s.cdr, m);
+      const std::int64_t sent =
+          static_cast<std::int64_t>(m.header().stamp().sec()) * 1000000000 + m.header().stamp().nanosec();
+      std::lock_guard<std::mutex> lock(mutex_);
+      latency_ms_.push_back((now_ns() - sent) / 1e6);
+      bytes_ = s.cdr.size();
+    });
+  }
+  void report(const char* name, int samples) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<double> l = latency_ms_;
+    std::sort(l.begin(), l.end());
+    auto pct = [&](double p) {
+      return l.empty() ? 0.0 : l[std::min(l.size() - 1, static_cast<std::size_t>(p * l.size()))];
+    };
+    std::printf("%-36s sent %d received %zu  latency median %.2f ms  p99 %.2f ms  max %.2f ms  (%zu bytes/sample)\n",
+                name, samples, l.size(), pct(0.5), pct(0.99), l.empty() ? 0.0 : l.back(), bytes_);
+    std::fflush(stdout);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<double> latency_ms_;
+  std::size_t bytes_ = 0;
+  std::unique_ptr<TransportReader> reader_;
+};
+
+// Waits for a reader, then writes `samples` clouds at 30 Hz.
+void publish_clouds(Transport& side, int samples) {
+  auto writer = side.create_writer("/bench/cloud", "vg::PointCloud", bench_qos());
   while (writer->matched_readers() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   vg::PointCloud m;
@@ -56,27 +92,71 @@ void run_case(const char* name, Transport& pub_side, Transport& sub_side, int sa
     next += std::chrono::microseconds(33333);
     std::this_thread::sleep_until(next);
   }
-  std::this_thread::sleep_for(std::chrono::seconds(1));
-  std::lock_guard<std::mutex> lock(mutex);
-  std::vector<double> l = latency_ms;
-  std::sort(l.begin(), l.end());
-  auto pct = [&](double p) { return l.empty() ? 0.0 : l[std::min(l.size() - 1, static_cast<std::size_t>(p * l.size()))]; };
-  std::printf("%-28s sent %d received %zu  latency median %.2f ms  p99 %.2f ms  max %.2f ms  (%zu bytes/sample)\n", name,
-              samples, l.size(), pct(0.5), pct(0.99), l.empty() ? 0.0 : l.back(), buffer.size());
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // let the last ones arrive before the writer goes
+}
+
+void run_case(const char* name, Transport& pub_side, Transport& sub_side, int samples) {
+  LatencyReader reader(sub_side);
+  publish_clouds(pub_side, samples);
+  reader.report(name, samples);
+}
+
+// The writer in a child process forked before either side has a DDS thread.
+void run_two_process_case(const char* name, const TransportConfig& pub, const TransportConfig& sub, int samples) {
+  const pid_t child = ::fork();
+  if (child == 0) {
+    auto side = make_transport(pub);
+    publish_clouds(*side, samples);
+    side.reset();
+    ::_exit(0);
+  }
+  {
+    auto side = make_transport(sub);
+    LatencyReader reader(*side);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    reader.report(name, samples);
+  }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  // --glibc-defaults: measure without the runtime's allocator policy.
-  const bool glibc_defaults = argc > 3 && std::string(argv[3]) == "--glibc-defaults";
+  std::vector<std::string> positional;
+  bool glibc_defaults = false;  // measure without the runtime's allocator policy
+  std::string middleware = "fastdds";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--glibc-defaults") glibc_defaults = true;
+    else if (a == "--middleware" && i + 1 < argc) middleware = argv[++i];
+    else positional.push_back(a);
+  }
   if (!glibc_defaults) tune_allocator_for_large_samples();
-  const int samples = argc > 1 ? std::atoi(argv[1]) : 200;
-  const int domain = argc > 2 ? std::atoi(argv[2]) : 201;
+  const int samples = positional.size() > 0 ? std::atoi(positional[0].c_str()) : 200;
+  const int domain = positional.size() > 1 ? std::atoi(positional[1].c_str()) : 201;
   TransportConfig config;
+  config.middleware = middleware;
   config.domain_id = domain;
   config.interfaces = {"127.0.0.1"};
   config.initial_peers = {"127.0.0.1"};
+  if (middleware == "cyclonedds") {
+    {
+      auto one = make_transport(config);
+      run_case("cyclone: same participant", *one, *one, samples);
+    }
+    {
+      auto a = make_transport(config);
+      auto b = make_transport(config);
+      run_case("cyclone: two participants", *a, *b, samples);
+    }
+    TransportConfig fast = config;
+    fast.middleware = "fastdds";
+    run_two_process_case("cyclone -> cyclone, two processes", config, config, samples);
+    run_two_process_case("fastdds -> cyclone, two processes", fast, config, samples);
+    run_two_process_case("cyclone -> fastdds, two processes", config, fast, samples);
+    run_two_process_case("fastdds -> fastdds, two processes", fast, fast, samples);
+    return 0;
+  }
   {
     auto one = make_transport(config);
     run_case("same participant", *one, *one, samples);

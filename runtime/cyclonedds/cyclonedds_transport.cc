@@ -15,6 +15,8 @@
 #include <dds/ddsi/ddsi_sertype.h>
 #include <dds/ddsi/q_radmin.h>
 
+#include "transport_detail.hpp"  // runtime/src
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -565,24 +567,12 @@ class CycloneTransport : public Transport {
     std::lock_guard<std::mutex> lock(mutex_);
     update(publications_, true);
     update(subscriptions_, false);
-    std::map<std::string, DiscoveredTopic> by_name;
-    for (const auto& [handle, e] : endpoints_) {
-      auto& t = by_name[e.topic];
-      t.name = e.topic;
-      t.type_name = e.type_name;
-      (e.is_writer ? t.writers : t.readers)++;
-    }
-    std::vector<DiscoveredTopic> out;
-    for (auto& [name, t] : by_name) out.push_back(t);
-    return out;
+    std::vector<DiscoveredEndpoint> endpoints;
+    for (const auto& [handle, e] : endpoints_) endpoints.push_back(e);
+    return count_by_topic(endpoints);
   }
 
  private:
-  struct Endpoint {
-    std::string topic;
-    std::string type_name;
-    bool is_writer;
-  };
 
   // Drains a builtin-topic reader into `endpoints_` (keyed by instance handle:
   // a disposed endpoint's sample carries no data, only its handle).
@@ -598,7 +588,7 @@ class CycloneTransport : public Transport {
         if (infos[i].instance_state != DDS_IST_ALIVE) {
           endpoints_.erase(infos[i].instance_handle);
         } else if (infos[i].valid_data) {
-          endpoints_[infos[i].instance_handle] = Endpoint{e->topic_name, e->type_name, is_writer};
+          endpoints_[infos[i].instance_handle] = DiscoveredEndpoint{e->topic_name, e->type_name, is_writer};
         }
       }
       dds_return_loan(builtin_reader, samples, n);
@@ -646,7 +636,7 @@ class CycloneTransport : public Transport {
   dds_entity_t publications_ = 0;
   dds_entity_t subscriptions_ = 0;
   mutable std::mutex mutex_;
-  mutable std::map<dds_instance_handle_t, Endpoint> endpoints_;
+  mutable std::map<dds_instance_handle_t, DiscoveredEndpoint> endpoints_;
   std::map<std::string, std::pair<std::string, int>> topic_types_;  // topic -> type name, endpoints using it
 };
 

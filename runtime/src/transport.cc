@@ -1,11 +1,27 @@
 #include <vacgrasp/runtime/transport.hpp>
 
+#include <map>
 #include <stdexcept>
+
+#include "transport_detail.hpp"
 
 namespace vacgrasp {
 
 std::unique_ptr<Transport> make_fastdds_transport(const TransportConfig& config);
 std::unique_ptr<Transport> make_cyclonedds_transport(const TransportConfig& config);
+
+std::vector<DiscoveredTopic> count_by_topic(const std::vector<DiscoveredEndpoint>& endpoints) {
+  std::map<std::string, DiscoveredTopic> by_name;
+  for (const auto& e : endpoints) {
+    auto& t = by_name[e.topic];
+    t.name = e.topic;
+    t.type_name = e.type_name;
+    (e.is_writer ? t.writers : t.readers)++;
+  }
+  std::vector<DiscoveredTopic> out;
+  for (auto& [name, t] : by_name) out.push_back(t);
+  return out;
+}
 
 std::unique_ptr<Transport> make_transport(const TransportConfig& config) {
   if (config.middleware == "fastdds") return make_fastdds_transport(config);

@@ -86,6 +86,19 @@ class GraspNlp final : public Ipopt::TNLP {
  public:
   GraspNlp(const GraspProblem& p, const Start& start) : p_(p), start_(start) { build(); }
 
+  // Another start for the same problem (same structure, for ReOptimizeTNLP).
+  // The yaw must stay free or stay fixed: Ipopt keeps the fixed variables
+  // it removed from the first solve.
+  void set_start(const Start& start) {
+    start_ = start;
+    x0_[kX] = start.x;
+    x0_[kY] = start.y;
+    x0_[kYaw] = start.yaw;
+    lo_[kYaw] = start.yaw_fixed ? start.yaw : start.yaw - M_PI / 2;
+    hi_[kYaw] = start.yaw_fixed ? start.yaw : start.yaw + M_PI / 2;
+  }
+  bool yaw_fixed() const { return start_.yaw_fixed; }
+
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h, IndexStyleEnum& style) override {
     n = n_;
     m = static_cast<Index>(rows_.size());
@@ -365,7 +378,7 @@ SurfacePose slide_towards_origin(const GraspProblem& p, SurfacePose pose, double
   if (acceptable(1.0)) {
     lo = 1.0;
   } else {
-    for (int it = 0; it < 30; ++it) {  // 1e-9 of the way: below a nanometre
+    for (int it = 0; it < 24; ++it) {  // 6e-8 of the way: nanometres
       const double mid = 0.5 * (lo + hi);
       (acceptable(mid) ? lo : hi) = mid;
     }
@@ -425,11 +438,14 @@ class IpoptSolver final : public GraspSolver {
     const bool point = p.gripper.contact_model == ContactModel::point;
     YawStructure s = analyse_yaw_structure(p);
     if (!point) s.kind = YawStructure::Kind::any_yaw;  // only the point model is bound to the pierce points
-    const std::vector<Start> starts = prescan(p, s, outcome.candidates);
     const bool debug = std::getenv("VACGRASP_IPOPT_PRINT_LEVEL") != nullptr;
+    const auto t0 = Clock::now();
+    auto ms_since = [](Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); };
+    const std::vector<Start> starts = prescan(p, s, outcome.candidates);
+    if (debug) std::fprintf(stderr, "pre-scan: %zu poses, %zu starts, %.3f ms\n", outcome.candidates.size(), starts.size(), ms_since(t0));
+    Ipopt::SmartPtr<GraspNlp> nlp;  // one programme, re-solved from each start
     auto run = [&](const Start& st) -> bool {
       if (debug) std::fprintf(stderr, "ipopt start x %g y %g yaw %g deg fixed %d warm %d\n", st.x, st.y, st.yaw * 180 / M_PI, st.yaw_fixed, !st.lambda.empty());
-      Ipopt::SmartPtr<GraspNlp> nlp;
       if (!optimize(p, st, nlp)) return false;
       const auto& x = nlp->solution();
       if (debug) std::fprintf(stderr, "  -> x %g y %g yaw %g deg F %g\n", x[kX], x[kY], x[kYaw] * 180 / M_PI, x[kFv]);
@@ -467,7 +483,12 @@ class IpoptSolver final : public GraspSolver {
       return true;
     };
     const std::size_t scanned = outcome.candidates.size();
-    for (const Start& st : starts) run(st);
+    for (const Start& st : starts) {
+      const auto t_run = Clock::now();
+      run(st);
+      if (debug) std::fprintf(stderr, "  start done in %.3f ms\n", ms_since(t_run));
+    }
+    const auto t_ties = Clock::now();
     // The pre-scan's poses tied with the best get the same tie-break.
     double best = std::numeric_limits<double>::infinity();
     for (const Candidate& c : outcome.candidates) best = std::min(best, c.force_n);
@@ -482,6 +503,7 @@ class IpoptSolver final : public GraspSolver {
       Candidate& c = outcome.candidates[i];
       c.pose = slide_towards_origin(p, c.pose, c.force_n);
     }
+    if (debug) std::fprintf(stderr, "ties: %zu slid in %.3f ms; search %.3f ms\n", tied.size(), ms_since(t_ties), ms_since(t0));
     if (outcome.candidates.empty()) {
       outcome.reason = explain_no_pose(p, grid, outcome.reject_flags);
       if (outcome.reason == kNoPoseFound) {
@@ -500,9 +522,19 @@ class IpoptSolver final : public GraspSolver {
   }
 
   // One Ipopt solve from `start`: warm (primal and dual) when the start has
-  // multipliers, and again from the primal point alone if that fails.
+  // multipliers, and again from the primal point alone if that fails. `nlp`
+  // is reused between the starts of one problem: ReOptimizeTNLP keeps
+  // Ipopt's algorithm objects and MUMPS's analysis (about 0.3 ms a solve).
   bool optimize(const GraspProblem& p, const Start& start, Ipopt::SmartPtr<GraspNlp>& nlp) const {
-    auto ok = [](Ipopt::ApplicationReturnStatus status) {
+    auto solve_from = [&](const Start& st) {
+      Ipopt::ApplicationReturnStatus status;
+      if (IsValid(nlp) && nlp->yaw_fixed() == st.yaw_fixed) {
+        nlp->set_start(st);
+        status = app_->ReOptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+      } else {
+        nlp = new GraspNlp(p, st);
+        status = app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+      }
       return status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
     };
     Ipopt::SmartPtr<Ipopt::OptionsList> o = app_->Options();
@@ -517,24 +549,22 @@ class IpoptSolver final : public GraspSolver {
       o->SetNumericValue("warm_start_slack_bound_frac", 1e-9);
       o->SetNumericValue("warm_start_mult_bound_push", 1e-9);
       o->SetNumericValue("mu_init", 1e-9);
-      nlp = new GraspNlp(p, start);
-      const bool warm_ok = ok(app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp))));
+      const bool warm_ok = solve_from(start);
       o->SetStringValue("warm_start_init_point", "no");
       o->SetNumericValue("mu_init", 0.1);
       if (warm_ok) return true;
     }
     Start cold = start;
+    cold.full.clear();
     cold.z_lower.clear();
     cold.z_upper.clear();
     cold.lambda.clear();
-    nlp = new GraspNlp(p, cold);
-    if (ok(app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp))))) return true;
+    if (solve_from(cold)) return true;
     // Rank-deficient equality rows (e.g. a purely sideways load along the
     // cup line makes one moment row a multiple of the force row) stall the
     // restoration phase; always perturbing the constraint block fixes it.
     o->SetStringValue("perturb_always_cd", "yes");
-    nlp = new GraspNlp(p, cold);
-    const bool retried = ok(app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp))));
+    const bool retried = solve_from(cold);
     o->SetStringValue("perturb_always_cd", "no");
     return retried;
   }

@@ -21,6 +21,14 @@ std::string case_label(const GraspProblem& problem, int k) {
 
 namespace {
 
+// The case's label, built only when a message needs it (the search calls
+// min_vacuum_force thousands of times, almost always without a message).
+struct CaseName {
+  const GraspProblem* problem;
+  int k;
+  std::string str() const { return case_label(*problem, k); }
+};
+
 // alpha * F_v + beta: every quantity of the point model's closed form is affine in F_v.
 struct Affine {
   double alpha = 0.0;
@@ -45,7 +53,7 @@ double norm3(Vec3 v) { return std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z); }
 // line crosses it" is a finite list of affine inequalities in F_v, each with a
 // non-negative slope, so F_v,min is the largest of their roots.
 CaseForce point_case_closed_form(const GraspProblem& p, const LoadCase& lc, const SurfacePose& pose,
-                                 const std::string& label) {
+                                 const CaseName& label) {
   CaseForce out;
   const Gripper& g = p.gripper;
   const Vec3 fe = external_force_n(p, lc);
@@ -60,7 +68,7 @@ CaseForce point_case_closed_form(const GraspProblem& p, const LoadCase& lc, cons
   const double along = mo.x * ux + mo.y * uy;
   if (std::abs(along) > tol_moment) {
     std::ostringstream why;
-    why << label << ": moment " << fmt(std::abs(along))
+    why << label.str() << ": moment " << fmt(std::abs(along))
         << " N m about the cup line, which two point contacts cannot resist";
     if (std::abs(fe.z) > 1e-9 * force_scale) {
       // Where the force's line of action through the COM pierces the surface.
@@ -130,7 +138,7 @@ CaseForce point_case_closed_form(const GraspProblem& p, const LoadCase& lc, cons
   }
   if (!friction_ok) {
     std::ostringstream why;
-    why << label << ": with friction " << fmt(g.friction) << " the cups cannot carry its tangential force ("
+    why << label.str() << ": with friction " << fmt(g.friction) << " the cups cannot carry its tangential force ("
         << fmt(std::hypot(fe.x, fe.y)) << " N) and torsion (" << fmt(std::abs(mo.z))
         << " N m about the surface normal) at any vacuum";
     out.reason = why.str();
@@ -166,6 +174,7 @@ Affine2 operator*(double s, Affine2 a) { return {s * a.f, s * a.d, s * a.c}; }
 
 struct Envelope {
   struct Line { double slope, intercept; int kind; };  // F_v >= slope D + intercept
+  static constexpr int kNothingKind = 0;
   std::vector<Line> lines;
   double d_lo = -std::numeric_limits<double>::infinity(), d_hi = std::numeric_limits<double>::infinity();
   bool consistent = true;
@@ -183,6 +192,49 @@ struct Envelope {
       failed_kind = kind;
     }
   }
+  // The minimum of the envelope over [a, b] and the kind of its active line,
+  // exactly: walk right from a along the active line, from breakpoint to
+  // breakpoint (each step raises the active slope, so at most one step per
+  // line), until the slope turns non-negative or b is reached.
+  void minimise(double a, double b, double& value, int& kind) const {
+    const Line flat{0.0, 0.0, kNothingKind};  // the implicit F_v >= 0 of at()
+    auto better_right = [](const Line& x, const Line& y, double d) {  // x dominates just right of d
+      const double vx = x.slope * d + x.intercept, vy = y.slope * d + y.intercept;
+      const double tol = 1e-12 * std::max({1.0, std::abs(vx), std::abs(vy)});
+      if (vx > vy + tol) return true;
+      if (vy > vx + tol) return false;
+      return x.slope > y.slope;
+    };
+    double d = a;
+    Line cur = flat;
+    for (const Line& l : lines)
+      if (better_right(l, cur, d)) cur = l;
+    for (std::size_t step = 0; step <= lines.size() && cur.slope < 0.0; ++step) {
+      // The nearest point right of d where a steeper line overtakes cur.
+      double next = std::numeric_limits<double>::infinity();
+      for (const Line& l : lines) {
+        if (l.slope <= cur.slope) continue;
+        const double t = (cur.intercept - l.intercept) / (l.slope - cur.slope);
+        if (t > d && t < next) next = t;
+      }
+      if (cur.slope < 0.0 && flat.slope > cur.slope) {
+        const double t = (cur.intercept - flat.intercept) / (flat.slope - cur.slope);
+        if (t > d && t < next) next = t;
+      }
+      if (!(next < b)) {
+        d = b;
+        break;
+      }
+      d = next;
+      Line best = flat;
+      for (const Line& l : lines)
+        if (better_right(l, best, d)) best = l;
+      if (best.slope <= cur.slope) break;  // round-off: no steeper line takes over
+      cur = best;
+    }
+    double slope;
+    at(std::min(std::max(d, a), b), value, slope, kind);
+  }
   // (value, slope, kind) of the envelope at D.
   void at(double dd, double& value, double& slope, int& kind) const {
     value = 0.0; slope = 0.0; kind = 0;
@@ -195,7 +247,7 @@ struct Envelope {
 
 enum : int { kNothing = 0, kLip1, kLip2, kTilt, kFriction };
 
-CaseForce ring_case_exact(const GraspProblem& p, const LoadCase& lc, const SurfacePose& pose, const std::string& label) {
+CaseForce ring_case_exact(const GraspProblem& p, const LoadCase& lc, const SurfacePose& pose, const CaseName& label) {
   CaseForce out;
   const Gripper& g = p.gripper;
   const Vec3 fe = external_force_n(p, lc);
@@ -245,7 +297,7 @@ CaseForce ring_case_exact(const GraspProblem& p, const LoadCase& lc, const Surfa
   const double d_tol = 1e-12 * std::max(1.0, std::abs(env.d_lo) + std::abs(env.d_hi));
   if (!env.consistent || env.d_lo > env.d_hi + d_tol) {
     std::ostringstream why;
-    why << label << ": with friction " << fmt(g.friction) << " the cups cannot carry its tangential force ("
+    why << label.str() << ": with friction " << fmt(g.friction) << " the cups cannot carry its tangential force ("
         << fmt(std::hypot(fe.x, fe.y)) << " N) and torsion (" << fmt(std::abs(mo.z))
         << " N m about the surface normal) at any vacuum";
     out.reason = why.str();
@@ -271,44 +323,9 @@ CaseForce ring_case_exact(const GraspProblem& p, const LoadCase& lc, const Surfa
     if (!moved) break;
     span *= 2.0;
   }
-  double value, slope;
-  int kind;
-  env.at(left, value, slope, kind);
-  double best_value = value, best_d = left;
-  int best_kind = kind;
-  if (slope < 0.0) {
-    double rv, rs;
-    int rk;
-    env.at(right, rv, rs, rk);
-    if (rs <= 0.0) {
-      best_value = rv; best_d = right; best_kind = rk;
-    } else {
-      double a = left, b = right;
-      for (int it = 0; it < 200 && b - a > 1e-15 * std::max(1.0, std::abs(a) + std::abs(b)); ++it) {
-        const double mid = 0.5 * (a + b);
-        env.at(mid, value, slope, kind);
-        if (slope > 0.0) b = mid;
-        else if (slope < 0.0) a = mid;
-        else { a = b = mid; break; }
-      }
-      // Exact finish: the crossing of the lines active at both ends.
-      double va, sa, vb, sb;
-      int ka, kb;
-      env.at(a, va, sa, ka);
-      env.at(b, vb, sb, kb);
-      double cross_d = a;
-      if (sb != sa) {
-        // va + sa (x - a) = vb + sb (x - b)
-        cross_d = std::clamp((vb - va + sa * a - sb * b) / (sa - sb), a, b);
-      }
-      env.at(cross_d, best_value, slope, best_kind);
-      best_d = cross_d;
-      double alt;
-      env.at(a, alt, slope, kind);
-      if (alt < best_value) { best_value = alt; best_d = a; best_kind = kind; }
-    }
-  }
-  (void)best_d;
+  double best_value = 0.0;
+  int best_kind = kNothing;
+  env.minimise(left, right, best_value, best_kind);
   out.feasible = true;
   out.force_min_n = best_value;
   switch (best_kind) {
@@ -324,7 +341,7 @@ CaseForce ring_case_exact(const GraspProblem& p, const LoadCase& lc, const Surfa
 }
 
 CaseForce ring_or_clp_case(const GraspProblem& p, const LoadCase& lc, const SurfacePose& pose,
-                           const std::string& label, bool explain, LpBackend backend) {
+                           const CaseName& label, bool explain, LpBackend backend) {
   CaseForce out;
   detail::LpRequest rq;
   rq.problem = &p;
@@ -357,10 +374,10 @@ CaseForce ring_or_clp_case(const GraspProblem& p, const LoadCase& lc, const Surf
   const Vec3 fe = external_force_n(p, lc);
   std::ostringstream why;
   if (p.gripper.contact_model == ContactModel::point) {
-    why << label << ": no cup forces balance it at this pose (moment about the cup line)";
+    why << label.str() << ": no cup forces balance it at this pose (moment about the cup line)";
     out.reject_flags = kRejectMoment;
   } else {
-    why << label << ": with friction " << fmt(p.gripper.friction)
+    why << label.str() << ": with friction " << fmt(p.gripper.friction)
         << " the cups cannot carry its tangential force (" << fmt(std::hypot(fe.x, fe.y))
         << " N) or torsion at any vacuum";
     out.reject_flags = kRejectForce;
@@ -379,7 +396,7 @@ FixedPoseForce min_vacuum_force(const GraspProblem& problem, const SurfacePose& 
   const bool point = problem.gripper.contact_model == ContactModel::point;
   out.feasible = true;
   for (std::size_t k = 0; k < cases.size(); ++k) {
-    const std::string label = case_label(problem, static_cast<int>(k));
+    const CaseName label{&problem, static_cast<int>(k)};
     CaseForce cf = !closed ? ring_or_clp_case(problem, cases[k], pose, label, explain, backend)
                    : point  ? point_case_closed_form(problem, cases[k], pose, label)
                             : ring_case_exact(problem, cases[k], pose, label);

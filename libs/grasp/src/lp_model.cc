@@ -202,28 +202,31 @@ LpResult solve_clp(const LpRequest& rq) {
   return out;
 }
 
-LpResult solve_glpk(const LpRequest& rq) {
-  if (rq.force_cap_n && !rq.minimise_linf_position) return solve_clp(rq);  // the QP stage needs a QP solver
-  Builder b;
-  const Layout layout = build(rq, b);
+namespace {
+
+int glpk_bounds_type(double lo, double hi) {
+  const bool has_lo = lo > -kInf, has_hi = hi < kInf;
+  if (has_lo && has_hi) return lo == hi ? GLP_FX : GLP_DB;
+  if (has_lo) return GLP_LO;
+  if (has_hi) return GLP_UP;
+  return GLP_FR;
+}
+
+void set_glpk_row_bounds(glp_prob* lp, const Builder& b, int i) {
+  glp_set_row_bnds(lp, i + 1, glpk_bounds_type(b.row_lo[i], b.row_hi[i]), b.row_lo[i] > -kInf ? b.row_lo[i] : 0.0,
+                   b.row_hi[i] < kInf ? b.row_hi[i] : 0.0);
+}
+
+// A new GLPK problem holding the builder's model.
+glp_prob* load_glpk(const Builder& b) {
   glp_prob* lp = glp_create_prob();
   glp_set_obj_dir(lp, GLP_MIN);
   const int rows = static_cast<int>(b.row_lo.size()), cols = static_cast<int>(b.col_lo.size());
   glp_add_rows(lp, rows);
   glp_add_cols(lp, cols);
-  auto bounds_type = [](double lo, double hi) {
-    const bool has_lo = lo > -kInf, has_hi = hi < kInf;
-    if (has_lo && has_hi) return lo == hi ? GLP_FX : GLP_DB;
-    if (has_lo) return GLP_LO;
-    if (has_hi) return GLP_UP;
-    return GLP_FR;
-  };
-  for (int i = 0; i < rows; ++i) {
-    glp_set_row_bnds(lp, i + 1, bounds_type(b.row_lo[i], b.row_hi[i]), b.row_lo[i] > -kInf ? b.row_lo[i] : 0.0,
-                     b.row_hi[i] < kInf ? b.row_hi[i] : 0.0);
-  }
+  for (int i = 0; i < rows; ++i) set_glpk_row_bounds(lp, b, i);
   for (int j = 0; j < cols; ++j) {
-    glp_set_col_bnds(lp, j + 1, bounds_type(b.col_lo[j], b.col_hi[j]), b.col_lo[j] > -kInf ? b.col_lo[j] : 0.0,
+    glp_set_col_bnds(lp, j + 1, glpk_bounds_type(b.col_lo[j], b.col_hi[j]), b.col_lo[j] > -kInf ? b.col_lo[j] : 0.0,
                      b.col_hi[j] < kInf ? b.col_hi[j] : 0.0);
     glp_set_obj_coef(lp, j + 1, b.objective[j]);
   }
@@ -237,6 +240,31 @@ LpResult solve_glpk(const LpRequest& rq) {
     ar[e + 1] = b.values[e];
   }
   glp_load_matrix(lp, static_cast<int>(b.values.size()), ia.data(), ja.data(), ar.data());
+  return lp;
+}
+
+// Rewrites every row of `lp` (same size) with the builder's coefficients and bounds.
+void reload_glpk_rows(glp_prob* lp, const Builder& b) {
+  const int rows = static_cast<int>(b.row_lo.size());
+  std::vector<std::vector<std::pair<int, double>>> by_row(static_cast<std::size_t>(rows));
+  for (std::size_t e = 0; e < b.values.size(); ++e)
+    by_row[static_cast<std::size_t>(b.rows[e])].emplace_back(b.cols[e] + 1, b.values[e]);
+  std::vector<int> ind;
+  std::vector<double> val;
+  for (int i = 0; i < rows; ++i) {
+    ind.assign(1, 0);
+    val.assign(1, 0.0);
+    for (const auto& [col, v] : by_row[static_cast<std::size_t>(i)]) {
+      ind.push_back(col);
+      val.push_back(v);
+    }
+    glp_set_mat_row(lp, i + 1, static_cast<int>(ind.size()) - 1, ind.data(), val.data());
+    set_glpk_row_bounds(lp, b, i);
+  }
+}
+
+// Runs the simplex from the problem's current basis and reads the result.
+LpResult run_glpk(glp_prob* lp, const Layout& layout) {
   glp_smcp parm;
   glp_init_smcp(&parm);
   parm.msg_lev = GLP_MSG_OFF;
@@ -245,6 +273,7 @@ LpResult solve_glpk(const LpRequest& rq) {
   if (glp_simplex(lp, &parm) == 0) {
     const int status = glp_get_status(lp);
     if (status == GLP_OPT) {
+      const int rows = glp_get_num_rows(lp), cols = glp_get_num_cols(lp);
       out.status = LpStatus::optimal;
       out.force_n = glp_get_col_prim(lp, layout.fv + 1);
       out.position = {glp_get_col_prim(lp, layout.px + 1), glp_get_col_prim(lp, layout.py + 1)};
@@ -260,8 +289,56 @@ LpResult solve_glpk(const LpRequest& rq) {
       out.status = LpStatus::infeasible;
     }
   }
+  return out;
+}
+
+}  // namespace
+
+LpResult solve_glpk(const LpRequest& rq) {
+  if (rq.force_cap_n && !rq.minimise_linf_position) return solve_clp(rq);  // the QP stage needs a QP solver
+  Builder b;
+  const Layout layout = build(rq, b);
+  glp_prob* lp = load_glpk(b);
+  LpResult out = run_glpk(lp, layout);
   glp_delete_prob(lp);
   return out;
+}
+
+std::vector<LpResult> solve_glpk_sweep(const LpRequest& base, const std::vector<double>& yaws_rad) {
+  std::vector<LpResult> results;
+  if (yaws_rad.empty()) return results;
+  if (base.force_cap_n && !base.minimise_linf_position) {
+    for (double yaw : yaws_rad) {
+      LpRequest rq = base;
+      rq.yaw_rad = yaw;
+      results.push_back(solve_clp(rq));
+    }
+    return results;
+  }
+  // Only the yaw-dependent coefficients and bounds change from one yaw to
+  // the next; the previous optimal basis is usually a few pivots away.
+  LpRequest rq = base;
+  rq.yaw_rad = yaws_rad.front();
+  Builder first;
+  const Layout layout = build(rq, first);
+  glp_prob* lp = load_glpk(first);
+  for (std::size_t k = 0; k < yaws_rad.size(); ++k) {
+    if (k > 0) {
+      rq.yaw_rad = yaws_rad[k];
+      Builder b;
+      build(rq, b);
+      reload_glpk_rows(lp, b);
+    }
+    LpResult r = run_glpk(lp, layout);
+    if (r.status == LpStatus::failed) {
+      // A basis gone singular under the new coefficients: solve afresh.
+      glp_std_basis(lp);
+      r = run_glpk(lp, layout);
+    }
+    results.push_back(std::move(r));
+  }
+  glp_delete_prob(lp);
+  return results;
 }
 
 }  // namespace vacgrasp::grasp::detail

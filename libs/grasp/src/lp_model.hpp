@@ -44,5 +44,9 @@ LpResult solve_clp(const LpRequest& request);
 // The same model in GLPK (about 20x less per-call overhead than Clp on these
 // tiny LPs); the QP stage is delegated to Clp.
 LpResult solve_glpk(const LpRequest& request);
+// The same LP at each yaw of `yaws_rad` (request.yaw_rad ignored), each solve
+// starting from the previous one's optimal basis: several times faster than
+// independent solves for a sweep of nearby yaws. One result per yaw.
+std::vector<LpResult> solve_glpk_sweep(const LpRequest& request, const std::vector<double>& yaws_rad);
 
 }  // namespace vacgrasp::grasp::detail

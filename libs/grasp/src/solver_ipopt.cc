@@ -584,26 +584,29 @@ class IpoptSolver final : public GraspSolver {
     const std::vector<LoadCase> cases = effective_load_cases(p);
     struct Scan { double yaw; LpResult lp; double force_n; };
     std::vector<Scan> scan;
+    std::vector<double> fitting;  // yaws at which both cups fit somewhere
     for (double yaw : yaws) {
-      Scan sc{yaw, {}, std::numeric_limits<double>::infinity()};
-      if (!midpoint_region(edges, p.gripper.cup_radius_m, p.gripper.cup_distance_m, yaw).empty()) {
-        LpRequest rq;
-        rq.problem = &p;
-        rq.cases = cases;
-        rq.yaw_rad = yaw;
-        rq.position_free = true;
-        rq.edges = &edges;
-        sc.lp = solve_glpk(rq);
-        if (sc.lp.status == LpStatus::optimal) {
-          const SurfacePose pose{sc.lp.position.x, sc.lp.position.y, yaw};
-          const FixedPoseForce f = min_vacuum_force(p, pose, LpBackend::automatic, false);
-          if (f.feasible && cups_off_surface_reason(p.surface_polygon_m, pose, p.gripper).empty()) {
-            sc.force_n = f.vacuum_force_min_n;
-            candidates.push_back({pose, f.vacuum_force_min_n});
-          }
-        }
+      scan.push_back({yaw, {}, std::numeric_limits<double>::infinity()});
+      if (!midpoint_region(edges, p.gripper.cup_radius_m, p.gripper.cup_distance_m, yaw).empty())
+        fitting.push_back(yaw);
+    }
+    LpRequest rq;
+    rq.problem = &p;
+    rq.cases = cases;
+    rq.position_free = true;
+    rq.edges = &edges;
+    std::vector<LpResult> solved = solve_glpk_sweep(rq, fitting);
+    std::size_t next = 0;
+    for (Scan& sc : scan) {
+      if (next >= fitting.size() || fitting[next] != sc.yaw) continue;
+      sc.lp = std::move(solved[next++]);
+      if (sc.lp.status != LpStatus::optimal) continue;
+      const SurfacePose pose{sc.lp.position.x, sc.lp.position.y, sc.yaw};
+      const FixedPoseForce f = min_vacuum_force(p, pose, LpBackend::automatic, false);
+      if (f.feasible && cups_off_surface_reason(p.surface_polygon_m, pose, p.gripper).empty()) {
+        sc.force_n = f.vacuum_force_min_n;
+        candidates.push_back({pose, f.vacuum_force_min_n});
       }
-      scan.push_back(std::move(sc));
     }
     // Local minima over the half turn (cyclic), best first.
     std::vector<std::size_t> minima;

@@ -10,6 +10,14 @@ target_link_libraries(vacgrasp_sdk PUBLIC vacgrasp_msgs PRIVATE yaml-cpp nlohman
 target_compile_options(vacgrasp_sdk PRIVATE ${VACGRASP_WARNINGS})
 set_target_properties(vacgrasp_sdk PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 EXPORT_NAME sdk)
 
+# The process allocator policy for multi-MB samples: part of the runtime
+# (vacgrasp's main calls it), and alone for benchmarks that measure library
+# code under the same policy without linking DDS.
+add_library(vacgrasp_allocator STATIC src/allocator.cc)
+target_include_directories(vacgrasp_allocator PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+set_target_properties(vacgrasp_allocator PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(vacgrasp_allocator PRIVATE ${VACGRASP_WARNINGS})
+
 # Cyclone DDS (C API) for `middleware: cyclonedds`; used by runtime/cyclonedds/ only.
 find_package(CycloneDDS REQUIRED)
 

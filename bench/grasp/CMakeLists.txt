@@ -1,3 +1,3 @@
 add_executable(vacgrasp_grasp_bench grasp_bench.cc)
-target_link_libraries(vacgrasp_grasp_bench PRIVATE vacgrasp_grasp)
+target_link_libraries(vacgrasp_grasp_bench PRIVATE vacgrasp_grasp vacgrasp_allocator)
 target_compile_options(vacgrasp_grasp_bench PRIVATE ${VACGRASP_WARNINGS})

@@ -1,6 +1,10 @@
 // Grasp solver timings (plain timed loops, one thread): the fixed-pose LP in
 // each backend and the optimal pose with each solver. Prints the median and
 // the 90th percentile per case. Usage: vacgrasp_grasp_bench [repetitions]
+// [--glibc-defaults]. By default the process runs under the allocator policy
+// of the vacgrasp runtime, where the solver components live (without it,
+// glibc grows and trims the heap around Clp's larger blocks on every solve:
+// measured 0.22 -> 1.2 ms for the lp solver's box).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,6 +16,7 @@
 
 #include <vacgrasp/grasp/fixed_pose.hpp>
 #include <vacgrasp/grasp/solver.hpp>
+#include <vacgrasp/runtime/allocator.hpp>
 
 #include "../../tests/grasp/fixtures.hpp"
 
@@ -51,7 +56,15 @@ void report(const std::string& name, int reps, const std::function<void()>& body
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int reps = argc > 1 ? std::max(5, std::atoi(argv[1])) : 200;
+  int reps = 200;
+  bool glibc_defaults = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--glibc-defaults") glibc_defaults = true;
+    else reps = std::max(5, std::atoi(arg.c_str()));
+  }
+  if (!glibc_defaults) vacgrasp::tune_allocator_for_large_samples();
+  std::printf("allocator: %s\n", glibc_defaults ? "glibc defaults" : "vacgrasp runtime policy");
   const SurfacePose offset{0.04, 0.0, 0.0};
   for (ContactModel model : {ContactModel::point, ContactModel::ring}) {
     const std::string m = to_string(model);

@@ -55,6 +55,32 @@ class YawSearch {
     return cache_.emplace(yaw, e).first->second;
   }
 
+  // Evaluates a whole grid at once: one GLPK problem swept over the yaws,
+  // each solve from the previous basis.
+  void eval_grid(const std::vector<double>& yaws) {
+    std::vector<double> todo;
+    for (double yaw : yaws) {
+      yaw = normalise_yaw(yaw);
+      if (cache_.count(yaw) || std::find(todo.begin(), todo.end(), yaw) != todo.end()) continue;
+      if (midpoint_region(edges_, p_.gripper.cup_radius_m, p_.gripper.cup_distance_m, yaw).empty()) {
+        cache_.emplace(yaw, YawEval{});
+      } else {
+        todo.push_back(yaw);
+      }
+    }
+    std::sort(todo.begin(), todo.end());
+    const std::vector<LpResult> results = solve_glpk_sweep(request(0.0), todo);
+    for (std::size_t i = 0; i < todo.size(); ++i) {
+      YawEval e;
+      if (results[i].status == LpStatus::optimal) {
+        e.feasible = true;
+        e.force_n = results[i].force_n;
+        e.position = results[i].position;
+      }
+      cache_.emplace(todo[i], e);
+    }
+  }
+
   // Moves the yaw's P to the nearest-origin point among its optimal ones.
   Candidate nearest(double yaw) {
     yaw = normalise_yaw(yaw);
@@ -137,7 +163,7 @@ SearchOutcome search_lp(const GraspProblem& p, const SolveOptions& options) {
   if (structure.kind == YawStructure::Kind::fixed_yaw) {
     search.eval(structure.yaw_rad);
   } else {
-    for (double yaw : grid) search.eval(yaw);
+    search.eval_grid(grid);
     // Local minima of the grid (cyclic over the half turn), best first.
     std::vector<std::pair<double, double>> grid_values;  // (yaw, force)
     for (double yaw : grid) grid_values.emplace_back(yaw, search.eval(yaw).force_n);

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -88,6 +89,31 @@ int main(int argc, char** argv) {
       const GraspProblem b = box(model);
       report("optimal pose, " + solver + ", " + m + ", box, static + 3 m/s^2 sideways", solve_reps, [&] { s->solve(b); });
     }
+  }
+  // One solve each of 500 random problems (the agreement test's generator:
+  // boxes and chamfered boxes, 1-3 load cases, both contact models): the
+  // distribution over objects rather than repetitions of one.
+  for (const std::string solver : {"ipopt", "lp"}) {
+    auto s = make_solver(solver);
+    std::mt19937 rng(2024);
+    std::vector<double> us, us_ring, us_point;
+    for (int i = 0; i < 500; ++i) {
+      const GraspProblem p = testing::random_problem(rng);
+      const auto t0 = std::chrono::steady_clock::now();
+      s->solve(p);
+      const double t = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      us.push_back(t);
+      (p.gripper.contact_model == ContactModel::ring ? us_ring : us_point).push_back(t);
+    }
+    for (auto* v : {&us, &us_point, &us_ring}) std::sort(v->begin(), v->end());
+    auto line = [&](const char* what, const std::vector<double>& v) {
+      std::printf("%-58s median %10.2f us   p90 %10.2f us   (n=%zu)\n",
+                  ("optimal pose, " + solver + ", random problems, " + what).c_str(), v[v.size() / 2],
+                  v[v.size() * 9 / 10], v.size());
+    };
+    line("all", us);
+    line("point", us_point);
+    line("ring", us_ring);
   }
   return 0;
 }

@@ -4,6 +4,7 @@ add_executable(vacgrasp_grasp_tests
   reasons_test.cc
   problem_file_test.cc
   seal_check_test.cc
+  lp_sweep_test.cc
 )
 target_link_libraries(vacgrasp_grasp_tests PRIVATE vacgrasp_grasp nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_options(vacgrasp_grasp_tests PRIVATE ${VACGRASP_WARNINGS})

@@ -67,6 +67,12 @@ add_subdirectory(runtime)
 vacgrasp_add_subdirs(libs)
 vacgrasp_add_subdirs(components)
 add_subdirectory(runtime/tools)
+# Example configuration (grippers, cells, materials, graphs, demo frames),
+# the docs and the systemd unit, for deployment (docs/deploy.md).
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vacgrasp/config)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES deploy/systemd/vacgrasp@.service DESTINATION ${CMAKE_INSTALL_DATADIR}/vacgrasp/systemd)
+
 if(VACGRASP_BUILD_TESTS)
   enable_testing()
   vacgrasp_add_subdirs(tests)

@@ -25,5 +25,10 @@ test: build
 bench: build
 	bash bench/run_all.sh $(BUILD_DIR)
 
+# PREFIX=/usr/local by default; docs/deploy.md has the rest of a cell install.
+PREFIX ?= /usr/local
+install: build
+	cmake --install $(BUILD_DIR) --prefix $(PREFIX)
+
 clean:
 	rm -rf $(BUILD_DIR)

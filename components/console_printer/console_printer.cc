@@ -4,7 +4,8 @@
 //   in (any type; several topics allowed: `inputs: {in: [/a, /b]}`)
 // Parameters:
 //   format        summary | text | yaml | json (default summary: one line per
-//                 grasp for GraspCommand, a short line for other types)
+//                 grasp for GraspCommand, the state, level, cup vacuum and fault
+//                 for VacuumStatus, a short line for other types)
 //   max_elements  sequence items shown in text/yaml/json (default 8; 0 = all)
 #include <vacgrasp/component.hpp>
 #include <vacgrasp/message_json.hpp>
@@ -53,6 +54,18 @@ std::string summarize(const vacgrasp::RawSample& s) {
           << fixed(d.z() * 100, 1) << " cm, " << fixed(o.mass_kg() * 1000, 0) << " g (" << o.material() << "), "
           << o.point_count() << " points";
     }
+  } else if (s.type_name == "vg::VacuumStatus") {
+    static const char* const kStates[] = {"IDLE", "EVACUATING", "HOLDING", "RELEASED", "FAULT"};
+    vg::VacuumStatus m;
+    vacgrasp::deserialize_message(s.cdr, m);
+    const auto state = static_cast<std::size_t>(m.state());
+    out << s.topic << " seq " << m.header().seq() << ": " << (state < 5 ? kStates[state] : "state ?");
+    if (!m.commanded_level().empty())
+      out << ", level " << m.commanded_level() << " (" << fixed(m.commanded_pressure_bar(), 3) << " bar)";
+    out << ", cups " << fixed(m.cup_pressure_bar()[0], 3) << " / " << fixed(m.cup_pressure_bar()[1], 3)
+        << " bar, seal " << (m.seal_ok()[0] ? "ok" : "no") << "/" << (m.seal_ok()[1] ? "ok" : "no")
+        << (m.part_present() ? ", part present" : "");
+    if (m.fault_code() != 0) out << ", fault " << m.fault_code() << ": " << m.fault_text();
   } else if (s.type_name == "vg::PointCloud") {
     vg::PointCloud m;
     vacgrasp::deserialize_message(s.cdr, m);

@@ -1,0 +1,1 @@
+vacgrasp_add_component(NAME vacuum_gripper_sim SOURCES vacuum_gripper_sim.cc LIBS vacgrasp_gripper_sim)

@@ -1,0 +1,315 @@
+// The vacuum_gripper_sim component in the real runtime, over real Fast DDS on
+// a private loopback domain per test (176-185 belong to these tests): the test
+// writes GraspCommand samples and reads the VacuumStatus the component publishes.
+#include <gtest/gtest.h>
+
+#include <vacgrasp/runtime/runtime.hpp>
+#include <vacgrasp/runtime/transport.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+using vacgrasp::ConfigError;
+using vacgrasp::Runtime;
+using vacgrasp::RuntimeOptions;
+using vacgrasp::load_graph_text;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string graph(int domain_id, const std::string& params, int status_depth = 1) {
+  return "dds: {domain_id: " + std::to_string(domain_id) +
+         ", interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}\n"
+         "plugin_path: [" VACGRASP_PLUGIN_DIR "]\n"
+         "topics:\n"
+         "  - {name: /t/grasps, type: GraspCommand, qos: {durability: transient_local, depth: 1}}\n"
+         "  - {name: /t/status, type: VacuumStatus, qos: {durability: transient_local, depth: " +
+         std::to_string(status_depth) +
+         "}}\n"
+         "components:\n"
+         "  - id: gripper\n"
+         "    plugin: vacuum_gripper_sim\n"
+         "    params: " +
+         params +
+         "\n"
+         "    inputs: {grasps: /t/grasps}\n"
+         "    outputs: {status: /t/status}\n";
+}
+
+std::string construct_error(const std::string& params) {
+  try {
+    Runtime rt(load_graph_text(graph(176, params), "g.yaml"), RuntimeOptions{});
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+vacgrasp::TransportConfig loopback(int domain_id) {
+  vacgrasp::TransportConfig c;
+  c.domain_id = domain_id;
+  c.interfaces = {"127.0.0.1"};
+  c.initial_peers = {"127.0.0.1"};
+  c.participant_name = "gripper_sim_test";
+  return c;
+}
+
+vg::GraspCommand command_for(bool feasible, const std::string& reason) {
+  vg::GraspCommand cmd;
+  cmd.header().frame_id("rcs");
+  cmd.header().source_stamp().sec(1234);
+  cmd.header().source_stamp().nanosec(5678);
+  cmd.pick_order("highest_first");
+  vg::Grasp g;
+  g.object_id(4);
+  g.rank(0);
+  g.feasible(feasible);
+  g.reason(reason);
+  g.vacuum_force_min_n(2.67);
+  g.has_vacuum_level(feasible);
+  g.vacuum_level().name("I");
+  g.vacuum_level().pressure_bar(0.6);
+  g.vacuum_level().force_n(4.0);
+  cmd.grasps().push_back(g);
+  return cmd;
+}
+
+// Everything the test reads from /t/status, in arrival order.
+class StatusLog {
+ public:
+  void add(const vg::VacuumStatus& s) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    samples_.push_back(s);
+    changed_.notify_all();
+  }
+  // Waits until `done(samples)` or the timeout; returns a copy of the samples.
+  template <class Pred>
+  std::vector<vg::VacuumStatus> wait(double timeout_s, Pred done) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return done(samples_); });
+    return samples_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::vector<vg::VacuumStatus> samples_;
+};
+
+// The states with consecutive repeats removed.
+std::vector<vg::GripperState> state_changes(const std::vector<vg::VacuumStatus>& samples) {
+  std::vector<vg::GripperState> out;
+  for (const auto& s : samples)
+    if (out.empty() || out.back() != s.state()) out.push_back(s.state());
+  return out;
+}
+
+std::string names(const std::vector<vg::GripperState>& states) {
+  static const char* kNames[] = {"IDLE", "EVACUATING", "HOLDING", "RELEASED", "FAULT"};
+  std::ostringstream out;
+  for (auto s : states) out << kNames[static_cast<int>(s)] << " ";
+  return out.str();
+}
+
+double stamp_s(const vg::Time& t) { return t.sec() + 1e-9 * t.nanosec(); }
+
+// A runtime running the gripper graph, plus this test's own DDS participant
+// that writes commands and reads statuses.
+struct Bench {
+  explicit Bench(int domain_id, const std::string& params, int status_depth = 1)
+      : runtime(load_graph_text(graph(domain_id, params, status_depth), "g.yaml"), options()),
+        transport(vacgrasp::make_transport(loopback(domain_id))) {
+    vacgrasp::QosSpec q;
+    q.transient_local = true;
+    q.depth = 1;
+    command_writer = transport->create_writer("/t/grasps", "vg::GraspCommand", q);
+    vacgrasp::QosSpec r;
+    r.transient_local = true;
+    r.depth = 100;  // keep everything the writer's history gives us
+    status_reader = transport->create_reader("/t/status", "vg::VacuumStatus", r, [this](vacgrasp::RawSample&& raw) {
+      vg::VacuumStatus s;
+      vacgrasp::deserialize_message(raw.cdr, s);
+      statuses.add(s);
+    });
+    runtime.start();
+  }
+  RuntimeOptions options() {
+    RuntimeOptions o;
+    o.log = &log_text;
+    return o;
+  }
+  void send(const vg::GraspCommand& cmd) {
+    std::vector<std::uint8_t> cdr;
+    vacgrasp::serialize_message(cmd, cdr);
+    command_writer->write(cdr);
+  }
+
+  std::ostringstream log_text;  // the runtime's log (written on its threads; read after stop)
+  StatusLog statuses;           // outlives the reader that fills it
+  Runtime runtime;
+  std::unique_ptr<vacgrasp::Transport> transport;
+  std::unique_ptr<vacgrasp::TransportWriter> command_writer;
+  std::unique_ptr<vacgrasp::TransportReader> status_reader;
+};
+
+bool ends_idle_after_release(const std::vector<vg::VacuumStatus>& samples) {
+  const auto c = state_changes(samples);
+  return c.size() >= 2 && c.back() == vg::GRIPPER_IDLE && c[c.size() - 2] == vg::GRIPPER_RELEASED;
+}
+
+}  // namespace
+
+TEST(VacuumGripperSimComponent, ParametersOutOfRangeAreLocatedInTheGraphFile) {
+  std::string e = construct_error("{rate_hz: -1}");
+  EXPECT_NE(e.find("g.yaml:9:"), std::string::npos) << e;
+  EXPECT_NE(e.find("component 'gripper': rate_hz: expected > 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("got -1"), std::string::npos) << e;
+  e = construct_error("{hold_time_s: -0.5}");
+  EXPECT_NE(e.find("g.yaml:9:"), std::string::npos) << e;
+  EXPECT_NE(e.find("component 'gripper': hold_time_s: expected >= 0, got -0.5"), std::string::npos) << e;
+  e = construct_error("{evacuation_time_constant_s: 0}");
+  EXPECT_NE(e.find("evacuation_time_constant_s: expected > 0, got 0"), std::string::npos) << e;
+  e = construct_error("{leak_rate_per_s: [0, -1]}");
+  EXPECT_NE(e.find("g.yaml:9:"), std::string::npos) << e;
+  EXPECT_NE(e.find("leak_rate_per_s: cup 1: expected >= 0, got -1"), std::string::npos) << e;
+  e = construct_error("{leak_rate_per_s: [0.1]}");
+  EXPECT_NE(e.find("leak_rate_per_s: expected 2 numbers, got 1"), std::string::npos) << e;
+  e = construct_error("{publish: sometimes}");
+  EXPECT_NE(e.find("publish: expected one of"), std::string::npos) << e;
+  e = construct_error("{hold_tme_s: 1}");
+  EXPECT_NE(e.find("unknown parameter 'hold_tme_s'"), std::string::npos) << e;
+  EXPECT_EQ(construct_error("{rate_hz: 50, hold_time_s: 0.2}"), "(no error)");
+}
+
+TEST(VacuumGripperSimComponent, GraspCommandOverDdsGoesIdleEvacuatingHoldingReleasedIdle) {
+  const double hold_time_s = 0.3;
+  Bench bench(177, "{rate_hz: 50, evacuation_time_constant_s: 0.05, release_time_constant_s: 0.03, hold_time_s: " +
+                       std::to_string(hold_time_s) + "}");
+  auto before = bench.statuses.wait(10.0, [](const auto& s) { return !s.empty(); });
+  ASSERT_FALSE(before.empty()) << "no VacuumStatus within 10 s";
+  EXPECT_EQ(before.front().state(), vg::GRIPPER_IDLE);
+  const auto sent_at = Clock::now();
+  bench.send(command_for(true, ""));
+  const auto samples = bench.statuses.wait(10.0, [](const auto& s) { return ends_idle_after_release(s); });
+  const double cycle_s = std::chrono::duration<double>(Clock::now() - sent_at).count();
+  bench.runtime.stop();
+
+  const auto changes = state_changes(samples);
+  ASSERT_EQ(changes, (std::vector<vg::GripperState>{vg::GRIPPER_IDLE, vg::GRIPPER_EVACUATING, vg::GRIPPER_HOLDING,
+                                                     vg::GRIPPER_RELEASED, vg::GRIPPER_IDLE}))
+      << names(changes) << "\n" << bench.log_text.str();
+  double first_holding_s = -1, first_released_s = -1;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const auto& s = samples[i];
+    if (i > 0) {
+      EXPECT_GT(s.header().seq(), samples[i - 1].header().seq());
+    }
+    EXPECT_GT(s.header().stamp().sec(), 0);
+    EXPECT_EQ(s.fault_code(), 0u) << s.fault_text();
+    if (s.state() == vg::GRIPPER_EVACUATING) {
+      EXPECT_EQ(s.commanded_level(), "I");
+      EXPECT_DOUBLE_EQ(s.commanded_pressure_bar(), 0.6);
+      EXPECT_EQ(s.header().source_stamp().sec(), 1234);
+      EXPECT_EQ(s.header().source_stamp().nanosec(), 5678u);
+    }
+    if (s.state() == vg::GRIPPER_HOLDING) {
+      if (first_holding_s < 0) first_holding_s = stamp_s(s.header().stamp());
+      EXPECT_TRUE(s.part_present());
+      EXPECT_TRUE(s.seal_ok()[0] && s.seal_ok()[1]);
+      for (double p : s.cup_pressure_bar()) EXPECT_NEAR(p, 0.6, 0.02 + 1e-9);
+    }
+    if (s.state() == vg::GRIPPER_RELEASED) {
+      if (first_released_s < 0) first_released_s = stamp_s(s.header().stamp());
+      EXPECT_FALSE(s.part_present());
+      EXPECT_EQ(s.commanded_level(), "");
+      EXPECT_EQ(s.commanded_pressure_bar(), 0.0);
+    }
+  }
+  // Held for hold_time_s of model time, which is the component's clock time
+  // (stamps are published one tick, 20 ms, apart).
+  EXPECT_GE(first_released_s - first_holding_s, hold_time_s - 0.021);
+  EXPECT_LT(first_released_s - first_holding_s, hold_time_s + 0.5);
+  std::cout << "command to IDLE again: " << cycle_s << " s, held " << first_released_s - first_holding_s
+            << " s, " << samples.size() << " statuses\n";
+}
+
+TEST(VacuumGripperSimComponent, InfeasibleCommandOverDdsFaultsWithItsReason) {
+  Bench bench(178, "{rate_hz: 50}");
+  ASSERT_FALSE(bench.statuses.wait(10.0, [](const auto& s) { return !s.empty(); }).empty());
+  const std::string reason = "a cup disk leaves the top surface at every yaw";
+  bench.send(command_for(false, reason));
+  const auto samples = bench.statuses.wait(
+      10.0, [](const auto& s) { return !s.empty() && s.back().state() == vg::GRIPPER_FAULT; });
+  bench.runtime.stop();
+  ASSERT_FALSE(samples.empty());
+  const auto& last = samples.back();
+  ASSERT_EQ(last.state(), vg::GRIPPER_FAULT) << names(state_changes(samples));
+  EXPECT_EQ(last.fault_code(), 1u);
+  EXPECT_NE(last.fault_text().find(reason), std::string::npos) << last.fault_text();
+  EXPECT_NE(last.fault_text().find("object 4"), std::string::npos) << last.fault_text();
+  for (const auto& s : samples) EXPECT_NE(s.state(), vg::GRIPPER_EVACUATING);  // the valve never opened
+  EXPECT_NE(bench.log_text.str().find("FAULT: grasp of object 4 is not feasible"), std::string::npos)
+      << bench.log_text.str();
+}
+
+TEST(VacuumGripperSimComponent, OnChangePublishesEachStateOfAPickExactlyOnce) {
+  // The writer keeps 10 samples so the test's late reader sees every one.
+  Bench bench(179, "{rate_hz: 50, publish: on_change, evacuation_time_constant_s: 0.05, hold_time_s: 0.1}", 10);
+  if (bench.statuses.wait(10.0, [](const auto& s) { return !s.empty(); }).empty()) {
+    bench.runtime.stop();
+    FAIL() << "no VacuumStatus within 10 s\n" << bench.log_text.str();
+  }
+  bench.send(command_for(true, ""));
+  auto samples = bench.statuses.wait(10.0, [](const auto& s) { return ends_idle_after_release(s); });
+  // Nothing more arrives while idle.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  samples = bench.statuses.wait(0.0, [](const auto&) { return true; });
+  bench.runtime.stop();
+  std::vector<vg::GripperState> states;
+  for (const auto& s : samples) states.push_back(s.state());
+  EXPECT_EQ(states, (std::vector<vg::GripperState>{vg::GRIPPER_IDLE, vg::GRIPPER_EVACUATING, vg::GRIPPER_HOLDING,
+                                                    vg::GRIPPER_RELEASED, vg::GRIPPER_IDLE}))
+      << names(states);
+  for (std::size_t i = 0; i < samples.size(); ++i) EXPECT_EQ(samples[i].header().seq(), i);
+}
+
+TEST(VacuumGripperSimComponent, ConsolePrinterSummarizesVacuumStatus) {
+  const std::string dir = VACGRASP_TEST_TMP "/gripper_sim_console_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const std::string file = dir + "/g.yaml";
+  std::ofstream(file) << "dds: {domain_id: 180, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}\n"
+                         "plugin_path: [" VACGRASP_PLUGIN_DIR "]\n"
+                         "topics:\n"
+                         "  - {name: /gripper/status, type: VacuumStatus, qos: {durability: transient_local, depth: 1}}\n"
+                         "components:\n"
+                         "  - id: gripper\n"
+                         "    plugin: vacuum_gripper_sim\n"
+                         "    params: {publish: on_change}\n"
+                         "    inputs: {grasps: /vacgrasp/grasps}\n"
+                         "    outputs: {status: /gripper/status}\n"
+                         "  - {id: console, plugin: console_printer, inputs: {in: /gripper/status}}\n";
+  std::string output;
+  FILE* pipe = ::popen((std::string(VACGRASP_EXE) + " run " + file + " --duration 20 --max-samples 1 2>&1").c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) output.append(buf, n);
+  const int status = ::pclose(pipe);
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << output;
+  EXPECT_NE(output.find("/gripper/status seq 0: IDLE, cups 0.000 / 0.000 bar, seal no/no"), std::string::npos)
+      << output;
+  EXPECT_NE(output.find("received 1 samples (--max-samples)"), std::string::npos) << output;
+}

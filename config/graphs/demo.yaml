@@ -1,6 +1,6 @@
 # The demo graph: bundled depth frames of three objects on a table
 # (config/data/demo, rendered from config/scenes/demo_three_objects.yaml)
-# -> perception -> grasp solver -> console. `make demo` runs it.
+# -> perception -> grasp solver -> simulated gripper -> console. `make demo` runs it.
 # Swap the solver by changing one line: plugin: grasp_solver_ipopt.
 name: demo
 dds:
@@ -18,6 +18,10 @@ topics:
   - name: /vacgrasp/grasps
     type: GraspCommand
     # Commands a late joiner (robot, PLC bridge) must not miss.
+    qos: {reliability: reliable, durability: transient_local, history: keep_last, depth: 1}
+  - name: /gripper/status
+    type: VacuumStatus
+    # A PLC or HMI that joins late must see the gripper's current state.
     qos: {reliability: reliable, durability: transient_local, history: keep_last, depth: 1}
 components:
   - id: camera
@@ -43,7 +47,22 @@ components:
       pick_order: highest_first
     inputs: {objects: /vacgrasp/objects}
     outputs: {grasps: /vacgrasp/grasps}
+  # Picks each command's rank-0 grasp. A brisk gripper, publishing on state
+  # changes only, so each frame prints a whole pick (EVACUATING, HOLDING,
+  # RELEASED, IDLE) before the next frame and `make demo` stops after a fixed
+  # count: 1 initial IDLE + 3 frames x (objects + grasps + 4 states) = 19 samples.
+  # A real cell wants `publish: periodic` (the default, 20 Hz) for its PLC.
+  - id: gripper
+    plugin: vacuum_gripper_sim
+    params:
+      publish: on_change
+      rate_hz: 50
+      evacuation_time_constant_s: 0.05
+      release_time_constant_s: 0.03
+      hold_time_s: 0.1
+    inputs: {grasps: /vacgrasp/grasps}
+    outputs: {status: /gripper/status}
   - id: console
     plugin: console_printer
     params: {format: summary}
-    inputs: {in: [/vacgrasp/objects, /vacgrasp/grasps]}
+    inputs: {in: [/vacgrasp/objects, /vacgrasp/grasps, /gripper/status]}

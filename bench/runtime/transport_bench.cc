@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cstdio>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -44,7 +45,13 @@ class LatencyReader {
   explicit LatencyReader(Transport& side) {
     reader_ = side.create_reader("/bench/cloud", "vg::PointCloud", bench_qos(), [this](RawSample&& s) {
       vg::PointCloud m;
-      deserialize_message(s.cdr, m);
+      try {
+        deserialize_message(s.cdr, m);
+      } catch (const std::exception& e) {  // counted and reported, not a crash
+        std::lock_guard<std::mutex> lock(mutex_);
+        undecodable_.push_back(s.cdr.size());
+        return;
+      }
       const std::int64_t sent =
           static_cast<std::int64_t>(m.header().stamp().sec()) * 1000000000 + m.header().stamp().nanosec();
       std::lock_guard<std::mutex> lock(mutex_);
@@ -61,6 +68,7 @@ class LatencyReader {
     };
     std::printf("%-36s sent %d received %zu  latency median %.2f ms  p99 %.2f ms  max %.2f ms  (%zu bytes/sample)\n",
                 name, samples, l.size(), pct(0.5), pct(0.99), l.empty() ? 0.0 : l.back(), bytes_);
+    for (std::size_t size : undecodable_) std::printf("  undecodable sample of %zu bytes\n", size);
     std::fflush(stdout);
   }
 
@@ -68,6 +76,7 @@ class LatencyReader {
   std::mutex mutex_;
   std::vector<double> latency_ms_;
   std::size_t bytes_ = 0;
+  std::vector<std::size_t> undecodable_;
   std::unique_ptr<TransportReader> reader_;
 };
 
@@ -101,22 +110,23 @@ void run_case(const char* name, Transport& pub_side, Transport& sub_side, int sa
   reader.report(name, samples);
 }
 
-// The writer in a child process forked before either side has a DDS thread.
-void run_two_process_case(const char* name, const TransportConfig& pub, const TransportConfig& sub, int samples) {
+// The writer is this program again (`--publish-as MIDDLEWARE`), started with
+// exec: a forked copy would inherit the DDS libraries' threads in a broken state.
+void run_two_process_case(const char* self, const char* name, const std::string& pub_middleware,
+                          const TransportConfig& sub, int samples) {
+  auto side = make_transport(sub);
+  LatencyReader reader(*side);
+  const std::string count = std::to_string(samples);
+  const std::string domain = std::to_string(sub.domain_id);
   const pid_t child = ::fork();
   if (child == 0) {
-    auto side = make_transport(pub);
-    publish_clouds(*side, samples);
-    side.reset();
-    ::_exit(0);
+    ::execl(self, self, count.c_str(), domain.c_str(), "--publish-as", pub_middleware.c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
   }
-  {
-    auto side = make_transport(sub);
-    LatencyReader reader(*side);
-    int status = 0;
-    ::waitpid(child, &status, 0);
-    reader.report(name, samples);
-  }
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  reader.report(name, samples);
 }
 
 }  // namespace
@@ -125,10 +135,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> positional;
   bool glibc_defaults = false;  // measure without the runtime's allocator policy
   std::string middleware = "fastdds";
+  std::string publish_as;  // the writer process of a two-process case
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--glibc-defaults") glibc_defaults = true;
     else if (a == "--middleware" && i + 1 < argc) middleware = argv[++i];
+    else if (a == "--publish-as" && i + 1 < argc) publish_as = argv[++i];
     else positional.push_back(a);
   }
   if (!glibc_defaults) tune_allocator_for_large_samples();
@@ -139,6 +151,12 @@ int main(int argc, char** argv) {
   config.domain_id = domain;
   config.interfaces = {"127.0.0.1"};
   config.initial_peers = {"127.0.0.1"};
+  if (!publish_as.empty()) {
+    config.middleware = publish_as;
+    auto side = make_transport(config);
+    publish_clouds(*side, samples);
+    return 0;
+  }
   if (middleware == "cyclonedds") {
     {
       auto one = make_transport(config);
@@ -151,10 +169,10 @@ int main(int argc, char** argv) {
     }
     TransportConfig fast = config;
     fast.middleware = "fastdds";
-    run_two_process_case("cyclone -> cyclone, two processes", config, config, samples);
-    run_two_process_case("fastdds -> cyclone, two processes", fast, config, samples);
-    run_two_process_case("cyclone -> fastdds, two processes", config, fast, samples);
-    run_two_process_case("fastdds -> fastdds, two processes", fast, fast, samples);
+    run_two_process_case("/proc/self/exe", "cyclone -> cyclone, two processes", "cyclonedds", config, samples);
+    run_two_process_case("/proc/self/exe", "fastdds -> cyclone, two processes", "fastdds", config, samples);
+    run_two_process_case("/proc/self/exe", "cyclone -> fastdds, two processes", "cyclonedds", fast, samples);
+    run_two_process_case("/proc/self/exe", "fastdds -> fastdds, two proc. (SHM)", "fastdds", fast, samples);
     return 0;
   }
   {

@@ -22,6 +22,7 @@
 #include <chrono>
 #include <functional>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <mutex>
@@ -55,6 +56,13 @@ RawSerdata* new_serdata(const ddsi_sertype* type, ddsi_serdata_kind kind, std::s
   if (kind == SDK_DATA) {
     d->bytes.resize(aligned4(size));  // value-initialized: the padding is zero
     d->size = size;
+  } else {
+    // The key of a keyless type: an encapsulation header and nothing else, as
+    // Cyclone's own serdata sends it (in the unregister/dispose messages of a
+    // deleted writer). An empty payload there reached a Fast DDS reader once
+    // as a zero-byte sample.
+    d->bytes = {0x00, 0x01, 0x00, 0x00};  // CDR little endian, no options
+    d->size = 4;
   }
   return d;
 }
@@ -300,6 +308,11 @@ std::string cyclone_config_xml(const TransportConfig& config) {
        "<SocketReceiveBufferSize max=\"4MiB\"/><SocketSendBufferSize max=\"4MiB\"/>"
        "<Watermarks><WhcHigh>32MiB</WhcHigh></Watermarks>"
        "</Internal></Domain></CycloneDDS>";
+  // An integrator's own settings (tracing, tuning) come last and win: Cyclone
+  // reads a comma-separated list of files and XML fragments in order.
+  if (const char* extra = std::getenv("VACGRASP_CYCLONEDDS_CONFIG")) {
+    if (*extra != '\0') x << "," << extra;
+  }
   return x.str();
 }
 

@@ -3,6 +3,10 @@
 // gripper's controller would, so a cell's PLC/HMI can be integrated before the
 // hardware is wired.
 //
+//                      +--------------------+
+//   grasps ----------->| vacuum_gripper_sim |-----------> status
+//   (vg::GraspCommand) +--------------------+  (vg::VacuumStatus)
+//
 // Input ports:
 //   grasps (vg::GraspCommand)  each command starts a simulated pick of its best
 //                              feasible grasp (the lowest rank): evacuate, hold

@@ -27,10 +27,25 @@ gs::PickRequest level_one_pick(std::uint32_t object_id = 7) {
   return r;
 }
 
+// A gripper that has just been commanded a level I pick.
+gs::VacuumGripper picking(const gs::GripperParameters& p, std::uint32_t object_id = 7) {
+  gs::VacuumGripper g(p);
+  EXPECT_EQ(g.command(level_one_pick(object_id)), gs::VacuumGripper::Accepted::kStarted);
+  return g;
+}
+
 // Steps in dt_s until `done` or `limit_s` of model time; returns the model time.
 double run_until(gs::VacuumGripper& g, double dt_s, double limit_s, const std::function<bool()>& done) {
   while (!done() && g.time_s() < limit_s) g.step(dt_s);
   return g.time_s();
+}
+
+// Steps in dt_s while the gripper stays in `state` (10 s of model time at
+// most); returns how long it stayed.
+double time_in(gs::VacuumGripper& g, GripperState state, double dt_s) {
+  const double from = g.time_s();
+  run_until(g, dt_s, from + 10.0, [&] { return g.state() != state; });
+  return g.time_s() - from;
 }
 
 std::string what_of(const gs::GripperParameters& p) {
@@ -47,8 +62,7 @@ std::string what_of(const gs::GripperParameters& p) {
 TEST(VacuumGripperModel, CupVacuumIsAtOneMinusInverseEOfTheLevelAfterOneTimeConstant) {
   gs::GripperParameters p;
   p.evacuation_time_constant_s = 0.15;
-  gs::VacuumGripper g(p);
-  ASSERT_EQ(g.command(level_one_pick()), gs::VacuumGripper::Accepted::kStarted);
+  gs::VacuumGripper g = picking(p);
   EXPECT_EQ(g.state(), GripperState::kEvacuating);
   EXPECT_EQ(g.cup_pressure_bar(0), 0.0);
   for (int i = 0; i < 150; ++i) g.step(0.001);
@@ -60,9 +74,7 @@ TEST(VacuumGripperModel, CupVacuumIsAtOneMinusInverseEOfTheLevelAfterOneTimeCons
 TEST(VacuumGripperModel, ResultDoesNotDependOnHowTimeIsCutIntoSteps) {
   gs::GripperParameters p;
   p.leak_rate_per_s = {0.0, 0.3};
-  gs::VacuumGripper fine(p), coarse(p);
-  fine.command(level_one_pick());
-  coarse.command(level_one_pick());
+  gs::VacuumGripper fine = picking(p), coarse = picking(p);
   for (int i = 0; i < 200; ++i) fine.step(0.0005);  // 0.1 s
   coarse.step(0.03);
   coarse.step(0.07);
@@ -75,13 +87,11 @@ TEST(VacuumGripperModel, HoldsWhenBothCupsAreWithinToleranceAfterTauTimesLogOfLe
   gs::GripperParameters p;
   p.evacuation_time_constant_s = 0.1;
   p.holding_tolerance_bar = 0.02;
-  gs::VacuumGripper g(p);
-  g.command(level_one_pick());
-  const double dt = 0.001;
-  const double t = run_until(g, dt, 2.0, [&] { return g.state() != GripperState::kEvacuating; });
+  gs::VacuumGripper g = picking(p);
+  const double evacuation_s = time_in(g, GripperState::kEvacuating, 0.001);
   EXPECT_EQ(g.state(), GripperState::kHolding);
   // 0.6 (1 - e^(-t/tau)) >= 0.58  <=>  t >= tau ln(0.6 / 0.02) = 0.3401 s
-  EXPECT_NEAR(t, 0.1 * std::log(kLevelIBar / 0.02), dt + 1e-9);
+  EXPECT_NEAR(evacuation_s, 0.1 * std::log(kLevelIBar / 0.02), 0.001 + 1e-9);
   const gs::GripperStatus s = g.status();
   EXPECT_TRUE(s.part_present);
   EXPECT_TRUE(s.seal_ok[0] && s.seal_ok[1]);
@@ -95,26 +105,22 @@ TEST(VacuumGripperModel, ReleaseAfterHoldTimeReturnsToIdleOnceTheCupsAreBackAtAm
   gs::GripperParameters p;
   p.hold_time_s = 0.4;
   p.release_time_constant_s = 0.05;
-  gs::VacuumGripper g(p);
-  g.command(level_one_pick());
+  gs::VacuumGripper g = picking(p);
   const double dt = 0.001;
-  run_until(g, dt, 2.0, [&] { return g.state() == GripperState::kHolding; });
+  time_in(g, GripperState::kEvacuating, dt);
   ASSERT_EQ(g.state(), GripperState::kHolding);
-  const double held_at = g.time_s();
-  run_until(g, dt, 5.0, [&] { return g.state() != GripperState::kHolding; });
+  EXPECT_NEAR(time_in(g, GripperState::kHolding, dt), p.hold_time_s, dt + 1e-9);
   ASSERT_EQ(g.state(), GripperState::kReleased);
-  EXPECT_NEAR(g.time_s() - held_at, p.hold_time_s, dt + 1e-9);
   gs::GripperStatus s = g.status();
   EXPECT_FALSE(s.part_present);
   EXPECT_EQ(s.commanded_level, "");
   EXPECT_EQ(s.commanded_pressure_bar, 0.0);
   EXPECT_FALSE(s.seal_ok[0] || s.seal_ok[1]);
-  const double released_at = g.time_s();
   const double p0 = g.cup_pressure_bar(0);
-  run_until(g, dt, 10.0, [&] { return g.state() != GripperState::kReleased; });
+  const double release_s = time_in(g, GripperState::kReleased, dt);
   ASSERT_EQ(g.state(), GripperState::kIdle);
   // Blow-off: p0 e^(-t/tau_r) <= 0.02  <=>  t >= tau_r ln(p0 / 0.02)
-  EXPECT_NEAR(g.time_s() - released_at, p.release_time_constant_s * std::log(p0 / p.holding_tolerance_bar), dt + 1e-9);
+  EXPECT_NEAR(release_s, p.release_time_constant_s * std::log(p0 / p.holding_tolerance_bar), dt + 1e-9);
   EXPECT_LE(g.cup_pressure_bar(0), p.holding_tolerance_bar);
   EXPECT_FALSE(g.busy());
   // And it picks again.
@@ -127,8 +133,7 @@ TEST(VacuumGripperModel, SmallLeakSettlesBelowTheLevelButStillHolds) {
   p.evacuation_time_constant_s = 0.1;
   p.leak_rate_per_s = {0.2, 0.0};  // settles at 0.6 / 1.02 = 0.588 bar: within 0.02
   p.hold_time_s = 10.0;
-  gs::VacuumGripper g(p);
-  g.command(level_one_pick());
+  gs::VacuumGripper g = picking(p);
   for (int i = 0; i < 2000; ++i) g.step(0.001);
   EXPECT_EQ(g.state(), GripperState::kHolding);
   EXPECT_NEAR(g.cup_pressure_bar(0), kLevelIBar / (1.0 + 0.2 * 0.1), 1e-6);
@@ -141,8 +146,7 @@ TEST(VacuumGripperModel, LeakingCupNeverHoldsAndFaultsAtTheTimeoutNamingTheCupAn
   p.evacuation_time_constant_s = 0.1;
   p.evacuation_timeout_s = 1.0;
   p.leak_rate_per_s = {0.0, 5.0};  // cup 1 settles at 0.6 / 1.5 = 0.4 bar
-  gs::VacuumGripper g(p);
-  g.command(level_one_pick());
+  gs::VacuumGripper g = picking(p);
   for (int i = 0; i < 99; ++i) {
     g.step(0.01);
     ASSERT_EQ(g.state(), GripperState::kEvacuating) << "at t = " << g.time_s();

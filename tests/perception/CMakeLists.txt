@@ -20,3 +20,15 @@ gtest_discover_tests(vacgrasp_perception_tests DISCOVERY_TIMEOUT 60)
 if(TARGET vacgrasp_grasp)
   target_compile_definitions(vacgrasp_perception_tests PRIVATE VACGRASP_TEST_HAS_GRASP=1)
 endif()
+
+# Touching objects on synthetic scenes (libs/synthetic) and the mOSD scans: own
+# binary so it stays under 20 s.
+if(TARGET vacgrasp_synthetic)
+  add_executable(vacgrasp_perception_touching_tests touching_objects_test.cc)
+  target_link_libraries(vacgrasp_perception_touching_tests PRIVATE vacgrasp_perception vacgrasp_perception_io
+    vacgrasp_synthetic GTest::gtest_main)
+  target_include_directories(vacgrasp_perception_touching_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(vacgrasp_perception_touching_tests PRIVATE VACGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  target_compile_options(vacgrasp_perception_touching_tests PRIVATE ${VACGRASP_WARNINGS})
+  gtest_discover_tests(vacgrasp_perception_touching_tests DISCOVERY_TIMEOUT 60)
+endif()

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -58,6 +59,19 @@ inline void orient_towards_camera(Plane& plane) {
 
 // Warns when a cloud's depths look like millimetres. Returns the median |z| of a sample.
 double median_abs_depth(const CloudView& cloud, std::size_t max_samples = 4096);
+
+// Touching objects (merge_check.cc): the top-view analysis of one cluster.
+// part_of_point: 0..parts-1 per point (all 0 when not split). allow_split =
+// split_touching; footprint_reliable = the cluster is not cut by the image
+// border or the crop (then its footprint shape says nothing).
+struct MergeAnalysis {
+  std::vector<int> part_of_point;
+  int parts = 1;
+  bool merged_suspected = false;
+  std::string reason;  // which criteria fired, with their numbers (empty: none)
+};
+MergeAnalysis analyse_merge(const std::vector<Eigen::Vector3f>& points, const Plane& table, const SegmenterConfig& c,
+                            bool allow_split, bool footprint_reliable);
 
 // The PCL classic chain (segment_pcl.cc).
 Segmentation segment_pcl_classic(const CloudView& cloud, const SegmenterConfig& config, StageTiming* timing);

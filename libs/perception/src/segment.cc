@@ -650,6 +650,56 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
     if (static_cast<int>(members.size()) > config.cluster_max_points) continue;
     kept.push_back(std::move(members));
   }
+  // Touching objects (merge_check.cc): split between flat tops at different
+  // heights, flag what may still hold several objects. Same on both paths.
+  const float edge = static_cast<float>(config.leaf_size_m);
+  auto touches_border = [&](const std::vector<std::int32_t>& members) {
+    for (std::int32_t i : members) {
+      const std::uint32_t k = obj[i];
+      const Eigen::Vector3f& p = ws.pts[k];
+      if (ws.organized()) {
+        const int u = static_cast<int>(k % ws.grid_w), v = static_cast<int>(k / ws.grid_w);
+        if (u == 0 || v == 0 || u == ws.grid_w - 1 || v == ws.grid_h - 1) return true;
+      }
+      for (int a = 0; a < 3; ++a)
+        if (p[a] - config.crop_min_m[a] < edge || config.crop_max_m[a] - p[a] < edge) return true;
+    }
+    return false;
+  };
+  std::vector<bool> suspected(kept.size(), false);
+  std::vector<std::string> merge_reason(kept.size());
+  if (config.flag_merged_suspected || config.split_touching) {
+    std::vector<std::vector<std::int32_t>> parts_all;
+    std::vector<bool> parts_suspected;
+    std::vector<std::string> parts_reason;
+    auto analyse = [&](const std::vector<std::int32_t>& members, bool allow_split) {
+      std::vector<Eigen::Vector3f> pts;
+      pts.reserve(members.size());
+      for (std::int32_t i : members) pts.push_back(ws.pts[obj[i]]);
+      return detail::analyse_merge(pts, plane, config, allow_split, !touches_border(members));
+    };
+    for (auto& members : kept) {
+      const detail::MergeAnalysis m = analyse(members, config.split_touching);
+      if (m.parts <= 1) {
+        parts_all.push_back(std::move(members));
+        parts_suspected.push_back(m.merged_suspected);
+        parts_reason.push_back(m.reason);
+        continue;
+      }
+      std::vector<std::vector<std::int32_t>> parts(m.parts);
+      for (std::size_t j = 0; j < members.size(); ++j) parts[m.part_of_point[j]].push_back(members[j]);
+      for (auto& part : parts) {
+        // Each part on its own: it may still hold several objects.
+        const detail::MergeAnalysis again = analyse(part, false);
+        parts_all.push_back(std::move(part));
+        parts_suspected.push_back(again.merged_suspected);
+        parts_reason.push_back(m.reason + again.reason);
+      }
+    }
+    kept.swap(parts_all);
+    suspected = config.flag_merged_suspected ? parts_suspected : std::vector<bool>(kept.size(), false);
+    merge_reason.swap(parts_reason);
+  }
   // Deterministic order: left to right in the image (by mean CCS x).
   std::vector<double> mean_x(kept.size(), 0);
   for (std::size_t c = 0; c < kept.size(); ++c) {
@@ -660,11 +710,12 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return mean_x[a] < mean_x[b]; });
 
-  const float edge = static_cast<float>(config.leaf_size_m);
   std::vector<std::int32_t> label_of_work(ws.pts.size(), -1);
   for (std::size_t oc = 0; oc < order.size(); ++oc) {
     const auto& members = kept[order[oc]];
     Cluster cl;
+    cl.merged_suspected = suspected[order[oc]];
+    cl.merge_reason = merge_reason[order[oc]];
     cl.points.reserve(members.size());
     for (std::int32_t i : members) {
       const std::uint32_t k = obj[i];

@@ -115,6 +115,13 @@ struct SegmenterConfig {
   // one object (top face to side wall) keeps its faces together.
   bool split_touching = true;             // default true
   double split_normal_angle_deg = 50.0;   // default 50
+  // Beyond the paper, both paths (organized and voxel): a cluster whose top view
+  // holds large flat tops at clearly different heights is split between them
+  // (when split_touching); weaker evidence of several objects (two disjoint tops
+  // at one height, a strongly non-convex footprint, points well above the only
+  // flat top) sets Cluster::merged_suspected (QUALITY_MERGED_SUSPECTED).
+  // Criteria and why their thresholds follow the sensor: docs/perception.md.
+  bool flag_merged_suspected = true;      // default true
 
   // Work bound: clouds with more points than this are sub-sampled (with a
   // stride) before anything else, so a 10-million-point cloud finishes quickly.
@@ -173,7 +180,8 @@ struct Cluster {
   std::vector<std::uint32_t> indices;     // indices into the INPUT cloud (pixel index for organized clouds)
   std::vector<Eigen::Vector3f> points;    // the (down-sampled) points used for estimation, CCS
   bool touches_border = false;            // touches the image border or a crop limit
-  bool merged_suspected = false;          // a split criterion fired but was not applied
+  bool merged_suspected = false;          // may hold several objects (a criterion fired, no split applied)
+  std::string merge_reason;               // which criteria fired, with their numbers; empty when none
 };
 
 struct Segmentation {
@@ -271,7 +279,7 @@ SceneEstimate perceive(const CloudView& cloud, const PerceptionConfig& config);
 // min_object_height_m,
 // max_object_height_m, cluster_tolerance_m, cluster_min_points,
 // cluster_max_points, split_touching,
-// split_normal_angle_deg, max_input_points, method). Bounds-checked; errors
+// split_normal_angle_deg, flag_merged_suspected, max_input_points, method). Bounds-checked; errors
 // (vacgrasp::ConfigError) name the file, line and value.
 SegmenterConfig segmenter_config_from_params(const Params& params);
 // Estimator parameters: fill_samples, fill_seed, raster_cell_m,

@@ -1,0 +1,453 @@
+// Objects that touch: a top-view analysis of one cluster, shared by the
+// organized and the voxel path (docs/perception.md, "Touching objects").
+//
+// Seen from above (projected along the table normal) a cluster is a height map.
+// The tops of boxes, books, cartons and bottles are large patches of that map
+// parallel to the table. One object has one such top (or none: cylinders,
+// bowls); two objects that touch have two, at different heights when their
+// heights differ. So:
+//  - patches at heights that differ by more than the sensor can blur (and by at
+//    least min_object_height_m, the smallest thing the segmenter calls an
+//    object) are STRONG evidence: the cluster is split, every point going to
+//    the nearest top that is not below it;
+//  - weaker evidence (two disjoint tops at one height, points well above the
+//    only top, a strongly non-convex footprint) only raises merged_suspected.
+// Every threshold is in raster cells (1.5 x the measured point spacing) or in
+// multiples of the noise measured on the patches themselves, so it follows the
+// camera distance and the sensor instead of the scenes it was tried on.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+
+#include "geometry2d.hpp"
+#include "internal.hpp"
+
+namespace vacgrasp::perception::detail {
+
+namespace {
+
+// A patch must hold a square of kPatchCoreCells x kPatchCoreCells cells (at
+// 1.5 x the point spacing: 7.5 x 7.5 samples; 3.8 cm at the default 5 mm
+// spacing) to count as the top of an object: smaller flat bits are the crest
+// strip of a lying cylinder, a cap, a rim or noise.
+constexpr int kPatchCoreCells = 5;
+// Two tops are at different heights when they differ by more than this many
+// noise sigmas (sigma measured on the patches: depth noise plus disparity steps).
+constexpr double kStepSigmas = 6.0;
+// A footprint is strongly non-convex when the part of its convex hull that no
+// point covers is more than this fraction of the hull AND holds an uncovered
+// kPatchCoreCells square (room for another object's top: a ragged border, the
+// staircase of a slanted edge or the unseen back strip of a cylinder are long
+// but thin; the missing arm of an L is not). Both areas are counted on the same
+// raster (the hull of the footprint's solid cells), so border cells count the
+// same way in both and a convex object's ratio stays near 1 at any point
+// spacing. An L of three equal squares misses 0.143 of its hull, a T 0.25.
+constexpr double kNotchMinFraction = 0.12;
+
+struct TopView {
+  Raster occ;                      // cells holding points (before closing)
+  std::vector<float> hmax;         // highest point per cell, -inf when empty
+  std::vector<int> cell_of_point;  // -1 outside the raster
+  std::vector<double> h;           // height above the table per point
+  std::vector<Vec2> xy;            // table-frame coordinates per point
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Point spacing of the highest surface, from the area of the convex hull of the
+// points within top_band_m of the top and their number (the top is sampled more
+// sparsely than walls seen edge-on, so the spacing of all points would be too small).
+double top_spacing(const std::vector<Vec2>& xy, const std::vector<double>& h, double top_band_m) {
+  double top = -1e300;
+  for (double v : h) top = std::max(top, v);
+  std::vector<Vec2> band;
+  for (std::size_t i = 0; i < h.size(); ++i)
+    if (h[i] >= top - top_band_m) band.push_back(xy[i]);
+  const std::vector<Vec2> all_hull = convex_hull(xy);
+  double spacing = std::sqrt(std::max(1e-10, polygon_area(all_hull)) / static_cast<double>(xy.size()));
+  if (band.size() >= 10)
+    spacing = std::max(spacing, std::sqrt(std::max(0.0, polygon_area(convex_hull(band))) / static_cast<double>(band.size())));
+  return spacing;
+}
+
+TopView make_top_view(const std::vector<Eigen::Vector3f>& pts, const Plane& table, double leaf_m, double top_band_m) {
+  TopView tv;
+  const Eigen::Vector3d Z = table.normal.normalized();
+  Eigen::Vector3d e1 = Eigen::Vector3d::UnitX() - Z * Z.x();
+  if (e1.norm() < 0.3) e1 = Eigen::Vector3d::UnitZ() - Z * Z.z();
+  e1.normalize();
+  const Eigen::Vector3d e2 = Z.cross(e1);
+  const Eigen::Vector3d p0 = -table.d * Z;
+  const std::size_t n = pts.size();
+  tv.xy.resize(n);
+  tv.h.resize(n);
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d q = pts[i].cast<double>() - p0;
+    tv.xy[i] = Vec2(q.dot(e1), q.dot(e2));
+    tv.h[i] = q.dot(Z);
+    x0 = std::min(x0, tv.xy[i].x()); x1 = std::max(x1, tv.xy[i].x());
+    y0 = std::min(y0, tv.xy[i].y()); y1 = std::max(y1, tv.xy[i].y());
+  }
+  const double cell = std::max(leaf_m, 1.5 * top_spacing(tv.xy, tv.h, top_band_m));
+  tv.occ.init(x0, y0, x1, y1, cell, kPatchCoreCells);
+  tv.hmax.assign(tv.occ.on.size(), -std::numeric_limits<float>::infinity());
+  tv.cell_of_point.assign(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int a = tv.occ.ix(tv.xy[i].x()), b = tv.occ.iy(tv.xy[i].y());
+    if (!tv.occ.inside(a, b)) continue;
+    const int k = b * tv.occ.nx + a;
+    tv.cell_of_point[i] = k;
+    tv.occ.on[k] = 1;
+    tv.hmax[k] = std::max(tv.hmax[k], static_cast<float>(tv.h[i]));
+  }
+  return tv;
+}
+
+struct Patch {
+  std::vector<int> cells;
+  double height_m = 0;
+  double sigma_m = 0;       // robust residual of the cell heights about the patch plane
+  bool reaches_outside = false;
+  double ring_higher_fraction = 0;  // of the occupied cells around it, those clearly higher
+};
+
+// Large patches of the height map parallel to the table.
+std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad) {
+  const int nx = tv.occ.nx, ny = tv.occ.ny;
+  const double cell = tv.occ.cell;
+  auto occupied = [&](int a, int b) { return tv.occ.inside(a, b) && tv.occ.at(a, b); };
+  auto hm = [&](int a, int b) { return static_cast<double>(tv.hmax[static_cast<std::size_t>(b) * nx + a]); };
+
+  // Height noise between neighbouring cells (flat tops dominate a top view; a
+  // slope only makes this larger, i.e. the test more cautious).
+  std::vector<double> diffs;
+  for (int b = 0; b < ny; ++b)
+    for (int a = 0; a + 1 < nx; ++a)
+      if (occupied(a, b) && occupied(a + 1, b)) diffs.push_back(std::abs(hm(a, b) - hm(a + 1, b)));
+  if (diffs.size() < 10) return {};
+  const double neighbour_noise = 1.4826 * median(diffs);  // ~ sqrt(2) sigma of one cell
+  const double tan_max = std::tan(max_slope_rad);
+  // Neighbouring cells of one top: within 4 noise sigmas plus the allowed slope.
+  const double grow_tol = 4.0 * neighbour_noise + cell * tan_max + 1e-4;
+
+  // Flat cells: local least-squares plane of the 3x3 cell heights, slope below the limit.
+  std::vector<unsigned char> flat(tv.occ.on.size(), 0);
+  for (int b = 0; b < ny; ++b)
+    for (int a = 0; a < nx; ++a) {
+      if (!occupied(a, b)) continue;
+      double s = 0, sx = 0, sy = 0, sh = 0, sxx = 0, sxy = 0, syy = 0, sxh = 0, syh = 0;
+      for (int db = -1; db <= 1; ++db)
+        for (int da = -1; da <= 1; ++da) {
+          if (!occupied(a + da, b + db)) continue;
+          const double x = da * cell, y = db * cell, z = hm(a + da, b + db);
+          s += 1; sx += x; sy += y; sh += z; sxx += x * x; sxy += x * y; syy += y * y; sxh += x * z; syh += y * z;
+        }
+      if (s < 5) continue;
+      Eigen::Matrix3d A;
+      A << s, sx, sy, sx, sxx, sxy, sy, sxy, syy;
+      if (std::abs(A.determinant()) < 1e-18) continue;
+      const Eigen::Vector3d c = A.ldlt().solve(Eigen::Vector3d(sh, sxh, syh));
+      if (std::hypot(c(1), c(2)) <= tan_max) flat[static_cast<std::size_t>(b) * nx + a] = 1;
+    }
+
+  // Connected flat cells with continuous heights.
+  std::vector<int> label(flat.size(), -1);
+  std::vector<Patch> patches;
+  std::vector<int> stack;
+  for (std::size_t k0 = 0; k0 < flat.size(); ++k0) {
+    if (!flat[k0] || label[k0] >= 0) continue;
+    Patch p;
+    const int id = static_cast<int>(patches.size());
+    label[k0] = id;
+    stack.assign(1, static_cast<int>(k0));
+    while (!stack.empty()) {
+      const int k = stack.back();
+      stack.pop_back();
+      p.cells.push_back(k);
+      const int a = k % nx, b = k / nx;
+      for (int db = -1; db <= 1; ++db)
+        for (int da = -1; da <= 1; ++da) {
+          const int aa = a + da, bb = b + db;
+          if (!tv.occ.inside(aa, bb)) continue;
+          const int kk = bb * nx + aa;
+          if (!flat[kk] || label[kk] >= 0 || std::abs(hm(aa, bb) - hm(a, b)) > grow_tol) continue;
+          label[kk] = id;
+          stack.push_back(kk);
+        }
+    }
+    patches.push_back(std::move(p));
+  }
+
+  // Keep the patches that hold a kPatchCoreCells square (80 % of its cells:
+  // a few noisy cells inside a top do not disqualify it).
+  const int r = kPatchCoreCells / 2;
+  std::vector<Patch> kept;
+  for (std::size_t id = 0; id < patches.size(); ++id) {
+    Patch& p = patches[id];
+    if (static_cast<int>(p.cells.size()) < kPatchCoreCells * kPatchCoreCells * 4 / 5) continue;
+    bool core = false;
+    for (int k : p.cells) {
+      const int a = k % nx, b = k / nx;
+      int in = 0;
+      for (int db = -r; db <= r; ++db)
+        for (int da = -r; da <= r; ++da)
+          if (tv.occ.inside(a + da, b + db) && label[static_cast<std::size_t>(b + db) * nx + a + da] == static_cast<int>(id)) ++in;
+      if (in * 5 >= 4 * kPatchCoreCells * kPatchCoreCells) { core = true; break; }
+    }
+    if (!core) continue;
+    // Height and noise: plane through the cell heights, robust residual.
+    std::vector<Eigen::Vector3f> q;
+    std::vector<double> hs;
+    for (int k : p.cells) {
+      q.emplace_back(static_cast<float>((k % nx) * cell), static_cast<float>((k / nx) * cell), tv.hmax[k]);
+      hs.push_back(tv.hmax[k]);
+    }
+    p.height_m = median(hs);
+    Plane fit;
+    if (fit_plane(q, fit)) {
+      std::vector<double> res;
+      for (const auto& v : q) res.push_back(std::abs(fit.distance(v.cast<double>())));
+      p.sigma_m = 1.4826 * median(res);
+    }
+    p.sigma_m = std::max(p.sigma_m, neighbour_noise / std::sqrt(2.0));
+    // Its surroundings: empty cells (the outside of the footprint) and higher cells.
+    int ring = 0, higher = 0;
+    for (int k : p.cells) {
+      const int a = k % nx, b = k / nx;
+      for (int db = -1; db <= 1; ++db)
+        for (int da = -1; da <= 1; ++da) {
+          const int aa = a + da, bb = b + db;
+          if (!tv.occ.inside(aa, bb)) { p.reaches_outside = true; continue; }
+          const int kk = bb * nx + aa;
+          if (label[kk] == static_cast<int>(id)) continue;
+          if (!tv.occ.on[kk]) { p.reaches_outside = true; continue; }
+          ++ring;
+          if (tv.hmax[kk] > p.height_m + kStepSigmas * p.sigma_m) ++higher;
+        }
+    }
+    p.ring_higher_fraction = ring > 0 ? static_cast<double>(higher) / ring : 0.0;
+    kept.push_back(std::move(p));
+  }
+  // The inside of a container (a mug's or a bowl's bottom) is a flat patch
+  // enclosed by higher cells (the rim): not the top of another object.
+  kept.erase(std::remove_if(kept.begin(), kept.end(),
+                            [](const Patch& p) { return !p.reaches_outside && p.ring_higher_fraction > 0.5; }),
+             kept.end());
+  return kept;
+}
+
+// Chamfer distance (in cells) from a set of seed cells over the whole raster.
+std::vector<float> distance_from(const std::vector<int>& seeds, int nx, int ny) {
+  std::vector<float> d(static_cast<std::size_t>(nx) * ny, 1e9f);
+  for (int k : seeds) d[k] = 0;
+  const float o = 1.0f, g = 1.41421356f;
+  for (int b = 0; b < ny; ++b)
+    for (int a = 0; a < nx; ++a) {
+      float& v = d[static_cast<std::size_t>(b) * nx + a];
+      if (a > 0) v = std::min(v, d[static_cast<std::size_t>(b) * nx + a - 1] + o);
+      if (b > 0) {
+        v = std::min(v, d[static_cast<std::size_t>(b - 1) * nx + a] + o);
+        if (a > 0) v = std::min(v, d[static_cast<std::size_t>(b - 1) * nx + a - 1] + g);
+        if (a + 1 < nx) v = std::min(v, d[static_cast<std::size_t>(b - 1) * nx + a + 1] + g);
+      }
+    }
+  for (int b = ny - 1; b >= 0; --b)
+    for (int a = nx - 1; a >= 0; --a) {
+      float& v = d[static_cast<std::size_t>(b) * nx + a];
+      if (a + 1 < nx) v = std::min(v, d[static_cast<std::size_t>(b) * nx + a + 1] + o);
+      if (b + 1 < ny) {
+        v = std::min(v, d[static_cast<std::size_t>(b + 1) * nx + a] + o);
+        if (a + 1 < nx) v = std::min(v, d[static_cast<std::size_t>(b + 1) * nx + a + 1] + g);
+        if (a > 0) v = std::min(v, d[static_cast<std::size_t>(b + 1) * nx + a - 1] + g);
+      }
+    }
+  return d;
+}
+
+// Strongly non-convex footprint (L, T, U shapes): see kNotchMinFraction.
+bool non_convex_footprint(const TopView& tv, std::string* why) {
+  Raster occ = tv.occ;
+  close_and_fill(occ, 1);
+  const int nx = occ.nx, ny = occ.ny;
+  // The hull of the solid part of the footprint: an opening (3x3) drops what is
+  // thinner than three cells, i.e. the sparse rows a surface seen at a grazing
+  // angle leaves (the back of a cylinder) and flying pixels, which would
+  // otherwise inflate the hull of a convex object.
+  std::vector<Vec2> solid;
+  {
+    auto on = [&](const std::vector<unsigned char>& m, int a, int b) {
+      return a >= 0 && b >= 0 && a < nx && b < ny && m[static_cast<std::size_t>(b) * nx + a];
+    };
+    std::vector<unsigned char> eroded(occ.on.size(), 0);
+    for (int b = 0; b < ny; ++b)
+      for (int a = 0; a < nx; ++a) {
+        bool all = true;
+        for (int db = -1; db <= 1 && all; ++db)
+          for (int da = -1; da <= 1 && all; ++da) all = on(occ.on, a + da, b + db);
+        eroded[static_cast<std::size_t>(b) * nx + a] = all;
+      }
+    for (int b = 0; b < ny; ++b)
+      for (int a = 0; a < nx; ++a) {
+        bool any = false;
+        for (int db = -1; db <= 1 && !any; ++db)
+          for (int da = -1; da <= 1 && !any; ++da) any = on(eroded, a + da, b + db);
+        if (!any) continue;
+        // The cell's corners: the hull of the cells, not of their centres.
+        for (double dx : {0.0, 1.0})
+          for (double dy : {0.0, 1.0}) solid.emplace_back(occ.origin_x + (a + dx) * occ.cell, occ.origin_y + (b + dy) * occ.cell);
+      }
+  }
+  const std::vector<Vec2> hull = convex_hull(solid);
+  if (hull.size() < 3) return false;
+  std::vector<unsigned char> missing(occ.on.size(), 0);
+  int hull_cells = 0, missing_cells = 0;
+  for (int b = 0; b < ny; ++b)
+    for (int a = 0; a < nx; ++a) {
+      if (!in_convex(hull, Vec2(occ.cell_center_x(a), occ.cell_center_y(b)))) continue;
+      ++hull_cells;
+      if (!occ.at(a, b)) { missing[static_cast<std::size_t>(b) * nx + a] = 1; ++missing_cells; }
+    }
+  if (hull_cells == 0 || missing_cells < kNotchMinFraction * hull_cells) return false;
+  // A notch that could hold another object's top: a kPatchCoreCells square
+  // entirely uncovered. The staircase of a slanted border and the unseen back
+  // strip of a cylinder are long but thin; the missing arm of an L is not.
+  const int r = kPatchCoreCells / 2;
+  int largest = 0;
+  for (int b = r; b + r < ny; ++b)
+    for (int a = r; a + r < nx; ++a) {
+      bool all = true;
+      for (int db = -r; db <= r && all; ++db)
+        for (int da = -r; da <= r && all; ++da) all = missing[static_cast<std::size_t>(b + db) * nx + a + da] != 0;
+      largest += all ? 1 : 0;
+    }
+  if (largest == 0) return false;
+  if (why) {
+    std::ostringstream m;
+    m << "footprint covers " << static_cast<int>(100.0 * (hull_cells - missing_cells) / hull_cells + 0.5)
+      << " % of its convex hull (" << largest << " cells of " << occ.cell * 1000
+      << " mm are centres of an uncovered " << kPatchCoreCells << "x" << kPatchCoreCells << " square)";
+    *why = m.str();
+  }
+  return true;
+}
+
+}  // namespace
+
+MergeAnalysis analyse_merge(const std::vector<Eigen::Vector3f>& points, const Plane& table, const SegmenterConfig& c,
+                            bool allow_split, bool footprint_reliable) {
+  MergeAnalysis out;
+  out.part_of_point.assign(points.size(), 0);
+  if (points.size() < 20) return out;
+  const TopView tv = make_top_view(points, table, c.leaf_size_m, 0.008);
+  const int nx = tv.occ.nx, ny = tv.occ.ny;
+  std::vector<Patch> patches = find_patches(tv, 15.0 * M_PI / 180.0);
+  std::sort(patches.begin(), patches.end(), [](const Patch& a, const Patch& b) { return a.height_m < b.height_m; });
+
+  std::ostringstream why;
+  // Height levels: patches closer than the step threshold are one level.
+  auto step_of = [&](const Patch& a, const Patch& b) {
+    return std::max(c.min_object_height_m, kStepSigmas * std::max(a.sigma_m, b.sigma_m));
+  };
+  std::vector<std::vector<int>> levels;  // patch indices, lowest level first
+  for (std::size_t i = 0; i < patches.size(); ++i) {
+    if (!levels.empty() && patches[i].height_m - patches[levels.back().back()].height_m < step_of(patches[i], patches[levels.back().back()]))
+      levels.back().push_back(static_cast<int>(i));
+    else
+      levels.push_back({static_cast<int>(i)});
+  }
+  for (const auto& lv : levels)
+    if (lv.size() > 1) {
+      out.merged_suspected = true;
+      why << lv.size() << " disjoint flat tops at " << static_cast<int>(patches[lv[0]].height_m * 1000 + 0.5) << " mm; ";
+    }
+  // Points well above the highest flat top, over a top-sized area: an object
+  // without a flat top (a bottle, a lying cylinder) against one with.
+  if (!patches.empty()) {
+    const Patch& top = patches.back();
+    const double above = top.height_m + step_of(top, top);
+    std::vector<unsigned char> cell_above(tv.occ.on.size(), 0);
+    int cells = 0;
+    for (std::size_t i = 0; i < points.size(); ++i)
+      if (tv.h[i] > above && tv.cell_of_point[i] >= 0 && !cell_above[tv.cell_of_point[i]]) {
+        cell_above[tv.cell_of_point[i]] = 1;
+        ++cells;
+      }
+    if (cells >= kPatchCoreCells * kPatchCoreCells) {
+      out.merged_suspected = true;
+      why << cells << " cells higher than the highest flat top; ";
+    }
+  }
+
+  // Strong evidence: flat tops at different heights, the lower reaching the
+  // footprint's outside (not a container's inside). Split: each point goes to
+  // the horizontally nearest level that is not below it.
+  bool split = allow_split && levels.size() >= 2;
+  if (split) {
+    bool lower_reaches_outside = false;
+    for (std::size_t l = 0; l + 1 < levels.size(); ++l)
+      for (int i : levels[l]) lower_reaches_outside |= patches[i].reaches_outside;
+    split = lower_reaches_outside;
+  }
+  if (split) {
+    std::vector<std::vector<float>> dist;
+    std::vector<double> level_top;
+    for (const auto& lv : levels) {
+      std::vector<int> seeds;
+      double top = -1e300;
+      for (int i : lv) {
+        seeds.insert(seeds.end(), patches[i].cells.begin(), patches[i].cells.end());
+        top = std::max(top, patches[i].height_m + kStepSigmas * 0.5 * patches[i].sigma_m);
+      }
+      dist.push_back(distance_from(seeds, nx, ny));
+      level_top.push_back(top);
+    }
+    const double tol = std::max(0.5 * c.min_object_height_m, 3.0 * patches.back().sigma_m);
+    std::vector<int> count(levels.size(), 0);
+    std::size_t unexplained = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const int k = tv.cell_of_point[i];
+      int best = -1;
+      float best_d = 1e30f;
+      for (std::size_t l = 0; l < levels.size(); ++l) {
+        if (tv.h[i] > level_top[l] + tol) continue;  // a point cannot be above its object's top
+        const float d = k >= 0 ? dist[l][k] : 1e9f;
+        if (d < best_d) { best_d = d; best = static_cast<int>(l); }
+      }
+      if (best < 0) { ++unexplained; best = static_cast<int>(levels.size()) - 1; }
+      out.part_of_point[i] = best;
+      ++count[best];
+    }
+    // The split must explain the cluster: nearly every point below some top, every part an object.
+    const bool parts_ok = std::all_of(count.begin(), count.end(), [&](int n) { return n >= c.cluster_min_points; });
+    if (unexplained * 50 <= points.size() && parts_ok) {
+      out.parts = static_cast<int>(levels.size());
+      why << "split at flat tops of heights";
+      for (const auto& lv : levels) why << " " << static_cast<int>(patches[lv[0]].height_m * 1000 + 0.5);
+      why << " mm; ";
+    } else {
+      std::fill(out.part_of_point.begin(), out.part_of_point.end(), 0);
+      out.merged_suspected = true;
+      why << "flat tops at " << levels.size() << " heights, not split (" << unexplained << " points above every top); ";
+    }
+  }
+  if (out.parts == 1 && footprint_reliable) {
+    std::string w;
+    if (non_convex_footprint(tv, &w)) {
+      out.merged_suspected = true;
+      why << w << "; ";
+    }
+  }
+  out.reason = why.str();
+  return out;
+}
+
+}  // namespace vacgrasp::perception::detail

@@ -1,0 +1,280 @@
+// Objects that touch: split where a height step says so (organized and voxel
+// path), QUALITY_MERGED_SUSPECTED where only the footprint shape says so, and
+// no flag on single objects. Scenes rendered by libs/synthetic (Kinect-class
+// noise); real mOSD scans when ../shared/data/real is present.
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "mosd_score.hpp"
+#include "vacgrasp/perception/cloud_io.hpp"
+#include "vacgrasp/perception/perception.hpp"
+#include "vacgrasp/synthetic/synthetic_camera.hpp"
+
+namespace vp = vacgrasp::perception;
+namespace vs = vacgrasp::synthetic;
+
+namespace {
+
+const std::string kSource = VACGRASP_SOURCE_DIR;
+
+vp::Cloud to_cloud(const vs::Frame& f, bool organized) {
+  vp::Cloud c;
+  c.xyz = f.xyz;
+  c.width = static_cast<std::uint32_t>(f.width());
+  c.height = static_cast<std::uint32_t>(f.height());
+  c.intrinsics = {f.intrinsics.fx, f.intrinsics.fy, f.intrinsics.cx, f.intrinsics.cy};
+  if (!organized) {
+    // An unorganized cloud of the valid points (what a fused or filtered cloud looks like).
+    std::vector<float> xyz;
+    for (std::size_t i = 0; i < c.xyz.size(); i += 3)
+      if (std::isfinite(c.xyz[i + 2])) xyz.insert(xyz.end(), c.xyz.begin() + i, c.xyz.begin() + i + 3);
+    c.xyz.swap(xyz);
+    c.width = static_cast<std::uint32_t>(c.xyz.size() / 3);
+    c.height = 1;
+    c.intrinsics = {};
+  }
+  return c;
+}
+
+// For an unorganized cloud the labels follow the valid points.
+std::vector<std::int32_t> labels_of(const vs::Frame& f, bool organized) {
+  if (organized) return f.labels;
+  std::vector<std::int32_t> out;
+  for (std::size_t i = 0; i < f.labels.size(); ++i)
+    if (std::isfinite(f.xyz[3 * i + 2])) out.push_back(f.labels[i]);
+  return out;
+}
+
+// Share of object `label`'s pixels in each cluster, and each cluster's size.
+struct Overlap {
+  std::vector<std::map<int, std::size_t>> per_cluster;  // label -> pixels
+  std::map<int, std::size_t> object_pixels;
+};
+
+Overlap overlap(const vp::Segmentation& seg, const std::vector<std::int32_t>& labels) {
+  Overlap o;
+  for (std::int32_t l : labels)
+    if (l >= 0) ++o.object_pixels[l];
+  for (const auto& c : seg.clusters) {
+    std::map<int, std::size_t> m;
+    for (std::uint32_t i : c.indices)
+      if (labels[i] >= 0) ++m[labels[i]];
+    o.per_cluster.push_back(m);
+  }
+  return o;
+}
+
+// Object `label` is found when one cluster holds >= 70 % of its pixels and
+// those are >= 70 % of the cluster.
+bool found_alone(const vp::Segmentation& seg, const Overlap& o, int label) {
+  for (std::size_t c = 0; c < seg.clusters.size(); ++c) {
+    const auto it = o.per_cluster[c].find(label);
+    if (it == o.per_cluster[c].end()) continue;
+    const double of_object = static_cast<double>(it->second) / o.object_pixels.at(label);
+    const double of_cluster = static_cast<double>(it->second) / seg.clusters[c].indices.size();
+    if (of_object >= 0.7 && of_cluster >= 0.7) return true;
+  }
+  return false;
+}
+
+vs::Scene load(const std::string& name) { return vs::load_scene(kSource + "/config/scenes/" + name); }
+
+vs::SceneObject box(const std::string& name, double l, double w, double h, double x, double y, double yaw_deg = 0) {
+  vs::SceneObject o;
+  o.name = name;
+  o.type = vs::ObjectType::kBox;
+  o.box_size_m = {l, w, h};
+  o.x_m = x;
+  o.y_m = y;
+  o.yaw_rad = yaw_deg * M_PI / 180.0;
+  return o;
+}
+
+vs::Scene scene_of(std::vector<vs::SceneObject> objects, double distance_m, double elevation_deg = 55,
+                   double azimuth_deg = 0) {
+  vs::Scene sc;
+  sc.name = "touching";
+  sc.camera = vs::CameraPose::orbit(Eigen::Vector3d::Zero(), distance_m, elevation_deg, azimuth_deg);
+  sc.objects = std::move(objects);
+  return sc;
+}
+
+std::string describe(const vp::Segmentation& seg) {
+  std::string s;
+  for (const auto& c : seg.clusters)
+    s += "[" + std::to_string(c.points.size()) + " pts" + (c.merged_suspected ? " SUSPECTED" : "") +
+         (c.merge_reason.empty() ? "" : ": " + c.merge_reason) + "] ";
+  return s;
+}
+
+}  // namespace
+
+TEST(TouchingObjects, BoxesWithAHeightStepAndABottleSplitIntoThreeOnBothPaths) {
+  // config/scenes/touching_objects.yaml: two boxes with flush front faces
+  // (8 and 14 cm tall) and a bottle against the taller one.
+  const vs::Scene sc = load("touching_objects.yaml");
+  for (bool organized : {true, false}) {
+    const vs::Frame f = vs::render(sc);
+    const vp::Cloud cloud = to_cloud(f, organized);
+    const vp::Segmentation seg = vp::segment(cloud.view(), {});
+    ASSERT_TRUE(seg.table_found) << seg.status;
+    const Overlap o = overlap(seg, labels_of(f, organized));
+    for (int label = 0; label < 3; ++label)
+      EXPECT_TRUE(found_alone(seg, o, label)) << (organized ? "organized" : "voxel") << ": " << sc.objects[label].name
+                                             << " not its own cluster; " << describe(seg);
+  }
+}
+
+TEST(TouchingObjects, FlushBoxesWithAStepSplitAtEveryDistanceOnBothPaths) {
+  // Same front plane, 6 cm and 11 cm tall, seen from 0.7 to 1.3 m and from the side.
+  for (double distance : {0.7, 1.0, 1.3})
+    for (double azimuth : {0.0, 30.0}) {
+      const vs::Scene sc = scene_of({box("low", 0.18, 0.12, 0.06, -0.09, 0.0), box("high", 0.14, 0.12, 0.11, 0.07, 0.0)},
+                                    distance, 55, azimuth);
+      const vs::Frame f = vs::render(sc);
+      for (bool organized : {true, false}) {
+        const vp::Segmentation seg = vp::segment(to_cloud(f, organized).view(), {});
+        ASSERT_TRUE(seg.table_found) << seg.status;
+        const Overlap o = overlap(seg, labels_of(f, organized));
+        EXPECT_TRUE(found_alone(seg, o, 0) && found_alone(seg, o, 1))
+            << (organized ? "organized" : "voxel") << " at " << distance << " m, azimuth " << azimuth << ": "
+            << describe(seg);
+      }
+    }
+}
+
+TEST(TouchingObjects, StackedBoxesSplitOnTheVoxelPathToo) {
+  // config/scenes/stacked_boxes.yaml: a small box on a big one, a rolling pin beside.
+  const vs::Scene sc = load("stacked_boxes.yaml");
+  const vs::Frame f = vs::render(sc);
+  for (bool organized : {true, false}) {
+    const vp::Segmentation seg = vp::segment(to_cloud(f, organized).view(), {});
+    ASSERT_TRUE(seg.table_found) << seg.status;
+    const Overlap o = overlap(seg, labels_of(f, organized));
+    for (int label = 0; label < 3; ++label)
+      EXPECT_TRUE(found_alone(seg, o, label)) << (organized ? "organized" : "voxel") << ": " << sc.objects[label].name
+                                             << "; " << describe(seg);
+  }
+}
+
+TEST(TouchingObjects, FlushEqualHeightBoxesInAnLAreFlaggedMergedSuspected) {
+  // Two 8 cm boxes, the second against the end of the first: an L footprint
+  // with one flat top and no seam a depth camera can see.
+  for (double distance : {0.8, 1.2})
+    for (bool organized : {true, false}) {
+      const vs::Scene sc =
+          scene_of({box("long", 0.24, 0.08, 0.08, 0.0, 0.0), box("leg", 0.08, 0.16, 0.08, 0.08, 0.12)}, distance);
+      const vs::Frame f = vs::render(sc);
+      const vp::Segmentation seg = vp::segment(to_cloud(f, organized).view(), {});
+      ASSERT_TRUE(seg.table_found) << seg.status;
+      const Overlap o = overlap(seg, labels_of(f, organized));
+      int merged = 0;
+      for (std::size_t c = 0; c < seg.clusters.size(); ++c) {
+        const auto& m = o.per_cluster[c];
+        const bool holds_both = m.count(0) && m.count(1) && m.at(0) > o.object_pixels.at(0) / 4 &&
+                                m.at(1) > o.object_pixels.at(1) / 4;
+        if (!holds_both) continue;
+        ++merged;
+        EXPECT_TRUE(seg.clusters[c].merged_suspected)
+            << (organized ? "organized" : "voxel") << " at " << distance << " m: " << describe(seg);
+      }
+      // The scene must really merge them (else this test says nothing).
+      EXPECT_EQ(merged, 1) << describe(seg);
+      // The flag reaches the estimate (QUALITY_MERGED_SUSPECTED).
+      const std::vector<vp::ObjectEstimate> est = vp::estimate_objects(seg, to_cloud(f, organized).view(), {});
+      int flagged = 0;
+      for (const auto& e : est) flagged += (e.quality_flags & vp::kMergedSuspected) ? 1 : 0;
+      EXPECT_EQ(flagged, 1);
+    }
+}
+
+TEST(TouchingObjects, FlagCanBeTurnedOff) {
+  const vs::Scene sc = scene_of({box("long", 0.24, 0.08, 0.08, 0.0, 0.0), box("leg", 0.08, 0.16, 0.08, 0.08, 0.12)}, 0.9);
+  vp::SegmenterConfig cfg;
+  cfg.flag_merged_suspected = false;
+  const vp::Segmentation seg = vp::segment(to_cloud(vs::render(sc), true).view(), cfg);
+  ASSERT_FALSE(seg.clusters.empty());
+  for (const auto& c : seg.clusters) EXPECT_FALSE(c.merged_suspected);
+}
+
+TEST(TouchingObjects, SingleObjectsAreNotFlagged) {
+  // False positives are costly too: a single box, a standing cylinder, a cup-sized
+  // cylinder, each seen from 0.6 to 1.4 m, and the Table I objects.
+  std::vector<std::pair<std::string, vs::Scene>> scenes;
+  for (double distance : {0.6, 1.0, 1.4}) {
+    const std::string at = " at " + std::to_string(distance) + " m";
+    scenes.emplace_back("box" + at, scene_of({box("box", 0.20, 0.12, 0.10, 0.0, 0.0, 20)}, distance));
+    vs::SceneObject can;
+    can.name = "can";
+    can.type = vs::ObjectType::kStandingCylinder;
+    can.radius_m = 0.045;
+    can.height_m = 0.18;
+    scenes.emplace_back("standing cylinder" + at, scene_of({can}, distance));
+    vs::SceneObject pin;
+    pin.name = "pin";
+    pin.type = vs::ObjectType::kLyingCylinder;
+    pin.radius_m = 0.04;
+    pin.length_m = 0.3;
+    pin.yaw_rad = 0.5;
+    scenes.emplace_back("lying cylinder" + at, scene_of({pin}, distance));
+  }
+  for (const char* name : {"board_box_0deg.yaml", "rolling_pin_0deg.yaml", "pvc_pipe_0deg.yaml", "wood_stick_0deg.yaml",
+                           "plastic_bottle_0deg.yaml"})
+    scenes.emplace_back(name, load(name));
+  for (const auto& [name, sc] : scenes)
+    for (std::uint64_t seed : {1u, 2u})
+      for (bool organized : {true, false}) {
+        const vs::Frame f = vs::render(sc, seed);
+        const vp::Cloud cloud = to_cloud(f, organized);
+        const vp::SceneEstimate s = vp::perceive(cloud.view(), {});
+        ASSERT_TRUE(s.table_found) << name << ": " << s.status;
+        const vp::Segmentation seg = vp::segment(cloud.view(), {});
+        // Objects with enough points to be estimated (FEW_POINTS fragments are not objects).
+        std::size_t reliable = 0;
+        for (const auto& o : s.objects) reliable += (o.quality_flags & vp::kFewPoints) ? 0 : 1;
+        EXPECT_EQ(reliable, sc.objects.size()) << name << (organized ? " organized" : " voxel") << ": "
+                                                        << describe(seg);
+        for (const auto& o : s.objects)
+          EXPECT_FALSE(o.quality_flags & vp::kMergedSuspected)
+              << name << (organized ? " organized" : " voxel") << " seed " << seed << ": " << describe(seg);
+      }
+}
+
+TEST(TouchingObjects, RealStackedMosdBoxesAreSplitOrFlaggedAndSeparateBoxesAreNot) {
+  const std::string dir = kSource + "/../shared/data/real/mosd";
+  if (!std::filesystem::exists(dir))
+    GTEST_SKIP() << "real data not found at " << dir << " (../shared/data/real is not part of the project)";
+  // learn0: two separate boxes: no flag. learn17, learn20: stacked boxes: each
+  // box its own cluster, or the cluster holding both flagged.
+  std::map<std::string, int> flags, merged_unflagged, found;
+  for (const char* name : {"learn0", "learn17", "learn20"}) {
+    const std::string path = dir + "/" + name + ".pcd";
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " missing";
+    const vp::Cloud cloud = vp::read_cloud_file(path, {}, 0.001);
+    const std::vector<int> labels = vp::read_pcd_labels(path);
+    const vp::Segmentation seg = vp::segment(cloud.view(), {});
+    ASSERT_TRUE(seg.table_found) << name << ": " << seg.status;
+    std::vector<std::vector<std::uint32_t>> clusters;
+    for (const auto& c : seg.clusters) {
+      clusters.push_back(c.indices);
+      flags[name] += c.merged_suspected ? 1 : 0;
+      std::map<int, std::size_t> objects;
+      for (std::uint32_t i : c.indices)
+        if (labels[i] >= 20) ++objects[labels[i] / 10];
+      int big = 0;
+      for (const auto& [id, n] : objects) big += n * 4 >= c.indices.size() ? 1 : 0;
+      if (big >= 2 && !c.merged_suspected) ++merged_unflagged[name];
+    }
+    found[name] = vg_test::score_segmentation(labels, clusters).found;
+    std::printf("%s: %zu clusters, %d flagged merged_suspected, %d found; %s\n", name, seg.clusters.size(), flags[name],
+                found[name], describe(seg).c_str());
+  }
+  EXPECT_EQ(flags["learn0"], 0);
+  for (const char* name : {"learn17", "learn20"}) {
+    EXPECT_EQ(merged_unflagged[name], 0) << name;
+    EXPECT_EQ(found[name], 2) << name;
+  }
+}

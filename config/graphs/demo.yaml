@@ -51,7 +51,8 @@ components:
   # changes only, so each frame prints a whole pick (EVACUATING, HOLDING,
   # RELEASED, IDLE) before the next frame and `make demo` stops after a fixed
   # count: 1 initial IDLE + 3 frames x (objects + grasps + 4 states) = 19 samples.
-  # A real cell wants `publish: periodic` (the default, 20 Hz) for its PLC.
+  # A real cell drops this component once its gripper publishes /gripper/status
+  # (or keeps it, `publish: periodic`, the 20 Hz default, to rehearse its PLC).
   - id: gripper
     plugin: vacuum_gripper_sim
     params:

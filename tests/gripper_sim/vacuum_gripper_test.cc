@@ -198,6 +198,13 @@ TEST(VacuumGripperModel, LevelWeakerThanFvMinFaultsWithBothForces) {
   EXPECT_EQ(s.state, GripperState::kFault);
   EXPECT_EQ(s.fault_code, gs::FaultCode::kLevelTooWeak);
   EXPECT_NE(s.fault_text.find("'I' gives 4.000 N per cup, below F_v,min 5.200 N"), std::string::npos) << s.fault_text;
+  r.required_force_n = 4.0;  // exactly enough: the solver's choice at the limit
+  g.command(r);
+  EXPECT_EQ(g.state(), GripperState::kEvacuating);
+  gs::VacuumGripper unknown_force(gs::GripperParameters{});
+  r.required_force_n = NAN;
+  unknown_force.command(r);
+  EXPECT_EQ(unknown_force.status().fault_code, gs::FaultCode::kLevelTooWeak) << unknown_force.status().fault_text;
 }
 
 TEST(VacuumGripperModel, GraspWithoutVacuumLevelFaults) {

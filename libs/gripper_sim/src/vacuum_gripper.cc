@@ -174,8 +174,9 @@ void VacuumGripper::start(const PickRequest& request) {
                                         : std::string()));
     return;
   }
-  // The solver picks force_n >= F_v,min; allow for its rounding only.
-  if (request.level_force_n < request.required_force_n - 1e-9) {
+  // The solver picks force_n >= F_v,min; allow for its rounding only. Written
+  // so that a NaN force on either side faults too.
+  if (!(request.level_force_n >= request.required_force_n - 1e-9)) {
     fault(FaultCode::kLevelTooWeak, "vacuum level '" + request.level_name + "' gives " +
                                         fixed(request.level_force_n, 3) + " N per cup, below F_v,min " +
                                         fixed(request.required_force_n, 3) + " N per cup of " + object);

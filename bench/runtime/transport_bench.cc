@@ -3,9 +3,10 @@
 //   same participant (components of one process), two participants of one
 //   process, and two processes on one host (the writer is a forked child).
 // Usage: transport_bench [samples=200] [domain=201] [--glibc-defaults]
-//                        [--middleware fastdds|cyclonedds]
+//                        [--middleware fastdds|cyclonedds] [--pair PUB SUB]
 // With --middleware cyclonedds it measures Cyclone DDS alone and against Fast
-// DDS in both directions (two processes, UDP loopback).
+// DDS in both directions (two processes, UDP loopback); --pair runs only the
+// two-process case with writer middleware PUB and reader middleware SUB.
 #include <vacgrasp/messages.hpp>
 #include <vacgrasp/runtime/allocator.hpp>
 #include <vacgrasp/runtime/transport.hpp>
@@ -49,7 +50,7 @@ class LatencyReader {
         deserialize_message(s.cdr, m);
       } catch (const std::exception& e) {  // counted and reported, not a crash
         std::lock_guard<std::mutex> lock(mutex_);
-        undecodable_.push_back(s.cdr.size());
+        undecodable_.push_back({s.cdr.size(), latency_ms_.size()});
         return;
       }
       const std::int64_t sent =
@@ -68,7 +69,9 @@ class LatencyReader {
     };
     std::printf("%-36s sent %d received %zu  latency median %.2f ms  p99 %.2f ms  max %.2f ms  (%zu bytes/sample)\n",
                 name, samples, l.size(), pct(0.5), pct(0.99), l.empty() ? 0.0 : l.back(), bytes_);
-    for (std::size_t size : undecodable_) std::printf("  undecodable sample of %zu bytes\n", size);
+    for (const auto& [size, after] : undecodable_) {
+      std::printf("  undecodable sample of %zu bytes after %zu good ones\n", size, after);
+    }
     std::fflush(stdout);
   }
 
@@ -76,7 +79,7 @@ class LatencyReader {
   std::mutex mutex_;
   std::vector<double> latency_ms_;
   std::size_t bytes_ = 0;
-  std::vector<std::size_t> undecodable_;
+  std::vector<std::pair<std::size_t, std::size_t>> undecodable_;  // size, good samples before it
   std::unique_ptr<TransportReader> reader_;
 };
 
@@ -136,11 +139,16 @@ int main(int argc, char** argv) {
   bool glibc_defaults = false;  // measure without the runtime's allocator policy
   std::string middleware = "fastdds";
   std::string publish_as;  // the writer process of a two-process case
+  std::string pair_pub, pair_sub;  // --pair PUB SUB: only that two-process case
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--glibc-defaults") glibc_defaults = true;
     else if (a == "--middleware" && i + 1 < argc) middleware = argv[++i];
     else if (a == "--publish-as" && i + 1 < argc) publish_as = argv[++i];
+    else if (a == "--pair" && i + 2 < argc) {
+      pair_pub = argv[++i];
+      pair_sub = argv[++i];
+    }
     else positional.push_back(a);
   }
   if (!glibc_defaults) tune_allocator_for_large_samples();
@@ -155,6 +163,12 @@ int main(int argc, char** argv) {
     config.middleware = publish_as;
     auto side = make_transport(config);
     publish_clouds(*side, samples);
+    return 0;
+  }
+  if (!pair_pub.empty()) {
+    config.middleware = pair_sub;
+    const std::string name = pair_pub + " -> " + pair_sub + ", two processes";
+    run_two_process_case("/proc/self/exe", name.c_str(), pair_pub, config, samples);
     return 0;
   }
   if (middleware == "cyclonedds") {

@@ -1,6 +1,7 @@
 // mOSD segmentation scores: per scene, labelled objects found as their own
 // cluster (IoU >= 0.5) and false clusters, for the organized fast path and the
-// classic PCL chain. Data: ../shared/data/real/mosd (relative to the project root)
+// classic PCL chain, and (ours) how many clusters carry merged_suspected
+// (QUALITY_MERGED_SUSPECTED: may hold several objects). Data: ../shared/data/real/mosd (relative to the project root)
 // or the folder given as argv[1].
 #include <chrono>
 #include <cstdio>
@@ -20,8 +21,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   const char* scenes[] = {"learn0", "learn5", "learn10", "learn17", "learn20", "learn25", "learn33", "learn38", "learn44"};
-  std::printf("%-8s | %-28s | %-28s\n", "scene", "organized: found/obj false ms", "pcl_classic: found/obj false ms");
-  int tot_obj = 0, found[2] = {0, 0}, falses[2] = {0, 0};
+  std::printf("%-8s | %-38s | %-28s\n", "scene", "organized: found/obj false flagged ms", "pcl_classic: found/obj false ms");
+  int tot_obj = 0, found[2] = {0, 0}, falses[2] = {0, 0}, flagged = 0;
   for (const char* name : scenes) {
     const std::string path = dir + "/" + name + ".pcd";
     if (!std::filesystem::exists(path)) continue;
@@ -41,12 +42,20 @@ int main(int argc, char** argv) {
       if (m == 0) tot_obj += s.objects;
       found[m] += s.found;
       falses[m] += s.false_clusters;
-      std::printf(" | %2d/%-2d %2d false %6.1f ms   ", s.found, s.objects, s.false_clusters,
-                  t.crop_ms + t.downsample_ms + t.table_ms + t.cluster_ms);
+      int flags = 0;
+      for (const auto& c : seg.clusters) flags += c.merged_suspected ? 1 : 0;
+      if (m == 0) {
+        flagged += flags;
+        std::printf(" | %2d/%-2d %2d false %2d flagged %6.1f ms   ", s.found, s.objects, s.false_clusters, flags,
+                    t.crop_ms + t.downsample_ms + t.table_ms + t.cluster_ms);
+      } else {
+        std::printf(" | %2d/%-2d %2d false %6.1f ms   ", s.found, s.objects, s.false_clusters,
+                    t.crop_ms + t.downsample_ms + t.table_ms + t.cluster_ms);
+      }
     }
     std::printf("\n");
   }
-  std::printf("%-8s | %2d/%-2d %2d false               | %2d/%-2d %2d false\n", "total", found[0], tot_obj, falses[0],
-              found[1], tot_obj, falses[1]);
+  std::printf("%-8s | %2d/%-2d %2d false %2d flagged            | %2d/%-2d %2d false\n", "total", found[0], tot_obj,
+              falses[0], flagged, found[1], tot_obj, falses[1]);
   return 0;
 }

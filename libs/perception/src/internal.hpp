@@ -69,7 +69,16 @@ struct MergeAnalysis {
   int parts = 1;
   bool merged_suspected = false;
   std::string reason;  // which criteria fired, with their numbers (empty: none)
+  // The footprint criterion apart: its notch may be a part hidden by another
+  // cluster (the caller checks, it knows the other clusters).
+  bool footprint_suspected = false;
+  std::vector<Eigen::Vector3f> notch_ccs;  // centres of the uncovered squares, CCS, at the cluster's top
+  double cell_m = 0;                       // the top-view raster cell
 };
+// Share of the notch points hidden from the camera (at the CCS origin) by a point
+// of `others`: a point nearer to the camera within the angle a cell subtends.
+double occluded_fraction(const std::vector<Eigen::Vector3f>& notch_ccs, const std::vector<const Cluster*>& others,
+                         double cell_m);
 MergeAnalysis analyse_merge(const std::vector<Eigen::Vector3f>& points, const Plane& table, const SegmenterConfig& c,
                             bool allow_split, bool footprint_reliable);
 

@@ -54,6 +54,9 @@ struct TopView {
   std::vector<int> cell_of_point;  // -1 outside the raster
   std::vector<double> h;           // height above the table per point
   std::vector<Vec2> xy;            // table-frame coordinates per point
+  Eigen::Vector3d e1, e2, Z, p0;   // table frame in CCS: x, y, up, origin
+  double top_m = 0;                // highest point
+  Eigen::Vector3f to_ccs(double x, double y, double h) const { return (p0 + x * e1 + y * e2 + h * Z).cast<float>(); }
 };
 
 double median(std::vector<double> v) {
@@ -71,11 +74,8 @@ double top_spacing(const std::vector<Vec2>& xy, const std::vector<double>& h, do
   std::vector<Vec2> band;
   for (std::size_t i = 0; i < h.size(); ++i)
     if (h[i] >= top - top_band_m) band.push_back(xy[i]);
-  const std::vector<Vec2> all_hull = convex_hull(xy);
-  double spacing = std::sqrt(std::max(1e-10, polygon_area(all_hull)) / static_cast<double>(xy.size()));
-  if (band.size() >= 10)
-    spacing = std::max(spacing, std::sqrt(std::max(0.0, polygon_area(convex_hull(band))) / static_cast<double>(band.size())));
-  return spacing;
+  if (band.size() < 10) return 0.0;  // the caller's floor (the leaf size) applies
+  return std::sqrt(std::max(0.0, polygon_area(convex_hull(band))) / static_cast<double>(band.size()));
 }
 
 TopView make_top_view(const std::vector<Eigen::Vector3f>& pts, const Plane& table, double leaf_m, double top_band_m) {
@@ -86,6 +86,10 @@ TopView make_top_view(const std::vector<Eigen::Vector3f>& pts, const Plane& tabl
   e1.normalize();
   const Eigen::Vector3d e2 = Z.cross(e1);
   const Eigen::Vector3d p0 = -table.d * Z;
+  tv.e1 = e1;
+  tv.e2 = e2;
+  tv.Z = Z;
+  tv.p0 = p0;
   const std::size_t n = pts.size();
   tv.xy.resize(n);
   tv.h.resize(n);
@@ -94,6 +98,7 @@ TopView make_top_view(const std::vector<Eigen::Vector3f>& pts, const Plane& tabl
     const Eigen::Vector3d q = pts[i].cast<double>() - p0;
     tv.xy[i] = Vec2(q.dot(e1), q.dot(e2));
     tv.h[i] = q.dot(Z);
+    tv.top_m = std::max(tv.top_m, tv.h[i]);
     x0 = std::min(x0, tv.xy[i].x()); x1 = std::max(x1, tv.xy[i].x());
     y0 = std::min(y0, tv.xy[i].y()); y1 = std::max(y1, tv.xy[i].y());
   }
@@ -274,7 +279,7 @@ std::vector<float> distance_from(const std::vector<int>& seeds, int nx, int ny) 
 }
 
 // Strongly non-convex footprint (L, T, U shapes): see kNotchMinFraction.
-bool non_convex_footprint(const TopView& tv, std::string* why) {
+bool non_convex_footprint(const TopView& tv, std::string* why, std::vector<Eigen::Vector3f>* notch_ccs) {
   Raster occ = tv.occ;
   close_and_fill(occ, 1);
   const int nx = occ.nx, ny = occ.ny;
@@ -288,6 +293,7 @@ bool non_convex_footprint(const TopView& tv, std::string* why) {
       return a >= 0 && b >= 0 && a < nx && b < ny && m[static_cast<std::size_t>(b) * nx + a];
     };
     std::vector<unsigned char> eroded(occ.on.size(), 0);
+    std::vector<int> row_first(ny, nx), row_last(ny, -1);
     for (int b = 0; b < ny; ++b)
       for (int a = 0; a < nx; ++a) {
         bool all = true;
@@ -301,10 +307,15 @@ bool non_convex_footprint(const TopView& tv, std::string* why) {
         for (int db = -1; db <= 1 && !any; ++db)
           for (int da = -1; da <= 1 && !any; ++da) any = on(eroded, a + da, b + db);
         if (!any) continue;
-        // The cell's corners: the hull of the cells, not of their centres.
-        for (double dx : {0.0, 1.0})
-          for (double dy : {0.0, 1.0}) solid.emplace_back(occ.origin_x + (a + dx) * occ.cell, occ.origin_y + (b + dy) * occ.cell);
+        row_first[b] = std::min(row_first[b], a);
+        row_last[b] = std::max(row_last[b], a);
       }
+    // The hull of the cells (their outer corners), from the ends of each row.
+    for (int b = 0; b < ny; ++b) {
+      if (row_last[b] < 0) continue;
+      for (double x : {occ.origin_x + row_first[b] * occ.cell, occ.origin_x + (row_last[b] + 1) * occ.cell})
+        for (double y : {occ.origin_y + b * occ.cell, occ.origin_y + (b + 1) * occ.cell}) solid.emplace_back(x, y);
+    }
   }
   const std::vector<Vec2> hull = convex_hull(solid);
   if (hull.size() < 3) return false;
@@ -328,6 +339,8 @@ bool non_convex_footprint(const TopView& tv, std::string* why) {
       for (int db = -r; db <= r && all; ++db)
         for (int da = -r; da <= r && all; ++da) all = missing[static_cast<std::size_t>(b + db) * nx + a + da] != 0;
       largest += all ? 1 : 0;
+      // The notch in CCS, at the cluster's top: what an occluder would hide.
+      if (all && notch_ccs) notch_ccs->push_back(tv.to_ccs(occ.cell_center_x(a), occ.cell_center_y(b), tv.top_m));
     }
   if (largest == 0) return false;
   if (why) {
@@ -349,6 +362,7 @@ MergeAnalysis analyse_merge(const std::vector<Eigen::Vector3f>& points, const Pl
   if (points.size() < 20) return out;
   const TopView tv = make_top_view(points, table, c.leaf_size_m, 0.008);
   const int nx = tv.occ.nx, ny = tv.occ.ny;
+  out.cell_m = tv.occ.cell;
   std::vector<Patch> patches = find_patches(tv, 15.0 * M_PI / 180.0);
   std::sort(patches.begin(), patches.end(), [](const Patch& a, const Patch& b) { return a.height_m < b.height_m; });
 
@@ -441,13 +455,34 @@ MergeAnalysis analyse_merge(const std::vector<Eigen::Vector3f>& points, const Pl
   }
   if (out.parts == 1 && footprint_reliable) {
     std::string w;
-    if (non_convex_footprint(tv, &w)) {
-      out.merged_suspected = true;
+    if (non_convex_footprint(tv, &w, &out.notch_ccs)) {
+      out.footprint_suspected = true;
       why << w << "; ";
     }
   }
   out.reason = why.str();
   return out;
+}
+
+double occluded_fraction(const std::vector<Eigen::Vector3f>& notch_ccs, const std::vector<const Cluster*>& others,
+                         double cell_m) {
+  if (notch_ccs.empty()) return 0.0;
+  std::size_t hidden = 0;
+  for (const Eigen::Vector3f& p : notch_ccs) {
+    const float range = p.norm();
+    const Eigen::Vector3f ray = p / range;
+    bool behind = false;
+    for (const Cluster* c : others) {
+      for (const Eigen::Vector3f& q : c->points) {
+        const float rq = q.norm();
+        // Nearer by more than a cell, and on the ray within a cell at q's range.
+        if (rq < range - cell_m && ray.cross(q).squaredNorm() < static_cast<float>(cell_m * cell_m)) { behind = true; break; }
+      }
+      if (behind) break;
+    }
+    hidden += behind ? 1 : 0;
+  }
+  return static_cast<double>(hidden) / static_cast<double>(notch_ccs.size());
 }
 
 }  // namespace vacgrasp::perception::detail

@@ -668,10 +668,12 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
   };
   std::vector<bool> suspected(kept.size(), false);
   std::vector<std::string> merge_reason(kept.size());
+  std::vector<detail::MergeAnalysis> footprint(kept.size());  // notch evidence, checked against occluders below
   if (config.flag_merged_suspected || config.split_touching) {
     std::vector<std::vector<std::int32_t>> parts_all;
     std::vector<bool> parts_suspected;
     std::vector<std::string> parts_reason;
+    std::vector<detail::MergeAnalysis> parts_footprint;
     auto analyse = [&](const std::vector<std::int32_t>& members, bool allow_split) {
       std::vector<Eigen::Vector3f> pts;
       pts.reserve(members.size());
@@ -684,6 +686,7 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
         parts_all.push_back(std::move(members));
         parts_suspected.push_back(m.merged_suspected);
         parts_reason.push_back(m.reason);
+        parts_footprint.push_back(m);
         continue;
       }
       std::vector<std::vector<std::int32_t>> parts(m.parts);
@@ -694,11 +697,13 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
         parts_all.push_back(std::move(part));
         parts_suspected.push_back(again.merged_suspected);
         parts_reason.push_back(m.reason + again.reason);
+        parts_footprint.push_back(again);
       }
     }
     kept.swap(parts_all);
     suspected = config.flag_merged_suspected ? parts_suspected : std::vector<bool>(kept.size(), false);
     merge_reason.swap(parts_reason);
+    footprint.swap(parts_footprint);
   }
   // Deterministic order: left to right in the image (by mean CCS x).
   std::vector<double> mean_x(kept.size(), 0);
@@ -762,6 +767,26 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
       const std::int32_t vox = ws.voxel_of_input[i];
       if (vox < 0 || label_of_work[vox] < 0) continue;
       seg.clusters[label_of_work[vox]].indices.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  // A notched footprint is evidence of several objects unless the notch is a
+  // part hidden from the camera by another cluster (a box standing on or in
+  // front of it): then it is occlusion, not shape.
+  if (config.flag_merged_suspected) {
+    for (std::size_t oc = 0; oc < order.size(); ++oc) {
+      const detail::MergeAnalysis& m = footprint[order[oc]];
+      if (!m.footprint_suspected) continue;
+      std::vector<const Cluster*> others;
+      for (std::size_t j = 0; j < seg.clusters.size(); ++j)
+        if (j != oc) others.push_back(&seg.clusters[j]);
+      const double hidden = detail::occluded_fraction(m.notch_ccs, others, m.cell_m);
+      Cluster& cl = seg.clusters[oc];
+      if (hidden < 0.5) {
+        cl.merged_suspected = true;
+      } else {
+        cl.merge_reason += "(notch " + std::to_string(static_cast<int>(100 * hidden + 0.5)) +
+                           " % hidden by another object: not counted); ";
+      }
     }
   }
   if (seg.clusters.empty()) seg.status = "nothing on the table (no cluster of at least cluster_min_points points)";

@@ -183,6 +183,15 @@ vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerCo
       s.reject_flags |= grasp::kRejectNoSurface;
       s.reason = "perception found no flat top surface" + (s.reason.empty() ? "" : "; " + s.reason);
     }
+    if (o.quality_flags() & vg::QUALITY_MERGED_SUSPECTED) {
+      // Planned as one object, but perception suspects several (touching boxes
+      // of one height, an L-shaped footprint): the integrator must know the
+      // grasp may lift only part of what it thinks it lifts.
+      const std::string warning =
+          "perception suspects this cluster holds several touching objects (QUALITY_MERGED_SUSPECTED): planned as one";
+      s.reason = s.reason.empty() ? warning : s.reason + "; " + warning;
+      if (notes) notes->push_back("object " + std::to_string(o.id()) + ": " + warning);
+    }
     if (notes && !s.notes.empty()) notes->push_back("object " + std::to_string(o.id()) + ": " + s.notes);
     g.feasible(s.feasible);
     g.reason(s.reason);

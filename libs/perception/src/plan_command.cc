@@ -273,6 +273,12 @@ int run_plan_command(const std::vector<std::string>& args, std::ostream& out, st
                                                          {"pressure_bar", sol.vacuum_level->pressure_bar},
                                                          {"force_n", sol.vacuum_level->force_n}}
                                                   : json(nullptr);
+            if (o.quality_flags & kMergedSuspected) {
+              // Same words as the grasp components (components/grasp_solver_lp).
+              const std::string warning =
+                  "perception suspects this cluster holds several touching objects (QUALITY_MERGED_SUSPECTED): planned as one";
+              gj["reason"] = sol.reason.empty() ? warning : sol.reason + "; " + warning;
+            }
             g.json = gj;
           } catch (const std::exception& e) {
             g.json = {{"feasible", false}, {"reason", std::string("no grasp problem for this object: ") + e.what()}};

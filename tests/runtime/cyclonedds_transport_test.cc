@@ -267,18 +267,10 @@ TEST(Middleware, UnknownNameIsRefusedListingTheAvailableOnes) {
 
 // --- two processes -------------------------------------------------------
 
+// transient_local: a Cyclone reader joining a running Fast DDS writer can learn
+// of it late (DDS-NOTES, docs/graph.md); the late joiner still gets the history.
 std::string relay_graph(int domain, const std::string& seq_file, int count) {
-  // transient_local: a Cyclone reader joining a running Fast DDS writer learns
-  // of it late (DDS-NOTES); the late joiner still gets the history.
-  return dds_header(domain) +
-         "topics:\n"
-         "  - {name: /raw, type: PointCloud, qos: {reliability: reliable, durability: transient_local, depth: 10}}\n"
-         "  - {name: /relayed, type: PointCloud, qos: {reliability: reliable, durability: transient_local, depth: 10}}\n"
-         "components:\n"
-         "  - {id: src, plugin: test_source, params: {count: " + std::to_string(count) +
-         ", rate_hz: 50}, outputs: {out: /raw}}\n"
-         "  - {id: relay, plugin: test_relay, inputs: {in: /raw}, outputs: {out: /relayed}}\n"
-         "  - {id: sink, plugin: test_sink, params: {output_file: " + seq_file + "}, inputs: {in: /relayed}}\n";
+  return pipeline_graph(domain, seq_file, count, 50, "transient_local");
 }
 
 TEST(MultiProcessCrossVendor, FastDdsAndCycloneDdsProcessesRunOneGraphBothWays) {

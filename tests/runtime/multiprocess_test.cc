@@ -10,18 +10,6 @@ using namespace vacgrasp::testing;
 
 namespace {
 
-std::string pipeline_graph(int domain, const std::string& seq_file, int count, double rate_hz = 50) {
-  return dds_header(domain) +
-         "topics:\n"
-         "  - {name: /raw, type: PointCloud, qos: {reliability: reliable, depth: 10}}\n"
-         "  - {name: /relayed, type: PointCloud, qos: {reliability: reliable, depth: 10}}\n"
-         "components:\n"
-         "  - {id: src, plugin: test_source, params: {count: " + std::to_string(count) +
-         ", rate_hz: " + std::to_string(rate_hz) + "}, outputs: {out: /raw}}\n"
-         "  - {id: relay, plugin: test_relay, inputs: {in: /raw}, outputs: {out: /relayed}}\n"
-         "  - {id: sink, plugin: test_sink, params: {output_file: " + seq_file + "}, inputs: {in: /relayed}}\n";
-}
-
 TEST(MultiProcess, TwoProcessesRunHalvesOfOneGraphOverDds) {
   TempDir dir("two_process");
   const std::string graph = dir.write("g.yaml", pipeline_graph(121, dir.file("seq"), 5));

@@ -63,6 +63,22 @@ inline std::string dds_header(int domain_id) {
          "plugin_path: [" VACGRASP_TEST_PLUGIN_DIR "]\n";
 }
 
+// test_source -> /raw -> test_relay -> /relayed -> test_sink (which writes the
+// sequence numbers it gets to `seq_file`), for running halves in processes.
+inline std::string pipeline_graph(int domain, const std::string& seq_file, int count, double rate_hz = 50,
+                                  const std::string& durability = "volatile") {
+  const std::string qos = "qos: {reliability: reliable, durability: " + durability + ", depth: 10}";
+  return dds_header(domain) +
+         "topics:\n"
+         "  - {name: /raw, type: PointCloud, " + qos + "}\n"
+         "  - {name: /relayed, type: PointCloud, " + qos + "}\n"
+         "components:\n"
+         "  - {id: src, plugin: test_source, params: {count: " + std::to_string(count) +
+         ", rate_hz: " + std::to_string(rate_hz) + "}, outputs: {out: /raw}}\n"
+         "  - {id: relay, plugin: test_relay, inputs: {in: /raw}, outputs: {out: /relayed}}\n"
+         "  - {id: sink, plugin: test_sink, params: {output_file: " + seq_file + "}, inputs: {in: /relayed}}\n";
+}
+
 struct ProcessResult {
   int exit_code = -1;
   std::string output;  // stdout and stderr together

@@ -57,10 +57,9 @@ RawSerdata* new_serdata(const ddsi_sertype* type, ddsi_serdata_kind kind, std::s
     d->bytes.resize(aligned4(size));  // value-initialized: the padding is zero
     d->size = size;
   } else {
-    // The key of a keyless type: an encapsulation header and nothing else, as
-    // Cyclone's own serdata sends it (in the unregister/dispose messages of a
-    // deleted writer). An empty payload there reached a Fast DDS reader once
-    // as a zero-byte sample.
+    // The key of a keyless type (unregister/dispose messages of a deleted
+    // writer): an encapsulation header and nothing else, as Cyclone's own
+    // serdata has it.
     d->bytes = {0x00, 0x01, 0x00, 0x00};  // CDR little endian, no options
     d->size = 4;
   }
@@ -69,8 +68,9 @@ RawSerdata* new_serdata(const ddsi_sertype* type, ddsi_serdata_kind kind, std::s
 
 // RTPS carries payloads in multiples of 4 bytes. A writer that follows XTypes
 // 1.3 (7.6.3.1.2) says how many of the last bytes are padding in the two low
-// bits of the encapsulation options; Cyclone's typed writers do, Fast DDS 2.9
-// does not (its odd-sized samples arrive with up to 3 zero bytes appended).
+// bits of the encapsulation options (Cyclone's own serdata reads them); Fast DDS
+// 2.9 does not set them, so its odd-sized samples arrive with up to 3 zero
+// bytes appended.
 void trim_declared_padding(RawSerdata& d) {
   const std::size_t padding = d.bytes[3] & 3u;
   if (d.size >= 4 + padding) d.size -= padding;
@@ -191,10 +191,10 @@ static void raw_zero_samples(const ddsi_sertype*, void* samples, std::size_t cou
 
 static void raw_realloc_samples(void** ptrs, const ddsi_sertype*, void* old, std::size_t old_count,
                                 std::size_t count) {
-  const std::size_t bytes = count * sizeof(ddsi_sertype_cdr_data_t);
-  auto* array = static_cast<char*>(old_count == count ? old : dds_realloc(old, bytes));
-  if (count > old_count) std::memset(array + old_count * sizeof(ddsi_sertype_cdr_data_t), 0, bytes - old_count * sizeof(ddsi_sertype_cdr_data_t));
-  for (std::size_t i = 0; i < count; ++i) ptrs[i] = array + i * sizeof(ddsi_sertype_cdr_data_t);
+  constexpr std::size_t kSampleBytes = sizeof(ddsi_sertype_cdr_data_t);
+  auto* array = static_cast<char*>(old_count == count ? old : dds_realloc(old, count * kSampleBytes));
+  if (count > old_count) std::memset(array + old_count * kSampleBytes, 0, (count - old_count) * kSampleBytes);
+  for (std::size_t i = 0; i < count; ++i) ptrs[i] = array + i * kSampleBytes;
 }
 
 static void raw_free_samples(const ddsi_sertype*, void** ptrs, std::size_t count, dds_free_op_t op) {

@@ -3,7 +3,7 @@
 //   same participant (components of one process), two participants of one
 //   process, and two processes on one host (the writer is a forked child).
 // Usage: transport_bench [samples=200] [domain=201] [--glibc-defaults]
-//                        [--middleware fastdds|cyclonedds] [--pair PUB SUB]
+//                        [--middleware fastdds|cyclonedds] [--pair PUB SUB [--udp-only]]
 // With --middleware cyclonedds it measures Cyclone DDS alone and against Fast
 // DDS in both directions (two processes, UDP loopback); --pair runs only the
 // two-process case with writer middleware PUB and reader middleware SUB.
@@ -124,7 +124,7 @@ void run_two_process_case(const char* self, const char* name, const std::string&
   const pid_t child = ::fork();
   if (child == 0) {
     ::execl(self, self, count.c_str(), domain.c_str(), "--publish-as", pub_middleware.c_str(),
-            static_cast<char*>(nullptr));
+            sub.shared_memory ? "--shm" : "--udp-only", static_cast<char*>(nullptr));
     ::_exit(127);
   }
   int status = 0;
@@ -140,11 +140,14 @@ int main(int argc, char** argv) {
   std::string middleware = "fastdds";
   std::string publish_as;  // the writer process of a two-process case
   std::string pair_pub, pair_sub;  // --pair PUB SUB: only that two-process case
+  bool udp_only = false;           // Fast DDS without shared memory (--pair only)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--glibc-defaults") glibc_defaults = true;
+    else if (a == "--shm") udp_only = false;
     else if (a == "--middleware" && i + 1 < argc) middleware = argv[++i];
     else if (a == "--publish-as" && i + 1 < argc) publish_as = argv[++i];
+    else if (a == "--udp-only") udp_only = true;
     else if (a == "--pair" && i + 2 < argc) {
       pair_pub = argv[++i];
       pair_sub = argv[++i];
@@ -159,6 +162,7 @@ int main(int argc, char** argv) {
   config.domain_id = domain;
   config.interfaces = {"127.0.0.1"};
   config.initial_peers = {"127.0.0.1"};
+  config.shared_memory = !udp_only;
   if (!publish_as.empty()) {
     config.middleware = publish_as;
     auto side = make_transport(config);

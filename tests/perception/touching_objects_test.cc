@@ -112,52 +112,44 @@ std::string describe(const vp::Segmentation& seg) {
 
 }  // namespace
 
+namespace {
+
+// Renders `sc`, segments it on the organized and on the voxel path, and
+// expects every object of the scene to be its own cluster.
+void expect_every_object_alone(const vs::Scene& sc, const std::string& context) {
+  const vs::Frame f = vs::render(sc);
+  for (bool organized : {true, false}) {
+    const vp::Segmentation seg = vp::segment(to_cloud(f, organized).view(), {});
+    ASSERT_TRUE(seg.table_found) << context << ": " << seg.status;
+    const Overlap o = overlap(seg, labels_of(f, organized));
+    for (std::size_t label = 0; label < sc.objects.size(); ++label)
+      EXPECT_TRUE(found_alone(seg, o, static_cast<int>(label)))
+          << context << (organized ? ", organized: " : ", voxel: ") << sc.objects[label].name
+          << " is not its own cluster; " << describe(seg);
+  }
+}
+
+}  // namespace
+
 TEST(TouchingObjects, BoxesWithAHeightStepAndABottleSplitIntoThreeOnBothPaths) {
   // config/scenes/touching_objects.yaml: two boxes with flush front faces
   // (8 and 14 cm tall) and a bottle against the taller one.
-  const vs::Scene sc = load("touching_objects.yaml");
-  for (bool organized : {true, false}) {
-    const vs::Frame f = vs::render(sc);
-    const vp::Cloud cloud = to_cloud(f, organized);
-    const vp::Segmentation seg = vp::segment(cloud.view(), {});
-    ASSERT_TRUE(seg.table_found) << seg.status;
-    const Overlap o = overlap(seg, labels_of(f, organized));
-    for (int label = 0; label < 3; ++label)
-      EXPECT_TRUE(found_alone(seg, o, label)) << (organized ? "organized" : "voxel") << ": " << sc.objects[label].name
-                                             << " not its own cluster; " << describe(seg);
-  }
+  expect_every_object_alone(load("touching_objects.yaml"), "touching_objects.yaml");
 }
 
 TEST(TouchingObjects, FlushBoxesWithAStepSplitAtEveryDistanceOnBothPaths) {
   // Same front plane, 6 cm and 11 cm tall, seen from 0.7 to 1.3 m and from the side.
   for (double distance : {0.7, 1.0, 1.3})
-    for (double azimuth : {0.0, 30.0}) {
-      const vs::Scene sc = scene_of({box("low", 0.18, 0.12, 0.06, -0.09, 0.0), box("high", 0.14, 0.12, 0.11, 0.07, 0.0)},
-                                    distance, 55, azimuth);
-      const vs::Frame f = vs::render(sc);
-      for (bool organized : {true, false}) {
-        const vp::Segmentation seg = vp::segment(to_cloud(f, organized).view(), {});
-        ASSERT_TRUE(seg.table_found) << seg.status;
-        const Overlap o = overlap(seg, labels_of(f, organized));
-        EXPECT_TRUE(found_alone(seg, o, 0) && found_alone(seg, o, 1))
-            << (organized ? "organized" : "voxel") << " at " << distance << " m, azimuth " << azimuth << ": "
-            << describe(seg);
-      }
-    }
+    for (double azimuth : {0.0, 30.0})
+      expect_every_object_alone(
+          scene_of({box("low", 0.18, 0.12, 0.06, -0.09, 0.0), box("high", 0.14, 0.12, 0.11, 0.07, 0.0)}, distance, 55,
+                   azimuth),
+          std::to_string(distance) + " m, azimuth " + std::to_string(azimuth) + " deg");
 }
 
 TEST(TouchingObjects, StackedBoxesSplitOnTheVoxelPathToo) {
   // config/scenes/stacked_boxes.yaml: a small box on a big one, a rolling pin beside.
-  const vs::Scene sc = load("stacked_boxes.yaml");
-  const vs::Frame f = vs::render(sc);
-  for (bool organized : {true, false}) {
-    const vp::Segmentation seg = vp::segment(to_cloud(f, organized).view(), {});
-    ASSERT_TRUE(seg.table_found) << seg.status;
-    const Overlap o = overlap(seg, labels_of(f, organized));
-    for (int label = 0; label < 3; ++label)
-      EXPECT_TRUE(found_alone(seg, o, label)) << (organized ? "organized" : "voxel") << ": " << sc.objects[label].name
-                                             << "; " << describe(seg);
-  }
+  expect_every_object_alone(load("stacked_boxes.yaml"), "stacked_boxes.yaml");
 }
 
 TEST(TouchingObjects, FlushEqualHeightBoxesInAnLAreFlaggedMergedSuspected) {

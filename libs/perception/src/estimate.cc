@@ -80,12 +80,8 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
   }
 
   // Table frame: Z = table normal (up); e1, e2 span the plane; origin p0 on the plane.
-  const Eigen::Vector3d Z = table.normal.normalized();
-  Eigen::Vector3d e1 = Eigen::Vector3d::UnitX() - Z * Z.x();
-  if (e1.norm() < 0.3) e1 = Eigen::Vector3d::UnitZ() - Z * Z.z();
-  e1.normalize();
-  const Eigen::Vector3d e2 = Z.cross(e1);
-  const Eigen::Vector3d p0 = -table.d * Z;
+  const detail::TableFrame frame = detail::table_frame(table);
+  const Eigen::Vector3d Z = frame.Z, e1 = frame.e1, e2 = frame.e2, p0 = frame.p0;
 
   const std::size_t n = cluster.points.size();
   std::vector<Vec2> xy(n);

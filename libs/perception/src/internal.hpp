@@ -57,6 +57,22 @@ inline void orient_towards_camera(Plane& plane) {
   }
 }
 
+// The table frame: Z = table normal (up); e1, e2 span the plane (e1 from CCS x,
+// or CCS z when the table faces along x); p0 = the plane point nearest the camera.
+struct TableFrame {
+  Eigen::Vector3d e1, e2, Z, p0;
+};
+inline TableFrame table_frame(const Plane& table) {
+  TableFrame f;
+  f.Z = table.normal.normalized();
+  f.e1 = Eigen::Vector3d::UnitX() - f.Z * f.Z.x();
+  if (f.e1.norm() < 0.3) f.e1 = Eigen::Vector3d::UnitZ() - f.Z * f.Z.z();
+  f.e1.normalize();
+  f.e2 = f.Z.cross(f.e1);
+  f.p0 = -table.d * f.Z;
+  return f;
+}
+
 // Warns when a cloud's depths look like millimetres. Returns the median |z| of a sample.
 double median_abs_depth(const CloudView& cloud, std::size_t max_samples = 4096);
 

@@ -54,9 +54,11 @@ struct TopView {
   std::vector<int> cell_of_point;  // -1 outside the raster
   std::vector<double> h;           // height above the table per point
   std::vector<Vec2> xy;            // table-frame coordinates per point
-  Eigen::Vector3d e1, e2, Z, p0;   // table frame in CCS: x, y, up, origin
+  TableFrame frame;                // table frame in CCS
   double top_m = 0;                // highest point
-  Eigen::Vector3f to_ccs(double x, double y, double h) const { return (p0 + x * e1 + y * e2 + h * Z).cast<float>(); }
+  Eigen::Vector3f to_ccs(double x, double y, double h) const {
+    return (frame.p0 + x * frame.e1 + y * frame.e2 + h * frame.Z).cast<float>();
+  }
 };
 
 double median(std::vector<double> v) {
@@ -80,16 +82,8 @@ double top_spacing(const std::vector<Vec2>& xy, const std::vector<double>& h, do
 
 TopView make_top_view(const std::vector<Eigen::Vector3f>& pts, const Plane& table, double leaf_m, double top_band_m) {
   TopView tv;
-  const Eigen::Vector3d Z = table.normal.normalized();
-  Eigen::Vector3d e1 = Eigen::Vector3d::UnitX() - Z * Z.x();
-  if (e1.norm() < 0.3) e1 = Eigen::Vector3d::UnitZ() - Z * Z.z();
-  e1.normalize();
-  const Eigen::Vector3d e2 = Z.cross(e1);
-  const Eigen::Vector3d p0 = -table.d * Z;
-  tv.e1 = e1;
-  tv.e2 = e2;
-  tv.Z = Z;
-  tv.p0 = p0;
+  tv.frame = table_frame(table);
+  const Eigen::Vector3d e1 = tv.frame.e1, e2 = tv.frame.e2, Z = tv.frame.Z, p0 = tv.frame.p0;
   const std::size_t n = pts.size();
   tv.xy.resize(n);
   tv.h.resize(n);

@@ -39,6 +39,7 @@ namespace rtps = eprosima::fastrtps::rtps;
 
 constexpr std::uint32_t kShmSegmentBytes = 32u * 1024u * 1024u;
 constexpr std::uint32_t kSocketBufferBytes = 4u * 1024u * 1024u;
+constexpr std::uint32_t kInitialPeersRange = 32;  // participant ids probed per initial peer
 
 // A sample as bytes: what the generic type serializes from and into.
 using Bytes = std::vector<std::uint8_t>;
@@ -236,6 +237,12 @@ class FastDdsTransport : public Transport {
     udp->sendBufferSize = kSocketBufferBytes;
     udp->receiveBufferSize = kSocketBufferBytes;
     for (const auto& address : config.interfaces) udp->interfaceWhiteList.push_back(address);
+    // An initial peer given as an address alone is probed on the discovery
+    // ports of participant ids 0..maxInitialPeersRange-1 (default 4). With
+    // more vacgrasp processes on one host (--only splits, tools, tests) two
+    // participants with ids >= 4 never found each other: measured with the
+    // fifth participant of one test process. Probe 32 ids.
+    udp->maxInitialPeersRange = kInitialPeersRange;
     qos.transport().user_transports.push_back(udp);
     qos.transport().send_socket_buffer_size = kSocketBufferBytes;
     qos.transport().listen_socket_buffer_size = kSocketBufferBytes;

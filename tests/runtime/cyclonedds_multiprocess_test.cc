@@ -1,6 +1,6 @@
 // Cyclone DDS and Fast DDS processes running one graph, and the topic tools
 // on Cyclone watching a Fast DDS graph. Real processes (`vacgrasp run`),
-// loopback only, private domains 173-174.
+// loopback only, private domains 173-175.
 #include <gtest/gtest.h>
 
 #include <csignal>
@@ -52,6 +52,24 @@ TEST(MultiProcessCrossVendor, TopicToolsWithCycloneSeeAFastDdsGraph) {
   EXPECT_NE(bad.output.find("fastdds, cyclonedds"), std::string::npos) << bad.output;
   running.signal(SIGINT);
   EXPECT_EQ(running.wait(10), 0) << running.output();
+}
+
+TEST(MultiProcessCrossVendor, RecorderOnCycloneCapturesAFastDdsGraph) {
+  TempDir dir("cross_vendor_record");
+  const std::string bag = dir.file("nums.mcap");
+  const std::string graph = dir.write("g.yaml", pipeline_graph(175, dir.file("seq"), 10, 50, "transient_local"));
+  BackgroundProcess recorder(vacgrasp_exe() + " record /raw -o " + bag +
+                                 " --duration 4 --loopback --middleware cyclonedds --graph " + graph,
+                             dir.file("record.log"));
+  BackgroundProcess source(vacgrasp_exe() + " run " + graph + " --only src --duration 3", dir.file("source.log"));
+  EXPECT_EQ(source.wait(20), 0) << source.output();
+  EXPECT_EQ(recorder.wait(20), 0) << recorder.output();
+  const auto info = run_process(vacgrasp_exe() + " bag info " + bag);
+  EXPECT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_NE(info.output.find("/raw"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("vg::PointCloud"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("messages:     10\n"), std::string::npos) << info.output << recorder.output();
+  EXPECT_NE(recorder.output().find("received 10, written 10, lost 0"), std::string::npos) << recorder.output();
 }
 
 }  // namespace

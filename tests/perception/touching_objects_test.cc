@@ -115,9 +115,10 @@ std::string describe(const vp::Segmentation& seg) {
 namespace {
 
 // Renders `sc`, segments it on the organized and on the voxel path, and
-// expects every object of the scene to be its own cluster.
-void expect_every_object_alone(const vs::Scene& sc, const std::string& context) {
-  const vs::Frame f = vs::render(sc);
+// expects every object of the scene to be its own cluster, none of them
+// flagged (a notch hidden by the neighbour is occlusion, not two objects).
+void expect_every_object_alone(const vs::Scene& sc, const std::string& context, std::uint64_t seed = 0) {
+  const vs::Frame f = vs::render(sc, seed);
   for (bool organized : {true, false}) {
     const vp::Segmentation seg = vp::segment(to_cloud(f, organized).view(), {});
     ASSERT_TRUE(seg.table_found) << context << ": " << seg.status;
@@ -126,6 +127,8 @@ void expect_every_object_alone(const vs::Scene& sc, const std::string& context) 
       EXPECT_TRUE(found_alone(seg, o, static_cast<int>(label)))
           << context << (organized ? ", organized: " : ", voxel: ") << sc.objects[label].name
           << " is not its own cluster; " << describe(seg);
+    for (const auto& c : seg.clusters)
+      EXPECT_FALSE(c.merged_suspected) << context << (organized ? ", organized: " : ", voxel: ") << describe(seg);
   }
 }
 
@@ -149,7 +152,8 @@ TEST(TouchingObjects, FlushBoxesWithAStepSplitAtEveryDistanceOnBothPaths) {
 
 TEST(TouchingObjects, StackedBoxesSplitOnTheVoxelPathToo) {
   // config/scenes/stacked_boxes.yaml: a small box on a big one, a rolling pin beside.
-  expect_every_object_alone(load("stacked_boxes.yaml"), "stacked_boxes.yaml");
+  for (std::uint64_t seed : {1u, 2u, 3u})
+    expect_every_object_alone(load("stacked_boxes.yaml"), "stacked_boxes.yaml, seed " + std::to_string(seed), seed);
 }
 
 TEST(TouchingObjects, FlushEqualHeightBoxesInAnLAreFlaggedMergedSuspected) {

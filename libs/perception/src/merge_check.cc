@@ -55,7 +55,6 @@ struct TopView {
   std::vector<double> h;           // height above the table per point
   std::vector<Vec2> xy;            // table-frame coordinates per point
   TableFrame frame;                // table frame in CCS
-  double top_m = 0;                // highest point
   Eigen::Vector3f to_ccs(double x, double y, double h) const {
     return (frame.p0 + x * frame.e1 + y * frame.e2 + h * frame.Z).cast<float>();
   }
@@ -92,7 +91,6 @@ TopView make_top_view(const std::vector<Eigen::Vector3f>& pts, const Plane& tabl
     const Eigen::Vector3d q = pts[i].cast<double>() - p0;
     tv.xy[i] = Vec2(q.dot(e1), q.dot(e2));
     tv.h[i] = q.dot(Z);
-    tv.top_m = std::max(tv.top_m, tv.h[i]);
     x0 = std::min(x0, tv.xy[i].x()); x1 = std::max(x1, tv.xy[i].x());
     y0 = std::min(y0, tv.xy[i].y()); y1 = std::max(y1, tv.xy[i].y());
   }
@@ -273,7 +271,10 @@ std::vector<float> distance_from(const std::vector<int>& seeds, int nx, int ny) 
 }
 
 // Strongly non-convex footprint (L, T, U shapes): see kNotchMinFraction.
-bool non_convex_footprint(const TopView& tv, std::string* why, std::vector<Eigen::Vector3f>* notch_ccs) {
+// notch_height_m: where the notch points are placed for the occlusion test
+// (the cluster's top level: a part hidden by an occluder is hidden there).
+bool non_convex_footprint(const TopView& tv, double notch_height_m, std::string* why,
+                          std::vector<Eigen::Vector3f>* notch_ccs) {
   Raster occ = tv.occ;
   close_and_fill(occ, 1);
   const int nx = occ.nx, ny = occ.ny;
@@ -334,7 +335,7 @@ bool non_convex_footprint(const TopView& tv, std::string* why, std::vector<Eigen
         for (int da = -r; da <= r && all; ++da) all = missing[static_cast<std::size_t>(b + db) * nx + a + da] != 0;
       largest += all ? 1 : 0;
       // The notch in CCS, at the cluster's top: what an occluder would hide.
-      if (all && notch_ccs) notch_ccs->push_back(tv.to_ccs(occ.cell_center_x(a), occ.cell_center_y(b), tv.top_m));
+      if (all && notch_ccs) notch_ccs->push_back(tv.to_ccs(occ.cell_center_x(a), occ.cell_center_y(b), notch_height_m));
     }
   if (largest == 0) return false;
   if (why) {
@@ -449,7 +450,17 @@ MergeAnalysis analyse_merge(const std::vector<Eigen::Vector3f>& points, const Pl
   }
   if (out.parts == 1 && footprint_reliable) {
     std::string w;
-    if (non_convex_footprint(tv, &w, &out.notch_ccs)) {
+    // The top level: the highest flat top, else the 90th percentile of the
+    // heights (a few stray points of a neighbour must not lift it).
+    double level = 0;
+    if (!patches.empty()) {
+      level = patches.back().height_m;
+    } else {
+      std::vector<double> hs = tv.h;
+      std::nth_element(hs.begin(), hs.begin() + hs.size() * 9 / 10, hs.end());
+      level = hs[hs.size() * 9 / 10];
+    }
+    if (non_convex_footprint(tv, level, &w, &out.notch_ccs)) {
       out.footprint_suspected = true;
       why << w << "; ";
     }

@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <sstream>
@@ -68,14 +69,18 @@ double median(std::vector<double> v) {
 
 // Point spacing of the highest surface, from the area of the convex hull of the
 // points within top_band_m of the top and their number (the top is sampled more
-// sparsely than walls seen edge-on, so the spacing of all points would be too small).
+// sparsely than walls seen edge-on, so the spacing of all points would be too
+// small). The top is the (n/200)-th highest point, as in the estimator, so a few
+// flying pixels above the object do not make a "band" of three points.
 double top_spacing(const std::vector<Vec2>& xy, const std::vector<double>& h, double top_band_m) {
-  double top = -1e300;
-  for (double v : h) top = std::max(top, v);
+  std::vector<double> sorted = h;
+  const std::size_t k = std::min(sorted.size() - 1, std::max<std::size_t>(2, sorted.size() / 200));
+  std::nth_element(sorted.begin(), sorted.begin() + k, sorted.end(), std::greater<double>());
+  const double top = sorted[k];
   std::vector<Vec2> band;
   for (std::size_t i = 0; i < h.size(); ++i)
-    if (h[i] >= top - top_band_m) band.push_back(xy[i]);
-  if (band.size() < 10) return 0.0;  // the caller's floor (the leaf size) applies
+    if (h[i] >= top - top_band_m && h[i] <= top + top_band_m) band.push_back(xy[i]);
+  if (band.size() < 20) return 0.0;  // the caller's floor (the leaf size) applies
   return std::sqrt(std::max(0.0, polygon_area(convex_hull(band))) / static_cast<double>(band.size()));
 }
 
@@ -94,7 +99,9 @@ TopView make_top_view(const std::vector<Eigen::Vector3f>& pts, const Plane& tabl
     x0 = std::min(x0, tv.xy[i].x()); x1 = std::max(x1, tv.xy[i].x());
     y0 = std::min(y0, tv.xy[i].y()); y1 = std::max(y1, tv.xy[i].y());
   }
-  const double cell = std::max(leaf_m, 1.5 * top_spacing(tv.xy, tv.h, top_band_m));
+  // At most 4 leaves: both paths sample to about one leaf at the median depth,
+  // and a top at 1.5 x that depth seen at 60 deg incidence is 3 leaves apart.
+  const double cell = std::clamp(1.5 * top_spacing(tv.xy, tv.h, top_band_m), leaf_m, 4.0 * leaf_m);
   tv.occ.init(x0, y0, x1, y1, cell, kPatchCoreCells);
   tv.hmax.assign(tv.occ.on.size(), -std::numeric_limits<float>::infinity());
   tv.cell_of_point.assign(n, -1);
@@ -184,13 +191,14 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad) {
     patches.push_back(std::move(p));
   }
 
-  // Keep the patches that hold a kPatchCoreCells square (80 % of its cells:
-  // a few noisy cells inside a top do not disqualify it).
+  // Keep the patches that hold a kPatchCoreCells square (all but 3 of its
+  // cells: a few noisy cells inside a top do not disqualify it, but a strip one
+  // cell narrower, e.g. the crest of a lying cylinder, does not pass).
   const int r = kPatchCoreCells / 2;
   std::vector<Patch> kept;
   for (std::size_t id = 0; id < patches.size(); ++id) {
     Patch& p = patches[id];
-    if (static_cast<int>(p.cells.size()) < kPatchCoreCells * kPatchCoreCells * 4 / 5) continue;
+    if (static_cast<int>(p.cells.size()) < kPatchCoreCells * kPatchCoreCells - 3) continue;
     bool core = false;
     for (int k : p.cells) {
       const int a = k % nx, b = k / nx;
@@ -198,7 +206,7 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad) {
       for (int db = -r; db <= r; ++db)
         for (int da = -r; da <= r; ++da)
           if (tv.occ.inside(a + da, b + db) && label[static_cast<std::size_t>(b + db) * nx + a + da] == static_cast<int>(id)) ++in;
-      if (in * 5 >= 4 * kPatchCoreCells * kPatchCoreCells) { core = true; break; }
+      if (in >= kPatchCoreCells * kPatchCoreCells - 3) { core = true; break; }
     }
     if (!core) continue;
     // Height and noise: plane through the cell heights, robust residual.

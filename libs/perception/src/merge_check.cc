@@ -102,7 +102,7 @@ TopView make_top_view(const std::vector<Eigen::Vector3f>& pts, const Plane& tabl
   // At most 4 leaves: both paths sample to about one leaf at the median depth,
   // and a top at 1.5 x that depth seen at 60 deg incidence is 3 leaves apart.
   const double cell = std::clamp(1.5 * top_spacing(tv.xy, tv.h, top_band_m), leaf_m, 4.0 * leaf_m);
-  tv.occ.init(x0, y0, x1, y1, cell, kPatchCoreCells);
+  tv.occ.init(x0, y0, x1, y1, cell, 2);  // margin: the closing (1 cell) and an empty border for the hole fill
   tv.hmax.assign(tv.occ.on.size(), -std::numeric_limits<float>::infinity());
   tv.cell_of_point.assign(n, -1);
   for (std::size_t i = 0; i < n; ++i) {
@@ -292,26 +292,27 @@ bool non_convex_footprint(const TopView& tv, double notch_height_m, std::string*
   // otherwise inflate the hull of a convex object.
   std::vector<Vec2> solid;
   {
-    auto on = [&](const std::vector<unsigned char>& m, int a, int b) {
-      return a >= 0 && b >= 0 && a < nx && b < ny && m[static_cast<std::size_t>(b) * nx + a];
-    };
-    std::vector<unsigned char> eroded(occ.on.size(), 0);
-    std::vector<int> row_first(ny, nx), row_last(ny, -1);
+    auto on = [&](int a, int b) { return a >= 0 && b >= 0 && a < nx && b < ny && occ.on[static_cast<std::size_t>(b) * nx + a]; };
+    // Erosion (3x3): only its first and last cell per row are needed, since
+    // the dilation of the opening then spans one more cell each way and row.
+    std::vector<int> eroded_first(ny, nx), eroded_last(ny, -1);
     for (int b = 0; b < ny; ++b)
       for (int a = 0; a < nx; ++a) {
+        if (!occ.on[static_cast<std::size_t>(b) * nx + a]) continue;
         bool all = true;
         for (int db = -1; db <= 1 && all; ++db)
-          for (int da = -1; da <= 1 && all; ++da) all = on(occ.on, a + da, b + db);
-        eroded[static_cast<std::size_t>(b) * nx + a] = all;
+          for (int da = -1; da <= 1 && all; ++da) all = on(a + da, b + db);
+        if (!all) continue;
+        eroded_first[b] = std::min(eroded_first[b], a);
+        eroded_last[b] = std::max(eroded_last[b], a);
       }
+    std::vector<int> row_first(ny, nx), row_last(ny, -1);
     for (int b = 0; b < ny; ++b)
-      for (int a = 0; a < nx; ++a) {
-        bool any = false;
-        for (int db = -1; db <= 1 && !any; ++db)
-          for (int da = -1; da <= 1 && !any; ++da) any = on(eroded, a + da, b + db);
-        if (!any) continue;
-        row_first[b] = std::min(row_first[b], a);
-        row_last[b] = std::max(row_last[b], a);
+      for (int db = -1; db <= 1; ++db) {
+        const int bb = b + db;
+        if (bb < 0 || bb >= ny || eroded_last[bb] < 0) continue;
+        row_first[b] = std::min(row_first[b], std::max(0, eroded_first[bb] - 1));
+        row_last[b] = std::max(row_last[b], std::min(nx - 1, eroded_last[bb] + 1));
       }
     // The hull of the cells (their outer corners), from the ends of each row.
     for (int b = 0; b < ny; ++b) {
@@ -324,12 +325,25 @@ bool non_convex_footprint(const TopView& tv, double notch_height_m, std::string*
   if (hull.size() < 3) return false;
   std::vector<unsigned char> missing(occ.on.size(), 0);
   int hull_cells = 0, missing_cells = 0;
-  for (int b = 0; b < ny; ++b)
+  for (int b = 0; b < ny; ++b) {
+    // The hull's span on this row of cell centres (a convex polygon: one interval).
+    const double y = occ.cell_center_y(b);
+    double x_lo = 1e300, x_hi = -1e300;
+    for (std::size_t e = 0; e < hull.size(); ++e) {
+      const Vec2& p = hull[e];
+      const Vec2& q = hull[(e + 1) % hull.size()];
+      if ((p.y() - y) * (q.y() - y) > 0 || p.y() == q.y()) continue;
+      const double x = p.x() + (y - p.y()) / (q.y() - p.y()) * (q.x() - p.x());
+      x_lo = std::min(x_lo, x);
+      x_hi = std::max(x_hi, x);
+    }
     for (int a = 0; a < nx; ++a) {
-      if (!in_convex(hull, Vec2(occ.cell_center_x(a), occ.cell_center_y(b)))) continue;
+      const double x = occ.cell_center_x(a);
+      if (x < x_lo || x > x_hi) continue;
       ++hull_cells;
       if (!occ.at(a, b)) { missing[static_cast<std::size_t>(b) * nx + a] = 1; ++missing_cells; }
     }
+  }
   if (hull_cells == 0 || missing_cells < kNotchMinFraction * hull_cells) return false;
   // A notch that could hold another object's top: a kPatchCoreCells square
   // entirely uncovered. The staircase of a slanted border and the unseen back
@@ -338,6 +352,7 @@ bool non_convex_footprint(const TopView& tv, double notch_height_m, std::string*
   int largest = 0;
   for (int b = r; b + r < ny; ++b)
     for (int a = r; a + r < nx; ++a) {
+      if (!missing[static_cast<std::size_t>(b) * nx + a]) continue;
       bool all = true;
       for (int db = -r; db <= r && all; ++db)
         for (int da = -r; da <= r && all; ++da) all = missing[static_cast<std::size_t>(b + db) * nx + a + da] != 0;

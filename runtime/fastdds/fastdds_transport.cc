@@ -6,6 +6,8 @@
 // vendor. It sends no TypeInformation (Cyclone rejects endpoints that do).
 #include <vacgrasp/runtime/transport.hpp>
 
+#include "transport_detail.hpp"  // runtime/src
+
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -25,6 +27,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <mutex>
@@ -96,6 +99,11 @@ dds::DataWriterQos writer_qos(dds::Publisher* publisher, const QosSpec& q) {
   apply_qos(qos, q);
   // Synchronous publishing measured better than asynchronous for 5 MB clouds.
   qos.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+  // A late-joining Cyclone DDS reader ignores the first heartbeat it gets and
+  // waits for the next periodic one: 3 s with Fast DDS's default period (seen
+  // in 4 of 8 runs, tests/runtime CrossVendor.TransientLocal*). 200 ms bounds
+  // that wait at a negligible cost in control traffic.
+  qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 200'000'000u);
   return qos;
 }
 
@@ -153,6 +161,20 @@ class FastDdsReader : public TransportReader, public dds::DataReaderListener {
       Bytes bytes;
       if (reader->take_next_sample(&bytes, &info) != ReturnCode_t::RETCODE_OK) break;
       if (!info.valid_data) continue;
+      // Every CDR sample starts with its 4-byte encapsulation header. Under
+      // loss with large samples from a Cyclone DDS writer, Fast DDS 2.9 was
+      // seen to hand over an empty sample after a GAP (1-2 per 200-frame
+      // run): not a sample of this topic, so it is dropped here rather than
+      // reaching recorders and printers, with one warning per reader.
+      if (bytes.size() < 4) {
+        if (!warned_short_.exchange(true)) {
+          std::fprintf(stderr,
+                       "WARN  [fastdds] topic '%s': dropped a %zu-byte sample (shorter than a CDR header); "
+                       "further ones on this reader are dropped without a message\n",
+                       topic_.c_str(), bytes.size());
+        }
+        continue;
+      }
       RawSample sample;
       sample.topic = topic_;
       sample.type_name = type_name_;
@@ -171,6 +193,7 @@ class FastDdsReader : public TransportReader, public dds::DataReaderListener {
   SampleHandler handler_;
   std::function<void()> release;
   std::atomic<int> matched_{0};
+  std::atomic<bool> warned_short_{false};  // a sample shorter than a CDR header was dropped
 };
 
 class DiscoveryListener : public dds::DomainParticipantListener {
@@ -187,18 +210,10 @@ class DiscoveryListener : public dds::DomainParticipantListener {
   }
   std::vector<DiscoveredTopic> topics() const {
     std::lock_guard<std::mutex> lock(mutex_);
-    std::map<std::string, DiscoveredTopic> by_name;
-    for (const auto& [guid, e] : endpoints_) {
-      auto& t = by_name[e.topic];
-      t.name = e.topic;
-      t.type_name = e.type_name;
-      (e.is_writer ? t.writers : t.readers)++;
-    }
-    std::vector<DiscoveredTopic> out;
-    for (auto& [name, t] : by_name) out.push_back(t);
-    return out;
+    std::vector<DiscoveredEndpoint> endpoints;
+    for (const auto& [guid, e] : endpoints_) endpoints.push_back({e.topic, e.type_name, e.is_writer});
+    return count_by_topic(endpoints);
   }
-
  private:
   struct Endpoint {
     std::string topic;

@@ -197,6 +197,16 @@ TEST(TouchingObjects, FlushEqualHeightBoxesInAnLAreFlaggedMergedSuspected) {
     }
 }
 
+TEST(TouchingObjects, FlushLSceneFileGivesOneFlaggedEstimateOnBothPaths) {
+  // config/scenes/touching_flush_l.yaml, all the way to the estimates.
+  const vs::Scene sc = load("touching_flush_l.yaml");
+  for (bool organized : {true, false}) {
+    const vp::SceneEstimate s = vp::perceive(to_cloud(vs::render(sc), organized).view(), {});
+    ASSERT_EQ(s.objects.size(), 1u) << (organized ? "organized" : "voxel");
+    EXPECT_TRUE(s.objects[0].quality_flags & vp::kMergedSuspected) << (organized ? "organized" : "voxel");
+  }
+}
+
 TEST(TouchingObjects, EqualBoxesWithAGapBetweenTheirTopsAreFlagged) {
   // 14 mm apart (closer than the 15 mm clustering tolerance): one cluster, two
   // disjoint flat tops at one height. (A gap narrower than a raster cell,

@@ -16,8 +16,6 @@
 // multiples of the noise measured on the patches themselves, so it follows the
 // camera distance and the sensor instead of the scenes it was tried on.
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <functional>
 #include <limits>

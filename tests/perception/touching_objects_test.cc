@@ -156,45 +156,49 @@ TEST(TouchingObjects, StackedBoxesSplitOnTheVoxelPathToo) {
     expect_every_object_alone(load("stacked_boxes.yaml"), "stacked_boxes.yaml, seed " + std::to_string(seed), seed);
 }
 
+namespace {
+
+// Renders a two-object scene and expects, on both paths, exactly one cluster
+// holding (a quarter or more of) both objects (else the scene says nothing),
+// flagged merged_suspected, and the flag in the estimates.
+void expect_one_flagged_merge(const vs::Scene& sc, const std::string& context) {
+  const vs::Frame f = vs::render(sc);
+  for (bool organized : {true, false}) {
+    const std::string where = context + (organized ? ", organized: " : ", voxel: ");
+    const vp::Cloud cloud = to_cloud(f, organized);
+    const vp::Segmentation seg = vp::segment(cloud.view(), {});
+    ASSERT_TRUE(seg.table_found) << where << seg.status;
+    const Overlap o = overlap(seg, labels_of(f, organized));
+    int merged = 0;
+    for (std::size_t c = 0; c < seg.clusters.size(); ++c) {
+      const auto& m = o.per_cluster[c];
+      const bool holds_both = m.count(0) && m.count(1) && m.at(0) > o.object_pixels.at(0) / 4 &&
+                              m.at(1) > o.object_pixels.at(1) / 4;
+      if (!holds_both) continue;
+      ++merged;
+      EXPECT_TRUE(seg.clusters[c].merged_suspected) << where << describe(seg);
+    }
+    EXPECT_EQ(merged, 1) << where << "the scene must merge them: " << describe(seg);
+    int flagged = 0;
+    for (const auto& e : vp::estimate_objects(seg, cloud.view(), {})) flagged += (e.quality_flags & vp::kMergedSuspected) ? 1 : 0;
+    EXPECT_EQ(flagged, 1) << where;
+  }
+}
+
+}  // namespace
+
 TEST(TouchingObjects, FlushEqualHeightBoxesInAnLAreFlaggedMergedSuspected) {
   // Two 8 cm boxes, the second against the end of the first: an L footprint
   // with one flat top and no seam a depth camera can see; seen from the front
   // at 0.8 and 1.2 m and from 30 deg aside; and a T of two 7 cm boxes.
-  struct Case {
-    std::vector<vs::SceneObject> objects;
-    double distance_m, azimuth_deg;
-  };
   const std::vector<vs::SceneObject> l_shape = {box("long", 0.24, 0.08, 0.08, 0.0, 0.0),
                                                 box("leg", 0.08, 0.16, 0.08, 0.08, 0.12)};
   const std::vector<vs::SceneObject> t_shape = {box("bar", 0.30, 0.08, 0.07, 0.0, 0.04),
                                                 box("stem", 0.08, 0.14, 0.07, 0.0, -0.07)};
-  for (const Case& k : {Case{l_shape, 0.8, 0}, Case{l_shape, 1.2, 0}, Case{l_shape, 1.0, 30}, Case{t_shape, 0.9, 0}})
-    for (bool organized : {true, false}) {
-      const double distance = k.distance_m;
-      const vs::Scene sc = scene_of(k.objects, distance, 55, k.azimuth_deg);
-      const vs::Frame f = vs::render(sc);
-      const vp::Segmentation seg = vp::segment(to_cloud(f, organized).view(), {});
-      ASSERT_TRUE(seg.table_found) << seg.status;
-      const Overlap o = overlap(seg, labels_of(f, organized));
-      int merged = 0;
-      for (std::size_t c = 0; c < seg.clusters.size(); ++c) {
-        const auto& m = o.per_cluster[c];
-        const bool holds_both = m.count(0) && m.count(1) && m.at(0) > o.object_pixels.at(0) / 4 &&
-                                m.at(1) > o.object_pixels.at(1) / 4;
-        if (!holds_both) continue;
-        ++merged;
-        EXPECT_TRUE(seg.clusters[c].merged_suspected) << k.objects[0].name << (organized ? " organized" : " voxel")
-                                                      << " at " << distance << " m, azimuth " << k.azimuth_deg
-                                                      << " deg: " << describe(seg);
-      }
-      // The scene must really merge them (else this test says nothing).
-      EXPECT_EQ(merged, 1) << describe(seg);
-      // The flag reaches the estimate (QUALITY_MERGED_SUSPECTED).
-      const std::vector<vp::ObjectEstimate> est = vp::estimate_objects(seg, to_cloud(f, organized).view(), {});
-      int flagged = 0;
-      for (const auto& e : est) flagged += (e.quality_flags & vp::kMergedSuspected) ? 1 : 0;
-      EXPECT_EQ(flagged, 1);
-    }
+  expect_one_flagged_merge(scene_of(l_shape, 0.8), "L at 0.8 m");
+  expect_one_flagged_merge(scene_of(l_shape, 1.2), "L at 1.2 m");
+  expect_one_flagged_merge(scene_of(l_shape, 1.0, 55, 30), "L at 1.0 m, 30 deg azimuth");
+  expect_one_flagged_merge(scene_of(t_shape, 0.9), "T at 0.9 m");
 }
 
 TEST(TouchingObjects, FlushLSceneFileGivesOneFlaggedEstimateOnBothPaths) {
@@ -211,20 +215,9 @@ TEST(TouchingObjects, EqualBoxesWithAGapBetweenTheirTopsAreFlagged) {
   // 14 mm apart (closer than the 15 mm clustering tolerance): one cluster, two
   // disjoint flat tops at one height. (A gap narrower than a raster cell,
   // 5-8 mm here, is not resolved: such boxes look like one.)
-  for (bool organized : {true, false}) {
-    const vs::Scene sc = scene_of({box("left", 0.15, 0.12, 0.08, -0.082, 0.0), box("right", 0.15, 0.12, 0.08, 0.082, 0.0)}, 0.9);
-    const vs::Frame f = vs::render(sc);
-    const vp::Segmentation seg = vp::segment(to_cloud(f, organized).view(), {});
-    ASSERT_TRUE(seg.table_found) << seg.status;
-    const Overlap o = overlap(seg, labels_of(f, organized));
-    int merged = 0;
-    for (std::size_t c = 0; c < seg.clusters.size(); ++c) {
-      if (o.per_cluster[c].size() < 2) continue;
-      ++merged;
-      EXPECT_TRUE(seg.clusters[c].merged_suspected) << (organized ? "organized: " : "voxel: ") << describe(seg);
-    }
-    EXPECT_EQ(merged, 1) << "the scene must merge them: " << describe(seg);
-  }
+  expect_one_flagged_merge(
+      scene_of({box("left", 0.15, 0.12, 0.08, -0.082, 0.0), box("right", 0.15, 0.12, 0.08, 0.082, 0.0)}, 0.9),
+      "14 mm gap");
 }
 
 TEST(TouchingObjects, FlagCanBeTurnedOff) {

@@ -14,17 +14,23 @@
 namespace vacgrasp::grasp {
 namespace {
 
+// The pre-scan's request: P and the forces free, every load case.
+detail::LpRequest position_free_request(const GraspProblem& p, const std::vector<HalfPlane>& edges) {
+  detail::LpRequest rq;
+  rq.problem = &p;
+  rq.cases = effective_load_cases(p);
+  rq.position_free = true;
+  rq.edges = &edges;
+  return rq;
+}
+
 TEST(LpYawSweep, MatchesIndependentSolvesAtEveryYaw) {
   std::mt19937 rng(31);
   int optimal = 0, infeasible = 0;
   for (int n = 0; n < 40; ++n) {
     const GraspProblem p = testing::random_problem(rng);
     const std::vector<HalfPlane> edges = edge_half_planes(p.surface_polygon_m);
-    detail::LpRequest rq;
-    rq.problem = &p;
-    rq.cases = effective_load_cases(p);
-    rq.position_free = true;
-    rq.edges = &edges;
+    detail::LpRequest rq = position_free_request(p, edges);
     std::vector<double> yaws;
     for (int k = 0; k < 24; ++k) {
       const double yaw = -M_PI / 2 + (k + 0.5) * M_PI / 24;
@@ -59,11 +65,7 @@ TEST(LpYawSweep, DualsFollowGlpksSignConventionForTheWarmStart) {
   p.surface_polygon_m = testing::rectangle(0.08, 0.05);
   p.com_scs_m = {0.01, -0.004, -0.03};
   const std::vector<HalfPlane> edges = edge_half_planes(p.surface_polygon_m);
-  detail::LpRequest rq;
-  rq.problem = &p;
-  rq.cases = effective_load_cases(p);
-  rq.position_free = true;
-  rq.edges = &edges;
+  const detail::LpRequest rq = position_free_request(p, edges);
   const auto results = detail::solve_glpk_sweep(rq, {-0.3, 0.0, 0.2});
   for (const detail::LpResult& r : results) {
     ASSERT_EQ(static_cast<int>(r.status), static_cast<int>(detail::LpStatus::optimal));

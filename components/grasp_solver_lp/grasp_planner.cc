@@ -140,12 +140,19 @@ vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerCo
     vg::Grasp grasp;
     double height_m = 0.0;
     std::size_t index = 0;
+    bool doubtful = false;  // perception is unsure what this cluster is (quality flags)
   };
+  // Clusters perception is unsure of (possibly several objects, cut by the
+  // image border, too few points) are picked after the sure ones, whatever
+  // the pick order: their pose and mass are the least trustworthy.
+  constexpr std::uint32_t kDoubtfulQuality =
+      vg::QUALITY_MERGED_SUSPECTED | vg::QUALITY_CUT_BY_BORDER | vg::QUALITY_FEW_POINTS;
   std::vector<Planned> planned;
   for (std::size_t i = 0; i < estimate.objects().size(); ++i) {
     const vg::EstimatedObject& o = estimate.objects()[i];
     Planned pl;
     pl.index = i;
+    pl.doubtful = (o.quality_flags() & kDoubtfulQuality) != 0;
     vg::Grasp& g = pl.grasp;
     g.object_id(o.id());
     g.solver(solver.name());
@@ -232,6 +239,7 @@ vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerCo
   std::stable_sort(planned.begin(), planned.end(), [&](const Planned& a, const Planned& b) {
     if (a.grasp.feasible() != b.grasp.feasible()) return a.grasp.feasible();
     if (!a.grasp.feasible()) return a.index < b.index;
+    if (a.doubtful != b.doubtful) return b.doubtful;
     if (c.pick_order == "highest_first") {
       if (std::abs(a.height_m - b.height_m) > 1e-3) return a.height_m > b.height_m;
       return force(a) < force(b);

@@ -120,6 +120,32 @@ TEST(Planner, RanksHighestFirstAndPutsInfeasibleLast) {
   EXPECT_TRUE(cmd.grasps()[3].reject_flags() & vg::REJECT_OFF_SURFACE);
 }
 
+TEST(Planner, ObjectsPerceptionIsUnsureOfArePickedAfterTheSureOnes) {
+  const PlannerConfig c = read_config(params("gripper_file: " + kSource + "/config/grippers/paper_two_cup.yaml\n"));
+  vg::ObjectEstimate in;
+  in.objects().push_back(object(0, 0.3, {0.3, 0.0, 0.05}, 0.0));
+  in.objects().push_back(object(1, 0.3, {0.4, 0.0, 0.30}, 0.0));  // highest, but maybe two objects
+  in.objects().back().quality_flags(vg::QUALITY_MERGED_SUSPECTED);
+  in.objects().push_back(object(2, 0.3, {0.5, 0.0, 0.20}, 0.0));  // cut by the image border
+  in.objects().back().quality_flags(vg::QUALITY_CUT_BY_BORDER);
+  in.objects().push_back(object(3, 0.3, {0.2, 0.2, 0.10}, 0.0));
+  in.objects().back().quality_flags(vg::QUALITY_TILTED_TOP);  // not a doubt about what the cluster is
+  for (const std::string order : {"highest_first", "least_vacuum_first", "input_order"}) {
+    const PlannerConfig co = read_config(params("gripper_file: " + kSource +
+                                                "/config/grippers/paper_two_cup.yaml\npick_order: " + order + "\n"));
+    const vg::GraspCommand cmd = plan_grasps(in, co, *grasp::make_solver("lp"));
+    ASSERT_EQ(cmd.grasps().size(), 4u);
+    for (const vg::Grasp& g : cmd.grasps()) ASSERT_TRUE(g.feasible()) << g.reason();
+    std::vector<std::uint32_t> first_two{cmd.grasps()[0].object_id(), cmd.grasps()[1].object_id()};
+    std::sort(first_two.begin(), first_two.end());
+    EXPECT_EQ(first_two, (std::vector<std::uint32_t>{0, 3})) << order;
+  }
+  const vg::GraspCommand cmd = plan_grasps(in, c, *grasp::make_solver("lp"));
+  std::vector<std::uint32_t> order;
+  for (const vg::Grasp& g : cmd.grasps()) order.push_back(g.object_id());
+  EXPECT_EQ(order, (std::vector<std::uint32_t>{3, 0, 1, 2}));  // highest first within each group
+}
+
 TEST(Planner, ClockwisePolygonFromPerceptionIsAccepted) {
   vg::EstimatedObject o = object(0, 0.3, {0.3, 0.0, 0.05}, 0.0);
   std::reverse(o.top_surface_polygon_scs().begin(), o.top_surface_polygon_scs().end());

@@ -1,7 +1,9 @@
 #include <vacgrasp/grasp/fixed_pose.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <stdexcept>
 #include <limits>
 #include <sstream>
 
@@ -53,7 +55,7 @@ double norm3(Vec3 v) { return std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z); }
 // line crosses it" is a finite list of affine inequalities in F_v, each with a
 // non-negative slope, so F_v,min is the largest of their roots.
 CaseForce point_case_closed_form(const GraspProblem& p, const LoadCase& lc, const SurfacePose& pose,
-                                 const CaseName& label) {
+                                 const CaseName& label, bool explain) {
   CaseForce out;
   const Gripper& g = p.gripper;
   const Vec3 fe = external_force_n(p, lc);
@@ -94,21 +96,19 @@ CaseForce point_case_closed_form(const GraspProblem& p, const LoadCase& lc, cons
   const double tau = -2.0 * mo.z / d;
   const Affine a[2] = {{k, -k * fz[0]}, {k, -k * fz[1]}};
 
+  // What sets the bound, as a code: the text is built only when asked for
+  // (the searches evaluate thousands of poses without reading it).
+  enum class Limit { nothing, lip_1, lip_2, friction };
   double best = 0.0;
-  std::string limited_by = "nothing: the load pushes the object onto the cups";
-  auto lower_bound = [&](double bound, const std::string& what) {
-    if (bound > best) { best = bound; limited_by = what; }
+  Limit limit = Limit::nothing;
+  auto lower_bound = [&](double bound, Limit what) {
+    if (bound > best) { best = bound; limit = what; }
   };
-  for (int i = 0; i < 2; ++i) {
-    lower_bound(g.min_contact_force_n + fz[i],
-                g.min_contact_force_n > 0.0
-                    ? "lip contact of cup " + std::to_string(i + 1) + " (N >= N_min = " + fmt(g.min_contact_force_n) + " N)"
-                    : "lip contact of cup " + std::to_string(i + 1) + " (it would lift off: N >= 0)");
-  }
+  for (int i = 0; i < 2; ++i) lower_bound(g.min_contact_force_n + fz[i], i == 0 ? Limit::lip_1 : Limit::lip_2);
   bool friction_ok = true;
   auto require_non_negative = [&](Affine e) {
     if (e.alpha > 0.0) {
-      lower_bound(-e.beta / e.alpha, "friction (the cups would slip; pyramid mu N / sqrt 2 per SCS axis)");
+      lower_bound(-e.beta / e.alpha, Limit::friction);
     } else if (e.beta < -tol_force) {
       friction_ok = false;
     }
@@ -147,7 +147,20 @@ CaseForce point_case_closed_form(const GraspProblem& p, const LoadCase& lc, cons
   }
   out.feasible = true;
   out.force_min_n = best;
-  out.limited_by = limited_by;
+  if (explain) {
+    switch (limit) {
+      case Limit::nothing: out.limited_by = "nothing: the load pushes the object onto the cups"; break;
+      case Limit::lip_1:
+      case Limit::lip_2: {
+        const std::string cup = std::to_string(limit == Limit::lip_1 ? 1 : 2);
+        out.limited_by = g.min_contact_force_n > 0.0
+                             ? "lip contact of cup " + cup + " (N >= N_min = " + fmt(g.min_contact_force_n) + " N)"
+                             : "lip contact of cup " + cup + " (it would lift off: N >= 0)";
+        break;
+      }
+      case Limit::friction: out.limited_by = "friction (the cups would slip; pyramid mu N / sqrt 2 per SCS axis)"; break;
+    }
+  }
   return out;
 }
 
@@ -175,7 +188,19 @@ Affine2 operator*(double s, Affine2 a) { return {s * a.f, s * a.d, s * a.c}; }
 struct Envelope {
   struct Line { double slope, intercept; int kind; };  // F_v >= slope D + intercept
   static constexpr int kNothingKind = 0;
-  std::vector<Line> lines;
+  // At most 23 conditions per case (below); a fixed array keeps this
+  // thousands-of-times-per-search evaluation free of allocations.
+  struct Lines {
+    std::array<Line, 32> items;
+    std::size_t count = 0;
+    void push_back(const Line& l) {
+      if (count == items.size()) throw std::logic_error("ring envelope: more conditions than expected");
+      items[count++] = l;
+    }
+    std::size_t size() const { return count; }
+    const Line* begin() const { return items.data(); }
+    const Line* end() const { return items.data() + count; }
+  } lines;
   double d_lo = -std::numeric_limits<double>::infinity(), d_hi = std::numeric_limits<double>::infinity();
   bool consistent = true;
   int failed_kind = -1;
@@ -247,7 +272,8 @@ struct Envelope {
 
 enum : int { kNothing = 0, kLip1, kLip2, kTilt, kFriction };
 
-CaseForce ring_case_exact(const GraspProblem& p, const LoadCase& lc, const SurfacePose& pose, const CaseName& label) {
+CaseForce ring_case_exact(const GraspProblem& p, const LoadCase& lc, const SurfacePose& pose, const CaseName& label,
+                          bool explain) {
   CaseForce out;
   const Gripper& g = p.gripper;
   const Vec3 fe = external_force_n(p, lc);
@@ -328,6 +354,7 @@ CaseForce ring_case_exact(const GraspProblem& p, const LoadCase& lc, const Surfa
   env.minimise(left, right, best_value, best_kind);
   out.feasible = true;
   out.force_min_n = best_value;
+  if (!explain) return out;
   switch (best_kind) {
     case kLip1: case kLip2:
       out.limited_by = "lip contact of cup " + std::to_string(best_kind == kLip1 ? 1 : 2) + " (N >= N_min = " +
@@ -398,8 +425,8 @@ FixedPoseForce min_vacuum_force(const GraspProblem& problem, const SurfacePose& 
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const CaseName label{&problem, static_cast<int>(k)};
     CaseForce cf = !closed ? ring_or_clp_case(problem, cases[k], pose, label, explain, backend)
-                   : point  ? point_case_closed_form(problem, cases[k], pose, label)
-                            : ring_case_exact(problem, cases[k], pose, label);
+                   : point  ? point_case_closed_form(problem, cases[k], pose, label, explain)
+                            : ring_case_exact(problem, cases[k], pose, label, explain);
     if (!cf.feasible) {
       if (out.feasible) {
         out.reason = cf.reason;

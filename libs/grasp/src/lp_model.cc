@@ -1,6 +1,7 @@
 #include "lp_model.hpp"
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include <ClpSimplex.hpp>
@@ -243,23 +244,42 @@ glp_prob* load_glpk(const Builder& b) {
   return lp;
 }
 
-// Rewrites every row of `lp` (same size) with the builder's coefficients and bounds.
-void reload_glpk_rows(glp_prob* lp, const Builder& b) {
-  const int rows = static_cast<int>(b.row_lo.size());
-  std::vector<std::vector<std::pair<int, double>>> by_row(static_cast<std::size_t>(rows));
-  for (std::size_t e = 0; e < b.values.size(); ++e)
-    by_row[static_cast<std::size_t>(b.rows[e])].emplace_back(b.cols[e] + 1, b.values[e]);
+// Where each row's entries start in the builder's triplets (build() sets a
+// row's entries right after adding it, so they are grouped by row); one past
+// the last entry at the end.
+std::vector<std::size_t> row_starts(const Builder& b) {
+  std::vector<std::size_t> starts(b.row_lo.size() + 1, b.values.size());
+  std::size_t e = 0;
+  for (std::size_t i = 0; i < b.row_lo.size(); ++i) {
+    starts[i] = e;
+    while (e < b.values.size() && static_cast<std::size_t>(b.rows[e]) == i) ++e;
+  }
+  if (e != b.values.size()) throw std::logic_error("lp_model: builder entries are not grouped by row");
+  return starts;
+}
+
+// Rewrites the rows of `lp` that differ between `before` and `after` (same
+// size): for a new yaw only the moment and edge rows change.
+void reload_glpk_rows(glp_prob* lp, const Builder& before, const Builder& after) {
+  const std::vector<std::size_t> old_start = row_starts(before), new_start = row_starts(after);
   std::vector<int> ind;
   std::vector<double> val;
-  for (int i = 0; i < rows; ++i) {
-    ind.assign(1, 0);
-    val.assign(1, 0.0);
-    for (const auto& [col, v] : by_row[static_cast<std::size_t>(i)]) {
-      ind.push_back(col);
-      val.push_back(v);
+  for (std::size_t i = 0; i + 1 < new_start.size(); ++i) {
+    const std::size_t a0 = old_start[i], a1 = old_start[i + 1], b0 = new_start[i], b1 = new_start[i + 1];
+    bool same = a1 - a0 == b1 - b0;
+    for (std::size_t k = 0; same && k < b1 - b0; ++k)
+      same = before.cols[a0 + k] == after.cols[b0 + k] && before.values[a0 + k] == after.values[b0 + k];
+    if (!same) {
+      ind.assign(1, 0);
+      val.assign(1, 0.0);
+      for (std::size_t e = b0; e < b1; ++e) {
+        ind.push_back(after.cols[e] + 1);
+        val.push_back(after.values[e]);
+      }
+      glp_set_mat_row(lp, static_cast<int>(i) + 1, static_cast<int>(ind.size()) - 1, ind.data(), val.data());
     }
-    glp_set_mat_row(lp, i + 1, static_cast<int>(ind.size()) - 1, ind.data(), val.data());
-    set_glpk_row_bounds(lp, b, i);
+    if (after.row_lo[i] != before.row_lo[i] || after.row_hi[i] != before.row_hi[i])
+      set_glpk_row_bounds(lp, after, static_cast<int>(i));
   }
 }
 
@@ -319,15 +339,16 @@ std::vector<LpResult> solve_glpk_sweep(const LpRequest& base, const std::vector<
   // the next; the previous optimal basis is usually a few pivots away.
   LpRequest rq = base;
   rq.yaw_rad = yaws_rad.front();
-  Builder first;
-  const Layout layout = build(rq, first);
-  glp_prob* lp = load_glpk(first);
+  Builder loaded;
+  const Layout layout = build(rq, loaded);
+  glp_prob* lp = load_glpk(loaded);
   for (std::size_t k = 0; k < yaws_rad.size(); ++k) {
     if (k > 0) {
       rq.yaw_rad = yaws_rad[k];
       Builder b;
       build(rq, b);
-      reload_glpk_rows(lp, b);
+      reload_glpk_rows(lp, loaded, b);
+      loaded = std::move(b);
     }
     LpResult r = run_glpk(lp, layout);
     if (r.status == LpStatus::failed) {

@@ -11,7 +11,7 @@
 // First and second derivatives are exact.
 //
 // Starts (the multi-start): for a fixed yaw this programme is a linear one,
-// so an exact LP per yaw of a coarse grid (GLPK) maps the yaw landscape and
+// so an exact LP per yaw of a 5-degree grid (GLPK) maps the yaw landscape and
 // gives, at each local minimum, the optimal P, forces and multipliers. Ipopt
 // starts from the best of them, primal and dual (a warm start: it then only
 // has to follow the yaw), and from the other minima whose force is close.
@@ -77,8 +77,10 @@ struct Start {
 constexpr double kBasinMargin = 0.05;
 constexpr std::size_t kMaxStarts = 3;
 // The pre-scan's yaw grid over the half turn (plus the edge directions and
-// fit-range ends of candidate_yaws).
-constexpr int kPrescanYaws = 18;
+// fit-range ends of candidate_yaws). On 6000 random problems against the lp
+// solver's 90-yaw search, 18 and 24 yaws missed narrow basins (by up to
+// 11 N); 36 missed one by 3.7 mN.
+constexpr int kPrescanYaws = 36;
 // Pre-scan poses tied with the best force that get the nearest-origin slide.
 constexpr std::size_t kTiesSlid = 4;
 

@@ -621,11 +621,20 @@ class IpoptSolver final : public GraspSolver {
     std::stable_sort(minima.begin(), minima.end(),
                      [&](std::size_t a, std::size_t b) { return scan[a].force_n < scan[b].force_n; });
     std::vector<Start> starts;
+    if (std::getenv("VACGRASP_IPOPT_PRINT_LEVEL") != nullptr)
+      for (const Scan& sc : scan) std::fprintf(stderr, "  scan yaw %8.3f deg force %.12g\n", sc.yaw * 180 / M_PI, sc.force_n);
+    auto ties = [](double a, double b) { return std::abs(a - b) <= force_tolerance(std::min(a, b)); };
     for (std::size_t i : minima) {
       const Scan& sc = scan[i];
       if (!starts.empty() && !(sc.force_n <= starts.front().prescan_force_n * (1.0 + kBasinMargin) +
                                                  force_tolerance(starts.front().prescan_force_n)))
         break;
+      // A minimum on a plateau (a grid neighbour ties with it) that ties the
+      // best start: the force is flat in the yaw there, so Ipopt stops at
+      // iteration 0, and its pose is already a candidate: a solve adds nothing.
+      const bool flat = n > 2 && (ties(scan[(i + n - 1) % n].force_n, sc.force_n) ||
+                                  ties(scan[(i + 1) % n].force_n, sc.force_n));
+      if (!starts.empty() && flat && ties(sc.force_n, starts.front().prescan_force_n)) continue;
       Start st = warm_start_from_lp(p, edges, cases.size(), sc.yaw, sc.lp);
       st.yaw_fixed = fixed;
       st.prescan_force_n = sc.force_n;

@@ -235,6 +235,24 @@ class DiscoveryListener : public dds::DomainParticipantListener {
   std::map<std::string, Endpoint> endpoints_;
 };
 
+// The DDS-Security builtin plugins, configured through participant properties
+// (the names are fixed by the DDS-Security 1.1 spec and Fast DDS). All six
+// files are needed: with only the plugin names Fast DDS returns a null participant.
+void add_security_properties(const SecurityConfig& security, dds::DomainParticipantQos& qos) {
+  auto& props = qos.properties().properties();
+  const auto add = [&props](const std::string& name, const std::string& value) { props.emplace_back(name, value); };
+  const auto uri = [](const std::string& path) { return "file://" + path; };  // Fast DDS accepts only file:// (then the absolute path)
+  add("dds.sec.auth.plugin", "builtin.PKI-DH");
+  add("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(security.identity_ca));
+  add("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(security.identity_certificate));
+  add("dds.sec.auth.builtin.PKI-DH.private_key", uri(security.private_key));
+  add("dds.sec.access.plugin", "builtin.Access-Permissions");
+  add("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(security.permissions_ca));
+  add("dds.sec.access.builtin.Access-Permissions.governance", uri(security.governance));
+  add("dds.sec.access.builtin.Access-Permissions.permissions", uri(security.permissions));
+  add("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 class FastDdsTransport : public Transport {
  public:
   explicit FastDdsTransport(const TransportConfig& config) {
@@ -267,7 +285,19 @@ class FastDdsTransport : public Transport {
       locator.kind = LOCATOR_KIND_UDPv4;
       qos.wire_protocol().builtin.initialPeersList.push_back(locator);
     }
+    if (config.security) add_security_properties(*config.security, qos);
     participant_ = factory->create_participant(config.domain_id, qos, &discovery_, dds::StatusMask::none());
+    if (participant_ == nullptr && config.security) {
+      // Fast DDS only logs why (bad certificate, signature, subject not in
+      // the permissions...) and returns null: name the files to look at.
+      const SecurityConfig& s = *config.security;
+      throw std::runtime_error(
+          "Fast DDS: cannot create a participant on domain " + std::to_string(config.domain_id) +
+          ": Fast DDS refused the security configuration (check the certificates, governance and permissions files: "
+          "identity_ca " + s.identity_ca + ", identity_certificate " + s.identity_certificate + ", private_key " +
+          s.private_key + ", permissions_ca " + s.permissions_ca + ", governance " + s.governance + ", permissions " +
+          s.permissions + ")");
+    }
     if (participant_ == nullptr) {
       throw std::runtime_error("Fast DDS: cannot create a participant on domain " + std::to_string(config.domain_id));
     }

@@ -88,6 +88,46 @@ std::vector<PortBinding> parse_ports(const YAML::Node& node, const std::string& 
   return ports;
 }
 
+// `dds.security`: six files, each required and each must exist. Relative
+// paths are relative to the graph file, like path parameters.
+SecurityConfig parse_security(const Params& sec, const std::filesystem::path& base_dir, Problems& problems) {
+  SecurityConfig out;
+  const std::vector<std::pair<const char*, std::string*>> files = {
+      {"identity_ca", &out.identity_ca},       {"identity_certificate", &out.identity_certificate},
+      {"private_key", &out.private_key},       {"permissions_ca", &out.permissions_ca},
+      {"governance", &out.governance},         {"permissions", &out.permissions}};
+  std::string known;
+  for (const auto& f : files) known += (known.empty() ? "" : ", ") + std::string(f.first);
+  for (const auto& [key, target] : files) {
+    const std::string name = std::string("dds.security.") + key;
+    if (!sec.has(key)) {
+      problems.add_text(sec.location() + ": " + name + ": missing (a file path; dds.security needs " + known + ")");
+      continue;
+    }
+    try {
+      const std::filesystem::path given(sec.get_string(key, ""));
+      if (given.empty()) {
+        problems.add_text(sec.location(key) + ": " + name + ": expected a file path, got an empty string");
+        continue;
+      }
+      const std::string path = (given.is_absolute() ? given : base_dir / given).lexically_normal().string();
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(path, ec)) {
+        problems.add_text(sec.location(key) + ": " + name + ": file not found: " + path);
+        continue;
+      }
+      *target = path;
+    } catch (const ConfigError& e) {
+      problems.add_text(e.what());
+    }
+  }
+  for (const auto& k : sec.unread_keys()) {
+    const std::string leaf = k.substr(k.rfind('.') + 1);
+    problems.add_text(sec.location(leaf) + ": dds." + k + ": unknown field (known: " + known + ")");
+  }
+  return out;
+}
+
 }  // namespace
 
 QosSpec parse_qos(const Params& q) {
@@ -155,8 +195,14 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
       g.transport.interfaces = p.get_strings("interfaces", {});
       g.transport.initial_peers = p.get_strings("initial_peers", {});
       g.transport.shared_memory = p.get_bool("shared_memory", true);
+      if (p.has("security")) g.transport.security = parse_security(p.child("security"), base_dir, problems);
+      if (g.transport.security && g.transport.middleware != "fastdds") {
+        problems.add_text(p.location("security") + ": dds.security is implemented for middleware fastdds only (middleware: " +
+                          g.transport.middleware + ")");
+      }
       for (const auto& k : p.unread_keys()) {
-        p.fail(k, "unknown field (known: middleware, domain_id, interfaces, initial_peers, shared_memory)");
+        if (k.rfind("security.", 0) == 0) continue;  // reported by parse_security
+        p.fail(k, "unknown field (known: middleware, domain_id, interfaces, initial_peers, shared_memory, security)");
       }
     } catch (const ConfigError& e) {
       problems.add_text(e.what());

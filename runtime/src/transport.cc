@@ -25,7 +25,15 @@ std::vector<DiscoveredTopic> count_by_topic(const std::vector<DiscoveredEndpoint
 
 std::unique_ptr<Transport> make_transport(const TransportConfig& config) {
   if (config.middleware == "fastdds") return make_fastdds_transport(config);
-  if (config.middleware == "cyclonedds") return make_cyclonedds_transport(config);
+  if (config.middleware == "cyclonedds") {
+    // Checked here too because `--middleware cyclonedds` overrides the graph's
+    // choice after it was loaded. Secure Fast DDS <-> Cyclone handshakes fail
+    // depending on the GUIDs (../shared/DDS-NOTES.md), Cyclone-to-Cyclone is future work.
+    if (config.security) {
+      throw std::runtime_error("dds.security is implemented for middleware fastdds only (middleware: cyclonedds)");
+    }
+    return make_cyclonedds_transport(config);
+  }
   throw std::runtime_error("middleware '" + config.middleware +
                            "' is not available in this build (available: fastdds, cyclonedds)");
 }

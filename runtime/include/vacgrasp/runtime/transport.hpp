@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,17 @@ struct QosSpec {
   int depth = 5;
 };
 
+// DDS-Security 1.1 with the builtin plugins (PKI-DH authentication,
+// Access-Permissions, AES-GCM-GMAC encryption). Absolute paths; see docs/graph.md "Security".
+struct SecurityConfig {
+  std::string identity_ca;           // CA certificate (PEM) that signed every participant's identity
+  std::string identity_certificate;  // this participant's certificate (PEM)
+  std::string private_key;           // this participant's private key (PEM)
+  std::string permissions_ca;        // CA certificate (PEM) that signed governance and permissions
+  std::string governance;            // S/MIME-signed governance XML: what the domain protects
+  std::string permissions;           // S/MIME-signed permissions XML: what each subject may do
+};
+
 struct TransportConfig {
   std::string middleware = "fastdds";
   int domain_id = 0;
@@ -30,6 +42,8 @@ struct TransportConfig {
   std::vector<std::string> initial_peers;
   bool shared_memory = true;          // same-host transport, 32 MiB segment
   std::string participant_name = "vacgrasp";
+  // Set = authenticated, access-controlled, encrypted DDS (Fast DDS only).
+  std::optional<SecurityConfig> security;
 };
 
 struct DiscoveredTopic {

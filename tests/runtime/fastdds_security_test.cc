@@ -89,20 +89,33 @@ bool wait_for(Predicate done, std::chrono::milliseconds timeout) {
   return done();
 }
 
+// Two secure participants (identities node_a, node_b) on `domain_id`.
+struct SecurePair {
+  std::unique_ptr<Transport> writer_side;
+  std::unique_ptr<Transport> reader_side;
+};
+
+SecurePair make_secure_pair(const TempDir& dir, int domain_id) {
+  TransportConfig a = loopback(domain_id, "secure-a");
+  a.security = security_for(dir, "node_a");
+  TransportConfig b = loopback(domain_id, "secure-b");
+  b.security = security_for(dir, "node_b");
+  SecurePair pair;
+  pair.writer_side = make_transport(a);
+  pair.reader_side = make_transport(b);
+  return pair;
+}
+
 TEST(FastDdsSecurity, TwoSecureParticipantsExchangeASampleByteIdentically) {
   TempDir dir("security_pair");
-  const std::string pki = make_test_pki(dir, {"node_a", "node_b"});
-  ASSERT_EQ(pki, "");
-  TransportConfig a = loopback(187, "secure-a");
-  a.security = security_for(dir, "node_a");
-  TransportConfig b = loopback(187, "secure-b");
-  b.security = security_for(dir, "node_b");
-  auto writer_side = make_transport(a);
-  auto reader_side = make_transport(b);
+  ASSERT_EQ(make_test_pki(dir, {"node_a", "node_b"}), "");
+  const SecurePair pair = make_secure_pair(dir, 187);
+  Transport& writer_side = *pair.writer_side;
+  Transport& reader_side = *pair.reader_side;
   QosSpec qos;
   Inbox inbox;
-  auto reader = reader_side->create_reader("/secure/probe", "vg::VacuumStatus", qos, inbox.handler());
-  auto writer = writer_side->create_writer("/secure/probe", "vg::VacuumStatus", qos);
+  auto reader = reader_side.create_reader("/secure/probe", "vg::VacuumStatus", qos, inbox.handler());
+  auto writer = writer_side.create_writer("/secure/probe", "vg::VacuumStatus", qos);
   ASSERT_TRUE(wait_for([&] { return writer->matched_readers() > 0; }, std::chrono::seconds(15)))
       << "the two secure participants did not match in 15 s (authentication or access control failed)";
   const auto sample = test_sample();
@@ -114,22 +127,18 @@ TEST(FastDdsSecurity, TwoSecureParticipantsExchangeASampleByteIdentically) {
 
 TEST(FastDdsSecurity, NonSecureParticipantDoesNotReceiveTheSecureTopic) {
   TempDir dir("security_outsider");
-  const std::string pki = make_test_pki(dir, {"node_a", "node_b"});
-  ASSERT_EQ(pki, "");
-  TransportConfig a = loopback(188, "secure-a");
-  a.security = security_for(dir, "node_a");
-  TransportConfig b = loopback(188, "secure-b");
-  b.security = security_for(dir, "node_b");
-  auto writer_side = make_transport(a);
-  auto reader_side = make_transport(b);
+  ASSERT_EQ(make_test_pki(dir, {"node_a", "node_b"}), "");
+  const SecurePair pair = make_secure_pair(dir, 188);
+  Transport& writer_side = *pair.writer_side;
+  Transport& reader_side = *pair.reader_side;
   auto outsider = make_transport(loopback(188, "plain"));
   QosSpec qos;
   Inbox secure_inbox;
   Inbox outsider_inbox;
-  auto secure_reader = reader_side->create_reader("/secure/probe", "vg::VacuumStatus", qos, secure_inbox.handler());
+  auto secure_reader = reader_side.create_reader("/secure/probe", "vg::VacuumStatus", qos, secure_inbox.handler());
   auto outsider_reader =
       outsider->create_reader("/secure/probe", "vg::VacuumStatus", qos, outsider_inbox.handler());
-  auto writer = writer_side->create_writer("/secure/probe", "vg::VacuumStatus", qos);
+  auto writer = writer_side.create_writer("/secure/probe", "vg::VacuumStatus", qos);
   ASSERT_TRUE(wait_for([&] { return writer->matched_readers() > 0; }, std::chrono::seconds(15)));
   // Keep writing for 2 s after the secure pair matched: the outsider would
   // have had ample time to discover and match the writer if it could.
@@ -170,12 +179,15 @@ std::string security_block(const std::string& indent) {
          "  permissions: pki/permissions.p7s\n";
 }
 
+// The graph loader only checks that the files exist: placeholders in dir/pki.
+void write_placeholders(const TempDir& dir, const std::vector<std::string>& names) {
+  std::filesystem::create_directories(dir.path() / "pki");
+  for (const auto& n : names) dir.write("pki/" + n, "placeholder");
+}
+
 TEST(GraphSecurity, RelativeSecurityPathsResolveAgainstTheGraphFile) {
   TempDir dir("security_graph_ok");
-  for (const char* f : {"ca.pem", "node_a.pem", "node_a.key", "governance.p7s", "permissions.p7s"}) {
-    std::filesystem::create_directories(dir.path() / "pki");
-    dir.write(std::string("pki/") + f, "x");
-  }
+  write_placeholders(dir, {"ca.pem", "node_a.pem", "node_a.key", "governance.p7s", "permissions.p7s"});
   const std::string graph = dir.write("g.yaml", "dds:\n  domain_id: 190\n" + security_block("  ") + "components:\n  - {id: a, plugin: test_source}\n");
   const Graph g = load_graph_file(graph);
   ASSERT_TRUE(g.transport.security.has_value());
@@ -188,10 +200,7 @@ TEST(GraphSecurity, RelativeSecurityPathsResolveAgainstTheGraphFile) {
 
 TEST(GraphSecurity, MissingSecurityFileIsALocatedError) {
   TempDir dir("security_graph_missing");
-  for (const char* f : {"ca.pem", "node_a.pem", "governance.p7s", "permissions.p7s"}) {  // no node_a.key
-    std::filesystem::create_directories(dir.path() / "pki");
-    dir.write(std::string("pki/") + f, "x");
-  }
+  write_placeholders(dir, {"ca.pem", "node_a.pem", "governance.p7s", "permissions.p7s"});  // no node_a.key
   const std::string graph = dir.write("g.yaml", "dds:\n  domain_id: 190\n" + security_block("  ") + "components:\n  - {id: a, plugin: test_source}\n");
   try {
     load_graph_file(graph);
@@ -223,10 +232,7 @@ TEST(GraphSecurity, MissingAndUnknownSecurityFieldsAreLocatedErrors) {
 
 TEST(GraphSecurity, SecurityWithCycloneDdsIsRefused) {
   TempDir dir("security_graph_cyclone");
-  for (const char* f : {"ca.pem", "node_a.pem", "node_a.key", "governance.p7s", "permissions.p7s"}) {
-    std::filesystem::create_directories(dir.path() / "pki");
-    dir.write(std::string("pki/") + f, "x");
-  }
+  write_placeholders(dir, {"ca.pem", "node_a.pem", "node_a.key", "governance.p7s", "permissions.p7s"});
   const std::string graph = dir.write(
       "g.yaml", "dds:\n  middleware: cyclonedds\n  domain_id: 190\n" + security_block("  ") + "components:\n  - {id: a, plugin: test_source}\n");
   try {

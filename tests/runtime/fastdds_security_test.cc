@@ -89,27 +89,27 @@ bool wait_for(Predicate done, std::chrono::milliseconds timeout) {
   return done();
 }
 
-// Two secure participants (identities node_a, node_b) on `domain_id`.
+// A fresh PKI in a per-test folder and two secure participants (identities
+// node_a, node_b) on `domain_id`; `pki_error` says why when it could not be made.
 struct SecurePair {
+  SecurePair(const std::string& folder, int domain_id) : dir(folder), pki_error(make_test_pki(dir, {"node_a", "node_b"})) {
+    if (!pki_error.empty()) return;
+    TransportConfig a = loopback(domain_id, "secure-a");
+    a.security = security_for(dir, "node_a");
+    TransportConfig b = loopback(domain_id, "secure-b");
+    b.security = security_for(dir, "node_b");
+    writer_side = make_transport(a);
+    reader_side = make_transport(b);
+  }
+  TempDir dir;
+  std::string pki_error;
   std::unique_ptr<Transport> writer_side;
   std::unique_ptr<Transport> reader_side;
 };
 
-SecurePair make_secure_pair(const TempDir& dir, int domain_id) {
-  TransportConfig a = loopback(domain_id, "secure-a");
-  a.security = security_for(dir, "node_a");
-  TransportConfig b = loopback(domain_id, "secure-b");
-  b.security = security_for(dir, "node_b");
-  SecurePair pair;
-  pair.writer_side = make_transport(a);
-  pair.reader_side = make_transport(b);
-  return pair;
-}
-
 TEST(FastDdsSecurity, TwoSecureParticipantsExchangeASampleByteIdentically) {
-  TempDir dir("security_pair");
-  ASSERT_EQ(make_test_pki(dir, {"node_a", "node_b"}), "");
-  const SecurePair pair = make_secure_pair(dir, 187);
+  const SecurePair pair("security_pair", 187);
+  ASSERT_EQ(pair.pki_error, "");
   Transport& writer_side = *pair.writer_side;
   Transport& reader_side = *pair.reader_side;
   QosSpec qos;
@@ -126,9 +126,8 @@ TEST(FastDdsSecurity, TwoSecureParticipantsExchangeASampleByteIdentically) {
 }
 
 TEST(FastDdsSecurity, NonSecureParticipantDoesNotReceiveTheSecureTopic) {
-  TempDir dir("security_outsider");
-  ASSERT_EQ(make_test_pki(dir, {"node_a", "node_b"}), "");
-  const SecurePair pair = make_secure_pair(dir, 188);
+  const SecurePair pair("security_outsider", 188);
+  ASSERT_EQ(pair.pki_error, "");
   Transport& writer_side = *pair.writer_side;
   Transport& reader_side = *pair.reader_side;
   auto outsider = make_transport(loopback(188, "plain"));

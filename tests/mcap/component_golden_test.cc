@@ -33,20 +33,56 @@ void run_graph(const std::string& yaml, double max_s, std::uint64_t max_samples 
   rt.stop();
 }
 
-// transient_local + keep_all: a recorder that discovers a writer late still
-// gets every sample, so the counts below do not depend on discovery timing.
-std::string solver_graph(int domain, const std::string& in, const std::string& out) {
+// Records `frames` frames of the synthetic demo scene into `out`: the cloud,
+// and with `with_truth` the ground-truth ObjectEstimate too. transient_local +
+// keep_all: a recorder that discovers a writer late still gets every sample.
+void record_synthetic_scene(int domain, const std::string& out, int frames, bool with_truth) {
+  auto topic = [&](const std::string& name, const std::string& type) {
+    return "  - {name: " + name + ", type: " + type +
+           ", qos: {reliability: reliable, durability: transient_local, history: keep_all}}\n";
+  };
+  const std::string outputs = with_truth ? "{cloud: /camera/cloud, truth: /truth/objects}" : "{cloud: /camera/cloud}";
+  const std::string recorded = with_truth ? "[/camera/cloud, /truth/objects]" : "[/camera/cloud]";
+  run_graph(dds_header(domain) + "topics:\n" + topic("/camera/cloud", "PointCloud") +
+                (with_truth ? topic("/truth/objects", "ObjectEstimate") : "") +
+                "components:\n"
+                "  - {id: cam, plugin: synthetic_sensor, params: {scene_file: " VACGRASP_SOURCE_DIR
+                "/config/scenes/demo_three_objects.yaml, max_frames: " + std::to_string(frames) + ", rate_hz: 4},"
+                " outputs: " + outputs + "}\n"
+                "  - {id: rec, plugin: recorder, params: {output: " + out + ", stats_period_s: 0},"
+                " inputs: {topics: " + recorded + "}}\n",
+            60, static_cast<std::uint64_t>(with_truth ? 2 * frames : frames));
+}
+
+// One component under test between a lockstep player and a recorder: the
+// player replays `played` from `in` (optionally remapped), waits for each
+// reply on `reply`, and the recorder writes the replies to `out`.
+struct LockstepRun {
+  std::string played_topic, played_type, remap, reply_topic, reply_type, component;
+};
+std::string lockstep_graph(int domain, const std::string& in, const std::string& out, const LockstepRun& r) {
+  const std::string played_as = r.remap.empty() ? r.played_topic : r.remap.substr(r.remap.find(":=") + 2);
   return dds_header(domain) +
          "topics:\n"
-         "  - {name: /perception/objects, type: ObjectEstimate, qos: {reliability: reliable, history: keep_all}}\n"
-         "  - {name: /grasp/command, type: GraspCommand, qos: {reliability: reliable, durability: transient_local, history: keep_all}}\n"
+         "  - {name: " + played_as + ", type: " + r.played_type + ", qos: {reliability: reliable, history: keep_all}}\n"
+         "  - {name: " + r.reply_topic + ", type: " + r.reply_type +
+         ", qos: {reliability: reliable, durability: transient_local, history: keep_all}}\n"
          "components:\n"
-         "  - {id: play, plugin: player, params: {file: " + in + ", topics: [/truth/objects],"
-         " remap: ['/truth/objects:=/perception/objects'], lockstep_reply_topic: /grasp/command,"
-         " lockstep_reply_type: GraspCommand, lockstep_timeout_s: 20}}\n"
-         "  - {id: solver, plugin: grasp_solver_lp, params: {gripper_file: " VACGRASP_SOURCE_DIR "/config/grippers/paper_two_cup.yaml},"
-         " inputs: {objects: /perception/objects}, outputs: {grasps: /grasp/command}}\n"
-         "  - {id: rec, plugin: recorder, params: {output: " + out + ", stats_period_s: 0}, inputs: {topics: [/grasp/command]}}\n";
+         "  - {id: play, plugin: player, params: {file: " + in + ", topics: [" + r.played_topic + "]," +
+         (r.remap.empty() ? "" : " remap: ['" + r.remap + "'],") +
+         " lockstep_reply_topic: " + r.reply_topic + ", lockstep_reply_type: " + r.reply_type +
+         ", lockstep_timeout_s: 20}}\n" + r.component +
+         "  - {id: rec, plugin: recorder, params: {output: " + out + ", stats_period_s: 0}, inputs: {topics: [" +
+         r.reply_topic + "]}}\n";
+}
+
+std::string solver_graph(int domain, const std::string& in, const std::string& out) {
+  return lockstep_graph(domain, in, out,
+                        {"/truth/objects", "ObjectEstimate", "/truth/objects:=/perception/objects", "/grasp/command",
+                         "GraspCommand",
+                         "  - {id: solver, plugin: grasp_solver_lp, params: {gripper_file: " VACGRASP_SOURCE_DIR
+                         "/config/grippers/paper_two_cup.yaml},"
+                         " inputs: {objects: /perception/objects}, outputs: {grasps: /grasp/command}}\n"});
 }
 
 TEST(ComponentGolden, GraspSolverReplayedFromASyntheticRecordingMatchesItsGoldenRun) {
@@ -54,17 +90,7 @@ TEST(ComponentGolden, GraspSolverReplayedFromASyntheticRecordingMatchesItsGolden
   const std::string scene = dir.file("scene.mcap");
   const int frames = 3;
   // 1. Record the synthetic camera (cloud + ground-truth objects).
-  run_graph(dds_header(221) +
-                "topics:\n"
-                "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, durability: transient_local, history: keep_all}}\n"
-                "  - {name: /truth/objects, type: ObjectEstimate, qos: {reliability: reliable, durability: transient_local, history: keep_all}}\n"
-                "components:\n"
-                "  - {id: cam, plugin: synthetic_sensor, params: {scene_file: " VACGRASP_SOURCE_DIR
-                "/config/scenes/demo_three_objects.yaml, max_frames: " + std::to_string(frames) + ", rate_hz: 4},"
-                " outputs: {cloud: /camera/cloud, truth: /truth/objects}}\n"
-                "  - {id: rec, plugin: recorder, params: {output: " + scene + ", stats_period_s: 0},"
-                " inputs: {topics: [/camera/cloud, /truth/objects]}}\n",
-            60, 2 * frames);
+  record_synthetic_scene(221, scene, frames, true);
   {
     Reader reader(scene);
     ASSERT_EQ(reader.statistics()->message_count, 2u * frames);
@@ -98,32 +124,17 @@ TEST(ComponentGolden, GraspSolverReplayedFromASyntheticRecordingMatchesItsGolden
 // The same for perception: recorded synthetic clouds replayed in lockstep into
 // the perception component, its ObjectEstimates recorded and diffed.
 std::string perception_graph(int domain, const std::string& in, const std::string& out) {
-  return dds_header(domain) +
-         "topics:\n"
-         "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
-         "  - {name: /perception/objects, type: ObjectEstimate, qos: {reliability: reliable, durability: transient_local, history: keep_all}}\n"
-         "components:\n"
-         "  - {id: play, plugin: player, params: {file: " + in + ", topics: [/camera/cloud],"
-         " lockstep_reply_topic: /perception/objects, lockstep_reply_type: ObjectEstimate, lockstep_timeout_s: 20}}\n"
-         "  - {id: perception, plugin: perception, params: {object_estimator: {cell_file: " VACGRASP_SOURCE_DIR
-         "/config/cells/default.yaml}}, inputs: {cloud: /camera/cloud}, outputs: {objects: /perception/objects}}\n"
-         "  - {id: rec, plugin: recorder, params: {output: " + out + ", stats_period_s: 0}, inputs: {topics: [/perception/objects]}}\n";
+  return lockstep_graph(domain, in, out,
+                        {"/camera/cloud", "PointCloud", "", "/perception/objects", "ObjectEstimate",
+                         "  - {id: perception, plugin: perception, params: {object_estimator: {cell_file: " VACGRASP_SOURCE_DIR
+                         "/config/cells/default.yaml}}, inputs: {cloud: /camera/cloud}, outputs: {objects: /perception/objects}}\n"});
 }
 
 TEST(ComponentGolden, PerceptionReplayedFromASyntheticRecordingMatchesItsGoldenRun) {
   vgtest::TempDir dir;
   const std::string scene = dir.file("scene.mcap");
   const int frames = 3;
-  run_graph(dds_header(224) +
-                "topics:\n"
-                "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, durability: transient_local, history: keep_all}}\n"
-                "components:\n"
-                "  - {id: cam, plugin: synthetic_sensor, params: {scene_file: " VACGRASP_SOURCE_DIR
-                "/config/scenes/demo_three_objects.yaml, max_frames: " + std::to_string(frames) + ", rate_hz: 4},"
-                " outputs: {cloud: /camera/cloud}}\n"
-                "  - {id: rec, plugin: recorder, params: {output: " + scene + ", stats_period_s: 0},"
-                " inputs: {topics: [/camera/cloud]}}\n",
-            60, frames);
+  record_synthetic_scene(224, scene, frames, false);
   {
     Reader reader(scene);
     ASSERT_EQ(reader.statistics()->message_count, static_cast<std::uint64_t>(frames));

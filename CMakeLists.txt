@@ -26,6 +26,14 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # lib/vacgrasp/plugins/ -> lib/.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR};$ORIGIN/../..")
 
+# A developer's ccache, when installed, makes rebuilds (and builds in other git
+# worktrees) cheap. CI installs none, so nothing depends on it.
+find_program(VACGRASP_CCACHE ccache)
+if(VACGRASP_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${VACGRASP_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${VACGRASP_CCACHE})
+endif()
+
 # Our own code is warning-clean; third-party headers are included as SYSTEM.
 set(VACGRASP_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 

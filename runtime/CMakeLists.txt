@@ -1,12 +1,12 @@
 # The SDK (what a component links: parameters + message types) and the
 # runtime (graph, plugin loading, lifecycle, DDS).
 
-add_library(vacgrasp_sdk SHARED src/params.cc src/message_json.cc)
+add_library(vacgrasp_sdk SHARED src/message_json.cc)
 add_library(vacgrasp::sdk ALIAS vacgrasp_sdk)
 target_include_directories(vacgrasp_sdk PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(vacgrasp_sdk PUBLIC vacgrasp_msgs PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(vacgrasp_sdk PUBLIC vacgrasp_msgs vacgrasp_params PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(vacgrasp_sdk PRIVATE ${VACGRASP_WARNINGS})
 set_target_properties(vacgrasp_sdk PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 EXPORT_NAME sdk)
 

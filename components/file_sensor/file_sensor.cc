@@ -95,11 +95,8 @@ class FileSensor : public vacgrasp::Component {
   }
 
   void fill(const CloudFrame& frame) {
-    const auto now = std::chrono::system_clock::now().time_since_epoch();
-    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(now).count();
     auto& h = message_.header();
-    h.stamp().sec(static_cast<std::int32_t>(ns / 1000000000));
-    h.stamp().nanosec(static_cast<std::uint32_t>(ns % 1000000000));
+    h.stamp(ctx_.now());
     h.source_stamp(h.stamp());
     h.frame_id(frame_id_);
     h.seq(seq_++);

@@ -1,1 +1,1 @@
-vacgrasp_add_component(NAME perception SOURCES perception_component.cc LIBS vacgrasp_perception vacgrasp_perception_params)
+vacgrasp_add_component(NAME perception SOURCES perception_component.cc LIBS vacgrasp_perception vacgrasp_perception_params vacgrasp_perception_msgs)

@@ -129,12 +129,7 @@ class SyntheticSensor : public vacgrasp::Component {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     const vs::Frame frame = vs::render(scene_, seed_, frame_index_);
-    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                        std::chrono::system_clock::now().time_since_epoch())
-                        .count();
-    vg::Time stamp;
-    stamp.sec(static_cast<std::int32_t>(ns / 1000000000));
-    stamp.nanosec(static_cast<std::uint32_t>(ns % 1000000000));
+    const vg::Time stamp = ctx_.now();
     fill_cloud(frame, stamp);
     cloud_out_.publish(cloud_);
     fill_truth(frame, stamp);

@@ -36,6 +36,7 @@
 #include <vacgrasp/component.hpp>
 #include <vacgrasp/gripper_sim/vacuum_gripper.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 
@@ -107,8 +108,6 @@ vg::GripperState to_msg(gs::GripperState s) {
 
 class VacuumGripperSim : public vacgrasp::Component {
  public:
-  using Clock = std::chrono::steady_clock;
-
   explicit VacuumGripperSim(vacgrasp::Context& ctx)
       : ctx_(ctx),
         rate_hz_(ctx.params().get_double("rate_hz", 20.0, Bounds{0.0, 1000.0, true, false})),
@@ -130,9 +129,9 @@ class VacuumGripperSim : public vacgrasp::Component {
  private:
   // Brings the model to the present: time passes only here.
   void advance() {
-    const auto now = Clock::now();
-    if (last_step_) gripper_.step(std::chrono::duration<double>(now - *last_step_).count());
-    last_step_ = now;
+    const std::int64_t now_ns = ctx_.now_ns();
+    if (last_step_ns_) gripper_.step(std::max<std::int64_t>(0, now_ns - *last_step_ns_) * 1e-9);
+    last_step_ns_ = now_ns;
   }
 
   void on_command(const vg::GraspCommand& command) {
@@ -169,10 +168,7 @@ class VacuumGripperSim : public vacgrasp::Component {
   }
 
   void fill(const gs::GripperStatus& s) {
-    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                        std::chrono::system_clock::now().time_since_epoch())
-                        .count();
-    message_.header().stamp(to_time(ns));
+    message_.header().stamp(ctx_.now());
     message_.header().source_stamp(to_time(s.source_stamp_ns));
     message_.header().frame_id("gripper");
     message_.header().seq(seq_++);
@@ -191,7 +187,7 @@ class VacuumGripperSim : public vacgrasp::Component {
   bool on_change_;
   gs::VacuumGripper gripper_;
   vacgrasp::Output<vg::VacuumStatus>& out_;
-  std::optional<Clock::time_point> last_step_;
+  std::optional<std::int64_t> last_step_ns_;  // graph clock of the last model step
   gs::GripperStatus last_;
   bool published_any_ = false;
   std::string logged_fault_;

@@ -11,18 +11,16 @@ target_include_directories(vacgrasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS
 target_compile_definitions(vacgrasp_perception PRIVATE ${PCL_DEFINITIONS})
 target_compile_options(vacgrasp_perception PRIVATE ${VACGRASP_WARNINGS})
 
-# config_from_params: needs the SDK's Params (vacgrasp_params or vacgrasp_sdk).
-set(_vg_params_target "")
-if(TARGET vacgrasp_params)
-  set(_vg_params_target vacgrasp_params)
-elseif(TARGET vacgrasp_sdk)
-  set(_vg_params_target vacgrasp_sdk)
-endif()
-if(_vg_params_target)
-  add_library(vacgrasp_perception_params STATIC src/config_params.cc)
-  target_link_libraries(vacgrasp_perception_params PUBLIC vacgrasp_perception ${_vg_params_target})
-  target_compile_options(vacgrasp_perception_params PRIVATE ${VACGRASP_WARNINGS})
-endif()
+# config_from_params: the components' and the CLI's parameter maps (libs/params).
+add_library(vacgrasp_perception_params STATIC src/config_params.cc)
+target_link_libraries(vacgrasp_perception_params PUBLIC vacgrasp_perception vacgrasp_params)
+target_compile_options(vacgrasp_perception_params PRIVATE ${VACGRASP_WARNINGS})
+
+# to_message: a SceneEstimate as the vg::ObjectEstimate the perception component
+# publishes (and `vacgrasp plan` plans from).
+add_library(vacgrasp_perception_msgs STATIC src/to_message.cc)
+target_link_libraries(vacgrasp_perception_msgs PUBLIC vacgrasp_perception vacgrasp_msgs)
+target_compile_options(vacgrasp_perception_msgs PRIVATE ${VACGRASP_WARNINGS})
 
 # Cloud files: .pcd / .ply (PCL io), 16-bit depth PNG (OpenCV).
 add_library(vacgrasp_perception_io STATIC src/cloud_io.cc)
@@ -38,10 +36,8 @@ target_link_libraries(vacgrasp_perception_plan PUBLIC vacgrasp_perception vacgra
 target_include_directories(vacgrasp_perception_plan SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(vacgrasp_perception_plan PRIVATE ${PCL_DEFINITIONS})
 target_compile_options(vacgrasp_perception_plan PRIVATE ${VACGRASP_WARNINGS})
-if(_vg_params_target)
-  target_link_libraries(vacgrasp_perception_plan PRIVATE vacgrasp_perception_params)
-  target_compile_definitions(vacgrasp_perception_plan PRIVATE VACGRASP_PLAN_HAS_PARAMS=1)
-endif()
+target_link_libraries(vacgrasp_perception_plan PRIVATE vacgrasp_perception_params)
+target_compile_definitions(vacgrasp_perception_plan PRIVATE VACGRASP_PLAN_HAS_PARAMS=1)
 if(TARGET vacgrasp_grasp)
   target_link_libraries(vacgrasp_perception_plan PRIVATE vacgrasp_grasp)
   target_compile_definitions(vacgrasp_perception_plan PRIVATE VACGRASP_PLAN_HAS_GRASP=1)

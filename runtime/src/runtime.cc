@@ -265,6 +265,12 @@ struct Runtime::Impl {
   explicit Impl(Graph g, RuntimeOptions o)
       : graph(std::move(g)), options(std::move(o)), catalog(graph.plugin_path) {}
 
+  // The graph's clock (see Context::now_ns).
+  std::int64_t now_ns() const {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  }
+
   QosSpec qos_for(const std::string& topic) const {
     if (const TopicConfig* t = graph.find_topic(topic)) return t->qos;
     QosSpec q;
@@ -287,6 +293,7 @@ class ContextImpl : public Context {
   const std::string& graph_yaml() const override { return rt_.graph.yaml_text; }
   Params& params() override { return params_; }
   Logger& log() override { return logger_; }
+  std::int64_t now_ns() const override { return rt_.now_ns(); }
 
   RawOutput& raw_output(const std::string& port) override {
     auto& out = add_output(port, "");

@@ -7,9 +7,9 @@
 
 #include <Eigen/Geometry>
 
-#include "grasp_planner.hpp"
+#include <vacgrasp/grasp_planner/grasp_planner.hpp>
 
-namespace vacgrasp::grasp_component {
+namespace vacgrasp::grasp_planner {
 namespace {
 
 const std::string kSource = VACGRASP_SOURCE_DIR;
@@ -188,4 +188,4 @@ TEST(Planner, SealCheckRejectsACupOverAHoleAndSaysWhy) {
 }
 
 }  // namespace
-}  // namespace vacgrasp::grasp_component
+}  // namespace vacgrasp::grasp_planner

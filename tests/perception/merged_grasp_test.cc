@@ -6,9 +6,9 @@
 
 #include <Eigen/Geometry>
 
-#include "grasp_planner.hpp"
+#include <vacgrasp/grasp_planner/grasp_planner.hpp>
 
-namespace vacgrasp::grasp_component {
+namespace vacgrasp::grasp_planner {
 namespace {
 
 const std::string kSource = VACGRASP_SOURCE_DIR;
@@ -60,4 +60,4 @@ TEST(MergedSuspectedGrasp, PlannedObjectSaysPerceptionSuspectsSeveralObjects) {
 }
 
 }  // namespace
-}  // namespace vacgrasp::grasp_component
+}  // namespace vacgrasp::grasp_planner

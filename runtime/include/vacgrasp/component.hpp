@@ -38,7 +38,7 @@
 namespace vacgrasp {
 
 // Bump on any change to the classes below or to PluginInfo.
-constexpr std::uint32_t kComponentAbiVersion = 1;
+constexpr std::uint32_t kComponentAbiVersion = 2;
 
 class Logger {
  public:
@@ -134,7 +134,22 @@ class Context {
                              std::function<void(const RawSample&)> on_sample) = 0;
   virtual RawOutput& advertise_raw(const std::string& topic, const std::string& type_name) = 0;
 
-  // Runs `tick` every `period_s` seconds on the component's thread, from start().
+  // The graph's clock, in nanoseconds since the Unix epoch (`clock:` in the
+  // graph): the system clock, or under `clock: replay` the recording's time as
+  // the player plays it, so a replayed run stamps its messages as the original
+  // did. Components read time only here, never from std::chrono::system_clock.
+  virtual std::int64_t now_ns() const = 0;
+  // now_ns() as a message stamp.
+  vg::Time now() const { return to_time(now_ns()); }
+  static vg::Time to_time(std::int64_t ns) {
+    vg::Time t;
+    t.sec(static_cast<std::int32_t>(ns / 1000000000));
+    t.nanosec(static_cast<std::uint32_t>(ns % 1000000000));
+    return t;
+  }
+
+  // Runs `tick` every `period_s` seconds of the graph's clock on the
+  // component's thread, from start().
   virtual void every(double period_s, std::function<void()> tick) = 0;
   // Asks the runtime to stop the whole process (e.g. a player that finished).
   virtual void request_shutdown(const std::string& why) = 0;

@@ -1,6 +1,6 @@
-// Glue shared by the grasp_solver_lp and grasp_solver_ipopt components:
-// ObjectEstimate + gripper config -> ranked GraspCommand in the robot frame.
-// No DDS in here, so it is tested directly (tests/grasp/planner_test.cc).
+// The grasp planner: ObjectEstimate + gripper config -> ranked GraspCommand in the
+// robot frame. The grasp_solver_lp / grasp_solver_ipopt components and `vacgrasp plan`
+// all call it, so a cloud gets the same grasps whichever way it is planned.
 #pragma once
 
 #include <string>
@@ -12,7 +12,7 @@
 #include <vacgrasp/messages.hpp>
 #include <vacgrasp/params.hpp>
 
-namespace vacgrasp::grasp_component {
+namespace vacgrasp::grasp_planner {
 
 // Pick-order strategies (parameter `pick_order`):
 //   highest_first       (default) feasible grasps by the height of the grasp point
@@ -46,11 +46,12 @@ PlannerConfig read_config(const Params& params);
 // convex hull of the given vertices, so a clockwise one is accepted too).
 grasp::GraspProblem problem_for(const vg::EstimatedObject& object, const PlannerConfig& config);
 
-// One Grasp per object, ranked (rank 0 first) by config.pick_order.
+// One Grasp per object, ranked (rank 0 first) by config.pick_order. The header
+// carries the estimate's source_stamp; its stamp is the caller's (Context::now()).
 // `notes`, when given, receives one line per object whose best poses the seal
 // check rejected (the Grasp itself carries REJECT_NO_SEAL; its reason stays
 // empty when it is feasible).
 vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerConfig& config,
                              const grasp::GraspSolver& solver, std::vector<std::string>* notes = nullptr);
 
-}  // namespace vacgrasp::grasp_component
+}  // namespace vacgrasp::grasp_planner

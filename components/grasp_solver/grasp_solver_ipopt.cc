@@ -2,7 +2,7 @@
 #include "grasp_solver_component.hpp"
 
 namespace {
-class GraspSolverIpopt : public vacgrasp::grasp_component::GraspSolverComponent {
+class GraspSolverIpopt : public vacgrasp::grasp_planner::GraspSolverComponent {
  public:
   explicit GraspSolverIpopt(vacgrasp::Context& ctx) : GraspSolverComponent(ctx, "ipopt") {}
 };

@@ -2,7 +2,7 @@
 #include "grasp_solver_component.hpp"
 
 namespace {
-class GraspSolverLp : public vacgrasp::grasp_component::GraspSolverComponent {
+class GraspSolverLp : public vacgrasp::grasp_planner::GraspSolverComponent {
  public:
   explicit GraspSolverLp(vacgrasp::Context& ctx) : GraspSolverComponent(ctx, "lp") {}
 };

@@ -1,14 +1,13 @@
-#include "grasp_planner.hpp"
+#include <vacgrasp/grasp_planner/grasp_planner.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 #include <Eigen/Geometry>
 
 #include <vacgrasp/grasp/geometry.hpp>
 
-namespace vacgrasp::grasp_component {
+namespace vacgrasp::grasp_planner {
 
 namespace {
 
@@ -253,10 +252,6 @@ vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerCo
   vg::GraspCommand out;
   out.header().frame_id("rcs");
   out.header().source_stamp(estimate.header().source_stamp());
-  const auto now = std::chrono::system_clock::now().time_since_epoch();
-  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(now).count();
-  out.header().stamp().sec(static_cast<int32_t>(ns / 1000000000));
-  out.header().stamp().nanosec(static_cast<uint32_t>(ns % 1000000000));
   out.pick_order(c.pick_order);
   for (std::size_t r = 0; r < planned.size(); ++r) {
     planned[r].grasp.rank(static_cast<uint32_t>(r));
@@ -265,4 +260,4 @@ vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerCo
   return out;
 }
 
-}  // namespace vacgrasp::grasp_component
+}  // namespace vacgrasp::grasp_planner

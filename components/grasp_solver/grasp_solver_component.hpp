@@ -11,9 +11,9 @@
 
 #include <vacgrasp/component.hpp>
 
-#include "grasp_planner.hpp"
+#include <vacgrasp/grasp_planner/grasp_planner.hpp>
 
-namespace vacgrasp::grasp_component {
+namespace vacgrasp::grasp_planner {
 
 class GraspSolverComponent : public Component {
  public:
@@ -35,6 +35,7 @@ class GraspSolverComponent : public Component {
     std::vector<std::string> notes;
     vg::GraspCommand cmd = plan_grasps(in, config_, *solver_, &notes);
     for (const std::string& note : notes) ctx_.log().info(note);
+    cmd.header().stamp(ctx_.now());
     cmd.header().seq(seq_++);
     out_.publish(cmd);
   }
@@ -46,4 +47,4 @@ class GraspSolverComponent : public Component {
   std::uint64_t seq_ = 0;
 };
 
-}  // namespace vacgrasp::grasp_component
+}  // namespace vacgrasp::grasp_planner

@@ -37,42 +37,49 @@ endif()
 # Our own code is warning-clean; third-party headers are included as SYSTEM.
 set(VACGRASP_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/vacgrasp_build.cmake)
+
+# What the core needs (idl/, libs/params, runtime/, tools/vacgrasp): always.
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
-find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
-find_package(MPI COMPONENTS C QUIET)   # see the note at project()
-find_package(PCL REQUIRED COMPONENTS common io kdtree search sample_consensus segmentation filters surface features)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json REQUIRED)
-pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
-pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
-pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
-pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+# What the algorithm libraries need: looked up (and required) only when a
+# folder that uses it is built, so a runtime-only build
+# (-DVACGRASP_EXCLUDE="cloud_io;perception;grasp;...") needs no PCL, OpenCV or Ipopt.
+# Found here, at the top, because PCL's and OpenCV's variables must be visible
+# to the tests, benchmarks and CLI that link those libraries.
+vacgrasp_wanted(want_eigen perception grasp grasp_planner synthetic)
+vacgrasp_wanted(want_pcl cloud_io perception)
+vacgrasp_wanted(want_grasp grasp)
+vacgrasp_wanted(want_mcap mcap)
+if(want_eigen)
+  find_package(Eigen3 REQUIRED NO_MODULE)
+endif()
+if(want_pcl)
+  find_package(MPI COMPONENTS C QUIET)   # see the note at project()
+  find_package(PCL REQUIRED COMPONENTS common io kdtree search sample_consensus segmentation filters surface features)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+endif()
+if(want_grasp)
+  pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+  pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
+endif()
+if(want_mcap)
+  pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+  pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+endif()
 if(VACGRASP_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
 
-# Adds every immediate sub-folder of DIR that has a CMakeLists.txt, in name
-# order, so a new component or library needs no edit here.
-# VACGRASP_EXCLUDE: folder names to leave out (e.g. -DVACGRASP_EXCLUDE="perception;mcap"),
-# for working on one part while another is broken.
-set(VACGRASP_EXCLUDE "" CACHE STRING "sub-folders of libs/components/tests/bench to skip")
-function(vacgrasp_add_subdirs dir)
-  file(GLOB children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/${dir} ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*)
-  list(SORT children)
-  foreach(child ${children})
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${child}/CMakeLists.txt AND NOT child IN_LIST VACGRASP_EXCLUDE)
-      add_subdirectory(${dir}/${child})
-    endif()
-  endforeach()
-endfunction()
-
+# Dependencies first: docs/architecture.md says which way they run.
 add_subdirectory(idl)
+add_subdirectory(libs/params)   # part of the core: never excluded
+vacgrasp_add_dirs(libs cloud_io mcap synthetic gripper_sim grasp grasp_planner perception)
 add_subdirectory(runtime)
-vacgrasp_add_subdirs(libs)
 vacgrasp_add_subdirs(components)
 add_subdirectory(runtime/tools)
 # Example configuration (grippers, cells, materials, graphs, demo frames),

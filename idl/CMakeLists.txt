@@ -48,7 +48,7 @@ target_include_directories(vacgrasp_msgs SYSTEM PUBLIC
   $<BUILD_INTERFACE:${gen_dir}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/vacgrasp/generated>)
 target_include_directories(vacgrasp_msgs PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/runtime/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(vacgrasp_msgs PUBLIC fastcdr)
 set_target_properties(vacgrasp_msgs PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 EXPORT_NAME msgs)
@@ -56,3 +56,4 @@ set_target_properties(vacgrasp_msgs PROPERTIES VERSION ${PROJECT_VERSION} SOVERS
 install(TARGETS vacgrasp_msgs EXPORT vacgrasp-targets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES ${gen_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vacgrasp/generated)
 install(FILES ${VACGRASP_IDL_FILES} DESTINATION ${CMAKE_INSTALL_DATADIR}/vacgrasp/idl)
+install(FILES include/vacgrasp/messages.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vacgrasp)

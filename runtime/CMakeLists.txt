@@ -18,7 +18,7 @@ target_include_directories(vacgrasp_allocator PUBLIC $<BUILD_INTERFACE:${CMAKE_C
 set_target_properties(vacgrasp_allocator PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(vacgrasp_allocator PRIVATE ${VACGRASP_WARNINGS})
 
-# Cyclone DDS (C API) for `middleware: cyclonedds`; used by runtime/cyclonedds/ only.
+# Cyclone DDS (C API) for `middleware: cyclonedds`; used by runtime/transport/cyclonedds/ only.
 find_package(CycloneDDS REQUIRED)
 
 add_library(vacgrasp_runtime SHARED
@@ -27,8 +27,8 @@ add_library(vacgrasp_runtime SHARED
   src/runtime.cc
   src/transport.cc
   src/allocator.cc
-  fastdds/fastdds_transport.cc
-  cyclonedds/cyclonedds_transport.cc)
+  transport/fastdds/fastdds_transport.cc
+  transport/cyclonedds/cyclonedds_transport.cc)
 add_library(vacgrasp::runtime ALIAS vacgrasp_runtime)
 target_link_libraries(vacgrasp_runtime PUBLIC vacgrasp_sdk Threads::Threads PRIVATE fastrtps CycloneDDS::ddsc yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_include_directories(vacgrasp_runtime PRIVATE src)  # transport_detail.hpp, shared by the vendor transports

@@ -3,7 +3,7 @@
 //
 // Input ports:  objects (vg::ObjectEstimate)
 // Output ports: grasps  (vg::GraspCommand), one Grasp per object, ranked, frame "rcs"
-// Parameters: see grasp_planner.hpp (read_config).
+// Parameters: see vacgrasp/grasp_planner/grasp_planner.hpp (read_config).
 #pragma once
 
 #include <memory>

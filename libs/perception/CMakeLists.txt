@@ -22,7 +22,8 @@ add_library(vacgrasp_perception_msgs STATIC src/to_message.cc)
 target_link_libraries(vacgrasp_perception_msgs PUBLIC vacgrasp_perception vacgrasp_msgs)
 target_compile_options(vacgrasp_perception_msgs PRIVATE ${VACGRASP_WARNINGS})
 
-# Cloud files: .pcd / .ply (PCL io), 16-bit depth PNG (OpenCV).
+# Cloud files: .pcd / .ply (PCL io), 16-bit depth PNG (OpenCV), and `vacgrasp plan`.
+vacgrasp_requires(vacgrasp_cloud_io)
 add_library(vacgrasp_perception_io STATIC src/cloud_io.cc)
 target_link_libraries(vacgrasp_perception_io PUBLIC vacgrasp_perception PRIVATE vacgrasp_cloud_io pcl_io pcl_common)
 target_include_directories(vacgrasp_perception_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})

@@ -1,4 +1,4 @@
-// What the vendor transports (runtime/fastdds/, runtime/cyclonedds/) share
+// What the vendor transports (runtime/transport/fastdds/, runtime/transport/cyclonedds/) share
 // behind the seam. Not installed: components never see it.
 #pragma once
 

@@ -21,7 +21,7 @@ target_link_libraries(vacgrasp_grasp_agreement_tests PRIVATE vacgrasp_grasp GTes
 target_compile_options(vacgrasp_grasp_agreement_tests PRIVATE ${VACGRASP_WARNINGS})
 gtest_discover_tests(vacgrasp_grasp_agreement_tests DISCOVERY_TIMEOUT 60)
 
-# The component glue (components/grasp_solver_lp/grasp_planner.*), no DDS.
+# The grasp planner (libs/grasp_planner), no DDS.
 if(TARGET vacgrasp_grasp_planner)
   add_executable(vacgrasp_grasp_planner_tests planner_test.cc)
   target_link_libraries(vacgrasp_grasp_planner_tests PRIVATE vacgrasp_grasp_planner Eigen3::Eigen GTest::gtest_main)

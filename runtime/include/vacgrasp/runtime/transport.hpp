@@ -1,5 +1,5 @@
 // The middleware seam. The runtime and the tools talk to DDS only through
-// these classes; each vendor implements them in one folder (runtime/fastdds/).
+// these classes; each vendor implements them in one folder (runtime/transport/<vendor>/).
 // Samples cross this seam as serialized CDR bytes, so one implementation serves
 // every topic type, and recorders see exactly the bytes that were on the wire.
 #pragma once

@@ -28,7 +28,8 @@ add_library(vacgrasp_runtime SHARED
   src/transport.cc
   src/allocator.cc
   fastdds/fastdds_transport.cc
-  cyclonedds/cyclonedds_transport.cc)
+  cyclonedds/cyclonedds_transport.cc
+  transport/inproc/inproc_transport.cc)
 add_library(vacgrasp::runtime ALIAS vacgrasp_runtime)
 target_link_libraries(vacgrasp_runtime PUBLIC vacgrasp_sdk Threads::Threads PRIVATE fastrtps CycloneDDS::ddsc yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_include_directories(vacgrasp_runtime PRIVATE src)  # transport_detail.hpp, shared by the vendor transports

@@ -190,7 +190,7 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
     const YAML::Node dds = root["dds"];
     try {
       Params p = make_params_from_node(dds, source, "dds");
-      g.transport.middleware = p.get_string("middleware", "fastdds", {"fastdds", "cyclonedds"});
+      g.transport.middleware = p.get_string("middleware", "fastdds", {"fastdds", "cyclonedds", "inproc"});
       g.transport.domain_id = static_cast<int>(p.get_int("domain_id", 0, Bounds::between(0, 232)));
       g.transport.interfaces = p.get_strings("interfaces", {});
       g.transport.initial_peers = p.get_strings("initial_peers", {});

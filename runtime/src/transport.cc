@@ -9,6 +9,7 @@ namespace vacgrasp {
 
 std::unique_ptr<Transport> make_fastdds_transport(const TransportConfig& config);
 std::unique_ptr<Transport> make_cyclonedds_transport(const TransportConfig& config);
+std::unique_ptr<Transport> make_inproc_transport(const TransportConfig& config);
 
 std::vector<DiscoveredTopic> count_by_topic(const std::vector<DiscoveredEndpoint>& endpoints) {
   std::map<std::string, DiscoveredTopic> by_name;
@@ -34,8 +35,9 @@ std::unique_ptr<Transport> make_transport(const TransportConfig& config) {
     }
     return make_cyclonedds_transport(config);
   }
+  if (config.middleware == "inproc") return make_inproc_transport(config);
   throw std::runtime_error("middleware '" + config.middleware +
-                           "' is not available in this build (available: fastdds, cyclonedds)");
+                           "' is not available in this build (available: fastdds, cyclonedds, inproc)");
 }
 
 }  // namespace vacgrasp

@@ -119,6 +119,13 @@ int run_component_verb(const std::vector<std::string>& args, std::ostream& out, 
   }
   Common c;
   std::vector<std::string> rest = take_common(args, c);
+  if (c.middleware == "inproc") {
+    // An inproc graph's topics exist only inside the process that runs it.
+    err << "vacgrasp " << verb << ": middleware inproc connects the components of one process only, and `vacgrasp "
+        << verb << "` is another process: add a " << plugin << " component to the graph itself, or run the graph"
+        << " with middleware fastdds or cyclonedds\n";
+    return 2;
+  }
   if (verb == "record" && !c.graph_path.empty()) {  // the deployment the recording came from
     rest.push_back("--attach");
     rest.push_back(c.graph_path);

@@ -26,12 +26,12 @@ std::vector<std::string> split(const std::string& s, char sep) {
 
 const char* kRunUsage =
     "usage: vacgrasp run GRAPH.yaml [--only ID[,ID...]] [--duration S] [--max-samples N]\n"
-    "                    [--domain D] [--middleware fastdds|cyclonedds] [--set ID.PARAM=VALUE]...\n"
+    "                    [--domain D] [--middleware fastdds|cyclonedds|inproc] [--set ID.PARAM=VALUE]...\n"
     "  --only         run only these components (the rest of the graph runs elsewhere)\n"
     "  --duration     stop after S seconds\n"
     "  --max-samples  stop after N samples reached the sink components (those with no outputs)\n"
     "  --domain       DDS domain id (overrides dds.domain_id)\n"
-    "  --middleware   DDS implementation (overrides dds.middleware)\n"
+    "  --middleware   DDS implementation (overrides dds.middleware); inproc: this process only, no network\n"
     "  --set          override a component parameter, e.g. --set camera.rate_hz=5\n";
 
 }  // namespace
@@ -83,6 +83,11 @@ int run_command(const std::vector<std::string>& args, std::ostream& out, std::os
   try {
     Graph graph = load_graph_file(graph_path);
     if (!middleware.empty()) graph.transport.middleware = middleware;  // checked by make_transport at start
+    if (graph.transport.middleware == "inproc" && !options.only.empty()) {
+      err << "vacgrasp run: --only with middleware inproc: the components left out could never reach this process"
+             " (an inproc graph lives in one process); run the whole graph, or use middleware fastdds or cyclonedds\n";
+      return 2;
+    }
     runtime = std::make_unique<Runtime>(std::move(graph), options);
   } catch (const ConfigError& e) {
     err << "vacgrasp run: the graph has errors; nothing was started:\n" << e.what() << "\n";

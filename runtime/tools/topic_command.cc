@@ -184,6 +184,12 @@ int topic_command(const std::vector<std::string>& args, std::ostream& out, std::
   }
   if (domain) o.transport.domain_id = *domain;
   if (!middleware.empty()) o.transport.middleware = middleware;
+  if (o.transport.middleware == "inproc") {
+    // An inproc graph's topics exist only inside the process that runs it.
+    err << "vacgrasp topic: middleware inproc connects the components of one process only; this separate process"
+           " cannot see an inproc graph: run the graph with middleware fastdds or cyclonedds to inspect its topics\n";
+    return 2;
+  }
   if (loopback) {
     o.transport.interfaces = {"127.0.0.1"};
     o.transport.initial_peers = {"127.0.0.1"};

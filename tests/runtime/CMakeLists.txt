@@ -27,7 +27,9 @@ vacgrasp_runtime_test(cyclonedds_transport_test)
 vacgrasp_runtime_test(cyclonedds_multiprocess_test)
 vacgrasp_runtime_test(fastdds_discovery_test)
 vacgrasp_runtime_test(fastdds_security_test)
+vacgrasp_runtime_test(inproc_transport_test)
 add_dependencies(record_play_cli_test vacgrasp_plugin_recorder vacgrasp_plugin_player)
+add_dependencies(inproc_transport_test vacgrasp_plugin_recorder vacgrasp_plugin_player)
 
 # The IDL must stay compilable by Cyclone's idlc unchanged (a later backend
 # generates its C types from the same files).

@@ -45,6 +45,8 @@ set_target_properties(vacgrasp_runtime PROPERTIES VERSION ${PROJECT_VERSION} SOV
 # out-of-tree component is built the same way.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/vacgrasp_component.cmake)
 
+add_subdirectory(testing)
+
 install(TARGETS vacgrasp_sdk vacgrasp_runtime EXPORT vacgrasp-targets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/vacgrasp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -6,9 +6,4 @@ add_executable(cloud_io_test cloud_io_test.cc)
 target_link_libraries(cloud_io_test PRIVATE vacgrasp_cloud_io opencv_imgcodecs opencv_core GTest::gtest_main)
 target_compile_definitions(cloud_io_test PRIVATE ${defs})
 gtest_discover_tests(cloud_io_test PROPERTIES TIMEOUT 60)
-
-add_executable(file_sensor_test file_sensor_test.cc)
-target_link_libraries(file_sensor_test PRIVATE vacgrasp_cloud_io GTest::gtest_main)
-target_compile_definitions(file_sensor_test PRIVATE ${defs})
-add_dependencies(file_sensor_test vacgrasp vacgrasp_plugin_file_sensor vacgrasp_plugin_console_printer)
-gtest_discover_tests(file_sensor_test PROPERTIES TIMEOUT 60)
+# The component: tests/components/file_sensor (harness), tests/integration/file_sensor_process_test.cc.

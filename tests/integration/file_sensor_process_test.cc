@@ -1,4 +1,5 @@
-// file_sensor inside the real runtime, as a separate `vacgrasp run` process.
+// file_sensor inside the real runtime, as a separate `vacgrasp run` process over
+// Fast DDS. Its behaviour in detail, on the test harness: tests/components/file_sensor.
 #include <gtest/gtest.h>
 
 #include <vacgrasp/cloud_io/cloud_io.hpp>
@@ -37,30 +38,6 @@ TEST(FileSensor, PublishesEveryFileOfAFolderInOrder) {
   ASSERT_NE(third, std::string::npos) << r.output;
   EXPECT_LT(first, second);
   EXPECT_LT(second, third);
-}
-
-TEST(FileSensor, ABrokenFileStopsTheGraphBeforeItStartsAndNamesTheFile) {
-  TempDir dir("file_sensor_bad");
-  dir.write("broken.pcd", "garbage\n");
-  const std::string graph = dir.write("g.yaml", dds_header(142) +
-                                                    "components:\n"
-                                                    "  - {id: cam, plugin: file_sensor, params: {path: " +
-                                                    dir.file("broken.pcd") + "}, outputs: {cloud: /cloud}}\n");
-  const auto r = run_process(vacgrasp_exe() + " run " + graph + " --duration 5");
-  EXPECT_EQ(r.exit_code, 3) << r.output;
-  EXPECT_NE(r.output.find("component 'cam': path: " + dir.file("broken.pcd") + ":1: not a valid pcd file"),
-            std::string::npos)
-      << r.output;
-}
-
-TEST(FileSensor, DepthPngNeedsIntrinsicsAndSaysSo) {
-  TempDir dir("file_sensor_png");
-  const std::string graph = dir.write("g.yaml", dds_header(143) +
-                                                    "components:\n"
-                                                    "  - {id: cam, plugin: file_sensor, params: {path: x.pcd, intrinsics: [1, 2, 3]}, outputs: {cloud: /c}}\n");
-  const auto r = run_process(vacgrasp_exe() + " run " + graph);
-  EXPECT_EQ(r.exit_code, 3) << r.output;
-  EXPECT_NE(r.output.find("intrinsics: expected 4 numbers, got 3"), std::string::npos) << r.output;
 }
 
 }  // namespace

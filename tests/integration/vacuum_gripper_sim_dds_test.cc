@@ -1,6 +1,8 @@
-// The vacuum_gripper_sim component in the real runtime, over real Fast DDS on
-// a private loopback domain per test (176-185 belong to these tests): the test
-// writes GraspCommand samples and reads the VacuumStatus the component publishes.
+// The vacuum_gripper_sim component in the real runtime, over real Fast DDS and
+// Cyclone DDS on a private loopback domain per test (176-185 and 20 belong to
+// these tests): the test writes GraspCommand samples and reads the VacuumStatus
+// the component publishes. The component's behaviour in detail, on the test
+// harness: tests/components/vacuum_gripper_sim/vacuum_gripper_sim_test.cc.
 #include <gtest/gtest.h>
 
 #include <vacgrasp/runtime/runtime.hpp>
@@ -30,8 +32,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::string graph(int domain_id, const std::string& params, int status_depth = 1) {
-  return "dds: {domain_id: " + std::to_string(domain_id) +
+std::string graph(int domain_id, const std::string& params, int status_depth = 1,
+                  const std::string& middleware = "fastdds") {
+  return "dds: {middleware: " + middleware + ", domain_id: " + std::to_string(domain_id) +
          ", interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}\n"
          "plugin_path: [" VACGRASP_PLUGIN_DIR "]\n"
          "topics:\n"
@@ -58,8 +61,9 @@ std::string construct_error(const std::string& params) {
   return "(no error)";
 }
 
-vacgrasp::TransportConfig loopback(int domain_id) {
+vacgrasp::TransportConfig loopback(int domain_id, const std::string& middleware) {
   vacgrasp::TransportConfig c;
+  c.middleware = middleware;
   c.domain_id = domain_id;
   c.interfaces = {"127.0.0.1"};
   c.initial_peers = {"127.0.0.1"};
@@ -129,9 +133,10 @@ double stamp_s(const vg::Time& t) { return t.sec() + 1e-9 * t.nanosec(); }
 // A runtime running the gripper graph, plus this test's own DDS participant
 // that writes commands and reads statuses.
 struct Bench {
-  explicit Bench(int domain_id, const std::string& params, int status_depth = 1)
-      : runtime(load_graph_text(graph(domain_id, params, status_depth), "g.yaml"), options()),
-        transport(vacgrasp::make_transport(loopback(domain_id))) {
+  explicit Bench(int domain_id, const std::string& params, int status_depth = 1,
+                 const std::string& middleware = "fastdds")
+      : runtime(load_graph_text(graph(domain_id, params, status_depth, middleware), "g.yaml"), options()),
+        transport(vacgrasp::make_transport(loopback(domain_id, middleware))) {
     vacgrasp::QosSpec q;
     q.transient_local = true;
     q.depth = 1;
@@ -172,7 +177,7 @@ bool ends_idle_after_release(const std::vector<vg::VacuumStatus>& samples) {
 
 }  // namespace
 
-TEST(VacuumGripperSimComponent, ParametersOutOfRangeAreLocatedInTheGraphFile) {
+TEST(VacuumGripperSimDds, ParametersOutOfRangeAreLocatedInTheGraphFile) {
   std::string e = construct_error("{rate_hz: -1}");
   EXPECT_NE(e.find("g.yaml:9:"), std::string::npos) << e;
   EXPECT_NE(e.find("component 'gripper': rate_hz: expected > 0"), std::string::npos) << e;
@@ -194,10 +199,13 @@ TEST(VacuumGripperSimComponent, ParametersOutOfRangeAreLocatedInTheGraphFile) {
   EXPECT_EQ(construct_error("{rate_hz: 50, hold_time_s: 0.2}"), "(no error)");
 }
 
-TEST(VacuumGripperSimComponent, GraspCommandOverDdsGoesIdleEvacuatingHoldingReleasedIdle) {
+// One pick over `middleware`: the whole state sequence, with its timing and fields.
+void pick_cycle_over(const std::string& middleware, int domain_id) {
   const double hold_time_s = 0.3;
-  Bench bench(177, "{rate_hz: 50, evacuation_time_constant_s: 0.05, release_time_constant_s: 0.03, hold_time_s: " +
-                       std::to_string(hold_time_s) + "}");
+  Bench bench(domain_id,
+              "{rate_hz: 50, evacuation_time_constant_s: 0.05, release_time_constant_s: 0.03, hold_time_s: " +
+                  std::to_string(hold_time_s) + "}",
+              1, middleware);
   auto before = bench.statuses.wait(10.0, [](const auto& s) { return !s.empty(); });
   ASSERT_FALSE(before.empty()) << "no VacuumStatus within 10 s";
   EXPECT_EQ(before.front().state(), vg::GRIPPER_IDLE);
@@ -242,51 +250,19 @@ TEST(VacuumGripperSimComponent, GraspCommandOverDdsGoesIdleEvacuatingHoldingRele
   // (stamps are published one tick, 20 ms, apart).
   EXPECT_GE(first_released_s - first_holding_s, hold_time_s - 0.021);
   EXPECT_LT(first_released_s - first_holding_s, hold_time_s + 0.5);
-  std::cout << "command to IDLE again: " << cycle_s << " s, held " << first_released_s - first_holding_s
+  std::cout << middleware << ": command to IDLE again: " << cycle_s << " s, held " << first_released_s - first_holding_s
             << " s, " << samples.size() << " statuses\n";
 }
 
-TEST(VacuumGripperSimComponent, InfeasibleCommandOverDdsFaultsWithItsReason) {
-  Bench bench(178, "{rate_hz: 50}");
-  ASSERT_FALSE(bench.statuses.wait(10.0, [](const auto& s) { return !s.empty(); }).empty());
-  const std::string reason = "a cup disk leaves the top surface at every yaw";
-  bench.send(command_for(false, reason));
-  const auto samples = bench.statuses.wait(
-      10.0, [](const auto& s) { return !s.empty() && s.back().state() == vg::GRIPPER_FAULT; });
-  bench.runtime.stop();
-  ASSERT_FALSE(samples.empty());
-  const auto& last = samples.back();
-  ASSERT_EQ(last.state(), vg::GRIPPER_FAULT) << names(state_changes(samples));
-  EXPECT_EQ(last.fault_code(), 1u);
-  EXPECT_NE(last.fault_text().find(reason), std::string::npos) << last.fault_text();
-  EXPECT_NE(last.fault_text().find("object 4"), std::string::npos) << last.fault_text();
-  for (const auto& s : samples) EXPECT_NE(s.state(), vg::GRIPPER_EVACUATING);  // the valve never opened
-  EXPECT_NE(bench.log_text.str().find("FAULT: grasp of object 4 is not feasible"), std::string::npos)
-      << bench.log_text.str();
+TEST(VacuumGripperSimDds, GraspCommandOverDdsGoesIdleEvacuatingHoldingReleasedIdle) {
+  pick_cycle_over("fastdds", 177);
 }
 
-TEST(VacuumGripperSimComponent, OnChangePublishesEachStateOfAPickExactlyOnce) {
-  // The writer keeps 10 samples so the test's late reader sees every one.
-  Bench bench(179, "{rate_hz: 50, publish: on_change, evacuation_time_constant_s: 0.05, hold_time_s: 0.1}", 10);
-  if (bench.statuses.wait(10.0, [](const auto& s) { return !s.empty(); }).empty()) {
-    bench.runtime.stop();
-    FAIL() << "no VacuumStatus within 10 s\n" << bench.log_text.str();
-  }
-  bench.send(command_for(true, ""));
-  auto samples = bench.statuses.wait(10.0, [](const auto& s) { return ends_idle_after_release(s); });
-  // Nothing more arrives while idle.
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  samples = bench.statuses.wait(0.0, [](const auto&) { return true; });
-  bench.runtime.stop();
-  std::vector<vg::GripperState> states;
-  for (const auto& s : samples) states.push_back(s.state());
-  EXPECT_EQ(states, (std::vector<vg::GripperState>{vg::GRIPPER_IDLE, vg::GRIPPER_EVACUATING, vg::GRIPPER_HOLDING,
-                                                    vg::GRIPPER_RELEASED, vg::GRIPPER_IDLE}))
-      << names(states);
-  for (std::size_t i = 0; i < samples.size(); ++i) EXPECT_EQ(samples[i].header().seq(), i);
+TEST(VacuumGripperSimDds, GraspCommandOverCycloneDdsGoesIdleEvacuatingHoldingReleasedIdle) {
+  pick_cycle_over("cyclonedds", 20);
 }
 
-TEST(VacuumGripperSimComponent, ConsolePrinterSummarizesVacuumStatus) {
+TEST(VacuumGripperSimDds, ConsolePrinterSummarizesVacuumStatus) {
   const std::string dir = VACGRASP_TEST_TMP "/gripper_sim_console_" + std::to_string(::getpid());
   std::filesystem::create_directories(dir);
   const std::string file = dir + "/g.yaml";

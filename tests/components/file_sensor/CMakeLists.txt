@@ -1,0 +1,1 @@
+vacgrasp_component_test(NAME file_sensor_test SOURCES file_sensor_test.cc PLUGINS file_sensor LIBS vacgrasp_cloud_io)

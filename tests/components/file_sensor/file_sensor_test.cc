@@ -1,0 +1,106 @@
+// file_sensor on the test harness: the files it reads, the clouds it
+// publishes on each tick of the harness clock, the errors it reports.
+// As a `vacgrasp run` process over DDS: tests/integration/file_sensor_process_test.cc.
+#include <gtest/gtest.h>
+
+#include <vacgrasp/cloud_io/cloud_io.hpp>
+#include <vacgrasp/testing/harness.hpp>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+using vacgrasp::ConfigError;
+using vacgrasp::testing::ComponentHarness;
+using vacgrasp::testing::HarnessOptions;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh folder under the build tree's tmp, removed at the end of the test.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& name)
+      : path_(fs::path(VACGRASP_TEST_TMP) / (name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+HarnessOptions camera() {
+  HarnessOptions o;
+  o.id = "cam";
+  o.source = "g.yaml";
+  return o;
+}
+
+std::string construct_error(const std::string& params) {
+  try {
+    ComponentHarness h("file_sensor", params, camera());
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(FileSensorComponent, PublishesEveryFileOfAFolderInOrderOnePerTick) {
+  TempDir dir("file_sensor_folder_harness");
+  fs::create_directories(dir.path() / "clouds");
+  for (int i = 0; i < 3; ++i) {
+    vacgrasp::cloud_io::CloudFrame f;
+    f.width = 2 + i;
+    f.height = 1;
+    for (std::uint32_t p = 0; p < f.width; ++p) f.xyz.insert(f.xyz.end(), {0.0f, 0.0f, 1.0f + i});
+    vacgrasp::cloud_io::save_pcd((dir.path() / "clouds" / ("f" + std::to_string(i) + ".pcd")).string(), f);
+  }
+  ComponentHarness h("file_sensor", "{path: " + (dir.path() / "clouds").string() + ", rate_hz: 20}", camera());
+  h.start();  // the first tick: the first file
+  ASSERT_EQ(h.outputs<vg::PointCloud>("cloud").size(), 1u) << h.log_text();
+  h.advance(0.05);  // one period: the second file
+  EXPECT_EQ(h.outputs<vg::PointCloud>("cloud").size(), 2u);
+  h.advance(1.0);  // the third, then nothing more: no loop
+  h.stop();
+  const auto clouds = h.outputs<vg::PointCloud>("cloud");
+  ASSERT_EQ(clouds.size(), 3u) << h.log_text();
+  for (std::uint32_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(clouds[i].header().seq(), i);
+    EXPECT_EQ(clouds[i].width(), 2 + i);
+    EXPECT_EQ(clouds[i].height(), 1u);
+    EXPECT_EQ(clouds[i].header().frame_id(), "ccs");
+    ASSERT_EQ(clouds[i].xyz().size(), 3u * (2 + i));
+    EXPECT_FLOAT_EQ(clouds[i].xyz()[2], 1.0f + i);
+  }
+  // Stamped with the graph clock of its tick, 50 ms apart.
+  const auto ns = [](const vg::Time& t) { return static_cast<std::int64_t>(t.sec()) * 1000000000 + t.nanosec(); };
+  EXPECT_EQ(ns(clouds[0].header().stamp()), vacgrasp::testing::kHarnessEpochNs);
+  EXPECT_EQ(ns(clouds[1].header().stamp()) - ns(clouds[0].header().stamp()), 50000000);
+  EXPECT_NE(h.log_text().find("all 3 file(s) published"), std::string::npos) << h.log_text();
+  EXPECT_EQ(h.published().front().sample.topic, "/cloud");
+}
+
+TEST(FileSensorComponent, ABrokenFileIsAConfigurationErrorNamingTheFile) {
+  TempDir dir("file_sensor_bad_harness");
+  std::ofstream(dir.file("broken.pcd")) << "garbage\n";
+  const std::string e = construct_error("{path: " + dir.file("broken.pcd") + "}");
+  EXPECT_NE(e.find("component 'cam': path: " + dir.file("broken.pcd") + ":1: not a valid pcd file"), std::string::npos)
+      << e;
+}
+
+TEST(FileSensorComponent, DepthPngNeedsIntrinsicsAndSaysSo) {
+  const std::string e = construct_error("{path: x.pcd, intrinsics: [1, 2, 3]}");
+  EXPECT_NE(e.find("intrinsics: expected 4 numbers, got 3"), std::string::npos) << e;
+  EXPECT_NE(e.find("g.yaml:1:"), std::string::npos) << e;
+}
+
+}  // namespace

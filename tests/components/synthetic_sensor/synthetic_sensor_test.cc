@@ -1,0 +1,112 @@
+// synthetic_sensor on the test harness: the clouds and ground truth it
+// publishes per tick, and its configuration errors.
+// As a `vacgrasp run` process over DDS: tests/integration/synthetic_sensor_process_test.cc.
+#include <gtest/gtest.h>
+
+#include <vacgrasp/synthetic/synthetic_camera.hpp>
+#include <vacgrasp/testing/harness.hpp>
+
+#include <cstdio>
+
+using vacgrasp::ConfigError;
+using vacgrasp::testing::ComponentHarness;
+using vacgrasp::testing::HarnessOptions;
+
+namespace {
+
+HarnessOptions camera() {
+  HarnessOptions o;
+  o.id = "cam";
+  o.source = "g.yaml";
+  return o;
+}
+
+std::string construct_error(const std::string& params) {
+  try {
+    ComponentHarness h("synthetic_sensor", params, camera());
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// As console_printer prints it ("25.0 x 18.0 x 10.0 cm, 101 g (cardboard)").
+std::string summary(const vg::EstimatedObject& o) {
+  char buf[160];
+  const auto& d = o.dimensions_m();
+  std::snprintf(buf, sizeof buf, "%.1f x %.1f x %.1f cm, %.0f g (%s)", d.x() * 100, d.y() * 100, d.z() * 100,
+                o.mass_kg() * 1000, o.material().c_str());
+  return buf;
+}
+
+TEST(SyntheticSensorComponent, PublishesOrganizedCloudsAndTheirGroundTruth) {
+  const std::string scene = std::string(VACGRASP_SOURCE_DIR) + "/config/scenes/demo_three_objects.yaml";
+  ComponentHarness h("synthetic_sensor", "{scene_file: " + scene + ", rate_hz: 10, seed: 4, max_frames: 2}",
+                     camera());
+  h.start();
+  h.advance(1.0);  // ten periods: max_frames stops it at two
+  h.stop();
+  const auto clouds = h.outputs<vg::PointCloud>("cloud");
+  const auto truths = h.outputs<vg::ObjectEstimate>("truth");
+  ASSERT_EQ(clouds.size(), 2u) << h.log_text();
+  ASSERT_EQ(truths.size(), 2u) << h.log_text();
+  for (std::uint32_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(clouds[i].header().seq(), i);
+    EXPECT_EQ(clouds[i].width(), 640u);
+    EXPECT_EQ(clouds[i].height(), 480u);
+  }
+  EXPECT_EQ(truths[0].header().seq(), 0u);
+  ASSERT_EQ(truths[0].objects().size(), 3u);
+  // The board box of the demo scene: 25 x 18 x 10 cm, 150 kg/m^3 shell of 4 mm -> 101 g.
+  EXPECT_EQ(truths[0].objects()[0].id(), 0u);
+  EXPECT_EQ(summary(truths[0].objects()[0]), "25.0 x 18.0 x 10.0 cm, 101 g (cardboard)");
+  // The bottle: 8 x 8 x 25 cm of water, 1257 g.
+  EXPECT_EQ(truths[0].objects()[2].id(), 2u);
+  EXPECT_EQ(summary(truths[0].objects()[2]), "8.0 x 8.0 x 25.0 cm, 1257 g (water_filled)");
+  // The truth is the truth of the same frame.
+  EXPECT_EQ(truths[1].header().stamp().sec(), clouds[1].header().stamp().sec());
+  EXPECT_EQ(truths[1].header().stamp().nanosec(), clouds[1].header().stamp().nanosec());
+}
+
+TEST(SyntheticSensorComponent, TruthTopicCarriesTheExactScsPoseTablePlaneAndMass) {
+  const std::string scene = std::string(VACGRASP_SOURCE_DIR) + "/config/scenes/board_box_45deg.yaml";
+  ComponentHarness h("synthetic_sensor", "{scene_file: " + scene + ", rate_hz: 10, max_frames: 1}", camera());
+  h.start();
+  h.stop();
+  const auto truths = h.outputs<vg::ObjectEstimate>("truth");
+  ASSERT_EQ(truths.size(), 1u) << h.log_text();
+  const vg::ObjectEstimate& msg = truths[0];
+  const auto truth = vacgrasp::synthetic::compute_truth(vacgrasp::synthetic::load_scene(scene));
+  EXPECT_EQ(msg.header().frame_id(), "ccs");
+  EXPECT_TRUE(msg.table_found());
+  EXPECT_NEAR(msg.table_ccs().d(), truth.table_ccs.d, 1e-9);
+  EXPECT_NEAR(msg.table_ccs().normal().y(), truth.table_ccs.normal.y(), 1e-9);
+  ASSERT_EQ(msg.objects().size(), 1u);
+  const auto& o = msg.objects()[0];
+  const auto& t = truth.objects[0];
+  const auto& pos = o.scs_in_ccs().position();
+  EXPECT_NEAR(pos.x(), t.scs_origin_ccs.x(), 1e-9);
+  EXPECT_NEAR(pos.y(), t.scs_origin_ccs.y(), 1e-9);
+  EXPECT_NEAR(pos.z(), t.scs_origin_ccs.z(), 1e-9);
+  // The SCS z axis of the published quaternion is the true top normal.
+  const auto& q = o.scs_in_ccs().orientation();
+  const Eigen::Quaterniond rq(q.w(), q.x(), q.y(), q.z());
+  EXPECT_NEAR((rq.toRotationMatrix().col(2) - t.scs_z_ccs).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(o.mass_kg(), t.mass_kg, 1e-12);
+  EXPECT_EQ(o.mass_source(), vg::MASS_HOLLOW_WALL);
+  EXPECT_NEAR(o.com_scs_m().z(), -0.05, 1e-9);
+  EXPECT_EQ(o.top_surface_polygon_scs().size(), 4u);
+}
+
+TEST(SyntheticSensorComponent, InlineSceneErrorNamesTheComponentAndField) {
+  const std::string e = construct_error("{scene_yaml: \"camera: {orbit: {distance_m: -1, elevation_deg: 45}}\"}");
+  EXPECT_NE(e.find("component 'cam'"), std::string::npos) << e;
+  EXPECT_NE(e.find("camera.orbit.distance_m: expected > 0"), std::string::npos) << e;
+}
+
+TEST(SyntheticSensorComponent, MissingSceneFileIsAConfigurationError) {
+  const std::string e = construct_error("{scene_file: /nonexistent/s.yaml}");
+  EXPECT_NE(e.find("/nonexistent/s.yaml: cannot open scene file"), std::string::npos) << e;
+}
+
+}  // namespace

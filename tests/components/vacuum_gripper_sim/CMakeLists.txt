@@ -1,0 +1,1 @@
+vacgrasp_component_test(NAME vacuum_gripper_sim_test SOURCES vacuum_gripper_sim_test.cc PLUGINS vacuum_gripper_sim)

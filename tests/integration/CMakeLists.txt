@@ -1,0 +1,33 @@
+# Components in the real runtime: real DDS participants (loopback, a private
+# domain per test), real `vacgrasp` processes, real files. Their behaviour in
+# detail is tested on the harness in tests/components/.
+include(GoogleTest)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test_tmp)
+set(integration_defs
+  VACGRASP_PLUGIN_DIR="${VACGRASP_PLUGIN_BUILD_DIR}"
+  VACGRASP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
+  VACGRASP_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test_plugins"
+  VACGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  VACGRASP_EXE="$<TARGET_FILE:vacgrasp>")
+
+# vacgrasp_integration_test(NAME test PLUGINS plugin... [LIBS lib...]): NAME.cc
+function(vacgrasp_integration_test)
+  cmake_parse_arguments(ARG "" "NAME" "PLUGINS;LIBS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_NAME}.cc)
+  target_link_libraries(${ARG_NAME} PRIVATE GTest::gtest_main ${ARG_LIBS})
+  target_compile_definitions(${ARG_NAME} PRIVATE ${integration_defs})
+  target_compile_options(${ARG_NAME} PRIVATE ${VACGRASP_WARNINGS})
+  add_dependencies(${ARG_NAME} vacgrasp)
+  foreach(p ${ARG_PLUGINS})
+    add_dependencies(${ARG_NAME} vacgrasp_plugin_${p})
+  endforeach()
+  gtest_discover_tests(${ARG_NAME} PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 30)
+endfunction()
+
+vacgrasp_integration_test(NAME vacuum_gripper_sim_dds_test PLUGINS vacuum_gripper_sim console_printer
+  LIBS vacgrasp_runtime)
+vacgrasp_integration_test(NAME file_sensor_process_test PLUGINS file_sensor console_printer LIBS vacgrasp_cloud_io)
+if(TARGET vacgrasp_plugin_synthetic_sensor)
+  vacgrasp_integration_test(NAME synthetic_sensor_process_test PLUGINS synthetic_sensor console_printer
+    LIBS vacgrasp_synthetic)
+endif()

@@ -11,6 +11,9 @@ cmake -S "$source_dir/tests/out_of_tree/example" -B "$work/build" -G Ninja \
   -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release > "$work/configure.log"
 cmake --build "$work/build" > "$work/build.log"
 test -f "$work/build/vacgrasp_plugin_example_ticker.so"
+# Its own test, built against the installed test harness (vacgrasp::testing).
+test -x "$work/build/example_ticker_test" || { echo "FAIL: the harness test was not built"; exit 1; }
+"$work/build/example_ticker_test" > "$work/harness_test.log" 2>&1 || { cat "$work/harness_test.log"; echo "FAIL: harness test"; exit 1; }
 cat > "$work/graph.yaml" <<YAML
 dds: {domain_id: 131, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}
 plugin_path: [build]

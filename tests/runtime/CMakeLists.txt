@@ -31,7 +31,7 @@ vacgrasp_runtime_test(inproc_transport_test)
 vacgrasp_runtime_test(harness_test vacgrasp_testing vacgrasp_mcap)
 add_dependencies(record_play_cli_test vacgrasp_plugin_recorder vacgrasp_plugin_player)
 add_dependencies(inproc_transport_test vacgrasp_plugin_recorder vacgrasp_plugin_player)
-add_dependencies(harness_test vacgrasp_plugin_recorder vacgrasp_plugin_console_printer)
+add_dependencies(harness_test vacgrasp_plugin_recorder vacgrasp_plugin_player vacgrasp_plugin_console_printer)
 
 # The IDL must stay compilable by Cyclone's idlc unchanged (a later backend
 # generates its C types from the same files).

@@ -122,7 +122,8 @@ TEST(ComponentHarness, PushedSamplesGoThroughTheCodecToTheInputAndOutputsAreCapt
   EXPECT_EQ(out[0].header().seq(), 7u);
   EXPECT_EQ(out[1].header().seq(), 8u);
   EXPECT_FLOAT_EQ(out[1].xyz()[2], 0.5f);
-  const auto& p = h.published().front();
+  const auto published = h.published();
+  const auto& p = published.front();
   EXPECT_EQ(p.port, "out");
   EXPECT_EQ(p.sample.topic, "/out");
   EXPECT_EQ(p.sample.type_name, "vg::PointCloud");
@@ -260,7 +261,7 @@ TEST(ComponentHarness, ClockStartsAtTheGivenTime) {
   EXPECT_EQ(h.published().at(0).sample.source_time_ns, 42);
 }
 
-TEST(ComponentHarness, DrivesTheRecorderThroughItsRawPortAndTheFileHoldsTheExactBytes) {
+TEST(ComponentHarness, DrivesTheRecorderThroughItsRawPortAndThePlayerPlaysTheFileBack) {
   TempDir dir("harness_recorder");
   const std::string bag = dir.file("r.mcap");
   HarnessOptions o;
@@ -293,6 +294,22 @@ TEST(ComponentHarness, DrivesTheRecorderThroughItsRawPortAndTheFileHoldsTheExact
   EXPECT_EQ(n, 3);
   ASSERT_EQ(reader.channels().size(), 1u);
   EXPECT_EQ(reader.channels().begin()->second.topic, "/a");
+
+  // Played back by the player, which publishes from a worker thread of its own
+  // (advertise_raw outputs) and asks to stop when it is done.
+  HarnessOptions play;
+  play.id = "play";
+  ComponentHarness player("player", "{file: " + bag + ", as_fast_as_possible: true, linger_s: 0}", play);
+  player.start();
+  for (int polls = 0; !player.shutdown_requested() && polls < 30000; ++polls) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));  // the player's own thread, not a timer
+  }
+  ASSERT_TRUE(player.shutdown_requested()) << player.log_text();
+  EXPECT_EQ(*player.shutdown_requested(), "playback finished");
+  player.stop();
+  const auto played = player.outputs<vg::PointCloud>("/a");  // an advertise_raw output is named by its topic
+  ASSERT_EQ(played.size(), 3u) << player.log_text();
+  for (std::uint64_t seq = 0; seq < 3; ++seq) EXPECT_EQ(played[seq].header().seq(), seq);
 }
 
 }  // namespace

@@ -3,7 +3,9 @@
 #include <vacgrasp/runtime/plugin_loader.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <mutex>
 #include <ostream>
 #include <set>
 
@@ -147,6 +149,7 @@ class HarnessContext : public Context {
                             std::make_shared<std::function<void()>>(std::move(tick))});
   }
   void request_shutdown(const std::string& why) override {
+    std::lock_guard<std::mutex> lock(record_mutex_);
     if (!shutdown_) shutdown_ = why;
   }
 
@@ -199,6 +202,7 @@ class HarnessContext : public Context {
       s.cdr = cdr;
       s.source_time_ns = now_ns_;
       s.receive_time_ns = now_ns_;
+      std::lock_guard<std::mutex> lock(record_mutex_);
       published_.push_back(Published{port.port_, std::move(s)});
     }
   }
@@ -301,8 +305,10 @@ class HarnessContext : public Context {
 
    private:
     void line(const char* level, const std::string& text) {
-      h_.log_.push_back(std::string(level) + " [" + h_.id_ + "] " + text);
-      if (h_.options_.log != nullptr) *h_.options_.log << h_.log_.back() << std::endl;
+      const std::string l = std::string(level) + " [" + h_.id_ + "] " + text;
+      std::lock_guard<std::mutex> lock(h_.record_mutex_);
+      h_.log_.push_back(l);
+      if (h_.options_.log != nullptr) *h_.options_.log << l << std::endl;
     }
     HarnessContext& h_;
   };
@@ -320,10 +326,13 @@ class HarnessContext : public Context {
   std::vector<Subscription> subscriptions_;
   std::vector<Timer> timers_;
   std::map<std::string, std::string> topic_types_;  // from options.topics and the typed ports
+  // What a component may do from a thread of its own (a player publishes from
+  // its worker): write, log, ask to stop. Guarded by record_mutex_.
+  mutable std::mutex record_mutex_;
   std::vector<Published> published_;
   std::vector<std::string> log_;
-  std::uint64_t errors_ = 0;
   std::optional<std::string> shutdown_;
+  std::atomic<std::uint64_t> errors_{0};
 
  protected:
   RawOutput& declare_output(const std::string& port, const std::string& type_name) override {
@@ -494,7 +503,7 @@ bool ComponentHarness::advance_until(const std::function<bool()>& done, double m
 }
 std::int64_t ComponentHarness::now_ns() const { return impl_->context->now_ns_; }
 
-std::vector<const RawSample*> ComponentHarness::samples_on(const std::string& port, const std::string& type_name) const {
+std::vector<RawSample> ComponentHarness::samples_on(const std::string& port, const std::string& type_name) const {
   const HarnessContext& ctx = *impl_->context;
   const HarnessContext::Port* found = nullptr;
   for (const auto* list : {&ctx.outputs_, &ctx.dynamic_outputs_}) {
@@ -512,24 +521,37 @@ std::vector<const RawSample*> ComponentHarness::samples_on(const std::string& po
     throw std::logic_error("output '" + port + "' of component '" + ctx.id_ + "' carries " + found->type_name_ +
                            ", not " + type_name);
   }
-  std::vector<const RawSample*> out;
+  std::vector<RawSample> out;
+  std::lock_guard<std::mutex> lock(ctx.record_mutex_);
   for (const auto& p : ctx.published_) {
     if (p.port != port) continue;
     if (p.sample.type_name != type_name) {
       throw std::logic_error("output '" + port + "' carries " + p.sample.type_name + " on " + p.sample.topic +
                              ", not " + type_name);
     }
-    out.push_back(&p.sample);
+    out.push_back(p.sample);
   }
   return out;
 }
 
-const std::vector<Published>& ComponentHarness::published() const { return impl_->context->published_; }
-void ComponentHarness::clear_outputs() { impl_->context->published_.clear(); }
-std::uint64_t ComponentHarness::errors() const { return impl_->context->errors_; }
-std::vector<std::string> ComponentHarness::log_lines() const { return impl_->context->log_; }
-std::string ComponentHarness::log_text() const { return join(impl_->context->log_); }
-std::optional<std::string> ComponentHarness::shutdown_requested() const { return impl_->context->shutdown_; }
+std::vector<Published> ComponentHarness::published() const {
+  std::lock_guard<std::mutex> lock(impl_->context->record_mutex_);
+  return impl_->context->published_;
+}
+void ComponentHarness::clear_outputs() {
+  std::lock_guard<std::mutex> lock(impl_->context->record_mutex_);
+  impl_->context->published_.clear();
+}
+std::uint64_t ComponentHarness::errors() const { return impl_->context->errors_.load(); }
+std::vector<std::string> ComponentHarness::log_lines() const {
+  std::lock_guard<std::mutex> lock(impl_->context->record_mutex_);
+  return impl_->context->log_;
+}
+std::string ComponentHarness::log_text() const { return join(log_lines()); }
+std::optional<std::string> ComponentHarness::shutdown_requested() const {
+  std::lock_guard<std::mutex> lock(impl_->context->record_mutex_);
+  return impl_->context->shutdown_;
+}
 Context& ComponentHarness::context() { return *impl_->context; }
 
 }  // namespace testing

@@ -27,6 +27,8 @@
 //   runtime after a stall, no tick is skipped.
 // What it does not do: deliver a component's outputs to its own inputs (the
 // harness is one component, not a graph), QoS history limits, dropping.
+// Threads: drive the harness from one thread (the test's). A component's own
+// thread (a player's worker) may publish, log and request_shutdown meanwhile.
 #pragma once
 
 #include <cstdint>
@@ -113,13 +115,13 @@ class ComponentHarness {
   template <class T>
   std::vector<T> outputs(const std::string& port) const {
     std::vector<T> out;
-    for (const RawSample* s : samples_on(port, MessageTraits<T>::type_name())) {
+    for (const RawSample& s : samples_on(port, MessageTraits<T>::type_name())) {
       out.emplace_back();
-      deserialize_message(s->cdr, out.back());
+      deserialize_message(s.cdr, out.back());
     }
     return out;
   }
-  const std::vector<Published>& published() const;
+  std::vector<Published> published() const;  // a copy: a component's own thread may be writing
   void clear_outputs();
 
   std::uint64_t errors() const;  // exceptions contained from callbacks
@@ -133,7 +135,7 @@ class ComponentHarness {
   class Impl;
 
  private:
-  std::vector<const RawSample*> samples_on(const std::string& port, const std::string& type_name) const;
+  std::vector<RawSample> samples_on(const std::string& port, const std::string& type_name) const;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <mutex>
 #include <ostream>
-#include <set>
 
 namespace vacgrasp {
 namespace testing {
@@ -145,7 +144,7 @@ class HarnessContext : public Context {
     const auto period_ns = std::max<std::int64_t>(1, std::llround(period_s * 1e9));
     // As the runtime's executor: declared while running, the first tick is due
     // right away; declared before, start() makes it due at the start time.
-    timers_.push_back(Timer{period_ns, state_ == State::kRunning ? now_ns_ : now_ns_ + period_ns,
+    timers_.push_back(Timer{period_ns, state_ == State::kRunning ? now_ns_.load() : now_ns_.load() + period_ns,
                             std::make_shared<std::function<void()>>(std::move(tick))});
   }
   void request_shutdown(const std::string& why) override {
@@ -250,7 +249,7 @@ class HarnessContext : public Context {
   // Fires due ticks in time order up to `target_ns`; stops early when `done` holds.
   bool run_timers_until(std::int64_t target_ns, const std::function<bool()>& done) {
     if (target_ns < now_ns_) {
-      throw std::logic_error("the harness clock never goes back (now " + std::to_string(now_ns_) + " ns, asked for " +
+      throw std::logic_error("the harness clock never goes back (now " + std::to_string(now_ns_.load()) + " ns, asked for " +
                              std::to_string(target_ns) + " ns)");
     }
     if (done && done()) return true;
@@ -262,7 +261,7 @@ class HarnessContext : public Context {
         }
       }
       if (next == timers_.size()) break;
-      now_ns_ = std::max(now_ns_, timers_[next].next_ns);
+      now_ns_ = std::max(now_ns_.load(), timers_[next].next_ns);
       timers_[next].next_ns += timers_[next].period_ns;
       auto tick = timers_[next].tick;
       invoke(*tick, "timer");
@@ -282,7 +281,7 @@ class HarnessContext : public Context {
       state_ = State::kStartFailed;
       return;
     }
-    for (auto& t : timers_) t.next_ns = now_ns_;  // the first tick right away
+    for (auto& t : timers_) t.next_ns = now_ns_.load();  // the first tick right away
     run_timers_until(now_ns_, nullptr);
   }
 
@@ -318,8 +317,9 @@ class HarnessContext : public Context {
   Params params_;
   HarnessOptions options_;
   HarnessLogger logger_;
-  std::int64_t now_ns_;
-  State state_ = State::kBuilt;
+  // Atomic: a component's own thread reads them when it publishes.
+  std::atomic<std::int64_t> now_ns_;
+  std::atomic<State> state_{State::kBuilt};
   std::vector<std::unique_ptr<Port>> outputs_;
   std::vector<std::unique_ptr<Port>> dynamic_outputs_;
   std::vector<Input> inputs_;

@@ -11,6 +11,9 @@
 namespace vacgrasp {
 namespace {
 
+// keep_all history is bounded as in the vendor transports (docs/graph.md).
+constexpr std::size_t kKeepAllLimit = 5000;
+
 std::int64_t system_now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
       .count();
@@ -119,11 +122,9 @@ class InprocWriter : public TransportWriter {
       std::lock_guard<std::mutex> lock(bus_.mutex);
       if (state_.qos.transient_local) {
         state_.history.push_back(StoredSample{cdr, source_time_ns});
-        if (!state_.qos.keep_all) {
-          while (state_.history.size() > static_cast<std::size_t>(std::max(1, state_.qos.depth))) {
-            state_.history.pop_front();
-          }
-        }
+        const std::size_t keep =
+            state_.qos.keep_all ? kKeepAllLimit : static_cast<std::size_t>(std::max(1, state_.qos.depth));
+        while (state_.history.size() > keep) state_.history.pop_front();
       }
       for (const auto& r : bus_.topics[topic_].readers) {
         if (compatible(state_.qos, r->qos)) targets.push_back(r);

@@ -7,7 +7,8 @@
 //
 // Matching follows DDS's requested-vs-offered rules: a reliable reader needs a
 // reliable writer, a transient_local reader a transient_local writer.
-// A transient_local writer keeps its last `depth` samples (all, under keep_all)
+// A transient_local writer keeps its last `depth` samples (5000 under keep_all,
+// as the vendor transports)
 // and hands them to each transient_local reader that matches later, before any
 // newer sample. Creating an endpoint whose type differs from the type of the
 // topic's existing endpoints throws std::runtime_error naming both types.

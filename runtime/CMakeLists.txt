@@ -28,7 +28,8 @@ add_library(vacgrasp_runtime SHARED
   src/transport.cc
   src/allocator.cc
   transport/fastdds/fastdds_transport.cc
-  transport/cyclonedds/cyclonedds_transport.cc)
+  transport/cyclonedds/cyclonedds_transport.cc
+  transport/inproc/inproc_transport.cc)
 add_library(vacgrasp::runtime ALIAS vacgrasp_runtime)
 target_link_libraries(vacgrasp_runtime PUBLIC vacgrasp_sdk Threads::Threads PRIVATE fastrtps CycloneDDS::ddsc yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_include_directories(vacgrasp_runtime PRIVATE src)  # transport_detail.hpp, shared by the vendor transports
@@ -43,6 +44,8 @@ set_target_properties(vacgrasp_runtime PROPERTIES VERSION ${PROJECT_VERSION} SOV
 # folder and installs it. The same function ships in the CMake package, so an
 # out-of-tree component is built the same way.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/vacgrasp_component.cmake)
+
+add_subdirectory(testing)
 
 install(TARGETS vacgrasp_sdk vacgrasp_runtime EXPORT vacgrasp-targets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace gs = vacgrasp::gripper_sim;
 using gs::GripperState;
@@ -274,4 +275,152 @@ TEST(VacuumGripperModel, NegativeOrNonFiniteStepIsRefused) {
   EXPECT_THROW(g.step(INFINITY), std::invalid_argument);
   EXPECT_THROW(g.step(NAN), std::invalid_argument);
   EXPECT_EQ(g.time_s(), 0.0);
+}
+
+// Issue 16: faults are events, and every state entered is recorded.
+
+namespace {
+
+// A pick whose evacuation can never hold (both cups settle at 0.15 of 0.6 bar).
+gs::GripperParameters leaking(gs::FaultPolicy on_fault) {
+  gs::GripperParameters p;
+  p.evacuation_time_constant_s = 0.1;
+  p.evacuation_timeout_s = 1.0;
+  p.leak_rate_per_s = {30.0, 30.0};
+  p.on_fault = on_fault;
+  return p;
+}
+
+std::vector<GripperState> states_of(const std::deque<gs::Transition>& transitions) {
+  std::vector<GripperState> out;
+  for (const auto& t : transitions) out.push_back(t.status.state);
+  return out;
+}
+
+}  // namespace
+
+TEST(VacuumGripperModel, HoldTimeoutWithACommandWaitingStaysInFaultAndDropsTheWaitingCommand) {
+  gs::VacuumGripper g = picking(leaking(gs::FaultPolicy::kHold), 1);
+  for (int i = 0; i < 50; ++i) g.step(0.01);
+  EXPECT_EQ(g.command(level_one_pick(2)), gs::VacuumGripper::Accepted::kQueued);  // sent before the fault
+  for (int i = 0; i < 49; ++i) g.step(0.01);
+  ASSERT_EQ(g.state(), GripperState::kEvacuating);
+  g.step(0.01);  // t = 1.00 s: the timeout
+  // Before issue 16 this step started object 2's pick at once: the FAULT was never seen.
+  ASSERT_EQ(g.state(), GripperState::kFault);
+  gs::GripperStatus s = g.status();
+  EXPECT_EQ(s.fault_code, gs::FaultCode::kEvacuationTimeout);
+  EXPECT_EQ(s.object_id, 1u);
+  EXPECT_FALSE(g.has_waiting_command());
+  EXPECT_EQ(g.counters().faults, 1u);
+  EXPECT_EQ(g.counters().commands_dropped_on_fault, 1u);
+  // Latched: nothing starts by itself.
+  for (int i = 0; i < 300; ++i) g.step(0.01);
+  EXPECT_EQ(g.state(), GripperState::kFault);
+  EXPECT_EQ(g.status().fault_text, s.fault_text);
+  const auto transitions = g.take_transitions();
+  ASSERT_EQ(states_of(transitions), (std::vector<GripperState>{GripperState::kEvacuating, GripperState::kFault}));
+  const gs::Transition& f = transitions[1];
+  EXPECT_NEAR(f.time_s, 1.0, 1e-9);
+  EXPECT_EQ(f.status.fault_code, gs::FaultCode::kEvacuationTimeout);
+  EXPECT_EQ(f.status.fault_text, s.fault_text);
+  EXPECT_EQ(f.fault_number, 1u);
+  EXPECT_TRUE(f.dropped_waiting_command);
+  EXPECT_EQ(f.dropped_object_id, 2u);
+  EXPECT_TRUE(g.take_transitions().empty()) << "taken once";
+  // A new command (after the fault) is the reset.
+  EXPECT_EQ(g.command(level_one_pick(3)), gs::VacuumGripper::Accepted::kStarted);
+  s = g.status();
+  EXPECT_EQ(s.state, GripperState::kEvacuating);
+  EXPECT_EQ(s.fault_code, gs::FaultCode::kNone);
+  EXPECT_EQ(s.object_id, 3u);
+}
+
+TEST(VacuumGripperModel, OnFaultNextStartsTheWaitingCommandOneStepAfterTheFault) {
+  gs::VacuumGripper g = picking(leaking(gs::FaultPolicy::kNext), 1);
+  g.step(0.5);
+  EXPECT_EQ(g.command(level_one_pick(2)), gs::VacuumGripper::Accepted::kQueued);
+  g.step(0.5);  // the timeout
+  ASSERT_EQ(g.state(), GripperState::kFault);
+  EXPECT_TRUE(g.has_waiting_command());
+  EXPECT_EQ(g.status().fault_code, gs::FaultCode::kEvacuationTimeout);
+  g.step(0.0);  // the next step, however short
+  EXPECT_EQ(g.state(), GripperState::kEvacuating);
+  EXPECT_EQ(g.status().object_id, 2u);
+  EXPECT_EQ(g.status().fault_code, gs::FaultCode::kNone);
+  const auto transitions = g.take_transitions();
+  ASSERT_EQ(states_of(transitions), (std::vector<GripperState>{GripperState::kEvacuating, GripperState::kFault,
+                                                              GripperState::kEvacuating}));
+  EXPECT_EQ(transitions[1].status.object_id, 1u);
+  EXPECT_FALSE(transitions[1].dropped_waiting_command);
+  EXPECT_EQ(transitions[2].status.object_id, 2u);
+  EXPECT_EQ(g.counters().faults, 1u);
+  EXPECT_EQ(g.counters().commands_dropped_on_fault, 0u);
+}
+
+TEST(VacuumGripperModel, OnFaultNextANewCommandBeforeTheNextStepReplacesTheWaitingOne) {
+  gs::VacuumGripper g = picking(leaking(gs::FaultPolicy::kNext), 1);
+  g.step(0.5);
+  g.command(level_one_pick(2));
+  g.step(0.5);
+  ASSERT_EQ(g.state(), GripperState::kFault);
+  EXPECT_EQ(g.command(level_one_pick(3)), gs::VacuumGripper::Accepted::kStarted);
+  EXPECT_FALSE(g.has_waiting_command());
+  EXPECT_EQ(g.counters().commands_replaced, 1u);
+  g.step(0.01);
+  EXPECT_EQ(g.status().object_id, 3u);
+}
+
+TEST(VacuumGripperModel, EveryStateEnteredIsRecordedAlsoTheIdleBetweenAPickAndTheWaitingOne) {
+  gs::GripperParameters p;
+  p.hold_time_s = 0.2;
+  gs::VacuumGripper g(p);
+  g.command(level_one_pick(1));
+  g.step(0.05);
+  g.command(level_one_pick(2));
+  run_until(g, 0.001, 10.0, [&] {
+    EXPECT_FALSE(g.state() == GripperState::kIdle && g.has_waiting_command());
+    return g.status().object_id == 2u && g.state() == GripperState::kHolding;
+  });
+  const auto transitions = g.take_transitions();
+  ASSERT_EQ(states_of(transitions),
+            (std::vector<GripperState>{GripperState::kEvacuating, GripperState::kHolding, GripperState::kReleased,
+                                       GripperState::kIdle, GripperState::kEvacuating, GripperState::kHolding}));
+  // The IDLE was entered and left in one step: recorded with the same time as the next pick.
+  EXPECT_EQ(transitions[3].time_s, transitions[4].time_s);
+  EXPECT_EQ(transitions[3].status.object_id, 1u);
+  EXPECT_EQ(transitions[3].status.commanded_level, "");
+  EXPECT_EQ(transitions[4].status.object_id, 2u);
+  EXPECT_EQ(transitions[4].status.commanded_level, "I");
+  EXPECT_TRUE(transitions[1].status.part_present);
+  for (std::size_t i = 1; i < transitions.size(); ++i) EXPECT_GE(transitions[i].time_s, transitions[i - 1].time_s);
+  EXPECT_EQ(g.counters().faults, 0u);
+}
+
+TEST(VacuumGripperModel, EachFaultIsANewTransitionEvenWithTheSameText) {
+  gs::VacuumGripper g(gs::GripperParameters{});
+  gs::PickRequest r = level_one_pick(3);
+  r.feasible = false;
+  r.reason = "no level";
+  g.command(r);
+  g.command(r);
+  const auto transitions = g.take_transitions();
+  ASSERT_EQ(states_of(transitions), (std::vector<GripperState>{GripperState::kFault, GripperState::kFault}));
+  EXPECT_EQ(transitions[0].fault_number, 1u);
+  EXPECT_EQ(transitions[1].fault_number, 2u);
+  EXPECT_EQ(transitions[1].status.fault_code, gs::FaultCode::kInfeasibleGrasp);
+  EXPECT_EQ(transitions[1].status.fault_text, transitions[0].status.fault_text);
+  EXPECT_EQ(g.counters().faults, 2u);
+}
+
+TEST(VacuumGripperModel, TransitionsNotTakenAreBoundedAndTheLostOnesCounted) {
+  gs::VacuumGripper g(gs::GripperParameters{});
+  gs::PickRequest r = level_one_pick();
+  r.feasible = false;
+  const std::size_t n = gs::VacuumGripper::kMaxTransitions + 10;
+  for (std::size_t i = 0; i < n; ++i) g.command(r);
+  EXPECT_EQ(g.counters().transitions_lost, 10u);
+  const auto transitions = g.take_transitions();
+  ASSERT_EQ(transitions.size(), gs::VacuumGripper::kMaxTransitions);
+  EXPECT_EQ(transitions.back().fault_number, n) << "the newest are kept";
 }

@@ -47,6 +47,14 @@ const char* state_name(GripperState state) {
   return "?";
 }
 
+const char* fault_policy_name(FaultPolicy policy) {
+  switch (policy) {
+    case FaultPolicy::kHold: return "hold";
+    case FaultPolicy::kNext: return "next";
+  }
+  return "?";
+}
+
 ParameterError::ParameterError(std::string field, std::string problem)
     : std::invalid_argument(field + ": " + problem), field_(std::move(field)), problem_(std::move(problem)) {}
 
@@ -67,10 +75,17 @@ VacuumGripper::VacuumGripper(const GripperParameters& parameters) : parameters_(
 
 VacuumGripper::Accepted VacuumGripper::command(const PickRequest& request) {
   if (!busy()) {
+    // Only in FAULT with on_fault kNext, before the step that starts it: this
+    // newer command wins, as it would have while the pick was under way.
+    if (waiting_) {
+      waiting_.reset();
+      ++counters_.commands_replaced;
+    }
     start(request);
     return Accepted::kStarted;
   }
   const bool replaced = waiting_.has_value();
+  if (replaced) ++counters_.commands_replaced;
   waiting_ = request;
   return replaced ? Accepted::kReplacedWaiting : Accepted::kQueued;
 }
@@ -89,6 +104,8 @@ void VacuumGripper::step(double dt_s) {
   }
   time_s_ += dt_s;
   time_in_state_s_ += dt_s;
+  stepping_ = true;
+  entered_in_this_step_ = false;
 
   switch (state_) {
     case GripperState::kEvacuating: {
@@ -129,11 +146,25 @@ void VacuumGripper::step(double dt_s) {
       break;
   }
 
-  if (!busy() && waiting_) {
+  // The end of a pick starts the waiting one in the same step (the IDLE in
+  // between is recorded as a transition). A FAULT is left only at a later
+  // step (on_fault kNext; with kHold no command waits in FAULT), so it is the
+  // state for one step at least.
+  const bool may_start = state_ == GripperState::kIdle ||
+                         (state_ == GripperState::kFault && !entered_in_this_step_ &&
+                          parameters_.on_fault == FaultPolicy::kNext);
+  stepping_ = false;
+  if (may_start && waiting_) {
     const PickRequest next = std::move(*waiting_);
     waiting_.reset();
     start(next);
   }
+}
+
+std::deque<Transition> VacuumGripper::take_transitions() {
+  std::deque<Transition> out;
+  out.swap(transitions_);
+  return out;
 }
 
 GripperStatus VacuumGripper::status() const {
@@ -188,16 +219,35 @@ void VacuumGripper::start(const PickRequest& request) {
   enter(GripperState::kEvacuating);
 }
 
-void VacuumGripper::enter(GripperState state) {
+void VacuumGripper::enter(GripperState state) { enter(state, Transition{}); }
+
+void VacuumGripper::enter(GripperState state, Transition transition) {
   state_ = state;
   time_in_state_s_ = 0.0;
+  if (stepping_) entered_in_this_step_ = true;
+  transition.time_s = time_s_;
+  transition.status = status();
+  if (transitions_.size() >= kMaxTransitions) {
+    transitions_.pop_front();
+    ++counters_.transitions_lost;
+  }
+  transitions_.push_back(std::move(transition));
 }
 
 void VacuumGripper::fault(FaultCode code, std::string text) {
   valve_off();
   fault_code_ = code;
   fault_text_ = std::move(text);
-  enter(GripperState::kFault);
+  Transition t;
+  t.fault_number = ++counters_.faults;
+  // The waiting command was sent before the fault: with kHold it is stale.
+  if (waiting_ && parameters_.on_fault == FaultPolicy::kHold) {
+    t.dropped_waiting_command = true;
+    t.dropped_object_id = waiting_->object_id;
+    waiting_.reset();
+    ++counters_.commands_dropped_on_fault;
+  }
+  enter(GripperState::kFault, std::move(t));
 }
 
 void VacuumGripper::valve_off() {

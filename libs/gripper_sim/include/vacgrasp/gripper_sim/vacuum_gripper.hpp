@@ -18,7 +18,8 @@
 // below the commanded level.
 //
 // State machine (transitions are checked at the end of each step, as a
-// controller scanning at the step rate would):
+// controller scanning at the step rate would; at most one per step, plus the
+// start of a waiting command):
 //   IDLE --start_pick--> EVACUATING        valve on at the grasp's vacuum level
 //   EVACUATING -> HOLDING                  both cups within holding_tolerance_bar of p_cmd
 //   EVACUATING -> FAULT (evacuation timeout) not HOLDING after evacuation_timeout_s
@@ -30,10 +31,22 @@
 // A command that arrives while a pick is under way (EVACUATING, HOLDING,
 // RELEASED) waits for the end of that pick; a newer one replaces a waiting one
 // (a pick in progress is never aborted: that would drop the part). See command().
+//
+// Faults are latched events, not states a waiting command may skip over:
+//   - on_fault kHold (the default): the FAULT stays until a new command (the
+//     reset); a command that was waiting when the fault happened is older than
+//     the fault and is dropped (counted), never started by the gripper itself.
+//   - on_fault kNext: the waiting command starts at the step after the one that
+//     entered FAULT, so the FAULT is the state for at least one step.
+// Every state entered is recorded as a Transition (take_transitions()), also
+// one entered and left between two reads of status() (an IDLE between a pick
+// and the waiting one, a FAULT left by a new command at once), so a publisher
+// can show the cell each of them.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -54,6 +67,14 @@ enum class FaultCode : std::uint32_t {
   kLevelTooWeak = 3,        // the level's force per cup is below the grasp's F_v,min
   kEvacuationTimeout = 4,   // the holding pressure was not reached in evacuation_timeout_s
 };
+
+// What the gripper does with the command that was waiting when it faulted.
+enum class FaultPolicy {
+  kHold,  // drop it (counted): stay in FAULT until a new command
+  kNext,  // start it at the next step (the FAULT lasts one step)
+};
+// "hold", "next".
+const char* fault_policy_name(FaultPolicy policy);
 
 struct GripperParameters {
   // How fast a sealed cup's vacuum follows the valve, seconds: the ejector's
@@ -76,6 +97,8 @@ struct GripperParameters {
   // 0 = tight seal. A cup settles at p_cmd / (1 + leak * tau); it holds only if
   // that is within holding_tolerance_bar of p_cmd.
   std::array<double, kCupCount> leak_rate_per_s{0.0, 0.0};
+  // What a fault does to the command waiting for the pick that faulted.
+  FaultPolicy on_fault = FaultPolicy::kHold;
 };
 
 // A parameter out of its range. what() is "<field>: <problem>", e.g.
@@ -122,8 +145,30 @@ struct GripperStatus {
   std::int64_t source_stamp_ns = 0;          // of the current (or last) pick's request
 };
 
+// A state entered, with the status at that moment.
+struct Transition {
+  double time_s = 0.0;        // model time when it was entered (VacuumGripper::time_s())
+  GripperStatus status;       // status() right after it was entered
+  // kFault only: the fault's number since construction (1, 2, ...), and the
+  // command that was waiting and was dropped by it (on_fault kHold).
+  std::uint64_t fault_number = 0;
+  bool dropped_waiting_command = false;
+  std::uint32_t dropped_object_id = 0;
+};
+
+// Since construction.
+struct GripperCounters {
+  std::uint64_t faults = 0;                     // FAULTs entered
+  std::uint64_t commands_dropped_on_fault = 0;  // waiting commands dropped by a fault (on_fault kHold)
+  std::uint64_t commands_replaced = 0;          // waiting commands replaced by a newer one
+  std::uint64_t transitions_lost = 0;           // not taken before the queue was full (kMaxTransitions)
+};
+
 class VacuumGripper {
  public:
+  // Transitions kept until take_transitions(); older ones are dropped (counted).
+  static constexpr std::size_t kMaxTransitions = 256;
+
   // Throws ParameterError (see validate()).
   explicit VacuumGripper(const GripperParameters& parameters);
 
@@ -133,13 +178,20 @@ class VacuumGripper {
     kQueued,            // a pick is under way; this one starts when it ends
     kReplacedWaiting,   // as kQueued, and the request that was waiting is dropped
   };
-  // A new pick command: starts it when the gripper is IDLE or in FAULT, else
-  // keeps it as the next pick (one waiting at most: the newest wins).
+  // A new pick command: starts it when the gripper is IDLE or in FAULT (a
+  // command is the reset of a fault; it replaces a command still waiting
+  // there, on_fault kNext), else keeps it as the next pick (one waiting at
+  // most: the newest wins).
   Accepted command(const PickRequest& request);
 
   // Advances the model by dt_s seconds (>= 0, finite; else std::invalid_argument).
-  // A waiting command starts at the end of the step that ends a pick.
+  // A waiting command starts at the end of the step that ends a pick (IDLE),
+  // or, on_fault kNext, at the end of the step after the one that faulted.
   void step(double dt_s);
+
+  // The states entered since the last call, oldest first (see Transition).
+  std::deque<Transition> take_transitions();
+  GripperCounters counters() const { return counters_; }
 
   GripperStatus status() const;
   GripperState state() const { return state_; }
@@ -156,6 +208,7 @@ class VacuumGripper {
  private:
   void start(const PickRequest& request);
   void enter(GripperState state);
+  void enter(GripperState state, Transition transition);  // fault data filled in
   void fault(FaultCode code, std::string text);
   void valve_off();
   bool within(double pressure_bar, double target_bar) const;
@@ -171,6 +224,10 @@ class VacuumGripper {
   std::uint32_t object_id_ = 0;
   std::int64_t source_stamp_ns_ = 0;
   std::optional<PickRequest> waiting_;
+  std::deque<Transition> transitions_;
+  GripperCounters counters_;
+  bool entered_in_this_step_ = false;  // a step() is running and entered state_
+  bool stepping_ = false;
   double time_s_ = 0.0;
   double time_in_state_s_ = 0.0;
 };

@@ -16,16 +16,25 @@
 //                              A command that arrives during a pick waits for its
 //                              end; a newer one replaces a waiting one (logged):
 //                              a pick is never aborted, and stale plans never pile up.
+//                              A command after a fault is its reset (the fault is
+//                              published first).
 // Output ports:
 //   status (vg::VacuumStatus)  at rate_hz: state, commanded level and pressure,
-//                              vacuum and seal of each cup, part present, fault.
-//                              header: stamp = now, seq from 0, frame_id "gripper",
-//                              source_stamp = that of the command being picked.
+//                              vacuum and seal of each cup, part present, fault;
+//                              and every state entered, even one left before the
+//                              next tick (a FAULT is always published).
+//                              header: stamp = now (a tick) or when the state was
+//                              entered (a transition), seq from 0, frame_id
+//                              "gripper", source_stamp = that of the command being picked.
 // Parameters (defaults in brackets):
 //   rate_hz                     status rate and model step rate, Hz, > 0, <= 1000 [20]
-//   publish                     periodic: every tick; on_change: only when the state,
-//                               fault or commanded level changed (the model still
-//                               steps at rate_hz; the first tick always publishes) [periodic]
+//   publish                     periodic: every tick, plus each state entered and left
+//                               since the last tick; on_change: each state entered, once
+//                               (the model still steps at rate_hz; the first tick
+//                               always publishes) [periodic]
+//   on_fault                    hold: a fault drops the command waiting for the faulted
+//                               pick (logged, counted), FAULT until a new command;
+//                               next: the waiting command starts at the next step [hold]
 //   evacuation_time_constant_s  first-order time constant of a cup's vacuum, s, > 0 [0.1]
 //   release_time_constant_s     time constant of the blow-off after the release, s, > 0 [0.05]
 //   holding_tolerance_bar       a cup holds within this of the commanded vacuum, bar, > 0 [0.02]
@@ -38,6 +47,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <optional>
 
 namespace {
@@ -55,6 +65,8 @@ gs::GripperParameters read_parameters(const vacgrasp::Params& p) {
   g.hold_time_s = p.get_double("hold_time_s", g.hold_time_s, Bounds::non_negative());
   const auto leak = p.get_doubles("leak_rate_per_s", {g.leak_rate_per_s[0], g.leak_rate_per_s[1]}, gs::kCupCount);
   for (int cup = 0; cup < gs::kCupCount; ++cup) g.leak_rate_per_s[cup] = leak[cup];
+  g.on_fault = p.get_string("on_fault", "hold", {"hold", "next"}) == "next" ? gs::FaultPolicy::kNext
+                                                                            : gs::FaultPolicy::kHold;
   try {
     gs::validate(g);
   } catch (const gs::ParameterError& e) {
@@ -123,7 +135,17 @@ class VacuumGripperSim : public vacgrasp::Component {
     ctx_.log().info("simulated gripper on " + out_.topic() + " at " + std::to_string(rate_hz_) +
                     " Hz (" + (on_change_ ? "on change" : "periodic") + "), tau " +
                     std::to_string(p.evacuation_time_constant_s) + " s, hold " + std::to_string(p.hold_time_s) +
-                    " s, timeout " + std::to_string(p.evacuation_timeout_s) + " s");
+                    " s, timeout " + std::to_string(p.evacuation_timeout_s) + " s, on fault " +
+                    gs::fault_policy_name(p.on_fault));
+  }
+
+  void stop() override {
+    const gs::GripperCounters c = gripper_.counters();
+    ctx_.log().info("gripper counts: faults " + std::to_string(c.faults) + ", " +
+                    std::to_string(c.commands_dropped_on_fault) + " commands dropped on a fault, " +
+                    std::to_string(c.commands_replaced) + " replaced while waiting" +
+                    (c.transitions_lost ? ", " + std::to_string(c.transitions_lost) + " transitions not published"
+                                        : std::string()));
   }
 
  private:
@@ -141,34 +163,62 @@ class VacuumGripperSim : public vacgrasp::Component {
       return;
     }
     advance();
+    // A fault entered up to now is published before this command, which may
+    // reset it: the cell sees every fault, and this command is "after" it.
+    publish_transitions(false);
     const auto accepted = gripper_.command(*pick);
     if (accepted == gs::VacuumGripper::Accepted::kReplacedWaiting)
       ctx_.log().info("grasp command seq " + std::to_string(command.header().seq()) +
                       " replaces the one waiting for the current pick to end");
-    report_fault_once();
   }
 
   void tick() {
     advance();
-    report_fault_once();
-    const gs::GripperStatus s = gripper_.status();
-    const bool changed = !published_any_ || s.state != last_.state || s.fault_code != last_.fault_code ||
-                         s.fault_text != last_.fault_text || s.commanded_level != last_.commanded_level;
-    if (on_change_ && !changed) return;
-    fill(s);
+    if (on_change_) {
+      // Each state entered, once; the first tick shows the initial state.
+      if (!publish_transitions(false) && !published_any_) publish(gripper_.status(), *last_step_ns_);
+      return;
+    }
+    // Periodic: the states entered and left since the last tick, then now.
+    publish_transitions(true);
+    publish(gripper_.status(), *last_step_ns_);
+  }
+
+  // Publishes (and logs, for a fault) each state the model entered since the
+  // last call, stamped when it was entered. but_current: leave out the last
+  // one, the current state, which the caller publishes as of now. Returns
+  // whether there was any transition.
+  bool publish_transitions(bool but_current) {
+    auto transitions = gripper_.take_transitions();
+    for (std::size_t i = 0; i < transitions.size(); ++i) {
+      const gs::Transition& t = transitions[i];
+      if (t.status.state == gs::GripperState::kFault) log_fault(t);
+      if (but_current && i + 1 == transitions.size()) break;
+      // Model time -> graph clock: the model's present is the last step.
+      publish(t.status, *last_step_ns_ - std::llround((gripper_.time_s() - t.time_s) * 1e9));
+    }
+    return !transitions.empty();
+  }
+
+  void log_fault(const gs::Transition& t) {
+    const gs::GripperCounters c = gripper_.counters();
+    std::string text = "FAULT: " + t.status.fault_text + " [code " +
+                       std::to_string(static_cast<std::uint32_t>(t.status.fault_code)) + ", fault #" +
+                       std::to_string(t.fault_number);
+    if (t.dropped_waiting_command)
+      text += "; dropped the waiting command for object " + std::to_string(t.dropped_object_id) +
+              " (sent before the fault), " + std::to_string(c.commands_dropped_on_fault) + " dropped since start";
+    ctx_.log().warn(text + "]");
+  }
+
+  void publish(const gs::GripperStatus& s, std::int64_t stamp_ns) {
+    fill(s, stamp_ns);
     out_.publish(message_);
-    last_ = s;
     published_any_ = true;
   }
 
-  void report_fault_once() {
-    const gs::GripperStatus s = gripper_.status();
-    if (s.state == gs::GripperState::kFault && s.fault_text != logged_fault_) ctx_.log().warn("FAULT: " + s.fault_text);
-    logged_fault_ = s.state == gs::GripperState::kFault ? s.fault_text : std::string();
-  }
-
-  void fill(const gs::GripperStatus& s) {
-    message_.header().stamp(ctx_.now());
+  void fill(const gs::GripperStatus& s, std::int64_t stamp_ns) {
+    message_.header().stamp(to_time(stamp_ns));
     message_.header().source_stamp(to_time(s.source_stamp_ns));
     message_.header().frame_id("gripper");
     message_.header().seq(seq_++);
@@ -188,9 +238,7 @@ class VacuumGripperSim : public vacgrasp::Component {
   gs::VacuumGripper gripper_;
   vacgrasp::Output<vg::VacuumStatus>& out_;
   std::optional<std::int64_t> last_step_ns_;  // graph clock of the last model step
-  gs::GripperStatus last_;
   bool published_any_ = false;
-  std::string logged_fault_;
   std::uint64_t seq_ = 0;
   vg::VacuumStatus message_;  // reused between ticks
 };

@@ -240,3 +240,28 @@ TEST(PlayerCore, LockstepReleasesTheNextMessageOnlyAfterTheReply) {
 }
 
 }  // namespace
+
+TEST(RecorderCore, HeldFaultTriggersOnceAndANewFaultAgain) {
+  vgtest::TempDir dir;
+  RecorderOptions o;
+  o.output = dir.file("held.mcap");
+  o.topics = {"/gripper/status"};
+  o.snapshot_s = 5.0;
+  RecorderCore rec(o, schema_for);
+  std::int64_t t_ns = 1'000'000'000;
+  auto feed = [&](std::uint64_t seq, std::uint32_t state, std::uint32_t code) {
+    const auto s = vgtest::vacuum_status_cdr(seq, state, -0.1, code);
+    rec.on_sample("/gripper/status", "vg::VacuumStatus", s.data(), s.size(), t_ns += 50'000'000, 0);
+  };
+  feed(0, 1, 0);  // EVACUATING
+  EXPECT_FALSE(rec.take_fault_trigger());
+  feed(1, 4, 4);  // FAULT, evacuation timeout: the fault begins
+  EXPECT_TRUE(rec.take_fault_trigger());
+  for (std::uint64_t i = 2; i < 40; ++i) feed(i, 4, 4);  // the same FAULT, published periodically
+  EXPECT_FALSE(rec.take_fault_trigger()) << "a held fault is one event";
+  feed(40, 4, 1);  // another fault code: a new fault
+  EXPECT_TRUE(rec.take_fault_trigger());
+  feed(41, 1, 0);  // reset by a new command
+  feed(42, 4, 1);  // and faulted again
+  EXPECT_TRUE(rec.take_fault_trigger());
+}

@@ -42,6 +42,11 @@ struct RecorderCore::Topic {
   const idl::StructDef* root = nullptr;
   bool has_header_seq = false;
   bool is_vacuum_status = false;
+  // The last VacuumStatus's fault (state FAULT, fault_code), for the snapshot
+  // trigger: a fault triggers when it begins, not at every sample of a held one.
+  bool seen_status = false;
+  bool last_state_fault = false;
+  std::int64_t last_fault_code = 0;
   bool seen_seq = false;
   std::uint64_t last_seq = 0;
 };
@@ -164,7 +169,12 @@ bool RecorderCore::on_sample(const std::string& topic, const std::string& type_n
         const std::string fault_name = "GRIPPER_FAULT";
         const idl::EnumDef* e = t.defs->find_enum("vg::GripperState");
         const bool state_fault = state && e && e->name_of(static_cast<std::int64_t>(*state)) == fault_name;
-        if (state_fault || (code && *code != 0)) fault_pending_ = true;
+        const std::int64_t fault_code = code ? static_cast<std::int64_t>(*code) : 0;
+        const bool same_as_last = t.seen_status && t.last_state_fault == state_fault && t.last_fault_code == fault_code;
+        if ((state_fault || fault_code != 0) && !same_as_last) fault_pending_ = true;
+        t.seen_status = true;
+        t.last_state_fault = state_fault;
+        t.last_fault_code = fault_code;
       }
     } catch (const cdr::CdrError&) {
       // Malformed for its schema: recorded as is (the recorder never alters bytes).

@@ -34,7 +34,10 @@ struct RecorderOptions {
   // write them to output_snapshot_<time>.mcap when triggered.
   double snapshot_s = 0;
   std::uint64_t snapshot_max_bytes = 1ull << 30;
-  // In snapshot mode, a VacuumStatus with state GRIPPER_FAULT or fault_code != 0 triggers.
+  // In snapshot mode, a VacuumStatus with state GRIPPER_FAULT or fault_code != 0
+  // triggers when its fault begins: the first such sample on its topic, or one
+  // whose state/fault_code differs from the topic's previous sample (a gripper
+  // publishing a held FAULT periodically triggers once, not at every sample).
   bool snapshot_on_fault = true;
 
   // Throws McapError naming the bad field (`exclude: invalid regex ...`).

@@ -17,7 +17,7 @@ add_dependencies(vacuum_gripper_sim_component_test vacgrasp vacgrasp_plugin_vacu
 gtest_discover_tests(vacuum_gripper_sim_component_test PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 30)
 
 # Issue 16: faults published, logged, counted; on_fault; a snapshot recorder
-# triggered by the fault. The component in the runtime over real DDS (domains 30-33, loopback).
+# triggered by the fault. The component in the runtime over real DDS (domains 30-36, loopback).
 add_executable(gripper_fault_test gripper_fault_test.cc)
 target_link_libraries(gripper_fault_test PRIVATE vacgrasp_runtime vacgrasp_mcap GTest::gtest_main)
 target_compile_definitions(gripper_fault_test PRIVATE VACGRASP_PLUGIN_DIR="${VACGRASP_PLUGIN_BUILD_DIR}"

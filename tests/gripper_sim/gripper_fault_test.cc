@@ -1,6 +1,6 @@
 // Issue 16: a gripper FAULT is an event the cell must see. The
 // vacuum_gripper_sim component in the real runtime over real Fast DDS
-// (loopback, domains 30-33 and 35 belong to these tests), with a cup leak that never
+// (loopback, domains 30-36 belong to these tests), with a cup leak that never
 // lets the evacuation hold and commands that arrive faster than the evacuation
 // timeout (a camera that re-plans every frame): every fault is published as a
 // VacuumStatus with state FAULT and the evacuation-timeout code, in both publish
@@ -374,4 +374,36 @@ TEST(GripperFault, RecorderInSnapshotModeWritesOneFileForAFaultHeldAndPublishedP
   EXPECT_EQ(files, 1u) << log;
   EXPECT_EQ(count_substr(log, "snapshot (VacuumStatus fault) written to"), 1u) << log;
   std::filesystem::remove_all(dir);
+}
+
+// The same pattern as the fault (a state entered and left within one step):
+// the IDLE between a pick and the command that waited for it.
+TEST(GripperFault, OnChangePublishesTheIdleBetweenAPickAndTheCommandThatWaited) {
+  Bench bench(36, "rate_hz: 20, publish: on_change, evacuation_time_constant_s: 0.05, hold_time_s: 0.3");
+  ASSERT_FALSE(bench.statuses.wait(10.0, [](const Samples& s) { return !s.empty(); }).empty());
+  bench.send(command(1));
+  Samples samples = bench.statuses.wait(10.0, [](const Samples& s) {
+    return !s.empty() && s.back().state() == vg::GRIPPER_HOLDING;
+  });
+  ASSERT_EQ(samples.back().state(), vg::GRIPPER_HOLDING) << names(samples);
+  bench.send(command(2));  // waits for pick 1 to end
+  auto two_picks_done = [](const Samples& s) {
+    return count_state(state_changes(s), vg::GRIPPER_IDLE) >= 3 && s.back().state() == vg::GRIPPER_IDLE;
+  };
+  samples = bench.statuses.wait(10.0, two_picks_done);
+  const std::string log = bench.stop();
+  ASSERT_TRUE(two_picks_done(samples)) << names(samples);
+  const std::vector<std::pair<vg::GripperState, std::int32_t>> expected = {
+      {vg::GRIPPER_IDLE, 0},     {vg::GRIPPER_EVACUATING, 1}, {vg::GRIPPER_HOLDING, 1},
+      {vg::GRIPPER_RELEASED, 1}, {vg::GRIPPER_IDLE, 1},       {vg::GRIPPER_EVACUATING, 2},
+      {vg::GRIPPER_HOLDING, 2},  {vg::GRIPPER_RELEASED, 2},   {vg::GRIPPER_IDLE, 2}};
+  ASSERT_EQ(samples.size(), expected.size()) << names(samples);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_EQ(samples[i].state(), expected[i].first) << names(samples);
+    EXPECT_EQ(samples[i].header().source_stamp().sec(), expected[i].second) << names(samples);
+  }
+  // The IDLE lasted no time: it is stamped with the start of pick 2.
+  EXPECT_EQ(samples[4].header().stamp().sec(), samples[5].header().stamp().sec());
+  EXPECT_EQ(samples[4].header().stamp().nanosec(), samples[5].header().stamp().nanosec());
+  EXPECT_NE(log.find("faults 0, 0 commands dropped on a fault, 0 replaced while waiting"), std::string::npos) << log;
 }

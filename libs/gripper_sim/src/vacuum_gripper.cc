@@ -104,7 +104,6 @@ void VacuumGripper::step(double dt_s) {
   }
   time_s_ += dt_s;
   time_in_state_s_ += dt_s;
-  stepping_ = true;
   entered_in_this_step_ = false;
 
   switch (state_) {
@@ -153,7 +152,6 @@ void VacuumGripper::step(double dt_s) {
   const bool may_start = state_ == GripperState::kIdle ||
                          (state_ == GripperState::kFault && !entered_in_this_step_ &&
                           parameters_.on_fault == FaultPolicy::kNext);
-  stepping_ = false;
   if (may_start && waiting_) {
     const PickRequest next = std::move(*waiting_);
     waiting_.reset();
@@ -224,7 +222,7 @@ void VacuumGripper::enter(GripperState state) { enter(state, Transition{}); }
 void VacuumGripper::enter(GripperState state, Transition transition) {
   state_ = state;
   time_in_state_s_ = 0.0;
-  if (stepping_) entered_in_this_step_ = true;
+  entered_in_this_step_ = true;
   transition.time_s = time_s_;
   transition.status = status();
   if (transitions_.size() >= kMaxTransitions) {

@@ -226,8 +226,9 @@ class VacuumGripper {
   std::optional<PickRequest> waiting_;
   std::deque<Transition> transitions_;
   GripperCounters counters_;
-  bool entered_in_this_step_ = false;  // a step() is running and entered state_
-  bool stepping_ = false;
+  // state_ was entered after the start of the last step() (reset there): a
+  // FAULT entered by a step is left at a later one (on_fault kNext).
+  bool entered_in_this_step_ = false;
   double time_s_ = 0.0;
   double time_in_state_s_ = 0.0;
 };

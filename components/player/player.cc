@@ -16,6 +16,10 @@
 //   shutdown_when_done    stop the process when playback ends (default true)
 //   linger_s              after the last message, wait this long before stopping, so
 //                         downstream components and recorders get the last answers (default 0.5)
+//   publish_clock         before each message, publish its recorded log time as a vg::Clock
+//                         on clock_topic, so graphs under `clock: replay` follow the
+//                         recording's time (default false; `vacgrasp play --clock`)
+//   clock_topic           where (default /clock)
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
@@ -56,6 +60,9 @@ class Player : public vacgrasp::Component {
     wait_for_readers_s_ = p.get_double("wait_for_readers_s", 2, Bounds::non_negative());
     shutdown_when_done_ = p.get_bool("shutdown_when_done", true);
     linger_s_ = p.get_double("linger_s", 0.5, Bounds::non_negative());
+    publish_clock_ = p.get_bool("publish_clock", false);
+    clock_topic_ = p.get_string("clock_topic", "/clock");
+    if (clock_topic_.empty()) p.fail("clock_topic", "expected a topic name, got an empty string");
     if (o.files.empty()) p.fail("files", "give the recording to play (file: or files:)");
     try {
       core_ = std::make_unique<mcap::PlayerCore>(o);
@@ -78,6 +85,7 @@ class Player : public vacgrasp::Component {
       }
       outputs_[t.recorded_topic] = &ctx_.advertise_raw(t.topic, t.type_name);
     }
+    if (publish_clock_) clock_out_ = &ctx_.advertise_raw(clock_topic_, vacgrasp::MessageTraits<vg::Clock>::type_name());
     if (!reply_topic_.empty()) {
       if (reply_type_.empty()) reply_type_ = discover_type(reply_topic_);
       reply_type_ = scoped_type(reply_type_);
@@ -123,7 +131,10 @@ class Player : public vacgrasp::Component {
   void play() {
     // A reliable volatile topic gives nothing to a reader that matches later.
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_for_readers_s_);
-    for (const auto& [name, out] : outputs_) {
+    std::vector<vacgrasp::RawOutput*> waited;
+    for (const auto& [name, out] : outputs_) waited.push_back(out);
+    if (clock_out_ != nullptr) waited.push_back(clock_out_);
+    for (auto* out : waited) {
       while (out->matched_readers() == 0 && std::chrono::steady_clock::now() < until && !stop_requested_)
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
@@ -137,6 +148,9 @@ class Player : public vacgrasp::Component {
               std::lock_guard<std::mutex> lock(mutex_);
               awaited_ = replies_ + 1;
             }
+            // The clock first: a component that reads the message then reads
+            // the recording's time of that message, whatever the rate.
+            if (clock_out_ != nullptr) publish_clock(m.log_time_ns);
             it->second->write(m.data);
           },
           [this](double timeout_s) {
@@ -158,6 +172,13 @@ class Player : public vacgrasp::Component {
     if (shutdown_when_done_ && !stop_requested_) ctx_.request_shutdown("playback finished");
   }
 
+  void publish_clock(std::uint64_t log_time_ns) {
+    const auto ns = static_cast<std::int64_t>(log_time_ns);
+    clock_msg_.now(vacgrasp::Context::to_time(ns));
+    vacgrasp::serialize_message(clock_msg_, clock_cdr_);
+    clock_out_->write(clock_cdr_);
+  }
+
   vacgrasp::Context& ctx_;
   std::unique_ptr<mcap::PlayerCore> core_;
   std::map<std::string, vacgrasp::RawOutput*> outputs_;
@@ -165,6 +186,11 @@ class Player : public vacgrasp::Component {
   double wait_for_readers_s_ = 2;
   bool shutdown_when_done_ = true;
   double linger_s_ = 0.5;
+  bool publish_clock_ = false;
+  std::string clock_topic_;
+  vacgrasp::RawOutput* clock_out_ = nullptr;
+  vg::Clock clock_msg_;
+  std::vector<std::uint8_t> clock_cdr_;
   std::thread worker_;
   std::atomic<bool> stop_requested_{false};
   std::mutex mutex_;

@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -422,14 +423,26 @@ class CycloneWriter : public TransportWriter {
     dds_delete(topic_handle_.topic);
     release_();
   }
-  void write(const std::vector<std::uint8_t>& cdr) override {
+  void write(const std::vector<std::uint8_t>& cdr) override { write_serdata(cdr, std::nullopt); }
+  void write_at(const std::vector<std::uint8_t>& cdr, std::int64_t source_time_ns) override {
+    write_serdata(cdr, source_time_ns);
+  }
+  void write_serdata(const std::vector<std::uint8_t>& cdr, std::optional<std::int64_t> source_time_ns) {
     if (cdr.size() < 4) {
       throw std::runtime_error("DDS write on topic '" + topic_ + "': " + std::to_string(cdr.size()) +
                                " bytes is not a CDR sample (no encapsulation header)");
     }
     RawSerdata* d = new_serdata(topic_handle_.sertype, SDK_DATA, cdr.size());
     std::memcpy(d->bytes.data(), cdr.data(), cdr.size());
-    const dds_return_t rc = dds_writecdr(writer_, d);  // takes the reference
+    dds_return_t rc;
+    if (source_time_ns) {
+      // dds_forwardcdr keeps the serdata's timestamp (dds_writecdr overwrites it with now).
+      d->statusinfo = 0;
+      d->timestamp.v = *source_time_ns;
+      rc = dds_forwardcdr(writer_, d);  // takes the reference
+    } else {
+      rc = dds_writecdr(writer_, d);  // takes the reference
+    }
     if (rc < 0) {
       throw std::runtime_error("DDS write failed on topic '" + topic_ + "' (" + std::to_string(cdr.size()) +
                                " bytes): " + dds_strretcode(rc));

@@ -130,6 +130,15 @@ class FastDdsWriter : public TransportWriter, public dds::DataWriterListener {
                                " bytes)");
     }
   }
+  void write_at(const std::vector<std::uint8_t>& cdr, std::int64_t source_time_ns) override {
+    eprosima::fastrtps::Time_t stamp(static_cast<std::int32_t>(source_time_ns / 1000000000),
+                                     static_cast<std::uint32_t>(source_time_ns % 1000000000));
+    if (writer_->write_w_timestamp(const_cast<std::vector<std::uint8_t>*>(&cdr), dds::HANDLE_NIL, stamp) !=
+        ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("DDS write failed on topic '" + topic_ + "' (" + std::to_string(cdr.size()) +
+                               " bytes, source timestamp " + std::to_string(source_time_ns) + " ns)");
+    }
+  }
   const std::string& topic() const override { return topic_; }
   const std::string& type_name() const override { return type_name_; }
   int matched_readers() const override { return matched_.load(); }

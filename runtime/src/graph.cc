@@ -128,6 +128,36 @@ SecurityConfig parse_security(const Params& sec, const std::filesystem::path& ba
   return out;
 }
 
+// `clock: system | replay`, or the long form `clock: {source: replay, topic: /clock}`.
+ClockConfig parse_clock(const YAML::Node& node, const std::string& source, Problems& problems) {
+  ClockConfig out;
+  out.location = at(source, node);
+  auto source_from = [&](const YAML::Node& n) {
+    const std::string given = n.IsScalar() ? n.Scalar() : std::string();
+    if (auto s = parse_clock_source(given)) {
+      out.source = *s;
+    } else {
+      problems.add(n, "clock: expected system or replay, got '" + (n.IsScalar() ? given : std::string("a ") +
+                   (n.IsMap() ? "map" : n.IsSequence() ? "list" : "null")) + "'");
+    }
+  };
+  if (node.IsScalar()) {
+    source_from(node);
+  } else if (node.IsMap()) {
+    check_keys(node, {"source", "topic"}, "clock", problems);
+    if (node["source"].IsDefined()) source_from(node["source"]);
+    else problems.add(node, "clock: missing 'source' (system or replay)");
+    if (node["topic"].IsDefined()) {
+      const YAML::Node t = node["topic"];
+      if (!t.IsScalar() || t.Scalar().empty()) problems.add(t, "clock.topic: expected a topic name");
+      else out.topic = t.Scalar();
+    }
+  } else {
+    problems.add(node, "clock: expected system or replay (or {source: replay, topic: /clock})");
+  }
+  return out;
+}
+
 }  // namespace
 
 QosSpec parse_qos(const Params& q) {
@@ -182,7 +212,7 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
     problems.add(root, "a graph file is a map with 'components' (and optionally 'topics', 'dds', 'plugin_path')");
     problems.throw_if_any();
   }
-  check_keys(root, {"dds", "plugin_path", "topics", "components", "name", "description"}, "graph", problems);
+  check_keys(root, {"dds", "clock", "plugin_path", "topics", "components", "name", "description"}, "graph", problems);
   const std::filesystem::path base_dir = std::filesystem::absolute(source).parent_path();
 
   // dds
@@ -208,6 +238,8 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
       problems.add_text(e.what());
     }
   }
+
+  if (root["clock"].IsDefined()) g.clock = parse_clock(root["clock"], source, problems);
 
   // plugin_path (relative entries are relative to the graph file)
   if (root["plugin_path"].IsDefined()) {
@@ -299,6 +331,11 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
     cc.inputs = parse_ports(c["inputs"], source, "component '" + cc.id + "' inputs", problems);
     cc.outputs = parse_ports(c["outputs"], source, "component '" + cc.id + "' outputs", problems);
     g.components.push_back(std::move(cc));
+  }
+  if (const TopicConfig* t = g.find_topic(g.clock.topic);
+      t && !t->type_name.empty() && t->type_name != "vg::Clock" && g.clock.source == ClockSource::replay) {
+    problems.add_text(t->location + ": topic '" + t->name + "' is the graph's clock topic (clock: replay at " +
+                      g.clock.location + ") and must be of type Clock, got " + t->type_name);
   }
   problems.throw_if_any();
   return g;

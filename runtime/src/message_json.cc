@@ -145,6 +145,8 @@ json to_json(const vg::VacuumStatus& m, std::size_t) {
           {"fault_text", m.fault_text()}};
 }
 
+json to_json(const vg::Clock& m, std::size_t) { return {{"now", to_json(m.now())}}; }
+
 template <class T>
 json decode(const std::vector<std::uint8_t>& cdr, std::size_t max_elements) {
   T message;
@@ -157,6 +159,7 @@ json decode_any(const std::string& type_name, const std::vector<std::uint8_t>& c
   if (type_name == "vg::ObjectEstimate") return decode<vg::ObjectEstimate>(cdr, max_elements);
   if (type_name == "vg::GraspCommand") return decode<vg::GraspCommand>(cdr, max_elements);
   if (type_name == "vg::VacuumStatus") return decode<vg::VacuumStatus>(cdr, max_elements);
+  if (type_name == "vg::Clock") return decode<vg::Clock>(cdr, max_elements);
   throw std::invalid_argument("no decoder for type '" + type_name + "'");
 }
 

@@ -1,5 +1,7 @@
 #include <vacgrasp/runtime/runtime.hpp>
 
+#include <vacgrasp/messages.hpp>
+#include <vacgrasp/runtime/clock.hpp>
 #include <vacgrasp/runtime/plugin_loader.hpp>
 
 #include <algorithm>
@@ -9,6 +11,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -75,7 +78,30 @@ class Executor {
   };
 
   Executor(std::string who, Logger& log) : who_(std::move(who)), log_(log) {}
-  ~Executor() { stop(); }
+  ~Executor() {
+    if (replay_) replay_->unwatch(replay_watch_);
+    stop();
+  }
+
+  // Under `clock: replay`: timers follow `clock` instead of the steady clock
+  // (fire_due_replay_timer), and each callback runs at its own replay time
+  // (callback_time_ns). Call before start().
+  void use_replay_clock(ReplayClock& clock) {
+    replay_ = &clock;
+    replay_watch_ = clock.watch([this] {
+      { std::lock_guard<std::mutex> lock(mutex_); }  // no lost wake-up between the due check and the wait
+      cv_.notify_all();
+    });
+  }
+  // The replay time of the callback running now, when asked from this
+  // executor's thread inside a callback that has one; nullopt otherwise.
+  std::optional<std::int64_t> callback_time_ns() const {
+    if (std::this_thread::get_id() != thread_id_.load()) return std::nullopt;
+    return callback_time_ns_;
+  }
+  // From inside a callback: the replay time it runs at (an input's: the time
+  // its writer stamped the sample with).
+  void set_callback_time(std::int64_t time_ns) { callback_time_ns_ = time_ns; }
 
   // `max_pending` per lane: when a lane is full its oldest task is dropped.
   int add_lane(std::size_t max_pending) {
@@ -106,7 +132,13 @@ class Executor {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s));
-      timers_.push_back(Timer{period, started_ ? Clock::now() : Clock::now() + period, std::move(tick), std::move(what)});
+      timers_.push_back(Timer{period, started_ ? Clock::now() : Clock::now() + period, std::move(tick), std::move(what), {}});
+      if (replay_) {
+        auto& schedule = timers_.back().replay;
+        schedule.period_ns = std::max<std::int64_t>(1, std::chrono::duration_cast<std::chrono::nanoseconds>(period).count());
+        // Like the system clock: a timer added while running first fires one period from now.
+        if (started_ && replay_->is_set()) schedule.next_ns = replay_->now_ns() + schedule.period_ns;
+      }
     }
     cv_.notify_one();
   }
@@ -116,6 +148,7 @@ class Executor {
       std::lock_guard<std::mutex> lock(mutex_);
       const auto now = Clock::now();
       for (auto& t : timers_) t.next = now;  // first tick right away
+      for (auto& t : timers_) t.replay.next_ns.reset();  // replay: first tick at the first clock time
       started_ = true;
     }
     thread_ = std::thread([this] { loop(); });
@@ -143,9 +176,35 @@ class Executor {
     Clock::time_point next;
     std::function<void()> tick;
     std::string what;
+    ReplayTimerSchedule replay;  // used under clock: replay only
   };
 
+  // Fires the earliest due timer at the current replay time; false when none
+  // is due (the clock is unset, or stands before every deadline).
+  bool fire_due_replay_timer(std::unique_lock<std::mutex>& lock) {
+    if (!replay_->is_set()) return false;
+    const std::int64_t now_ns = replay_->now_ns();
+    auto earlier = [](const Timer& a, const Timer& b) {
+      return !a.replay.next_ns || (b.replay.next_ns && *a.replay.next_ns < *b.replay.next_ns);
+    };
+    Timer* due = nullptr;
+    for (auto& t : timers_) {
+      if (t.replay.due(now_ns) && (due == nullptr || earlier(t, *due))) due = &t;
+    }
+    if (due == nullptr) return false;
+    due->replay.fired_at(now_ns);
+    auto tick = due->tick;
+    auto what = due->what;
+    callback_time_ns_ = now_ns;
+    lock.unlock();
+    invoke(tick, what);
+    lock.lock();
+    callback_time_ns_.reset();
+    return true;
+  }
+
   void loop() {
+    thread_id_.store(std::this_thread::get_id());
     std::unique_lock<std::mutex> lock(mutex_);
     while (!stopping_) {
       auto next_timer = std::min_element(timers_.begin(), timers_.end(),
@@ -156,6 +215,11 @@ class Executor {
         lock.unlock();
         invoke(task.run, task.what);
         lock.lock();
+        callback_time_ns_.reset();
+        continue;
+      }
+      if (replay_) {  // timers follow the replay clock: woken by its advances
+        if (!fire_due_replay_timer(lock)) cv_.wait(lock);
         continue;
       }
       if (next_timer != timers_.end() && next_timer->next <= Clock::now()) {
@@ -203,6 +267,10 @@ class Executor {
   bool started_ = false;
   std::uint64_t dropped_ = 0;
   std::atomic<std::uint64_t> errors_{0};
+  ReplayClock* replay_ = nullptr;           // set under clock: replay
+  int replay_watch_ = -1;
+  std::atomic<std::thread::id> thread_id_{};  // the executor thread, once running
+  std::optional<std::int64_t> callback_time_ns_;  // executor thread only
 };
 
 // The component's output before wiring: the DDS writer is attached at start(),
@@ -217,7 +285,13 @@ class ProxyOutput : public RawOutput {
       throw std::logic_error("output '" + port_ + "' of component '" + component_ +
                              "' was written before start(): publish from start() or callbacks only");
     }
-    for (auto& w : writers_) w->write(cdr);
+    if (before_write) before_write(cdr);
+    if (source_time_ns) {
+      const std::int64_t t = source_time_ns();
+      for (auto& w : writers_) w->write_at(cdr, t);
+    } else {
+      for (auto& w : writers_) w->write(cdr);
+    }
   }
   const std::string& topic() const override { return topics_.empty() ? empty_ : topics_.front(); }
   const std::string& type_name() const override { return type_name_; }
@@ -235,6 +309,10 @@ class ProxyOutput : public RawOutput {
   bool raw_ = false;
   std::vector<std::unique_ptr<TransportWriter>> writers_;
   std::string empty_;
+  // Under clock: replay (ContextImpl::attach_clock): the source timestamp of
+  // each write, and for the clock topic, the process clock set from the sample.
+  std::function<std::int64_t()> source_time_ns;
+  std::function<void(const std::vector<std::uint8_t>&)> before_write;
 };
 
 struct InputDecl {
@@ -252,6 +330,9 @@ struct Runtime::Impl {
   std::unique_ptr<LogSink> sink;
   PluginCatalog catalog;
   std::unique_ptr<Transport> transport;  // declared before instances: destroyed after them
+  std::unique_ptr<ReplayClock> replay_clock;  // set under clock: replay; outlives the executors that watch it
+  std::unique_ptr<TransportReader> clock_reader;  // clock: replay: the clock topic
+  std::atomic<bool> warned_bad_clock{false};
   std::atomic<std::uint64_t> sink_samples{0};
   std::atomic<bool> shutdown_requested{false};
   std::mutex shutdown_mutex;
@@ -265,10 +346,23 @@ struct Runtime::Impl {
   explicit Impl(Graph g, RuntimeOptions o)
       : graph(std::move(g)), options(std::move(o)), catalog(graph.plugin_path) {}
 
-  // The graph's clock (see Context::now_ns).
-  std::int64_t now_ns() const {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-        .count();
+  // The graph's clock (see Context::now_ns), outside any callback.
+  std::int64_t now_ns() const { return replay_clock ? replay_clock->now_ns() : system_now_ns(); }
+
+  // Under clock: replay, a vg::Clock sample (from the clock topic, or written
+  // by a player of this process) moves the process clock.
+  void advance_clock_from(const std::vector<std::uint8_t>& cdr) {
+    vg::Clock sample;
+    try {
+      deserialize_message(cdr, sample);
+    } catch (const std::exception& e) {
+      if (!warned_bad_clock.exchange(true)) {
+        sink->line("WARN ", "runtime", "clock topic '" + graph.clock.topic + "': ignored a sample that is not a vg::Clock (" +
+                                           e.what() + "); further ones are ignored silently");
+      }
+      return;
+    }
+    replay_clock->advance_to(static_cast<std::int64_t>(sample.now().sec()) * 1000000000 + sample.now().nanosec());
   }
 
   QosSpec qos_for(const std::string& topic) const {
@@ -287,13 +381,23 @@ namespace {
 class ContextImpl : public Context {
  public:
   ContextImpl(Runtime::Impl& rt, const ComponentConfig& config, LogSink& sink)
-      : rt_(rt), config_(config), params_(config.params), logger_(sink, config.id), executor_(config.id, logger_) {}
+      : rt_(rt), config_(config), params_(config.params), logger_(sink, config.id), executor_(config.id, logger_) {
+    if (rt_.replay_clock) executor_.use_replay_clock(*rt_.replay_clock);
+  }
 
   const std::string& name() const override { return config_.id; }
   const std::string& graph_yaml() const override { return rt_.graph.yaml_text; }
   Params& params() override { return params_; }
   Logger& log() override { return logger_; }
-  std::int64_t now_ns() const override { return rt_.now_ns(); }
+  // Under clock: replay, a callback sees its own time (an input's: the replay
+  // time its writer stamped the sample with; a timer's: the replay time it
+  // fired at), so a slow component stamps what it read, not what came since.
+  std::int64_t now_ns() const override {
+    if (rt_.replay_clock) {
+      if (auto t = executor_.callback_time_ns()) return *t;
+    }
+    return rt_.now_ns();
+  }
 
   RawOutput& raw_output(const std::string& port) override {
     auto& out = add_output(port, "");
@@ -340,6 +444,7 @@ class ContextImpl : public Context {
     out->bound_ = true;
     out->topics_.push_back(topic);
     out->writers_.push_back(rt_.transport->create_writer(topic, type_name, rt_.qos_for(topic)));
+    attach_clock(*out);
     dynamic_outputs_.push_back(std::move(out));
     return *dynamic_outputs_.back();
   }
@@ -350,6 +455,17 @@ class ContextImpl : public Context {
   void request_shutdown(const std::string& why) override { rt_.request_shutdown(config_.id, why); }
 
   // --- runtime side ---
+  // Under clock: replay: every write carries this component's time as its
+  // source timestamp, and a write on the clock topic moves the process clock
+  // first (a player in this process drives it directly, in order).
+  void attach_clock(ProxyOutput& out) {
+    if (!rt_.replay_clock) return;
+    out.source_time_ns = [this] { return now_ns(); };
+    if (std::find(out.topics_.begin(), out.topics_.end(), rt_.graph.clock.topic) != out.topics_.end()) {
+      out.before_write = [this](const std::vector<std::uint8_t>& cdr) { rt_.advance_clock_from(cdr); };
+    }
+  }
+
   ProxyOutput& add_output(const std::string& port, const std::string& type_name) {
     for (auto& o : outputs_) {
       if (o->port_ == port) throw ConfigError("component '" + config_.id + "': output '" + port + "' declared twice");
@@ -374,6 +490,7 @@ class ContextImpl : public Context {
           auto s = std::make_shared<RawSample>(std::move(sample));
           executor_.post(Executor::Task{lane,
                                         [this, shared_handler, s, is_sink] {
+                                          if (rt_.replay_clock) executor_.set_callback_time(s->source_time_ns);
                                           delivered_++;
                                           (*shared_handler)(*s);
                                           if (is_sink) rt_.sink_samples++;
@@ -427,6 +544,8 @@ Runtime::Runtime(Graph graph, RuntimeOptions options)
   Impl& rt = *impl_;
   rt.sink = std::make_unique<LogSink>(rt.options.log ? *rt.options.log : std::cerr);
   if (rt.options.domain_id) rt.graph.transport.domain_id = *rt.options.domain_id;
+  if (rt.options.clock) rt.graph.clock.source = *rt.options.clock;
+  if (rt.graph.clock.source == ClockSource::replay) rt.replay_clock = std::make_unique<ReplayClock>();
   std::vector<std::string> problems;
 
   // Which components run here.
@@ -613,7 +732,13 @@ void Runtime::start() {
         const std::string type = o->raw_ ? ctx.topic_types_[topic] : o->type_name_;
         o->writers_.push_back(rt.transport->create_writer(topic, type, rt.qos_for(topic)));
       }
+      ctx.attach_clock(*o);
     }
+  }
+  if (rt.replay_clock) {
+    rt.clock_reader = rt.transport->create_reader(rt.graph.clock.topic, MessageTraits<vg::Clock>::type_name(),
+                                                  rt.qos_for(rt.graph.clock.topic),
+                                                  [&rt](RawSample&& s) { rt.advance_clock_from(s.cdr); });
   }
   for (auto& inst : rt.instances) {
     auto& ctx = *inst->context;
@@ -642,6 +767,7 @@ void Runtime::stop() {
   Impl& rt = *impl_;
   if (!rt.started || rt.stopped) return;
   rt.stopped = true;
+  rt.clock_reader.reset();
   for (auto& inst : rt.instances) {
     inst->context->readers_.clear();
     inst->context->dynamic_readers_.clear();

@@ -130,7 +130,15 @@ int run_component_verb(const std::vector<std::string>& args, std::ostream& out, 
     err << "vacgrasp " << verb << ": " << e.what() << "\n" << usage << kCommonUsage;
     return 2;
   }
-  const std::string yaml = dds_yaml(c) + "components:\n  - id: " + verb + "\n    plugin: " + plugin +
+  // `play --clock`: the player's process runs on the recording's time too, so
+  // its samples carry it as their source timestamp (docs/recording.md).
+  std::string clock;
+  for (std::size_t i = 0; verb == "play" && i < rest.size(); ++i) {
+    if (rest[i] == "--clock") clock = clock.empty() ? "/clock" : clock;
+    if (rest[i] == "--clock-topic" && i + 1 < rest.size()) clock = rest[i + 1];
+  }
+  if (!clock.empty()) clock = "clock: {source: replay, topic: " + quoted(clock) + "}\n";
+  const std::string yaml = dds_yaml(c) + clock + "components:\n  - id: " + verb + "\n    plugin: " + plugin +
                            "\n    params: " + params + "\n";
   return run_one_node(yaml, c, verb, err);
 }

@@ -26,12 +26,14 @@ std::vector<std::string> split(const std::string& s, char sep) {
 
 const char* kRunUsage =
     "usage: vacgrasp run GRAPH.yaml [--only ID[,ID...]] [--duration S] [--max-samples N]\n"
-    "                    [--domain D] [--middleware fastdds|cyclonedds] [--set ID.PARAM=VALUE]...\n"
+    "                    [--domain D] [--middleware fastdds|cyclonedds] [--clock system|replay]\n"
+    "                    [--set ID.PARAM=VALUE]...\n"
     "  --only         run only these components (the rest of the graph runs elsewhere)\n"
     "  --duration     stop after S seconds\n"
     "  --max-samples  stop after N samples reached the sink components (those with no outputs)\n"
     "  --domain       DDS domain id (overrides dds.domain_id)\n"
     "  --middleware   DDS implementation (overrides dds.middleware)\n"
+    "  --clock        the graph's clock (overrides clock:): replay follows the recording's time on the clock topic\n"
     "  --set          override a component parameter, e.g. --set camera.rate_hz=5\n";
 
 }  // namespace
@@ -60,6 +62,10 @@ int run_command(const std::vector<std::string>& args, std::ostream& out, std::os
       options.domain_id = std::stoi(value("--domain"));
     } else if (a == "--middleware") {
       middleware = value("--middleware");
+    } else if (a == "--clock") {
+      const std::string given = value("--clock");
+      options.clock = parse_clock_source(given);
+      if (!options.clock) throw std::invalid_argument("--clock: expected system or replay, got '" + given + "'");
     } else if (a == "--set") {
       const std::string kv = value("--set");
       const auto eq = kv.find('=');

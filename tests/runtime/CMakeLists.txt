@@ -28,6 +28,8 @@ vacgrasp_runtime_test(cyclonedds_multiprocess_test)
 vacgrasp_runtime_test(fastdds_discovery_test)
 vacgrasp_runtime_test(fastdds_security_test)
 add_dependencies(record_play_cli_test vacgrasp_plugin_recorder vacgrasp_plugin_player)
+vacgrasp_runtime_test(clock_test)
+add_dependencies(clock_test vacgrasp_plugin_test_ticker)
 
 # The IDL must stay compilable by Cyclone's idlc unchanged (a later backend
 # generates its C types from the same files).

@@ -93,7 +93,8 @@ std::string record_usage() {
 std::string play_usage() {
   return "usage: vacgrasp play FILE [FILE...] [--rate R] [--loop] [--topics T1,T2] [--start-offset S]\n"
          "         [--remap FROM:=TO]... [--as-fast-as-possible] [--lockstep REPLY_TOPIC] [--lockstep-type TYPE]\n"
-         "         [--lockstep-topics T1,T2] [--lockstep-timeout S] [--wait-for-readers S]\n";
+         "         [--lockstep-topics T1,T2] [--lockstep-timeout S] [--wait-for-readers S]\n"
+         "         [--clock [--clock-topic T]]  (publish the recording's time on /clock before each message)\n";
 }
 
 std::string record_params_from_args(const std::vector<std::string>& args) {
@@ -136,9 +137,10 @@ std::string record_params_from_args(const std::vector<std::string>& args) {
 }
 
 std::string play_params_from_args(const std::vector<std::string>& args) {
-  const Args a = parse(args, {"--loop", "--as-fast-as-possible"},
+  const Args a = parse(args, {"--loop", "--as-fast-as-possible", "--clock"},
                        {"--rate", "--topics", "--start-offset", "--remap", "--lockstep", "--lockstep-type",
-                        "--lockstep-topics", "--lockstep-timeout", "--wait-for-readers", "--max-loops"});
+                        "--lockstep-topics", "--lockstep-timeout", "--wait-for-readers", "--max-loops",
+                        "--clock-topic"});
   if (a.positional.empty()) throw McapError("play: give the recording FILE to play");
   std::ostringstream p;
   p << "{files: " << list(a.positional);
@@ -165,6 +167,11 @@ std::string play_params_from_args(const std::vector<std::string>& args) {
     p << ", lockstep_timeout_s: " << number("--lockstep-timeout", last(a, "--lockstep-timeout"), 0, true);
   if (!last(a, "--wait-for-readers").empty())
     p << ", wait_for_readers_s: " << number("--wait-for-readers", last(a, "--wait-for-readers"), 0, false);
+  if (a.flags.count("--clock")) p << ", publish_clock: true";
+  if (!last(a, "--clock-topic").empty()) {
+    if (!a.flags.count("--clock")) throw McapError("play: --clock-topic needs --clock");
+    p << ", clock_topic: " << quote(last(a, "--clock-topic"));
+  }
   p << "}";
   return p.str();
 }

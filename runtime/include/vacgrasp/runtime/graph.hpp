@@ -1,6 +1,7 @@
 // The graph file: the whole deployment as data (dora-rs style).
 //
 //   dds: {domain_id: 0, interfaces: [127.0.0.1], initial_peers: [127.0.0.1], shared_memory: true}
+//   clock: system                          # or replay (the recording's time, from /clock), or {source: replay, topic: /t}
 //   plugin_path: [./my_plugins]            # searched before VACGRASP_PLUGIN_PATH and the defaults
 //   topics:
 //     - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, durability: volatile, history: keep_last, depth: 2}}
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include <vacgrasp/params.hpp>
+#include <vacgrasp/runtime/clock.hpp>
 #include <vacgrasp/runtime/transport.hpp>
 
 namespace vacgrasp {
@@ -47,6 +49,7 @@ struct Graph {
   std::string source;       // file path
   std::string yaml_text;    // the file as read, for recordings
   TransportConfig transport;
+  ClockConfig clock;        // `clock: system | replay` (default system)
   std::vector<std::string> plugin_path;   // absolute
   std::vector<TopicConfig> topics;
   std::vector<ComponentConfig> components;

@@ -18,6 +18,7 @@ namespace vacgrasp {
 struct RuntimeOptions {
   std::vector<std::string> only;                      // component ids to run here; empty = all
   std::optional<int> domain_id;                        // overrides dds.domain_id
+  std::optional<ClockSource> clock;                    // overrides the graph's `clock:` (vacgrasp run --clock)
   std::vector<std::pair<std::string, std::string>> param_overrides;  // {"seg.leaf_size_m", "0.01"}
   std::ostream* log = nullptr;                         // default std::cerr
 };

@@ -53,7 +53,18 @@ struct DiscoveredTopic {
   int readers = 0;
 };
 
-class TransportWriter : public RawOutput {};
+class TransportWriter : public RawOutput {
+ public:
+  // write() with the DDS source timestamp set to `source_time_ns` (ns since
+  // the Unix epoch) instead of the system clock. Under `clock: replay` every
+  // write of a process carries the graph's time this way, so a sample brings
+  // its replay time to the component that reads it (docs/graph.md "Clock").
+  // A transport without source timestamps falls back to write().
+  virtual void write_at(const std::vector<std::uint8_t>& cdr, std::int64_t source_time_ns) {
+    (void)source_time_ns;
+    write(cdr);
+  }
+};
 
 class TransportReader {
  public:

@@ -53,7 +53,7 @@ set_tests_properties(McapFilesReadByReferenceTypeScriptReader PROPERTIES TIMEOUT
 # Component-wise golden tests: synthetic camera -> recording -> player -> perception or grasp solver -> recorder -> bag diff.
 if(TARGET vacgrasp_runtime AND TARGET vacgrasp_plugin_grasp_solver_lp AND TARGET vacgrasp_plugin_synthetic_sensor
    AND TARGET vacgrasp_plugin_perception)
-  add_executable(vacgrasp_mcap_component_tests component_golden_test.cc)
+  add_executable(vacgrasp_mcap_component_tests component_golden_test.cc replay_clock_test.cc)
   target_link_libraries(vacgrasp_mcap_component_tests PRIVATE vacgrasp_mcap vacgrasp_runtime GTest::gtest_main)
   target_compile_definitions(vacgrasp_mcap_component_tests PRIVATE
     VACGRASP_IDL_DIR="${CMAKE_SOURCE_DIR}/idl" VACGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -163,4 +163,16 @@ TEST(RecordPlayCli, ArgumentsBecomeComponentParameters) {
   EXPECT_EQ(error([] { play_params_from_args({"--bogus"}); }), "unknown option '--bogus'");
 }
 
+TEST(RecordPlayCli, PlayClockPublishesTheRecordingsTime) {
+  EXPECT_EQ(play_params_from_args({"a.mcap", "--clock"}), "{files: [\"a.mcap\"], publish_clock: true}");
+  EXPECT_EQ(play_params_from_args({"a.mcap", "--clock", "--clock-topic", "/sim/clock"}),
+            "{files: [\"a.mcap\"], publish_clock: true, clock_topic: \"/sim/clock\"}");
+  try {
+    play_params_from_args({"a.mcap", "--clock-topic", "/sim/clock"});
+    ADD_FAILURE() << "--clock-topic without --clock was accepted";
+  } catch (const McapError& e) {
+    EXPECT_STREQ(e.what(), "play: --clock-topic needs --clock");
+  }
+}
+
 }  // namespace

@@ -56,9 +56,10 @@ if(TARGET vacgrasp_runtime AND TARGET vacgrasp_plugin_grasp_solver_lp AND TARGET
   add_executable(vacgrasp_mcap_component_tests component_golden_test.cc replay_clock_test.cc)
   target_link_libraries(vacgrasp_mcap_component_tests PRIVATE vacgrasp_mcap vacgrasp_runtime GTest::gtest_main)
   target_compile_definitions(vacgrasp_mcap_component_tests PRIVATE
-    VACGRASP_IDL_DIR="${CMAKE_SOURCE_DIR}/idl" VACGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    VACGRASP_IDL_DIR="${CMAKE_SOURCE_DIR}/idl" VACGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    VACGRASP_EXE="$<TARGET_FILE:vacgrasp>")
   target_compile_options(vacgrasp_mcap_component_tests PRIVATE ${VACGRASP_WARNINGS})
   add_dependencies(vacgrasp_mcap_component_tests vacgrasp_plugin_recorder vacgrasp_plugin_player
-    vacgrasp_plugin_grasp_solver_lp vacgrasp_plugin_synthetic_sensor vacgrasp_plugin_perception)
+    vacgrasp_plugin_grasp_solver_lp vacgrasp_plugin_synthetic_sensor vacgrasp_plugin_perception vacgrasp)
   gtest_discover_tests(vacgrasp_mcap_component_tests PROPERTIES TIMEOUT 180 DISCOVERY_TIMEOUT 30)
 endif()

@@ -3,7 +3,7 @@
 // perception -> grasp_solver_lp under `clock: replay` at rate 1, at rate 2 and
 // in lockstep. Every replayed stamp is the recording's time of the cloud it
 // derives from, so the three replays stamp identically. Real Fast DDS,
-// loopback, domains 44-47.
+// loopback, domains 44-49.
 //
 // Why not "equal to the original run's ObjectEstimate stamps": the original
 // perception stamped its answer with the system time after computing it
@@ -13,7 +13,12 @@
 // follows (docs/recording.md "Replaying with the recording's time").
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <fstream>
 
 #include <vacgrasp/mcap/reader.hpp>
 #include <vacgrasp/messages.hpp>
@@ -96,11 +101,10 @@ std::string replay_graph(int domain, const std::string& in, const std::string& o
          " inputs: {topics: [/perception/objects, /grasp/command]}}\n";
 }
 
-TEST(ReplayClock, ReplayedStampsAreTheRecordingsTimeOfTheirCloudAtAnyRateAndInLockstep) {
-  vgtest::TempDir dir;
-  // 1. The original run, on the system clock, recorded whole.
-  const std::string original = dir.file("original.mcap");
-  run_graph(dds_header(44) + "topics:\n" + topic("/camera/cloud", "PointCloud") +
+// The original run, on the system clock, recorded whole (cloud, estimates,
+// commands) into `original`.
+void record_original_run(int domain, const std::string& original) {
+  run_graph(dds_header(domain) + "topics:\n" + topic("/camera/cloud", "PointCloud") +
                 topic("/perception/objects", "ObjectEstimate") + topic("/grasp/command", "GraspCommand") +
                 "components:\n"
                 "  - {id: cam, plugin: synthetic_sensor, params: {scene_file: " VACGRASP_SOURCE_DIR
@@ -109,20 +113,30 @@ TEST(ReplayClock, ReplayedStampsAreTheRecordingsTimeOfTheirCloudAtAnyRateAndInLo
                 "  - {id: rec, plugin: recorder, params: {output: " + original + ", stats_period_s: 0},"
                 " inputs: {topics: [/camera/cloud, /perception/objects, /grasp/command]}}\n",
             3 * kFrames);
-  std::vector<std::int64_t> cloud_log_time, cloud_stamp;
-  {
-    Reader reader(original);
-    ReadOptions only;
-    only.topics = {"/camera/cloud"};
-    auto it = reader.messages(only);
-    Message m;
-    while (it.next(m)) {
-      vg::PointCloud c;
-      vacgrasp::deserialize_message(m.data, c);
-      cloud_log_time.push_back(static_cast<std::int64_t>(m.log_time_ns));
-      cloud_stamp.push_back(ns(c.header().stamp()));
-    }
+}
+
+// The recorded time (log time) and header stamp of each cloud.
+void read_clouds(const std::string& original, std::vector<std::int64_t>& log_time, std::vector<std::int64_t>& stamp) {
+  Reader reader(original);
+  ReadOptions only;
+  only.topics = {"/camera/cloud"};
+  auto it = reader.messages(only);
+  Message m;
+  while (it.next(m)) {
+    vg::PointCloud c;
+    vacgrasp::deserialize_message(m.data, c);
+    log_time.push_back(static_cast<std::int64_t>(m.log_time_ns));
+    stamp.push_back(ns(c.header().stamp()));
   }
+}
+
+TEST(ReplayedGraph, ReplayedStampsAreTheRecordingsTimeOfTheirCloudAtAnyRateAndInLockstep) {
+  vgtest::TempDir dir;
+  // 1. The original run, on the system clock, recorded whole.
+  const std::string original = dir.file("original.mcap");
+  record_original_run(44, original);
+  std::vector<std::int64_t> cloud_log_time, cloud_stamp;
+  read_clouds(original, cloud_log_time, cloud_stamp);
   ASSERT_EQ(cloud_log_time.size(), static_cast<std::size_t>(kFrames));
   const Stamps orig = read_stamps(original);
   ASSERT_EQ(orig.objects.size(), static_cast<std::size_t>(kFrames));
@@ -165,6 +179,58 @@ TEST(ReplayClock, ReplayedStampsAreTheRecordingsTimeOfTheirCloudAtAnyRateAndInLo
   // recorded time is not guaranteed (log time is the recorder's receive time),
   // but it is never before the cloud's own stamp.
   for (int i = 0; i < kFrames; ++i) EXPECT_GE(orig.objects[i], cloud_stamp[i]) << "original estimate " << i;
+}
+
+// The same across processes: `vacgrasp play --clock --rate 2` in one process,
+// perception -> solver -> recorder under clock: replay in this one. The
+// samples cross the process boundary with their source timestamps (and /clock
+// with them), and the stamps are still the recording's time of each cloud.
+TEST(ReplayedGraph, PlayClockInAnotherProcessGivesTheSameStamps) {
+  vgtest::TempDir dir;
+  const std::string original = dir.file("original.mcap");
+  record_original_run(48, original);
+  std::vector<std::int64_t> cloud_log_time, cloud_stamp;
+  read_clouds(original, cloud_log_time, cloud_stamp);
+  ASSERT_EQ(cloud_log_time.size(), static_cast<std::size_t>(kFrames));
+
+  const std::string out = dir.file("replay.mcap"), graph = dir.file("replay.yaml");
+  // The played topic volatile: the player's writer takes its QoS from this graph (--graph).
+  std::ofstream(graph) << dds_header(49) + "clock: replay\n" + "topics:\n" +
+                              "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n" +
+                              topic("/perception/objects", "ObjectEstimate") + topic("/grasp/command", "GraspCommand") +
+                              "components:\n" + kPipeline +
+                              "  - {id: rec, plugin: recorder, params: {output: " + out + ", stats_period_s: 0},"
+                              " inputs: {topics: [/perception/objects, /grasp/command]}}\n";
+  vacgrasp::Runtime rt(vacgrasp::load_graph_file(graph), vacgrasp::RuntimeOptions{});
+  rt.start();
+  const std::string log = dir.file("play.log");
+  const pid_t player = fork();
+  ASSERT_GE(player, 0);
+  if (player == 0) {
+    const std::string cmd = std::string("exec ") + VACGRASP_EXE + " play " + original +
+                            " --topics /camera/cloud --rate 2 --clock --wait-for-readers 20 --loopback --graph " + graph + " > " +
+                            log + " 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::atomic<bool> interrupted{false};
+  vacgrasp::RunLimits limits;
+  limits.duration_s = 120;
+  limits.max_samples = 2 * kFrames;
+  rt.run(limits, interrupted);
+  rt.stop();
+  int status = 0;
+  waitpid(player, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << vgtest::read_text(log);
+
+  const Stamps r = read_stamps(out);
+  ASSERT_EQ(r.objects.size(), static_cast<std::size_t>(kFrames)) << vgtest::read_text(log);
+  ASSERT_EQ(r.grasps.size(), static_cast<std::size_t>(kFrames));
+  for (int i = 0; i < kFrames; ++i) {
+    EXPECT_EQ(r.objects[i], cloud_log_time[i]) << "estimate " << i;
+    EXPECT_EQ(r.grasps[i], cloud_log_time[i]) << "command " << i;
+    EXPECT_EQ(r.objects_source[i], cloud_stamp[i]) << "estimate " << i;
+  }
 }
 
 }  // namespace

@@ -32,6 +32,8 @@ vacgrasp_runtime_test(harness_test vacgrasp_testing vacgrasp_mcap)
 add_dependencies(record_play_cli_test vacgrasp_plugin_recorder vacgrasp_plugin_player)
 add_dependencies(inproc_transport_test vacgrasp_plugin_recorder vacgrasp_plugin_player)
 add_dependencies(harness_test vacgrasp_plugin_recorder vacgrasp_plugin_player vacgrasp_plugin_console_printer)
+vacgrasp_runtime_test(clock_test)
+add_dependencies(clock_test vacgrasp_plugin_test_ticker)
 
 # The IDL must stay compilable by Cyclone's idlc unchanged (a later backend
 # generates its C types from the same files).

@@ -113,8 +113,10 @@ class InprocWriter : public TransportWriter {
     bus_.erase_if_unused(topic_);
   }
 
-  void write(const std::vector<std::uint8_t>& cdr) override {
-    const std::int64_t source_time_ns = system_now_ns();
+  void write(const std::vector<std::uint8_t>& cdr) override { write_at(cdr, system_now_ns()); }
+
+  // The sample keeps the given source time (the replay clock's, under `clock: replay`).
+  void write_at(const std::vector<std::uint8_t>& cdr, std::int64_t source_time_ns) override {
     std::vector<std::shared_ptr<ReaderState>> targets;
     {
       // History and the reader snapshot change together, so a reader created

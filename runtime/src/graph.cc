@@ -19,22 +19,33 @@ std::string at(const std::string& source, const YAML::Node& n) {
   return source + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
 
-// Collects located messages, so one run reports every mistake of a file.
+// Collects located errors, so one run reports every mistake of a file.
 class Problems {
  public:
   explicit Problems(std::string source) : source_(std::move(source)) {}
-  void add(const YAML::Node& where, const std::string& message) { lines_.push_back(at(source_, where) + ": " + message); }
-  void add_text(const std::string& located_message) { lines_.push_back(located_message); }
+  // `message` is the text after the location; `key` the field it is about, when one is.
+  void add(const YAML::Node& where, const std::string& message, const std::string& key = "") {
+    const std::string location = at(source_, where);
+    errors_.emplace_back(location, key, message, location + ": " + message);
+  }
+  // "LOCATION: KEY: MESSAGE".
+  void add_at(const std::string& location, const std::string& key, const std::string& message) {
+    errors_.push_back(ConfigError::located(location, "", key, message));
+  }
+  void add_error(const ConfigError& e) { errors_.push_back(e); }
+  // One problem is thrown as it is (its location and key intact); several as
+  // one error whose text lists them all, one a line.
   void throw_if_any() const {
-    if (lines_.empty()) return;
+    if (errors_.empty()) return;
+    if (errors_.size() == 1) throw errors_.front();
     std::string all;
-    for (const auto& l : lines_) all += (all.empty() ? "" : "\n") + l;
+    for (const auto& e : errors_) all += (all.empty() ? "" : "\n") + std::string(e.what());
     throw ConfigError(all);
   }
 
  private:
   std::string source_;
-  std::vector<std::string> lines_;
+  std::vector<ConfigError> errors_;
 };
 
 // The scalar text at `key`, or "" when absent (a missing key of a const node
@@ -52,7 +63,7 @@ void check_keys(const YAML::Node& map, const std::set<std::string>& allowed, con
     if (!allowed.count(key)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      problems.add(kv.first, what + ": unknown field '" + key + "' (known: " + list + ")");
+      problems.add(kv.first, what + ": unknown field '" + key + "' (known: " + list + ")", key);
     }
   }
 }
@@ -101,29 +112,29 @@ SecurityConfig parse_security(const Params& sec, const std::filesystem::path& ba
   for (const auto& [key, target] : files) {
     const std::string name = std::string("dds.security.") + key;
     if (!sec.has(key)) {
-      problems.add_text(sec.location() + ": " + name + ": missing (a file path; dds.security needs " + known + ")");
+      problems.add_at(sec.location(), name, "missing (a file path; dds.security needs " + known + ")");
       continue;
     }
     try {
       const std::filesystem::path given(sec.get_string(key, ""));
       if (given.empty()) {
-        problems.add_text(sec.location(key) + ": " + name + ": expected a file path, got an empty string");
+        problems.add_at(sec.location(key), name, "expected a file path, got an empty string");
         continue;
       }
       const std::string path = (given.is_absolute() ? given : base_dir / given).lexically_normal().string();
       std::error_code ec;
       if (!std::filesystem::is_regular_file(path, ec)) {
-        problems.add_text(sec.location(key) + ": " + name + ": file not found: " + path);
+        problems.add_at(sec.location(key), name, "file not found: " + path);
         continue;
       }
       *target = path;
     } catch (const ConfigError& e) {
-      problems.add_text(e.what());
+      problems.add_error(e);
     }
   }
   for (const auto& k : sec.unread_keys()) {
     const std::string leaf = k.substr(k.rfind('.') + 1);
-    problems.add_text(sec.location(leaf) + ": dds." + k + ": unknown field (known: " + known + ")");
+    problems.add_at(sec.location(leaf), "dds." + k, "unknown field (known: " + known + ")");
   }
   return out;
 }
@@ -160,7 +171,7 @@ const ComponentConfig* Graph::find_component(const std::string& id) const {
 
 Graph load_graph_file(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open graph file");
+  if (!in) throw ConfigError::located(path, "", "", "cannot open graph file");
   std::stringstream text;
   text << in.rdbuf();
   return load_graph_text(text.str(), path);
@@ -174,8 +185,8 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                      ": invalid YAML: " + e.msg);
+    throw ConfigError::located(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1),
+                               "", "", "invalid YAML: " + e.msg);
   }
   Problems problems(source);
   if (!root.IsMap()) {
@@ -197,15 +208,17 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
       g.transport.shared_memory = p.get_bool("shared_memory", true);
       if (p.has("security")) g.transport.security = parse_security(p.child("security"), base_dir, problems);
       if (g.transport.security && g.transport.middleware != "fastdds") {
-        problems.add_text(p.location("security") + ": dds.security is implemented for middleware fastdds only (middleware: " +
-                          g.transport.middleware + ")");
+        const std::string message = "is implemented for middleware fastdds only (middleware: " +
+                                    g.transport.middleware + ")";
+        problems.add_error(ConfigError(p.location("security"), "dds.security", message,
+                                       p.location("security") + ": dds.security " + message));
       }
       for (const auto& k : p.unread_keys()) {
         if (k.rfind("security.", 0) == 0) continue;  // reported by parse_security
         p.fail(k, "unknown field (known: middleware, domain_id, interfaces, initial_peers, shared_memory, security)");
       }
     } catch (const ConfigError& e) {
-      problems.add_text(e.what());
+      problems.add_error(e);
     }
   }
 
@@ -242,7 +255,7 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
       }
       tc.name = t["name"].Scalar();
       if (!topic_names.insert(tc.name).second) {
-        problems.add(t["name"], "topic '" + tc.name + "' is declared twice");
+        problems.add(t["name"], "topic '" + tc.name + "' is declared twice", "name");
       }
       if (t["type"].IsDefined()) {
         const std::string given = t["type"].Scalar();
@@ -250,14 +263,14 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
         if (tc.type_name.empty() && given != "any") {
           std::string list;
           for (const auto& k : known_message_types()) list += (list.empty() ? "" : ", ") + k;
-          problems.add(t["type"], "topic '" + tc.name + "': unknown type '" + given + "' (known: " + list + ")");
+          problems.add(t["type"], "topic '" + tc.name + "': unknown type '" + given + "' (known: " + list + ")", "type");
         }
       }
       if (t["qos"].IsDefined()) {
         try {
           tc.qos = parse_qos(make_params_from_node(t["qos"], source, "topic '" + tc.name + "' qos"));
         } catch (const ConfigError& e) {
-          problems.add_text(e.what());
+          problems.add_error(e);
         }
       }
       g.topics.push_back(std::move(tc));
@@ -285,7 +298,7 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
       continue;
     }
     cc.id = c["id"].Scalar();
-    if (!ids.insert(cc.id).second) problems.add(c["id"], "duplicate component id '" + cc.id + "'");
+    if (!ids.insert(cc.id).second) problems.add(c["id"], "duplicate component id '" + cc.id + "'", "id");
     if (scalar_at(c, "plugin").empty()) {
       problems.add(c, "component '" + cc.id + "': missing 'plugin' (the component library to load)");
       continue;
@@ -294,7 +307,7 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
     try {
       cc.params = make_params_from_node(c["params"], source, "component '" + cc.id + "'");
     } catch (const ConfigError& e) {
-      problems.add_text(e.what());
+      problems.add_error(e);
     }
     cc.inputs = parse_ports(c["inputs"], source, "component '" + cc.id + "' inputs", problems);
     cc.outputs = parse_ports(c["outputs"], source, "component '" + cc.id + "' outputs", problems);

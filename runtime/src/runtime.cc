@@ -344,15 +344,21 @@ class ContextImpl : public Context {
     return *dynamic_outputs_.back();
   }
   void every(double period_s, std::function<void()> tick) override {
-    if (!(period_s > 0)) throw ConfigError("component '" + config_.id + "': every(): period must be > 0");
+    if (!(period_s > 0)) throw error("", "every(): period must be > 0");
     executor_.every(period_s, std::move(tick), "timer");
   }
   void request_shutdown(const std::string& why) override { rt_.request_shutdown(config_.id, why); }
 
   // --- runtime side ---
+  // A mistake of the component's code or configuration, located at its graph entry.
+  ConfigError error(const std::string& key, const std::string& message) const {
+    return ConfigError(config_.location, key, message,
+                       config_.location + ": component '" + config_.id + "': " + message);
+  }
+
   ProxyOutput& add_output(const std::string& port, const std::string& type_name) {
     for (auto& o : outputs_) {
-      if (o->port_ == port) throw ConfigError("component '" + config_.id + "': output '" + port + "' declared twice");
+      if (o->port_ == port) throw error(port, "output '" + port + "' declared twice");
     }
     outputs_.push_back(std::make_unique<ProxyOutput>(config_.id, port, type_name));
     return *outputs_.back();
@@ -403,7 +409,7 @@ class ContextImpl : public Context {
   void declare_input(const std::string& port, const std::string& type_name,
                      std::function<void(const RawSample&)> on_sample) override {
     for (const auto& i : inputs_) {
-      if (i.port == port) throw ConfigError("component '" + config_.id + "': input '" + port + "' declared twice");
+      if (i.port == port) throw error(port, "input '" + port + "' declared twice");
     }
     inputs_.push_back(InputDecl{port, type_name, false, std::move(on_sample)});
   }
@@ -476,11 +482,10 @@ Runtime::Runtime(Graph graph, RuntimeOptions options)
       inst->component = inst->library->info().create(*inst->context);
       if (inst->component == nullptr) throw ConfigError("the plugin returned no component");
     } catch (const ConfigError& e) {
-      const std::string text = e.what();
-      // Params errors are already located; others get the component's location.
-      problems.push_back(text.find(c.id) != std::string::npos && text.find(':') != std::string::npos
-                             ? text
-                             : c.location + ": component '" + c.id + "': " + text);
+      // Located errors (Params, the context, the component's own files) read
+      // as they are; the others get the component's location and name.
+      problems.push_back(!e.location().empty() ? std::string(e.what())
+                                               : c.location + ": component '" + c.id + "': " + e.message());
       continue;
     } catch (const std::exception& e) {
       problems.push_back(c.location + ": component '" + c.id + "' (plugin " + c.plugin +

@@ -91,4 +91,16 @@ TEST(GraphFile, InvalidYamlNamesTheLine) {
   EXPECT_NE(e.find("invalid YAML"), std::string::npos) << e;
 }
 
+TEST(GraphFile, ASingleProblemKeepsItsLocationAndKey) {
+  try {
+    load_graph_text("components:\n  - {id: a, plugin: x, colour: red}\n", "g.yaml");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.location(), "g.yaml:2:24");
+    EXPECT_EQ(e.key(), "colour");
+    EXPECT_NE(e.message().find("unknown field 'colour'"), std::string::npos) << e.message();
+    EXPECT_EQ(std::string(e.what()), e.location() + ": " + e.message());
+  }
+}
+
 }  // namespace

@@ -94,4 +94,46 @@ TEST(Params, InvalidYamlReportsTheLine) {
   EXPECT_NE(e.find("invalid YAML"), std::string::npos);
 }
 
+TEST(Params, ConfigErrorKeepsLocationKeyAndMessageApart) {
+  Params p = Params::from_yaml_text(kYaml, "seg.yaml", "component 'seg'");
+  try {
+    p.children("levels")[0].get_double("force_n", 0, Bounds::at_least(10));
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.location(), "seg.yaml:8:24");
+    EXPECT_EQ(e.key(), "levels[0].force_n");
+    EXPECT_EQ(e.message(), "expected >= 10, got 4");
+    EXPECT_EQ(std::string(e.what()), "seg.yaml:8:24: component 'seg': levels[0].force_n: expected >= 10, got 4");
+  }
+  const ConfigError plain("something is wrong");
+  EXPECT_EQ(plain.location(), "");
+  EXPECT_EQ(plain.key(), "");
+  EXPECT_EQ(plain.message(), "something is wrong");
+}
+
+TEST(Params, DescribingRecordsEveryReadWithDefaultsBoundsAndPlaceholders) {
+  Params d = Params::describing(Params("component 'x'"));
+  EXPECT_DOUBLE_EQ(d.get_double("rate_hz", 20.0, Bounds{0.0, 1000.0, true, false}), 20.0);
+  EXPECT_EQ(d.get_string("mode", "fast", {"fast", "slow"}), "fast");
+  EXPECT_EQ(d.require_path("file"), "<file>");  // a placeholder, not an error
+  EXPECT_DOUBLE_EQ(d.require_double("mass_kg", Bounds::positive()), 1.0);
+  const auto levels = d.children("levels");
+  ASSERT_EQ(levels.size(), 1u);  // one placeholder element
+  levels[0].get_int("count", 3, Bounds::at_least(1));
+  const auto r = d.described();
+  ASSERT_EQ(r.size(), 6u);
+  EXPECT_EQ(r[0].name, "rate_hz");
+  EXPECT_EQ(r[0].type, "double");
+  EXPECT_EQ(r[0].default_text, "20");
+  EXPECT_EQ(r[0].bounds, "> 0 and <= 1000");
+  EXPECT_EQ(r[1].one_of, (std::vector<std::string>{"fast", "slow"}));
+  EXPECT_TRUE(r[2].required);
+  EXPECT_EQ(r[2].type, "path");
+  EXPECT_EQ(r[3].bounds, "> 0");
+  EXPECT_EQ(r[4].type, "list of maps");
+  EXPECT_EQ(r[5].name, "levels[].count");
+  EXPECT_EQ(r[5].default_text, "3");
+  EXPECT_TRUE(Params("plain").described().empty());
+}
+
 }  // namespace

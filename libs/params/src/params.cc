@@ -19,6 +19,8 @@ struct Params::Impl {
   // and which container keys were entered (so their own keys are checked).
   std::shared_ptr<std::set<std::string>> read_keys;
   std::shared_ptr<std::set<std::string>> entered_keys;
+  // Set for a describing Params (and shared by its child views): every read, recorded.
+  std::shared_ptr<std::vector<ParamDescription>> described;
 };
 
 namespace {
@@ -54,6 +56,53 @@ bool within(const Bounds& b, double v) {
   return true;
 }
 
+std::string list_text(const std::vector<double>& v) {
+  std::string t;
+  for (double d : v) t += (t.empty() ? "" : ", ") + format_number(d);
+  return "[" + t + "]";
+}
+
+std::string list_text(const std::vector<std::string>& v) {
+  std::string t;
+  for (const auto& e : v) t += (t.empty() ? "" : ", ") + e;
+  return "[" + t + "]";
+}
+
+// A value that satisfies `b`, for a required number a describing Params must invent.
+double placeholder_within(const Bounds& b) {
+  if (b.min && b.max) return (*b.min + *b.max) / 2;
+  if (b.min) return b.min_exclusive ? *b.min + 1 : *b.min;
+  if (b.max) return b.max_exclusive ? *b.max - 1 : *b.max;
+  return 1.0;
+}
+
+// Records one read of a describing Params; the first read of a name wins,
+// except over a bare has() (type "any"), which a typed read refines.
+void record(const Params::Impl& impl, const std::string& name, ParamDescription d) {
+  if (!impl.described) return;
+  d.name = impl.prefix.empty() ? name : impl.prefix + "." + name;
+  for (auto& e : *impl.described) {
+    if (e.name != d.name) continue;
+    if (e.type == "any" && d.type != "any") e = std::move(d);
+    return;
+  }
+  impl.described->push_back(std::move(d));
+}
+
+ParamDescription entry(const std::string& type, const std::string& default_text, const Bounds& bounds = {}) {
+  ParamDescription d;
+  d.type = type;
+  d.default_text = default_text;
+  d.bounds = bounds_text(bounds);
+  return d;
+}
+
+ParamDescription required_entry(const std::string& type, const Bounds& bounds = {}) {
+  ParamDescription d = entry(type, "", bounds);
+  d.required = true;
+  return d;
+}
+
 }  // namespace
 
 Params::Params(std::string owner) : impl_(std::make_shared<Impl>()) {
@@ -79,12 +128,12 @@ Params Params::from_yaml_text(const std::string& yaml_text, const std::string& s
   try {
     node = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(mark_text(source, e.mark) + ": " + owner + ": invalid YAML: " + e.msg);
+    throw ConfigError::located(mark_text(source, e.mark), owner, "", "invalid YAML: " + e.msg);
   }
   if (node.IsNull()) node = YAML::Node(YAML::NodeType::Map);
   if (!node.IsMap()) {
-    throw ConfigError(mark_text(source, node.Mark()) + ": " + owner + ": expected a map of parameters, got " +
-                      describe_value(node));
+    throw ConfigError::located(mark_text(source, node.Mark()), owner, "",
+                               "expected a map of parameters, got " + describe_value(node));
   }
   p.impl_->node.reset(node);
   return p;
@@ -92,14 +141,28 @@ Params Params::from_yaml_text(const std::string& yaml_text, const std::string& s
 
 Params Params::from_yaml_file(const std::string& path, const std::string& owner) {
   std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": " + owner + ": cannot open file");
+  if (!in) throw ConfigError::located(path, owner, "", "cannot open file");
   std::stringstream text;
   text << in.rdbuf();
   return from_yaml_text(text.str(), path, owner);
 }
 
 
+Params Params::describing(const Params& given) {
+  Params p(given);
+  p.impl_ = std::make_shared<Impl>(*given.impl_);
+  p.impl_->read_keys = std::make_shared<std::set<std::string>>();
+  p.impl_->entered_keys = std::make_shared<std::set<std::string>>();
+  p.impl_->described = std::make_shared<std::vector<ParamDescription>>();
+  return p;
+}
+
+std::vector<ParamDescription> Params::described() const {
+  return impl_->described ? *impl_->described : std::vector<ParamDescription>{};
+}
+
 bool Params::has(const std::string& name) const {
+  record(*impl_, name, entry("any", ""));
   const YAML::Node& map = impl_->node;
   return map.IsMap() && map[name].IsDefined() && !map[name].IsNull();
 }
@@ -117,7 +180,8 @@ const std::string& Params::owner() const { return impl_->owner; }
 
 void Params::fail(const std::string& name, const std::string& message) const {
   const std::string key = impl_->prefix.empty() ? name : (name.empty() ? impl_->prefix : impl_->prefix + "." + name);
-  throw ConfigError(location(name) + ": " + impl_->owner + ": " + (key.empty() ? "" : key + ": ") + message);
+  throw ConfigError(location(name), key, message,
+                    location(name) + ": " + impl_->owner + ": " + (key.empty() ? "" : key + ": ") + message);
 }
 
 namespace {
@@ -145,6 +209,7 @@ Found lookup(Params::Impl& impl, const std::string& name) {
 }  // namespace
 
 double Params::get_double(const std::string& name, double default_value, Bounds bounds) const {
+  record(*impl_, name, entry("double", format_number(default_value), bounds));
   const Found f = lookup(*impl_, name);
   const YAML::Node& n = f.node;
   double v = default_value;
@@ -162,12 +227,15 @@ double Params::get_double(const std::string& name, double default_value, Bounds 
 }
 
 double Params::require_double(const std::string& name, Bounds bounds) const {
+  record(*impl_, name, required_entry("double", bounds));
+  if (impl_->described && !has(name)) return placeholder_within(bounds);
   if (!has(name)) fail("", "missing required parameter '" + name + "' (a number" +
                                (bounds_text(bounds).empty() ? "" : ", " + bounds_text(bounds)) + ")");
   return get_double(name, 0.0, bounds);
 }
 
 std::int64_t Params::get_int(const std::string& name, std::int64_t default_value, Bounds bounds) const {
+  record(*impl_, name, entry("int", std::to_string(default_value), bounds));
   const Found f = lookup(*impl_, name);
   const YAML::Node& n = f.node;
   std::int64_t v = default_value;
@@ -186,6 +254,7 @@ std::int64_t Params::get_int(const std::string& name, std::int64_t default_value
 }
 
 bool Params::get_bool(const std::string& name, bool default_value) const {
+  record(*impl_, name, entry("bool", default_value ? "true" : "false"));
   const Found f = lookup(*impl_, name);
   const YAML::Node& n = f.node;
   if (!f.IsDefined()) return default_value;
@@ -198,6 +267,9 @@ bool Params::get_bool(const std::string& name, bool default_value) const {
 
 std::string Params::get_string(const std::string& name, const std::string& default_value,
                                const std::vector<std::string>& one_of) const {
+  ParamDescription d = entry("string", default_value);
+  d.one_of = one_of;
+  record(*impl_, name, std::move(d));
   const Found f = lookup(*impl_, name);
   const YAML::Node& n = f.node;
   std::string v = default_value;
@@ -218,12 +290,17 @@ std::string Params::get_string(const std::string& name, const std::string& defau
 }
 
 std::string Params::require_string(const std::string& name) const {
+  record(*impl_, name, required_entry("string"));
+  if (impl_->described && !has(name)) return "<" + name + ">";
   if (!has(name)) fail("", "missing required parameter '" + name + "' (a string)");
   return get_string(name, "");
 }
 
 std::vector<double> Params::get_doubles(const std::string& name, const std::vector<double>& default_value,
                                         std::size_t expected_size) const {
+  ParamDescription d = entry("doubles", list_text(default_value));
+  d.expected_size = expected_size;
+  record(*impl_, name, std::move(d));
   const Found f = lookup(*impl_, name);
   const YAML::Node& n = f.node;
   std::vector<double> v = default_value;
@@ -246,6 +323,7 @@ std::vector<double> Params::get_doubles(const std::string& name, const std::vect
 
 std::vector<std::string> Params::get_strings(const std::string& name,
                                              const std::vector<std::string>& default_value) const {
+  record(*impl_, name, entry("strings", list_text(default_value)));
   const Found f = lookup(*impl_, name);
   const YAML::Node& n = f.node;
   if (!f.IsDefined()) return default_value;
@@ -260,6 +338,7 @@ std::vector<std::string> Params::get_strings(const std::string& name,
 }
 
 std::string Params::get_path(const std::string& name, const std::string& default_value) const {
+  record(*impl_, name, entry("path", default_value));
   const std::string value = get_string(name, default_value);
   if (value.empty() || value[0] == '/') return value;
   const std::filesystem::path source(impl_->source);
@@ -268,11 +347,14 @@ std::string Params::get_path(const std::string& name, const std::string& default
 }
 
 std::string Params::require_path(const std::string& name) const {
+  record(*impl_, name, required_entry("path"));
+  if (impl_->described && !has(name)) return "<" + name + ">";
   if (!has(name)) fail("", "missing required parameter '" + name + "' (a path)");
   return get_path(name, "");
 }
 
 Params Params::child(const std::string& name) const {
+  record(*impl_, name, entry("map", ""));
   const Found f = lookup(*impl_, name);
   const YAML::Node& n = f.node;
   const std::string path = impl_->prefix.empty() ? name : impl_->prefix + "." + name;
@@ -285,11 +367,20 @@ Params Params::child(const std::string& name) const {
 }
 
 std::vector<Params> Params::children(const std::string& name) const {
+  record(*impl_, name, entry("list of maps", ""));
   const Found f = lookup(*impl_, name);
   const YAML::Node& n = f.node;
   const std::string path = impl_->prefix.empty() ? name : impl_->prefix + "." + name;
   impl_->entered_keys->insert(path);
   std::vector<Params> out;
+  if (!f.IsDefined() && impl_->described) {
+    // One placeholder element, so the fields the component reads of each element are recorded.
+    auto impl = std::make_shared<Impl>(*impl_);
+    impl->prefix = path + "[]";
+    impl->node.reset(YAML::Node(YAML::NodeType::Map));
+    out.push_back(Params(impl));
+    return out;
+  }
   if (!f.IsDefined()) return out;
   if (!n.IsSequence()) fail(name, "expected a list of maps, got " + describe_value(n));
   for (std::size_t i = 0; i < n.size(); ++i) {
@@ -343,7 +434,8 @@ void Params::set_from_text(const std::string& dotted_name, const std::string& ya
   try {
     value = YAML::Load(yaml_value);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(impl_->owner + ": " + dotted_name + ": cannot parse value '" + yaml_value + "': " + e.msg);
+    const std::string message = "cannot parse value '" + yaml_value + "': " + e.msg;
+    throw ConfigError("", dotted_name, message, impl_->owner + ": " + dotted_name + ": " + message);
   }
   if (!impl_->node.IsMap()) impl_->node.reset(YAML::Node(YAML::NodeType::Map));
   YAML::Node cursor = impl_->node;
@@ -351,7 +443,10 @@ void Params::set_from_text(const std::string& dotted_name, const std::string& ya
   for (;;) {
     const auto dot = rest.find('.');
     const std::string head = rest.substr(0, dot);
-    if (head.empty()) throw ConfigError(impl_->owner + ": empty parameter name in '" + dotted_name + "'");
+    if (head.empty()) {
+      throw ConfigError("", dotted_name, "empty parameter name",
+                        impl_->owner + ": empty parameter name in '" + dotted_name + "'");
+    }
     if (dot == std::string::npos) {
       cursor[head] = value;
       return;
@@ -376,8 +471,8 @@ Params make_params_from_node(const YAML::Node& node, const std::string& source, 
   p.impl_->source = source;
   p.impl_->node.reset(node.IsDefined() && !node.IsNull() ? node : YAML::Node(YAML::NodeType::Map));
   if (!p.impl_->node.IsMap()) {
-    throw ConfigError(mark_text(source, node.Mark()) + ": " + owner + ": params: expected a map, got " +
-                      describe_value(node));
+    throw ConfigError::located(mark_text(source, node.Mark()), owner, "params",
+                               "expected a map, got " + describe_value(node));
   }
   return p;
 }

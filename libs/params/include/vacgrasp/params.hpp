@@ -19,10 +19,53 @@ class Node;
 
 namespace vacgrasp {
 
-// Thrown for any configuration mistake; what() is the full, located message.
+// Thrown for any configuration mistake; what() is the full, located message
+// ("g.yaml:9:14: component 'camera': rate_hz: expected > 0, got -2"). The parts
+// are also kept apart, so callers (the runtime's error report, an editor
+// integration) need not parse the text: location() "file:line:col" (or "file",
+// or "" when unknown), key() the dotted parameter or field name (or ""), and
+// message() what is wrong ("expected > 0, got -2").
 class ConfigError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  // Unstructured: the text is the message; location and key are unknown.
+  explicit ConfigError(const std::string& text) : std::runtime_error(text), message_(text) {}
+  explicit ConfigError(const char* text) : ConfigError(std::string(text)) {}
+  // Structured: what() is `full_text` (which callers build in their own
+  // wording), the parts are kept for callers that need them.
+  ConfigError(std::string location, std::string key, std::string message, const std::string& full_text)
+      : std::runtime_error(full_text), location_(std::move(location)), key_(std::move(key)), message_(std::move(message)) {}
+  // The usual wording: "LOCATION: OWNER: KEY: MESSAGE" (empty parts left out).
+  static ConfigError located(const std::string& location, const std::string& owner, const std::string& key,
+                             const std::string& message) {
+    std::string text = location;
+    for (const std::string* part : {&owner, &key}) {
+      if (!part->empty()) text += (text.empty() ? "" : ": ") + *part;
+    }
+    text += (text.empty() ? "" : ": ") + message;
+    return ConfigError(location, key, message, text);
+  }
+
+  const std::string& location() const { return location_; }
+  const std::string& key() const { return key_; }
+  const std::string& message() const { return message_; }
+
+ private:
+  std::string location_;
+  std::string key_;
+  std::string message_;
+};
+
+// What a describing Params (Params::describing) records of one read: the
+// parameter's dotted name, its type, its default and its limits, taken from
+// the call the component's constructor makes, so no list is kept by hand.
+struct ParamDescription {
+  std::string name;          // dotted: "rate_hz", "materials.wood.density_kg_m3", "vacuum_levels[].name"
+  std::string type;          // double, int, bool, string, path, doubles, strings, map, list of maps, any
+  bool required = false;     // a require_* call: no default
+  std::string default_text;  // the default as YAML text ("20", "periodic", "[0, 0, 1]"); "" when required
+  std::string bounds;        // "> 0 and <= 1000"; "" when unbounded
+  std::vector<std::string> one_of;  // accepted values of a string
+  std::size_t expected_size = 0;    // of a list of numbers; 0 = any
 };
 
 // Inclusive or exclusive limits for a numeric parameter.
@@ -46,6 +89,16 @@ class Params {
   static Params from_yaml_text(const std::string& yaml_text, const std::string& source,
                                const std::string& owner);
   static Params from_yaml_file(const std::string& path, const std::string& owner);
+  // A parameter set that records every read (get_*, require_*, has, child,
+  // children) for `vacgrasp plugins --describe`. Values come from `given`
+  // (usually empty): absent optional values take their defaults and required
+  // ones a placeholder that satisfies their bounds ("<name>" for a string or
+  // a path), so a constructor can proceed; children() of an absent list gives
+  // one placeholder element so the element's fields are recorded too.
+  static Params describing(const Params& given);
+  // The reads recorded so far by a describing Params (and its child views),
+  // in first-read order, one entry per name; empty for an ordinary Params.
+  std::vector<ParamDescription> described() const;
   ~Params();
   Params(Params&&) noexcept;
   Params& operator=(Params&&) noexcept;

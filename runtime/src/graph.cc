@@ -68,8 +68,26 @@ void check_keys(const YAML::Node& map, const std::set<std::string>& allowed, con
   }
 }
 
+// `queue: {depth: N, policy: latest|all}` of an input binding.
+InputQueue parse_queue(const YAML::Node& node, const std::string& source, const std::string& what) {
+  InputQueue q;
+  q.location = at(source, node);
+  const Params p = make_params_from_node(node, source, what);
+  const std::string policy = p.get_string("policy", "latest", {"latest", "all"});
+  if (policy == "all") {
+    q.policy = InputQueue::Policy::all;
+    if (p.has("depth")) p.fail("depth", "applies to policy latest only (policy all keeps every sample)");
+  } else {
+    q.policy = InputQueue::Policy::latest;
+    q.depth = static_cast<std::size_t>(p.get_int("depth", 1, Bounds::between(1, 100000)));
+  }
+  const auto unknown = p.unread_keys();
+  if (!unknown.empty()) p.fail(unknown.front(), "unknown queue field (known: depth, policy)");
+  return q;
+}
+
 std::vector<PortBinding> parse_ports(const YAML::Node& node, const std::string& source, const std::string& what,
-                                     Problems& problems) {
+                                     Problems& problems, bool inputs) {
   std::vector<PortBinding> ports;
   if (!node.IsDefined() || node.IsNull()) return ports;
   if (!node.IsMap()) {
@@ -80,15 +98,36 @@ std::vector<PortBinding> parse_ports(const YAML::Node& node, const std::string& 
     PortBinding b;
     b.port = kv.first.Scalar();
     b.location = at(source, kv.second);
-    if (kv.second.IsScalar()) {
-      b.topics.push_back(kv.second.Scalar());
-    } else if (kv.second.IsSequence()) {
-      for (const auto& t : kv.second) {
+    // The long form {topic: T or [T, ..], queue: {..}} names the topics under `topic`.
+    YAML::Node topics = kv.second;
+    if (kv.second.IsMap()) {
+      const YAML::Node long_form = kv.second;  // const: lookups must not insert keys
+      check_keys(kv.second, inputs ? std::set<std::string>{"topic", "queue"} : std::set<std::string>{"topic"},
+                 what + "." + b.port, problems);
+      if (!long_form["topic"].IsDefined()) {
+        problems.add(kv.second, what + "." + b.port + ": missing 'topic' (a topic name or a list of topic names)",
+                     "topic");
+        continue;
+      }
+      topics.reset(long_form["topic"]);
+      if (inputs && long_form["queue"].IsDefined()) {
+        try {
+          b.queue = parse_queue(long_form["queue"], source, what + "." + b.port + " queue");
+        } catch (const ConfigError& e) {
+          problems.add_error(e);
+        }
+      }
+    }
+    if (topics.IsScalar()) {
+      b.topics.push_back(topics.Scalar());
+    } else if (topics.IsSequence()) {
+      for (const auto& t : topics) {
         if (t.IsScalar()) b.topics.push_back(t.Scalar());
         else problems.add(t, what + "." + b.port + ": expected a topic name");
       }
     } else {
-      problems.add(kv.second, what + "." + b.port + ": expected a topic name or a list of topic names");
+      problems.add(topics, what + "." + b.port + ": expected a topic name or a list of topic names" +
+                               (inputs ? " (or {topic: T, queue: {depth: N, policy: latest|all}})" : ""));
       continue;
     }
     for (const auto& t : b.topics) {
@@ -155,6 +194,15 @@ QosSpec parse_qos(const Params& q) {
   return spec;
 }
 
+std::string InputQueue::text() const {
+  switch (policy) {
+    case Policy::topic_qos: return "";
+    case Policy::latest: return "latest depth " + std::to_string(depth);
+    case Policy::all: return "all";
+  }
+  return "";
+}
+
 const TopicConfig* Graph::find_topic(const std::string& name) const {
   for (const auto& t : topics) {
     if (t.name == name) return &t;
@@ -193,7 +241,7 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
     problems.add(root, "a graph file is a map with 'components' (and optionally 'topics', 'dds', 'plugin_path')");
     problems.throw_if_any();
   }
-  check_keys(root, {"dds", "plugin_path", "topics", "components", "name", "description"}, "graph", problems);
+  check_keys(root, {"dds", "plugin_path", "topics", "components", "name", "description", "health"}, "graph", problems);
   const std::filesystem::path base_dir = std::filesystem::absolute(source).parent_path();
 
   // dds
@@ -217,6 +265,26 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
         if (k.rfind("security.", 0) == 0) continue;  // reported by parse_security
         p.fail(k, "unknown field (known: middleware, domain_id, interfaces, initial_peers, shared_memory, security)");
       }
+    } catch (const ConfigError& e) {
+      problems.add_error(e);
+    }
+  }
+
+  g.name = scalar_at(root, "name");
+  if (g.name.empty()) g.name = std::filesystem::path(source).stem().string();
+
+  // health
+  if (root["health"].IsDefined()) {
+    try {
+      const Params p = make_params_from_node(root["health"], source, "health");
+      g.health.enabled = p.get_bool("enabled", true);
+      g.health.topic = p.get_string("topic", g.health.topic);
+      if (g.health.topic.empty() || g.health.topic[0] != '/') {
+        p.fail("topic", "expected a topic name starting with '/', got '" + g.health.topic + "'");
+      }
+      g.health.period_s = p.get_double("period_s", g.health.period_s, Bounds{0.0, 3600.0, true, false});
+      const auto unknown = p.unread_keys();
+      if (!unknown.empty()) p.fail(unknown.front(), "unknown field (known: enabled, topic, period_s)");
     } catch (const ConfigError& e) {
       problems.add_error(e);
     }
@@ -309,8 +377,8 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
     } catch (const ConfigError& e) {
       problems.add_error(e);
     }
-    cc.inputs = parse_ports(c["inputs"], source, "component '" + cc.id + "' inputs", problems);
-    cc.outputs = parse_ports(c["outputs"], source, "component '" + cc.id + "' outputs", problems);
+    cc.inputs = parse_ports(c["inputs"], source, "component '" + cc.id + "' inputs", problems, true);
+    cc.outputs = parse_ports(c["outputs"], source, "component '" + cc.id + "' outputs", problems, false);
     g.components.push_back(std::move(cc));
   }
   problems.throw_if_any();

@@ -65,6 +65,17 @@ std::string qos_text(const QosSpec& q) {
   return s.str();
 }
 
+// Pending samples an input lane keeps: the port's queue policy, else (no
+// `queue:` in the graph) what the topic's QoS history keeps.
+std::size_t lane_capacity(const InputQueue& queue, const QosSpec& q) {
+  switch (queue.policy) {
+    case InputQueue::Policy::latest: return queue.depth;
+    case InputQueue::Policy::all: return SIZE_MAX;
+    case InputQueue::Policy::topic_qos: break;
+  }
+  return q.keep_all ? SIZE_MAX : static_cast<std::size_t>(q.depth);
+}
+
 // Runs one component's callbacks, one at a time, on its own thread.
 class Executor {
  public:
@@ -634,7 +645,7 @@ void Runtime::start() {
                             [&](const PortBinding& pb) { return pb.port == i.port; });
       for (const auto& topic : b->topics) {
         const QosSpec q = rt.qos_for(topic);
-        const int lane = ctx.executor_.add_lane(q.keep_all ? SIZE_MAX : static_cast<std::size_t>(q.depth));
+        const int lane = ctx.executor_.add_lane(lane_capacity(b->queue, q));
         const std::string type = i.raw ? ctx.topic_types_[topic] : i.type_name;
         ctx.readers_.push_back(
             ctx.make_reader(topic, type, q, lane, i.handler, "input '" + i.port + "' (topic " + topic + ")"));

@@ -70,7 +70,8 @@ int graph_command(const std::vector<std::string>& args, std::ostream& out, std::
   for (const auto& c : g.components) {
     out << "  " << c.id << " [" << c.plugin << "]\n";
     for (const auto& b : c.inputs) {
-      for (const auto& t : b.topics) out << "    <- " << b.port << ": " << t << "  " << type_of(t) << "\n";
+      const std::string queue = b.queue.text().empty() ? "" : "  queue " + b.queue.text();
+      for (const auto& t : b.topics) out << "    <- " << b.port << ": " << t << "  " << type_of(t) << queue << "\n";
     }
     for (const auto& b : c.outputs) {
       for (const auto& t : b.topics) out << "    -> " << b.port << ": " << t << "  " << type_of(t) << "\n";

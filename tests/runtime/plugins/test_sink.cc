@@ -1,17 +1,26 @@
-// Test plugin: writes the sequence number of every cloud it gets to `output_file`.
+// Test plugin: writes the sequence number of every cloud it gets to `output_file`;
+// with `delay_s`, takes that long over each (a slow consumer).
 #include <vacgrasp/component.hpp>
 
+#include <chrono>
 #include <fstream>
+#include <thread>
 
 namespace {
 class TestSink : public vacgrasp::Component {
  public:
-  explicit TestSink(vacgrasp::Context& ctx) : out_(ctx.params().require_string("output_file"), std::ios::app) {
-    ctx.input<vg::PointCloud>("in", [this](const vg::PointCloud& m) { out_ << m.header().seq() << std::endl; });
+  explicit TestSink(vacgrasp::Context& ctx)
+      : out_(ctx.params().require_string("output_file"), std::ios::app),
+        delay_s_(ctx.params().get_double("delay_s", 0.0, vacgrasp::Bounds::non_negative())) {
+    ctx.input<vg::PointCloud>("in", [this](const vg::PointCloud& m) {
+      if (delay_s_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_s_));
+      out_ << m.header().seq() << std::endl;
+    });
   }
 
  private:
   std::ofstream out_;
+  double delay_s_;
 };
 }  // namespace
 

@@ -28,10 +28,29 @@ struct TopicConfig {
   std::string location;   // file:line of the declaration
 };
 
+// How an input port keeps the samples that arrive while its component is
+// busy: the component's side of the queue, separate from the topic's QoS
+// history (the wire's side). `inputs: {cloud: {topic: /camera/cloud,
+// queue: {depth: 1, policy: latest}}}`.
+struct InputQueue {
+  enum class Policy {
+    topic_qos,  // absent: as many as the topic's QoS keeps (depth; keep_all: every one)
+    latest,     // the newest `depth` pending samples; older ones are dropped and counted
+    all,        // every sample, never dropped: memory grows while the component lags
+  };
+  Policy policy = Policy::topic_qos;
+  std::size_t depth = 0;  // latest: pending samples kept (>= 1)
+  std::string location;   // file:line of the `queue:` map
+
+  // "latest depth 1", "all", "" for topic_qos.
+  std::string text() const;
+};
+
 struct PortBinding {
   std::string port;
   std::vector<std::string> topics;  // one topic, or several for a recorder-style port
   std::string location;
+  InputQueue queue;                 // inputs only
 };
 
 struct ComponentConfig {
@@ -43,13 +62,23 @@ struct ComponentConfig {
   std::string location;
 };
 
+// `health: {topic: /vacgrasp/health, period_s: 1.0}`: every process of the
+// graph publishes its components' counters (vg::ProcessHealth) on `topic`.
+struct HealthConfig {
+  bool enabled = true;
+  std::string topic = "/vacgrasp/health";
+  double period_s = 1.0;
+};
+
 struct Graph {
   std::string source;       // file path
+  std::string name;         // `name:`, else the file name without its extension
   std::string yaml_text;    // the file as read, for recordings
   TransportConfig transport;
   std::vector<std::string> plugin_path;   // absolute
   std::vector<TopicConfig> topics;
   std::vector<ComponentConfig> components;
+  HealthConfig health;
 
   const TopicConfig* find_topic(const std::string& name) const;
   const ComponentConfig* find_component(const std::string& id) const;

@@ -4,8 +4,8 @@
 # recordings carry).
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
-set(VACGRASP_IDL_FILES Common.idl PointCloud.idl ObjectEstimate.idl GraspCommand.idl VacuumStatus.idl)
-set(VACGRASP_TOPIC_TYPES PointCloud ObjectEstimate GraspCommand VacuumStatus)
+set(VACGRASP_IDL_FILES Common.idl PointCloud.idl ObjectEstimate.idl GraspCommand.idl VacuumStatus.idl ProcessHealth.idl)
+set(VACGRASP_TOPIC_TYPES PointCloud ObjectEstimate GraspCommand VacuumStatus ProcessHealth)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 set(idl_paths "")

@@ -64,6 +64,7 @@ VACGRASP_DEFINE_MESSAGE(vg::PointCloud, "vg::PointCloud")
 VACGRASP_DEFINE_MESSAGE(vg::ObjectEstimate, "vg::ObjectEstimate")
 VACGRASP_DEFINE_MESSAGE(vg::GraspCommand, "vg::GraspCommand")
 VACGRASP_DEFINE_MESSAGE(vg::VacuumStatus, "vg::VacuumStatus")
+VACGRASP_DEFINE_MESSAGE(vg::ProcessHealth, "vg::ProcessHealth")
 #undef VACGRASP_DEFINE_MESSAGE
 
 std::vector<std::string> known_message_types() {

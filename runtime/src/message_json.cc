@@ -145,6 +145,27 @@ json to_json(const vg::VacuumStatus& m, std::size_t) {
           {"fault_text", m.fault_text()}};
 }
 
+json to_json(const vg::ComponentHealth& c) {
+  return {{"id", c.id()},
+          {"plugin", c.plugin()},
+          {"samples_in", c.samples_in()},
+          {"dropped", c.dropped()},
+          {"errors", c.errors()},
+          {"queue_depth", c.queue_depth()},
+          {"callbacks", c.callbacks()},
+          {"callback_p50_ms", c.callback_p50_ms()},
+          {"callback_p99_ms", c.callback_p99_ms()},
+          {"callback_max_ms", c.callback_max_ms()}};
+}
+
+json to_json(const vg::ProcessHealth& m, std::size_t) {
+  json components = json::array();
+  for (const auto& c : m.components()) components.push_back(to_json(c));
+  return {{"header", to_json(m.header())}, {"process", m.process()}, {"host", m.host()},
+          {"pid", m.pid()},                {"graph", m.graph()},     {"window_s", m.window_s()},
+          {"components", components}};
+}
+
 template <class T>
 json decode(const std::vector<std::uint8_t>& cdr, std::size_t max_elements) {
   T message;
@@ -157,6 +178,7 @@ json decode_any(const std::string& type_name, const std::vector<std::uint8_t>& c
   if (type_name == "vg::ObjectEstimate") return decode<vg::ObjectEstimate>(cdr, max_elements);
   if (type_name == "vg::GraspCommand") return decode<vg::GraspCommand>(cdr, max_elements);
   if (type_name == "vg::VacuumStatus") return decode<vg::VacuumStatus>(cdr, max_elements);
+  if (type_name == "vg::ProcessHealth") return decode<vg::ProcessHealth>(cdr, max_elements);
   throw std::invalid_argument("no decoder for type '" + type_name + "'");
 }
 

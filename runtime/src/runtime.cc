@@ -2,13 +2,17 @@
 
 #include <vacgrasp/runtime/plugin_loader.hpp>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <deque>
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <random>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -75,6 +79,55 @@ std::size_t lane_capacity(const InputQueue& queue, const QosSpec& q) {
   }
   return q.keep_all ? SIZE_MAX : static_cast<std::size_t>(q.depth);
 }
+
+struct CallbackTimes {
+  std::vector<double> ms;   // a uniform sample of the window's callback times
+  std::uint64_t count = 0;  // callbacks that ran in the window
+};
+
+// Collects callback durations for the health report: a reservoir of at most
+// kKept per window, so a component with very many short callbacks costs
+// bounded memory and the percentiles stay unbiased.
+class CallbackTimer {
+ public:
+  void add(double ms) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    window_.count++;
+    if (window_.ms.size() < kKept) {
+      window_.ms.push_back(ms);
+    } else {
+      const std::uint64_t j = rng_() % window_.count;
+      if (j < kKept) window_.ms[j] = ms;
+    }
+  }
+  CallbackTimes take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    CallbackTimes out = std::move(window_);
+    window_ = CallbackTimes{};
+    return out;
+  }
+
+ private:
+  static constexpr std::size_t kKept = 4096;
+  std::mutex mutex_;
+  CallbackTimes window_;
+  std::minstd_rand rng_;
+};
+
+// Times one callback (exception or not) into a CallbackTimer.
+class TimedCall {
+ public:
+  explicit TimedCall(CallbackTimer& timer) : timer_(timer), begin_(std::chrono::steady_clock::now()) {}
+  ~TimedCall() {
+    timer_.add(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin_).count());
+  }
+  TimedCall(const TimedCall&) = delete;
+  TimedCall& operator=(const TimedCall&) = delete;
+
+ private:
+  CallbackTimer& timer_;
+  std::chrono::steady_clock::time_point begin_;
+};
 
 // Runs one component's callbacks, one at a time, on its own thread.
 class Executor {
@@ -147,6 +200,13 @@ class Executor {
     std::lock_guard<std::mutex> lock(mutex_);
     return dropped_;
   }
+  // Input samples waiting now.
+  std::size_t pending() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return queue_.size();
+  }
+  // The callback times (ms) since the last call, and how many callbacks ran.
+  CallbackTimes take_callback_times() { return times_.take(); }
 
  private:
   struct Timer {
@@ -191,6 +251,7 @@ class Executor {
   }
 
   void invoke(const std::function<void()>& fn, const std::string& what) {
+    const TimedCall timed(times_);
     try {
       fn();
     } catch (const std::exception& e) {
@@ -214,6 +275,7 @@ class Executor {
   bool started_ = false;
   std::uint64_t dropped_ = 0;
   std::atomic<std::uint64_t> errors_{0};
+  CallbackTimer times_;
 };
 
 // The component's output before wiring: the DDS writer is attached at start(),
@@ -272,6 +334,8 @@ struct Runtime::Impl {
 
   struct Instance;
   std::vector<std::unique_ptr<Instance>> instances;
+  class HealthPublisher;
+  std::unique_ptr<HealthPublisher> health;  // after instances: stopped (explicitly) before them
 
   explicit Impl(Graph g, RuntimeOptions o)
       : graph(std::move(g)), options(std::move(o)), catalog(graph.plugin_path) {}
@@ -439,6 +503,104 @@ struct Runtime::Impl::Instance {
   }
 };
 
+// Publishes vg::ProcessHealth on the graph's health topic every period_s from
+// its own thread, through the process's transport like any writer.
+class Runtime::Impl::HealthPublisher {
+ public:
+  HealthPublisher(Runtime::Impl& rt, std::unique_ptr<TransportWriter> writer)
+      : rt_(rt), writer_(std::move(writer)), thread_([this] { loop(); }) {}
+  ~HealthPublisher() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stopping_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  HealthPublisher(const HealthPublisher&) = delete;
+  HealthPublisher& operator=(const HealthPublisher&) = delete;
+
+ private:
+  void loop() {
+    const auto period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(rt_.graph.health.period_s));
+    auto next = Clock::now() + period;
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!cv_.wait_until(lock, next, [this] { return stopping_; })) {
+      next += period;
+      if (next < Clock::now()) next = Clock::now() + period;  // after a stall, no burst
+      lock.unlock();
+      try {
+        publish();
+      } catch (const std::exception& e) {
+        // The report is a diagnostic: a failure to send it never stops the graph.
+        if (!warned_) rt_.sink->line("WARN ", "runtime", std::string("health report not sent: ") + e.what());
+        warned_ = true;
+      }
+      lock.lock();
+    }
+  }
+
+  void publish();
+
+  Runtime::Impl& rt_;
+  std::unique_ptr<TransportWriter> writer_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool stopping_ = false;
+  bool warned_ = false;
+  std::uint64_t seq_ = 0;
+  std::vector<std::uint8_t> buffer_;
+  std::thread thread_;  // last: starts after every other member exists
+};
+
+namespace {
+
+// Nearest-rank percentile of an unsorted sample; 0 for an empty one.
+double percentile(std::vector<double>& v, double fraction) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<std::size_t>(std::ceil(fraction * static_cast<double>(v.size())));
+  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
+}
+
+std::string host_name() {
+  char buf[256] = {0};
+  if (::gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+}  // namespace
+
+void Runtime::Impl::HealthPublisher::publish() {
+  vg::ProcessHealth m;
+  m.header().stamp(Context::to_time(rt_.now_ns()));
+  m.header().seq(seq_++);
+  m.host(host_name());
+  m.pid(static_cast<std::int32_t>(::getpid()));
+  m.process(m.host() + ":" + std::to_string(m.pid()));
+  m.graph(rt_.graph.name);
+  m.window_s(rt_.graph.health.period_s);
+  for (const auto& inst : rt_.instances) {
+    auto& ctx = *inst->context;
+    vg::ComponentHealth c;
+    c.id(inst->config->id);
+    c.plugin(inst->config->plugin);
+    c.samples_in(ctx.delivered_.load());
+    c.dropped(ctx.executor_.dropped());
+    c.errors(ctx.executor_.errors());
+    c.queue_depth(static_cast<std::uint32_t>(ctx.executor_.pending()));
+    CallbackTimes times = ctx.executor_.take_callback_times();
+    c.callbacks(static_cast<std::uint32_t>(times.count));
+    c.callback_max_ms(times.ms.empty() ? 0.0 : *std::max_element(times.ms.begin(), times.ms.end()));
+    c.callback_p50_ms(percentile(times.ms, 0.50));
+    c.callback_p99_ms(percentile(times.ms, 0.99));
+    m.components().push_back(std::move(c));
+  }
+  serialize_message(m, buffer_);
+  writer_->write(buffer_);
+}
+
 Runtime::Runtime(Graph graph, RuntimeOptions options)
     : impl_(std::make_unique<Impl>(std::move(graph), std::move(options))) {
   Impl& rt = *impl_;
@@ -605,6 +767,15 @@ Runtime::Runtime(Graph graph, RuntimeOptions options)
     ctx.is_sink_ = ctx.outputs_.empty() && !ctx.inputs_.empty();
   }
 
+  if (rt.graph.health.enabled) {
+    const TopicConfig* t = rt.graph.find_topic(rt.graph.health.topic);
+    if (t != nullptr && !t->type_name.empty() && t->type_name != "vg::ProcessHealth") {
+      problems.push_back(t->location + ": topic '" + t->name + "' is the health topic (health.topic) and carries " +
+                         "vg::ProcessHealth, not " + t->type_name +
+                         ": give health another topic or switch it off (health: {enabled: false})");
+    }
+  }
+
   if (!problems.empty()) {
     std::string all;
     for (const auto& p : problems) all += (all.empty() ? "" : "\n") + p;
@@ -652,12 +823,21 @@ void Runtime::start() {
       }
     }
   }
+  if (rt.graph.health.enabled && !rt.instances.empty()) {
+    try {
+      rt.health = std::make_unique<Impl::HealthPublisher>(
+          rt, rt.transport->create_writer(rt.graph.health.topic, "vg::ProcessHealth", rt.qos_for(rt.graph.health.topic)));
+    } catch (const std::exception& e) {
+      rt.sink->line("WARN ", "runtime", "no health reports on " + rt.graph.health.topic + ": " + e.what());
+    }
+  }
 }
 
 void Runtime::stop() {
   Impl& rt = *impl_;
   if (!rt.started || rt.stopped) return;
   rt.stopped = true;
+  rt.health.reset();  // its thread reads the instances
   for (auto& inst : rt.instances) {
     inst->context->readers_.clear();
     inst->context->dynamic_readers_.clear();

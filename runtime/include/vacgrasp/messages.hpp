@@ -1,6 +1,6 @@
 // The message types of the IDL topics (idl/*.idl, generated at build time by
 // fastddsgen into plain C++ classes: vg::PointCloud, vg::ObjectEstimate,
-// vg::GraspCommand, vg::VacuumStatus) and their CDR codec. The codec is
+// vg::GraspCommand, vg::VacuumStatus, vg::ProcessHealth) and their CDR codec. The codec is
 // compiled into the vacgrasp_msgs library, so a component needs no DDS header.
 #pragma once
 
@@ -12,6 +12,7 @@
 #include "ObjectEstimate.h"
 #include "GraspCommand.h"
 #include "VacuumStatus.h"
+#include "ProcessHealth.h"
 
 namespace vacgrasp {
 
@@ -30,6 +31,7 @@ VACGRASP_DECLARE_MESSAGE(vg::PointCloud)
 VACGRASP_DECLARE_MESSAGE(vg::ObjectEstimate)
 VACGRASP_DECLARE_MESSAGE(vg::GraspCommand)
 VACGRASP_DECLARE_MESSAGE(vg::VacuumStatus)
+VACGRASP_DECLARE_MESSAGE(vg::ProcessHealth)
 #undef VACGRASP_DECLARE_MESSAGE
 
 // Names of every message type ("vg::PointCloud", ...), for tools and errors.

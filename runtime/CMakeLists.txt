@@ -22,6 +22,7 @@ target_compile_options(vacgrasp_allocator PRIVATE ${VACGRASP_WARNINGS})
 find_package(CycloneDDS REQUIRED)
 
 add_library(vacgrasp_runtime SHARED
+  src/describe.cc
   src/graph.cc
   src/plugin_loader.cc
   src/runtime.cc

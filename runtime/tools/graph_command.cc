@@ -2,6 +2,7 @@
 #include <map>
 #include <set>
 
+#include <vacgrasp/runtime/describe.hpp>
 #include <vacgrasp/runtime/graph.hpp>
 #include <vacgrasp/runtime/plugin_loader.hpp>
 
@@ -90,7 +91,69 @@ int graph_command(const std::vector<std::string>& args, std::ostream& out, std::
   return 0;
 }
 
+namespace {
+
+const char* kPluginsUsage =
+    "usage: vacgrasp plugins [DIR..]\n"
+    "       vacgrasp plugins --describe NAME [--format text|yaml|json] [--params FILE.yaml] [--set PARAM=V].. [DIR..]\n"
+    "  lists the plugins the runtime finds; --describe prints a plugin's ports and every parameter its\n"
+    "  constructor reads, with default and limits (--params/--set give values, to get past a required file)\n";
+
+// `vacgrasp plugins --describe NAME ...`: the describing logic is the runtime's (describe.hpp).
+int describe_command(const std::string& name, const std::vector<std::string>& args, std::ostream& out,
+                     std::ostream& err) {
+  std::vector<std::string> dirs;
+  std::string format = "text", params_file;
+  std::vector<std::string> sets;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    const bool has_value = i + 1 < args.size();
+    if ((a == "--format" || a == "--params" || a == "--set") && !has_value) {
+      err << "vacgrasp plugins: " << a << " needs a value\n";
+      return 2;
+    }
+    if (a == "--format") format = args[++i];
+    else if (a == "--params") params_file = args[++i];
+    else if (a == "--set") sets.push_back(args[++i]);
+    else dirs.push_back(a);
+  }
+  if (format != "text" && format != "yaml" && format != "json") {
+    err << "vacgrasp plugins: --format: expected text, yaml or json, got '" << format << "'\n";
+    return 2;
+  }
+  PluginCatalog catalog(dirs);
+  const std::string owner = "plugin '" + name + "'";
+  Params given = params_file.empty() ? Params(owner) : Params::from_yaml_file(params_file, owner);
+  for (const auto& s : sets) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      err << "vacgrasp plugins: --set " << s << ": expected PARAM=VALUE\n";
+      return 2;
+    }
+    given.set_from_text(s.substr(0, eq), s.substr(eq + 1));
+  }
+  out << format_description(describe_component(*catalog.load(name), given), format);
+  return 0;
+}
+
+}  // namespace
+
 int plugins_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--help" || args[i] == "-h") {
+      out << kPluginsUsage;
+      return 0;
+    }
+    if (args[i] == "--describe") {
+      if (i + 1 >= args.size()) {
+        err << kPluginsUsage;
+        return 2;
+      }
+      std::vector<std::string> rest(args.begin(), args.begin() + static_cast<std::ptrdiff_t>(i));
+      rest.insert(rest.end(), args.begin() + static_cast<std::ptrdiff_t>(i) + 2, args.end());
+      return describe_command(args[i + 1], rest, out, err);
+    }
+  }
   PluginCatalog catalog(args);
   for (const auto& name : catalog.available()) {
     try {

@@ -38,3 +38,9 @@ if(IDLC)
   add_test(NAME Idl.EveryTopicFileCompilesWithCycloneIdlcUnchanged
     COMMAND sh -c "set -e; out=${CMAKE_BINARY_DIR}/test_tmp/idlc; rm -rf $out; mkdir -p $out; cd $out; for f in ${PROJECT_SOURCE_DIR}/idl/*.idl; do ${IDLC} -f case-sensitive -I ${PROJECT_SOURCE_DIR}/idl $f; done; test -f $out/GraspCommand.h && test -f $out/PointCloud.c")
 endif()
+
+# `plugins --describe` runs real component plugins.
+if(TARGET vacgrasp_plugin_vacuum_gripper_sim AND TARGET vacgrasp_plugin_grasp_solver_lp)
+  vacgrasp_runtime_test(describe_test nlohmann_json::nlohmann_json)
+  add_dependencies(describe_test vacgrasp_plugin_vacuum_gripper_sim vacgrasp_plugin_grasp_solver_lp)
+endif()

@@ -105,6 +105,15 @@ TEST(Params, ConfigErrorKeepsLocationKeyAndMessageApart) {
     EXPECT_EQ(e.message(), "expected >= 10, got 4");
     EXPECT_EQ(std::string(e.what()), "seg.yaml:8:24: component 'seg': levels[0].force_n: expected >= 10, got 4");
   }
+  try {
+    p.child("nested").require_string("path");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "nested.path");
+    EXPECT_EQ(e.location(), "seg.yaml:5:3");
+    EXPECT_EQ(std::string(e.what()),
+              "seg.yaml:5:3: component 'seg': nested: missing required parameter 'path' (a string)");
+  }
   const ConfigError plain("something is wrong");
   EXPECT_EQ(plain.location(), "");
   EXPECT_EQ(plain.key(), "");

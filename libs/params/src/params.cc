@@ -186,6 +186,15 @@ void Params::fail(const std::string& name, const std::string& message) const {
 
 namespace {
 
+// A missing required value: located at the map that lacks it (the text of
+// fail("", ...)), with the missing parameter as the key.
+[[noreturn]] void fail_missing(const Params& p, const Params::Impl& impl, const std::string& name,
+                               const std::string& message) {
+  const std::string key = impl.prefix.empty() ? name : impl.prefix + "." + name;
+  throw ConfigError(p.location(), key, message,
+                    p.location() + ": " + impl.owner + ": " + (impl.prefix.empty() ? "" : impl.prefix + ": ") + message);
+}
+
 // A looked-up value; `present` is false when the key is absent or null.
 struct Found {
   bool present = false;
@@ -229,7 +238,7 @@ double Params::get_double(const std::string& name, double default_value, Bounds 
 double Params::require_double(const std::string& name, Bounds bounds) const {
   record(*impl_, name, required_entry("double", bounds));
   if (impl_->described && !has(name)) return placeholder_within(bounds);
-  if (!has(name)) fail("", "missing required parameter '" + name + "' (a number" +
+  if (!has(name)) fail_missing(*this, *impl_, name, "missing required parameter '" + name + "' (a number" +
                                (bounds_text(bounds).empty() ? "" : ", " + bounds_text(bounds)) + ")");
   return get_double(name, 0.0, bounds);
 }
@@ -292,7 +301,7 @@ std::string Params::get_string(const std::string& name, const std::string& defau
 std::string Params::require_string(const std::string& name) const {
   record(*impl_, name, required_entry("string"));
   if (impl_->described && !has(name)) return "<" + name + ">";
-  if (!has(name)) fail("", "missing required parameter '" + name + "' (a string)");
+  if (!has(name)) fail_missing(*this, *impl_, name, "missing required parameter '" + name + "' (a string)");
   return get_string(name, "");
 }
 
@@ -349,7 +358,7 @@ std::string Params::get_path(const std::string& name, const std::string& default
 std::string Params::require_path(const std::string& name) const {
   record(*impl_, name, required_entry("path"));
   if (impl_->described && !has(name)) return "<" + name + ">";
-  if (!has(name)) fail("", "missing required parameter '" + name + "' (a path)");
+  if (!has(name)) fail_missing(*this, *impl_, name, "missing required parameter '" + name + "' (a path)");
   return get_path(name, "");
 }
 

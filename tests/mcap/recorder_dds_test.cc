@@ -214,7 +214,10 @@ TEST(RecorderComponent, FullResolutionCloudsAt30HzAreAllRecorded) {
 TEST(RecorderComponent, AllTopicsMinusExcludedAreFoundByDiscovery) {
   vgtest::TempDir dir;
   const std::string out = dir.file("all.mcap");
+  // No health topic: this test counts the topics `all` finds (recording the
+  // health topic under `all: true` is intended; docs/graph.md "Health topic").
   const std::string yaml = dds_header(215) +
+                           "health: {enabled: false}\n"
                            "components:\n"
                            "  - {id: a, plugin: test_source, params: {count: 30, rate_hz: 30, wait_for_readers_s: 10}, outputs: {out: /camera/cloud}}\n"
                            "  - {id: b, plugin: test_source, params: {count: 30, rate_hz: 30, wait_for_readers_s: 1}, outputs: {out: /debug/cloud}}\n"

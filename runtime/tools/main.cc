@@ -23,7 +23,7 @@ const std::vector<Verb>& verbs() {
       {"topic", "list, echo or measure the rate of live topics", vacgrasp::cli::topic_command},
       {"record", "record topics to an MCAP file (the recorder component)", vacgrasp::cli::record_command},
       {"play", "play MCAP recordings back onto their topics (the player component)", vacgrasp::cli::play_command},
-      {"plugins", "list the component plugins the runtime can load", vacgrasp::cli::plugins_command},
+      {"plugins", "list the component plugins the runtime can load (--describe NAME: ports, parameters)", vacgrasp::cli::plugins_command},
       VACGRASP_EXTRA_VERBS};
   return table;
 }

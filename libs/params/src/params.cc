@@ -30,8 +30,10 @@ std::string mark_text(const std::string& source, const YAML::Mark& mark) {
   return source + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
 }
 
-std::string format_number(double v) {
+// `precision` 6 is the wording of error messages (kept as it is); descriptions use 15.
+std::string format_number(double v, int precision = 6) {
   std::ostringstream s;
+  s.precision(precision);
   s << v;
   return s.str();
 }
@@ -43,10 +45,12 @@ std::string describe_value(const YAML::Node& n) {
   return "nothing";
 }
 
-std::string bounds_text(const Bounds& b) {
+std::string bounds_text(const Bounds& b, int precision = 6) {
   std::string t;
-  if (b.min) t += (b.min_exclusive ? "> " : ">= ") + format_number(*b.min);
-  if (b.max) t += std::string(t.empty() ? "" : " and ") + (b.max_exclusive ? "< " : "<= ") + format_number(*b.max);
+  if (b.min) t += (b.min_exclusive ? "> " : ">= ") + format_number(*b.min, precision);
+  if (b.max) {
+    t += std::string(t.empty() ? "" : " and ") + (b.max_exclusive ? "< " : "<= ") + format_number(*b.max, precision);
+  }
   return t;
 }
 
@@ -56,9 +60,11 @@ bool within(const Bounds& b, double v) {
   return true;
 }
 
+constexpr int kDescribePrecision = 15;  // a description shows a default or a bound exactly
+
 std::string list_text(const std::vector<double>& v) {
   std::string t;
-  for (double d : v) t += (t.empty() ? "" : ", ") + format_number(d);
+  for (double d : v) t += (t.empty() ? "" : ", ") + format_number(d, kDescribePrecision);
   return "[" + t + "]";
 }
 
@@ -93,7 +99,7 @@ ParamDescription entry(const std::string& type, const std::string& default_text,
   ParamDescription d;
   d.type = type;
   d.default_text = default_text;
-  d.bounds = bounds_text(bounds);
+  d.bounds = bounds_text(bounds, kDescribePrecision);
   return d;
 }
 
@@ -218,7 +224,7 @@ Found lookup(Params::Impl& impl, const std::string& name) {
 }  // namespace
 
 double Params::get_double(const std::string& name, double default_value, Bounds bounds) const {
-  record(*impl_, name, entry("double", format_number(default_value), bounds));
+  record(*impl_, name, entry("double", format_number(default_value, kDescribePrecision), bounds));
   const Found f = lookup(*impl_, name);
   const YAML::Node& n = f.node;
   double v = default_value;

@@ -23,6 +23,7 @@ find_package(CycloneDDS REQUIRED)
 
 add_library(vacgrasp_runtime SHARED
   src/clock.cc
+  src/describe.cc
   src/graph.cc
   src/plugin_loader.cc
   src/runtime.cc

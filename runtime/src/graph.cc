@@ -19,22 +19,33 @@ std::string at(const std::string& source, const YAML::Node& n) {
   return source + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
 
-// Collects located messages, so one run reports every mistake of a file.
+// Collects located errors, so one run reports every mistake of a file.
 class Problems {
  public:
   explicit Problems(std::string source) : source_(std::move(source)) {}
-  void add(const YAML::Node& where, const std::string& message) { lines_.push_back(at(source_, where) + ": " + message); }
-  void add_text(const std::string& located_message) { lines_.push_back(located_message); }
+  // `message` is the text after the location; `key` the field it is about, when one is.
+  void add(const YAML::Node& where, const std::string& message, const std::string& key = "") {
+    const std::string location = at(source_, where);
+    errors_.emplace_back(location, key, message, location + ": " + message);
+  }
+  // "LOCATION: KEY: MESSAGE".
+  void add_at(const std::string& location, const std::string& key, const std::string& message) {
+    errors_.push_back(ConfigError::located(location, "", key, message));
+  }
+  void add_error(const ConfigError& e) { errors_.push_back(e); }
+  // One problem is thrown as it is (its location and key intact); several as
+  // one error whose text lists them all, one a line.
   void throw_if_any() const {
-    if (lines_.empty()) return;
+    if (errors_.empty()) return;
+    if (errors_.size() == 1) throw errors_.front();
     std::string all;
-    for (const auto& l : lines_) all += (all.empty() ? "" : "\n") + l;
+    for (const auto& e : errors_) all += (all.empty() ? "" : "\n") + std::string(e.what());
     throw ConfigError(all);
   }
 
  private:
   std::string source_;
-  std::vector<std::string> lines_;
+  std::vector<ConfigError> errors_;
 };
 
 // The scalar text at `key`, or "" when absent (a missing key of a const node
@@ -52,13 +63,31 @@ void check_keys(const YAML::Node& map, const std::set<std::string>& allowed, con
     if (!allowed.count(key)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      problems.add(kv.first, what + ": unknown field '" + key + "' (known: " + list + ")");
+      problems.add(kv.first, what + ": unknown field '" + key + "' (known: " + list + ")", key);
     }
   }
 }
 
+// `queue: {depth: N, policy: latest|all}` of an input binding.
+InputQueue parse_queue(const YAML::Node& node, const std::string& source, const std::string& what) {
+  InputQueue q;
+  q.location = at(source, node);
+  const Params p = make_params_from_node(node, source, what);
+  const std::string policy = p.get_string("policy", "latest", {"latest", "all"});
+  if (policy == "all") {
+    q.policy = InputQueue::Policy::all;
+    if (p.has("depth")) p.fail("depth", "applies to policy latest only (policy all keeps every sample)");
+  } else {
+    q.policy = InputQueue::Policy::latest;
+    q.depth = static_cast<std::size_t>(p.get_int("depth", 1, Bounds::between(1, 100000)));
+  }
+  const auto unknown = p.unread_keys();
+  if (!unknown.empty()) p.fail(unknown.front(), "unknown queue field (known: depth, policy)");
+  return q;
+}
+
 std::vector<PortBinding> parse_ports(const YAML::Node& node, const std::string& source, const std::string& what,
-                                     Problems& problems) {
+                                     Problems& problems, bool inputs) {
   std::vector<PortBinding> ports;
   if (!node.IsDefined() || node.IsNull()) return ports;
   if (!node.IsMap()) {
@@ -69,15 +98,36 @@ std::vector<PortBinding> parse_ports(const YAML::Node& node, const std::string& 
     PortBinding b;
     b.port = kv.first.Scalar();
     b.location = at(source, kv.second);
-    if (kv.second.IsScalar()) {
-      b.topics.push_back(kv.second.Scalar());
-    } else if (kv.second.IsSequence()) {
-      for (const auto& t : kv.second) {
+    // The long form {topic: T or [T, ..], queue: {..}} names the topics under `topic`.
+    YAML::Node topics = kv.second;
+    if (kv.second.IsMap()) {
+      const YAML::Node long_form = kv.second;  // const: lookups must not insert keys
+      check_keys(kv.second, inputs ? std::set<std::string>{"topic", "queue"} : std::set<std::string>{"topic"},
+                 what + "." + b.port, problems);
+      if (!long_form["topic"].IsDefined()) {
+        problems.add(kv.second, what + "." + b.port + ": missing 'topic' (a topic name or a list of topic names)",
+                     "topic");
+        continue;
+      }
+      topics.reset(long_form["topic"]);
+      if (inputs && long_form["queue"].IsDefined()) {
+        try {
+          b.queue = parse_queue(long_form["queue"], source, what + "." + b.port + " queue");
+        } catch (const ConfigError& e) {
+          problems.add_error(e);
+        }
+      }
+    }
+    if (topics.IsScalar()) {
+      b.topics.push_back(topics.Scalar());
+    } else if (topics.IsSequence()) {
+      for (const auto& t : topics) {
         if (t.IsScalar()) b.topics.push_back(t.Scalar());
         else problems.add(t, what + "." + b.port + ": expected a topic name");
       }
     } else {
-      problems.add(kv.second, what + "." + b.port + ": expected a topic name or a list of topic names");
+      problems.add(topics, what + "." + b.port + ": expected a topic name or a list of topic names" +
+                               (inputs ? " (or {topic: T, queue: {depth: N, policy: latest|all}})" : ""));
       continue;
     }
     for (const auto& t : b.topics) {
@@ -101,29 +151,29 @@ SecurityConfig parse_security(const Params& sec, const std::filesystem::path& ba
   for (const auto& [key, target] : files) {
     const std::string name = std::string("dds.security.") + key;
     if (!sec.has(key)) {
-      problems.add_text(sec.location() + ": " + name + ": missing (a file path; dds.security needs " + known + ")");
+      problems.add_at(sec.location(), name, "missing (a file path; dds.security needs " + known + ")");
       continue;
     }
     try {
       const std::filesystem::path given(sec.get_string(key, ""));
       if (given.empty()) {
-        problems.add_text(sec.location(key) + ": " + name + ": expected a file path, got an empty string");
+        problems.add_at(sec.location(key), name, "expected a file path, got an empty string");
         continue;
       }
       const std::string path = (given.is_absolute() ? given : base_dir / given).lexically_normal().string();
       std::error_code ec;
       if (!std::filesystem::is_regular_file(path, ec)) {
-        problems.add_text(sec.location(key) + ": " + name + ": file not found: " + path);
+        problems.add_at(sec.location(key), name, "file not found: " + path);
         continue;
       }
       *target = path;
     } catch (const ConfigError& e) {
-      problems.add_text(e.what());
+      problems.add_error(e);
     }
   }
   for (const auto& k : sec.unread_keys()) {
     const std::string leaf = k.substr(k.rfind('.') + 1);
-    problems.add_text(sec.location(leaf) + ": dds." + k + ": unknown field (known: " + known + ")");
+    problems.add_at(sec.location(leaf), "dds." + k, "unknown field (known: " + known + ")");
   }
   return out;
 }
@@ -174,6 +224,15 @@ QosSpec parse_qos(const Params& q) {
   return spec;
 }
 
+std::string InputQueue::text() const {
+  switch (policy) {
+    case Policy::topic_qos: return "";
+    case Policy::latest: return "latest depth " + std::to_string(depth);
+    case Policy::all: return "all";
+  }
+  return "";
+}
+
 const TopicConfig* Graph::find_topic(const std::string& name) const {
   for (const auto& t : topics) {
     if (t.name == name) return &t;
@@ -190,7 +249,7 @@ const ComponentConfig* Graph::find_component(const std::string& id) const {
 
 Graph load_graph_file(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open graph file");
+  if (!in) throw ConfigError::located(path, "", "", "cannot open graph file");
   std::stringstream text;
   text << in.rdbuf();
   return load_graph_text(text.str(), path);
@@ -204,15 +263,15 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                      ": invalid YAML: " + e.msg);
+    throw ConfigError::located(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1),
+                               "", "", "invalid YAML: " + e.msg);
   }
   Problems problems(source);
   if (!root.IsMap()) {
     problems.add(root, "a graph file is a map with 'components' (and optionally 'topics', 'dds', 'plugin_path')");
     problems.throw_if_any();
   }
-  check_keys(root, {"dds", "clock", "plugin_path", "topics", "components", "name", "description"}, "graph", problems);
+  check_keys(root, {"dds", "clock", "plugin_path", "topics", "components", "name", "description", "health"}, "graph", problems);
   const std::filesystem::path base_dir = std::filesystem::absolute(source).parent_path();
 
   // dds
@@ -227,15 +286,37 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
       g.transport.shared_memory = p.get_bool("shared_memory", true);
       if (p.has("security")) g.transport.security = parse_security(p.child("security"), base_dir, problems);
       if (g.transport.security && g.transport.middleware != "fastdds") {
-        problems.add_text(p.location("security") + ": dds.security is implemented for middleware fastdds only (middleware: " +
-                          g.transport.middleware + ")");
+        const std::string message = "is implemented for middleware fastdds only (middleware: " +
+                                    g.transport.middleware + ")";
+        problems.add_error(ConfigError(p.location("security"), "dds.security", message,
+                                       p.location("security") + ": dds.security " + message));
       }
       for (const auto& k : p.unread_keys()) {
         if (k.rfind("security.", 0) == 0) continue;  // reported by parse_security
         p.fail(k, "unknown field (known: middleware, domain_id, interfaces, initial_peers, shared_memory, security)");
       }
     } catch (const ConfigError& e) {
-      problems.add_text(e.what());
+      problems.add_error(e);
+    }
+  }
+
+  g.name = scalar_at(root, "name");
+  if (g.name.empty()) g.name = std::filesystem::path(source).stem().string();
+
+  // health
+  if (root["health"].IsDefined()) {
+    try {
+      const Params p = make_params_from_node(root["health"], source, "health");
+      g.health.enabled = p.get_bool("enabled", true);
+      g.health.topic = p.get_string("topic", g.health.topic);
+      if (g.health.topic.empty() || g.health.topic[0] != '/') {
+        p.fail("topic", "expected a topic name starting with '/', got '" + g.health.topic + "'");
+      }
+      g.health.period_s = p.get_double("period_s", g.health.period_s, Bounds{0.0, 3600.0, true, false});
+      const auto unknown = p.unread_keys();
+      if (!unknown.empty()) p.fail(unknown.front(), "unknown field (known: enabled, topic, period_s)");
+    } catch (const ConfigError& e) {
+      problems.add_error(e);
     }
   }
 
@@ -274,7 +355,7 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
       }
       tc.name = t["name"].Scalar();
       if (!topic_names.insert(tc.name).second) {
-        problems.add(t["name"], "topic '" + tc.name + "' is declared twice");
+        problems.add(t["name"], "topic '" + tc.name + "' is declared twice", "name");
       }
       if (t["type"].IsDefined()) {
         const std::string given = t["type"].Scalar();
@@ -282,14 +363,14 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
         if (tc.type_name.empty() && given != "any") {
           std::string list;
           for (const auto& k : known_message_types()) list += (list.empty() ? "" : ", ") + k;
-          problems.add(t["type"], "topic '" + tc.name + "': unknown type '" + given + "' (known: " + list + ")");
+          problems.add(t["type"], "topic '" + tc.name + "': unknown type '" + given + "' (known: " + list + ")", "type");
         }
       }
       if (t["qos"].IsDefined()) {
         try {
           tc.qos = parse_qos(make_params_from_node(t["qos"], source, "topic '" + tc.name + "' qos"));
         } catch (const ConfigError& e) {
-          problems.add_text(e.what());
+          problems.add_error(e);
         }
       }
       g.topics.push_back(std::move(tc));
@@ -317,7 +398,7 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
       continue;
     }
     cc.id = c["id"].Scalar();
-    if (!ids.insert(cc.id).second) problems.add(c["id"], "duplicate component id '" + cc.id + "'");
+    if (!ids.insert(cc.id).second) problems.add(c["id"], "duplicate component id '" + cc.id + "'", "id");
     if (scalar_at(c, "plugin").empty()) {
       problems.add(c, "component '" + cc.id + "': missing 'plugin' (the component library to load)");
       continue;
@@ -326,10 +407,10 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
     try {
       cc.params = make_params_from_node(c["params"], source, "component '" + cc.id + "'");
     } catch (const ConfigError& e) {
-      problems.add_text(e.what());
+      problems.add_error(e);
     }
-    cc.inputs = parse_ports(c["inputs"], source, "component '" + cc.id + "' inputs", problems);
-    cc.outputs = parse_ports(c["outputs"], source, "component '" + cc.id + "' outputs", problems);
+    cc.inputs = parse_ports(c["inputs"], source, "component '" + cc.id + "' inputs", problems, true);
+    cc.outputs = parse_ports(c["outputs"], source, "component '" + cc.id + "' outputs", problems, false);
     g.components.push_back(std::move(cc));
   }
   if (const TopicConfig* t = g.find_topic(g.clock.topic);

@@ -4,14 +4,18 @@
 #include <vacgrasp/runtime/clock.hpp>
 #include <vacgrasp/runtime/plugin_loader.hpp>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <deque>
 #include <iostream>
 #include <map>
 #include <mutex>
 #include <optional>
+#include <random>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -67,6 +71,66 @@ std::string qos_text(const QosSpec& q) {
     << " history=" << (q.keep_all ? "keep_all" : "keep_last") << " depth=" << q.depth;
   return s.str();
 }
+
+// Pending samples an input lane keeps: the port's queue policy, else (no
+// `queue:` in the graph) what the topic's QoS history keeps.
+std::size_t lane_capacity(const InputQueue& queue, const QosSpec& q) {
+  switch (queue.policy) {
+    case InputQueue::Policy::latest: return queue.depth;
+    case InputQueue::Policy::all: return SIZE_MAX;
+    case InputQueue::Policy::topic_qos: break;
+  }
+  return q.keep_all ? SIZE_MAX : static_cast<std::size_t>(q.depth);
+}
+
+struct CallbackTimes {
+  std::vector<double> ms;   // a uniform sample of the window's callback times
+  std::uint64_t count = 0;  // callbacks that ran in the window
+};
+
+// Collects callback durations for the health report: a reservoir of at most
+// kKept per window, so a component with very many short callbacks costs
+// bounded memory and the percentiles stay unbiased.
+class CallbackTimer {
+ public:
+  void add(double ms) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    window_.count++;
+    if (window_.ms.size() < kKept) {
+      window_.ms.push_back(ms);
+    } else {
+      const std::uint64_t j = rng_() % window_.count;
+      if (j < kKept) window_.ms[j] = ms;
+    }
+  }
+  CallbackTimes take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    CallbackTimes out = std::move(window_);
+    window_ = CallbackTimes{};
+    return out;
+  }
+
+ private:
+  static constexpr std::size_t kKept = 4096;
+  std::mutex mutex_;
+  CallbackTimes window_;
+  std::minstd_rand rng_;
+};
+
+// Times one callback (exception or not) into a CallbackTimer.
+class TimedCall {
+ public:
+  explicit TimedCall(CallbackTimer& timer) : timer_(timer), begin_(std::chrono::steady_clock::now()) {}
+  ~TimedCall() {
+    timer_.add(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin_).count());
+  }
+  TimedCall(const TimedCall&) = delete;
+  TimedCall& operator=(const TimedCall&) = delete;
+
+ private:
+  CallbackTimer& timer_;
+  std::chrono::steady_clock::time_point begin_;
+};
 
 // Runs one component's callbacks, one at a time, on its own thread.
 class Executor {
@@ -169,6 +233,13 @@ class Executor {
     std::lock_guard<std::mutex> lock(mutex_);
     return dropped_;
   }
+  // Input samples waiting now.
+  std::size_t pending() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return queue_.size();
+  }
+  // The callback times (ms) since the last call, and how many callbacks ran.
+  CallbackTimes take_callback_times() { return times_.take(); }
 
  private:
   struct Timer {
@@ -244,6 +315,7 @@ class Executor {
   }
 
   void invoke(const std::function<void()>& fn, const std::string& what) {
+    const TimedCall timed(times_);
     try {
       fn();
     } catch (const std::exception& e) {
@@ -271,6 +343,7 @@ class Executor {
   int replay_watch_ = -1;
   std::atomic<std::thread::id> thread_id_{};  // the executor thread, once running
   std::optional<std::int64_t> callback_time_ns_;  // executor thread only
+  CallbackTimer times_;
 };
 
 // The component's output before wiring: the DDS writer is attached at start(),
@@ -342,6 +415,8 @@ struct Runtime::Impl {
 
   struct Instance;
   std::vector<std::unique_ptr<Instance>> instances;
+  class HealthPublisher;
+  std::unique_ptr<HealthPublisher> health;  // after instances: stopped (explicitly) before them
 
   explicit Impl(Graph g, RuntimeOptions o)
       : graph(std::move(g)), options(std::move(o)), catalog(graph.plugin_path) {}
@@ -449,7 +524,7 @@ class ContextImpl : public Context {
     return *dynamic_outputs_.back();
   }
   void every(double period_s, std::function<void()> tick) override {
-    if (!(period_s > 0)) throw ConfigError("component '" + config_.id + "': every(): period must be > 0");
+    if (!(period_s > 0)) throw error("", "every(): period must be > 0");
     executor_.every(period_s, std::move(tick), "timer");
   }
   void request_shutdown(const std::string& why) override { rt_.request_shutdown(config_.id, why); }
@@ -466,9 +541,15 @@ class ContextImpl : public Context {
     }
   }
 
+  // A mistake of the component's code or configuration, located at its graph entry.
+  ConfigError error(const std::string& key, const std::string& message) const {
+    return ConfigError(config_.location, key, message,
+                       config_.location + ": component '" + config_.id + "': " + message);
+  }
+
   ProxyOutput& add_output(const std::string& port, const std::string& type_name) {
     for (auto& o : outputs_) {
-      if (o->port_ == port) throw ConfigError("component '" + config_.id + "': output '" + port + "' declared twice");
+      if (o->port_ == port) throw error(port, "output '" + port + "' declared twice");
     }
     outputs_.push_back(std::make_unique<ProxyOutput>(config_.id, port, type_name));
     return *outputs_.back();
@@ -520,7 +601,7 @@ class ContextImpl : public Context {
   void declare_input(const std::string& port, const std::string& type_name,
                      std::function<void(const RawSample&)> on_sample) override {
     for (const auto& i : inputs_) {
-      if (i.port == port) throw ConfigError("component '" + config_.id + "': input '" + port + "' declared twice");
+      if (i.port == port) throw error(port, "input '" + port + "' declared twice");
     }
     inputs_.push_back(InputDecl{port, type_name, false, std::move(on_sample)});
   }
@@ -538,6 +619,104 @@ struct Runtime::Impl::Instance {
     if (component != nullptr) library->info().destroy(component);
   }
 };
+
+// Publishes vg::ProcessHealth on the graph's health topic every period_s from
+// its own thread, through the process's transport like any writer.
+class Runtime::Impl::HealthPublisher {
+ public:
+  HealthPublisher(Runtime::Impl& rt, std::unique_ptr<TransportWriter> writer)
+      : rt_(rt), writer_(std::move(writer)), thread_([this] { loop(); }) {}
+  ~HealthPublisher() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stopping_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  HealthPublisher(const HealthPublisher&) = delete;
+  HealthPublisher& operator=(const HealthPublisher&) = delete;
+
+ private:
+  void loop() {
+    const auto period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(rt_.graph.health.period_s));
+    auto next = Clock::now() + period;
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!cv_.wait_until(lock, next, [this] { return stopping_; })) {
+      next += period;
+      if (next < Clock::now()) next = Clock::now() + period;  // after a stall, no burst
+      lock.unlock();
+      try {
+        publish();
+      } catch (const std::exception& e) {
+        // The report is a diagnostic: a failure to send it never stops the graph.
+        if (!warned_) rt_.sink->line("WARN ", "runtime", std::string("health report not sent: ") + e.what());
+        warned_ = true;
+      }
+      lock.lock();
+    }
+  }
+
+  void publish();
+
+  Runtime::Impl& rt_;
+  std::unique_ptr<TransportWriter> writer_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool stopping_ = false;
+  bool warned_ = false;
+  std::uint64_t seq_ = 0;
+  std::vector<std::uint8_t> buffer_;
+  std::thread thread_;  // last: starts after every other member exists
+};
+
+namespace {
+
+// Nearest-rank percentile of an unsorted sample; 0 for an empty one.
+double percentile(std::vector<double>& v, double fraction) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<std::size_t>(std::ceil(fraction * static_cast<double>(v.size())));
+  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
+}
+
+std::string host_name() {
+  char buf[256] = {0};
+  if (::gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+}  // namespace
+
+void Runtime::Impl::HealthPublisher::publish() {
+  vg::ProcessHealth m;
+  m.header().stamp(Context::to_time(rt_.now_ns()));
+  m.header().seq(seq_++);
+  m.host(host_name());
+  m.pid(static_cast<std::int32_t>(::getpid()));
+  m.process(m.host() + ":" + std::to_string(m.pid()));
+  m.graph(rt_.graph.name);
+  m.window_s(rt_.graph.health.period_s);
+  for (const auto& inst : rt_.instances) {
+    auto& ctx = *inst->context;
+    vg::ComponentHealth c;
+    c.id(inst->config->id);
+    c.plugin(inst->config->plugin);
+    c.samples_in(ctx.delivered_.load());
+    c.dropped(ctx.executor_.dropped());
+    c.errors(ctx.executor_.errors());
+    c.queue_depth(static_cast<std::uint32_t>(ctx.executor_.pending()));
+    CallbackTimes times = ctx.executor_.take_callback_times();
+    c.callbacks(static_cast<std::uint32_t>(times.count));
+    c.callback_max_ms(times.ms.empty() ? 0.0 : *std::max_element(times.ms.begin(), times.ms.end()));
+    c.callback_p50_ms(percentile(times.ms, 0.50));
+    c.callback_p99_ms(percentile(times.ms, 0.99));
+    m.components().push_back(std::move(c));
+  }
+  serialize_message(m, buffer_);
+  writer_->write(buffer_);
+}
 
 Runtime::Runtime(Graph graph, RuntimeOptions options)
     : impl_(std::make_unique<Impl>(std::move(graph), std::move(options))) {
@@ -595,11 +774,10 @@ Runtime::Runtime(Graph graph, RuntimeOptions options)
       inst->component = inst->library->info().create(*inst->context);
       if (inst->component == nullptr) throw ConfigError("the plugin returned no component");
     } catch (const ConfigError& e) {
-      const std::string text = e.what();
-      // Params errors are already located; others get the component's location.
-      problems.push_back(text.find(c.id) != std::string::npos && text.find(':') != std::string::npos
-                             ? text
-                             : c.location + ": component '" + c.id + "': " + text);
+      // Located errors (Params, the context, the component's own files) read
+      // as they are; the others get the component's location and name.
+      problems.push_back(!e.location().empty() ? std::string(e.what())
+                                               : c.location + ": component '" + c.id + "': " + e.message());
       continue;
     } catch (const std::exception& e) {
       problems.push_back(c.location + ": component '" + c.id + "' (plugin " + c.plugin +
@@ -708,6 +886,15 @@ Runtime::Runtime(Graph graph, RuntimeOptions options)
     ctx.is_sink_ = ctx.outputs_.empty() && !ctx.inputs_.empty();
   }
 
+  if (rt.graph.health.enabled) {
+    const TopicConfig* t = rt.graph.find_topic(rt.graph.health.topic);
+    if (t != nullptr && !t->type_name.empty() && t->type_name != "vg::ProcessHealth") {
+      problems.push_back(t->location + ": topic '" + t->name + "' is the health topic (health.topic) and carries " +
+                         "vg::ProcessHealth, not " + t->type_name +
+                         ": give health another topic or switch it off (health: {enabled: false})");
+    }
+  }
+
   if (!problems.empty()) {
     std::string all;
     for (const auto& p : problems) all += (all.empty() ? "" : "\n") + p;
@@ -754,11 +941,19 @@ void Runtime::start() {
                             [&](const PortBinding& pb) { return pb.port == i.port; });
       for (const auto& topic : b->topics) {
         const QosSpec q = rt.qos_for(topic);
-        const int lane = ctx.executor_.add_lane(q.keep_all ? SIZE_MAX : static_cast<std::size_t>(q.depth));
+        const int lane = ctx.executor_.add_lane(lane_capacity(b->queue, q));
         const std::string type = i.raw ? ctx.topic_types_[topic] : i.type_name;
         ctx.readers_.push_back(
             ctx.make_reader(topic, type, q, lane, i.handler, "input '" + i.port + "' (topic " + topic + ")"));
       }
+    }
+  }
+  if (rt.graph.health.enabled && !rt.instances.empty()) {
+    try {
+      rt.health = std::make_unique<Impl::HealthPublisher>(
+          rt, rt.transport->create_writer(rt.graph.health.topic, "vg::ProcessHealth", rt.qos_for(rt.graph.health.topic)));
+    } catch (const std::exception& e) {
+      rt.sink->line("WARN ", "runtime", "no health reports on " + rt.graph.health.topic + ": " + e.what());
     }
   }
 }
@@ -767,6 +962,7 @@ void Runtime::stop() {
   Impl& rt = *impl_;
   if (!rt.started || rt.stopped) return;
   rt.stopped = true;
+  rt.health.reset();  // its thread reads the instances
   rt.clock_reader.reset();
   for (auto& inst : rt.instances) {
     inst->context->readers_.clear();

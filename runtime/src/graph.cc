@@ -415,8 +415,9 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
   }
   if (const TopicConfig* t = g.find_topic(g.clock.topic);
       t && !t->type_name.empty() && t->type_name != "vg::Clock" && g.clock.source == ClockSource::replay) {
-    problems.add_text(t->location + ": topic '" + t->name + "' is the graph's clock topic (clock: replay at " +
-                      g.clock.location + ") and must be of type Clock, got " + t->type_name);
+    const std::string message = "topic '" + t->name + "' is the graph's clock topic (clock: replay at " +
+                                g.clock.location + ") and must be of type Clock, got " + t->type_name;
+    problems.add_error(ConfigError(t->location, "type", message, t->location + ": " + message));
   }
   problems.throw_if_any();
   return g;

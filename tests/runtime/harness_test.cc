@@ -84,7 +84,7 @@ TEST(ComponentHarness, BadValuesMissingParametersAndConstructorFailuresAreReport
   EXPECT_NE(e.find("unknown plugin 'no_such_sensor'"), std::string::npos) << e;
   EXPECT_NE(e.find("test_source"), std::string::npos) << e;  // a known one is listed
   e = harness_error("test_bad_abi", "", test_plugins("old"));
-  EXPECT_NE(e.find("was built for component ABI version " + std::to_string(vacgrasp::kComponentAbiVersion + 41) +
+  EXPECT_NE(e.find("was built for component ABI version " + std::string("42") +
                    ", this runtime needs version " + std::to_string(vacgrasp::kComponentAbiVersion)),
             std::string::npos)
       << e;

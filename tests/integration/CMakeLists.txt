@@ -31,3 +31,13 @@ if(TARGET vacgrasp_plugin_synthetic_sensor)
   vacgrasp_integration_test(NAME synthetic_sensor_process_test PLUGINS synthetic_sensor console_printer
     LIBS vacgrasp_synthetic)
 endif()
+
+# The gripper simulator's faults (issue 16) in the real runtime, with a snapshot recorder.
+vacgrasp_integration_test(NAME gripper_fault_test PLUGINS vacuum_gripper_sim recorder LIBS vacgrasp_runtime vacgrasp_mcap)
+
+# Graphs split over processes, both vendors, discovery and DDS-Security, on the
+# test plugins of tests/runtime/plugins and its test_support.hpp.
+foreach(t multiprocess_test cyclonedds_multiprocess_test fastdds_discovery_test fastdds_security_test)
+  vacgrasp_integration_test(NAME ${t} PLUGINS test_source test_relay test_sink LIBS vacgrasp_runtime)
+  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests/runtime)
+endforeach()

@@ -1,3 +1,6 @@
+# The runtime core: graph, plugin loading, executor, queues, health, clock,
+# describe, the transports, the harness. Several processes and cross-vendor
+# runs: tests/integration/. The test plugins (plugins/) serve both.
 add_subdirectory(plugins)
 
 set(runtime_test_defs
@@ -18,17 +21,12 @@ function(vacgrasp_runtime_test name)
   gtest_discover_tests(${name} PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 30)
 endfunction()
 
-vacgrasp_runtime_test(params_test)
 vacgrasp_runtime_test(graph_test)
 vacgrasp_runtime_test(runtime_test)
 vacgrasp_runtime_test(input_queue_test)
 vacgrasp_runtime_test(health_test)
-vacgrasp_runtime_test(multiprocess_test)
 vacgrasp_runtime_test(record_play_cli_test)
 vacgrasp_runtime_test(cyclonedds_transport_test)
-vacgrasp_runtime_test(cyclonedds_multiprocess_test)
-vacgrasp_runtime_test(fastdds_discovery_test)
-vacgrasp_runtime_test(fastdds_security_test)
 vacgrasp_runtime_test(inproc_transport_test)
 vacgrasp_runtime_test(harness_test vacgrasp_testing vacgrasp_mcap)
 add_dependencies(record_play_cli_test vacgrasp_plugin_recorder vacgrasp_plugin_player)

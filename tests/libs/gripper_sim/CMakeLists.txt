@@ -1,0 +1,9 @@
+include(GoogleTest)
+
+# The model alone: no middleware, exact. The component: tests/components/vacuum_gripper_sim
+# (harness) and tests/integration/vacuum_gripper_sim_dds_test.cc (real DDS).
+add_executable(vacuum_gripper_test vacuum_gripper_test.cc)
+target_link_libraries(vacuum_gripper_test PRIVATE vacgrasp_gripper_sim GTest::gtest_main)
+target_compile_options(vacuum_gripper_test PRIVATE ${VACGRASP_WARNINGS})
+gtest_discover_tests(vacuum_gripper_test PROPERTIES TIMEOUT 60)
+# Its faults in the real runtime: tests/integration/gripper_fault_test.cc.

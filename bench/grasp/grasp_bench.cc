@@ -19,7 +19,7 @@
 #include <vacgrasp/grasp/solver.hpp>
 #include <vacgrasp/runtime/allocator.hpp>
 
-#include "../../tests/grasp/fixtures.hpp"
+#include "../../tests/libs/grasp/fixtures.hpp"
 
 using namespace vacgrasp::grasp;
 

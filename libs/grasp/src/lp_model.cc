@@ -185,7 +185,7 @@ LpResult solve_clp(const LpRequest& rq) {
   } else {
     // initialSolve (presolve + dual, primal cleanup) rather than a bare
     // dual(): on these small degenerate LPs the bare dual simplex declared
-    // a feasible ring case infeasible (tests/grasp FixedPoseLp.*).
+    // a feasible ring case infeasible (tests/libs/grasp FixedPoseLp.*).
     model.initialSolve();
   }
   LpResult out;

@@ -32,12 +32,4 @@ if(TARGET vacgrasp_synthetic)
   target_compile_options(vacgrasp_perception_touching_tests PRIVATE ${VACGRASP_WARNINGS})
   gtest_discover_tests(vacgrasp_perception_touching_tests DISCOVERY_TIMEOUT 60)
 endif()
-
-# The grasp components' glue on merged-suspected objects (components/grasp_solver_lp).
-if(TARGET vacgrasp_grasp_planner)
-  add_executable(vacgrasp_perception_merged_grasp_tests merged_grasp_test.cc)
-  target_link_libraries(vacgrasp_perception_merged_grasp_tests PRIVATE vacgrasp_grasp_planner Eigen3::Eigen GTest::gtest_main)
-  target_compile_definitions(vacgrasp_perception_merged_grasp_tests PRIVATE VACGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  target_compile_options(vacgrasp_perception_merged_grasp_tests PRIVATE ${VACGRASP_WARNINGS})
-  gtest_discover_tests(vacgrasp_perception_merged_grasp_tests DISCOVERY_TIMEOUT 60)
-endif()
+# Grasps of merged-suspected objects: tests/libs/grasp_planner/merged_grasp_test.cc.

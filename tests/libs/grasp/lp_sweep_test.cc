@@ -8,7 +8,7 @@
 
 #include <vacgrasp/grasp/geometry.hpp>
 
-#include "../../libs/grasp/src/lp_model.hpp"
+#include "../../../libs/grasp/src/lp_model.hpp"
 #include "fixtures.hpp"
 
 namespace vacgrasp::grasp {

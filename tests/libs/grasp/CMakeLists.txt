@@ -20,12 +20,4 @@ add_executable(vacgrasp_grasp_agreement_tests agreement_test.cc)
 target_link_libraries(vacgrasp_grasp_agreement_tests PRIVATE vacgrasp_grasp GTest::gtest_main)
 target_compile_options(vacgrasp_grasp_agreement_tests PRIVATE ${VACGRASP_WARNINGS})
 gtest_discover_tests(vacgrasp_grasp_agreement_tests DISCOVERY_TIMEOUT 60)
-
-# The grasp planner (libs/grasp_planner), no DDS.
-if(TARGET vacgrasp_grasp_planner)
-  add_executable(vacgrasp_grasp_planner_tests planner_test.cc)
-  target_link_libraries(vacgrasp_grasp_planner_tests PRIVATE vacgrasp_grasp_planner Eigen3::Eigen GTest::gtest_main)
-  target_compile_options(vacgrasp_grasp_planner_tests PRIVATE ${VACGRASP_WARNINGS})
-  target_compile_definitions(vacgrasp_grasp_planner_tests PRIVATE VACGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  gtest_discover_tests(vacgrasp_grasp_planner_tests DISCOVERY_TIMEOUT 60)
-endif()
+# The planner over these solvers: tests/libs/grasp_planner.

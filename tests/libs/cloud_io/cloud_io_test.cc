@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "../runtime/test_support.hpp"
+#include "test_support.hpp"  // tests/runtime: TempDir
 
 using namespace vacgrasp::cloud_io;
 using vacgrasp::testing::TempDir;

@@ -74,7 +74,7 @@ add_subdirectory(idl)
 add_subdirectory(runtime)
 vacgrasp_add_subdirs(libs)
 vacgrasp_add_subdirs(components)
-add_subdirectory(runtime/tools)
+add_subdirectory(tools/vacgrasp)
 # Example configuration (grippers, cells, materials, graphs, demo frames),
 # the docs and the systemd unit, for deployment (docs/deploy.md).
 install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vacgrasp/config)

@@ -1,14 +1,15 @@
 # The SDK (what a component links: parameters + message types) and the
 # runtime (graph, plugin loading, lifecycle, DDS).
 
-add_library(vacgrasp_sdk SHARED src/message_json.cc)
+# Headers only since message printing moved to libs/cdr (schema-driven, one
+# printer for topic echo, bag and console_printer).
+add_library(vacgrasp_sdk INTERFACE)
 add_library(vacgrasp::sdk ALIAS vacgrasp_sdk)
-target_include_directories(vacgrasp_sdk PUBLIC
+target_include_directories(vacgrasp_sdk INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(vacgrasp_sdk PUBLIC vacgrasp_msgs vacgrasp_params PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
-target_compile_options(vacgrasp_sdk PRIVATE ${VACGRASP_WARNINGS})
-set_target_properties(vacgrasp_sdk PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 EXPORT_NAME sdk)
+target_link_libraries(vacgrasp_sdk INTERFACE vacgrasp_msgs vacgrasp_params)
+set_target_properties(vacgrasp_sdk PROPERTIES EXPORT_NAME sdk)
 
 # The process allocator policy for multi-MB samples: part of the runtime
 # (vacgrasp's main calls it), and alone for benchmarks that measure library

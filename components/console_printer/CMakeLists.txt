@@ -1,1 +1,1 @@
-vacgrasp_add_component(NAME console_printer SOURCES console_printer.cc)
+vacgrasp_add_component(NAME console_printer SOURCES console_printer.cc LIBS vacgrasp_cdr)

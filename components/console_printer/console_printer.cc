@@ -7,8 +7,8 @@
 //                 grasp for GraspCommand, the state, level, cup vacuum and fault
 //                 for VacuumStatus, a short line for other types)
 //   max_elements  sequence items shown in text/yaml/json (default 8; 0 = all)
+#include <vacgrasp/cdr/cdr.hpp>
 #include <vacgrasp/component.hpp>
-#include <vacgrasp/message_json.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -91,13 +91,20 @@ class ConsolePrinter : public vacgrasp::Component {
     std::string text;
     if (format_ == "summary") {
       text = summarize(s) + "\n";
-    } else if (format_ == "json") {
-      text = vacgrasp::message_to_json(s.type_name, s.cdr, max_elements_) + "\n";
     } else {
-      text = "# " + s.topic + "\n" + vacgrasp::message_to_yaml(s.type_name, s.cdr, max_elements_) + "---\n";
+      // The schema-driven printer of topic echo and bag echo: every type, from its IDL.
+      vacgrasp::cdr::PrintOptions options;
+      options.max_elements = max_elements_;
+      options.style = format_ == "json" ? vacgrasp::cdr::Style::Json : vacgrasp::cdr::Style::Yaml;
+      std::ostringstream out;
+      vacgrasp::cdr::print_message(schemas_.root(s.type_name, vacgrasp::message_schema_idl(s.type_name)), s.cdr.data(),
+                                   s.cdr.size(), out, options);
+      text = format_ == "json" ? out.str() + "\n" : "# " + s.topic + "\n" + out.str() + "---\n";
     }
     std::cout << text << std::flush;
   }
+
+  vacgrasp::cdr::SchemaCache schemas_;
 
   std::string format_;
   std::size_t max_elements_;

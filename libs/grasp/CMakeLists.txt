@@ -10,7 +10,6 @@ add_library(vacgrasp_grasp STATIC
   src/solver_lp.cc
   src/solver_ipopt.cc
   src/problem_file.cc
-  src/solve_command.cc
   src/seal_check.cc
 )
 target_include_directories(vacgrasp_grasp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -19,8 +18,4 @@ find_path(VACGRASP_GLPK_INCLUDE glpk.h REQUIRED)
 target_include_directories(vacgrasp_grasp SYSTEM PRIVATE ${VACGRASP_GLPK_INCLUDE})
 target_link_libraries(vacgrasp_grasp PRIVATE PkgConfig::CLP PkgConfig::IPOPT ${VACGRASP_GLPK_LIBRARY} yaml-cpp nlohmann_json::nlohmann_json)
 
-# Development front end of `vacgrasp solve` until runtime/tools/main.cc wires it (not installed).
-add_executable(vacgrasp_solve_dev tools/solve_dev.cc)
-target_link_libraries(vacgrasp_solve_dev PRIVATE vacgrasp_grasp)
-target_compile_options(vacgrasp_solve_dev PRIVATE ${VACGRASP_WARNINGS})
 target_compile_options(vacgrasp_grasp PRIVATE ${VACGRASP_WARNINGS})

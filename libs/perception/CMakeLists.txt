@@ -29,20 +29,3 @@ target_include_directories(vacgrasp_perception_io SYSTEM PRIVATE ${PCL_INCLUDE_D
 target_compile_definitions(vacgrasp_perception_io PRIVATE ${PCL_DEFINITIONS})
 target_compile_options(vacgrasp_perception_io PRIVATE ${VACGRASP_WARNINGS})
 
-# `vacgrasp plan`: JSON, the picture, the grasp solver when built.
-add_library(vacgrasp_perception_plan STATIC src/plan_command.cc)
-target_link_libraries(vacgrasp_perception_plan PUBLIC vacgrasp_perception vacgrasp_perception_io
-  PRIVATE ${PCL_LIBRARIES} opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json yaml-cpp)
-target_include_directories(vacgrasp_perception_plan SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
-target_compile_definitions(vacgrasp_perception_plan PRIVATE ${PCL_DEFINITIONS})
-target_compile_options(vacgrasp_perception_plan PRIVATE ${VACGRASP_WARNINGS})
-target_link_libraries(vacgrasp_perception_plan PRIVATE vacgrasp_perception_params)
-target_compile_definitions(vacgrasp_perception_plan PRIVATE VACGRASP_PLAN_HAS_PARAMS=1)
-if(TARGET vacgrasp_grasp)
-  target_link_libraries(vacgrasp_perception_plan PRIVATE vacgrasp_grasp)
-  target_compile_definitions(vacgrasp_perception_plan PRIVATE VACGRASP_PLAN_HAS_GRASP=1)
-endif()
-
-add_executable(vacgrasp_plan_dev tools/plan_dev_main.cc)
-target_link_libraries(vacgrasp_plan_dev PRIVATE vacgrasp_perception_plan)
-target_compile_options(vacgrasp_plan_dev PRIVATE ${VACGRASP_WARNINGS})

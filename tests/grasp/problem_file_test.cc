@@ -10,7 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include <vacgrasp/grasp/problem_file.hpp>
-#include <vacgrasp/grasp/solve_command.hpp>
+
+#include "commands.hpp"  // tools/vacgrasp: the verbs, in-process
 
 namespace vacgrasp::grasp {
 namespace {
@@ -135,7 +136,7 @@ TEST(SolveCommand, JsonHasExactlyTheDocumentedFieldsInOrder) {
   const std::string path = write_temp("solve_ok.yaml", kProblem);
   for (const std::string solver : {"lp", "ipopt"}) {
     std::ostringstream out, err;
-    ASSERT_EQ(run_solve_command({path, "--json", "--solver", solver}, out, err), 0) << err.str();
+    ASSERT_EQ(vacgrasp::cli::solve_command({path, "--json", "--solver", solver}, out, err), 0) << err.str();
     const auto j = nlohmann::ordered_json::parse(out.str());
     std::vector<std::string> keys;
     for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
@@ -163,7 +164,7 @@ TEST(SolveCommand, InfeasibleStillExitsZeroWithNulls) {
   text.replace(text.find("mass_kg: 0.544"), 14, "mass_kg: 50");
   const std::string path = write_temp("solve_heavy.yaml", text);
   std::ostringstream out, err;
-  ASSERT_EQ(run_solve_command({"solve", path, "--json", "--solver=lp"}, out, err), 0) << err.str();
+  ASSERT_EQ(vacgrasp::cli::solve_command({path, "--json", "--solver=lp"}, out, err), 0) << err.str();
   const auto j = nlohmann::json::parse(out.str());
   EXPECT_FALSE(j["feasible"].get<bool>());
   EXPECT_TRUE(j["vacuum_level"].is_null());
@@ -173,7 +174,7 @@ TEST(SolveCommand, InfeasibleStillExitsZeroWithNulls) {
   const std::string tiny = write_temp("solve_tiny.yaml", edited("[[-0.20, -0.012], [0.20, -0.012], [0.20, 0.012], [-0.20, 0.012]]",
                                                                 "[[-0.01, -0.01], [0.01, -0.01], [0.01, 0.01], [-0.01, 0.01]]"));
   std::ostringstream out2, err2;
-  ASSERT_EQ(run_solve_command({tiny, "--json"}, out2, err2), 0);
+  ASSERT_EQ(vacgrasp::cli::solve_command({tiny, "--json"}, out2, err2), 0);
   const auto k = nlohmann::json::parse(out2.str());
   EXPECT_TRUE(k["pose"].is_null());
   EXPECT_TRUE(k["cup_centers_m"].is_null());
@@ -183,27 +184,27 @@ TEST(SolveCommand, InfeasibleStillExitsZeroWithNulls) {
 TEST(SolveCommand, MalformedFileExitsNonZeroNamingTheField) {
   const std::string path = write_temp("solve_bad.yaml", edited("{tilt_x_deg: 0}", "{tilt_x_deg: 0, gravity_scs_mps2: [0, 0, -9.81]}"));
   std::ostringstream out, err;
-  EXPECT_EQ(run_solve_command({path, "--json"}, out, err), 1);
+  EXPECT_EQ(vacgrasp::cli::solve_command({path, "--json"}, out, err), 1);
   EXPECT_EQ(out.str(), "");
   EXPECT_NE(err.str().find(path + ":18:39: load_cases[0]: give tilt_x_deg or gravity_scs_mps2, not both"), std::string::npos)
       << err.str();
   std::ostringstream out2, err2;
-  EXPECT_EQ(run_solve_command({"/nonexistent/p.yaml"}, out2, err2), 1);
+  EXPECT_EQ(vacgrasp::cli::solve_command({"/nonexistent/p.yaml"}, out2, err2), 1);
   EXPECT_NE(err2.str().find("/nonexistent/p.yaml: cannot open file"), std::string::npos);
 }
 
 TEST(SolveCommand, UsageErrorsExitTwo) {
   std::ostringstream out, err;
-  EXPECT_EQ(run_solve_command({}, out, err), 2);
+  EXPECT_EQ(vacgrasp::cli::solve_command({}, out, err), 2);
   EXPECT_NE(err.str().find("missing PROBLEM.yaml"), std::string::npos);
-  EXPECT_EQ(run_solve_command({"p.yaml", "--solver", "cplex"}, out, err), 2);
+  EXPECT_EQ(vacgrasp::cli::solve_command({"p.yaml", "--solver", "cplex"}, out, err), 2);
   EXPECT_NE(err.str().find("--solver: expected ipopt or lp, got 'cplex'"), std::string::npos);
-  EXPECT_EQ(run_solve_command({"p.yaml", "--fast"}, out, err), 2);
+  EXPECT_EQ(vacgrasp::cli::solve_command({"p.yaml", "--fast"}, out, err), 2);
 }
 
-TEST(SolveCommand, DevExecutableRunsTheCommand) {
+TEST(SolveCommand, TheVacgraspExecutableRunsTheCommand) {
   const std::string path = write_temp("solve_exe.yaml", kProblem);
-  const std::string cmd = std::string(VACGRASP_SOLVE_DEV) + " " + path + " --json --solver lp";
+  const std::string cmd = std::string(VACGRASP_EXE) + " solve " + path + " --json --solver lp";
   FILE* pipe = popen(cmd.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   std::string text;

@@ -7,7 +7,8 @@ add_executable(vacgrasp_mcap_tests
   bag_command_test.cc
   recorder_player_test.cc
 )
-target_link_libraries(vacgrasp_mcap_tests PRIVATE vacgrasp_mcap GTest::gtest_main Threads::Threads)
+# bag_command_test runs the `vacgrasp bag` verb in-process (tools/vacgrasp).
+target_link_libraries(vacgrasp_mcap_tests PRIVATE vacgrasp_mcap vacgrasp_cli yaml-cpp GTest::gtest_main Threads::Threads)
 target_compile_definitions(vacgrasp_mcap_tests PRIVATE VACGRASP_IDL_DIR="${CMAKE_SOURCE_DIR}/idl")
 target_compile_options(vacgrasp_mcap_tests PRIVATE ${VACGRASP_WARNINGS})
 if(TARGET vacgrasp_msgs)
@@ -23,7 +24,7 @@ if(TARGET vacgrasp_runtime)  # test_source/test_relay come from tests/runtime
   # 640x480 cloud source, shared with bench/mcap.
   vacgrasp_add_component(NAME bench_cloud_source SOURCES plugins/bench_cloud_source.cc TEST)
   add_executable(vacgrasp_mcap_dds_tests recorder_dds_test.cc)
-  target_link_libraries(vacgrasp_mcap_dds_tests PRIVATE vacgrasp_mcap vacgrasp_runtime GTest::gtest_main)
+  target_link_libraries(vacgrasp_mcap_dds_tests PRIVATE vacgrasp_mcap vacgrasp_cli vacgrasp_runtime GTest::gtest_main)
   target_compile_definitions(vacgrasp_mcap_dds_tests PRIVATE
     VACGRASP_IDL_DIR="${CMAKE_SOURCE_DIR}/idl"
     VACGRASP_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test_plugins"
@@ -54,7 +55,7 @@ set_tests_properties(McapFilesReadByReferenceTypeScriptReader PROPERTIES TIMEOUT
 if(TARGET vacgrasp_runtime AND TARGET vacgrasp_plugin_grasp_solver_lp AND TARGET vacgrasp_plugin_synthetic_sensor
    AND TARGET vacgrasp_plugin_perception)
   add_executable(vacgrasp_mcap_component_tests component_golden_test.cc)
-  target_link_libraries(vacgrasp_mcap_component_tests PRIVATE vacgrasp_mcap vacgrasp_runtime GTest::gtest_main)
+  target_link_libraries(vacgrasp_mcap_component_tests PRIVATE vacgrasp_mcap vacgrasp_cli vacgrasp_runtime GTest::gtest_main)
   target_compile_definitions(vacgrasp_mcap_component_tests PRIVATE
     VACGRASP_IDL_DIR="${CMAKE_SOURCE_DIR}/idl" VACGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   target_compile_options(vacgrasp_mcap_component_tests PRIVATE ${VACGRASP_WARNINGS})

@@ -3,8 +3,12 @@
 #include <filesystem>
 #include <sstream>
 
-#include <vacgrasp/mcap/bag_command.hpp>
+#include <vacgrasp/cdr/cdr.hpp>
 #include <vacgrasp/mcap/writer.hpp>
+
+#include "commands.hpp"     // tools/vacgrasp: the verbs, in-process
+#include "cli_support.hpp"
+#include "record_play.hpp"
 
 #include "test_support.hpp"
 
@@ -43,7 +47,7 @@ void record(const std::string& path, float offset, int clouds = 20, bool close =
 
 int run(const std::vector<std::string>& args, std::string& out, std::string& err) {
   std::ostringstream o, e;
-  const int rc = run_bag_command(args, o, e);
+  const int rc = vacgrasp::cli::bag_command(args, o, e);
   out = o.str();
   err = e.str();
   return rc;
@@ -128,29 +132,34 @@ TEST(BagEcho, PrintsDecodedMessages) {
   EXPECT_NE(out.find("state: GRIPPER_HOLDING"), std::string::npos) << out;
   EXPECT_EQ(out.find("/camera/cloud"), std::string::npos);
   const auto bytes = vgtest::vacuum_status_cdr(1, 0, -0.2);
-  const std::string text = format_cdr_message("vg::VacuumStatus", vgtest::schema_text("VacuumStatus.idl"), bytes.data(), bytes.size());
+  const std::string text = vacgrasp::cdr::format_message("vg::VacuumStatus", vgtest::schema_text("VacuumStatus.idl"), bytes.data(), bytes.size());
   EXPECT_NE(text.find("state: GRIPPER_IDLE"), std::string::npos) << text;
 }
 
 }  // namespace
 
-#include <vacgrasp/mcap/cli.hpp>
-
 namespace {
 
+using vacgrasp::cli::play_params_from_args;
+using vacgrasp::cli::record_params_from_args;
+
+// The parameter maps are YAML nodes now (no YAML text in between); this
+// compares one with the map the old text parameters described.
+std::string same_map(const std::string& yaml_flow_text) { return vacgrasp::cli::to_flow_yaml(YAML::Load(yaml_flow_text)); }
+
 TEST(RecordPlayCli, ArgumentsBecomeComponentParameters) {
-  EXPECT_EQ(record_params_from_args({"-o", "run.mcap", "/camera/cloud", "/grasp/command", "--compression", "zstd",
-                                     "--split-size-mb", "500", "--attach", "g.yaml"}),
-            "{output: \"run.mcap\", topics: [\"/camera/cloud\", \"/grasp/command\"], compression: \"zstd\", "
-            "split_size_mb: 500, attachments: [\"g.yaml\"]}");
-  EXPECT_EQ(record_params_from_args({"--all", "--exclude", "^/debug/\"x", "--snapshot", "30"}),
-            "{output: \"recording.mcap\", all: true, exclude: \"^/debug/\\\"x\", snapshot_s: 30}");
-  EXPECT_EQ(play_params_from_args({"a.mcap", "b.mcap", "--rate", "2", "--loop", "--remap", "/a:=/b", "--lockstep", "/reply"}),
-            "{files: [\"a.mcap\", \"b.mcap\"], rate: 2, loop: true, remap: [\"/a:=/b\"], lockstep_reply_topic: \"/reply\"}");
+  EXPECT_EQ(vacgrasp::cli::to_flow_yaml(record_params_from_args({"-o", "run.mcap", "/camera/cloud", "/grasp/command", "--compression", "zstd",
+                                     "--split-size-mb", "500", "--attach", "g.yaml"})),
+            same_map("{output: \"run.mcap\", topics: [\"/camera/cloud\", \"/grasp/command\"], compression: \"zstd\", "
+            "split_size_mb: 500, attachments: [\"g.yaml\"]}"));
+  EXPECT_EQ(vacgrasp::cli::to_flow_yaml(record_params_from_args({"--all", "--exclude", "^/debug/\"x", "--snapshot", "30"})),
+            same_map("{output: \"recording.mcap\", all: true, exclude: \"^/debug/\\\"x\", snapshot_s: 30}"));
+  EXPECT_EQ(vacgrasp::cli::to_flow_yaml(play_params_from_args({"a.mcap", "b.mcap", "--rate", "2", "--loop", "--remap", "/a:=/b", "--lockstep", "/reply"})),
+            same_map("{files: [\"a.mcap\", \"b.mcap\"], rate: 2, loop: true, remap: [\"/a:=/b\"], lockstep_reply_topic: \"/reply\"}"));
   auto error = [](const std::function<void()>& f) {
     try {
       f();
-    } catch (const McapError& e) {
+    } catch (const vacgrasp::cli::UsageError& e) {
       return std::string(e.what());
     }
     return std::string("no error");

@@ -4,13 +4,13 @@
 
 #include <sstream>
 
-#include <vacgrasp/mcap/cdr.hpp>
-#include <vacgrasp/mcap/idl.hpp>
+#include <vacgrasp/cdr/cdr.hpp>
+#include <vacgrasp/cdr/idl.hpp>
 #include <vacgrasp/messages.hpp>
 
 #include "test_support.hpp"
 
-using namespace vacgrasp::mcap;
+using namespace vacgrasp;  // cdr::, idl:: (libs/cdr)
 
 namespace {
 

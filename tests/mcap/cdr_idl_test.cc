@@ -2,12 +2,12 @@
 
 #include <sstream>
 
-#include <vacgrasp/mcap/cdr.hpp>
-#include <vacgrasp/mcap/idl.hpp>
+#include <vacgrasp/cdr/cdr.hpp>
+#include <vacgrasp/cdr/idl.hpp>
 
 #include "test_support.hpp"
 
-using namespace vacgrasp::mcap;
+using namespace vacgrasp;  // cdr::, idl:: (libs/cdr)
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <atomic>
 #include <sstream>
 
-#include <vacgrasp/mcap/bag_command.hpp>
+#include "commands.hpp"  // tools/vacgrasp: the verbs, in-process
 #include <vacgrasp/mcap/reader.hpp>
 #include <vacgrasp/messages.hpp>
 #include <vacgrasp/runtime/runtime.hpp>
@@ -110,14 +110,14 @@ TEST(ComponentGolden, GraspSolverReplayedFromASyntheticRecordingMatchesItsGolden
 
   // 3. bag diff: identical up to timing fields.
   std::ostringstream out, err;
-  const int rc = run_bag_command({"diff", golden, again, "--tolerance", "1e-9", "--ignore", "header.stamp,grasps.solve_ms"},
+  const int rc = vacgrasp::cli::bag_command({"diff", golden, again, "--tolerance", "1e-9", "--ignore", "header.stamp,grasps.solve_ms"},
                                  out, err);
   EXPECT_EQ(rc, 0) << out.str() << err.str();
   EXPECT_NE(out.str().find("/grasp/command (vg::GraspCommand): 3 vs 3 messages, 0 differ -> same"), std::string::npos)
       << out.str();
   // And the diff does notice a change: compare with timing fields included.
   std::ostringstream out2, err2;
-  EXPECT_EQ(run_bag_command({"diff", golden, again, "--ignore", "header.stamp"}, out2, err2), 1) << out2.str();
+  EXPECT_EQ(vacgrasp::cli::bag_command({"diff", golden, again, "--ignore", "header.stamp"}, out2, err2), 1) << out2.str();
   EXPECT_NE(out2.str().find("solve_ms"), std::string::npos) << out2.str();
 }
 
@@ -153,7 +153,7 @@ TEST(ComponentGolden, PerceptionReplayedFromASyntheticRecordingMatchesItsGoldenR
     EXPECT_EQ(estimate.objects().size(), 3u) << "the demo scene has three objects";
   }
   std::ostringstream out, err;
-  const int rc = run_bag_command(
+  const int rc = vacgrasp::cli::bag_command(
       {"diff", golden, again, "--tolerance", "1e-9", "--ignore", "header.stamp,header.source_stamp,perception_ms"}, out,
       err);
   EXPECT_EQ(rc, 0) << out.str() << err.str();

@@ -18,10 +18,10 @@
 
 #include <sstream>
 
-#include <vacgrasp/mcap/bag_command.hpp>
-#include <vacgrasp/mcap/cdr.hpp>
-#include <vacgrasp/mcap/cli.hpp>
-#include <vacgrasp/mcap/idl.hpp>
+#include "commands.hpp"  // tools/vacgrasp: the verbs, in-process
+#include <vacgrasp/cdr/cdr.hpp>
+#include "record_play.hpp"
+#include <vacgrasp/cdr/idl.hpp>
 #include <vacgrasp/mcap/reader.hpp>
 #include <vacgrasp/mcap/writer.hpp>
 #include <vacgrasp/messages.hpp>
@@ -30,6 +30,8 @@
 #include "test_support.hpp"
 
 using namespace vacgrasp::mcap;
+namespace cdr = vacgrasp::cdr;
+namespace idl = vacgrasp::idl;
 
 namespace {
 
@@ -164,8 +166,8 @@ TEST(PlayerComponent, TimedPlaybackKeepsTheRecordedIntervals) {
                            "topics:\n"
                            "  - {name: /replayed, type: PointCloud, qos: {reliability: reliable, history: keep_all}}\n"
                            "components:\n"
-                           "  - {id: play, plugin: player, params: " + play_params_from_args({in, "--remap", "/camera/cloud:=/replayed"}) + "}\n"
-                           "  - {id: rec, plugin: recorder, params: " + record_params_from_args({"-o", out, "/replayed", "--stats-period-s", "0"}) +
+                           "  - {id: play, plugin: player, params: " + vacgrasp::cli::to_flow_yaml(vacgrasp::cli::play_params_from_args({in, "--remap", "/camera/cloud:=/replayed"})) + "}\n"
+                           "  - {id: rec, plugin: recorder, params: " + vacgrasp::cli::to_flow_yaml(vacgrasp::cli::record_params_from_args({"-o", out, "/replayed", "--stats-period-s", "0"})) +
                            ", inputs: {topics: [/replayed]}}\n";
   run_graph(yaml, 30);
   Reader reader(out);
@@ -219,7 +221,7 @@ TEST(RecorderComponent, AllTopicsMinusExcludedAreFoundByDiscovery) {
                            "  - {id: a, plugin: test_source, params: {count: 30, rate_hz: 30, wait_for_readers_s: 10}, outputs: {out: /camera/cloud}}\n"
                            "  - {id: b, plugin: test_source, params: {count: 30, rate_hz: 30, wait_for_readers_s: 1}, outputs: {out: /debug/cloud}}\n"
                            "  - {id: rec, plugin: recorder, params: " +
-                           record_params_from_args({"--all", "--exclude", "^/debug/", "-o", out, "--stats-period-s", "0"}) + "}\n";
+                           vacgrasp::cli::to_flow_yaml(vacgrasp::cli::record_params_from_args({"--all", "--exclude", "^/debug/", "-o", out, "--stats-period-s", "0"})) + "}\n";
   run_graph(yaml, 8);  // dynamic subscriptions do not count as sink samples: run a fixed time
   Reader reader(out);
   ASSERT_EQ(reader.channels().size(), 1u);
@@ -245,7 +247,7 @@ TEST(RecorderComponent, SnapshotOnSigusr1WritesTheLastSeconds) {
   EXPECT_TRUE(std::filesystem::exists(out + ".pid"));
   // The CLI call: `vacgrasp bag snapshot OUTPUT.mcap` signals the pid in OUTPUT.mcap.pid.
   std::ostringstream cli_out, cli_err;
-  ASSERT_EQ(run_bag_command({"snapshot", out}, cli_out, cli_err), 0) << cli_err.str();
+  ASSERT_EQ(vacgrasp::cli::bag_command({"snapshot", out}, cli_out, cli_err), 0) << cli_err.str();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   rt.stop();
   EXPECT_FALSE(std::filesystem::exists(out)) << "snapshot mode writes no continuous file";

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include <vacgrasp/mcap/idl.hpp>
+#include <vacgrasp/cdr/idl.hpp>
 
 namespace vgtest {
 
@@ -102,7 +102,7 @@ inline std::map<std::string, std::string> idl_sources() {
 
 // The omgidl schema text of a type, e.g. "PointCloud.idl" with Common.idl inlined.
 inline std::string schema_text(const std::string& file) {
-  return vacgrasp::mcap::idl::inline_includes(file, idl_sources());
+  return vacgrasp::idl::inline_includes(file, idl_sources());
 }
 
 class TempDir {

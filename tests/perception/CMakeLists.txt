@@ -8,7 +8,7 @@ add_executable(vacgrasp_perception_tests
   plan_command_test.cc
   real_data_test.cc)
 target_link_libraries(vacgrasp_perception_tests PRIVATE vacgrasp_perception vacgrasp_perception_io
-  vacgrasp_perception_plan nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs GTest::gtest_main)
+  vacgrasp_cli nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs GTest::gtest_main)
 target_include_directories(vacgrasp_perception_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vacgrasp_perception_tests PRIVATE VACGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(vacgrasp_perception_tests PRIVATE ${VACGRASP_WARNINGS})
@@ -17,7 +17,7 @@ if(TARGET vacgrasp_perception_params)
   target_compile_definitions(vacgrasp_perception_tests PRIVATE VACGRASP_TEST_HAS_PARAMS=1)
 endif()
 gtest_discover_tests(vacgrasp_perception_tests DISCOVERY_TIMEOUT 60)
-if(TARGET vacgrasp_grasp)
+if(TARGET vacgrasp_grasp_planner)
   target_compile_definitions(vacgrasp_perception_tests PRIVATE VACGRASP_TEST_HAS_GRASP=1)
 endif()
 

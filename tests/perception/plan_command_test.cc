@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "test_scene.hpp"
-#include "vacgrasp/perception/plan_command.hpp"
+#include "commands.hpp"  // tools/vacgrasp: the verbs, in-process
 
 #include <unistd.h>
 
@@ -28,7 +28,7 @@ struct Result {
 
 Result plan(const std::vector<std::string>& args) {
   std::ostringstream out, err;
-  const int code = vp::run_plan_command(args, out, err);
+  const int code = vacgrasp::cli::plan_command(args, out, err);
   return {code, out.str(), err.str()};
 }
 

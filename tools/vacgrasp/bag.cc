@@ -1,5 +1,6 @@
-#include <vacgrasp/mcap/bag_command.hpp>
-
+// vacgrasp bag info | recover | diff | echo | verify | snapshot: MCAP
+// recordings without DDS. Exit codes: 0 fine, 1 differences found / file
+// damaged, 2 usage error or unreadable input.
 #include <signal.h>
 
 #include <algorithm>
@@ -14,17 +15,18 @@
 #include <set>
 #include <sstream>
 
-#include <vacgrasp/mcap/cdr.hpp>
-#include <vacgrasp/mcap/idl.hpp>
+#include <vacgrasp/cdr/cdr.hpp>
+#include <vacgrasp/cdr/idl.hpp>
 #include <vacgrasp/mcap/reader.hpp>
 
-namespace vacgrasp::mcap {
+#include "cli_support.hpp"
+#include "commands.hpp"
+
+namespace vacgrasp::cli {
 
 namespace {
 
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using namespace vacgrasp::mcap;
 
 std::string human_bytes(std::uint64_t n) {
   std::ostringstream s;
@@ -47,65 +49,17 @@ std::string iso_time(std::uint64_t ns) {
   return std::string(buf) + frac;
 }
 
-double parse_number(const std::string& option, const std::string& text, double min) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size() && std::isfinite(v) && v >= min) return v;
-  } catch (const std::logic_error&) {
-  }
-  std::ostringstream s;
-  s << option << ": expected a number >= " << min << ", got '" << text << "'";
-  throw UsageError(s.str());
-}
-
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
-// Options and positionals of one sub-command.
-struct Parsed {
-  std::vector<std::string> positional;
-  std::multimap<std::string, std::string> options;
-  std::string get(const std::string& k, const std::string& fallback = "") const {
-    auto it = options.find(k);
-    return it == options.end() ? fallback : it->second;
-  }
+// The options of every sub-command (CLI11 fills the selected one's).
+struct BagArgs {
+  std::vector<std::string> files;
+  std::string output, compression = "zstd";
+  double tolerance = 0, rel_tolerance = 0;
+  bool integer_tolerance = false;
+  std::vector<std::string> ignore, topics;
+  std::size_t max_diffs = 10, limit = 10, max_elements = 16;
+  std::string topic;
+  std::string format = "text";
 };
-
-Parsed parse_args(const std::vector<std::string>& args, std::size_t first, const std::set<std::string>& with_value,
-                  const std::set<std::string>& flags = {}) {
-  Parsed p;
-  for (std::size_t i = first; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a.size() > 1 && a[0] == '-') {
-      std::string key = a, value;
-      const auto eq = a.find('=');
-      if (eq != std::string::npos) {
-        key = a.substr(0, eq);
-        value = a.substr(eq + 1);
-      }
-      if (flags.count(key)) {
-        p.options.emplace(key, "1");
-        continue;
-      }
-      if (!with_value.count(key)) throw UsageError("unknown option '" + key + "'");
-      if (eq == std::string::npos) {
-        if (i + 1 >= args.size()) throw UsageError(key + ": needs a value");
-        value = args[++i];
-      }
-      p.options.emplace(key, value);
-    } else {
-      p.positional.push_back(a);
-    }
-  }
-  return p;
-}
 
 // A decoder for one channel, when its schema is omgidl + cdr.
 struct ChannelDecoder {
@@ -138,10 +92,9 @@ ChannelDecoder make_decoder(const Reader& reader, const Channel& channel) {
 
 // ---- info
 
-int cmd_info(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  const Parsed p = parse_args(args, 1, {});
-  if (p.positional.size() != 1) throw UsageError("bag info: expected one FILE");
-  const std::string& path = p.positional[0];
+int cmd_info(const BagArgs& p, std::ostream& out, std::ostream& err) {
+  if (p.files.size() != 1) throw UsageError("bag info: expected one FILE");
+  const std::string& path = p.files[0];
 
   struct ChannelInfo {
     Channel channel;
@@ -275,17 +228,16 @@ int cmd_info(const std::vector<std::string>& args, std::ostream& out, std::ostre
 
 // ---- recover
 
-int cmd_recover(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  const Parsed p = parse_args(args, 1, {"-o", "--output", "--compression"});
-  if (p.positional.size() != 1) throw UsageError("bag recover: expected one input FILE");
-  const std::string& in = p.positional[0];
-  std::string output = p.get("-o", p.get("--output"));
+int cmd_recover(const BagArgs& p, std::ostream& out, std::ostream& err) {
+  if (p.files.size() != 1) throw UsageError("bag recover: expected one input FILE");
+  const std::string& in = p.files[0];
+  std::string output = p.output;
   if (output.empty()) {
     const auto dot = in.rfind(".mcap");
     output = (dot == std::string::npos ? in : in.substr(0, dot)) + ".recovered.mcap";
   }
   WriterOptions options;
-  options.compression = parse_compression(p.get("--compression", "zstd"));
+  options.compression = parse_compression(p.compression);
   const RecoverReport r = recover_file(in, output, options);
   out << "recovered " << r.messages << " messages from " << r.chunks << " complete chunks, " << r.attachments
       << " attachments, " << r.metadata << " metadata records into " << output << "\n";
@@ -300,25 +252,20 @@ int cmd_recover(const std::vector<std::string>& args, std::ostream& out, std::os
 
 // ---- diff
 
-int cmd_diff(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  const Parsed p = parse_args(args, 1, {"--tolerance", "--rel-tolerance", "--ignore", "--topics", "--max-diffs"},
-                              {"--integer-tolerance"});
-  if (p.positional.size() != 2) throw UsageError("bag diff: expected two files A B");
+int cmd_diff(const BagArgs& p, std::ostream& out, std::ostream& err) {
+  if (p.files.size() != 2) throw UsageError("bag diff: expected two files A B");
   cdr::CompareOptions options;
-  options.abs_tolerance = parse_number("--tolerance", p.get("--tolerance", "0"), 0);
-  options.rel_tolerance = parse_number("--rel-tolerance", p.get("--rel-tolerance", "0"), 0);
-  options.tolerance_for_integers = p.options.count("--integer-tolerance") > 0;
-  const std::size_t max_diffs = static_cast<std::size_t>(parse_number("--max-diffs", p.get("--max-diffs", "10"), 1));
+  options.abs_tolerance = p.tolerance;
+  options.rel_tolerance = p.rel_tolerance;
+  options.tolerance_for_integers = p.integer_tolerance;
+  const std::size_t max_diffs = p.max_diffs;
   options.max_differences = max_diffs;
-  for (auto [it, end] = p.options.equal_range("--ignore"); it != end; ++it) {
-    for (const auto& f : split_list(it->second)) options.ignore_fields.push_back(f);
-  }
+  options.ignore_fields = split_commas(p.ignore);
   std::set<std::string> only;
-  for (auto [it, end] = p.options.equal_range("--topics"); it != end; ++it)
-    for (const auto& t : split_list(it->second)) only.insert(t);
+  for (const auto& t : split_commas(p.topics)) only.insert(t);
 
-  Reader a(p.positional[0]);
-  Reader b(p.positional[1]);
+  Reader a(p.files[0]);
+  Reader b(p.files[1]);
   std::map<std::string, const Channel*> ta, tb;
   for (const auto& [id, c] : a.channels()) ta[c.topic] = &c;
   for (const auto& [id, c] : b.channels()) tb[c.topic] = &c;
@@ -401,15 +348,15 @@ int cmd_diff(const std::vector<std::string>& args, std::ostream& out, std::ostre
 
 // ---- echo
 
-int cmd_echo(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  const Parsed p = parse_args(args, 1, {"--topic", "--limit", "--max-elements"});
-  if (p.positional.size() != 1) throw UsageError("bag echo: expected one FILE");
-  const std::size_t limit = static_cast<std::size_t>(parse_number("--limit", p.get("--limit", "10"), 0));
+int cmd_echo(const BagArgs& p, std::ostream& out, std::ostream& err) {
+  if (p.files.size() != 1) throw UsageError("bag echo: expected one FILE");
+  const std::size_t limit = p.limit;
   cdr::PrintOptions print;
-  print.max_elements = static_cast<std::size_t>(parse_number("--max-elements", p.get("--max-elements", "16"), 0));
-  Reader reader(p.positional[0]);
+  print.max_elements = p.max_elements;
+  print.style = p.format == "json" ? cdr::Style::Json : cdr::Style::Yaml;
+  Reader reader(p.files[0]);
   ReadOptions ro;
-  if (!p.get("--topic").empty()) ro.topics = split_list(p.get("--topic"));
+  if (!p.topic.empty()) ro.topics = split_commas(p.topic);
   std::map<std::uint16_t, ChannelDecoder> decoders;
   MessageIterator it = reader.messages(ro);
   Message m;
@@ -418,11 +365,13 @@ int cmd_echo(const std::vector<std::string>& args, std::ostream& out, std::ostre
     const Channel& c = reader.channels().at(m.channel_id);
     auto d = decoders.find(m.channel_id);
     if (d == decoders.end()) d = decoders.emplace(m.channel_id, make_decoder(reader, c)).first;
-    out << "--- " << c.topic << "  log_time " << m.log_time_ns << "  seq " << m.sequence << "  " << m.data.size()
-        << " bytes\n";
+    if (print.style == cdr::Style::Yaml)
+      out << "--- " << c.topic << "  log_time " << m.log_time_ns << "  seq " << m.sequence << "  " << m.data.size()
+          << " bytes\n";
     if (d->second.root) {
       try {
         cdr::print_message(*d->second.root, m.data.data(), m.data.size(), out, print);
+        if (print.style == cdr::Style::Json) out << "\n";
       } catch (const cdr::CdrError& e) {
         out << "(cannot decode: " << e.what() << ")\n";
       }
@@ -437,10 +386,9 @@ int cmd_echo(const std::vector<std::string>& args, std::ostream& out, std::ostre
 
 // ---- verify: strict scan + decode every message
 
-int cmd_verify(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  const Parsed p = parse_args(args, 1, {});
-  if (p.positional.size() != 1) throw UsageError("bag verify: expected one FILE");
-  Reader reader(p.positional[0]);  // checks summary CRC and indexes
+int cmd_verify(const BagArgs& p, std::ostream& out, std::ostream& err) {
+  if (p.files.size() != 1) throw UsageError("bag verify: expected one FILE");
+  Reader reader(p.files[0]);  // checks summary CRC and indexes
   std::map<std::uint16_t, ChannelDecoder> decoders;
   std::uint64_t messages = 0, decoded = 0;
   ScanCallbacks cb;
@@ -468,10 +416,9 @@ int cmd_verify(const std::vector<std::string>& args, std::ostream& out, std::ost
 
 // ---- snapshot: ask a recorder in snapshot mode to write its buffer
 
-int cmd_snapshot(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  const Parsed p = parse_args(args, 1, {});
-  if (p.positional.size() != 1) throw UsageError("bag snapshot: expected the recorder's OUTPUT.mcap (or its .pid file)");
-  std::string pid_file = p.positional[0];
+int cmd_snapshot(const BagArgs& p, std::ostream& out, std::ostream& err) {
+  if (p.files.size() != 1) throw UsageError("bag snapshot: expected the recorder's OUTPUT.mcap (or its .pid file)");
+  std::string pid_file = p.files[0];
   if (pid_file.size() < 4 || pid_file.compare(pid_file.size() - 4, 4, ".pid") != 0) pid_file += ".pid";
   std::ifstream in(pid_file);
   long pid = 0;
@@ -489,52 +436,66 @@ int cmd_snapshot(const std::vector<std::string>& args, std::ostream& out, std::o
 
 }  // namespace
 
-std::string bag_usage() {
-  return "usage:\n"
-         "  bag info FILE                      topics, types, counts, duration, size, compression\n"
-         "  bag recover IN [-o OUT] [--compression none|zstd|lz4]\n"
-         "                                     rewrite a file whose writer died (every complete chunk)\n"
-         "  bag diff A B [--tolerance X] [--rel-tolerance X] [--integer-tolerance]\n"
-         "               [--ignore FIELD[,FIELD]] [--topics T1,T2] [--max-diffs N]\n"
-         "                                     compare topic by topic, field by field (exit 1 if different)\n"
-         "  bag echo FILE [--topic T] [--limit N] [--max-elements N]\n"
-         "  bag verify FILE                    strict check: CRCs, indexes, every message decodes\n"
-         "  bag snapshot OUTPUT.mcap           make a recorder in snapshot mode write its buffer (SIGUSR1)\n";
-}
-
-int run_bag_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+int bag_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  BagArgs a;
+  CLI::App app("inspect, recover and compare MCAP recordings (no DDS needed)", "vacgrasp bag");
+  app.require_subcommand(0, 1);
+  using Handler = int (*)(const BagArgs&, std::ostream&, std::ostream&);
+  std::vector<std::pair<CLI::App*, Handler>> subs;
+  CLI::App* info = app.add_subcommand("info", "topics, types, counts, duration, size, compression");
+  info->add_option("FILE", a.files, "the recording");
+  subs.emplace_back(info, cmd_info);
+  CLI::App* recover = app.add_subcommand("recover", "rewrite a file whose writer died (every complete chunk)");
+  recover->add_option("IN", a.files, "the damaged recording");
+  recover->add_option("-o,--output", a.output, "the new file (default IN.recovered.mcap)")->type_name("OUT");
+  recover->add_option("--compression", a.compression, "of the new file (default zstd)")->type_name("none|zstd|lz4");
+  subs.emplace_back(recover, cmd_recover);
+  CLI::App* diff = app.add_subcommand("diff", "compare topic by topic, field by field (exit 1 if different)");
+  diff->add_option("FILES", a.files, "A B");
+  diff->add_option("--tolerance", a.tolerance, "absolute tolerance of floats")->check(number_at_least(0))->type_name("X");
+  diff->add_option("--rel-tolerance", a.rel_tolerance, "relative tolerance of floats")
+      ->check(number_at_least(0))->type_name("X");
+  diff->add_flag("--integer-tolerance", a.integer_tolerance, "apply the tolerances to integers too");
+  diff->add_option("--ignore", a.ignore, "fields not compared, e.g. header.stamp")
+      ->allow_extra_args(false)->type_name("FIELD[,FIELD]");
+  diff->add_option("--topics", a.topics, "compare only these topics")->allow_extra_args(false)->type_name("T1,T2");
+  diff->add_option("--max-diffs", a.max_diffs, "differences shown per topic (default 10)")
+      ->check(number_at_least(1))->type_name("N");
+  subs.emplace_back(diff, cmd_diff);
+  CLI::App* echo = app.add_subcommand("echo", "print the messages, decoded from the schemas in the file");
+  echo->add_option("FILE", a.files, "the recording");
+  echo->add_option("--topic", a.topic, "only these topics")->type_name("T[,T]");
+  echo->add_option("--limit", a.limit, "messages printed (default 10)")->check(number_at_least(0))->type_name("N");
+  echo->add_option("--max-elements", a.max_elements, "items of each sequence shown (default 16, 0 = all)")
+      ->check(number_at_least(0))->type_name("N");
+  echo->add_option("--format", a.format, "text (default) or json (one line per message)")->check(one_of({"text", "json"}));
+  subs.emplace_back(echo, cmd_echo);
+  CLI::App* verify = app.add_subcommand("verify", "strict check: CRCs, indexes, every message decodes");
+  verify->add_option("FILE", a.files, "the recording");
+  subs.emplace_back(verify, cmd_verify);
+  CLI::App* snapshot = app.add_subcommand("snapshot", "make a recorder in snapshot mode write its buffer (SIGUSR1)");
+  snapshot->add_option("OUTPUT", a.files, "the recorder's OUTPUT.mcap (or its .pid file)");
+  subs.emplace_back(snapshot, cmd_snapshot);
   try {
-    if (args.empty() || args[0] == "help" || args[0] == "--help" || args[0] == "-h") {
-      (args.empty() ? err : out) << bag_usage();
-      return args.empty() ? 2 : 0;
+    if (!args.empty() && !args[0].empty() && args[0][0] != '-' && !has_subcommand(app, args[0]))
+      throw UsageError("unknown bag command '" + args[0] + "'");
+    if (!parse_args(app, args, out)) return 0;
+    if (app.get_subcommands().empty()) {
+      if (args.empty()) {
+        err << app.help();
+        return 2;
+      }
+      throw UsageError("unknown bag command '" + args[0] + "'");
     }
-    const std::string& cmd = args[0];
-    if (cmd == "info") return cmd_info(args, out, err);
-    if (cmd == "recover") return cmd_recover(args, out, err);
-    if (cmd == "diff") return cmd_diff(args, out, err);
-    if (cmd == "echo") return cmd_echo(args, out, err);
-    if (cmd == "verify") return cmd_verify(args, out, err);
-    if (cmd == "snapshot") return cmd_snapshot(args, out, err);
-    throw UsageError("unknown bag command '" + cmd + "'");
+    for (const auto& [sub, handler] : subs)
+      if (sub->parsed()) return handler(a, out, err);
   } catch (const UsageError& e) {
-    err << "bag: " << e.what() << "\n" << bag_usage();
-    return 2;
+    return usage_error(err, "bag", e.what());
   } catch (const std::exception& e) {
-    err << "bag " << args[0] << ": " << e.what() << "\n";
+    err << "vacgrasp bag " << args[0] << ": " << e.what() << "\n";
     return 2;
   }
+  return 2;
 }
 
-std::string format_cdr_message(const std::string& type_name, const std::string& idl_text, const std::uint8_t* cdr,
-                               std::size_t size, std::size_t max_elements) {
-  const idl::Definitions defs = idl::Definitions::parse(idl_text, "schema " + type_name);
-  const idl::StructDef* root = defs.find_struct(type_name);
-  if (!root) throw std::runtime_error("schema does not define struct '" + type_name + "'");
-  std::ostringstream out;
-  cdr::PrintOptions options;
-  options.max_elements = max_elements;
-  cdr::print_message(*root, cdr, size, out, options);
-  return out.str();
-}
-
-}  // namespace vacgrasp::mcap
+}  // namespace vacgrasp::cli

@@ -3,8 +3,8 @@
 #include <set>
 
 #include <vacgrasp/runtime/graph.hpp>
-#include <vacgrasp/runtime/plugin_loader.hpp>
 
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 namespace vacgrasp {
@@ -13,23 +13,17 @@ namespace cli {
 int graph_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   std::string path;
   bool dot = false;
-  for (const auto& a : args) {
-    if (a == "--dot") dot = true;
-    else if (a == "--help" || a == "-h") {
-      out << "usage: vacgrasp graph GRAPH.yaml [--dot]\n"
-             "  prints the components and the topics that connect them; --dot prints Graphviz\n"
-             "  (vacgrasp graph g.yaml --dot | dot -Tpng > g.png)\n";
-      return 0;
-    } else if (path.empty()) path = a;
-    else {
-      err << "vacgrasp graph: unexpected argument '" << a << "'\n";
-      return 2;
-    }
+  CLI::App app("prints the components and the topics that connect them; --dot prints Graphviz\n"
+               "(vacgrasp graph g.yaml --dot | dot -Tpng > g.png)",
+               "vacgrasp graph");
+  app.add_option("GRAPH", path, "the graph file (YAML)");
+  app.add_flag("--dot", dot, "print Graphviz instead of text");
+  try {
+    if (!parse_args(app, args, out)) return 0;
+  } catch (const UsageError& e) {
+    return usage_error(err, "graph", e.what());
   }
-  if (path.empty()) {
-    err << "usage: vacgrasp graph GRAPH.yaml [--dot]\n";
-    return 2;
-  }
+  if (path.empty()) return usage_error(err, "graph", "which graph file? usage: vacgrasp graph GRAPH.yaml [--dot]");
   Graph g;
   try {
     g = load_graph_file(path);
@@ -85,25 +79,6 @@ int graph_command(const std::vector<std::string>& args, std::ostream& out, std::
   for (const auto& [t, n] : use) {
     if (n.first == 0) out << "  note: topic " << t << " has no writer in this graph (expected from outside?)\n";
     if (n.second == 0) out << "  note: topic " << t << " has no reader in this graph\n";
-  }
-  return 0;
-}
-
-int plugins_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  PluginCatalog catalog(args);
-  for (const auto& name : catalog.available()) {
-    try {
-      auto lib = catalog.load(name);
-      out << name << "  " << lib->info().description << "\n    " << lib->path() << "\n";
-    } catch (const ConfigError& e) {
-      out << name << "  (cannot load: " << e.what() << ")\n";
-    }
-  }
-  if (catalog.available().empty()) {
-    err << "no plugins found; searched:";
-    for (const auto& d : catalog.search_dirs()) err << " " << d;
-    err << "\n";
-    return 1;
   }
   return 0;
 }

@@ -16,15 +16,29 @@ struct Verb {
   vacgrasp::cli::Command run;
 };
 
+// The verbs of this build: those whose library was left out
+// (-DVACGRASP_EXCLUDE=mcap, ...) are left out here too.
 const std::vector<Verb>& verbs() {
+  namespace cli = vacgrasp::cli;
   static const std::vector<Verb> table{
-      {"run", "run a graph (or part of it: --only) until stopped", vacgrasp::cli::run_command},
-      {"graph", "print or draw (--dot) the wiring of a graph file", vacgrasp::cli::graph_command},
-      {"topic", "list, echo or measure the rate of live topics", vacgrasp::cli::topic_command},
-      {"record", "record topics to an MCAP file (the recorder component)", vacgrasp::cli::record_command},
-      {"play", "play MCAP recordings back onto their topics (the player component)", vacgrasp::cli::play_command},
-      {"plugins", "list the component plugins the runtime can load", vacgrasp::cli::plugins_command},
-      VACGRASP_EXTRA_VERBS};
+      {"run", "run a graph (or part of it: --only) until stopped", cli::run_command},
+      {"graph", "print or draw (--dot) the wiring of a graph file", cli::graph_command},
+      {"topic", "list, echo or measure the rate of live topics", cli::topic_command},
+#ifdef VACGRASP_CLI_HAS_MCAP
+      {"record", "record topics to an MCAP file (the recorder component)", cli::record_command},
+      {"play", "play MCAP recordings back onto their topics (the player component)", cli::play_command},
+#endif
+      {"plugins", "list the component plugins the runtime can load", cli::plugins_command},
+#ifdef VACGRASP_CLI_HAS_GRASP
+      {"solve", "solve one grasp problem file (MODEL.md section 5)", cli::solve_command},
+#endif
+#ifdef VACGRASP_CLI_HAS_PLAN
+      {"plan", "perceive (and plan) one cloud file, print JSON", cli::plan_command},
+#endif
+#ifdef VACGRASP_CLI_HAS_MCAP
+      {"bag", "inspect, recover and compare MCAP recordings", cli::bag_command},
+#endif
+  };
   return table;
 }
 

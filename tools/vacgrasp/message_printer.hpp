@@ -1,21 +1,27 @@
+// topic echo's view of a sample: the schema-driven printer of libs/cdr (the
+// same one `bag echo` and the console_printer component use), fed with the
+// IDL text the message types carry.
 #pragma once
 
-#include <iostream>
+#include <ostream>
 #include <string>
 
+#include <vacgrasp/cdr/cdr.hpp>
 #include <vacgrasp/component.hpp>
-#include <vacgrasp/message_json.hpp>
 
 namespace vacgrasp {
 namespace cli {
 
-inline void print_message(std::ostream& out, const RawSample& s, const std::string& format, std::size_t max_elements) {
-  if (format == "json") {
-    out << message_to_json(s.type_name, s.cdr, max_elements) << "\n";
-  } else {
-    out << message_to_yaml(s.type_name, s.cdr, max_elements);
-    if (format == "text") out << "---\n";
-  }
+// format: text | yaml (indented fields) or json (one line).
+inline void print_message(std::ostream& out, cdr::SchemaCache& schemas, const RawSample& s, const std::string& format,
+                          std::size_t max_elements) {
+  cdr::PrintOptions options;
+  options.max_elements = max_elements;
+  options.style = format == "json" ? cdr::Style::Json : cdr::Style::Yaml;
+  cdr::print_message(schemas.root(s.type_name, message_schema_idl(s.type_name)), s.cdr.data(), s.cdr.size(), out,
+                     options);
+  if (format == "json") out << "\n";
+  else if (format == "text") out << "---\n";
 }
 
 }  // namespace cli

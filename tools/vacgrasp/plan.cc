@@ -1,8 +1,13 @@
-// `vacgrasp plan CLOUD --json` (see plan_command.hpp).
-#include "vacgrasp/perception/plan_command.hpp"
-
+// vacgrasp plan CLOUD [--graph G.yaml]: perception and the grasp planner on one
+// cloud file, as JSON (objects in CCS and RCS, table, timing, one grasp per
+// object), optionally a picture. The grasps come from the one planner the
+// grasp solver components run (libs/grasp_planner) on the ObjectEstimate the
+// perception component would publish (perception::to_message), so a cloud
+// gets the same grasps here as in a running graph.
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 
@@ -11,31 +16,40 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include <vacgrasp/params.hpp>
+#include <vacgrasp/runtime/graph.hpp>
+
 #include "vacgrasp/perception/cloud_io.hpp"
 #include "vacgrasp/perception/perception.hpp"
 
-#ifdef VACGRASP_PLAN_HAS_PARAMS
-#include <vacgrasp/params.hpp>
-#endif
 #ifdef VACGRASP_PLAN_HAS_GRASP
-#include <filesystem>
-#include <vacgrasp/grasp/problem_file.hpp>
-#include <vacgrasp/grasp/solver.hpp>
+#include <vacgrasp/grasp_planner/grasp_planner.hpp>
+
+#include "vacgrasp/perception/to_message.hpp"
 #endif
 
-namespace vacgrasp::perception {
+#include "cli_support.hpp"
+#include "commands.hpp"
+
+namespace vacgrasp {
+// Defined by libs/params (a friend of Params): wraps a parsed YAML map.
+Params make_params_from_node(const YAML::Node& node, const std::string& source, const std::string& owner);
+}  // namespace vacgrasp
+
+namespace vacgrasp::cli {
 
 namespace {
 
+using namespace vacgrasp::perception;
 using nlohmann::json;
 
-const char* kUsage =
-    "usage: vacgrasp plan CLOUD [--json] [--cell FILE] [--intrinsics fx,fy,cx,cy | --intrinsics FILE.yaml]\n"
-    "                     [--depth-scale M_PER_UNIT] [--set NAME.PARAM=VALUE]... [--image OUT.png]\n"
-    "                     [--gripper FILE.yaml] [--solver lp|ipopt] [--no-grasp]\n"
+const char* kAbout =
+    "perceives one cloud file and plans a grasp per object (the perception and grasp solver\n"
+    "components' algorithms), prints JSON.\n"
     "  CLOUD: .pcd, .ply or 16-bit depth .png (needs --intrinsics; --depth-scale default 0.001)\n"
-    "  NAME:  segmenter | object_estimator (the component ids of the graph)\n"
-    "  grasp: planned per object with --gripper (default config/grippers/paper_two_cup.yaml when present)\n";
+    "  --graph: the parameters of the graph's perception and grasp_solver_* components (and its\n"
+    "  file_sensor's intrinsics and depth scale for a depth PNG);\n"
+    "  without it the defaults, with --gripper (default config/grippers/paper_two_cup.yaml when present)";
 
 struct Grasp {
   bool planned = false;
@@ -44,7 +58,6 @@ struct Grasp {
   double x_m = 0, y_m = 0, yaw_rad = 0;
   std::vector<Eigen::Vector2d> cups_scs;
   double cup_radius_m = 0;
-  nlohmann::json json;
 };
 
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
@@ -162,132 +175,199 @@ void write_picture(const std::string& path, const Cloud& cloud, const SceneEstim
   if (!cv::imwrite(path, img)) throw std::runtime_error("--image " + path + ": cannot write the picture");
 }
 
+// The first component of `graph` whose plugin satisfies `match`, or null.
+template <class Match>
+const ComponentConfig* find_plugin(const Graph& graph, Match match) {
+  for (const auto& c : graph.components)
+    if (match(c.plugin)) return &c;
+  return nullptr;
+}
+
+#ifdef VACGRASP_PLAN_HAS_GRASP
+// A vg::Grasp (the solver components' output) as plan's JSON grasp, in SCS as
+// before, plus the robot-frame cups and the rank.
+json grasp_json(const vg::Grasp& g, double cup_distance_m, Grasp& drawn) {
+  const auto& q = g.tcp_in_rcs().orientation();
+  // The planner sets a (unit) TCP orientation exactly when the solver found a pose.
+  const bool has_pose = q.x() * q.x() + q.y() * q.y() + q.z() * q.z() + q.w() * q.w() > 0.5;
+  drawn.planned = has_pose;
+  drawn.feasible = g.feasible();
+  json gj = {{"feasible", g.feasible()}, {"reason", g.reason()}, {"solver", g.solver()}, {"solve_ms", g.solve_ms()}};
+  if (has_pose) {
+    drawn.x_m = g.x_scs_m();
+    drawn.y_m = g.y_scs_m();
+    drawn.yaw_rad = g.yaw_rad();
+    gj["pose"] = {{"x_m", g.x_scs_m()}, {"y_m", g.y_scs_m()}, {"yaw_deg", g.yaw_rad() * 180.0 / M_PI}};
+    gj["cup_centers_m"] = json::array();
+    for (const auto& c : grasp::cup_centers({g.x_scs_m(), g.y_scs_m(), g.yaw_rad()}, cup_distance_m)) {
+      drawn.cups_scs.emplace_back(c.x, c.y);
+      gj["cup_centers_m"].push_back({c.x, c.y});
+    }
+    gj["cup_centers_rcs_m"] = json::array();
+    for (const auto& c : g.cup_centers_rcs()) gj["cup_centers_rcs_m"].push_back({c.x(), c.y(), c.z()});
+    gj["vacuum_force_min_n"] = g.vacuum_force_min_n();
+  } else {
+    gj["pose"] = nullptr;
+    gj["vacuum_force_min_n"] = nullptr;
+  }
+  gj["vacuum_level"] = g.has_vacuum_level() ? json{{"name", g.vacuum_level().name()},
+                                                   {"pressure_bar", g.vacuum_level().pressure_bar()},
+                                                   {"force_n", g.vacuum_level().force_n()}}
+                                            : json(nullptr);
+  gj["rank"] = g.rank();
+  gj["reject_flags"] = g.reject_flags();
+  return gj;
+}
+#endif
+
 }  // namespace
 
-int run_plan_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  std::string cloud_path, cell_path, image_path, intrinsics_text, debug_height_path, gripper_path, solver_name = "lp";
-  bool no_grasp = false;
+int plan_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  std::string cloud_path, cell_path, image_path, intrinsics_text, debug_height_path, gripper_path, graph_path;
+  std::string solver_name;  // empty: the graph's solver plugin, else lp
+  bool no_grasp = false, json_flag = false;
   double depth_scale = 0.001;
   std::vector<std::string> sets;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&](const char* opt) -> std::string {
-      if (i + 1 >= args.size()) throw std::runtime_error(std::string(opt) + ": missing value");
-      return args[++i];
-    };
-    try {
-      if (a == "--json") continue;
-      if (a == "-h" || a == "--help") { out << kUsage; return 0; }
-      if (a == "--cell") cell_path = value("--cell");
-      else if (a == "--image") image_path = value("--image");
-      else if (a == "--debug-height") debug_height_path = value("--debug-height");  // undocumented: height above the table, 1 grey level per mm
-      else if (a == "--intrinsics") intrinsics_text = value("--intrinsics");
-      else if (a == "--depth-scale") depth_scale = std::stod(value("--depth-scale"));
-      else if (a == "--set") sets.push_back(value("--set"));
-      else if (a == "--gripper") gripper_path = value("--gripper");
-      else if (a == "--solver") solver_name = value("--solver");
-      else if (a == "--no-grasp") no_grasp = true;
-      else if (a.rfind("--", 0) == 0) throw std::runtime_error("unknown option '" + a + "'");
-      else if (cloud_path.empty()) cloud_path = a;
-      else throw std::runtime_error("more than one cloud given ('" + cloud_path + "', '" + a + "')");
-    } catch (const std::exception& e) {
-      err << "vacgrasp plan: " << e.what() << "\n" << kUsage;
+  CLI::App app(kAbout, "vacgrasp plan");
+  app.add_option("CLOUD", cloud_path, "the cloud file");
+  app.add_flag("--json", json_flag, "print JSON (the default and only format)");
+  app.add_option("--graph", graph_path, "take the perception and grasp solver parameters of this graph")
+      ->type_name("G.yaml");
+  app.add_option("--cell", cell_path, "cell file with T_rcs_ccs (overrides the graph's cell_file)")->type_name("FILE");
+  app.add_option("--intrinsics", intrinsics_text, "pinhole intrinsics of a depth PNG")
+      ->type_name("fx,fy,cx,cy|FILE.yaml");
+  app.add_option("--depth-scale", depth_scale, "metres per depth PNG unit (default 0.001)")
+      ->check(number_at_least(0, true))->type_name("M_PER_UNIT");
+  app.add_option("--set", sets, "override a parameter; NAME: segmenter | object_estimator")
+      ->allow_extra_args(false)->type_name("NAME.PARAM=VALUE");
+  app.add_option("--image", image_path, "draw the objects and cups on the depth image")->type_name("OUT.png");
+  app.add_option("--debug-height", debug_height_path, "")->group("");  // height above the table, 1 grey level per mm
+  app.add_option("--gripper", gripper_path, "gripper file (overrides the graph's gripper_file)")->type_name("FILE.yaml");
+  app.add_option("--solver", solver_name, "grasp solver (default: the graph's plugin, else lp)")
+      ->check(one_of({"lp", "ipopt"}));
+  app.add_flag("--no-grasp", no_grasp, "perception only");
+  try {
+    if (!parse_args(app, args, out)) return 0;
+    if (cloud_path.empty()) {
+      err << "vacgrasp plan: no cloud file given\n" << app.help();
       return 2;
     }
+  } catch (const UsageError& e) {
+    return usage_error(err, "plan", e.what());
   }
-  if (cloud_path.empty()) {
-    err << "vacgrasp plan: no cloud file given\n" << kUsage;
-    return 2;
-  }
+  (void)json_flag;
   try {
+    std::optional<Graph> graph;
+    if (!graph_path.empty()) graph = load_graph_file(graph_path);
+    // --set NAME.PARAM=VALUE, split.
+    struct Override {
+      std::string name, param, value, text;
+    };
+    std::vector<Override> overrides;
+    for (const std::string& s : sets) {
+      const auto eq = s.find('=');
+      const auto dot = s.find('.');
+      if (eq == std::string::npos || dot == std::string::npos || dot > eq)
+        throw std::runtime_error("--set: expected NAME.PARAM=VALUE, got '" + s + "'");
+      Override o{s.substr(0, dot), s.substr(dot + 1, eq - dot - 1), s.substr(eq + 1), s};
+      if (o.name != "segmenter" && o.name != "object_estimator")
+        throw std::runtime_error("--set " + s + ": unknown component '" + o.name + "' (expected segmenter or object_estimator)");
+      overrides.push_back(o);
+    }
     PerceptionConfig config;
-#ifdef VACGRASP_PLAN_HAS_PARAMS
-    {
+    if (graph) {
+      // The perception component's parameters ({segmenter: {...}, object_estimator: {...}}).
+      const ComponentConfig* c = find_plugin(*graph, [](const std::string& p) { return p == "perception"; });
+      if (!c) throw std::runtime_error("--graph " + graph_path + ": no component of plugin 'perception'");
+      Params params = c->params;
+      for (const Override& o : overrides) params.set_from_text(o.name + "." + o.param, o.value);
+      config = config_from_params(params);
+      for (const std::string& key : params.unread_keys())
+        throw std::runtime_error(params.owner() + ": unknown parameter '" + key + "'");
+    } else {
       Params segp("component 'segmenter'"), estp("component 'object_estimator'");
-      for (const std::string& s : sets) {
-        const auto eq = s.find('=');
-        const auto dot = s.find('.');
-        if (eq == std::string::npos || dot == std::string::npos || dot > eq)
-          throw std::runtime_error("--set: expected NAME.PARAM=VALUE, got '" + s + "'");
-        const std::string name = s.substr(0, dot), param = s.substr(dot + 1, eq - dot - 1), val = s.substr(eq + 1);
-        if (name == "segmenter") segp.set_from_text(param, val);
-        else if (name == "object_estimator") estp.set_from_text(param, val);
-        else throw std::runtime_error("--set " + s + ": unknown component '" + name + "' (expected segmenter or object_estimator)");
-      }
+      for (const Override& o : overrides) (o.name == "segmenter" ? segp : estp).set_from_text(o.param, o.value);
       config.segmenter = segmenter_config_from_params(segp);
       config.estimator = estimator_config_from_params(estp);
       for (const Params* p : {&segp, &estp})
         for (const std::string& key : p->unread_keys())
           throw std::runtime_error("--set: " + p->owner() + ": unknown parameter '" + key + "'");
     }
-#else
-    if (!sets.empty()) throw std::runtime_error("--set: this build has no parameter support (vacgrasp_sdk missing)");
-#endif
     if (!cell_path.empty()) config.estimator.T_rcs_ccs = load_cell_extrinsic(cell_path);
     CameraIntrinsics intr;
+    if (graph) {
+      // A depth PNG is read as the graph's file_sensor reads it: its intrinsics and depth scale.
+      if (const ComponentConfig* camera = find_plugin(*graph, [](const std::string& p) { return p == "file_sensor"; })) {
+        const Params& cp = camera->params;
+        if (intrinsics_text.empty() && cp.has("intrinsics_file")) intrinsics_text = cp.get_path("intrinsics_file", "");
+        if (intrinsics_text.empty() && cp.has("intrinsics")) {
+          const auto k = cp.get_doubles("intrinsics", {}, 4);
+          intr = {k[0], k[1], k[2], k[3]};
+        }
+        if (!app.count("--depth-scale")) depth_scale = cp.get_double("depth_scale_m", depth_scale, Bounds::positive());
+      }
+    }
     if (!intrinsics_text.empty()) intr = parse_intrinsics(intrinsics_text);
     const Cloud cloud = read_cloud_file(cloud_path, intr, depth_scale);
     const SceneEstimate scene = perceive(cloud.view(), config);
 
     std::vector<std::string> warnings = scene.warnings;
     std::vector<Grasp> grasps(scene.objects.size());
+    std::vector<json> grasp_jsons(scene.objects.size());
+    json pick_order = json::array();
 #ifdef VACGRASP_PLAN_HAS_GRASP
     if (!no_grasp) {
-      if (gripper_path.empty() && std::filesystem::exists("config/grippers/paper_two_cup.yaml"))
-        gripper_path = "config/grippers/paper_two_cup.yaml";
-      if (gripper_path.empty()) {
+      // The grasp solver component's parameters: the graph's, else the gripper file alone.
+      std::optional<Params> planner_params;
+      std::string solver = solver_name.empty() ? "lp" : solver_name;
+      const std::string gripper_abs =
+          gripper_path.empty() ? "" : std::filesystem::absolute(gripper_path).lexically_normal().string();
+      if (graph) {
+        const std::string prefix = "grasp_solver_";
+        const ComponentConfig* c = find_plugin(*graph, [&](const std::string& p) { return p.rfind(prefix, 0) == 0; });
+        if (!c) throw std::runtime_error("--graph " + graph_path + ": no component of plugin grasp_solver_lp or grasp_solver_ipopt");
+        planner_params = c->params;
+        if (solver_name.empty()) solver = c->plugin.substr(prefix.size());
+        if (!gripper_abs.empty()) {
+          // An absolute path, emitted as a YAML scalar: the graph's folder does not apply to it.
+          YAML::Emitter scalar;
+          scalar << gripper_abs;
+          planner_params->set_from_text("gripper_file", scalar.c_str());
+        }
+      } else {
+        std::string gripper = gripper_abs;
+        if (gripper.empty() && std::filesystem::exists("config/grippers/paper_two_cup.yaml"))
+          gripper = std::filesystem::absolute("config/grippers/paper_two_cup.yaml").lexically_normal().string();
+        if (!gripper.empty()) {
+          YAML::Node node;
+          node["gripper_file"] = gripper;
+          planner_params = make_params_from_node(node, "", "component 'grasp_solver'");
+        }
+      }
+      if (!planner_params) {
         warnings.push_back("no grasp planned: no --gripper given and config/grippers/paper_two_cup.yaml not found");
       } else {
-        const grasp::GripperConfig gripper = grasp::parse_gripper_file(gripper_path);
-        const std::unique_ptr<grasp::GraspSolver> solver = grasp::make_solver(solver_name);
-        for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-          const ObjectEstimate& o = scene.objects[i];
-          Grasp& g = grasps[i];
-          g.cup_radius_m = gripper.gripper.cup_radius_m;
-          grasp::GraspProblem problem;
-          problem.mass_kg = o.mass_kg;
-          problem.com_scs_m = {o.com_scs_m.x(), o.com_scs_m.y(), o.com_scs_m.z()};
-          for (const auto& p : o.top_surface_polygon_scs) problem.surface_polygon_m.push_back({p.x(), p.y()});
-          problem.gripper = gripper.gripper;
-          try {
-            const grasp::GraspSolution sol = solver->solve(problem);
-            g.planned = sol.pose.has_value();
-            g.feasible = sol.feasible;
-            json gj = {{"feasible", sol.feasible}, {"reason", sol.reason}, {"solver", sol.solver}, {"solve_ms", sol.solve_ms}};
-            if (sol.pose) {
-              g.x_m = sol.pose->x_m;
-              g.y_m = sol.pose->y_m;
-              g.yaw_rad = sol.pose->yaw_rad;
-              gj["pose"] = {{"x_m", g.x_m}, {"y_m", g.y_m}, {"yaw_deg", g.yaw_rad * 180.0 / M_PI}};
-              const auto cups = grasp::cup_centers(*sol.pose, gripper.gripper.cup_distance_m);
-              gj["cup_centers_m"] = json::array();
-              for (const auto& c : cups) {
-                g.cups_scs.emplace_back(c.x, c.y);
-                gj["cup_centers_m"].push_back({c.x, c.y});
-              }
-            } else {
-              gj["pose"] = nullptr;
-            }
-            gj["vacuum_force_min_n"] = sol.vacuum_force_min_n ? json(*sol.vacuum_force_min_n) : json(nullptr);
-            gj["vacuum_level"] = sol.vacuum_level ? json{{"name", sol.vacuum_level->name},
-                                                         {"pressure_bar", sol.vacuum_level->pressure_bar},
-                                                         {"force_n", sol.vacuum_level->force_n}}
-                                                  : json(nullptr);
-            if (o.quality_flags & kMergedSuspected) {
-              // Same words as the grasp components (components/grasp_solver_lp).
-              const std::string warning =
-                  "perception suspects this cluster holds several touching objects (QUALITY_MERGED_SUSPECTED): planned as one";
-              gj["reason"] = sol.reason.empty() ? warning : sol.reason + "; " + warning;
-            }
-            g.json = gj;
-          } catch (const std::exception& e) {
-            g.json = {{"feasible", false}, {"reason", std::string("no grasp problem for this object: ") + e.what()}};
+        const grasp_planner::PlannerConfig planner = grasp_planner::read_config(*planner_params);
+        const std::unique_ptr<grasp::GraspSolver> grasp_solver = grasp::make_solver(solver);
+        vg::ObjectEstimate estimate;
+        to_message(scene, estimate);  // what the perception component publishes
+        std::vector<std::string> notes;
+        const vg::GraspCommand command = grasp_planner::plan_grasps(estimate, planner, *grasp_solver, &notes);
+        for (const std::string& note : notes) err << "vacgrasp plan: note: " << note << "\n";
+        for (const vg::Grasp& g : command.grasps()) {
+          for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+            if (scene.objects[i].id != g.object_id()) continue;
+            grasps[i].cup_radius_m = planner.gripper.gripper.cup_radius_m;
+            grasp_jsons[i] = grasp_json(g, planner.gripper.gripper.cup_distance_m, grasps[i]);
           }
+          pick_order.push_back(g.object_id());
         }
       }
     }
 #else
-    if (!no_grasp) warnings.push_back("no grasp planned: this build has no grasp solver (libs/grasp)");
+    if (!no_grasp) warnings.push_back("no grasp planned: this build has no grasp planner (libs/grasp_planner)");
+    (void)solver_name;
+    (void)gripper_path;
 #endif
 
     json j;
@@ -310,7 +390,8 @@ int run_plan_command(const std::vector<std::string>& args, std::ostream& out, st
                               {"ocs", pose_json(o.ocs_in_ccs)},
                               {"top_surface_polygon_scs_m", poly},
                               {"quality_flags", o.quality_flags}});
-      if (!grasps[o.id].json.is_null()) j["objects"].back()["grasp"] = grasps[o.id].json;
+      const std::size_t index = static_cast<std::size_t>(&o - scene.objects.data());
+      if (!grasp_jsons[index].is_null()) j["objects"].back()["grasp"] = grasp_jsons[index];
       robot_objects.push_back({{"id", o.id},
                                {"centroid_m", vec(o.ocs_in_rcs.position)},
                                {"scs", scs_json(o.scs_in_rcs)},
@@ -327,6 +408,7 @@ int run_plan_command(const std::vector<std::string>& args, std::ostream& out, st
       T.push_back(row);
     }
     j["robot"] = {{"frame", "rcs"}, {"T_rcs_ccs", T}, {"objects", robot_objects}};
+    if (!pick_order.empty()) j["pick_order"] = pick_order;
     j["status"] = scene.status;
     j["warnings"] = warnings;
     if (!image_path.empty()) write_picture(image_path, cloud, scene, grasps);
@@ -352,4 +434,4 @@ int run_plan_command(const std::vector<std::string>& args, std::ostream& out, st
   }
 }
 
-}  // namespace vacgrasp::perception
+}  // namespace vacgrasp::cli

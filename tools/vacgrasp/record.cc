@@ -1,149 +1,120 @@
-// vacgrasp record / vacgrasp play: one-node graphs around the recorder and
-// player components, so the command line and a graph behave the same.
-#include <csignal>
+// vacgrasp record: a one-node graph around the recorder component.
 #include <iostream>
-#include <sstream>
 
-#include <vacgrasp/mcap/cli.hpp>
-#include <vacgrasp/runtime/runtime.hpp>
+#include <vacgrasp/mcap/records.hpp>
 
+#include "cli_support.hpp"
 #include "commands.hpp"
+#include "record_play.hpp"
 
-namespace vacgrasp {
-namespace cli {
+namespace vacgrasp::cli {
+
 namespace {
 
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_record_signal(int) { g_interrupted.store(true); }
-
-// YAML scalar quoting for values that come from the command line.
-std::string quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
-struct Common {
-  std::string dds = "{domain_id: 0}";
-  std::string topics_yaml;  // the `topics:` of a --graph, for QoS and types
-  std::string graph_path;   // --graph, stored with a recording
-  std::optional<int> domain;
-  std::string middleware;  // empty: fastdds, or the --graph's
-  bool loopback = false;
-  double duration_s = 0;
+// The recorder's options: CLI11 fills them, record_params() turns them into
+// the component's parameters (docs/components.md "recorder").
+struct RecordArgs {
+  DdsOptions dds;
+  std::string output = "recording.mcap";
+  std::vector<std::string> topics;       // positional
+  std::vector<std::string> topic_lists;  // --topics T1,T2
+  bool all = false;
+  std::string exclude, compression;
+  std::vector<std::string> attachments;
+  bool no_snapshot_on_fault = false;
+  // --option: parameter, kept as the text given (validated as a number).
+  std::vector<std::pair<std::string, std::string>> numbers;
 };
 
-// Parses the options both verbs share; returns false when `a` is not one.
-bool common_option(const std::vector<std::string>& args, std::size_t& i, Common& c) {
-  const std::string& a = args[i];
-  auto value = [&]() -> std::string {
-    if (i + 1 >= args.size()) throw std::invalid_argument(a + " needs a value");
-    return args[++i];
-  };
-  if (a == "--domain") c.domain = std::stoi(value());
-  else if (a == "--middleware") c.middleware = value();
-  else if (a == "--loopback") c.loopback = true;
-  else if (a == "--duration") c.duration_s = std::stod(value());
-  else if (a == "--graph") {
-    c.graph_path = value();
-    const Graph g = load_graph_file(c.graph_path);
-    c.domain = c.domain ? c.domain : std::optional<int>(g.transport.domain_id);
-    if (c.middleware.empty()) c.middleware = g.transport.middleware;
-    std::ostringstream t;
-    for (const auto& topic : g.topics) {
-      t << "  - {name: " << quoted(topic.name);
-      if (!topic.type_name.empty()) t << ", type: " << topic.type_name;
-      t << ", qos: {reliability: " << (topic.qos.reliable ? "reliable" : "best_effort")
-        << ", durability: " << (topic.qos.transient_local ? "transient_local" : "volatile")
-        << ", history: " << (topic.qos.keep_all ? "keep_all" : "keep_last") << ", depth: " << topic.qos.depth
-        << "}}\n";
+struct NumberOption {
+  const char* option;
+  const char* param;
+  double min;
+  bool strict;
+  const char* help;
+};
+
+const NumberOption kNumbers[] = {
+    {"--chunk-size-kib", "chunk_size_kib", 1, false, "MCAP chunk size (default 4096)"},
+    {"--flush-interval-ms", "flush_interval_ms", 0, false, "flush to disk at least this often (default 500)"},
+    {"--split-size-mb", "split_size_mb", 0, false, "start a new file after X MB (0: never)"},
+    {"--split-duration-s", "split_duration_s", 0, false, "start a new file after X seconds (0: never)"},
+    {"--snapshot", "snapshot_s", 0, false, "snapshot mode: keep the last SECONDS in memory, write on SIGUSR1"},
+    {"--snapshot-max-mb", "snapshot_max_mb", 0, true, "snapshot buffer limit (default 1024)"},
+    {"--stats-period-s", "stats_period_s", 0, false, "print statistics every X seconds (0: never; default 5)"},
+};
+
+void add_record_options(CLI::App& app, RecordArgs& a, std::vector<std::string>& number_texts) {
+  app.add_option("TOPIC", a.topics, "topics to record");
+  app.add_option("-o,--output", a.output, "the MCAP file (default recording.mcap)")->type_name("FILE");
+  app.add_option("--topics", a.topic_lists, "more topics to record")->allow_extra_args(false)->type_name("T1,T2");
+  app.add_flag("--all", a.all, "record every topic discovered");
+  app.add_option("--exclude", a.exclude, "never record topics matching this regex")->type_name("REGEX");
+  app.add_option("--compression", a.compression, "chunk compression (default none)")->type_name("none|zstd|lz4");
+  number_texts.resize(std::size(kNumbers));
+  for (std::size_t i = 0; i < std::size(kNumbers); ++i) {
+    const NumberOption& n = kNumbers[i];
+    app.add_option(n.option, number_texts[i], n.help)->check(number_at_least(n.min, n.strict))->type_name("X");
+  }
+  app.add_flag("--no-snapshot-on-fault", a.no_snapshot_on_fault,
+               "do not write a snapshot when the gripper reports a fault");
+  app.add_option("--attach", a.attachments, "store this file in the recording")->allow_extra_args(false)->type_name("FILE");
+  add_dds_options(app, a.dds);
+}
+
+YAML::Node record_params(const CLI::App& app, const RecordArgs& a, const std::vector<std::string>& number_texts) {
+  std::vector<std::string> topics = a.topics;
+  for (const auto& t : split_commas(a.topic_lists)) topics.push_back(t);
+  if (!a.all && topics.empty()) throw UsageError("record: give topic names or --all");
+  YAML::Node p;
+  p["output"] = a.output;
+  for (const auto& t : topics) p["topics"].push_back(t);
+  if (a.all) p["all"] = true;
+  if (!a.exclude.empty()) p["exclude"] = a.exclude;
+  if (!a.compression.empty()) {
+    try {
+      mcap::parse_compression(a.compression);  // names the accepted values
+    } catch (const std::exception& e) {
+      throw UsageError(e.what());
     }
-    c.topics_yaml = t.str();
-  } else return false;
-  return true;
+    p["compression"] = a.compression;
+  }
+  for (std::size_t i = 0; i < std::size(kNumbers); ++i)
+    if (app.count(kNumbers[i].option)) p[kNumbers[i].param] = number_texts[i];
+  if (a.no_snapshot_on_fault) p["snapshot_on_fault"] = false;
+  std::vector<std::string> attachments = a.attachments;
+  if (!a.dds.graph_path.empty()) attachments.push_back(a.dds.graph_path);  // the deployment the recording came from
+  for (const auto& f : attachments) p["attachments"].push_back(f);
+  return p;
 }
 
-std::string dds_yaml(const Common& c) {
-  std::string s = "dds: {domain_id: " + std::to_string(c.domain.value_or(0));
-  if (!c.middleware.empty()) s += ", middleware: " + quoted(c.middleware);  // the graph loader checks the name
-  if (c.loopback) s += ", interfaces: [127.0.0.1], initial_peers: [127.0.0.1]";
-  return s + "}\n" + (c.topics_yaml.empty() ? "" : "topics:\n" + c.topics_yaml);
-}
-
-int run_one_node(const std::string& yaml, const Common& c, const std::string& verb, std::ostream& err) {
-  std::unique_ptr<Runtime> runtime;
-  try {
-    runtime = std::make_unique<Runtime>(load_graph_text(yaml, "vacgrasp " + verb), RuntimeOptions{});
-  } catch (const ConfigError& e) {
-    err << "vacgrasp " << verb << ": " << e.what() << "\n";
-    return 3;
-  }
-  std::signal(SIGINT, on_record_signal);
-  std::signal(SIGTERM, on_record_signal);
-  runtime->start();
-  RunLimits limits;
-  limits.duration_s = c.duration_s;
-  const std::string why = runtime->run(limits, g_interrupted);
-  err << "vacgrasp " << verb << ": stopping: " << why << "\n";
-  runtime->stop();  // the recorder closes its file (summary, footer) here
-  return 0;
-}
-
-const char* kCommonUsage =
-    "         [--duration S] [--domain D] [--loopback] [--middleware fastdds|cyclonedds]\n"
-    "         [--graph G.yaml (DDS settings and topic QoS of a graph)]\n";
-
-// Splits the options this file handles (DDS, duration) from the component's,
-// which vacgrasp::mcap turns into the recorder's or player's parameters.
-std::vector<std::string> take_common(const std::vector<std::string>& args, Common& c) {
-  std::vector<std::string> rest;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (!common_option(args, i, c)) rest.push_back(args[i]);
-  }
-  return rest;
-}
-
-bool wants_help(const std::vector<std::string>& args) {
-  for (const auto& a : args) {
-    if (a == "--help" || a == "-h") return true;
-  }
-  return false;
-}
-
-int run_component_verb(const std::vector<std::string>& args, std::ostream& out, std::ostream& err,
-                       const std::string& verb, const std::string& plugin,
-                       std::string (*params_from_args)(const std::vector<std::string>&), const std::string& usage) {
-  if (wants_help(args)) {
-    out << usage << kCommonUsage;
-    return 0;
-  }
-  Common c;
-  std::vector<std::string> rest = take_common(args, c);
-  if (verb == "record" && !c.graph_path.empty()) {  // the deployment the recording came from
-    rest.push_back("--attach");
-    rest.push_back(c.graph_path);
-  }
-  std::string params;
-  try {
-    params = params_from_args(rest);
-  } catch (const std::exception& e) {
-    err << "vacgrasp " << verb << ": " << e.what() << "\n" << usage << kCommonUsage;
-    return 2;
-  }
-  const std::string yaml = dds_yaml(c) + "components:\n  - id: " + verb + "\n    plugin: " + plugin +
-                           "\n    params: " + params + "\n";
-  return run_one_node(yaml, c, verb, err);
-}
+const char* kAbout = "records topics to an MCAP file (the recorder component in a one-node graph)";
 
 }  // namespace
 
+YAML::Node record_params_from_args(const std::vector<std::string>& args) {
+  CLI::App app(kAbout, "vacgrasp record");
+  RecordArgs a;
+  std::vector<std::string> numbers;
+  add_record_options(app, a, numbers);
+  std::ostringstream help;
+  if (!parse_args(app, args, help)) throw UsageError("--help");
+  return record_params(app, a, numbers);
+}
+
 int record_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  return run_component_verb(args, out, err, "record", "recorder", mcap::record_params_from_args, mcap::record_usage());
+  CLI::App app(kAbout, "vacgrasp record");
+  RecordArgs a;
+  std::vector<std::string> numbers;
+  add_record_options(app, a, numbers);
+  YAML::Node params;
+  try {
+    if (!parse_args(app, args, out)) return 0;
+    params = record_params(app, a, numbers);
+  } catch (const UsageError& e) {
+    return usage_error(err, "record", e.what());
+  }
+  return run_one_node("record", "recorder", params, app, a.dds, err);
 }
 
-int play_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  return run_component_verb(args, out, err, "play", "player", mcap::play_params_from_args, mcap::play_usage());
-}
-
-}  // namespace cli
-}  // namespace vacgrasp
+}  // namespace vacgrasp::cli

@@ -4,6 +4,7 @@
 
 #include <vacgrasp/runtime/runtime.hpp>
 
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 namespace vacgrasp {
@@ -14,26 +15,6 @@ std::atomic<bool> g_interrupted{false};  // written by the signal handler only
 
 extern "C" void on_signal(int) { g_interrupted.store(true); }
 
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, sep)) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
-
-const char* kRunUsage =
-    "usage: vacgrasp run GRAPH.yaml [--only ID[,ID...]] [--duration S] [--max-samples N]\n"
-    "                    [--domain D] [--middleware fastdds|cyclonedds] [--set ID.PARAM=VALUE]...\n"
-    "  --only         run only these components (the rest of the graph runs elsewhere)\n"
-    "  --duration     stop after S seconds\n"
-    "  --max-samples  stop after N samples reached the sink components (those with no outputs)\n"
-    "  --domain       DDS domain id (overrides dds.domain_id)\n"
-    "  --middleware   DDS implementation (overrides dds.middleware)\n"
-    "  --set          override a component parameter, e.g. --set camera.rate_hz=5\n";
-
 }  // namespace
 
 int run_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
@@ -41,44 +22,38 @@ int run_command(const std::vector<std::string>& args, std::ostream& out, std::os
   RuntimeOptions options;
   RunLimits limits;
   std::string middleware;  // empty: the graph's
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&](const char* flag) -> std::string {
-      if (i + 1 >= args.size()) throw std::invalid_argument(std::string(flag) + " needs a value");
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      out << kRunUsage;
-      return 0;
-    } else if (a == "--only") {
-      for (const auto& id : split(value("--only"), ',')) options.only.push_back(id);
-    } else if (a == "--duration") {
-      limits.duration_s = std::stod(value("--duration"));
-    } else if (a == "--max-samples") {
-      limits.max_samples = std::stoull(value("--max-samples"));
-    } else if (a == "--domain") {
-      options.domain_id = std::stoi(value("--domain"));
-    } else if (a == "--middleware") {
-      middleware = value("--middleware");
-    } else if (a == "--set") {
-      const std::string kv = value("--set");
+  std::vector<std::string> only, sets;
+  int domain = 0;
+  CLI::App app("runs a graph (or part of it: --only) until stopped (Ctrl-C), --duration or --max-samples",
+               "vacgrasp run");
+  app.add_option("GRAPH", graph_path, "the graph file (YAML)");
+  app.add_option("--only", only, "run only these components, ID[,ID...] (the rest of the graph runs elsewhere)")
+      ->allow_extra_args(false)->type_name("ID[,ID...]");
+  app.add_option("--duration", limits.duration_s, "stop after S seconds")->check(number_at_least(0))->type_name("S");
+  app.add_option("--max-samples", limits.max_samples,
+                 "stop after N samples reached the sink components (those with no outputs)")
+      ->check(number_at_least(0))->type_name("N");
+  app.add_option("--domain", domain, "DDS domain id (overrides dds.domain_id)")->check(CLI::Range(0, 232))->type_name("D");
+  app.add_option("--middleware", middleware, "DDS implementation (overrides dds.middleware)")
+      ->type_name("fastdds|cyclonedds");
+  app.add_option("--set", sets, "override a component parameter, e.g. --set camera.rate_hz=5")
+      ->allow_extra_args(false)->type_name("ID.PARAM=VALUE");
+  try {
+    if (!parse_args(app, args, out)) return 0;
+    for (const auto& kv : sets) {
       const auto eq = kv.find('=');
-      if (eq == std::string::npos) throw std::invalid_argument("--set expects ID.PARAM=VALUE, got '" + kv + "'");
+      if (eq == std::string::npos) throw UsageError("--set expects ID.PARAM=VALUE, got '" + kv + "'");
       options.param_overrides.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
-    } else if (!a.empty() && a[0] == '-') {
-      err << "vacgrasp run: unknown option '" << a << "'\n" << kRunUsage;
-      return 2;
-    } else if (graph_path.empty()) {
-      graph_path = a;
-    } else {
-      err << "vacgrasp run: one graph file only (got '" << graph_path << "' and '" << a << "')\n";
-      return 2;
     }
+  } catch (const UsageError& e) {
+    return usage_error(err, "run", e.what());
   }
   if (graph_path.empty()) {
-    err << kRunUsage;
+    err << app.help();
     return 2;
   }
+  options.only = split_commas(only);
+  if (app.count("--domain")) options.domain_id = domain;
   std::unique_ptr<Runtime> runtime;
   try {
     Graph graph = load_graph_file(graph_path);

@@ -1,25 +1,23 @@
-#include <vacgrasp/grasp/solve_command.hpp>
-
+// vacgrasp solve PROBLEM.yaml [--json] [--solver ipopt|lp] (MODEL.md section 5).
 #include <cmath>
 #include <exception>
+#include <iostream>
 
 #include <nlohmann/json.hpp>
 
 #include <vacgrasp/grasp/problem_file.hpp>
+#include <vacgrasp/grasp/solver.hpp>
 
-namespace vacgrasp::grasp {
+#include "cli_support.hpp"
+#include "commands.hpp"
+
+namespace vacgrasp::cli {
 
 namespace {
 
-const char* kUsage =
-    "usage: vacgrasp solve PROBLEM.yaml [--json] [--solver ipopt|lp]\n"
-    "  Solves MODEL.md section 3 for one object: the cup pose that needs the least\n"
-    "  vacuum force (or the given pose's force) and the weakest sufficient level.\n"
-    "  --json           print one JSON object (MODEL.md section 5)\n"
-    "  --solver NAME    ipopt (default: the full NLP) or lp (exact LPs in a yaw search)\n";
+using namespace vacgrasp::grasp;
 
-}  // namespace
-
+// The JSON of MODEL.md section 5: these fields, in this order.
 std::string solution_json(const GraspSolution& s, const GraspProblem& problem) {
   nlohmann::ordered_json j;
   j["feasible"] = s.feasible;
@@ -46,46 +44,24 @@ std::string solution_json(const GraspSolution& s, const GraspProblem& problem) {
   return j.dump();  // nlohmann prints doubles round-trip exact (17 significant digits at most)
 }
 
-int run_solve_command(const std::vector<std::string>& args_in, std::ostream& out, std::ostream& err) {
-  std::vector<std::string> args = args_in;
-  if (!args.empty() && args[0] == "solve") args.erase(args.begin());
+}  // namespace
+
+int solve_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   bool json = false;
   std::string solver_name = "ipopt";
   std::string path;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "--json") {
-      json = true;
-    } else if (a == "--solver" || a.rfind("--solver=", 0) == 0) {
-      if (a == "--solver") {
-        if (i + 1 >= args.size()) {
-          err << "vacgrasp solve: --solver needs a value (ipopt or lp)\n" << kUsage;
-          return 2;
-        }
-        solver_name = args[++i];
-      } else {
-        solver_name = a.substr(9);
-      }
-      if (solver_name != "ipopt" && solver_name != "lp") {
-        err << "vacgrasp solve: --solver: expected ipopt or lp, got '" << solver_name << "'\n";
-        return 2;
-      }
-    } else if (a == "--help" || a == "-h") {
-      out << kUsage;
-      return 0;
-    } else if (!a.empty() && a[0] == '-') {
-      err << "vacgrasp solve: unknown option '" << a << "'\n" << kUsage;
-      return 2;
-    } else if (path.empty()) {
-      path = a;
-    } else {
-      err << "vacgrasp solve: one problem file expected, got '" << path << "' and '" << a << "'\n";
-      return 2;
-    }
-  }
-  if (path.empty()) {
-    err << "vacgrasp solve: missing PROBLEM.yaml\n" << kUsage;
-    return 2;
+  CLI::App app("Solves MODEL.md section 3 for one object: the cup pose that needs the least\n"
+               "vacuum force (or the given pose's force) and the weakest sufficient level.",
+               "vacgrasp solve");
+  app.add_option("PROBLEM", path, "the problem file (YAML, MODEL.md section 5)")->type_name("PROBLEM.yaml");
+  app.add_flag("--json", json, "print one JSON object (MODEL.md section 5)");
+  app.add_option("--solver", solver_name, "ipopt (default: the full NLP) or lp (exact LPs in a yaw search)")
+      ->check(one_of({"ipopt", "lp"}))->type_name("NAME");
+  try {
+    if (!parse_args(app, args, out)) return 0;
+    if (path.empty()) throw UsageError("missing PROBLEM.yaml");
+  } catch (const UsageError& e) {
+    return usage_error(err, "solve", e.what());
   }
   GraspProblem problem;
   try {
@@ -130,4 +106,4 @@ int run_solve_command(const std::vector<std::string>& args_in, std::ostream& out
   return 0;
 }
 
-}  // namespace vacgrasp::grasp
+}  // namespace vacgrasp::cli

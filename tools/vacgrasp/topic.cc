@@ -12,6 +12,7 @@
 #include <vacgrasp/runtime/graph.hpp>
 #include <vacgrasp/runtime/transport.hpp>
 
+#include "cli_support.hpp"
 #include "commands.hpp"
 #include "message_printer.hpp"
 
@@ -21,14 +22,6 @@ namespace {
 
 std::atomic<bool> g_stop{false};  // set by SIGINT
 extern "C" void on_topic_signal(int) { g_stop.store(true); }
-
-const char* kTopicUsage =
-    "usage: vacgrasp topic list [OPTIONS]\n"
-    "       vacgrasp topic hz TOPIC [OPTIONS] [--window N]\n"
-    "       vacgrasp topic echo TOPIC [OPTIONS] [--format text|yaml|json] [--max-elements N]\n"
-    "options: --domain D  --graph G.yaml (take the DDS settings of a graph)  --loopback\n"
-    "         --middleware fastdds|cyclonedds (default fastdds, or the graph's)\n"
-    "         --wait S (discovery time, default 2)  --count N (stop after N samples)  --duration S\n";
 
 struct TopicOptions {
   TransportConfig transport;
@@ -91,6 +84,7 @@ int subscribe(const TopicOptions& o, std::ostream& out, std::ostream& err, bool 
   std::mutex mutex;
   std::vector<double> arrivals_s;
   std::uint64_t received = 0;
+  cdr::SchemaCache schemas;
   const auto begin = Clock::now();
   auto reader = transport->create_reader(o.topic, type, qos, [&](RawSample&& s) {
     std::lock_guard<std::mutex> lock(mutex);
@@ -99,7 +93,7 @@ int subscribe(const TopicOptions& o, std::ostream& out, std::ostream& err, bool 
     if (hz) {
       arrivals_s.push_back(std::chrono::duration<double>(Clock::now() - begin).count());
     } else {
-      print_message(out, s, o.format, o.max_elements);
+      print_message(out, schemas, s, o.format, o.max_elements);
       if (o.format == "yaml") out << "---\n";
       out.flush();
     }
@@ -139,49 +133,60 @@ int subscribe(const TopicOptions& o, std::ostream& out, std::ostream& err, bool 
 }  // namespace
 
 int topic_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
-    (args.empty() ? err : out) << kTopicUsage;
-    return args.empty() ? 2 : 0;
-  }
-  const std::string sub = args[0];
   TopicOptions o;
   Graph graph;
+  std::string graph_path;
   std::optional<int> domain;
+  int domain_value = 0;
   std::string middleware;
   bool loopback = false;
-  for (std::size_t i = 1; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw std::invalid_argument(a + " needs a value");
-      return args[++i];
-    };
-    if (a == "--domain") domain = std::stoi(value());
-    else if (a == "--middleware") middleware = value();
-    else if (a == "--graph") {
-      graph = load_graph_file(value());
-      o.transport = graph.transport;
-      o.graph = &graph;
-    } else if (a == "--loopback") loopback = true;
-    else if (a == "--wait") o.wait_s = std::stod(value());
-    else if (a == "--count") o.count = std::stoull(value());
-    else if (a == "--duration") o.duration_s = std::stod(value());
-    else if (a == "--window") o.window = std::stoull(value());
-    else if (a == "--max-elements") o.max_elements = std::stoull(value());
-    else if (a == "--format") {
-      o.format = value();
-      if (o.format != "text" && o.format != "yaml" && o.format != "json") {
-        err << "vacgrasp topic: --format: expected text, yaml or json, got '" << o.format << "'\n";
+  CLI::App app("list, echo or measure the rate of the topics of a running graph", "vacgrasp topic");
+  app.require_subcommand(0, 1);
+  // The options every sub-command takes (the DDS settings, how long to look).
+  auto common = [&](CLI::App* sub) {
+    sub->add_option("--domain", domain_value, "DDS domain id")->type_name("D");
+    sub->add_option("--graph", graph_path, "take the DDS settings (and topic QoS) of a graph")->type_name("G.yaml");
+    sub->add_flag("--loopback", loopback, "discover and talk over 127.0.0.1 only");
+    sub->add_option("--middleware", middleware, "DDS implementation (default fastdds, or the graph's)")
+        ->type_name("fastdds|cyclonedds");
+    sub->add_option("--wait", o.wait_s, "discovery time (default 2)")->check(number_at_least(0))->type_name("S");
+    sub->add_option("--count", o.count, "stop after N samples")->check(number_at_least(0))->type_name("N");
+    sub->add_option("--duration", o.duration_s, "stop after S seconds")->check(number_at_least(0))->type_name("S");
+  };
+  CLI::App* list_cmd = app.add_subcommand("list", "the topics seen on the domain, their types and endpoints");
+  common(list_cmd);
+  CLI::App* hz_cmd = app.add_subcommand("hz", "the rate of a topic, every second");
+  hz_cmd->add_option("TOPIC", o.topic, "the topic name");
+  hz_cmd->add_option("--window", o.window, "periods averaged (default 50)")->check(number_at_least(1))->type_name("N");
+  common(hz_cmd);
+  CLI::App* echo_cmd = app.add_subcommand("echo", "print the samples of a topic, decoded from their IDL schema");
+  echo_cmd->add_option("TOPIC", o.topic, "the topic name");
+  echo_cmd->add_option("--format", o.format, "text (default), yaml or json (one line per sample)")
+      ->check(one_of({"text", "yaml", "json"}));
+  echo_cmd->add_option("--max-elements", o.max_elements, "items of each sequence shown (default 16, 0 = all)")
+      ->check(number_at_least(0))->type_name("N");
+  common(echo_cmd);
+  try {
+    if (!args.empty() && !args[0].empty() && args[0][0] != '-' && !has_subcommand(app, args[0]))
+      throw UsageError("unknown subcommand '" + args[0] + "' (list, hz or echo)");
+    if (!parse_args(app, args, out)) return 0;
+    if (app.get_subcommands().empty()) {
+      if (args.empty()) {
+        err << app.help();
         return 2;
       }
-    } else if (!a.empty() && a[0] == '-') {
-      err << "vacgrasp topic: unknown option '" << a << "'\n" << kTopicUsage;
-      return 2;
-    } else if (o.topic.empty()) o.topic = a;
-    else {
-      err << "vacgrasp topic: unexpected argument '" << a << "'\n";
-      return 2;
+      throw UsageError("unknown subcommand '" + args[0] + "' (list, hz or echo)");
     }
+  } catch (const UsageError& e) {
+    return usage_error(err, "topic", e.what());
   }
+  const std::string sub = app.get_subcommands()[0]->get_name();
+  if (!graph_path.empty()) {
+    graph = load_graph_file(graph_path);
+    o.transport = graph.transport;
+    o.graph = &graph;
+  }
+  if (app.get_subcommands()[0]->count("--domain")) domain = domain_value;
   if (domain) o.transport.domain_id = *domain;
   if (!middleware.empty()) o.transport.middleware = middleware;
   if (loopback) {
@@ -192,15 +197,11 @@ int topic_command(const std::vector<std::string>& args, std::ostream& out, std::
   std::signal(SIGINT, on_topic_signal);
   std::signal(SIGTERM, on_topic_signal);
   if (sub == "list") return list(o, out);
-  if (sub == "hz" || sub == "echo") {
-    if (o.topic.empty()) {
-      err << "vacgrasp topic " << sub << ": which topic? (vacgrasp topic list shows them)\n";
-      return 2;
-    }
-    return subscribe(o, out, err, sub == "hz");
+  if (o.topic.empty()) {
+    err << "vacgrasp topic " << sub << ": which topic? (vacgrasp topic list shows them)\n";
+    return 2;
   }
-  err << "vacgrasp topic: unknown subcommand '" << sub << "'\n" << kTopicUsage;
-  return 2;
+  return subscribe(o, out, err, sub == "hz");
 }
 
 }  // namespace cli

@@ -1,10 +1,11 @@
-#include <vacgrasp/mcap/cdr.hpp>
+#include <vacgrasp/cdr/cdr.hpp>
 
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <sstream>
 
-namespace vacgrasp::mcap::cdr {
+namespace vacgrasp::cdr {
 
 using idl::Kind;
 using idl::StructDef;
@@ -198,6 +199,8 @@ std::uint64_t element_count(const Type& t, Cursor& c, const std::string& name) {
 
 bool is_primitive(Kind k) { return primitive_size(k) > 0; }
 
+void skip_value(const Type& t, Cursor& c);
+
 // ---- printing
 
 class Printer {
@@ -267,6 +270,98 @@ class Printer {
   static void check(const StructDef& s, Cursor& c) {
     if (s.extensibility == idl::Extensibility::Mutable)
       throw CdrError(c.pos(), "struct '" + s.name + "' is @mutable: not supported");
+  }
+  std::ostream& out_;
+  PrintOptions options_;
+};
+
+// ---- JSON printing (one line, no tree: cheap for big clouds)
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char ch : s) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (ch == '\n') {
+      out += "\\n";
+    } else if (ch == '\t') {
+      out += "\\t";
+    } else if (u < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", u);
+      out += b;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
+std::string json_scalar(const Scalar& s, Kind k, const Type* type) {
+  char buf[64];
+  switch (s.type) {
+    case Scalar::Boolean: return s.u ? "true" : "false";
+    case Scalar::Unsigned: return std::to_string(s.u);
+    case Scalar::Signed:
+      if (k == Kind::Enum && type && type->enum_def) {
+        const std::string n = type->enum_def->name_of(s.i);
+        if (!n.empty()) return json_string(n);
+      }
+      return std::to_string(s.i);
+    case Scalar::Floating: {
+      if (!std::isfinite(s.f)) return "null";  // JSON has no NaN or infinity
+      // A float widened to double: what a JSON reader (JavaScript, nlohmann) gets back.
+      const auto r = std::to_chars(buf, buf + sizeof buf, s.f);
+      std::string text(buf, r.ptr);
+      if (text.find_first_of(".e") == std::string::npos) text += ".0";  // keep it a floating-point number
+      return text;
+    }
+  }
+  return "null";
+}
+
+class JsonPrinter {
+ public:
+  JsonPrinter(std::ostream& out, const PrintOptions& o) : out_(out), options_(o) {}
+
+  void struct_value(const StructDef& s, Cursor& c) {
+    if (s.extensibility == idl::Extensibility::Mutable)
+      throw CdrError(c.pos(), "struct '" + s.name + "' is @mutable: not supported");
+    out_ << "{";
+    bool first = true;
+    for (const auto& m : s.members) {
+      out_ << (first ? "" : ",") << json_string(m.name) << ":";
+      first = false;
+      value(*m.type, c, m.name);
+    }
+    out_ << "}";
+  }
+
+ private:
+  void value(const Type& t, Cursor& c, const std::string& name) {
+    if (is_primitive(t.kind)) {
+      out_ << json_scalar(read_scalar(t.kind, c, name.c_str()), t.kind, &t);
+    } else if (t.kind == Kind::String) {
+      out_ << json_string(read_string(c, name.c_str()));
+    } else if (t.kind == Kind::Struct) {
+      struct_value(*t.struct_def, c);
+    } else {
+      const std::uint64_t n = element_count(t, c, name);
+      const std::uint64_t shown = options_.max_elements == 0 ? n : std::min<std::uint64_t>(n, options_.max_elements);
+      out_ << "[";
+      for (std::uint64_t i = 0; i < n; ++i) {
+        if (i < shown) {
+          if (i) out_ << ",";
+          value(*t.element, c, name);
+        } else {
+          skip_value(*t.element, c);
+        }
+      }
+      if (shown < n) out_ << (shown ? "," : "") << json_string("... " + std::to_string(n - shown) + " more of " + std::to_string(n));
+      out_ << "]";
+    }
   }
   std::ostream& out_;
   PrintOptions options_;
@@ -432,8 +527,33 @@ std::optional<double> read_number(const StructDef& root, const std::uint8_t* dat
 void print_message(const StructDef& root, const std::uint8_t* data, std::size_t size, std::ostream& out,
                    const PrintOptions& options) {
   Cursor c(data, size);
-  Printer(out, options).struct_fields(root, c, 0);
+  if (options.style == Style::Json) {
+    JsonPrinter(out, options).struct_value(root, c);
+  } else {
+    PrintOptions yaml = options;
+    if (yaml.max_elements == 0) yaml.max_elements = static_cast<std::size_t>(-1);  // 0 = all
+    Printer(out, yaml).struct_fields(root, c, 0);
+  }
   c.finish();
+}
+
+const idl::StructDef& SchemaCache::root(const std::string& type_name, const std::string& idl_text) {
+  auto it = definitions_.find(type_name);
+  if (it == definitions_.end()) {
+    auto defs = std::make_unique<idl::Definitions>(idl::Definitions::parse(idl_text, "schema " + type_name));
+    it = definitions_.emplace(type_name, std::move(defs)).first;
+  }
+  const idl::StructDef* root = it->second->find_struct(type_name);
+  if (!root) throw std::invalid_argument("schema of '" + type_name + "' does not define struct '" + type_name + "'");
+  return *root;
+}
+
+std::string format_message(const std::string& type_name, const std::string& idl_text, const std::uint8_t* data,
+                           std::size_t size, const PrintOptions& options) {
+  SchemaCache cache;
+  std::ostringstream out;
+  print_message(cache.root(type_name, idl_text), data, size, out, options);
+  return out.str();
 }
 
 std::vector<Difference> compare_messages(const StructDef& root, const std::uint8_t* a, std::size_t a_size,
@@ -459,4 +579,4 @@ std::size_t count_values(const StructDef& root, const std::uint8_t* data, std::s
   return total;
 }
 
-}  // namespace vacgrasp::mcap::cdr
+}  // namespace vacgrasp::cdr

@@ -1,11 +1,11 @@
-#include <vacgrasp/mcap/idl.hpp>
+#include <vacgrasp/cdr/idl.hpp>
 
 #include <cctype>
 #include <functional>
 #include <set>
 #include <sstream>
 
-namespace vacgrasp::mcap::idl {
+namespace vacgrasp::idl {
 
 const char* kind_name(Kind kind) {
   switch (kind) {
@@ -614,4 +614,4 @@ std::string inline_includes(const std::string& main_file, const std::map<std::st
   return out;
 }
 
-}  // namespace vacgrasp::mcap::idl
+}  // namespace vacgrasp::idl

@@ -5,8 +5,8 @@
 #include <ctime>
 #include <sstream>
 
-#include <vacgrasp/mcap/cdr.hpp>
-#include <vacgrasp/mcap/idl.hpp>
+#include <vacgrasp/cdr/cdr.hpp>
+#include <vacgrasp/cdr/idl.hpp>
 
 namespace vacgrasp::mcap {
 

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace vacgrasp::mcap::idl {
+namespace vacgrasp::idl {
 
 // "schema:12:5: expected ';' after member 'x', got '}'"
 class IdlError : public std::runtime_error {
@@ -88,4 +88,4 @@ class Definitions {
 // self-contained IDL text. Throws IdlError for a missing include or a cycle.
 std::string inline_includes(const std::string& main_file, const std::map<std::string, std::string>& sources);
 
-}  // namespace vacgrasp::mcap::idl
+}  // namespace vacgrasp::idl

@@ -16,12 +16,12 @@
 
 #include <vacgrasp/mcap/writer.hpp>
 
-namespace vacgrasp::mcap {
-
-namespace idl {
+namespace vacgrasp::idl {
 class Definitions;
 struct StructDef;
-}  // namespace idl
+}  // namespace vacgrasp::idl
+
+namespace vacgrasp::mcap {
 
 struct RecorderOptions {
   std::string output = "recording.mcap";  // with split: output_000.mcap, output_001.mcap ...

@@ -1,4 +1,4 @@
-// Reading clouds from files (the plan command, tests, benchmarks). Target vacgrasp_perception_plan.
+// Reading clouds from files (vacgrasp plan, tests, benchmarks). Target vacgrasp_perception_io.
 #pragma once
 
 #include <string>

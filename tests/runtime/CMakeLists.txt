@@ -22,12 +22,14 @@ vacgrasp_runtime_test(params_test)
 vacgrasp_runtime_test(graph_test)
 vacgrasp_runtime_test(runtime_test)
 vacgrasp_runtime_test(multiprocess_test)
-vacgrasp_runtime_test(record_play_cli_test)
 vacgrasp_runtime_test(cyclonedds_transport_test)
 vacgrasp_runtime_test(cyclonedds_multiprocess_test)
 vacgrasp_runtime_test(fastdds_discovery_test)
 vacgrasp_runtime_test(fastdds_security_test)
-add_dependencies(record_play_cli_test vacgrasp_plugin_recorder vacgrasp_plugin_player)
+if(TARGET vacgrasp_plugin_recorder)  # the recorder and player need libs/mcap
+  vacgrasp_runtime_test(record_play_cli_test)
+  add_dependencies(record_play_cli_test vacgrasp_plugin_recorder vacgrasp_plugin_player)
+endif()
 
 # The IDL must stay compilable by Cyclone's idlc unchanged (a later backend
 # generates its C types from the same files).

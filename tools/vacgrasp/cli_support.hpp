@@ -60,7 +60,8 @@ inline bool has_subcommand(CLI::App& app, const std::string& name) {
 }
 
 // "vacgrasp VERB: MESSAGE" and where the options are; the exit code 2.
-inline int usage_error(std::ostream& err, const std::string& verb, const std::string& message) {
+inline int usage_error(std::ostream& err, const std::string& verb, std::string message) {
+  if (message.rfind(verb + ": ", 0) == 0) message.erase(0, verb.size() + 2);  // "record: give topic names or --all"
   err << "vacgrasp " << verb << ": " << message << "\n(vacgrasp " << verb << " --help lists the options)\n";
   return 2;
 }

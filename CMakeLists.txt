@@ -81,7 +81,7 @@ add_subdirectory(libs/params)   # part of the core: never excluded
 vacgrasp_add_dirs(libs cloud_io mcap synthetic gripper_sim grasp grasp_planner perception)
 add_subdirectory(runtime)
 vacgrasp_add_subdirs(components)
-add_subdirectory(runtime/tools)
+add_subdirectory(tools/vacgrasp)
 # Example configuration (grippers, cells, materials, graphs, demo frames),
 # the docs and the systemd unit, for deployment (docs/deploy.md).
 install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vacgrasp/config)

@@ -25,15 +25,17 @@ vacgrasp_runtime_test(graph_test)
 vacgrasp_runtime_test(runtime_test)
 vacgrasp_runtime_test(input_queue_test)
 vacgrasp_runtime_test(health_test)
-vacgrasp_runtime_test(record_play_cli_test)
 vacgrasp_runtime_test(cyclonedds_transport_test)
-vacgrasp_runtime_test(inproc_transport_test)
-vacgrasp_runtime_test(harness_test vacgrasp_testing vacgrasp_mcap)
-add_dependencies(record_play_cli_test vacgrasp_plugin_recorder vacgrasp_plugin_player)
-add_dependencies(inproc_transport_test vacgrasp_plugin_recorder vacgrasp_plugin_player)
-add_dependencies(harness_test vacgrasp_plugin_recorder vacgrasp_plugin_player vacgrasp_plugin_console_printer)
 vacgrasp_runtime_test(clock_test)
 add_dependencies(clock_test vacgrasp_plugin_test_ticker)
+if(TARGET vacgrasp_plugin_recorder)  # the recorder and player need libs/mcap
+  vacgrasp_runtime_test(record_play_cli_test)
+  vacgrasp_runtime_test(inproc_transport_test)
+  vacgrasp_runtime_test(harness_test vacgrasp_testing vacgrasp_mcap)
+  add_dependencies(record_play_cli_test vacgrasp_plugin_recorder vacgrasp_plugin_player)
+  add_dependencies(inproc_transport_test vacgrasp_plugin_recorder vacgrasp_plugin_player)
+  add_dependencies(harness_test vacgrasp_plugin_recorder vacgrasp_plugin_player vacgrasp_plugin_console_printer)
+endif()
 
 # The IDL must stay compilable by Cyclone's idlc unchanged (a later backend
 # generates its C types from the same files).

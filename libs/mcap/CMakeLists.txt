@@ -1,5 +1,6 @@
 # MCAP (https://mcap.dev/spec) writer/reader/recovery and the recorder/player
 # policies. Messages are decoded by libs/cdr. No middleware, no CLI.
+vacgrasp_requires(vacgrasp_cdr)
 add_library(vacgrasp_mcap
   src/common.cc
   src/compression.cc

@@ -173,13 +173,14 @@ TEST(RecordPlayCli, ArgumentsBecomeComponentParameters) {
 }
 
 TEST(RecordPlayCli, PlayClockPublishesTheRecordingsTime) {
-  EXPECT_EQ(play_params_from_args({"a.mcap", "--clock"}), "{files: [\"a.mcap\"], publish_clock: true}");
-  EXPECT_EQ(play_params_from_args({"a.mcap", "--clock", "--clock-topic", "/sim/clock"}),
-            "{files: [\"a.mcap\"], publish_clock: true, clock_topic: \"/sim/clock\"}");
+  EXPECT_EQ(vacgrasp::cli::to_flow_yaml(play_params_from_args({"a.mcap", "--clock"})),
+            same_map("{files: [\"a.mcap\"], publish_clock: true}"));
+  EXPECT_EQ(vacgrasp::cli::to_flow_yaml(play_params_from_args({"a.mcap", "--clock", "--clock-topic", "/sim/clock"})),
+            same_map("{files: [\"a.mcap\"], publish_clock: true, clock_topic: \"/sim/clock\"}"));
   try {
     play_params_from_args({"a.mcap", "--clock-topic", "/sim/clock"});
     ADD_FAILURE() << "--clock-topic without --clock was accepted";
-  } catch (const McapError& e) {
+  } catch (const vacgrasp::cli::UsageError& e) {
     EXPECT_STREQ(e.what(), "play: --clock-topic needs --clock");
   }
 }

@@ -126,16 +126,17 @@ TEST(Health, ARunningGraphReportsItsComponentsAndTheirCounters) {
 }
 
 TEST(Health, TopicEchoPrintsTheReport) {
+  // The one schema-driven printer (libs/cdr) quotes strings with "..." in text and yaml.
   TempDir dir("health_cli");
   const std::string graph = dir.write("g.yaml", pipeline_graph(54, dir.file("seq"), 100000, 20) + "name: echo_cell\n");
   BackgroundProcess running(vacgrasp_exe() + " run " + graph + " --duration 60", dir.file("run.log"));
   const auto echo = run_process(vacgrasp_exe() + " topic echo /vacgrasp/health --count 1 --format yaml --wait 10"
                                 " --domain 54 --loopback");
   EXPECT_EQ(echo.exit_code, 0) << echo.output;
-  EXPECT_NE(echo.output.find("graph: 'echo_cell'"), std::string::npos) << echo.output;
-  EXPECT_NE(echo.output.find("id: 'src'"), std::string::npos) << echo.output;
-  EXPECT_NE(echo.output.find("id: 'relay'"), std::string::npos) << echo.output;
-  EXPECT_NE(echo.output.find("plugin: 'test_sink'"), std::string::npos) << echo.output;
+  EXPECT_NE(echo.output.find("graph: \"echo_cell\""), std::string::npos) << echo.output;
+  EXPECT_NE(echo.output.find("id: \"src\""), std::string::npos) << echo.output;
+  EXPECT_NE(echo.output.find("id: \"relay\""), std::string::npos) << echo.output;
+  EXPECT_NE(echo.output.find("plugin: \"test_sink\""), std::string::npos) << echo.output;
   EXPECT_NE(echo.output.find("callback_p99_ms: "), std::string::npos) << echo.output;
   const auto json = run_process(vacgrasp_exe() + " topic echo /vacgrasp/health --count 1 --format json --wait 10"
                                 " --domain 54 --loopback");

@@ -10,7 +10,7 @@
 #include <iostream>
 #include <vector>
 
-#include <vacgrasp/mcap/player.hpp>
+#include <vacgrasp/recording/player.hpp>
 #include <vacgrasp/mcap/reader.hpp>
 #include <vacgrasp/mcap/writer.hpp>
 #include <vacgrasp/messages.hpp>

@@ -26,7 +26,7 @@
 #include <thread>
 
 #include <vacgrasp/component.hpp>
-#include <vacgrasp/mcap/player.hpp>
+#include <vacgrasp/recording/player.hpp>
 
 namespace {
 

@@ -32,7 +32,7 @@
 #include <sstream>
 
 #include <vacgrasp/component.hpp>
-#include <vacgrasp/mcap/recorder.hpp>
+#include <vacgrasp/recording/recorder.hpp>
 
 namespace {
 
@@ -80,7 +80,11 @@ class Recorder : public vacgrasp::Component {
     o.split.max_duration_ns = static_cast<std::int64_t>(p.get_double("split_duration_s", 0, Bounds::non_negative()) * 1e9);
     o.snapshot_s = p.get_double("snapshot_s", 0, Bounds::non_negative());
     o.snapshot_max_bytes = static_cast<std::uint64_t>(p.get_double("snapshot_max_mb", 1024, Bounds::positive()) * 1e6);
-    o.snapshot_on_fault = p.get_bool("snapshot_on_fault", true);
+    if (p.get_bool("snapshot_on_fault", true)) {
+      // The cell's fault: a gripper status in FAULT or with a fault code
+      // (idl/VacuumStatus.idl). The recording library knows no message type.
+      o.snapshot_triggers.push_back({"vg::VacuumStatus", "state", "GRIPPER_FAULT", "fault_code", "VacuumStatus fault"});
+    }
     stats_period_s_ = p.get_double("stats_period_s", 5, Bounds::non_negative());
     const double discovery_period_s = p.get_double("discovery_period_s", 0.5, Bounds::positive());
     pid_file_ = p.get_string("pid_file", o.snapshot_s > 0 ? o.output + ".pid" : "");
@@ -187,7 +191,7 @@ class Recorder : public vacgrasp::Component {
     core_->poll();
     const int signals = g_snapshot_signals.exchange(0);
     if (signals > 0) snapshot("SIGUSR1");
-    if (core_->take_fault_trigger()) snapshot("VacuumStatus fault");
+    if (const std::string reason = core_->take_snapshot_trigger(); !reason.empty()) snapshot(reason);
     if (stats_period_s_ > 0) {
       const auto now = std::chrono::steady_clock::now();
       if (now - last_stats_ >= std::chrono::duration<double>(stats_period_s_)) {

@@ -1,13 +1,11 @@
-# MCAP (https://mcap.dev/spec) writer/reader/recovery and the recorder/player
-# policies. Messages are decoded by libs/cdr. No middleware, no CLI.
+# MCAP (https://mcap.dev/spec) files: writer, reader, recovery. The recorder and
+# player policies over them are libs/recording. No middleware, no CLI.
 vacgrasp_requires(vacgrasp_cdr)
 add_library(vacgrasp_mcap
   src/common.cc
   src/compression.cc
   src/writer.cc
   src/reader.cc
-  src/recorder.cc
-  src/player.cc
 )
 target_include_directories(vacgrasp_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # zlib for its fast CRC-32 (Debian: zlib1g-dev, already pulled in by PCL/Fast DDS).

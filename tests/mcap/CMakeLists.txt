@@ -8,7 +8,7 @@ add_executable(vacgrasp_mcap_tests
   recorder_player_test.cc
 )
 # bag_command_test runs the `vacgrasp bag` verb in-process (tools/vacgrasp).
-target_link_libraries(vacgrasp_mcap_tests PRIVATE vacgrasp_mcap vacgrasp_cli yaml-cpp GTest::gtest_main Threads::Threads)
+target_link_libraries(vacgrasp_mcap_tests PRIVATE vacgrasp_mcap vacgrasp_recording vacgrasp_cli yaml-cpp GTest::gtest_main Threads::Threads)
 target_compile_definitions(vacgrasp_mcap_tests PRIVATE VACGRASP_IDL_DIR="${CMAKE_SOURCE_DIR}/idl")
 target_compile_options(vacgrasp_mcap_tests PRIVATE ${VACGRASP_WARNINGS})
 if(TARGET vacgrasp_msgs)

@@ -7,15 +7,20 @@
 #include <chrono>
 #include <thread>
 
-#include <vacgrasp/mcap/player.hpp>
+#include <vacgrasp/recording/player.hpp>
 #include <vacgrasp/mcap/reader.hpp>
-#include <vacgrasp/mcap/recorder.hpp>
+#include <vacgrasp/recording/recorder.hpp>
 
 #include "test_support.hpp"
 
 using namespace vacgrasp::mcap;
 
 namespace {
+
+// The recorder component's gripper-fault trigger (components/recorder): the
+// library itself knows no message type.
+const SnapshotTrigger kGripperFault{"vg::VacuumStatus", "state", "GRIPPER_FAULT", "fault_code", "VacuumStatus fault"};
+bool fault_fired(RecorderCore& rec) { return rec.take_snapshot_trigger() == kGripperFault.reason; }
 
 std::string schema_for(const std::string& type) {
   if (type == "vg::PointCloud") return vgtest::schema_text("PointCloud.idl");
@@ -95,6 +100,7 @@ TEST(RecorderCore, SnapshotKeepsOnlyTheLastSecondsAndTriggersOnFault) {
   o.output = dir.file("snap.mcap");
   o.topics = {"/gripper/status", "/camera/cloud"};
   o.snapshot_s = 2.0;
+  o.snapshot_triggers = {kGripperFault};
   RecorderCore rec(o, schema_for);
   EXPECT_TRUE(rec.files().empty());
   for (int i = 0; i < 100; ++i) {  // 10 s at 10 Hz, no fault
@@ -103,10 +109,10 @@ TEST(RecorderCore, SnapshotKeepsOnlyTheLastSecondsAndTriggersOnFault) {
     const auto s = vgtest::vacuum_status_cdr(i, 2, -0.5);
     rec.on_sample("/gripper/status", "vg::VacuumStatus", s.data(), s.size(), 1'000'000'000ll + i * 100'000'000ll + 1, 0);
   }
-  EXPECT_FALSE(rec.take_fault_trigger());
+  EXPECT_FALSE(fault_fired(rec));
   const auto fault = vgtest::vacuum_status_cdr(100, 4, -0.1);  // GRIPPER_FAULT
   rec.on_sample("/gripper/status", "vg::VacuumStatus", fault.data(), fault.size(), 1'000'000'000ll + 100 * 100'000'000ll, 0);
-  ASSERT_TRUE(rec.take_fault_trigger());
+  ASSERT_TRUE(fault_fired(rec));
   const std::string file = rec.trigger_snapshot("VacuumStatus fault");
   ASSERT_FALSE(file.empty());
   EXPECT_NE(file.find("snap_snapshot_"), std::string::npos) << file;
@@ -123,7 +129,7 @@ TEST(RecorderCore, SnapshotKeepsOnlyTheLastSecondsAndTriggersOnFault) {
   // A fault code alone also triggers.
   const auto coded = vgtest::vacuum_status_cdr(101, 2, -0.5, 17);
   rec.on_sample("/gripper/status", "vg::VacuumStatus", coded.data(), coded.size(), 11'000'000'000ll, 0);
-  EXPECT_TRUE(rec.take_fault_trigger());
+  EXPECT_TRUE(fault_fired(rec));
 }
 
 TEST(RecorderCore, SplitBySizeWritesEverySampleOnce) {
@@ -239,6 +245,33 @@ TEST(PlayerCore, LockstepReleasesTheNextMessageOnlyAfterTheReply) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0);
 }
 
+TEST(RecorderCore, SnapshotTriggersAreTheCallersTheLibraryKnowsNoMessageType) {
+  vgtest::TempDir dir;
+  RecorderOptions o;
+  o.output = dir.file("generic.mcap");
+  o.topics = {"/gripper/status"};
+  o.snapshot_s = 5.0;
+  {
+    RecorderCore none(o, schema_for);  // no trigger given: a FAULT is recorded, nothing fires
+    const auto fault = vgtest::vacuum_status_cdr(0, 4, -0.1, 4);
+    none.on_sample("/gripper/status", "vg::VacuumStatus", fault.data(), fault.size(), 1'000'000'000, 0);
+    EXPECT_EQ(none.take_snapshot_trigger(), "");
+  }
+  o.snapshot_triggers = {{"vg::VacuumStatus", "", "", "fault_code", "a fault code"}};  // the code alone
+  RecorderCore rec(o, schema_for);
+  std::int64_t t_ns = 1'000'000'000;
+  auto feed = [&](std::uint64_t seq, std::uint32_t state, std::uint32_t code) {
+    const auto s = vgtest::vacuum_status_cdr(seq, state, -0.1, code);
+    rec.on_sample("/gripper/status", "vg::VacuumStatus", s.data(), s.size(), t_ns += 50'000'000, 0);
+  };
+  feed(0, 4, 0);  // state FAULT without a code: this trigger does not watch the state
+  EXPECT_EQ(rec.take_snapshot_trigger(), "");
+  feed(1, 4, 9);
+  EXPECT_EQ(rec.take_snapshot_trigger(), "a fault code");
+  feed(2, 4, 9);  // held
+  EXPECT_EQ(rec.take_snapshot_trigger(), "");
+}
+
 }  // namespace
 
 TEST(RecorderCore, HeldFaultTriggersOnceAndANewFaultAgain) {
@@ -247,6 +280,7 @@ TEST(RecorderCore, HeldFaultTriggersOnceAndANewFaultAgain) {
   o.output = dir.file("held.mcap");
   o.topics = {"/gripper/status"};
   o.snapshot_s = 5.0;
+  o.snapshot_triggers = {kGripperFault};
   RecorderCore rec(o, schema_for);
   std::int64_t t_ns = 1'000'000'000;
   auto feed = [&](std::uint64_t seq, std::uint32_t state, std::uint32_t code) {
@@ -254,14 +288,14 @@ TEST(RecorderCore, HeldFaultTriggersOnceAndANewFaultAgain) {
     rec.on_sample("/gripper/status", "vg::VacuumStatus", s.data(), s.size(), t_ns += 50'000'000, 0);
   };
   feed(0, 1, 0);  // EVACUATING
-  EXPECT_FALSE(rec.take_fault_trigger());
+  EXPECT_FALSE(fault_fired(rec));
   feed(1, 4, 4);  // FAULT, evacuation timeout: the fault begins
-  EXPECT_TRUE(rec.take_fault_trigger());
+  EXPECT_TRUE(fault_fired(rec));
   for (std::uint64_t i = 2; i < 40; ++i) feed(i, 4, 4);  // the same FAULT, published periodically
-  EXPECT_FALSE(rec.take_fault_trigger()) << "a held fault is one event";
+  EXPECT_FALSE(fault_fired(rec)) << "a held fault is one event";
   feed(40, 4, 1);  // another fault code: a new fault
-  EXPECT_TRUE(rec.take_fault_trigger());
+  EXPECT_TRUE(fault_fired(rec));
   feed(41, 1, 0);  // reset by a new command
   feed(42, 4, 1);  // and faulted again
-  EXPECT_TRUE(rec.take_fault_trigger());
+  EXPECT_TRUE(fault_fired(rec));
 }

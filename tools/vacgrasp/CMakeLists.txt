@@ -1,7 +1,7 @@
 # The `vacgrasp` executable: main.cc and one file per verb. The verbs are a
 # static library too, so tests call them in-process (tests/tools, tests/libs).
 # A verb whose library is left out of the build (-DVACGRASP_EXCLUDE=mcap) is
-# left out here, by name: record/play/bag need vacgrasp_mcap, solve needs
+# left out here, by name: record/play/bag need vacgrasp_recording (libs/mcap), solve needs
 # vacgrasp_grasp, plan needs vacgrasp_perception (+ the grasp planner).
 find_package(CLI11 CONFIG REQUIRED)
 
@@ -10,9 +10,9 @@ target_include_directories(vacgrasp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vacgrasp_cli PUBLIC vacgrasp_runtime PRIVATE vacgrasp_cdr CLI11::CLI11)
 target_compile_options(vacgrasp_cli PRIVATE ${VACGRASP_WARNINGS})
 
-if(TARGET vacgrasp_mcap)
+if(TARGET vacgrasp_recording)
   target_sources(vacgrasp_cli PRIVATE record.cc play.cc record_play.cc bag.cc)
-  target_link_libraries(vacgrasp_cli PUBLIC vacgrasp_mcap yaml-cpp)
+  target_link_libraries(vacgrasp_cli PUBLIC vacgrasp_recording vacgrasp_mcap yaml-cpp)
   target_compile_definitions(vacgrasp_cli PUBLIC VACGRASP_CLI_HAS_MCAP=1)
 endif()
 if(TARGET vacgrasp_grasp)

@@ -1,7 +1,7 @@
 // vacgrasp play: a one-node graph around the player component.
 #include <iostream>
 
-#include <vacgrasp/mcap/player.hpp>
+#include <vacgrasp/recording/player.hpp>
 
 #include "cli_support.hpp"
 #include "commands.hpp"

@@ -23,6 +23,18 @@ struct StructDef;
 
 namespace vacgrasp::mcap {
 
+// A condition on the samples of one message type, checked through its schema
+// (no type is known to this library): the enum field `enum_field` reads the
+// enumerator `enum_value`, or the integer field `nonzero_field` is not 0.
+// Either field may be empty; dotted names reach nested fields ("header.seq").
+struct SnapshotTrigger {
+  std::string type_name;      // e.g. "vg::VacuumStatus"
+  std::string enum_field;     // e.g. "state"
+  std::string enum_value;     // e.g. "GRIPPER_FAULT"
+  std::string nonzero_field;  // e.g. "fault_code"
+  std::string reason;         // written with the snapshot, e.g. "VacuumStatus fault"
+};
+
 struct RecorderOptions {
   std::string output = "recording.mcap";  // with split: output_000.mcap, output_001.mcap ...
   std::vector<std::string> topics;        // exact topic names
@@ -34,11 +46,12 @@ struct RecorderOptions {
   // write them to output_snapshot_<time>.mcap when triggered.
   double snapshot_s = 0;
   std::uint64_t snapshot_max_bytes = 1ull << 30;
-  // In snapshot mode, a VacuumStatus with state GRIPPER_FAULT or fault_code != 0
-  // triggers when its fault begins: the first such sample on its topic, or one
-  // whose state/fault_code differs from the topic's previous sample (a gripper
+  // In snapshot mode, the samples that write a snapshot (none by default: the
+  // recorder component adds the gripper-fault trigger). A trigger fires when
+  // its condition begins: the first matching sample on its topic, or one whose
+  // watched fields differ from the topic's previous sample (a gripper
   // publishing a held FAULT periodically triggers once, not at every sample).
-  bool snapshot_on_fault = true;
+  std::vector<SnapshotTrigger> snapshot_triggers;
 
   // Throws McapError naming the bad field (`exclude: invalid regex ...`).
   void validate() const;
@@ -76,8 +89,9 @@ class RecorderCore {
   // Snapshot mode: writes the buffer to a new file and returns its path
   // ("" when the buffer is empty). Continuous mode: flushes, returns "".
   std::string trigger_snapshot(const std::string& reason);
-  // Set when a fault sample arrived in snapshot mode (cleared by take_fault_trigger).
-  bool take_fault_trigger();
+  // The reason of the first trigger that fired since the last call, in snapshot
+  // mode ("" when none fired); clears it.
+  std::string take_snapshot_trigger();
   void close();
 
   std::vector<TopicCounts> counts() const;
@@ -102,7 +116,7 @@ class RecorderCore {
   std::map<std::string, std::uint16_t> schema_ids_;
   std::vector<Attachment> attachments_;
   std::vector<std::string> snapshot_files_;
-  bool fault_pending_ = false;
+  std::string trigger_pending_;  // reason of a fired trigger, "" when none
   bool closed_ = false;
   std::uint32_t next_channel_id_ = 1;
   std::uint32_t next_schema_id_ = 1;

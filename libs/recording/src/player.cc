@@ -1,4 +1,4 @@
-#include <vacgrasp/mcap/player.hpp>
+#include <vacgrasp/recording/player.hpp>
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include <vacgrasp/mcap/recorder.hpp>
+#include <vacgrasp/recording/recorder.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -41,12 +41,17 @@ struct RecorderCore::Topic {
   std::shared_ptr<idl::Definitions> defs;
   const idl::StructDef* root = nullptr;
   bool has_header_seq = false;
-  bool is_vacuum_status = false;
-  // The last VacuumStatus's fault (state FAULT, fault_code), for the snapshot
-  // trigger: a fault triggers when it begins, not at every sample of a held one.
-  bool seen_status = false;
-  bool last_state_fault = false;
-  std::int64_t last_fault_code = 0;
+  // The snapshot triggers of this topic's type, with the watched values of the
+  // previous sample: a trigger fires when its condition begins, not at every
+  // sample while it holds.
+  struct Watch {
+    const SnapshotTrigger* trigger = nullptr;
+    const idl::EnumDef* enum_def = nullptr;  // the type of trigger->enum_field
+    bool seen = false;
+    bool last_enum_match = false;
+    std::int64_t last_nonzero_value = 0;
+  };
+  std::vector<Watch> watches;
   bool seen_seq = false;
   std::uint64_t last_seq = 0;
 };
@@ -120,7 +125,17 @@ RecorderCore::Topic& RecorderCore::topic_for(const std::string& topic, const std
       for (const auto& m : t->root->members[0].type->struct_def->members)
         if (m.name == "seq" && m.type->kind == idl::Kind::UInt64) t->has_header_seq = true;
     }
-    t->is_vacuum_status = type_name == "vg::VacuumStatus";
+    for (const SnapshotTrigger& trigger : options_.snapshot_triggers) {
+      if (trigger.type_name != type_name || !t->root) continue;
+      Topic::Watch w;
+      w.trigger = &trigger;
+      if (!trigger.enum_field.empty()) {
+        for (const auto& m : t->root->members) {
+          if (m.name == trigger.enum_field && m.type->kind == idl::Kind::Enum) w.enum_def = m.type->enum_def;
+        }
+      }
+      t->watches.push_back(w);
+    }
   } catch (const idl::IdlError&) {
     t->root = nullptr;  // recorded all the same, just without loss counting
   }
@@ -152,7 +167,7 @@ bool RecorderCore::on_sample(const std::string& topic, const std::string& type_n
   ++t.counts.received;
   const std::uint64_t log_time = static_cast<std::uint64_t>(std::max<std::int64_t>(receive_time_ns, 0));
   const std::uint64_t publish_time = static_cast<std::uint64_t>(std::max<std::int64_t>(source_time_ns, 0));
-  if (t.root && (t.has_header_seq || t.is_vacuum_status)) {
+  if (t.root && (t.has_header_seq || !t.watches.empty())) {
     try {
       if (t.has_header_seq) {
         if (auto seq = cdr::read_number(*t.root, cdr, size, "header.seq")) {
@@ -163,18 +178,25 @@ bool RecorderCore::on_sample(const std::string& topic, const std::string& type_n
           t.seen_seq = true;
         }
       }
-      if (t.is_vacuum_status && options_.snapshot_s > 0 && options_.snapshot_on_fault) {
-        const auto state = cdr::read_number(*t.root, cdr, size, "state");
-        const auto code = cdr::read_number(*t.root, cdr, size, "fault_code");
-        const std::string fault_name = "GRIPPER_FAULT";
-        const idl::EnumDef* e = t.defs->find_enum("vg::GripperState");
-        const bool state_fault = state && e && e->name_of(static_cast<std::int64_t>(*state)) == fault_name;
-        const std::int64_t fault_code = code ? static_cast<std::int64_t>(*code) : 0;
-        const bool same_as_last = t.seen_status && t.last_state_fault == state_fault && t.last_fault_code == fault_code;
-        if ((state_fault || fault_code != 0) && !same_as_last) fault_pending_ = true;
-        t.seen_status = true;
-        t.last_state_fault = state_fault;
-        t.last_fault_code = fault_code;
+      for (Topic::Watch& w : t.watches) {
+        if (options_.snapshot_s <= 0) break;
+        const SnapshotTrigger& tr = *w.trigger;
+        bool enum_match = false;
+        if (w.enum_def) {
+          const auto value = cdr::read_number(*t.root, cdr, size, tr.enum_field);
+          enum_match = value && w.enum_def->name_of(static_cast<std::int64_t>(*value)) == tr.enum_value;
+        }
+        std::int64_t nonzero_value = 0;
+        if (!tr.nonzero_field.empty()) {
+          const auto value = cdr::read_number(*t.root, cdr, size, tr.nonzero_field);
+          nonzero_value = value ? static_cast<std::int64_t>(*value) : 0;
+        }
+        const bool same_as_last = w.seen && w.last_enum_match == enum_match && w.last_nonzero_value == nonzero_value;
+        if ((enum_match || nonzero_value != 0) && !same_as_last && trigger_pending_.empty())
+          trigger_pending_ = tr.reason.empty() ? tr.type_name + " trigger" : tr.reason;
+        w.seen = true;
+        w.last_enum_match = enum_match;
+        w.last_nonzero_value = nonzero_value;
       }
     } catch (const cdr::CdrError&) {
       // Malformed for its schema: recorded as is (the recorder never alters bytes).
@@ -200,9 +222,9 @@ void RecorderCore::poll() {
   if (writer_ && !closed_) writer_->poll();
 }
 
-bool RecorderCore::take_fault_trigger() {
-  const bool f = fault_pending_;
-  fault_pending_ = false;
+std::string RecorderCore::take_snapshot_trigger() {
+  std::string f;
+  f.swap(trigger_pending_);
   return f;
 }
 

@@ -1,21 +1,14 @@
 # Tests of libs/mcap (no DDS): round trip, indexes, split, recovery, errors,
-# IDL/CDR decoding, bag commands, and the reference-reader (npm) check.
+# the recorder and player policy (libs/recording), and the reference-reader (npm)
+# check. libs/cdr: tests/libs/cdr; the bag verb: tests/tools.
 add_executable(vacgrasp_mcap_tests
   mcap_roundtrip_test.cc
   mcap_recover_test.cc
-  cdr_idl_test.cc
-  bag_command_test.cc
   recorder_player_test.cc
 )
-# bag_command_test runs the `vacgrasp bag` verb in-process (tools/vacgrasp).
-target_link_libraries(vacgrasp_mcap_tests PRIVATE vacgrasp_mcap vacgrasp_recording vacgrasp_cli yaml-cpp GTest::gtest_main Threads::Threads)
+target_link_libraries(vacgrasp_mcap_tests PRIVATE vacgrasp_mcap vacgrasp_recording GTest::gtest_main Threads::Threads)
 target_compile_definitions(vacgrasp_mcap_tests PRIVATE VACGRASP_IDL_DIR="${CMAKE_SOURCE_DIR}/idl")
 target_compile_options(vacgrasp_mcap_tests PRIVATE ${VACGRASP_WARNINGS})
-if(TARGET vacgrasp_msgs)
-  # Known bytes from the fastddsgen classes (the lead's codec), when it exists.
-  target_sources(vacgrasp_mcap_tests PRIVATE cdr_fastcdr_test.cc)
-  target_link_libraries(vacgrasp_mcap_tests PRIVATE vacgrasp_msgs)
-endif()
 include(GoogleTest)
 gtest_discover_tests(vacgrasp_mcap_tests DISCOVERY_TIMEOUT 30)
 

@@ -6,12 +6,9 @@ add_executable(vacgrasp_grasp_tests
   seal_check_test.cc
   lp_sweep_test.cc
 )
-target_link_libraries(vacgrasp_grasp_tests PRIVATE vacgrasp_grasp vacgrasp_cli nlohmann_json::nlohmann_json GTest::gtest_main)
+target_link_libraries(vacgrasp_grasp_tests PRIVATE vacgrasp_grasp nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_options(vacgrasp_grasp_tests PRIVATE ${VACGRASP_WARNINGS})
-target_compile_definitions(vacgrasp_grasp_tests PRIVATE
-  VACGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  VACGRASP_EXE="$<TARGET_FILE:vacgrasp>")
-add_dependencies(vacgrasp_grasp_tests vacgrasp)
+target_compile_definitions(vacgrasp_grasp_tests PRIVATE VACGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 include(GoogleTest)
 gtest_discover_tests(vacgrasp_grasp_tests DISCOVERY_TIMEOUT 60)
 

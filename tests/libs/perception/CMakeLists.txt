@@ -1,14 +1,13 @@
 # Perception tests: every stage against analytic shapes, the bad inputs, the
-# plan command, and (when ../shared/data/real exists) the real scans.
+# (`vacgrasp plan`: tests/tools), and (when ../shared/data/real exists) the real scans.
 include(GoogleTest)
 add_executable(vacgrasp_perception_tests
   segmentation_test.cc
   estimation_test.cc
   config_test.cc
-  plan_command_test.cc
   real_data_test.cc)
 target_link_libraries(vacgrasp_perception_tests PRIVATE vacgrasp_perception vacgrasp_perception_io
-  vacgrasp_cli nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs GTest::gtest_main)
+  nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs GTest::gtest_main)
 target_include_directories(vacgrasp_perception_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vacgrasp_perception_tests PRIVATE VACGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(vacgrasp_perception_tests PRIVATE ${VACGRASP_WARNINGS})

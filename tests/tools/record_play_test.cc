@@ -43,7 +43,8 @@ TEST(RecordPlayCli, RecordsALiveTopicAndPlaysItBackToAnotherGraph) {
                        "}, inputs: {in: /nums}}\n");
   BackgroundProcess consumer(vacgrasp_exe() + " run " + sink_graph + " --max-samples 20 --duration 30",
                              dir.file("consumer.log"));
-  const auto play = run_process(vacgrasp_exe() + " play " + bag + " --rate 4 --loopback --graph " + sink_graph);
+  // The consumer process may start slowly on a loaded machine: the player waits for its reader.
+  const auto play = run_process(vacgrasp_exe() + " play " + bag + " --rate 4 --wait-for-readers 20 --loopback --graph " + sink_graph);
   EXPECT_EQ(play.exit_code, 0) << play.output;
   EXPECT_EQ(consumer.wait(30), 0) << consumer.output();
   const auto seqs = read_lines(dir.file("seq"));

@@ -4,8 +4,8 @@
 # recordings carry).
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
-set(VACGRASP_IDL_FILES Common.idl PointCloud.idl ObjectEstimate.idl GraspCommand.idl VacuumStatus.idl Clock.idl ProcessHealth.idl)
-set(VACGRASP_TOPIC_TYPES PointCloud ObjectEstimate GraspCommand VacuumStatus Clock ProcessHealth)
+set(VACGRASP_IDL_FILES Common.idl PointCloud.idl ObjectEstimate.idl GraspCommand.idl VacuumStatus.idl Clock.idl ProcessHealth.idl CellTrigger.idl CellStatus.idl GripperCommand.idl)
+set(VACGRASP_TOPIC_TYPES PointCloud ObjectEstimate GraspCommand VacuumStatus Clock ProcessHealth CellTrigger CellStatus GripperCommand)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 set(idl_paths "")

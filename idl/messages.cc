@@ -66,6 +66,9 @@ VACGRASP_DEFINE_MESSAGE(vg::GraspCommand, "vg::GraspCommand")
 VACGRASP_DEFINE_MESSAGE(vg::VacuumStatus, "vg::VacuumStatus")
 VACGRASP_DEFINE_MESSAGE(vg::Clock, "vg::Clock")
 VACGRASP_DEFINE_MESSAGE(vg::ProcessHealth, "vg::ProcessHealth")
+VACGRASP_DEFINE_MESSAGE(vg::CellTrigger, "vg::CellTrigger")
+VACGRASP_DEFINE_MESSAGE(vg::CellStatus, "vg::CellStatus")
+VACGRASP_DEFINE_MESSAGE(vg::GripperCommand, "vg::GripperCommand")
 #undef VACGRASP_DEFINE_MESSAGE
 
 std::vector<std::string> known_message_types() {

@@ -1,6 +1,7 @@
 // The message types of the IDL topics (idl/*.idl, generated at build time by
 // fastddsgen into plain C++ classes: vg::PointCloud, vg::ObjectEstimate,
-// vg::GraspCommand, vg::VacuumStatus, vg::Clock, vg::ProcessHealth) and their CDR codec. The codec is
+// vg::GraspCommand, vg::VacuumStatus, vg::Clock, vg::ProcessHealth, vg::CellTrigger,
+// vg::CellStatus, vg::GripperCommand) and their CDR codec. The codec is
 // compiled into the vacgrasp_msgs library, so a component needs no DDS header.
 #pragma once
 
@@ -14,6 +15,9 @@
 #include "VacuumStatus.h"
 #include "Clock.h"
 #include "ProcessHealth.h"
+#include "CellTrigger.h"
+#include "CellStatus.h"
+#include "GripperCommand.h"
 
 namespace vacgrasp {
 
@@ -34,6 +38,9 @@ VACGRASP_DECLARE_MESSAGE(vg::GraspCommand)
 VACGRASP_DECLARE_MESSAGE(vg::VacuumStatus)
 VACGRASP_DECLARE_MESSAGE(vg::Clock)
 VACGRASP_DECLARE_MESSAGE(vg::ProcessHealth)
+VACGRASP_DECLARE_MESSAGE(vg::CellTrigger)
+VACGRASP_DECLARE_MESSAGE(vg::CellStatus)
+VACGRASP_DECLARE_MESSAGE(vg::GripperCommand)
 #undef VACGRASP_DECLARE_MESSAGE
 
 // Names of every message type ("vg::PointCloud", ...), for tools and errors.

@@ -11,3 +11,9 @@ target_link_libraries(perception_mosd_bench PRIVATE vacgrasp_perception vacgrasp
 target_include_directories(perception_mosd_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/libs/perception)
 target_compile_definitions(perception_mosd_bench PRIVATE VACGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(perception_mosd_bench PRIVATE ${VACGRASP_WARNINGS})
+
+add_executable(perception_mosd_origin_bench perception_mosd_origin_bench.cc)
+target_link_libraries(perception_mosd_origin_bench PRIVATE vacgrasp_perception vacgrasp_perception_io)
+target_include_directories(perception_mosd_origin_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/libs/perception)
+target_compile_definitions(perception_mosd_origin_bench PRIVATE VACGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_options(perception_mosd_origin_bench PRIVATE ${VACGRASP_WARNINGS})

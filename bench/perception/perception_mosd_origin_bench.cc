@@ -1,0 +1,258 @@
+// The real-data benchmark of issue 13 over every labelled mOSD scene in the
+// folder (../shared/data/real/mosd, or argv[1]), per category:
+//  - segment level: labelled objects found as their own cluster (IoU >= 0.5) and
+//    false clusters (IoU < 0.5 against every object), the perception_mosd_bench metric;
+//  - origin level: an estimate is right when its grasp origin (SCS origin) lands on
+//    an object's true top within 3 cm horizontally (in the table plane) and 1.5 cm
+//    in height. Recall = objects with a right estimate / objects; precision = right
+//    estimates / estimates (one-to-one, nearest first).
+// The truth comes from the labels only: the table plane is a least-squares fit to
+// the table-labelled points (labels 1-9); an object's top height is the 98th
+// percentile of its heights above that plane, its top region its points within
+// 1 cm of that height, and its true origin the centroid of the top region, or,
+// when the region touches the image border (the top is cut), the centre of the
+// region's minimum-area rectangle in the table plane.
+// Both segmentation methods run on the same frames: ours ("organized") and the
+// paper's classic PCL chain ("pcl_classic"), with their default parameters (no
+// tuning to these scenes). Prints markdown tables.
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "mosd_score.hpp"
+#include "vacgrasp/perception/cloud_io.hpp"
+#include "vacgrasp/perception/perception.hpp"
+
+namespace vp = vacgrasp::perception;
+
+namespace {
+
+constexpr double kHorizontalToleranceM = 0.03;
+constexpr double kHeightToleranceM = 0.015;
+constexpr double kTopBandM = 0.01;
+constexpr double kTopPercentile = 0.98;
+constexpr int kBorderPx = 2;
+
+// OSD's own category boundaries (README of the data set).
+std::string category_of(const std::string& scene) {
+  std::smatch m;
+  static const std::regex re("(learn|test)([0-9]+)");
+  if (!std::regex_match(scene, m, re)) return "other";
+  const int n = std::stoi(m[2]);
+  if (m[1] == "learn") {
+    if (n <= 16) return "boxes";
+    if (n <= 24) return "stacked";
+    if (n <= 32) return "occluded";
+    return "cylinders";
+  }
+  if (n <= 15) return "boxes";
+  if (n <= 23) return "stacked";
+  if (n <= 30) return "occluded";
+  if (n <= 42) return "cylinders";
+  if (n <= 54) return "mixed";
+  return "complex";
+}
+
+struct TablePlane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // towards the camera
+  double d = 0;
+  Eigen::Vector3d u = Eigen::Vector3d::UnitX(), v = Eigen::Vector3d::UnitY();  // in-plane axes
+  double height(const Eigen::Vector3d& p) const { return normal.dot(p) + d; }
+  Eigen::Vector2d in_plane(const Eigen::Vector3d& p) const { return {u.dot(p), v.dot(p)}; }
+};
+
+bool fit_table(const vp::Cloud& cloud, const std::vector<int>& labels, TablePlane& out) {
+  std::vector<Eigen::Vector3d> pts;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] < 1 || labels[i] > 9) continue;
+    const Eigen::Vector3d p = cloud.view().point(i).cast<double>();
+    if (p.allFinite()) pts.push_back(p);
+  }
+  if (pts.size() < 100) return false;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) c += p;
+  c /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) cov += (p - c) * (p - c).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Eigen::Vector3d n = es.eigenvectors().col(0);
+  if (n.dot(-c) < 0) n = -n;  // the camera is at the CCS origin, above the table
+  out.normal = n;
+  out.d = -n.dot(c);
+  out.u = es.eigenvectors().col(2);
+  out.v = n.cross(out.u);
+  return true;
+}
+
+// Centre of the minimum-area rectangle of 2-D points (rotating over hull edges).
+Eigen::Vector2d min_area_rect_center(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> hull(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
+  }
+  hull.resize(k > 1 ? k - 1 : k);
+  if (hull.size() < 3) {
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    for (const auto& q : p) c += q;
+    return c / static_cast<double>(std::max<std::size_t>(1, p.size()));
+  }
+  double best_area = INFINITY;
+  Eigen::Vector2d best_center = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d e = (hull[(i + 1) % hull.size()] - hull[i]).normalized();
+    const Eigen::Vector2d f(-e.y(), e.x());
+    double a0 = INFINITY, a1 = -INFINITY, b0 = INFINITY, b1 = -INFINITY;
+    for (const auto& q : hull) {
+      a0 = std::min(a0, e.dot(q)), a1 = std::max(a1, e.dot(q));
+      b0 = std::min(b0, f.dot(q)), b1 = std::max(b1, f.dot(q));
+    }
+    if ((a1 - a0) * (b1 - b0) < best_area) {
+      best_area = (a1 - a0) * (b1 - b0);
+      best_center = e * (a0 + a1) / 2 + f * (b0 + b1) / 2;
+    }
+  }
+  return best_center;
+}
+
+struct TruthTop {
+  Eigen::Vector2d origin_in_plane;
+  double height_m;
+  bool cut;
+};
+
+std::vector<TruthTop> truth_tops(const vp::Cloud& cloud, const std::vector<int>& labels, const TablePlane& table) {
+  std::map<int, std::vector<std::size_t>> objects;
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (labels[i] >= 20 && cloud.view().point(i).allFinite()) objects[labels[i] / 10].push_back(i);
+  std::vector<TruthTop> tops;
+  for (const auto& [id, idx] : objects) {
+    std::vector<double> h;
+    for (std::size_t i : idx) h.push_back(table.height(cloud.view().point(i).cast<double>()));
+    std::vector<double> sorted = h;
+    std::sort(sorted.begin(), sorted.end());
+    const double top = sorted[static_cast<std::size_t>(kTopPercentile * (sorted.size() - 1))];
+    std::vector<Eigen::Vector2d> region;
+    Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+    bool cut = false;
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      if (h[k] < top - kTopBandM) continue;
+      const Eigen::Vector2d q = table.in_plane(cloud.view().point(idx[k]).cast<double>());
+      region.push_back(q);
+      centroid += q;
+      const long col = static_cast<long>(idx[k] % cloud.width), row = static_cast<long>(idx[k] / cloud.width);
+      if (col < kBorderPx || row < kBorderPx || col >= cloud.width - kBorderPx || row >= cloud.height - kBorderPx) cut = true;
+    }
+    centroid /= static_cast<double>(region.size());
+    tops.push_back({cut ? min_area_rect_center(region) : centroid, top, cut});
+  }
+  return tops;
+}
+
+struct Tally {
+  int objects = 0, found = 0, false_clusters = 0, estimates = 0, right = 0;
+  std::vector<double> ms;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string dir = argc > 1 ? argv[1] : std::string(VACGRASP_SOURCE_DIR) + "/../shared/data/real/mosd";
+  if (!std::filesystem::is_directory(dir)) {
+    std::printf("mOSD data not found at %s: skipped\n", dir.c_str());
+    return 0;
+  }
+  std::vector<std::string> scenes;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".pcd") scenes.push_back(e.path().stem().string());
+  std::sort(scenes.begin(), scenes.end());
+  const char* methods[] = {"organized", "pcl_classic"};
+  std::map<std::string, Tally> tally[2];  // per method, per category ("all" too)
+  std::printf("| scene | category | objects | %s found/false | origin right/estimates | ms | %s found/false | origin right/estimates | ms |\n",
+              methods[0], methods[1]);
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  for (const std::string& name : scenes) {
+    const std::string path = dir + "/" + name + ".pcd";
+    const vp::Cloud cloud = vp::read_cloud_file(path, {}, 0.001);
+    const std::vector<int> labels = vp::read_pcd_labels(path);
+    TablePlane table;
+    if (labels.size() != cloud.xyz.size() / 3 || !fit_table(cloud, labels, table)) {
+      std::printf("| %s | skipped: no labels or no table labels | | | | | | | |\n", name.c_str());
+      continue;
+    }
+    const std::vector<TruthTop> tops = truth_tops(cloud, labels, table);
+    const std::string category = category_of(name);
+    std::printf("| %s | %s | %zu ", name.c_str(), category.c_str(), tops.size());
+    for (int m = 0; m < 2; ++m) {
+      vp::PerceptionConfig config;
+      config.segmenter.method = methods[m];
+      const vp::SceneEstimate scene = vp::perceive(cloud.view(), config);
+      std::vector<std::vector<std::uint32_t>> clusters;
+      for (const auto& o : scene.objects) clusters.push_back(o.indices);
+      const vg_test::SegmentationScore seg = vg_test::score_segmentation(labels, clusters);
+      // One-to-one origin matching, nearest pairs first.
+      struct Pair { double dist; std::size_t est, obj; };
+      std::vector<Pair> pairs;
+      for (std::size_t e = 0; e < scene.objects.size(); ++e) {
+        const Eigen::Vector3d o = scene.objects[e].scs_in_ccs.position;
+        for (std::size_t t = 0; t < tops.size(); ++t) {
+          const double horizontal = (table.in_plane(o) - tops[t].origin_in_plane).norm();
+          const double vertical = std::abs(table.height(o) - tops[t].height_m);
+          if (horizontal <= kHorizontalToleranceM && vertical <= kHeightToleranceM) pairs.push_back({horizontal, e, t});
+        }
+      }
+      std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.dist < b.dist; });
+      std::vector<bool> est_used(scene.objects.size()), obj_used(tops.size());
+      int right = 0;
+      for (const Pair& p : pairs) {
+        if (est_used[p.est] || obj_used[p.obj]) continue;
+        est_used[p.est] = obj_used[p.obj] = true;
+        ++right;
+      }
+      for (const char* key : {category.c_str(), "all"}) {
+        Tally& t = tally[m][key];
+        t.objects += static_cast<int>(tops.size());
+        t.found += seg.found;
+        t.false_clusters += seg.false_clusters;
+        t.estimates += static_cast<int>(scene.objects.size());
+        t.right += right;
+        t.ms.push_back(scene.timing.total_ms);
+      }
+      std::printf("| %d/%d | %d/%zu | %.1f ", seg.found, seg.false_clusters, right, scene.objects.size(),
+                  scene.timing.total_ms);
+    }
+    std::printf("|\n");
+  }
+  for (int m = 0; m < 2; ++m) {
+    std::printf("\n%s (segment level: found = objects found / objects, false = false clusters per object;\n"
+                "origin level: recall = right / objects, precision = right / estimates)\n\n",
+                methods[m]);
+    std::printf("| category | scenes | objects | found | false per object | origin recall | origin precision | p50 ms | p90 ms |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|\n");
+    for (auto& [category, t] : tally[m]) {
+      std::sort(t.ms.begin(), t.ms.end());
+      auto pct = [&](double q) { return t.ms.empty() ? 0.0 : t.ms[static_cast<std::size_t>(q * (t.ms.size() - 1))]; };
+      std::printf("| %s | %zu | %d | %.2f | %.2f | %.2f | %.2f | %.1f | %.1f |\n", category.c_str(), t.ms.size(),
+                  t.objects, t.objects ? double(t.found) / t.objects : 0.0,
+                  t.objects ? double(t.false_clusters) / t.objects : 0.0, t.objects ? double(t.right) / t.objects : 0.0,
+                  t.estimates ? double(t.right) / t.estimates : 0.0, pct(0.5), pct(0.9));
+    }
+  }
+  return 0;
+}

@@ -15,8 +15,6 @@
 // Both segmentation methods run on the same frames: ours ("organized") and the
 // paper's classic PCL chain ("pcl_classic"), with their default parameters (no
 // tuning to these scenes). Prints markdown tables.
-#include <Eigen/Dense>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -58,37 +56,6 @@ std::string category_of(const std::string& scene) {
   if (n <= 42) return "cylinders";
   if (n <= 54) return "mixed";
   return "complex";
-}
-
-struct TablePlane {
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // towards the camera
-  double d = 0;
-  Eigen::Vector3d u = Eigen::Vector3d::UnitX(), v = Eigen::Vector3d::UnitY();  // in-plane axes
-  double height(const Eigen::Vector3d& p) const { return normal.dot(p) + d; }
-  Eigen::Vector2d in_plane(const Eigen::Vector3d& p) const { return {u.dot(p), v.dot(p)}; }
-};
-
-bool fit_table(const vp::Cloud& cloud, const std::vector<int>& labels, TablePlane& out) {
-  std::vector<Eigen::Vector3d> pts;
-  for (std::size_t i = 0; i < labels.size(); ++i) {
-    if (labels[i] < 1 || labels[i] > 9) continue;
-    const Eigen::Vector3d p = cloud.view().point(i).cast<double>();
-    if (p.allFinite()) pts.push_back(p);
-  }
-  if (pts.size() < 100) return false;
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const auto& p : pts) c += p;
-  c /= static_cast<double>(pts.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : pts) cov += (p - c) * (p - c).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-  Eigen::Vector3d n = es.eigenvectors().col(0);
-  if (n.dot(-c) < 0) n = -n;  // the camera is at the CCS origin, above the table
-  out.normal = n;
-  out.d = -n.dot(c);
-  out.u = es.eigenvectors().col(2);
-  out.v = n.cross(out.u);
-  return true;
 }
 
 // Centre of the minimum-area rectangle of 2-D points (rotating over hull edges).
@@ -137,7 +104,7 @@ struct TruthTop {
   bool cut;
 };
 
-std::vector<TruthTop> truth_tops(const vp::Cloud& cloud, const std::vector<int>& labels, const TablePlane& table) {
+std::vector<TruthTop> truth_tops(const vp::Cloud& cloud, const std::vector<int>& labels, const vg_test::LabelledTable& table) {
   std::map<int, std::vector<std::size_t>> objects;
   for (std::size_t i = 0; i < labels.size(); ++i)
     if (labels[i] >= 20 && cloud.view().point(i).allFinite()) objects[labels[i] / 10].push_back(i);
@@ -191,8 +158,8 @@ int main(int argc, char** argv) {
     const std::string path = dir + "/" + name + ".pcd";
     const vp::Cloud cloud = vp::read_cloud_file(path, {}, 0.001);
     const std::vector<int> labels = vp::read_pcd_labels(path);
-    TablePlane table;
-    if (labels.size() != cloud.xyz.size() / 3 || !fit_table(cloud, labels, table)) {
+    vg_test::LabelledTable table;
+    if (labels.size() != cloud.xyz.size() / 3 || !vg_test::fit_labelled_table(cloud, labels, table)) {
       std::printf("| %s | skipped: no labels or no table labels | | | | | | | |\n", name.c_str());
       continue;
     }
@@ -234,8 +201,13 @@ int main(int argc, char** argv) {
         t.right += right;
         t.ms.push_back(scene.timing.total_ms);
       }
-      std::printf("| %d/%d | %d/%zu | %.1f ", seg.found, seg.false_clusters, right, scene.objects.size(),
-                  scene.timing.total_ms);
+      // How far the table the method found is from the labelled table: the
+      // angle between the normals and the labelled height of the found plane's
+      // point nearest the labelled table centre.
+      const double table_deg =
+          scene.table_found ? std::acos(std::min(1.0, std::abs(scene.table.normal.dot(table.normal)))) * 180.0 / M_PI : 180.0;
+      std::printf("| %d/%d | %d/%zu | %.1f%s ", seg.found, seg.false_clusters, right, scene.objects.size(),
+                  scene.timing.total_ms, table_deg > 3.0 ? " (table off)" : "");
     }
     std::printf("|\n");
   }

@@ -166,6 +166,7 @@ struct PlaneCandidate {
   Plane plane;
   double area_m2 = 0;
   std::size_t sample_inliers = 0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of its sample inliers, CCS
 };
 
 double point_area(const WorkSet& ws, const Eigen::Vector3f& p, const Eigen::Vector3d& normal) {
@@ -249,12 +250,14 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
       const Eigen::Vector3f& p = ws.pts[k];
       if (std::abs(best.distance(p.cast<double>())) <= c.ransac_distance_m) {
         ++pc.sample_inliers;
+        pc.centroid += p.cast<double>();
         pc.area_m2 += point_area(ws, p, best.normal);
       } else {
         rest.push_back(k);
       }
     }
     pc.area_m2 *= scale;
+    if (pc.sample_inliers > 0) pc.centroid /= static_cast<double>(pc.sample_inliers);
     out.push_back(pc);
     remaining.swap(rest);
   }
@@ -327,9 +330,17 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
 
   // Table: nearest large up-facing plane.
   const std::vector<PlaneCandidate> cands = plane_candidates(ws, valid_idx, config);
-  // Large candidates, nearest first. A candidate less than min_table_height_m
-  // above a farther, parallel large candidate is an object's top (a laptop on
-  // the floor, a big box on the table), not the table.
+  // Large candidates, nearest first. Two candidates are compared by where one's
+  // points lie relative to the other's plane (its inliers' centroid), not by
+  // their normals: a RANSAC plane through a leaning box top is 10-20 deg off the
+  // table, and two fits of one slightly warped table differ by several degrees.
+  //  - within the coplanar band (3 x ransac_distance_m) of a LARGER candidate:
+  //    another piece of that same surface; the larger one stands for it;
+  //  - above another candidate by more than the band and less than
+  //    min_table_height_m: an object's top (a box top on the table, a laptop
+  //    on the floor), not the table.
+  // The table is the nearest candidate left: a floor beyond it, which often
+  // holds more points, loses; so does a wall behind it (farther).
   const PlaneCandidate* table = nullptr;
   double largest_area = 0;
   std::size_t largest_points = 0;
@@ -342,14 +353,28 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
     large.push_back(&pc);
   }
   std::sort(large.begin(), large.end(), [](const PlaneCandidate* a, const PlaneCandidate* b) { return a->plane.d < b->plane.d; });
-  const double cos_parallel = std::cos(10.0 * M_PI / 180.0);
+  const double coplanar_band_m = 3.0 * config.ransac_distance_m;
+  // Points just under a plane (between the inlier band and the coplanar band):
+  // nothing is seen just under a real table top, while a plane tilted through
+  // clutter (table on one side, object tops on the other) has the table's
+  // points just under it on one side. Every 4th working point is enough.
+  std::vector<std::size_t> just_below(large.size(), 0);
+  for (std::size_t i = 0; i < large.size(); ++i)
+    for (std::size_t k = 0; k < valid_idx.size(); k += 4) {
+      const double h = large[i]->plane.distance(ws.pts[valid_idx[k]].cast<double>());
+      if (h < -config.ransac_distance_m && h >= -coplanar_band_m) ++just_below[i];
+    }
   for (std::size_t i = 0; i < large.size() && !table; ++i) {
-    bool object_top = false;
-    for (std::size_t j = i + 1; j < large.size(); ++j)
-      if (large[j]->plane.normal.dot(large[i]->plane.normal) > cos_parallel &&
-          large[j]->plane.d - large[i]->plane.d < config.min_table_height_m)
-        object_top = true;
-    if (!object_top) table = large[i];
+    bool excluded = false;
+    for (std::size_t j = 0; j < large.size() && !excluded; ++j) {
+      if (j == i) continue;
+      const double height_m = large[j]->plane.distance(large[i]->centroid);
+      if (std::abs(height_m) <= coplanar_band_m)
+        excluded = just_below[j] < just_below[i] || (just_below[j] == just_below[i] && large[j]->area_m2 > large[i]->area_m2);
+      else
+        excluded = height_m > 0 && height_m < config.min_table_height_m;
+    }
+    if (!excluded) table = large[i];
   }
   if (!table) {
     std::ostringstream msg;

@@ -2,6 +2,8 @@
 // 1-9 table, 20-29 object 1, 30-39 object 2, ...; one decade = one object).
 #pragma once
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <map>
 #include <set>
@@ -51,6 +53,39 @@ inline SegmentationScore score_segmentation(const std::vector<int>& labels,
     if (best < 0.5) ++s.false_clusters;
   }
   return s;
+}
+
+// The table plane fitted (least squares) to the table-labelled points (labels
+// 1-9), oriented towards the camera at the CCS origin, with two in-plane axes.
+struct LabelledTable {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // towards the camera
+  double d = 0;
+  Eigen::Vector3d u = Eigen::Vector3d::UnitX(), v = Eigen::Vector3d::UnitY();  // in-plane axes
+  double height(const Eigen::Vector3d& p) const { return normal.dot(p) + d; }
+  Eigen::Vector2d in_plane(const Eigen::Vector3d& p) const { return {u.dot(p), v.dot(p)}; }
+};
+
+inline bool fit_labelled_table(const vacgrasp::perception::Cloud& cloud, const std::vector<int>& labels, LabelledTable& out) {
+  std::vector<Eigen::Vector3d> pts;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] < 1 || labels[i] > 9) continue;
+    const Eigen::Vector3d p = cloud.view().point(i).cast<double>();
+    if (p.allFinite()) pts.push_back(p);
+  }
+  if (pts.size() < 100) return false;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) c += p;
+  c /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) cov += (p - c) * (p - c).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Eigen::Vector3d n = es.eigenvectors().col(0);
+  if (n.dot(-c) < 0) n = -n;  // the camera is at the CCS origin, above the table
+  out.normal = n;
+  out.d = -n.dot(c);
+  out.u = es.eigenvectors().col(2);
+  out.v = n.cross(out.u);
+  return true;
 }
 
 }  // namespace vg_test

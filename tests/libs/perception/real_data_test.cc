@@ -82,3 +82,29 @@ TEST(RealData, MugOnTableIsFoundDespiteTheLargerBackgroundPlane) {
   for (const auto& o : s.objects) mug |= o.dimensions_m.z() > 0.06 && o.dimensions_m.z() < 0.14;
   EXPECT_TRUE(mug);
 }
+
+// Every labelled mOSD scene, clutter included: the plane the segmenter takes as
+// the table is the labelled table (within 2 degrees and 1 cm at the labelled
+// table's centre), never a plane through object tops or tilted through clutter.
+TEST(RealData, TableIsTheLabelledTableOnEveryMosdScene) {
+  const std::string dir = kRealDir + "/mosd";
+  SKIP_WITHOUT(dir);
+  int scenes = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".pcd") continue;
+    const std::string path = entry.path().string();
+    const vp::Cloud cloud = vp::read_cloud_file(path, {}, 0.001);
+    const std::vector<int> labels = vp::read_pcd_labels(path);
+    vg_test::LabelledTable truth;
+    ASSERT_TRUE(vg_test::fit_labelled_table(cloud, labels, truth)) << path;
+    const vp::Segmentation seg = vp::segment(cloud.view(), {});
+    ASSERT_TRUE(seg.table_found) << path << ": " << seg.status;
+    const double angle_deg = std::acos(std::min(1.0, seg.table.normal.dot(truth.normal))) * 180.0 / M_PI;
+    EXPECT_LT(angle_deg, 2.0) << path;
+    // The labelled table's centre: the point of its plane nearest the camera axis is enough here.
+    const Eigen::Vector3d centre = -truth.d * truth.normal;
+    EXPECT_LT(std::abs(seg.table.distance(centre)), 0.01) << path;
+    ++scenes;
+  }
+  EXPECT_GE(scenes, 9);
+}

@@ -104,10 +104,11 @@ struct TruthTop {
   bool cut;
 };
 
-std::vector<TruthTop> truth_tops(const vp::Cloud& cloud, const std::vector<int>& labels, const vg_test::LabelledTable& table) {
+std::vector<TruthTop> truth_tops(const vp::Cloud& cloud, const std::vector<int>& labels, const vg_test::LabelledTable& table,
+                                 vg_test::Grouping grouping) {
   std::map<int, std::vector<std::size_t>> objects;
   for (std::size_t i = 0; i < labels.size(); ++i)
-    if (labels[i] >= 20 && cloud.view().point(i).allFinite()) objects[labels[i] / 10].push_back(i);
+    if (labels[i] >= 20 && cloud.view().point(i).allFinite()) objects[vg_test::truth_segment(labels[i], grouping)].push_back(i);
   std::vector<TruthTop> tops;
   for (const auto& [id, idx] : objects) {
     std::vector<double> h;
@@ -132,6 +133,29 @@ std::vector<TruthTop> truth_tops(const vp::Cloud& cloud, const std::vector<int>&
   return tops;
 }
 
+// Estimates whose SCS origin lands on a truth top (one-to-one, nearest pairs first).
+int origins_right(const vp::SceneEstimate& scene, const std::vector<TruthTop>& tops, const vg_test::LabelledTable& table) {
+  struct Pair { double dist; std::size_t est, obj; };
+  std::vector<Pair> pairs;
+  for (std::size_t e = 0; e < scene.objects.size(); ++e) {
+    const Eigen::Vector3d o = scene.objects[e].scs_in_ccs.position;
+    for (std::size_t t = 0; t < tops.size(); ++t) {
+      const double horizontal = (table.in_plane(o) - tops[t].origin_in_plane).norm();
+      const double vertical = std::abs(table.height(o) - tops[t].height_m);
+      if (horizontal <= kHorizontalToleranceM && vertical <= kHeightToleranceM) pairs.push_back({horizontal, e, t});
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.dist < b.dist; });
+  std::vector<bool> est_used(scene.objects.size()), obj_used(tops.size());
+  int right = 0;
+  for (const Pair& p : pairs) {
+    if (est_used[p.est] || obj_used[p.obj]) continue;
+    est_used[p.est] = obj_used[p.obj] = true;
+    ++right;
+  }
+  return right;
+}
+
 struct Tally {
   int objects = 0, found = 0, false_clusters = 0, estimates = 0, right = 0;
   std::vector<double> ms;
@@ -139,8 +163,35 @@ struct Tally {
 
 }  // namespace
 
+// --explain: what each false cluster of ours is made of (the labels under it).
+void explain_false_clusters(const std::string& scene, const std::vector<int>& labels, const vp::SceneEstimate& estimate) {
+  std::map<int, std::size_t> object_size;
+  for (int l : labels)
+    if (l >= 20) ++object_size[l / 10];
+  for (const auto& o : estimate.objects) {
+    std::map<int, std::size_t> count;  // object decade, 1 = table, 0 = unlabelled
+    for (std::uint32_t i : o.indices) ++count[labels[i] >= 20 ? labels[i] / 10 : (labels[i] >= 1 ? 1 : 0)];
+    int majority = 0;
+    std::size_t majority_count = 0;
+    for (const auto& [label, n] : count)
+      if (n > majority_count) majority = label, majority_count = n;
+    const double iou = majority >= 2 ? double(majority_count) / double(o.indices.size() + object_size[majority] - majority_count) : 0.0;
+    if (iou >= 0.5) continue;
+    std::printf("  %s: false cluster %u, %zu px, flags %u, %.0f%% %s (object of %zu px), IoU %.2f, dims %.3f x %.3f x %.3f m\n",
+                scene.c_str(), o.id, o.indices.size(), o.quality_flags, 100.0 * majority_count / o.indices.size(),
+                majority >= 2 ? ("object " + std::to_string(majority)).c_str() : majority == 1 ? "table" : "unlabelled",
+                majority >= 2 ? object_size[majority] : 0, iou, o.dimensions_m.x(), o.dimensions_m.y(), o.dimensions_m.z());
+  }
+}
+
 int main(int argc, char** argv) {
-  const std::string dir = argc > 1 ? argv[1] : std::string(VACGRASP_SOURCE_DIR) + "/../shared/data/real/mosd";
+  bool explain = false, no_split = false;
+  std::string dir = std::string(VACGRASP_SOURCE_DIR) + "/../shared/data/real/mosd";
+  for (int a = 1; a < argc; ++a) {
+    if (std::string(argv[a]) == "--explain") explain = true;
+    else if (std::string(argv[a]) == "--no-split") no_split = true;  // split_touching off: what the splits cost
+    else dir = argv[a];
+  }
   if (!std::filesystem::is_directory(dir)) {
     std::printf("mOSD data not found at %s: skipped\n", dir.c_str());
     return 0;
@@ -150,7 +201,7 @@ int main(int argc, char** argv) {
     if (e.path().extension() == ".pcd") scenes.push_back(e.path().stem().string());
   std::sort(scenes.begin(), scenes.end());
   const char* methods[] = {"organized", "pcl_classic"};
-  std::map<std::string, Tally> tally[2];  // per method, per category ("all" too)
+  std::map<std::string, Tally> tally[2][2];  // per method, per grouping (object, part), per category ("all" too)
   std::printf("| scene | category | objects | %s found/false | origin right/estimates | ms | %s found/false | origin right/estimates | ms |\n",
               methods[0], methods[1]);
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
@@ -163,61 +214,49 @@ int main(int argc, char** argv) {
       std::printf("| %s | skipped: no labels or no table labels | | | | | | | |\n", name.c_str());
       continue;
     }
-    const std::vector<TruthTop> tops = truth_tops(cloud, labels, table);
     const std::string category = category_of(name);
-    std::printf("| %s | %s | %zu ", name.c_str(), category.c_str(), tops.size());
+    const std::vector<TruthTop> object_tops = truth_tops(cloud, labels, table, vg_test::Grouping::kObject);
+    std::printf("| %s | %s | %zu ", name.c_str(), category.c_str(), object_tops.size());
     for (int m = 0; m < 2; ++m) {
       vp::PerceptionConfig config;
       config.segmenter.method = methods[m];
+      config.segmenter.split_touching = !no_split;
       const vp::SceneEstimate scene = vp::perceive(cloud.view(), config);
       std::vector<std::vector<std::uint32_t>> clusters;
       for (const auto& o : scene.objects) clusters.push_back(o.indices);
-      const vg_test::SegmentationScore seg = vg_test::score_segmentation(labels, clusters);
-      // One-to-one origin matching, nearest pairs first.
-      struct Pair { double dist; std::size_t est, obj; };
-      std::vector<Pair> pairs;
-      for (std::size_t e = 0; e < scene.objects.size(); ++e) {
-        const Eigen::Vector3d o = scene.objects[e].scs_in_ccs.position;
-        for (std::size_t t = 0; t < tops.size(); ++t) {
-          const double horizontal = (table.in_plane(o) - tops[t].origin_in_plane).norm();
-          const double vertical = std::abs(table.height(o) - tops[t].height_m);
-          if (horizontal <= kHorizontalToleranceM && vertical <= kHeightToleranceM) pairs.push_back({horizontal, e, t});
+      int object_found = 0, object_false = 0, object_right = 0;
+      for (int g = 0; g < 2; ++g) {
+        const auto grouping = g == 0 ? vg_test::Grouping::kObject : vg_test::Grouping::kPart;
+        const std::vector<TruthTop> tops = g == 0 ? object_tops : truth_tops(cloud, labels, table, grouping);
+        const vg_test::SegmentationScore seg = vg_test::score_segmentation(labels, clusters, grouping);
+        const int right = origins_right(scene, tops, table);
+        for (const char* key : {category.c_str(), "all"}) {
+          Tally& t = tally[m][g][key];
+          t.objects += static_cast<int>(tops.size());
+          t.found += seg.found;
+          t.false_clusters += seg.false_clusters;
+          t.estimates += static_cast<int>(scene.objects.size());
+          t.right += right;
+          t.ms.push_back(scene.timing.total_ms);
         }
+        if (g == 0) object_found = seg.found, object_false = seg.false_clusters, object_right = right;
       }
-      std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.dist < b.dist; });
-      std::vector<bool> est_used(scene.objects.size()), obj_used(tops.size());
-      int right = 0;
-      for (const Pair& p : pairs) {
-        if (est_used[p.est] || obj_used[p.obj]) continue;
-        est_used[p.est] = obj_used[p.obj] = true;
-        ++right;
-      }
-      for (const char* key : {category.c_str(), "all"}) {
-        Tally& t = tally[m][key];
-        t.objects += static_cast<int>(tops.size());
-        t.found += seg.found;
-        t.false_clusters += seg.false_clusters;
-        t.estimates += static_cast<int>(scene.objects.size());
-        t.right += right;
-        t.ms.push_back(scene.timing.total_ms);
-      }
-      // How far the table the method found is from the labelled table: the
-      // angle between the normals and the labelled height of the found plane's
-      // point nearest the labelled table centre.
+      // How far the table the method found is from the labelled table (angle between the normals).
       const double table_deg =
           scene.table_found ? std::acos(std::min(1.0, std::abs(scene.table.normal.dot(table.normal)))) * 180.0 / M_PI : 180.0;
-      std::printf("| %d/%d | %d/%zu | %.1f%s ", seg.found, seg.false_clusters, right, scene.objects.size(),
+      if (explain && m == 0) explain_false_clusters(name, labels, scene);
+      std::printf("| %d/%d | %d/%zu | %.1f%s ", object_found, object_false, object_right, scene.objects.size(),
                   scene.timing.total_ms, table_deg > 3.0 ? " (table off)" : "");
     }
     std::printf("|\n");
   }
-  for (int m = 0; m < 2; ++m) {
-    std::printf("\n%s (segment level: found = objects found / objects, false = false clusters per object;\n"
-                "origin level: recall = right / objects, precision = right / estimates)\n\n",
-                methods[m]);
+  for (int m = 0; m < 2; ++m) for (int g = 0; g < 2; ++g) {
+    std::printf("\n%s, truth by %s (segment level: found = found / truth segments, false = false clusters per truth segment;\n"
+                "origin level: recall = right / truth segments, precision = right / estimates)\n\n",
+                methods[m], g == 0 ? "object (label decade)" : "part (label; the data set's model-free protocol)");
     std::printf("| category | scenes | objects | found | false per object | origin recall | origin precision | p50 ms | p90 ms |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|\n");
-    for (auto& [category, t] : tally[m]) {
+    for (auto& [category, t] : tally[m][g]) {
       std::sort(t.ms.begin(), t.ms.end());
       auto pct = [&](double q) { return t.ms.empty() ? 0.0 : t.ms[static_cast<std::size_t>(q * (t.ms.size() - 1))]; };
       std::printf("| %s | %zu | %d | %.2f | %.2f | %.2f | %.2f | %.1f | %.1f |\n", category.c_str(), t.ms.size(),

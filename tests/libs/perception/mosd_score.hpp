@@ -13,6 +13,15 @@
 
 namespace vg_test {
 
+// What counts as one segment of the truth. The data set (its README) labels
+// each geometrically disjoint part of an object on its own (30, 31, ...) and
+// groups an object's parts by decade (30-39 = object 3): kPart is the
+// evaluation it defines for model-free segmentation (a part hidden behind an
+// occluder cannot be joined to its other part without a model), kObject the
+// one for model-based methods.
+enum class Grouping { kObject, kPart };
+inline int truth_segment(int label, Grouping grouping) { return grouping == Grouping::kObject ? label / 10 : label; }
+
 struct SegmentationScore {
   int objects = 0;          // labelled objects in the scene
   int found = 0;            // objects whose best cluster has IoU >= 0.5 (and that cluster matches no other better)
@@ -22,11 +31,12 @@ struct SegmentationScore {
 };
 
 inline SegmentationScore score_segmentation(const std::vector<int>& labels,
-                                            const std::vector<std::vector<std::uint32_t>>& clusters) {
+                                            const std::vector<std::vector<std::uint32_t>>& clusters,
+                                            Grouping grouping = Grouping::kObject) {
   SegmentationScore s;
   std::map<int, std::set<std::uint32_t>> objects;
   for (std::size_t i = 0; i < labels.size(); ++i)
-    if (labels[i] >= 20) objects[labels[i] / 10].insert(static_cast<std::uint32_t>(i));
+    if (labels[i] >= 20) objects[truth_segment(labels[i], grouping)].insert(static_cast<std::uint32_t>(i));
   s.objects = static_cast<int>(objects.size());
   s.clusters = static_cast<int>(clusters.size());
   std::vector<std::vector<double>> iou(objects.size(), std::vector<double>(clusters.size(), 0.0));

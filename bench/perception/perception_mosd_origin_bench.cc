@@ -14,9 +14,12 @@
 // region's minimum-area rectangle in the table plane.
 // Both segmentation methods run on the same frames: ours ("organized") and the
 // paper's classic PCL chain ("pcl_classic"), with their default parameters (no
-// tuning to these scenes). Prints markdown tables.
+// tuning to these scenes). Prints markdown tables. Times: the least thread CPU
+// time of --repeat N runs of perceive() per scene (default 1).
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -156,6 +159,12 @@ int origins_right(const vp::SceneEstimate& scene, const std::vector<TruthTop>& t
   return right;
 }
 
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 struct Tally {
   int objects = 0, found = 0, false_clusters = 0, estimates = 0, right = 0;
   std::vector<double> ms;
@@ -186,10 +195,12 @@ void explain_false_clusters(const std::string& scene, const std::vector<int>& la
 
 int main(int argc, char** argv) {
   bool explain = false, no_split = false;
+  int repeat = 1;
   std::string dir = std::string(VACGRASP_SOURCE_DIR) + "/../shared/data/real/mosd";
   for (int a = 1; a < argc; ++a) {
     if (std::string(argv[a]) == "--explain") explain = true;
     else if (std::string(argv[a]) == "--no-split") no_split = true;  // split_touching off: what the splits cost
+    else if (std::string(argv[a]) == "--repeat" && a + 1 < argc) repeat = std::max(1, std::atoi(argv[++a]));
     else dir = argv[a];
   }
   if (!std::filesystem::is_directory(dir)) {
@@ -221,7 +232,15 @@ int main(int argc, char** argv) {
       vp::PerceptionConfig config;
       config.segmenter.method = methods[m];
       config.segmenter.split_touching = !no_split;
-      const vp::SceneEstimate scene = vp::perceive(cloud.view(), config);
+      // Time: the least thread CPU time of `repeat` runs (what one core spends,
+      // nearly independent of what else the machine runs).
+      vp::SceneEstimate scene;
+      double cpu_ms = 1e300;
+      for (int r = 0; r < repeat; ++r) {
+        const double t0 = thread_cpu_ms();
+        scene = vp::perceive(cloud.view(), config);
+        cpu_ms = std::min(cpu_ms, thread_cpu_ms() - t0);
+      }
       std::vector<std::vector<std::uint32_t>> clusters;
       for (const auto& o : scene.objects) clusters.push_back(o.indices);
       int object_found = 0, object_false = 0, object_right = 0;
@@ -237,7 +256,7 @@ int main(int argc, char** argv) {
           t.false_clusters += seg.false_clusters;
           t.estimates += static_cast<int>(scene.objects.size());
           t.right += right;
-          t.ms.push_back(scene.timing.total_ms);
+          t.ms.push_back(cpu_ms);
         }
         if (g == 0) object_found = seg.found, object_false = seg.false_clusters, object_right = right;
       }
@@ -246,7 +265,7 @@ int main(int argc, char** argv) {
           scene.table_found ? std::acos(std::min(1.0, std::abs(scene.table.normal.dot(table.normal)))) * 180.0 / M_PI : 180.0;
       if (explain && m == 0) explain_false_clusters(name, labels, scene);
       std::printf("| %d/%d | %d/%zu | %.1f%s ", object_found, object_false, object_right, scene.objects.size(),
-                  scene.timing.total_ms, table_deg > 3.0 ? " (table off)" : "");
+                  cpu_ms, table_deg > 3.0 ? " (table off)" : "");
     }
     std::printf("|\n");
   }
@@ -254,7 +273,7 @@ int main(int argc, char** argv) {
     std::printf("\n%s, truth by %s (segment level: found = found / truth segments, false = false clusters per truth segment;\n"
                 "origin level: recall = right / truth segments, precision = right / estimates)\n\n",
                 methods[m], g == 0 ? "object (label decade)" : "part (label; the data set's model-free protocol)");
-    std::printf("| category | scenes | objects | found | false per object | origin recall | origin precision | p50 ms | p90 ms |\n");
+    std::printf("| category | scenes | objects | found | false per object | origin recall | origin precision | p50 CPU ms | p90 CPU ms |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|\n");
     for (auto& [category, t] : tally[m][g]) {
       std::sort(t.ms.begin(), t.ms.end());

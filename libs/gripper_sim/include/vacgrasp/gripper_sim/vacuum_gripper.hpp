@@ -66,6 +66,9 @@ enum class FaultCode : std::uint32_t {
   kNoVacuumLevel = 2,       // the grasp carries no vacuum level, or one of pressure <= 0
   kLevelTooWeak = 3,        // the level's force per cup is below the grasp's F_v,min
   kEvacuationTimeout = 4,   // the holding pressure was not reached in evacuation_timeout_s
+  // CommandedGripper (commanded_gripper.hpp) only:
+  kPartDropped = 5,         // the true object fell off the cups during the lift (text: force or moment)
+  kNotHolding = 6,          // LIFT without a held part
 };
 
 // What the gripper does with the command that was waiting when it faulted.

@@ -17,7 +17,7 @@ build: configure
 	cmake --build $(BUILD_DIR) -j$(JOBS)
 
 demo: build
-	$(BUILD_DIR)/bin/vacgrasp run config/graphs/demo.yaml --duration 40 --max-samples 19
+	$(BUILD_DIR)/bin/vacgrasp run config/graphs/demo.yaml --duration 90
 
 test: build
 	ctest --test-dir $(BUILD_DIR) -j$(JOBS) --output-on-failure --timeout 300

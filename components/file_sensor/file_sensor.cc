@@ -1,7 +1,10 @@
 // file_sensor: publishes PointCloud frames read from files.
 //
+// Input ports (optional):
+//   trigger (vg::CellTrigger)  when bound: triggered camera. One frame per CELL_CMD_TRIGGER (resets
+//                           are ignored), stamped after the trigger, instead of free-running at rate_hz
 // Output ports:
-//   cloud (vg::PointCloud)  one frame per tick, CCS, metres
+//   cloud (vg::PointCloud)  one frame per tick (or per trigger), CCS, metres
 // Parameters:
 //   path            file, folder or glob of .pcd / .ply / 16-bit depth .png (relative: to the graph file)
 //   rate_hz         frames per second (default 1)
@@ -16,6 +19,7 @@
 #include <vacgrasp/cloud_io/cloud_io.hpp>
 #include <vacgrasp/component.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -60,15 +64,32 @@ class FileSensor : public vacgrasp::Component {
         }
       }
     }
-    ctx.every(1.0 / rate_hz_, [this] { tick(); });
+    // A bound `trigger` makes this a triggered camera (the port exists only then).
+    triggered_ = !ctx.bound_topics("trigger").empty();
+    if (triggered_) {
+      ctx.input<vg::CellTrigger>("trigger", [this](const vg::CellTrigger& t) { on_trigger(t); });
+    } else {
+      ctx.every(1.0 / rate_hz_, [this] { tick(); });
+    }
   }
 
   void start() override {
-    ctx_.log().info("publishing " + std::to_string(files_.size()) + " file(s) at " + std::to_string(rate_hz_) +
-                    " Hz on " + out_.topic() + (loop_ ? ", looping" : ""));
+    ctx_.log().info("publishing " + std::to_string(files_.size()) + " file(s) " +
+                    (triggered_ ? std::string("one per trigger") : "at " + std::to_string(rate_hz_) + " Hz") +
+                    " on " + out_.topic() + (loop_ ? ", looping" : ""));
   }
 
  private:
+  void on_trigger(const vg::CellTrigger& trigger) {
+    if (trigger.command() != vg::CELL_CMD_TRIGGER) return;
+    // Never stamped at or before the trigger: the controller takes only frames after it.
+    const std::int64_t trigger_ns =
+        static_cast<std::int64_t>(trigger.header().stamp().sec()) * 1000000000 + trigger.header().stamp().nanosec();
+    not_before_ns_ = trigger_ns + 1;
+    waited_ = true;  // a trigger comes from a reader that is there
+    tick();
+  }
+
   void tick() {
     if (done_) return;
     if (!waited_) {
@@ -96,7 +117,7 @@ class FileSensor : public vacgrasp::Component {
 
   void fill(const CloudFrame& frame) {
     auto& h = message_.header();
-    h.stamp(ctx_.now());
+    h.stamp(vacgrasp::Context::to_time(std::max(ctx_.now_ns(), not_before_ns_)));
     h.source_stamp(h.stamp());
     h.frame_id(frame_id_);
     h.seq(seq_++);
@@ -125,6 +146,8 @@ class FileSensor : public vacgrasp::Component {
   std::uint64_t seq_ = 0;
   bool waited_ = false;
   bool done_ = false;
+  bool triggered_ = false;
+  std::int64_t not_before_ns_ = 0;
   vg::PointCloud message_;  // reused: no per-frame allocation once sized
 };
 

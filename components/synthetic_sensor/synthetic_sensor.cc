@@ -1,5 +1,11 @@
 // synthetic_sensor: a seeded synthetic depth camera (libs/synthetic) as a component.
 //
+// Input ports (optional; each exists only when bound in the graph):
+//   trigger (vg::CellTrigger)    triggered camera: one frame per CELL_CMD_TRIGGER, stamped after the
+//                                trigger, instead of free-running at rate_hz
+//   placed (vg::GripperCommand)  the simulated gripper's `placed` port: the RELEASE of each part it
+//                                carried away; the object under those cups leaves the scene (a
+//                                closed loop picks the table empty)
 // Output ports:
 //   cloud (vg::PointCloud)     one organized 640x480-class frame per tick, CCS, metres, NaN invalid
 //   truth (vg::ObjectEstimate) the exact ground truth of the same frame (frame_id "ccs", same
@@ -13,10 +19,13 @@
 //   noise_model     override the scene's noise: "scene" (default), "kinect" or "none"
 //   lateral_sigma_px  override the lateral jitter in pixels (default: the scene's)
 //   T_rcs_ccs       16 numbers, row-major camera-to-robot extrinsic for the *_in_rcs poses (default identity)
+//   cell_file       config/cells/*.yaml: the same extrinsic from the cell file (instead of T_rcs_ccs)
 //   wait_for_readers_s  before the first frame, wait up to this long for a reader of `cloud` (default 2)
 #include <vacgrasp/component.hpp>
 #include <vacgrasp/synthetic/synthetic_camera.hpp>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -95,7 +104,19 @@ class SyntheticSensor : public vacgrasp::Component {
     if (noise == "none") scene_.noise = vs::NoiseModel::none();
     scene_.noise.lateral_sigma_px =
         p.get_double("lateral_sigma_px", scene_.noise.lateral_sigma_px, Bounds::non_negative());
-    const auto m = p.get_doubles("T_rcs_ccs", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, 16);
+    if (p.has("cell_file") && p.has("T_rcs_ccs")) p.fail("cell_file", "give cell_file or T_rcs_ccs, not both");
+    if (p.has("cell_file")) {
+      try {
+        const Eigen::Isometry3d cell = vs::load_cell_extrinsic(p.require_path("cell_file"));
+        T_rcs_ccs_ = cell;
+      } catch (const vs::SceneError& e) {
+        p.fail("cell_file", e.what());
+      }
+    }
+    const Eigen::Matrix4d cell_m = T_rcs_ccs_.matrix();
+    std::vector<double> cell_v;
+    for (int i = 0; i < 16; ++i) cell_v.push_back(cell_m(i / 4, i % 4));
+    const auto m = p.get_doubles("T_rcs_ccs", cell_v, 16);
     Eigen::Matrix4d T;
     for (int i = 0; i < 16; ++i) T(i / 4, i % 4) = m[i];
     const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
@@ -109,17 +130,57 @@ class SyntheticSensor : public vacgrasp::Component {
     } catch (const vs::SceneError& e) {
       p.fail("", e.what());
     }
-    ctx.every(1.0 / rate_hz_, [this] { tick(); });
+    triggered_ = !ctx.bound_topics("trigger").empty();
+    if (triggered_) {
+      ctx.input<vg::CellTrigger>("trigger", [this](const vg::CellTrigger& t) { on_trigger(t); });
+    } else {
+      ctx.every(1.0 / rate_hz_, [this] { tick(); });
+    }
+    if (!ctx.bound_topics("placed").empty())
+      ctx.input<vg::GripperCommand>("placed", [this](const vg::GripperCommand& c) { on_placed(c); });
   }
 
   void start() override {
     ctx_.log().info("scene '" + scene_.name + "' with " + std::to_string(scene_.objects.size()) + " object(s), " +
                     std::to_string(scene_.intrinsics.width) + "x" + std::to_string(scene_.intrinsics.height) +
-                    " at " + std::to_string(rate_hz_) + " Hz, seed " + std::to_string(seed_) + " on " +
-                    cloud_out_.topic());
+                    (triggered_ ? std::string(" one frame per trigger") : " at " + std::to_string(rate_hz_) + " Hz") +
+                    ", seed " + std::to_string(seed_) + " on " + cloud_out_.topic());
   }
 
  private:
+  void on_trigger(const vg::CellTrigger& trigger) {
+    if (trigger.command() != vg::CELL_CMD_TRIGGER) return;
+    not_before_ns_ = static_cast<std::int64_t>(trigger.header().stamp().sec()) * 1000000000 +
+                     trigger.header().stamp().nanosec() + 1;
+    waited_ = true;  // a trigger comes from a reader that is there
+    tick();
+  }
+
+  // The part whose top is under the released cups was carried away.
+  void on_placed(const vg::GripperCommand& release) {
+    const std::array<Eigen::Vector3d, 2> cups_rcs{
+        Eigen::Vector3d(release.cup_centers_rcs()[0].x(), release.cup_centers_rcs()[0].y(), release.cup_centers_rcs()[0].z()),
+        Eigen::Vector3d(release.cup_centers_rcs()[1].x(), release.cup_centers_rcs()[1].y(), release.cup_centers_rcs()[1].z())};
+    const Eigen::Vector3d mid_ccs = T_rcs_ccs_.inverse() * (0.5 * (cups_rcs[0] + cups_rcs[1]));
+    const vs::SceneTruth truth = vs::compute_truth(scene_);
+    std::size_t best = truth.objects.size();
+    double best_m = 0.05;  // farther than this from every top: not ours
+    for (std::size_t i = 0; i < truth.objects.size(); ++i) {
+      const double d = (truth.objects[i].scs_origin_ccs - mid_ccs).norm() -
+                       0.5 * std::max(truth.objects[i].top_length_m, truth.objects[i].top_width_m);
+      if (d < best_m) {
+        best_m = d;
+        best = i;
+      }
+    }
+    if (best == truth.objects.size()) {
+      ctx_.log().warn("placed: no object of the scene under the released cups");
+      return;
+    }
+    ctx_.log().info("object '" + scene_.objects[best].name + "' was picked: removed from the scene");
+    scene_.objects.erase(scene_.objects.begin() + static_cast<std::ptrdiff_t>(best));
+  }
+
   void tick() {
     if (max_frames_ > 0 && frame_index_ >= max_frames_) return;
     if (!waited_) {
@@ -129,7 +190,7 @@ class SyntheticSensor : public vacgrasp::Component {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     const vs::Frame frame = vs::render(scene_, seed_, frame_index_);
-    const vg::Time stamp = ctx_.now();
+    const vg::Time stamp = vacgrasp::Context::to_time(std::max(ctx_.now_ns(), not_before_ns_));
     fill_cloud(frame, stamp);
     cloud_out_.publish(cloud_);
     fill_truth(frame, stamp);
@@ -203,6 +264,8 @@ class SyntheticSensor : public vacgrasp::Component {
   double wait_for_readers_s_ = 2.0;
   std::uint64_t frame_index_ = 0;
   bool waited_ = false;
+  bool triggered_ = false;
+  std::int64_t not_before_ns_ = 0;
   vg::PointCloud cloud_;      // reused between frames
   vg::ObjectEstimate truth_;
 };

@@ -1,5 +1,8 @@
-// vacuum_gripper_sim: a simulated two-cup vacuum gripper (libs/gripper_sim) that
-// picks what the grasp solver commands and publishes the VacuumStatus a real
+// vacuum_gripper_sim: a simulated two-cup vacuum gripper (libs/gripper_sim).
+// Two modes, chosen by the graph's bindings:
+//   - commanded (its `command` input bound): a cell controller's GRIP / LIFT /
+//     RELEASE, each grasp judged on the TRUE object: see commanded_mode.hpp;
+//   - grasps (otherwise, described below): picks what the grasp solver commands and publishes the VacuumStatus a real
 // gripper's controller would, so a cell's PLC/HMI can be integrated before the
 // hardware is wired.
 //
@@ -45,9 +48,12 @@
 #include <vacgrasp/component.hpp>
 #include <vacgrasp/gripper_sim/vacuum_gripper.hpp>
 
+#include "commanded_mode.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <optional>
 
 namespace {
@@ -243,7 +249,26 @@ class VacuumGripperSim : public vacgrasp::Component {
   vg::VacuumStatus message_;  // reused between ticks
 };
 
+// The plugin: one of the two modes.
+class GripperSimPlugin : public vacgrasp::Component {
+ public:
+  explicit GripperSimPlugin(vacgrasp::Context& ctx) {
+    if (ctx.bound_topics("command").empty()) {
+      impl_ = std::make_unique<VacuumGripperSim>(ctx);
+    } else {
+      const double rate_hz = ctx.params().get_double("rate_hz", 20.0, Bounds{0.0, 1000.0, true, false});
+      impl_ = gs::make_commanded_mode(ctx, read_parameters(ctx.params()), rate_hz);
+    }
+  }
+  void start() override { impl_->start(); }
+  void stop() override { impl_->stop(); }
+
+ private:
+  std::unique_ptr<vacgrasp::Component> impl_;
+};
+
 }  // namespace
 
-VACGRASP_PLUGIN(VacuumGripperSim, "vacuum_gripper_sim",
-                "Simulated two-cup vacuum gripper: picks the commanded grasp, publishes VacuumStatus")
+VACGRASP_PLUGIN(GripperSimPlugin, "vacuum_gripper_sim",
+                "Simulated two-cup vacuum gripper: picks the commanded grasp (or GRIP/LIFT/RELEASE judged on the true "
+                "object), publishes VacuumStatus")

@@ -1,4 +1,4 @@
-// `vacgrasp plan FRAME --graph demo.yaml` and the demo graph itself, run on the
+// `vacgrasp plan FRAME --graph vision.yaml` and that graph itself, run on the
 // same depth frame, give the same grasps: the CLI and the components share one
 // perception (to_message) and one grasp planner (libs/grasp_planner).
 // Real processes, real DDS on loopback (domain 60).
@@ -35,7 +35,7 @@ json last_json_with(const std::string& output, const std::string& key) {
 
 TEST(PlanVsGraph, PlanOnAFrameGivesTheGraspsTheDemoGraphGivesOnIt) {
   const std::string src = VACGRASP_SOURCE_DIR;
-  const std::string graph = src + "/config/graphs/demo.yaml";
+  const std::string graph = src + "/config/graphs/vision.yaml";
   const std::string frame = src + "/config/data/demo/frame_001.png";
 
   // The demo graph on that one frame, without the gripper: the console prints

@@ -64,6 +64,12 @@ void validate(const EstimatorConfig& c) {
   non_negative("known_mass_kg", c.known_mass_kg);
   if (c.known_mass_kg == 0 && !c.materials.count(c.default_material))
     bad("material", "one of the materials table", "'" + c.default_material + "'");
+  for (std::size_t i = 0; i < c.catalogue.size(); ++i) {
+    const auto& part = c.catalogue[i];
+    const std::string field = "catalogue[" + std::to_string(i) + "]";
+    if (!c.materials.count(part.material)) bad(field + ".material", "one of the materials table", "'" + part.material + "'");
+    non_negative(field + ".tolerance_m", part.tolerance_m);
+  }
   for (const auto& [name, m] : c.materials) {
     positive("materials." + name + ".density_kg_m3", m.density_kg_m3);
     non_negative("materials." + name + ".wall_thickness_m", m.wall_thickness_m);

@@ -98,6 +98,17 @@ EstimatorConfig estimator_config_from_params(const Params& p) {
     p.fail("material", "unknown material '" + c.default_material + "' (known: " + names + ")");
   }
   c.known_mass_kg = p.get_double("known_mass_kg", c.known_mass_kg, Bounds::non_negative());
+  for (const Params& part : p.children("catalogue")) {
+    EstimatorConfig::CatalogueEntry e;
+    e.name = part.require_string("name");
+    if (!part.has("dimensions_m")) part.fail("dimensions_m", "required: [length, width, height] in metres");
+    const auto d = part.get_doubles("dimensions_m", {}, 3);
+    e.dimensions_m = Eigen::Vector3d(d[0], d[1], d[2]);
+    e.tolerance_m = part.get_double("tolerance_m", e.tolerance_m, Bounds::positive());
+    e.material = part.require_string("material");
+    if (!c.materials.count(e.material)) part.fail("material", "unknown material '" + e.material + "'");
+    c.catalogue.push_back(e);
+  }
   const std::string cell = p.get_path("cell_file", "");
   if (!cell.empty()) {
     try {

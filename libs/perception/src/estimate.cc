@@ -536,8 +536,14 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
   const double solid_volume = box_volume * est.fill_rate;
 
   // ---- Mass.
-  const auto mat_it = config.materials.find(config.default_material);
-  const Material mat = mat_it != config.materials.end() ? mat_it->second : Material{config.default_material, 1000.0, false, 0.0};
+  for (const auto& part : config.catalogue) {
+    if ((est.dimensions_m - part.dimensions_m).cwiseAbs().maxCoeff() <= part.tolerance_m) {
+      est.material = part.material;
+      break;
+    }
+  }
+  const auto mat_it = config.materials.find(est.material);
+  const Material mat = mat_it != config.materials.end() ? mat_it->second : Material{est.material, 1000.0, false, 0.0};
   if (config.known_mass_kg > 0) {
     est.volume_m3 = solid_volume;
     est.mass_kg = config.known_mass_kg;

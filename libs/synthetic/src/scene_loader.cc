@@ -401,4 +401,34 @@ Scene load_scene(const std::string& path) {
   return parse_scene(ss.str(), path);
 }
 
+Eigen::Isometry3d load_cell_extrinsic(const std::string& path) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw SceneError(path + ": cannot read the cell file: " + e.what());
+  }
+  const YAML::Node m = root["T_rcs_ccs"];
+  if (!m) return T;
+  const int line = m.Mark().line + 1;
+  const std::string where = path + ":" + std::to_string(line) + ": T_rcs_ccs: ";
+  if (!m.IsSequence() || m.size() != 4) throw SceneError(where + "expected 4 rows of 4 numbers");
+  Eigen::Matrix4d M;
+  try {
+    for (int r = 0; r < 4; ++r) {
+      if (!m[r].IsSequence() || m[r].size() != 4) throw SceneError(where + "row " + std::to_string(r + 1) + ": expected 4 numbers");
+      for (int c = 0; c < 4; ++c) M(r, c) = m[r][c].as<double>();
+    }
+  } catch (const YAML::Exception& e) {
+    throw SceneError(where + e.what());
+  }
+  const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0.0)
+    throw SceneError(where + "the top-left 3x3 block is not a rotation matrix");
+  T.linear() = R;
+  T.translation() = M.topRightCorner<3, 1>();
+  return T;
+}
+
 }  // namespace vacgrasp::synthetic

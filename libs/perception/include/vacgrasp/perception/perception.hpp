@@ -158,6 +158,18 @@ struct EstimatorConfig {
   std::map<std::string, Material> materials{{"default", {"default", 700.0, false, 0.0}}};
   std::string default_material = "default";
   double known_mass_kg = 0.0;             // 0 = unknown. Default 0
+  // The cell's part catalogue (beyond the paper): an object whose MVOBB
+  // extents (length, width, height) all lie within tolerance_m of an entry's
+  // takes that entry's material instead of default_material, so a cell that
+  // handles known parts gets each one's real density (a hollow cardboard box
+  // next to a solid wooden pin). The first matching entry wins. Default empty.
+  struct CatalogueEntry {
+    std::string name;
+    Eigen::Vector3d dimensions_m = Eigen::Vector3d::Zero();
+    double tolerance_m = 0.015;
+    std::string material;
+  };
+  std::vector<CatalogueEntry> catalogue;
   // Camera-to-robot extrinsic (4x4, maps CCS points to RCS). Default identity.
   Eigen::Matrix4d T_rcs_ccs = Eigen::Matrix4d::Identity();
 };
@@ -288,7 +300,8 @@ SegmenterConfig segmenter_config_from_params(const Params& params);
 // cylinder_refinement, material (default material name), known_mass_kg,
 // materials_file (path to a materials YAML, default none: built-in table),
 // materials (inline map {name: {density_kg_m3, hollow, wall_thickness_m}}),
-// cell_file (cell config with T_rcs_ccs). Implemented in target
+// cell_file (cell config with T_rcs_ccs), catalogue ([{name, dimensions_m: [l, w, h],
+// tolerance_m (default 0.015), material}]). Implemented in target
 // vacgrasp_perception_params (links the SDK's Params; vacgrasp_perception stays middleware-free).
 EstimatorConfig estimator_config_from_params(const Params& params);
 // A combined map: {segmenter: {...}, object_estimator: {...}} or one flat map

@@ -185,6 +185,9 @@ class SceneError : public std::runtime_error {
 Scene load_scene(const std::string& path);
 // The same from YAML text; source_name appears in error messages.
 Scene parse_scene(const std::string& yaml_text, const std::string& source_name = "<scene>");
+// The camera-to-robot extrinsic of a cell file (config/cells/*.yaml: T_rcs_ccs, 4 rows of 4
+// numbers; identity when absent), for the truth in the robot frame. Throws SceneError "FILE:LINE: ...".
+Eigen::Isometry3d load_cell_extrinsic(const std::string& path);
 // Checks a programmatically built scene (positive sizes, wall < radius, a proper
 // rotation, sane noise parameters). Throws SceneError naming the object and field.
 // It does not check that objects are visible or do not overlap.

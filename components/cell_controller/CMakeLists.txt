@@ -1,0 +1,1 @@
+vacgrasp_add_component(NAME cell_controller SOURCES cell_controller.cc LIBS vacgrasp_cell)

@@ -215,6 +215,7 @@ struct Stats {
   std::map<std::string, int> scene_kinds;
   std::vector<double> cycle_ms;
   std::vector<std::string> examples;         // one line per failure class seen first
+  std::string last_level;                    // of the last placed part
   double compute_ms = 0;
 };
 
@@ -313,7 +314,9 @@ class Loop {
       gripper.take_placed();
       const vg::CellStatus& end = cycle.status();
       last_code = end.code();
+      const auto attempts = cycle.take_attempts();
       if (end.state() == vg::CELL_DONE) {
+        if (!attempts.empty()) st.last_level = attempts.back().level_name;
         ++st.objects_placed;
         ++st.jobs_with_attempts;
         (end.attempt() == 1 ? st.placed_first : st.placed_retry)++;
@@ -415,9 +418,9 @@ std::string tables() {
                       {"wood stick", 1.80, -0.025, {"Fail", "Fail", "OK"}}};
   o << "Table II (gripper at the SCS, static hold judged on the true object; ours | paper):\n\n";
   o << "| level | force per cup | pressure |";
-  for (const Obj& b : objs) o << " " << b.name << " (" << b.mass << " kg) |";
+  for (const Obj& b : objs) o << " " << b.name << " (" << b.mass << " kg) | paper |";
   o << "\n|---|---|---|";
-  for (std::size_t i = 0; i < std::size(objs); ++i) o << "---|";
+  for (std::size_t i = 0; i < std::size(objs); ++i) o << "---|---|";
   o << "\n";
   const double bars[] = {0.6, 0.8, 1.4};
   for (int l = 0; l < 3; ++l) {
@@ -434,7 +437,8 @@ std::string tables() {
     o << "\n";
   }
   o << "\nTable III (rolling pin, 0.544 kg, COM 25 mm below the top line; ours | paper):\n\n";
-  o << "| position | beta | 0.6 bar | 0.8 bar | 1.4 bar | F_v,min per cup (ring lip) |\n|---|---|---|---|---|---|\n";
+  o << "Each cell: ring lip (the simulator's default) / point contacts (the paper's model) / the paper.\n\n";
+  o << "| position | beta | 0.6 bar | 0.8 bar | 1.4 bar | F_v,min per cup ring / point |\n|---|---|---|---|---|---|\n";
   struct Row { double x; double beta_deg; const char* paper[3]; };
   const Row rows[] = {{0.0, 0, {"OK", "OK", "OK"}}, {0.04, 0, {"Fail", "Fail", "OK"}}, {0.0, 30, {"Fail", "Fail", "OK"}}};
   for (const Row& r : rows) {
@@ -448,14 +452,23 @@ std::string tables() {
     char head[64];
     std::snprintf(head, sizeof head, "| %.1f cm | %.0f deg |", r.x * 100, r.beta_deg);
     o << head;
-    double need = 0;
+    gs::JudgeParameters point = j;
+    point.contact_model = vacgrasp::grasp::ContactModel::point;
+    double need_ring = 0, need_point = 0;
+    bool point_feasible = true;
     for (int l = 0; l < 3; ++l) {
       const auto h = gs::judge_hold(pin, {r.x, 0, 0}, levels[l].second, 0.0, r.beta_deg * kPi / 180, j);
-      need = h.required_force_n;
-      o << " " << (h.holds ? "OK" : "Fail") << " / " << r.paper[l] << " |";
+      const auto hp = gs::judge_hold(pin, {r.x, 0, 0}, levels[l].second, 0.0, r.beta_deg * kPi / 180, point);
+      need_ring = h.required_force_n;
+      need_point = hp.required_force_n;
+      point_feasible = hp.cause != "moment";
+      o << " " << (h.holds ? "OK" : "Fail") << " / " << (hp.holds ? "OK" : "Fail") << " / " << r.paper[l] << " |";
     }
-    char tail[64];
-    std::snprintf(tail, sizeof tail, " %.2f N |\n", need);
+    char tail[96];
+    if (point_feasible)
+      std::snprintf(tail, sizeof tail, " %.2f / %.2f N |\n", need_ring, need_point);
+    else
+      std::snprintf(tail, sizeof tail, " %.2f N / none (a tilt about the cup line) |\n", need_ring);
     o << tail;
   }
   // Our planner on the paper's hollow objects, closed loop on the truth.
@@ -468,7 +481,7 @@ std::string tables() {
     loop.run_scene(scene, "separate", st);
     const auto truth = vs::compute_truth(scene);
     char line[256];
-    std::snprintf(line, sizeof line, "| %s | %.3f kg | %s | %s |\n", sc, truth.objects[0].mass_kg, "(see log)",
+    std::snprintf(line, sizeof line, "| %s | %.3f kg | %s | %s |\n", sc, truth.objects[0].mass_kg, st.last_level.c_str(),
                   st.objects_placed == 1 ? (st.placed_first ? "held, placed at the first attempt" : "placed after a retry")
                                          : "not placed");
     o << line;

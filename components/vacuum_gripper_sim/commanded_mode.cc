@@ -32,6 +32,7 @@ class CommandedMode : public Component {
                                                                                             : grasp::ContactModel::ring;
     judge.height_tolerance_m = p.get_double("height_tolerance_m", judge.height_tolerance_m, Bounds::positive());
     judge.lip_compliance_m = p.get_double("lip_compliance_m", judge.lip_compliance_m, Bounds::non_negative());
+    judge.max_seal_tilt_deg = p.get_double("max_seal_tilt_deg", judge.max_seal_tilt_deg, Bounds::between(0, 60));
     friction_ = p.get_double("friction", gripper.gripper.friction, Bounds::positive());
     const double unsealed = p.get_double("unsealed_leak_per_s", 50.0, Bounds::non_negative());
     const bool truth_port = !ctx.bound_topics("truth").empty();

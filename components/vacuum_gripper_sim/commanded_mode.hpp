@@ -29,7 +29,8 @@
 //   friction            true cup-object friction [the gripper file's]
 //   contact_model       point | ring: the true lip [ring]
 //   height_tolerance_m  bellows stroke: how far from the true surface the cups still seal, m [0.005]
-//   lip_compliance_m    surface height variation under a lip that still seals, m [0.002]
+//   lip_compliance_m    bulge of a curved top under the lip that still seals, m [0.002]
+//   max_seal_tilt_deg   how far a cup tilts to rest on a curved top, deg [15]
 //   unsealed_leak_per_s leak of a cup that is not on the true surface, 1/s [50]
 //   rate_hz, evacuation_time_constant_s, release_time_constant_s, holding_tolerance_bar,
 //   evacuation_timeout_s, leak_rate_per_s: as in the grasps mode (hold_time_s, on_fault, publish unused)

@@ -48,22 +48,36 @@ std::vector<grasp::Vec2> rectangle(double length_m, double width_m) {
   return {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}};
 }
 
-// Smallest signed clearance of a cup disk inside a cylinder's top line:
-// along the axis to the ends, across it to where the lip no longer bridges
-// the curvature (negative: outside). `why` says which limit.
-double cylinder_clearance(const TrueObject& o, const grasp::Vec2& c, double r, double compliance, std::string* why) {
+// Smallest signed clearance of a cup disk on a cylinder's top line: along
+// the axis to the ends, and across it the slack of the lip. A bellows cup tilts
+// onto the surface: the lip rests on the chord between the two points of the
+// section under it (lateral offsets y0 - r and y0 + r); it seals while the arc
+// bulges less than the lip's compliance from that chord and the chord is
+// tilted at most max_seal_tilt_deg. Negative: outside. `why` says which limit.
+double cylinder_clearance(const TrueObject& o, const grasp::Vec2& c, const JudgeParameters& p, std::string* why) {
+  const double r = p.cup_radius_m;
   const double along = 0.5 * o.length_m - (std::abs(c.x) + r);
-  // Height range of the surface under a lip centred at lateral offset y:
-  // z(y') = sqrt(R^2 - y'^2), y' in [y - r, y + r].
   const double R = o.radius_m;
-  double across = -1.0;
   const double y0 = std::abs(c.y);
+  double across = -1.0;
   if (y0 + r < R) {
-    const double z_top = std::sqrt(R * R - std::max(0.0, y0 - r) * std::max(0.0, y0 - r));
-    const double z_low = std::sqrt(R * R - (y0 + r) * (y0 + r));
-    const double range = z_top - z_low;
-    across = compliance - range;  // metres of slack (same unit as a clearance)
-    if (why && across < 0) *why = "the top curves by " + mm(range) + " under the lip (compliance " + mm(compliance) + ")";
+    const auto z = [R](double y) { return std::sqrt(R * R - y * y); };
+    const double ya = y0 - r, yb = y0 + r;
+    const double slope = (z(yb) - z(ya)) / (yb - ya);
+    double bulge = 0.0;
+    for (int i = 1; i < 32; ++i) {
+      const double y = ya + (yb - ya) * i / 32.0;
+      bulge = std::max(bulge, z(y) - (z(ya) + slope * (y - ya)));
+    }
+    const double tilt_deg = std::atan(std::abs(slope)) * 180.0 / kPi;
+    across = p.lip_compliance_m - bulge;
+    if (tilt_deg > p.max_seal_tilt_deg) {
+      across = std::min(across, -1e-6);
+      if (why) *why = "the lip would tilt " + std::to_string(tilt_deg).substr(0, 4) + " deg on the curved top (limit " +
+                      std::to_string(p.max_seal_tilt_deg).substr(0, 4) + " deg)";
+    } else if (why && across < 0) {
+      *why = "the top curves by " + mm(bulge) + " under the lip (compliance " + mm(p.lip_compliance_m) + ")";
+    }
   } else if (why) {
     *why = "the lip reaches past the cylinder's side (offset " + mm(y0) + ")";
   }
@@ -184,7 +198,7 @@ SealJudgement judge_seal(const std::vector<TrueObject>& world, const std::array<
       clearance = grasp::disk_clearance_m(grasp::edge_half_planes(o.polygon_scs), c, r, &edge);
       if (clearance < 0) why = "off the edge by " + mm(-clearance);
     } else {
-      clearance = cylinder_clearance(o, c, r, params.lip_compliance_m, &why);
+      clearance = cylinder_clearance(o, c, params, &why);
     }
     const double dz = best_scs[i].z();
     if (clearance >= 0 && std::abs(dz) > params.height_tolerance_m)

@@ -150,8 +150,14 @@ TEST(TruePhysics, ACurvedTopSealsWhileItsCurvatureUnderTheLipIsWithinTheComplian
   const gs::SealJudgement thin = gs::judge_seal({pin}, cups_at(0), j);
   EXPECT_FALSE(thin.sealed);
   EXPECT_NE(thin.reason.find("curves by 2.3 mm"), std::string::npos) << thin.reason;
-  // Over the end of the top line.
+  // Beside the top line the cup tilts onto the surface: 4 mm off (9 deg) it
+  // still seals, 8 mm off it would tilt 19 deg (limit 15 deg).
   pin.radius_m = 0.025;
+  EXPECT_TRUE(gs::judge_seal({pin}, cups_at(0, 0.004), j).sealed);
+  const gs::SealJudgement beside = gs::judge_seal({pin}, cups_at(0, 0.008), j);
+  EXPECT_FALSE(beside.sealed);
+  EXPECT_NE(beside.reason.find("tilt"), std::string::npos) << beside.reason;
+  // Over the end of the top line.
   const gs::SealJudgement end = gs::judge_seal({pin}, cups_at(0.2 - kD / 2), j);
   EXPECT_FALSE(end.sealed);
   EXPECT_NE(end.reason.find("over the end by 8.0 mm"), std::string::npos) << end.reason;

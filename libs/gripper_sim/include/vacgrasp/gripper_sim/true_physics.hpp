@@ -54,10 +54,13 @@ struct JudgeParameters {
   // How far the cups may stop above or press below the true surface, along
   // its normal, and still seal: the bellows' stroke. Typical 3-8 mm.
   double height_tolerance_m = 0.005;
-  // The largest height variation of the surface under the lip the lip
-  // bridges (a curved top): r^2 / 2R for a cup centred on a cylinder of
-  // radius R. Typical 1-3 mm for a soft lip.
+  // The largest bulge of a curved top under the lip that the lip bridges,
+  // from the chord the (tilting) cup rests on: R - sqrt(R^2 - r^2) for a cup
+  // centred on a cylinder of radius R (1.3 mm at R = 25 mm, r = 8 mm).
+  // Typical 1-3 mm for a soft lip.
   double lip_compliance_m = 0.002;
+  // How far a bellows cup tilts to rest on a curved top. Typical 10-20 deg.
+  double max_seal_tilt_deg = 15.0;
   // The lip carries moments (a real lip); `point` is the paper's model.
   grasp::ContactModel contact_model = grasp::ContactModel::ring;
   double min_contact_force_n = 0.0;

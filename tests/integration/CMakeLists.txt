@@ -61,3 +61,11 @@ if(TARGET vacgrasp AND TARGET vacgrasp_grasp_planner AND TARGET vacgrasp_percept
   include(GoogleTest)
   gtest_discover_tests(plan_vs_graph_test PROPERTIES TIMEOUT 180 DISCOVERY_TIMEOUT 30)
 endif()
+
+# The closed pick cycle (issue 10): in one process on inproc, and over Fast DDS in two (domain 24).
+if(TARGET vacgrasp_plugin_cell_controller AND TARGET vacgrasp_plugin_synthetic_sensor AND TARGET vacgrasp_plugin_perception
+   AND TARGET vacgrasp_plugin_grasp_solver_lp AND TARGET vacgrasp_plugin_vacuum_gripper_sim)
+  vacgrasp_integration_test(NAME cell_closed_loop_test
+    PLUGINS cell_controller synthetic_sensor perception grasp_solver_lp vacuum_gripper_sim)
+  target_include_directories(cell_closed_loop_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/runtime)
+endif()

@@ -104,3 +104,33 @@ TEST(FileSensorComponent, DepthPngNeedsIntrinsicsAndSaysSo) {
 }
 
 }  // namespace
+
+TEST(FileSensorComponent, ATriggeredCameraPublishesTheNextFileOncePerTriggerStampedAfterIt) {
+  TempDir dir("file_sensor_triggered_harness");
+  for (int i = 0; i < 2; ++i) {
+    vacgrasp::cloud_io::CloudFrame f;
+    f.width = 2 + i;
+    f.height = 1;
+    for (std::uint32_t p = 0; p < f.width; ++p) f.xyz.insert(f.xyz.end(), {0.0f, 0.0f, 1.0f});
+    vacgrasp::cloud_io::save_pcd((dir.path() / ("f" + std::to_string(i) + ".pcd")).string(), f);
+  }
+  HarnessOptions o = camera();
+  o.inputs["trigger"] = {"/camera/trigger"};
+  ComponentHarness h("file_sensor", "{path: " + dir.path().string() + ", rate_hz: 20, loop: true}", o);
+  h.start();
+  h.advance(1.0);
+  EXPECT_TRUE(h.outputs<vg::PointCloud>("cloud").empty());  // not free-running
+  const auto ns = [](const vg::Time& t) { return static_cast<std::int64_t>(t.sec()) * 1000000000 + t.nanosec(); };
+  vg::CellTrigger t;
+  t.command(vg::CELL_CMD_TRIGGER);
+  // A trigger stamped later than the camera's clock (another host's): the frame is still after it.
+  t.header().stamp(vacgrasp::Context::to_time(h.now_ns() + 5000000));
+  h.push("trigger", t);
+  h.advance(0.5);
+  h.push("trigger", t);
+  const auto clouds = h.outputs<vg::PointCloud>("cloud");
+  ASSERT_EQ(clouds.size(), 2u);
+  EXPECT_EQ(clouds[0].width(), 2u);
+  EXPECT_EQ(clouds[1].width(), 3u);
+  EXPECT_GT(ns(clouds[0].header().stamp()), ns(t.header().stamp()));
+}

@@ -110,3 +110,42 @@ TEST(SyntheticSensorComponent, MissingSceneFileIsAConfigurationError) {
 }
 
 }  // namespace
+
+TEST(SyntheticSensorComponent, ATriggeredCameraPublishesOneFrameStampedAfterEachTrigger) {
+  const std::string scene = std::string(VACGRASP_SOURCE_DIR) + "/config/scenes/demo_three_objects.yaml";
+  HarnessOptions o = camera();
+  o.inputs["trigger"] = {"/trigger"};
+  o.inputs["placed"] = {"/placed"};
+  ComponentHarness h("synthetic_sensor", "{scene_file: " + scene + ", noise_model: none}", o);
+  h.start();
+  h.advance(2.0);
+  EXPECT_TRUE(h.outputs<vg::PointCloud>("cloud").empty());  // not free-running
+  vg::CellTrigger t;
+  t.command(vg::CELL_CMD_TRIGGER);
+  t.header().stamp(vacgrasp::Context::to_time(h.now_ns()));
+  h.push("trigger", t);
+  t.command(vg::CELL_CMD_RESET);  // a reset takes no picture
+  h.push("trigger", t);
+  auto clouds = h.outputs<vg::PointCloud>("cloud");
+  ASSERT_EQ(clouds.size(), 1u);
+  const auto stamp_ns = [](const vg::Time& x) { return static_cast<std::int64_t>(x.sec()) * 1000000000 + x.nanosec(); };
+  EXPECT_GT(stamp_ns(clouds[0].header().stamp()), stamp_ns(t.header().stamp()));
+
+  // The gripper placed the bottle (its cups on the bottle's top): it leaves the scene.
+  const auto truth = h.outputs<vg::ObjectEstimate>("truth").back();
+  ASSERT_EQ(truth.objects().size(), 3u);
+  vg::GripperCommand release;
+  release.action(vg::GRIPPER_RELEASE);
+  const auto& top = truth.objects()[2].scs_in_rcs().position();
+  for (int i = 0; i < 2; ++i) {
+    release.cup_centers_rcs()[i].x(top.x() + (i ? 0.0196 : -0.0196));
+    release.cup_centers_rcs()[i].y(top.y());
+    release.cup_centers_rcs()[i].z(top.z());
+  }
+  h.push("placed", release);
+  t.command(vg::CELL_CMD_TRIGGER);
+  h.push("trigger", t);
+  const auto after = h.outputs<vg::ObjectEstimate>("truth").back();
+  ASSERT_EQ(after.objects().size(), 2u) << h.log_text();
+  EXPECT_NE(h.log_text().find("'plastic_bottle' was picked"), std::string::npos) << h.log_text();
+}

@@ -39,3 +39,5 @@ run "$BIN/vacgrasp_mcap_play_bench" --dir "$BUILD_DIR" --messages 300
 # cloud, same binary), then the mOSD segmentation scores (skips without the data).
 run env OMP_NUM_THREADS=1 taskset -c 0 "$BIN/perception_speed_bench" 50
 run "$BIN/perception_mosd_bench"
+# The closed pick cycle: success on 500 random scenes (safety factor 1.2 and 1.0), Tables II/III.
+run bash bench/cell/run.sh "$BUILD_DIR" 500

@@ -102,6 +102,20 @@ TEST(Config, ParamsMapEveryNameAndCheckBounds) {
   EXPECT_EQ(c.estimator.default_material, "wood");
   EXPECT_TRUE(p.unread_keys().empty());
 
+  vacgrasp::Params parts = vacgrasp::Params::from_yaml_text(
+      "object_estimator: {materials: {wood: {density_kg_m3: 650}}, material: wood,"
+      " catalogue: [{name: pin, dimensions_m: [0.4, 0.05, 0.05], material: wood}]}\n",
+      "parts.yaml", "component 'perception'");
+  const vp::PerceptionConfig pc = vp::config_from_params(parts);
+  ASSERT_EQ(pc.estimator.catalogue.size(), 1u);
+  EXPECT_DOUBLE_EQ(pc.estimator.catalogue[0].dimensions_m.x(), 0.4);
+  EXPECT_DOUBLE_EQ(pc.estimator.catalogue[0].tolerance_m, 0.015);
+  vacgrasp::Params unknown = vacgrasp::Params::from_yaml_text(
+      "object_estimator: {catalogue: [{name: pin, dimensions_m: [0.4, 0.05, 0.05], material: gold}]}\n", "parts.yaml",
+      "component 'perception'");
+  const std::string why = error_of([&] { vp::config_from_params(unknown); });
+  EXPECT_NE(why.find("unknown material 'gold'"), std::string::npos) << why;
+
   vacgrasp::Params bad = vacgrasp::Params::from_yaml_text("leaf_size_m: -1\n", "bad.yaml", "component 'segmenter'");
   const std::string msg = error_of([&] { vp::segmenter_config_from_params(bad); });
   EXPECT_NE(msg.find("leaf_size_m"), std::string::npos) << msg;

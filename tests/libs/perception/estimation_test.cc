@@ -154,6 +154,23 @@ TEST(Estimation, HollowMaterialUsesTheShellVolume) {
   EXPECT_NEAR(o.mass_kg, 700.0 * shell, 0.15 * 700.0 * shell);
 }
 
+TEST(Estimation, APartOfTheCatalogueTakesItsMaterialAndOthersTheDefault) {
+  vp::PerceptionConfig cfg;
+  cfg.estimator.materials["board"] = {"board", 700.0, true, 0.003};
+  cfg.estimator.materials["steel"] = {"steel", 7850.0, false, 0.0};
+  cfg.estimator.default_material = "board";
+  cfg.estimator.catalogue.push_back({"block", Eigen::Vector3d(0.10, 0.07, 0.12), 0.01, "steel"});
+  const SceneRun block = run(make(Shape::kBox, {0.10, 0.07, 0.12}, 0.2), 0.0, cfg);
+  ASSERT_EQ(block.estimate.objects.size(), 1u);
+  EXPECT_EQ(block.estimate.objects[0].material, "steel");
+  EXPECT_EQ(block.estimate.objects[0].mass_source, vp::MassSource::kSolidFillRate);
+  EXPECT_NEAR(block.estimate.objects[0].mass_kg, 7850.0 * 0.10 * 0.07 * 0.12, 0.15 * 7850.0 * 0.10 * 0.07 * 0.12);
+  // 3 cm longer than the entry (tolerance 1 cm): not that part.
+  const SceneRun other = run(make(Shape::kBox, {0.13, 0.07, 0.12}, 0.2), 0.0, cfg);
+  ASSERT_EQ(other.estimate.objects.size(), 1u);
+  EXPECT_EQ(other.estimate.objects[0].material, "board");
+}
+
 TEST(Estimation, KnownMassIsUsedOutright) {
   vp::PerceptionConfig cfg;
   cfg.estimator.known_mass_kg = 0.544;

@@ -30,6 +30,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace vs = vacgrasp::synthetic;
@@ -218,6 +219,26 @@ struct Stats {
   std::string last_level;                    // of the last placed part
   double compute_ms = 0;
 };
+
+void merge(Stats& into, const Stats& from) {
+  into.scenes += from.scenes;
+  into.objects += from.objects;
+  into.jobs_with_attempts += from.jobs_with_attempts;
+  into.placed_first += from.placed_first;
+  into.placed_retry += from.placed_retry;
+  into.objects_placed += from.objects_placed;
+  for (const auto& [k, v] : from.attempt_fail) into.attempt_fail[k] += v;
+  for (const auto& [k, v] : from.left) into.left[k] += v;
+  for (const auto& [k, v] : from.scene_kinds) into.scene_kinds[k] += v;
+  into.cycle_ms.insert(into.cycle_ms.end(), from.cycle_ms.begin(), from.cycle_ms.end());
+  for (const auto& e : from.examples) {
+    const std::string cause = e.substr(0, e.find(": "));
+    bool seen = false;
+    for (const auto& x : into.examples) seen = seen || x.rfind(cause + ":", 0) == 0;
+    if (!seen) into.examples.push_back(e);
+  }
+  into.compute_ms += from.compute_ms;
+}
 
 std::string classify_attempt(const gs::GraspOutcome& o, bool merged) {
   if (merged) return "merged cluster";
@@ -497,6 +518,7 @@ int main(int argc, char** argv) {
   double sf = 1.2;
   std::string out;
   bool do_tables = false;
+  int threads = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -511,8 +533,10 @@ int main(int argc, char** argv) {
     else if (a == "--safety-factor") sf = std::stod(next());
     else if (a == "--out") out = next();
     else if (a == "--tables") do_tables = true;
+    else if (a == "--threads") threads = std::max(1, std::stoi(next()));
     else {
-      std::fprintf(stderr, "usage: %s [--scenes N] [--seed S] [--safety-factor F] [--out FILE.md] | --tables\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--scenes N] [--seed S] [--safety-factor F] [--threads T] [--out FILE.md] | --tables\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -520,14 +544,23 @@ int main(int argc, char** argv) {
   if (do_tables) {
     text = tables();
   } else {
-    Loop loop(sf);
-    Stats st;
-    for (int k = 0; k < scenes; ++k) {
-      std::string kind;
-      const vs::Scene scene = random_scene(seed + static_cast<std::uint64_t>(k), &kind);
-      loop.run_scene(scene, kind, st);
-      if ((k + 1) % 50 == 0) std::fprintf(stderr, "%d scenes, %d/%d objects placed\n", k + 1, st.objects_placed, st.objects);
+    // Scene k goes to worker k % threads; each worker has its own loop (planner, solver).
+    std::vector<Stats> per(static_cast<std::size_t>(threads));
+    std::vector<std::thread> workers;
+    for (int w = 0; w < threads; ++w) {
+      workers.emplace_back([&, w] {
+        Loop loop(sf);
+        for (int k = w; k < scenes; k += threads) {
+          std::string kind;
+          const vs::Scene scene = random_scene(seed + static_cast<std::uint64_t>(k), &kind);
+          loop.run_scene(scene, kind, per[static_cast<std::size_t>(w)]);
+        }
+        std::fprintf(stderr, "worker %d: %d scenes done\n", w, per[static_cast<std::size_t>(w)].scenes);
+      });
     }
+    for (auto& t : workers) t.join();
+    Stats st;
+    for (const Stats& s : per) merge(st, s);
     text = success_table(st, sf, scenes, seed) + "\nFirst example of each failure class:\n\n";
     for (const auto& e : st.examples) text += "- " + e + "\n";
     char buf[128];

@@ -8,9 +8,9 @@ SCENES="${2:-500}"
 BIN="$BUILD_DIR/bin/vacgrasp_pick_success_bench"
 OUT="$BUILD_DIR/pick_success.md"
 cd "$(dirname "$0")/../.."
-"$BIN" --scenes "$SCENES" --safety-factor 1.2 --out "$BUILD_DIR/pick_success_sf12.md" > /dev/null &
+"$BIN" --scenes "$SCENES" --threads 3 --safety-factor 1.2 --out "$BUILD_DIR/pick_success_sf12.md" > /dev/null &
 a=$!
-"$BIN" --scenes "$SCENES" --safety-factor 1.0 --out "$BUILD_DIR/pick_success_sf10.md" > /dev/null &
+"$BIN" --scenes "$SCENES" --threads 3 --safety-factor 1.0 --out "$BUILD_DIR/pick_success_sf10.md" > /dev/null &
 b=$!
 wait $a $b
 "$BIN" --tables --out "$BUILD_DIR/pick_success_tables.md" > /dev/null

@@ -16,6 +16,7 @@
 #include <vacgrasp/grasp/problem_file.hpp>
 #include <vacgrasp/grasp_planner/grasp_planner.hpp>
 #include <vacgrasp/gripper_sim/commanded_gripper.hpp>
+#include <vacgrasp/gripper_sim/messages.hpp>
 #include <vacgrasp/perception/perception.hpp>
 #include <vacgrasp/perception/to_message.hpp>
 #include <vacgrasp/synthetic/synthetic_camera.hpp>
@@ -198,14 +199,7 @@ vg::Time stamp(std::int64_t ns) {
 vg::VacuumStatus to_msg(const gs::GripperStatus& s, std::int64_t now) {
   vg::VacuumStatus m;
   m.header().stamp(stamp(now));
-  m.state(static_cast<vg::GripperState>(static_cast<int>(s.state)));  // same order
-  m.commanded_level(s.commanded_level);
-  m.commanded_pressure_bar(s.commanded_pressure_bar);
-  m.cup_pressure_bar(s.cup_pressure_bar);
-  m.seal_ok(s.seal_ok);
-  m.part_present(s.part_present);
-  m.fault_code(static_cast<std::uint32_t>(s.fault_code));
-  m.fault_text(s.fault_text);
+  gs::to_message(s, m);
   return m;
 }
 
@@ -311,15 +305,7 @@ class Loop {
       std::uint32_t attempts_seen = 0;
       while (true) {
         for (const auto& g : a.gripper) {
-          gs::GripperAction ga;
-          ga.kind = g.action() == vg::GRIPPER_GRIP ? gs::GripperAction::kGrip
-                                                   : (g.action() == vg::GRIPPER_LIFT ? gs::GripperAction::kLift : gs::GripperAction::kRelease);
-          for (int i = 0; i < 2; ++i)
-            ga.cups_rcs[i] = {g.cup_centers_rcs()[i].x(), g.cup_centers_rcs()[i].y(), g.cup_centers_rcs()[i].z()};
-          ga.level_name = g.level_name();
-          ga.pressure_bar = g.pressure_bar();
-          ga.lift_acceleration_mps2 = g.lift_acceleration_mps2();
-          ga.tilt_rad = g.tilt_rad();
+          const gs::GripperAction ga = gs::from_message(g);
           // An attempt ends at its RELEASE after a failure: classify it before the gripper forgets.
           if (ga.kind == gs::GripperAction::kRelease) record_failed_attempt(a, msg, gripper, st, g);
           gripper.command(ga);

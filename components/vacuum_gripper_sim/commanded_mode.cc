@@ -3,6 +3,7 @@
 
 #include <vacgrasp/grasp/problem_file.hpp>
 #include <vacgrasp/gripper_sim/commanded_gripper.hpp>
+#include <vacgrasp/gripper_sim/messages.hpp>
 #include <vacgrasp/synthetic/synthetic_camera.hpp>
 
 #include <optional>
@@ -11,7 +12,6 @@ namespace vacgrasp::gripper_sim {
 namespace {
 
 vg::Time to_time(std::int64_t ns) { return Context::to_time(ns); }
-std::int64_t to_ns(const vg::Time& t) { return static_cast<std::int64_t>(t.sec()) * 1000000000 + t.nanosec(); }
 
 class CommandedMode : public Component {
  public:
@@ -81,19 +81,7 @@ class CommandedMode : public Component {
 
   void on_command(const vg::GripperCommand& c) {
     advance();
-    GripperAction a;
-    a.kind = c.action() == vg::GRIPPER_GRIP ? GripperAction::kGrip
-                                           : (c.action() == vg::GRIPPER_LIFT ? GripperAction::kLift : GripperAction::kRelease);
-    for (int i = 0; i < 2; ++i) {
-      const auto& v = c.cup_centers_rcs()[static_cast<std::size_t>(i)];
-      a.cups_rcs[static_cast<std::size_t>(i)] = Eigen::Vector3d(v.x(), v.y(), v.z());
-    }
-    a.level_name = c.level_name();
-    a.pressure_bar = c.pressure_bar();
-    a.lift_acceleration_mps2 = c.lift_acceleration_mps2();
-    a.tilt_rad = c.tilt_rad();
-    a.object_id = c.object_id();
-    a.source_stamp_ns = to_ns(c.header().source_stamp());
+    const GripperAction a = from_message(c);
     gripper_->command(a);
     const GraspOutcome& o = gripper_->last_outcome();
     if (a.kind == GripperAction::kGrip && !o.seal.sealed)
@@ -122,20 +110,7 @@ class CommandedMode : public Component {
     m.header().source_stamp(to_time(s.source_stamp_ns));
     m.header().frame_id("gripper");
     m.header().seq(seq_++);
-    switch (s.state) {
-      case GripperState::kIdle: m.state(vg::GRIPPER_IDLE); break;
-      case GripperState::kEvacuating: m.state(vg::GRIPPER_EVACUATING); break;
-      case GripperState::kHolding: m.state(vg::GRIPPER_HOLDING); break;
-      case GripperState::kReleased: m.state(vg::GRIPPER_RELEASED); break;
-      case GripperState::kFault: m.state(vg::GRIPPER_FAULT); break;
-    }
-    m.commanded_level(s.commanded_level);
-    m.commanded_pressure_bar(s.commanded_pressure_bar);
-    m.cup_pressure_bar(s.cup_pressure_bar);
-    m.seal_ok(s.seal_ok);
-    m.part_present(s.part_present);
-    m.fault_code(static_cast<std::uint32_t>(s.fault_code));
-    m.fault_text(s.fault_text);
+    to_message(s, m);
     out_.publish(m);
   }
 

@@ -46,6 +46,7 @@
 //   leak_rate_per_s             [cup0, cup1] leak of each cup's seal, 1/s, >= 0 [[0, 0]]
 // The physics and the state machine: libs/gripper_sim/include/vacgrasp/gripper_sim/vacuum_gripper.hpp.
 #include <vacgrasp/component.hpp>
+#include <vacgrasp/gripper_sim/messages.hpp>
 #include <vacgrasp/gripper_sim/vacuum_gripper.hpp>
 
 #include "commanded_mode.hpp"
@@ -111,17 +112,6 @@ std::optional<gs::PickRequest> choose_pick(const vg::GraspCommand& command) {
   r.required_force_n = best->vacuum_force_min_n();
   r.source_stamp_ns = to_ns(command.header().source_stamp());
   return r;
-}
-
-vg::GripperState to_msg(gs::GripperState s) {
-  switch (s) {
-    case gs::GripperState::kIdle: return vg::GRIPPER_IDLE;
-    case gs::GripperState::kEvacuating: return vg::GRIPPER_EVACUATING;
-    case gs::GripperState::kHolding: return vg::GRIPPER_HOLDING;
-    case gs::GripperState::kReleased: return vg::GRIPPER_RELEASED;
-    case gs::GripperState::kFault: return vg::GRIPPER_FAULT;
-  }
-  return vg::GRIPPER_FAULT;
 }
 
 class VacuumGripperSim : public vacgrasp::Component {
@@ -228,14 +218,7 @@ class VacuumGripperSim : public vacgrasp::Component {
     message_.header().source_stamp(to_time(s.source_stamp_ns));
     message_.header().frame_id("gripper");
     message_.header().seq(seq_++);
-    message_.state(to_msg(s.state));
-    message_.commanded_level(s.commanded_level);
-    message_.commanded_pressure_bar(s.commanded_pressure_bar);
-    message_.cup_pressure_bar(s.cup_pressure_bar);
-    message_.seal_ok(s.seal_ok);
-    message_.part_present(s.part_present);
-    message_.fault_code(static_cast<std::uint32_t>(s.fault_code));
-    message_.fault_text(s.fault_text);
+    gs::to_message(s, message_);
   }
 
   vacgrasp::Context& ctx_;

@@ -3,7 +3,8 @@
 # gripper that judges each grasp on the true objects (commanded_gripper, true_physics:
 # MODEL.md section 3 through libs/grasp, the truth from libs/synthetic scenes).
 vacgrasp_requires(vacgrasp_grasp vacgrasp_synthetic)
-add_library(vacgrasp_gripper_sim STATIC src/vacuum_gripper.cc src/true_physics.cc src/commanded_gripper.cc)
+add_library(vacgrasp_gripper_sim STATIC src/vacuum_gripper.cc src/true_physics.cc src/commanded_gripper.cc
+            src/messages.cc)
 target_include_directories(vacgrasp_gripper_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(vacgrasp_gripper_sim PUBLIC vacgrasp_grasp vacgrasp_synthetic vacgrasp_msgs Eigen3::Eigen)
 target_compile_features(vacgrasp_gripper_sim PUBLIC cxx_std_17)

@@ -1,3 +1,6 @@
+if(NOT TARGET vacgrasp_gripper_sim)
+  return()  # left out with what it needs (VACGRASP_EXCLUDE)
+endif()
 include(GoogleTest)
 
 # The model alone: no middleware, exact. The component: tests/components/vacuum_gripper_sim

@@ -1,5 +1,8 @@
-// vacuum_gripper_sim: a simulated two-cup vacuum gripper (libs/gripper_sim) that
-// picks what the grasp solver commands and publishes the VacuumStatus a real
+// vacuum_gripper_sim: a simulated two-cup vacuum gripper (libs/gripper_sim).
+// Two modes, chosen by the graph's bindings:
+//   - commanded (its `command` input bound): a cell controller's GRIP / LIFT /
+//     RELEASE, each grasp judged on the TRUE object: see commanded_mode.hpp;
+//   - grasps (otherwise, described below): picks what the grasp solver commands and publishes the VacuumStatus a real
 // gripper's controller would, so a cell's PLC/HMI can be integrated before the
 // hardware is wired.
 //
@@ -43,11 +46,15 @@
 //   leak_rate_per_s             [cup0, cup1] leak of each cup's seal, 1/s, >= 0 [[0, 0]]
 // The physics and the state machine: libs/gripper_sim/include/vacgrasp/gripper_sim/vacuum_gripper.hpp.
 #include <vacgrasp/component.hpp>
+#include <vacgrasp/gripper_sim/messages.hpp>
 #include <vacgrasp/gripper_sim/vacuum_gripper.hpp>
+
+#include "commanded_mode.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <optional>
 
 namespace {
@@ -105,17 +112,6 @@ std::optional<gs::PickRequest> choose_pick(const vg::GraspCommand& command) {
   r.required_force_n = best->vacuum_force_min_n();
   r.source_stamp_ns = to_ns(command.header().source_stamp());
   return r;
-}
-
-vg::GripperState to_msg(gs::GripperState s) {
-  switch (s) {
-    case gs::GripperState::kIdle: return vg::GRIPPER_IDLE;
-    case gs::GripperState::kEvacuating: return vg::GRIPPER_EVACUATING;
-    case gs::GripperState::kHolding: return vg::GRIPPER_HOLDING;
-    case gs::GripperState::kReleased: return vg::GRIPPER_RELEASED;
-    case gs::GripperState::kFault: return vg::GRIPPER_FAULT;
-  }
-  return vg::GRIPPER_FAULT;
 }
 
 class VacuumGripperSim : public vacgrasp::Component {
@@ -222,14 +218,7 @@ class VacuumGripperSim : public vacgrasp::Component {
     message_.header().source_stamp(to_time(s.source_stamp_ns));
     message_.header().frame_id("gripper");
     message_.header().seq(seq_++);
-    message_.state(to_msg(s.state));
-    message_.commanded_level(s.commanded_level);
-    message_.commanded_pressure_bar(s.commanded_pressure_bar);
-    message_.cup_pressure_bar(s.cup_pressure_bar);
-    message_.seal_ok(s.seal_ok);
-    message_.part_present(s.part_present);
-    message_.fault_code(static_cast<std::uint32_t>(s.fault_code));
-    message_.fault_text(s.fault_text);
+    gs::to_message(s, message_);
   }
 
   vacgrasp::Context& ctx_;
@@ -243,7 +232,26 @@ class VacuumGripperSim : public vacgrasp::Component {
   vg::VacuumStatus message_;  // reused between ticks
 };
 
+// The plugin: one of the two modes.
+class GripperSimPlugin : public vacgrasp::Component {
+ public:
+  explicit GripperSimPlugin(vacgrasp::Context& ctx) {
+    if (ctx.bound_topics("command").empty()) {
+      impl_ = std::make_unique<VacuumGripperSim>(ctx);
+    } else {
+      const double rate_hz = ctx.params().get_double("rate_hz", 20.0, Bounds{0.0, 1000.0, true, false});
+      impl_ = gs::make_commanded_mode(ctx, read_parameters(ctx.params()), rate_hz);
+    }
+  }
+  void start() override { impl_->start(); }
+  void stop() override { impl_->stop(); }
+
+ private:
+  std::unique_ptr<vacgrasp::Component> impl_;
+};
+
 }  // namespace
 
-VACGRASP_PLUGIN(VacuumGripperSim, "vacuum_gripper_sim",
-                "Simulated two-cup vacuum gripper: picks the commanded grasp, publishes VacuumStatus")
+VACGRASP_PLUGIN(GripperSimPlugin, "vacuum_gripper_sim",
+                "Simulated two-cup vacuum gripper: picks the commanded grasp (or GRIP/LIFT/RELEASE judged on the true "
+                "object), publishes VacuumStatus")

@@ -1,0 +1,1 @@
+vacgrasp_add_component(NAME plc_bridge_modbus SOURCES plc_bridge_modbus.cc LIBS vacgrasp_plc_modbus)

@@ -1,0 +1,153 @@
+// plc_bridge_modbus: the cell's PLC over Modbus TCP (docs/plc.md). Glue only:
+// the register map and the handshake are libs/plc (vacgrasp::plc::Bridge), the
+// server is libs/plc (ModbusTcpServer on libmodbus, its own poll thread).
+//
+//   PLC (Modbus TCP client) <--> [ plc_bridge_modbus ] --trigger--> cell_controller
+//                                     ^  ^  ^  ^
+//          status (vg::CellStatus) ---+  |  |  +--- gripper (vg::VacuumStatus)
+//          grasps (vg::GraspCommand) ----+  +------ objects (vg::ObjectEstimate)
+//
+// Output ports:
+//   trigger (vg::CellTrigger)    CELL_CMD_TRIGGER with REQUEST_ID on a TRIGGER rising edge
+//                                accepted by the handshake; CELL_CMD_RESET on a RESET rising
+//                                edge. header.stamp = the edge (graph clock), seq from 0.
+// Input ports:
+//   status (vg::CellStatus)      the controller's cycle; PLANNED / FAILED of the job end it
+//   grasps (vg::GraspCommand)    the job's command (matched by header.seq and source_stamp)
+//   objects (vg::ObjectEstimate) mass and quality flags of the pick records (matched by source_stamp)
+//   gripper (vg::VacuumStatus)   registers 110-114
+// Parameters (defaults in brackets):
+//   address                  IPv4 address to listen on, 0.0.0.0 = all [127.0.0.1]
+//   port                     TCP port, 1..65535 [1502]
+//   word_order               big (high word first) or little, for every 32-bit value [big]
+//   result_queue_depth       results waiting behind the presented one, 1..1000 [8]
+//   job_timeout_s            trigger to result; then RESULT_CODE -1, s, > 0 [3]
+//   plc_heartbeat_timeout_s  PLC_HEARTBEAT unchanged this long: bit6, ERROR_CODE 11; 0 = off, s [0]
+//   controller_timeout_s     no CellStatus this long: READY=0, ERROR_CODE 12, s, > 0 [3]
+//   gripper_file             the solver's gripper file: pick records give the vacuum level
+//                            as its 1-based index there; "" = index 0 [""]
+//   max_clients              Modbus clients at once, 1..64 [8]
+//   request_timeout_s        a client's frame must be whole within this after its first byte, s, > 0 [2]
+// Threads: the server thread runs every request under `mutex_` against the Bridge
+// (so a request sees one consistent image); the component's thread feeds it the cell's
+// messages and a 5 ms tick that publishes its requests (the bridge reacts to a write
+// within 10 ms) and logs the server's events.
+#include <vacgrasp/component.hpp>
+#include <vacgrasp/plc/bridge.hpp>
+#include <vacgrasp/plc/modbus_server.hpp>
+
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+
+namespace {
+
+namespace plc = vacgrasp::plc;
+using vacgrasp::Bounds;
+
+plc::BridgeConfig read_config(const vacgrasp::Params& p) {
+  plc::BridgeConfig c;
+  const std::string order = p.get_string("word_order", "big", {"big", "little"});
+  c.word_order = plc::parse_word_order(order);
+  c.result_queue_depth = static_cast<std::size_t>(p.get_int("result_queue_depth", 8, Bounds::between(1, 1000)));
+  c.job_timeout_s = p.get_double("job_timeout_s", 3.0, Bounds::positive());
+  c.plc_heartbeat_timeout_s = p.get_double("plc_heartbeat_timeout_s", 0.0, Bounds::non_negative());
+  c.controller_timeout_s = p.get_double("controller_timeout_s", 3.0, Bounds::positive());
+  const std::string gripper_file = p.get_path("gripper_file", "");
+  if (!gripper_file.empty()) {
+    try {
+      c.vacuum_levels = plc::load_vacuum_level_names(gripper_file);
+    } catch (const std::exception& e) {
+      p.fail("gripper_file", e.what());
+    }
+  }
+  return c;
+}
+
+class PlcBridgeModbus : public vacgrasp::Component, public plc::RegisterAccess {
+ public:
+  explicit PlcBridgeModbus(vacgrasp::Context& ctx)
+      : ctx_(ctx),
+        bridge_(read_config(ctx.params()), ctx.now_ns()),
+        trigger_(ctx.output<vg::CellTrigger>("trigger")) {
+    const auto& p = ctx.params();
+    server_options_.address = p.get_string("address", "127.0.0.1");
+    server_options_.port = static_cast<int>(p.get_int("port", 1502, Bounds::between(1, 65535)));
+    server_options_.max_clients = static_cast<int>(p.get_int("max_clients", 8, Bounds::between(1, 64)));
+    server_options_.request_timeout_s = p.get_double("request_timeout_s", 2.0, Bounds::positive());
+    ctx.input<vg::CellStatus>("status", [this](const vg::CellStatus& s) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      bridge_.on_cell_status(s, ctx_.now_ns());
+    });
+    ctx.input<vg::GraspCommand>("grasps", [this](const vg::GraspCommand& g) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      bridge_.on_grasps(g, ctx_.now_ns());
+    });
+    ctx.input<vg::ObjectEstimate>("objects", [this](const vg::ObjectEstimate& o) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      bridge_.on_objects(o);
+    });
+    ctx.input<vg::VacuumStatus>("gripper", [this](const vg::VacuumStatus& v) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      bridge_.on_gripper(v);
+    });
+    ctx.every(0.005, [this] { tick(); });
+  }
+
+  void start() override {
+    server_ = std::make_unique<plc::ModbusTcpServer>(server_options_, *this);
+    ctx_.log().info("Modbus TCP server on " + server_options_.address + ":" + std::to_string(server_options_.port));
+  }
+
+  void stop() override {
+    server_.reset();  // joins the server thread: no request runs after this
+    const auto& c = bridge_.counters();
+    ctx_.log().info("jobs " + std::to_string(c.jobs_started) + ", triggers rejected " +
+                    std::to_string(c.triggers_rejected) + ", job timeouts " + std::to_string(c.job_timeouts) +
+                    ", stale frames " + std::to_string(c.stale_frames));
+  }
+
+ private:
+  void read(std::uint16_t* image) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto& regs = bridge_.registers();
+    std::copy(regs.begin(), regs.end(), image);
+  }
+  std::uint8_t write(std::uint16_t address, const std::uint16_t* values, std::size_t count) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return bridge_.write(address, values, count, ctx_.now_ns());
+  }
+
+  void tick() {
+    std::vector<plc::CellRequest> requests;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      bridge_.tick(ctx_.now_ns());
+      requests = bridge_.take_requests();
+    }
+    for (const auto& r : requests) {
+      vg::CellTrigger t;
+      t.header().stamp(vacgrasp::Context::to_time(r.stamp_ns ? r.stamp_ns : ctx_.now_ns()));
+      t.header().frame_id("plc");
+      t.header().seq(seq_++);
+      t.command(r.command);
+      t.request_id(r.request_id);
+      trigger_.publish(t);
+    }
+    if (server_)
+      for (const auto& e : server_->take_events()) ctx_.log().info(e);
+  }
+
+  vacgrasp::Context& ctx_;
+  std::mutex mutex_;  // the bridge: the server thread and the component's thread
+  plc::Bridge bridge_;
+  vacgrasp::Output<vg::CellTrigger>& trigger_;
+  plc::ModbusServerOptions server_options_;
+  std::unique_ptr<plc::ModbusTcpServer> server_;
+  std::uint64_t seq_ = 0;
+};
+
+}  // namespace
+
+VACGRASP_PLUGIN(PlcBridgeModbus, "plc_bridge_modbus",
+                "Modbus TCP server for the cell's PLC: trigger/ack handshake, results and gripper state in registers")

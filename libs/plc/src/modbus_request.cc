@@ -11,7 +11,7 @@ ModbusRequest parse_request(const std::uint8_t* data, std::size_t size, std::siz
   if (data == nullptr || size < kMbapHeaderSize) return r;  // kIncomplete
   const std::uint16_t protocol = be16(data + 2);
   const std::uint16_t length = be16(data + 4);  // unit id + PDU
-  if (protocol != 0 || length < 2 || length > kMaxAduSize - 6) {
+  if (protocol != 0 || length < 2 || length > kMaxMbapLength) {
     r.status = FrameStatus::kMalformed;
     return r;
   }

@@ -22,13 +22,17 @@ constexpr std::uint8_t kExIllegalDataAddress = 0x02;
 constexpr std::uint8_t kExIllegalDataValue = 0x03;
 
 constexpr std::size_t kMbapHeaderSize = 7;     // transaction id, protocol id, length, unit id
-constexpr std::size_t kMaxAduSize = 260;       // MBAP 7 + PDU 253
+constexpr std::size_t kMaxAduSize = 260;       // MBAP 7 + PDU 253 (the specification's limit)
+// The largest MBAP length field accepted: one more register than the
+// specification allows in a write of 16, so that a write of 124 registers is
+// answered with exception 03 (as the map promises) instead of a closed connection.
+constexpr std::uint16_t kMaxMbapLength = 256;
 constexpr std::uint16_t kMaxReadCount = 125;   // function codes 3 and 4
 constexpr std::uint16_t kMaxWriteCount = 123;  // function code 16
 
 enum class FrameStatus {
   kIncomplete,  // a prefix of a frame: wait for more bytes
-  kMalformed,   // not Modbus TCP (protocol id != 0, length field out of 2..254): drop the connection
+  kMalformed,   // not Modbus TCP (protocol id != 0, length field out of 2..kMaxMbapLength): drop the connection
   kRequest,     // one whole frame of frame_size bytes; exception != 0 says how to refuse it
 };
 

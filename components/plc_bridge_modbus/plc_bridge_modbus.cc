@@ -30,7 +30,7 @@
 //   request_timeout_s        a client's frame must be whole within this after its first byte, s, > 0 [2]
 // Threads: the server thread runs every request under `mutex_` against the Bridge
 // (so a request sees one consistent image); the component's thread feeds it the cell's
-// messages and a 5 ms tick that publishes its requests (the bridge reacts to a write
+// messages and a 2 ms tick that publishes its requests (the bridge reacts to a write
 // within 10 ms) and logs the server's events.
 #include <vacgrasp/component.hpp>
 #include <vacgrasp/plc/bridge.hpp>
@@ -91,7 +91,7 @@ class PlcBridgeModbus : public vacgrasp::Component, public plc::RegisterAccess {
       std::lock_guard<std::mutex> lock(mutex_);
       bridge_.on_gripper(v);
     });
-    ctx.every(0.005, [this] { tick(); });
+    ctx.every(0.002, [this] { tick(); });  // a trigger edge reaches /cell/trigger within 2 ms
   }
 
   void start() override {

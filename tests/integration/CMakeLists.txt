@@ -61,3 +61,23 @@ if(TARGET vacgrasp AND TARGET vacgrasp_grasp_planner AND TARGET vacgrasp_percept
   include(GoogleTest)
   gtest_discover_tests(plan_vs_graph_test PROPERTIES TIMEOUT 180 DISCOVERY_TIMEOUT 30)
 endif()
+
+# deploy/subscriber, the standalone C program on Cyclone DDS (built here to
+# test it; it needs nothing of ours but the IDL), on live graphs (domains 61, 62).
+find_package(CycloneDDS QUIET)
+find_program(PLC_TEST_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(CycloneDDS_FOUND AND PLC_TEST_PYTHON)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/deploy/subscriber ${CMAKE_CURRENT_BINARY_DIR}/subscriber)
+  set(subscriber_env "VACGRASP_EXE=$<TARGET_FILE:vacgrasp>;VACGRASP_SUBSCRIBER=$<TARGET_FILE:vacgrasp_subscriber>;VACGRASP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  if(TARGET vacgrasp_plugin_file_sensor AND TARGET vacgrasp_plugin_perception AND TARGET vacgrasp_plugin_grasp_solver_lp)
+    add_test(NAME PlcSubscriber.DemoGraphLinesSilenceAndLostPublisher
+      COMMAND ${PLC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plc_subscriber_test.py demo)
+    set_tests_properties(PlcSubscriber.DemoGraphLinesSilenceAndLostPublisher PROPERTIES TIMEOUT 120 ENVIRONMENT "${subscriber_env}")
+  endif()
+  # The live cell graph needs the cell controller (issue 10).
+  if(TARGET vacgrasp_plugin_cell_controller)
+    add_test(NAME PlcSubscriber.CellGraphShowsAPlcJob
+      COMMAND ${PLC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plc_subscriber_test.py cell)
+    set_tests_properties(PlcSubscriber.CellGraphShowsAPlcJob PROPERTIES TIMEOUT 120 ENVIRONMENT "${subscriber_env}")
+  endif()
+endif()

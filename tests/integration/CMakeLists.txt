@@ -74,8 +74,19 @@ if(CycloneDDS_FOUND AND PLC_TEST_PYTHON)
       COMMAND ${PLC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plc_subscriber_test.py demo)
     set_tests_properties(PlcSubscriber.DemoGraphLinesSilenceAndLostPublisher PROPERTIES TIMEOUT 120 ENVIRONMENT "${subscriber_env}")
   endif()
+  # Two hosts in two network namespaces (root only: skipped otherwise), domain 63, port 15050.
+  if(TARGET vacgrasp_plugin_plc_bridge_modbus AND TARGET vacgrasp_plugin_fake_cell_controller)
+    add_test(NAME PlcNetns.ModbusCycleAndTopicsCrossTwoHosts
+      COMMAND ${PLC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plc_netns_test.py fake)
+    set_tests_properties(PlcNetns.ModbusCycleAndTopicsCrossTwoHosts PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
+      ENVIRONMENT "${subscriber_env};VACGRASP_PLUGIN_PATH=${CMAKE_BINARY_DIR}/test_plugins" RUN_SERIAL TRUE)
+  endif()
   # The live cell graph needs the cell controller (issue 10).
   if(TARGET vacgrasp_plugin_cell_controller)
+    add_test(NAME PlcNetns.DemoCellAcrossTwoHosts
+      COMMAND ${PLC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plc_netns_test.py cell)
+    set_tests_properties(PlcNetns.DemoCellAcrossTwoHosts PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
+      ENVIRONMENT "${subscriber_env}" RUN_SERIAL TRUE)
     add_test(NAME PlcSubscriber.CellGraphShowsAPlcJob
       COMMAND ${PLC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plc_subscriber_test.py cell)
     set_tests_properties(PlcSubscriber.CellGraphShowsAPlcJob PROPERTIES TIMEOUT 120 ENVIRONMENT "${subscriber_env}")

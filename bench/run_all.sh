@@ -39,3 +39,5 @@ run "$BIN/vacgrasp_mcap_play_bench" --dir "$BUILD_DIR" --messages 300
 # cloud, same binary), then the mOSD segmentation scores (skips without the data).
 run env OMP_NUM_THREADS=1 taskset -c 0 "$BIN/perception_speed_bench" 50
 run "$BIN/perception_mosd_bench"
+# PLC bridge: trigger-to-RESULT_VALID at the PLC side (pymodbus, 10 ms polling) on the demo cell, 200 cycles.
+run /usr/bin/python3 bench/plc/plc_latency.py "$BUILD_DIR" --graph config/graphs/cell.yaml --cycles 200

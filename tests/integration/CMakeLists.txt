@@ -63,7 +63,8 @@ if(TARGET vacgrasp AND TARGET vacgrasp_grasp_planner AND TARGET vacgrasp_percept
 endif()
 
 # deploy/subscriber, the standalone C program on Cyclone DDS (built here to
-# test it; it needs nothing of ours but the IDL), on live graphs (domains 61, 62).
+# test it; it needs nothing of ours but the IDL), on live graphs (domains 61, 62); the
+# cell graph with the bridge (domain 65, port 15056); two hosts (domain 63, port 15050).
 find_package(CycloneDDS QUIET)
 find_program(PLC_TEST_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(CycloneDDS_FOUND AND PLC_TEST_PYTHON)
@@ -83,6 +84,9 @@ if(CycloneDDS_FOUND AND PLC_TEST_PYTHON)
   endif()
   # The live cell graph needs the cell controller (issue 10).
   if(TARGET vacgrasp_plugin_cell_controller)
+    add_test(NAME PlcCell.TwoJobsThroughTheHandshakeOnTheDemoCell
+      COMMAND ${PLC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plc_cell_test.py)
+    set_tests_properties(PlcCell.TwoJobsThroughTheHandshakeOnTheDemoCell PROPERTIES TIMEOUT 120 ENVIRONMENT "${subscriber_env}")
     add_test(NAME PlcNetns.DemoCellAcrossTwoHosts
       COMMAND ${PLC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plc_netns_test.py cell)
     set_tests_properties(PlcNetns.DemoCellAcrossTwoHosts PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77

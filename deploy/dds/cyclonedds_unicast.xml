@@ -2,7 +2,7 @@
 <!-- Cyclone DDS 0.10, unicast discovery between named hosts, for an
      integrator's Cyclone program (deploy/subscriber included):
        CYCLONEDDS_URI=file://$PWD/deploy/dds/cyclonedds_unicast.xml ./vacgrasp_subscriber
-     (vacgrasp_subscriber --interface A --peer B ... builds the same in code).
+     (the subscriber options interface A and peer B build the same in code).
      A vacgrasp process on Cyclone takes the same from the graph, or this file
      through VACGRASP_CYCLONEDDS_CONFIG. Edit the addresses. -->
 <CycloneDDS xmlns="https://cdds.io/config">

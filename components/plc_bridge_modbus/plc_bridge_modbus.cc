@@ -72,6 +72,8 @@ class PlcBridgeModbus : public vacgrasp::Component, public plc::RegisterAccess {
         trigger_(ctx.output<vg::CellTrigger>("trigger")) {
     const auto& p = ctx.params();
     server_options_.address = p.get_string("address", "127.0.0.1");
+    if (!plc::is_ipv4_address(server_options_.address))
+      p.fail("address", "expected an IPv4 address (0.0.0.0: every interface), got '" + server_options_.address + "'");
     server_options_.port = static_cast<int>(p.get_int("port", 1502, Bounds::between(1, 65535)));
     server_options_.max_clients = static_cast<int>(p.get_int("max_clients", 8, Bounds::between(1, 64)));
     server_options_.request_timeout_s = p.get_double("request_timeout_s", 2.0, Bounds::positive());

@@ -196,14 +196,18 @@ struct ModbusTcpServer::Impl {
   }
 };
 
+bool is_ipv4_address(const std::string& text) {
+  in_addr probe{};
+  return inet_pton(AF_INET, text.c_str(), &probe) == 1;
+}
+
 ModbusTcpServer::ModbusTcpServer(ModbusServerOptions options, RegisterAccess& registers)
     : impl_(std::make_unique<Impl>(std::move(options), registers)) {
   Impl& m = *impl_;
   const std::string where = m.options.address + ":" + std::to_string(m.options.port);
   if (m.options.port < 1 || m.options.port > 65535)
     throw std::runtime_error("modbus server: port: expected 1..65535, got " + std::to_string(m.options.port));
-  in_addr probe{};
-  if (inet_pton(AF_INET, m.options.address.c_str(), &probe) != 1)
+  if (!is_ipv4_address(m.options.address))
     throw std::runtime_error("modbus server: address: expected an IPv4 address, got '" + m.options.address + "'");
   m.ctx = modbus_new_tcp(m.options.address.c_str(), m.options.port);
   m.mapping = modbus_mapping_new(0, 0, static_cast<int>(kRegisterCount), static_cast<int>(kRegisterCount));

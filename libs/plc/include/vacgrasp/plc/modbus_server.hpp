@@ -50,6 +50,9 @@ struct ModbusServerStats {
   std::uint64_t timeouts = 0;          // connections closed for a half frame
 };
 
+// True for a dotted IPv4 address ("127.0.0.1", "0.0.0.0"): what `address` accepts.
+bool is_ipv4_address(const std::string& text);
+
 class ModbusTcpServer {
  public:
   // Listens at once; throws std::runtime_error naming address:port and the OS error.

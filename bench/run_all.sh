@@ -41,3 +41,5 @@ run env OMP_NUM_THREADS=1 taskset -c 0 "$BIN/perception_speed_bench" 50
 run "$BIN/perception_mosd_bench"
 # The closed pick cycle: success on 500 random scenes (safety factor 1.2 and 1.0), Tables II/III.
 run bash bench/cell/run.sh "$BUILD_DIR" 500
+# PLC bridge: trigger-to-RESULT_VALID at the PLC side (pymodbus, 10 ms polling) on the demo cell, 200 cycles.
+run /usr/bin/python3 bench/plc/plc_latency.py "$BUILD_DIR" --graph config/graphs/cell.yaml --cycles 200

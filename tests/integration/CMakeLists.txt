@@ -69,3 +69,38 @@ if(TARGET vacgrasp_plugin_cell_controller AND TARGET vacgrasp_plugin_synthetic_s
     PLUGINS cell_controller synthetic_sensor perception grasp_solver_lp vacuum_gripper_sim)
   target_include_directories(cell_closed_loop_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/runtime)
 endif()
+
+# deploy/subscriber, the standalone C program on Cyclone DDS (built here to
+# test it; it needs nothing of ours but the IDL), on live graphs (domains 61, 62); the
+# cell graph with the bridge (domain 65, port 15056); two hosts (domain 63, port 15050).
+find_package(CycloneDDS QUIET)
+find_program(PLC_TEST_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(CycloneDDS_FOUND AND PLC_TEST_PYTHON)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/deploy/subscriber ${CMAKE_CURRENT_BINARY_DIR}/subscriber)
+  set(subscriber_env "VACGRASP_EXE=$<TARGET_FILE:vacgrasp>;VACGRASP_SUBSCRIBER=$<TARGET_FILE:vacgrasp_subscriber>;VACGRASP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  if(TARGET vacgrasp_plugin_file_sensor AND TARGET vacgrasp_plugin_perception AND TARGET vacgrasp_plugin_grasp_solver_lp)
+    add_test(NAME PlcSubscriber.DemoGraphLinesSilenceAndLostPublisher
+      COMMAND ${PLC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plc_subscriber_test.py demo)
+    set_tests_properties(PlcSubscriber.DemoGraphLinesSilenceAndLostPublisher PROPERTIES TIMEOUT 120 ENVIRONMENT "${subscriber_env}")
+  endif()
+  # Two hosts in two network namespaces (root only: skipped otherwise), domain 63, port 15050.
+  if(TARGET vacgrasp_plugin_plc_bridge_modbus AND TARGET vacgrasp_plugin_fake_cell_controller)
+    add_test(NAME PlcNetns.ModbusCycleAndTopicsCrossTwoHosts
+      COMMAND ${PLC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plc_netns_test.py fake)
+    set_tests_properties(PlcNetns.ModbusCycleAndTopicsCrossTwoHosts PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
+      ENVIRONMENT "${subscriber_env};VACGRASP_PLUGIN_PATH=${CMAKE_BINARY_DIR}/test_plugins" RUN_SERIAL TRUE)
+  endif()
+  # The live cell graph needs the cell controller (issue 10).
+  if(TARGET vacgrasp_plugin_cell_controller)
+    add_test(NAME PlcCell.TwoJobsThroughTheHandshakeOnTheDemoCell
+      COMMAND ${PLC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plc_cell_test.py)
+    set_tests_properties(PlcCell.TwoJobsThroughTheHandshakeOnTheDemoCell PROPERTIES TIMEOUT 120 ENVIRONMENT "${subscriber_env}")
+    add_test(NAME PlcNetns.DemoCellAcrossTwoHosts
+      COMMAND ${PLC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plc_netns_test.py cell)
+    set_tests_properties(PlcNetns.DemoCellAcrossTwoHosts PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
+      ENVIRONMENT "${subscriber_env}" RUN_SERIAL TRUE)
+    add_test(NAME PlcSubscriber.CellGraphShowsAPlcJob
+      COMMAND ${PLC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plc_subscriber_test.py cell)
+    set_tests_properties(PlcSubscriber.CellGraphShowsAPlcJob PROPERTIES TIMEOUT 120 ENVIRONMENT "${subscriber_env}")
+  endif()
+endif()

@@ -78,7 +78,7 @@ endif()
 # Dependencies first: docs/architecture.md says which way they run.
 add_subdirectory(idl)
 add_subdirectory(libs/params)   # part of the core: never excluded
-vacgrasp_add_dirs(libs cdr cloud_io mcap recording synthetic gripper_sim grasp grasp_planner perception)
+vacgrasp_add_dirs(libs cdr cloud_io mcap recording synthetic gripper_sim grasp grasp_planner perception hmi)
 add_subdirectory(runtime)
 vacgrasp_add_subdirs(components)
 add_subdirectory(tools/vacgrasp)

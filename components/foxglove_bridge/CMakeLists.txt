@@ -1,0 +1,1 @@
+vacgrasp_add_component(NAME foxglove_bridge SOURCES foxglove_bridge.cc LIBS vacgrasp_hmi)

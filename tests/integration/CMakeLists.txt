@@ -61,3 +61,9 @@ if(TARGET vacgrasp AND TARGET vacgrasp_grasp_planner AND TARGET vacgrasp_percept
   include(GoogleTest)
   gtest_discover_tests(plan_vs_graph_test PROPERTIES TIMEOUT 180 DISCOVERY_TIMEOUT 30)
 endif()
+
+# The operator page (Playwright on Debian's chromium) and the Foxglove bridge
+# (the Foxglove reference client) against a running demo cell.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hmi/CMakeLists.txt)
+  add_subdirectory(hmi)
+endif()

@@ -25,6 +25,7 @@
 #include <vacgrasp/component.hpp>
 #include <vacgrasp/hmi/foxglove_derived.hpp>
 #include <vacgrasp/hmi/foxglove_server.hpp>
+#include <vacgrasp/hmi/estimate_history.hpp>
 
 #include <map>
 #include <memory>
@@ -38,8 +39,6 @@ namespace {
 
 using vacgrasp::Bounds;
 namespace fg = vacgrasp::foxglove;
-
-bool same_stamp(const vg::Time& a, const vg::Time& b) { return a.sec() == b.sec() && a.nanosec() == b.nanosec(); }
 
 class FoxgloveBridge : public vacgrasp::Component {
  public:
@@ -127,21 +126,20 @@ class FoxgloveBridge : public vacgrasp::Component {
     if (!scene && !tf) return;
     if (type == "vg::ObjectEstimate") {
       vacgrasp::deserialize_message(s.cdr, objects_);
-      have_objects_ = true;
+      history_.add(objects_);
       if (tf) {
         const std::string t = fg::frame_transforms_json(objects_);
         if (!t.empty()) send_json(tf_, ts, t);
       }
-    } else if (type == "vg::GraspCommand") {
+      // While grasps come, the scene follows them, so boxes and cups are of
+      // one frame (the solver is a frame behind perception); else boxes alone.
+      if (scene && ts - last_planned_ns_ > 1000000000ull) send_json(scene_, ts, fg::scene_update_json(objects_, nullptr, cup_radius_m_));
+    } else if (type == "vg::GraspCommand" && scene) {
       vacgrasp::deserialize_message(s.cdr, grasps_);
-      have_grasps_ = true;
-    } else {
-      return;
-    }
-    if (scene && have_objects_) {
-      // The cups belong to the objects of the same frame only.
-      const bool match = have_grasps_ && same_stamp(grasps_.header().source_stamp(), objects_.header().source_stamp());
-      send_json(scene_, ts, fg::scene_update_json(objects_, match ? &grasps_ : nullptr, cup_radius_m_));
+      if (const vg::ObjectEstimate* e = history_.find(grasps_.header().source_stamp())) {
+        last_planned_ns_ = ts;
+        send_json(scene_, ts, fg::scene_update_json(*e, &grasps_, cup_radius_m_));
+      }
     }
   }
 
@@ -171,7 +169,8 @@ class FoxgloveBridge : public vacgrasp::Component {
   vg::PointCloud cloud_msg_;
   vg::ObjectEstimate objects_;
   vg::GraspCommand grasps_;
-  bool have_objects_ = false, have_grasps_ = false;
+  vacgrasp::hmi::EstimateHistory history_;
+  std::uint64_t last_planned_ns_ = 0;
   std::uint64_t reported_dropped_ = 0;
 };
 

@@ -17,7 +17,9 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/schemas.cc
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_schemas.cmake
   DEPENDS ${schema_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_schemas.cmake VERBATIM)
 
-find_path(VACGRASP_HTTPLIB_INCLUDE httplib.h REQUIRED)
+# Debian builds cpp-httplib as a shared library (libcpp-httplib.so) with its
+# OpenSSL, zlib and brotli options: its pkg-config file carries them.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_path(VACGRASP_WEBSOCKETPP_INCLUDE websocketpp/server.hpp REQUIRED)
 find_path(VACGRASP_ASIO_INCLUDE asio.hpp REQUIRED)
 
@@ -26,8 +28,8 @@ add_library(vacgrasp_hmi STATIC
   src/foxglove_protocol.cc src/foxglove_derived.cc src/foxglove_server.cc
   ${CMAKE_CURRENT_BINARY_DIR}/assets.cc ${CMAKE_CURRENT_BINARY_DIR}/schemas.cc)
 target_include_directories(vacgrasp_hmi PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_include_directories(vacgrasp_hmi SYSTEM PRIVATE ${VACGRASP_HTTPLIB_INCLUDE} ${VACGRASP_WEBSOCKETPP_INCLUDE}
+target_include_directories(vacgrasp_hmi SYSTEM PRIVATE ${VACGRASP_WEBSOCKETPP_INCLUDE}
   ${VACGRASP_ASIO_INCLUDE})
-target_link_libraries(vacgrasp_hmi PUBLIC vacgrasp_msgs nlohmann_json::nlohmann_json PRIVATE Threads::Threads)
+target_link_libraries(vacgrasp_hmi PUBLIC vacgrasp_msgs nlohmann_json::nlohmann_json PRIVATE PkgConfig::HTTPLIB Threads::Threads)
 set_target_properties(vacgrasp_hmi PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(vacgrasp_hmi PRIVATE ${VACGRASP_WARNINGS})

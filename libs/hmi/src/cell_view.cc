@@ -208,14 +208,14 @@ CellView::Event CellView::on_cloud(const vg::PointCloud& cloud, std::int64_t now
 
 std::vector<CellView::Event> CellView::on_objects(const vg::ObjectEstimate& estimate, std::int64_t now_ns) {
   count("objects", now_ns);
+  perception_ms_.emplace_back(now_ns, estimate.perception_ms());
+  history_.add(estimate);
+  // While grasps keep coming, the scene follows them (on_grasps) so that the
+  // boxes and the cups drawn are of one frame; without a solver, or when it
+  // stopped, the estimates show alone.
+  if (have_grasps_ && now_ns - last_planned_ns_ < static_cast<std::int64_t>(options_.planned_hold_s * 1e9)) return {};
   objects_ = estimate;
   have_objects_ = true;
-  perception_ms_.emplace_back(now_ns, estimate.perception_ms());
-  // The grasps of an older frame no longer fit the objects drawn: wait for the new ones.
-  if (have_grasps_ && (grasps_.header().source_stamp().sec() != estimate.header().source_stamp().sec() ||
-                       grasps_.header().source_stamp().nanosec() != estimate.header().source_stamp().nanosec())) {
-    have_grasps_ = false;
-  }
   return {{"scene", scene_json()}, {"grasps", grasps_json()}};
 }
 
@@ -223,12 +223,21 @@ std::vector<CellView::Event> CellView::on_grasps(const vg::GraspCommand& command
   count("grasps", now_ns);
   grasps_ = command;
   have_grasps_ = true;
+  if (const vg::ObjectEstimate* e = history_.find(command.header().source_stamp())) {
+    objects_ = *e;
+    have_objects_ = true;
+    last_planned_ns_ = now_ns;
+  }
   double solve_ms = 0;
   for (const auto& g : command.grasps()) solve_ms += g.solve_ms();
   planning_ms_.emplace_back(now_ns, solve_ms);
   const double latency_ms = (to_seconds(command.header().stamp()) - to_seconds(command.header().source_stamp())) * 1e3;
   if (command.header().source_stamp().sec() != 0 && latency_ms >= 0) latency_ms_.emplace_back(now_ns, latency_ms);
   return {{"scene", scene_json()}, {"grasps", grasps_json()}};
+}
+
+bool CellView::grasps_match_objects() const {
+  return have_objects_ && have_grasps_ && same_stamp(grasps_.header().source_stamp(), objects_.header().source_stamp());
 }
 
 json CellView::scene_json() const {
@@ -254,7 +263,7 @@ json CellView::scene_json() const {
                          {"points", o.point_count()}});
     }
   }
-  if (have_objects_ && have_grasps_ && can_project) {
+  if (grasps_match_objects() && can_project) {
     for (const auto& g : grasps_.grasps()) {
       const auto& list = objects_.objects();
       auto it = std::find_if(list.begin(), list.end(), [&](const vg::EstimatedObject& o) { return o.id() == g.object_id(); });
@@ -293,7 +302,7 @@ json CellView::grasps_json() const {
                   {"pressure_bar", g.has_vacuum_level() ? json(g.vacuum_level().pressure_bar()) : json(nullptr)},
                   {"f_min_n", g.vacuum_force_min_n()},
                   {"solver", g.solver()}};
-      if (have_objects_) {
+      if (grasps_match_objects()) {
         for (const auto& o : objects_.objects()) {
           if (o.id() != g.object_id()) continue;
           row["mass_kg"] = o.mass_kg();

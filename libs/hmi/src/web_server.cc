@@ -84,6 +84,14 @@ WebServer::WebServer(WebServerOptions options, std::function<void(const std::str
     res.set_content("{\"accepted\":\"" + command + "\"}", "application/json");
   });
 
+  // Anything else posted: the page is read-only without controls.
+  s.Post(".*", [this](const httplib::Request& req, httplib::Response& res) {
+    res.status = options_.controls ? 404 : 403;
+    res.set_content(std::string("{\"error\":\"") + (options_.controls ? "no such endpoint" : "read-only page") + ": " +
+                        req.path + "\"}",
+                    "application/json");
+  });
+
   if (!s.bind_to_port(options_.host.c_str(), options_.port)) {
     throw std::runtime_error("cannot listen on " + options_.host + ":" + std::to_string(options_.port) +
                              " (address in use or not local)");

@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <vacgrasp/hmi/estimate_history.hpp>
 #include <vacgrasp/messages.hpp>
 
 namespace vacgrasp {
@@ -29,6 +30,7 @@ namespace hmi {
 
 struct ViewOptions {
   double cup_radius_m = 0.008;     // drawn cup radius (the gripper file's cup_radius_m)
+  double planned_hold_s = 1.0;     // after a planned frame, new estimates wait this long for their grasps
   double stats_window_s = 60;      // p50/p99 of perception and planning over this window
   double rate_window_s = 5;        // topic rates over this window
   std::size_t outcomes_kept = 10;  // last N pick outcomes shown
@@ -85,6 +87,11 @@ class CellView {
   std::uint32_t width_ = 0, height_ = 0;
   std::uint64_t frame_seq_ = 0;
   bool have_objects_ = false, have_grasps_ = false;
+  // The scene shows the objects of the latest planned frame once grasps come
+  // (their cups belong to it); estimates alone only while no grasps arrive.
+  EstimateHistory history_;
+  std::int64_t last_planned_ns_ = 0;
+  bool grasps_match_objects() const;
   vg::ObjectEstimate objects_;
   vg::GraspCommand grasps_;
   std::deque<nlohmann::json> outcomes_;

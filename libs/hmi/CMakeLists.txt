@@ -19,7 +19,7 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/schemas.cc
 
 # Debian builds cpp-httplib as a shared library (libcpp-httplib.so) with its
 # OpenSSL, zlib and brotli options: its pkg-config file carries them.
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 find_path(VACGRASP_WEBSOCKETPP_INCLUDE websocketpp/server.hpp REQUIRED)
 find_path(VACGRASP_ASIO_INCLUDE asio.hpp REQUIRED)
 

@@ -1,5 +1,5 @@
 # Tests of the plain libraries (libs/<name>): one folder per library, no DDS.
-foreach(child params cdr cloud_io mcap recording synthetic gripper_sim grasp grasp_planner perception)
+foreach(child params cdr cloud_io mcap recording synthetic gripper_sim grasp grasp_planner perception hmi)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt AND NOT child IN_LIST VACGRASP_EXCLUDE)
     add_subdirectory(${child})
   endif()

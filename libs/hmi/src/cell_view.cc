@@ -108,14 +108,15 @@ std::string encode_bmp(const FrameImage& image) {
   put_u32(s, 2835);
   put_u32(s, 0);
   put_u32(s, 0);
+  s.resize(54 + data, '\0');
   for (std::uint32_t y = 0; y < image.height; ++y) {
     const std::uint8_t* p = image.rgb.data() + 3ull * y * image.width;
-    for (std::uint32_t x = 0; x < image.width; ++x, p += 3) {
-      s.push_back(static_cast<char>(p[2]));  // BMP pixels are B G R
-      s.push_back(static_cast<char>(p[1]));
-      s.push_back(static_cast<char>(p[0]));
+    char* out = &s[54 + static_cast<std::size_t>(y) * row];
+    for (std::uint32_t x = 0; x < image.width; ++x, p += 3, out += 3) {
+      out[0] = static_cast<char>(p[2]);  // BMP pixels are B G R
+      out[1] = static_cast<char>(p[1]);
+      out[2] = static_cast<char>(p[0]);
     }
-    s.append(row - image.width * 3, '\0');
   }
   return s;
 }

@@ -17,6 +17,7 @@ build: configure
 	cmake --build $(BUILD_DIR) -j$(JOBS)
 
 demo: build
+	@echo "vacgrasp demo: the operator page is at http://127.0.0.1:8080/ while the demo runs (docs/hmi.md)"
 	$(BUILD_DIR)/bin/vacgrasp run config/graphs/demo.yaml --duration 40 --max-samples 19
 
 test: build

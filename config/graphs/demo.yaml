@@ -67,3 +67,18 @@ components:
     plugin: console_printer
     params: {format: summary}
     inputs: {in: [/vacgrasp/objects, /vacgrasp/grasps, /gripper/status]}
+  # The operator's page (docs/hmi.md): http://127.0.0.1:8080/ while the demo
+  # runs. Read-only; `controls: true` (and `outputs: {trigger: /cell/trigger}`)
+  # adds Trigger and Reset.
+  - id: hmi
+    plugin: hmi_web
+    params: {address: 127.0.0.1, port: 8080}
+    inputs:
+      cloud: {topic: /camera/cloud, queue: {depth: 1, policy: latest}}
+      objects: /vacgrasp/objects
+      grasps: /vacgrasp/grasps
+      gripper: {topic: /gripper/status, queue: {depth: 50, policy: latest}}
+      cell: {topic: /cell/status, queue: {depth: 50, policy: latest}}
+      health: /vacgrasp/health
+  # Foxglove / Lichtblick at ws://127.0.0.1:8765 (docs/hmi.md): uncomment this line.
+  # - {id: foxglove, plugin: foxglove_bridge, params: {port: 8765}}

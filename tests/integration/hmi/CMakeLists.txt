@@ -1,6 +1,6 @@
 # The operator page in a real browser and the Foxglove bridge against the
 # Foxglove reference client, both against a running demo cell (real DDS on
-# loopback, domains 11-13, ports 18080-18082 and 18765-18767). The npm packages
+# loopback, domains 11-14, ports 18080-18082, 18088 and 18765-18768). The npm packages
 # (package-lock.json) install with `npm ci` into the build tree; chromium is
 # Debian's (/usr/bin/chromium), never a downloaded browser.
 vacgrasp_requires(vacgrasp_plugin_hmi_web vacgrasp_plugin_foxglove_bridge vacgrasp_plugin_file_sensor
@@ -24,3 +24,4 @@ endfunction()
 hmi_node_test(Hmi.PageShowsTheLiveCellAndReconnectsAfterARestart page_test.mjs 11 18080 18765)
 hmi_node_test(Hmi.ControlsAreRefusedUnlessEnabled controls_test.mjs 12 18081 18766)
 hmi_node_test(Hmi.FoxgloveReferenceClientDecodesEveryChannelAndSlowClientsDoNotStallTheGraph foxglove_test.mjs 13 18082 18767)
+hmi_node_test(Hmi.FoxgloveDerivedSceneDrawsInABrowserClient scene3d_test.mjs 14 18088 18768)

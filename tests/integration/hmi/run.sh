@@ -19,7 +19,7 @@ fi
 [[ -x /usr/bin/chromium ]] || { echo "FAIL: /usr/bin/chromium not found (deploy/apt-packages.txt lists chromium)"; exit 1; }
 [[ -d "$work/node_modules" ]] || { echo "FAIL: $work/node_modules missing: run Hmi.NpmPackagesInstallFromTheLockFile first"; exit 1; }
 script=$4
-cp "$src"/*.mjs "$src/graph.yaml.in" "$work/"
+cp "$src"/*.mjs "$src"/*.html "$src/graph.yaml.in" "$work/"
 export VACGRASP_EXE=$5 VACGRASP_SOURCE_DIR=$6 VACGRASP_TEST_PLUGIN_DIR=$7 HMI_DOMAIN=$8 HMI_PORT=$9 WS_PORT=${10} HMI_ARTEFACTS=${11}
 mkdir -p "$HMI_ARTEFACTS"
 cd "$work"

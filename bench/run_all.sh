@@ -39,3 +39,5 @@ run "$BIN/vacgrasp_mcap_play_bench" --dir "$BUILD_DIR" --messages 300
 # cloud, same binary), then the mOSD segmentation scores (skips without the data).
 run env OMP_NUM_THREADS=1 taskset -c 0 "$BIN/perception_speed_bench" 50
 run "$BIN/perception_mosd_bench"
+# Operator page and Foxglove bridge: their cost on the demo cell at 30 Hz (npm ci of the HMI tests' lock file).
+run bash bench/hmi/run.sh "$BUILD_DIR" 30 30

@@ -40,4 +40,4 @@ run "$BIN/vacgrasp_mcap_play_bench" --dir "$BUILD_DIR" --messages 300
 run env OMP_NUM_THREADS=1 taskset -c 0 "$BIN/perception_speed_bench" 50
 run "$BIN/perception_mosd_bench"
 # Operator page and Foxglove bridge: their cost on the demo cell at 30 Hz (npm ci of the HMI tests' lock file).
-run bash bench/hmi/run.sh "$BUILD_DIR" 30 30
+run "$BIN/vacgrasp_hmi_work_bench" 30 && run bash bench/hmi/run.sh "$BUILD_DIR" 30 30

@@ -3,7 +3,8 @@
 // Output ports:
 //   cloud (vg::PointCloud)  one frame per tick, CCS, metres
 // Parameters:
-//   path            file, folder or glob of .pcd / .ply / 16-bit depth .png (relative: to the graph file)
+//   path            file, folder or glob of .pcd / .ply / 16-bit depth .png (relative: to the graph file);
+//                   a depth frame_000.png takes its colour from frame_000.color.png beside it, when there is one
 //   rate_hz         frames per second (default 1)
 //   loop            start over after the last file (default false)
 //   intrinsics      [fx, fy, cx, cy] for depth PNGs and for PCD/PLY consumers (default none)

@@ -21,6 +21,7 @@
 //   queue_messages      per-client queue bound, messages (default 200)
 //   queue_mb            per-client queue bound, megabytes (default 64)
 //   cloud_stride        derived cloud: every n-th row and column (default 2)
+//   cloud_rate_hz       derived cloud: at most this many a second (default 10; the raw cloud goes at its rate)
 //   cup_radius_m        radius of the cup cylinders (default 0.008)
 #include <vacgrasp/component.hpp>
 #include <vacgrasp/hmi/foxglove_derived.hpp>
@@ -58,6 +59,7 @@ class FoxgloveBridge : public vacgrasp::Component {
     o.queue_messages = static_cast<std::size_t>(p.get_int("queue_messages", 200, Bounds{1, 1000000}));
     o.queue_bytes = static_cast<std::size_t>(p.get_double("queue_mb", 64, Bounds::positive()) * 1e6);
     cloud_stride_ = static_cast<std::uint32_t>(p.get_int("cloud_stride", 2, Bounds{1, 64}));
+    cloud_period_ns_ = static_cast<std::uint64_t>(1e9 / p.get_double("cloud_rate_hz", 10, Bounds{0.0, 1000.0, true, false}));
     cup_radius_m_ = p.get_double("cup_radius_m", 0.008, Bounds::positive());
     try {
       server_ = std::make_unique<fg::Server>(o, [this](const std::string& w) { ctx_.log().warn(w); });
@@ -117,7 +119,10 @@ class FoxgloveBridge : public vacgrasp::Component {
   }
 
   void derive(const std::string& type, std::optional<std::uint32_t> cloud, std::uint64_t ts, const vacgrasp::RawSample& s) {
-    if (cloud && server_->has_subscribers(*cloud)) {
+    if (cloud) {
+      // A 3-D view needs no 30 Hz cloud: the JSON of one is about 1 MB.
+      if (ts - last_cloud_ns_[*cloud] < cloud_period_ns_ || !server_->has_subscribers(*cloud)) return;
+      last_cloud_ns_[*cloud] = ts;
       vacgrasp::deserialize_message(s.cdr, cloud_msg_);
       send_json(*cloud, ts, fg::point_cloud_json(cloud_msg_, cloud_stride_));
       return;
@@ -163,6 +168,8 @@ class FoxgloveBridge : public vacgrasp::Component {
   std::unique_ptr<fg::Server> server_;
   std::optional<std::regex> exclude_;
   std::uint32_t cloud_stride_ = 2;
+  std::uint64_t cloud_period_ns_ = 100000000;
+  std::map<std::uint32_t, std::uint64_t> last_cloud_ns_;  // per derived cloud channel
   double cup_radius_m_ = 0.008;
   std::uint32_t scene_ = 0, tf_ = 0, stats_ = 0;
   std::set<std::string> bridged_;

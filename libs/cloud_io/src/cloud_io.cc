@@ -164,6 +164,18 @@ CloudFrame depth_to_cloud(const std::vector<std::uint16_t>& depth_units, std::ui
   return frame;
 }
 
+std::string colour_image_path(const std::string& depth_png) {
+  const fs::path p(depth_png);
+  return (p.parent_path() / (p.stem().string() + ".color.png")).string();
+}
+
+bool is_colour_image_path(const std::string& path) {
+  const std::string suffix = ".color.png";
+  std::string lower = path;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  return lower.size() >= suffix.size() && lower.compare(lower.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
 CloudFrame load_cloud_file(const std::string& path, const DepthImageOptions& depth) {
   if (!fs::exists(path)) throw CloudFileError(path + ": no such file");
   if (fs::is_directory(path)) throw CloudFileError(path + ": is a folder, not a cloud file");
@@ -178,6 +190,28 @@ CloudFrame load_cloud_file(const std::string& path, const DepthImageOptions& dep
     std::vector<std::uint16_t> units(image.begin<std::uint16_t>(), image.end<std::uint16_t>());
     CloudFrame frame = depth_to_cloud(units, image.cols, image.rows, depth);
     frame.source = path;
+    // A colour image beside the depth frame (frame_000.png + frame_000.color.png)
+    // gives the cloud its rgb, pixel for pixel.
+    const std::string colour = colour_image_path(path);
+    if (fs::exists(colour)) {
+      cv::Mat bgr = cv::imread(colour, cv::IMREAD_COLOR);
+      if (bgr.empty()) throw CloudFileError(colour + ": not a readable colour image");
+      if (bgr.cols != image.cols || bgr.rows != image.rows) {
+        throw CloudFileError(colour + ": " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) +
+                             ", but its depth frame " + path + " is " + std::to_string(image.cols) + "x" +
+                             std::to_string(image.rows));
+      }
+      frame.rgb.resize(3 * units.size());
+      for (int v = 0; v < bgr.rows; ++v) {
+        const auto* row = bgr.ptr<cv::Vec3b>(v);
+        for (int u = 0; u < bgr.cols; ++u) {
+          std::uint8_t* out = &frame.rgb[3 * (static_cast<std::size_t>(v) * bgr.cols + u)];
+          out[0] = row[u][2];
+          out[1] = row[u][1];
+          out[2] = row[u][0];
+        }
+      }
+    }
     return frame;
   }
   pcl::PCLPointCloud2 blob;
@@ -203,6 +237,7 @@ std::vector<std::string> expand_cloud_paths(const std::string& pattern) {
   std::vector<std::string> out;
   auto is_cloud = [](const fs::path& p) {
     const std::string e = lower_extension(p.string());
+    if (is_colour_image_path(p.string())) return false;  // a depth frame's colour, not a frame
     return e == ".pcd" || e == ".ply" || e == ".png";
   };
   if (fs::is_directory(pattern)) {
@@ -215,7 +250,8 @@ std::vector<std::string> expand_cloud_paths(const std::string& pattern) {
     const std::string name_pattern = p.filename().string();
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
-      if (e.is_regular_file() && fnmatch(name_pattern.c_str(), e.path().filename().c_str(), 0) == 0) {
+      if (e.is_regular_file() && !is_colour_image_path(e.path().string()) &&
+          fnmatch(name_pattern.c_str(), e.path().filename().c_str(), 0) == 0) {
         out.push_back(e.path().string());
       }
     }

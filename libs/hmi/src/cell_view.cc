@@ -17,14 +17,20 @@ namespace {
 
 double round_to(double v, double step) { return std::round(v / step) * step; }
 
-// A perceptual ramp from warm (near) to cool (far): 5 stops, linear between.
-void ramp(double s, std::uint8_t* out) {
-  static const double stops[5][3] = {{255, 230, 90}, {250, 140, 40}, {200, 60, 90}, {90, 50, 160}, {30, 40, 90}};
-  s = std::clamp(s, 0.0, 1.0) * 4.0;
-  const int i = std::min(3, static_cast<int>(s));
-  const double f = s - i;
-  for (int c = 0; c < 3; ++c) out[c] = static_cast<std::uint8_t>(stops[i][c] + f * (stops[i + 1][c] - stops[i][c]));
-}
+// A perceptual ramp from warm (near) to cool (far): 5 stops, linear between,
+// as a 256-entry table (the frame is rendered per pixel, at image_rate_hz).
+struct Ramp {
+  std::uint8_t rgb[256][3];
+  Ramp() {
+    static const double stops[5][3] = {{255, 230, 90}, {250, 140, 40}, {200, 60, 90}, {90, 50, 160}, {30, 40, 90}};
+    for (int k = 0; k < 256; ++k) {
+      const double s = k / 255.0 * 4.0;
+      const int i = std::min(3, static_cast<int>(s));
+      const double f = s - i;
+      for (int c = 0; c < 3; ++c) rgb[k][c] = static_cast<std::uint8_t>(stops[i][c] + f * (stops[i + 1][c] - stops[i][c]));
+    }
+  }
+};
 
 void put_u32(std::string& s, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) s.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
@@ -80,10 +86,13 @@ FrameImage render_frame(const vg::PointCloud& cloud) {
       zmax = std::max(zmax, z);
     }
   }
-  const double span = zmax > zmin ? zmax - zmin : 1.0;
+  static const Ramp ramp;  // constant after construction: safe to share between threads
+  const float scale = 255.0f / (zmax > zmin ? zmax - zmin : 1.0f);
   for (std::size_t i = 0; i < n; ++i) {
     const float z = xyz[3 * i + 2];
-    if (std::isfinite(z) && z > 0) ramp((z - zmin) / span, &img.rgb[3 * i]);
+    if (!(z > 0) || !std::isfinite(z)) continue;
+    const auto k = static_cast<std::size_t>(std::clamp((z - zmin) * scale, 0.0f, 255.0f));
+    std::copy(ramp.rgb[k], ramp.rgb[k] + 3, &img.rgb[3 * i]);
   }
   return img;
 }

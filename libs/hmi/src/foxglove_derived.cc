@@ -69,13 +69,19 @@ std::string point_cloud_json(const vg::PointCloud& cloud, std::uint32_t stride) 
     const char* names[] = {"red", "green", "blue", "alpha"};
     for (int k = 0; k < 4; ++k) fields.push_back({{"name", names[k]}, {"offset", 12 + k}, {"type", 1}});
   }
-  return json{{"timestamp", time_json(cloud.header().stamp())},
-              {"frame_id", cloud.header().frame_id().empty() ? "ccs" : cloud.header().frame_id()},
-              {"pose", pose_json(Transform{})},
-              {"point_stride", point_bytes},
-              {"fields", fields},
-              {"data", base64(data.data(), data.size())}}
-      .dump();
+  std::string text = json{{"timestamp", time_json(cloud.header().stamp())},
+                          {"frame_id", cloud.header().frame_id().empty() ? "ccs" : cloud.header().frame_id()},
+                          {"pose", pose_json(Transform{})},
+                          {"point_stride", point_bytes},
+                          {"fields", fields}}
+                         .dump();
+  // The base64 text needs no escaping: appended as is, not through the JSON
+  // writer, which would copy and scan its megabyte character by character.
+  text.pop_back();  // the closing brace
+  text += ",\"data\":\"";
+  text += base64(data.data(), data.size());
+  text += "\"}";
+  return text;
 }
 
 std::string scene_update_json(const vg::ObjectEstimate& objects, const vg::GraspCommand* grasps, double cup_radius_m) {

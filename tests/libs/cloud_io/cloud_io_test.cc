@@ -142,3 +142,29 @@ TEST(CloudIo, IntrinsicsFileAcceptsNamedFieldsOrCameraMatrix) {
 }
 
 }  // namespace
+
+TEST(CloudIo, AColourImageBesideADepthPngGivesTheCloudItsRgb) {
+  TempDir dir("cloud_io_colour");
+  cv::imwrite(dir.file("f_000.png"), cv::Mat(2, 3, CV_16UC1, cv::Scalar(1000)));
+  cv::Mat bgr(2, 3, CV_8UC3, cv::Scalar(10, 20, 30));  // OpenCV stores B G R
+  bgr.at<cv::Vec3b>(1, 2) = cv::Vec3b(1, 2, 3);
+  cv::imwrite(dir.file("f_000.color.png"), bgr);
+  DepthImageOptions o;
+  o.intrinsics = {500.0, 500.0, 1.0, 0.5};
+  const CloudFrame f = load_cloud_file(dir.file("f_000.png"), o);
+  ASSERT_EQ(f.rgb.size(), 18u);
+  EXPECT_EQ(f.rgb[0], 30);
+  EXPECT_EQ(f.rgb[2], 10);
+  EXPECT_EQ(f.rgb[15], 3);
+  EXPECT_EQ(f.rgb[17], 1);
+  // The colour image is no frame of its own, by glob or by folder.
+  EXPECT_EQ(expand_cloud_paths(dir.file("f_*.png")).size(), 1u);
+  EXPECT_EQ(expand_cloud_paths(dir.path().string()).size(), 1u);
+  // Without one, no rgb; with one of another size, an error naming both files.
+  cv::imwrite(dir.file("g.png"), cv::Mat(2, 3, CV_16UC1, cv::Scalar(1000)));
+  EXPECT_TRUE(load_cloud_file(dir.file("g.png"), o).rgb.empty());
+  cv::imwrite(dir.file("g.color.png"), cv::Mat(3, 3, CV_8UC3, cv::Scalar(1, 1, 1)));
+  const std::string e = error_of([&] { load_cloud_file(dir.file("g.png"), o); });
+  EXPECT_NE(e.find("g.color.png: 3x3, but its depth frame"), std::string::npos) << e;
+  EXPECT_NE(e.find("is 3x2"), std::string::npos) << e;
+}

@@ -37,7 +37,9 @@ class CloudFileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Reads one file by its extension (.pcd, .ply, .png).
+// Reads one file by its extension (.pcd, .ply, .png). A depth PNG takes its
+// colour (rgb) from an 8-bit colour image of the same size beside it, when
+// there is one: frame_000.png + frame_000.color.png.
 CloudFrame load_cloud_file(const std::string& path, const DepthImageOptions& depth = {});
 
 // Back-projects a depth image (row-major, `depth_units` per pixel, 0 = invalid).
@@ -45,8 +47,13 @@ CloudFrame depth_to_cloud(const std::vector<std::uint16_t>& depth_units, std::ui
                           const DepthImageOptions& options);
 
 // Expands a file, a folder (its .pcd/.ply/.png files) or a glob ("data/*.pcd")
-// into a sorted list of files. Throws CloudFileError when nothing matches.
+// into a sorted list of files, leaving out colour images (*.color.png, see
+// load_cloud_file). Throws CloudFileError when nothing matches.
 std::vector<std::string> expand_cloud_paths(const std::string& pattern);
+
+// "frame_000.color.png" for "frame_000.png"; whether a path is such a colour image.
+std::string colour_image_path(const std::string& depth_png);
+bool is_colour_image_path(const std::string& path);
 
 // Writes an organized or unorganized cloud as binary PCD (tests, tools).
 void save_pcd(const std::string& path, const CloudFrame& frame);

@@ -43,3 +43,5 @@ run "$BIN/perception_mosd_bench"
 run bash bench/cell/run.sh "$BUILD_DIR" 500
 # PLC bridge: trigger-to-RESULT_VALID at the PLC side (pymodbus, 10 ms polling) on the demo cell, 200 cycles.
 run /usr/bin/python3 bench/plc/plc_latency.py "$BUILD_DIR" --graph config/graphs/cell.yaml --cycles 200
+# Operator page and Foxglove bridge: their cost on the demo cell at 30 Hz (npm ci of the HMI tests' lock file).
+run "$BIN/vacgrasp_hmi_work_bench" 30 && run bash bench/hmi/run.sh "$BUILD_DIR" 30 30

@@ -104,3 +104,9 @@ if(CycloneDDS_FOUND AND PLC_TEST_PYTHON)
     set_tests_properties(PlcSubscriber.CellGraphShowsAPlcJob PROPERTIES TIMEOUT 120 ENVIRONMENT "${subscriber_env}")
   endif()
 endif()
+
+# The operator page (Playwright on Debian's chromium) and the Foxglove bridge
+# (the Foxglove reference client) against a running demo cell.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hmi/CMakeLists.txt)
+  add_subdirectory(hmi)
+endif()

@@ -20,9 +20,18 @@
 //   attach_graph       store the graph this recorder runs in as graph.yaml (default true)
 //   stats_period_s     log per-topic counts this often (default 5; 0: only at the end)
 //   discovery_period_s look for new topics this often (default 0.5)
-//   pid_file           write the process id here, for `bag snapshot` (default: output + ".pid" in snapshot mode)
+//   control_fifo       snapshot mode: the FIFO `vacgrasp bag snapshot OUTPUT` writes to (default:
+//                      output + ".ctl"; "" for none). Only a live recorder holds it open, so a
+//                      leftover of a killed recorder is detected, and no other process is signalled.
+//   pid_file           write the process id here (default: none; `bag snapshot` no longer reads it)
+//   shutdown_on_error  a write error (disk full) stops the whole process, not only the recording
+//                      (default false; `vacgrasp record` sets it and then exits with status 1)
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <cstring>
 
 #include <atomic>
 #include <filesystem>
@@ -87,7 +96,8 @@ class Recorder : public vacgrasp::Component {
     }
     stats_period_s_ = p.get_double("stats_period_s", 5, Bounds::non_negative());
     const double discovery_period_s = p.get_double("discovery_period_s", 0.5, Bounds::positive());
-    pid_file_ = p.get_string("pid_file", o.snapshot_s > 0 ? o.output + ".pid" : "");
+    pid_file_ = p.get_string("pid_file", "");
+    control_fifo_ = p.get_string("control_fifo", o.snapshot_s > 0 ? o.output + ".ctl" : "");
     bound_ = ctx.bound_topics("topics");
     if (!bound_.empty()) {
       // Topics bound in the graph count as named topics.
@@ -108,26 +118,42 @@ class Recorder : public vacgrasp::Component {
         p.fail("attachments", e.what());
       }
     }
-    core_ = std::make_unique<mcap::RecorderCore>(o, [](const std::string& type) {
-      return vacgrasp::message_schema_idl(type);
-    });
-    for (const auto& [path, data] : attachments)
-      core_->add_attachment(std::filesystem::path(path).filename().string(), media_type_of(path), data);
-    if (p.get_bool("attach_graph", true) && !ctx.graph_yaml().empty()) {
-      core_->add_attachment("graph.yaml", "application/yaml", ctx.graph_yaml());
+    // The file is created in start(), not here: a graph that is only checked
+    // (`vacgrasp graph --check`), or refused for another component's mistake,
+    // must not create or truncate a recording.
+    const std::filesystem::path folder = std::filesystem::absolute(o.output).parent_path();
+    if (std::error_code ec; !std::filesystem::is_directory(folder, ec)) {
+      p.fail("output", "folder " + folder.string() + " does not exist");
+    } else if (::access(folder.c_str(), W_OK) != 0) {
+      p.fail("output", "folder " + folder.string() + " is not writable");
     }
+    options_ = o;
+    attachments_ = std::move(attachments);
+    attach_graph_ = p.get_bool("attach_graph", true);
+    shutdown_on_error_ = p.get_bool("shutdown_on_error", false);
     if (!bound_.empty()) {
       ctx.raw_input("topics", [this](const vacgrasp::RawSample& s) { record(s); });
-      for (const auto& t : bound_) {
-        core_->add_topic(t.name, t.type_name, t.qos);
-        subscribed_.insert(t.name);
-      }
+      for (const auto& t : bound_) subscribed_.insert(t.name);
     }
     ctx.every(discovery_period_s, [this] { discover(); });
     ctx.every(0.1, [this] { tick(); });
   }
 
   void start() override {
+    try {
+      core_ = std::make_unique<mcap::RecorderCore>(options_, [](const std::string& type) {
+        return vacgrasp::message_schema_idl(type);
+      });
+      for (const auto& [path, data] : attachments_)
+        core_->add_attachment(std::filesystem::path(path).filename().string(), media_type_of(path), data);
+      if (attach_graph_ && !ctx_.graph_yaml().empty()) core_->add_attachment("graph.yaml", "application/yaml", ctx_.graph_yaml());
+      for (const auto& t : bound_) core_->add_topic(t.name, t.type_name, t.qos);
+    } catch (const std::exception& e) {
+      // Not even the file's start fits (or it cannot be created): nothing will be recorded.
+      core_.reset();
+      if (shutdown_on_error_) ctx_.request_shutdown(std::string("recording failed: ") + e.what());
+      throw;
+    }
     if (core_->options().snapshot_s > 0) {
       struct sigaction sa {};
       sa.sa_handler = on_sigusr1;
@@ -137,6 +163,7 @@ class Recorder : public vacgrasp::Component {
       handler_installed_ = true;
     }
     if (!pid_file_.empty()) std::ofstream(pid_file_) << ::getpid() << "\n";
+    if (!control_fifo_.empty()) open_control_fifo();
     discover();
     ctx_.log().info(std::string(core_->options().snapshot_s > 0 ? "snapshot mode (" +
                                                                       std::to_string(core_->options().snapshot_s) + " s)"
@@ -145,11 +172,26 @@ class Recorder : public vacgrasp::Component {
   }
 
   void stop() override {
+    if (!core_) return;  // start() failed
     // The handler lives in this plugin: never leave it installed after it may be unloaded.
     if (handler_installed_) sigaction(SIGUSR1, &previous_sigusr1_, nullptr);
     handler_installed_ = false;
-    core_->close();
+    const bool failed_before = core_->failed();
+    try {
+      core_->close();
+    } catch (const mcap::McapError& e) {
+      ctx_.log().error(std::string("recording failed while closing: ") + e.what());
+    }
+    if (core_->failed()) {
+      ctx_.log().error(std::to_string(core_->lost_by_failure()) + " messages lost to the write failure" +
+                       (failed_before ? " (those not in a complete chunk, and every one after it)" : ""));
+    }
     if (!pid_file_.empty()) std::filesystem::remove(pid_file_);
+    if (control_fd_ >= 0) {
+      ::close(control_fd_);
+      control_fd_ = -1;
+      ::unlink(control_fifo_.c_str());
+    }
     ctx_.log().info("final counts:\n" + core_->counts_text() + "files: " + join(core_->files()));
     std::uint64_t lost = 0;
     for (const auto& c : core_->counts()) lost += c.lost;
@@ -167,9 +209,16 @@ class Recorder : public vacgrasp::Component {
     try {
       core_->on_sample(s.topic, s.type_name, s.cdr.data(), s.cdr.size(), s.receive_time_ns, s.source_time_ns);
     } catch (const mcap::McapError& e) {
-      // A write failure (disk full) must be loud; the runtime logs and goes on.
-      throw std::runtime_error(std::string("recording failed: ") + e.what());
+      failed(e);
     }
+  }
+
+  // A write failure (disk full) is said once, loud: the core has closed the
+  // file at its last complete chunk and counts what comes after; the runtime
+  // logs this throw. With shutdown_on_error the process stops too.
+  [[noreturn]] void failed(const mcap::McapError& e) {
+    if (core_->failed() && shutdown_on_error_) ctx_.request_shutdown(std::string("recording failed: ") + e.what());
+    throw std::runtime_error(std::string("recording failed: ") + e.what());
   }
 
   void discover() {
@@ -178,6 +227,10 @@ class Recorder : public vacgrasp::Component {
       subscribed_.insert(t.name);
       try {
         core_->add_topic(t.name, t.type_name, t.qos);
+      } catch (const mcap::McapError& e) {
+        if (core_->failed()) failed(e);  // the file's write failed: not this topic's fault
+        ctx_.log().warn("not recording " + t.name + " (" + t.type_name + "): " + e.what());
+        continue;
       } catch (const std::exception& e) {
         ctx_.log().warn("not recording " + t.name + " (" + t.type_name + "): " + e.what());
         continue;
@@ -188,8 +241,21 @@ class Recorder : public vacgrasp::Component {
   }
 
   void tick() {
-    core_->poll();
+    try {
+      core_->poll();
+    } catch (const mcap::McapError& e) {
+      failed(e);
+    }
     const int signals = g_snapshot_signals.exchange(0);
+    if (control_fd_ >= 0) {
+      char buf[256];
+      ssize_t n;
+      bool asked = false;
+      while ((n = ::read(control_fd_, buf, sizeof buf)) > 0) {
+        asked = asked || std::string(buf, static_cast<std::size_t>(n)).find("snapshot") != std::string::npos;
+      }
+      if (asked) snapshot("vacgrasp bag snapshot");
+    }
     if (signals > 0) snapshot("SIGUSR1");
     if (const std::string reason = core_->take_snapshot_trigger(); !reason.empty()) snapshot(reason);
     if (stats_period_s_ > 0) {
@@ -203,17 +269,54 @@ class Recorder : public vacgrasp::Component {
   }
 
   void snapshot(const std::string& reason) {
-    const std::string file = core_->trigger_snapshot(reason);
+    std::string file;
+    try {
+      file = core_->trigger_snapshot(reason);
+    } catch (const mcap::McapError& e) {
+      failed(e);
+    }
     if (!file.empty()) ctx_.log().info("snapshot (" + reason + ") written to " + file);
   }
 
   vacgrasp::Context& ctx_;
-  std::unique_ptr<mcap::RecorderCore> core_;
+  mcap::RecorderOptions options_;
+  std::vector<std::pair<std::string, std::string>> attachments_;  // {path, contents}
+  bool attach_graph_ = true;
+  bool shutdown_on_error_ = false;
+  std::unique_ptr<mcap::RecorderCore> core_;  // from start()
   std::vector<vacgrasp::TopicInfo> bound_;
   std::set<std::string> subscribed_;
   double stats_period_s_ = 5;
   std::chrono::steady_clock::time_point last_stats_ = std::chrono::steady_clock::now();
   std::string pid_file_;
+  std::string control_fifo_;
+  int control_fd_ = -1;  // the control FIFO, open for reading while recording
+
+  // A FIFO beside the file: `bag snapshot` opens it for writing, which only
+  // succeeds while a process has it open for reading (this recorder), so a
+  // leftover of a recorder killed with -9 is refused there, and no process is
+  // ever signalled by a pid read from a file.
+  void open_control_fifo() {
+    struct stat st {};
+    if (::lstat(control_fifo_.c_str(), &st) == 0) {
+      if (!S_ISFIFO(st.st_mode)) {
+        throw std::runtime_error("control_fifo: " + control_fifo_ + " exists and is not a FIFO: not touching it");
+      }
+      const int probe = ::open(control_fifo_.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+      if (probe >= 0) {
+        ::close(probe);
+        throw std::runtime_error("control_fifo: " + control_fifo_ + " is held by another live recorder");
+      }
+      ::unlink(control_fifo_.c_str());  // the leftover of a recorder that died
+    }
+    if (::mkfifo(control_fifo_.c_str(), 0600) != 0) {
+      throw std::runtime_error("control_fifo: cannot create " + control_fifo_ + ": " + std::strerror(errno));
+    }
+    control_fd_ = ::open(control_fifo_.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (control_fd_ < 0) {
+      throw std::runtime_error("control_fifo: cannot open " + control_fifo_ + ": " + std::strerror(errno));
+    }
+  }
   struct sigaction previous_sigusr1_ {};
   bool handler_installed_ = false;
 };

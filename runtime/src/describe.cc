@@ -207,7 +207,7 @@ std::string to_text(const ComponentDescription& d) {
 ComponentDescription describe_component(const PluginLibrary& library, const Params& given) {
   ComponentDescription d;
   d.plugin = library.info().name;
-  d.description = library.info().description;
+  d.description = library.info().description != nullptr ? library.info().description : "";
   d.library = library.path();
   DescribingContext ctx(d.plugin, given, d);
   Component* component = nullptr;

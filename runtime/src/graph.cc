@@ -1,8 +1,13 @@
 #include <vacgrasp/runtime/graph.hpp>
 
+#include <arpa/inet.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -68,6 +73,39 @@ void check_keys(const YAML::Node& map, const std::set<std::string>& allowed, con
   }
 }
 
+}  // namespace
+
+std::string topic_name_problem(const std::string& name) {
+  if (name.empty()) return "empty topic name";
+  const unsigned char first = static_cast<unsigned char>(name[0]);
+  if (!(first == '/' || first == '_' || std::isalpha(first))) {
+    return "topic name '" + name + "' must start with '/', '_' or a letter (e.g. /camera/cloud)";
+  }
+  for (const char ch : name) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (!(std::isalnum(c) || c == '/' || c == '_' || c == '-' || c == '.' || c == '~')) {
+      return "topic name '" + name + "' contains " +
+             (std::isspace(c) ? std::string("white space") : "'" + std::string(1, ch) + "'") +
+             " (allowed: letters, digits, / _ - . ~)";
+    }
+  }
+  return "";
+}
+
+std::string ipv4_address_problem(const std::string& text) {
+  in_addr parsed{};
+  if (::inet_pton(AF_INET, text.c_str(), &parsed) == 1) return "";
+  if (text.find(':') != std::string::npos) {
+    return "'" + text + "' is an IPv6 address; the transports use UDPv4: give an IPv4 address (e.g. 127.0.0.1)";
+  }
+  const bool dotted_digits = !text.empty() && text.find_first_not_of("0123456789.") == std::string::npos;
+  if (dotted_digits) return "expected an IPv4 address (four numbers 0..255), got '" + text + "'";
+  return "expected an IPv4 address, got '" + text +
+         "' (host names are not resolved, so the graph means the same on every host: e.g. 127.0.0.1 for localhost)";
+}
+
+namespace {
+
 // `queue: {depth: N, policy: latest|all}` of an input binding.
 InputQueue parse_queue(const YAML::Node& node, const std::string& source, const std::string& what) {
   InputQueue q;
@@ -131,7 +169,7 @@ std::vector<PortBinding> parse_ports(const YAML::Node& node, const std::string& 
       continue;
     }
     for (const auto& t : b.topics) {
-      if (t.empty()) problems.add(kv.second, what + "." + b.port + ": empty topic name");
+      if (const std::string bad = topic_name_problem(t); !bad.empty()) problems.add(kv.second, what + "." + b.port + ": " + bad);
     }
     ports.push_back(std::move(b));
   }
@@ -200,6 +238,7 @@ ClockConfig parse_clock(const YAML::Node& node, const std::string& source, Probl
     if (node["topic"].IsDefined()) {
       const YAML::Node t = node["topic"];
       if (!t.IsScalar() || t.Scalar().empty()) problems.add(t, "clock.topic: expected a topic name");
+      else if (const std::string bad = topic_name_problem(t.Scalar()); !bad.empty()) problems.add(t, "clock.topic: " + bad);
       else out.topic = t.Scalar();
     }
   } else {
@@ -247,6 +286,76 @@ const ComponentConfig* Graph::find_component(const std::string& id) const {
   return nullptr;
 }
 
+namespace {
+
+// A component whose output reaches its own input, directly or through other
+// components, can multiply samples without end (3 messages became 233,738 in
+// 5 s). Each such loop is refused unless one of its components says it is
+// intended (`allow_cycle: true`: a controller and the gripper it commands).
+void check_cycles(const Graph& g, Problems& problems) {
+  const std::size_t n = g.components.size();
+  // edges[a]: {b, topic} when a writes a topic that b reads.
+  std::vector<std::vector<std::pair<std::size_t, std::string>>> edges(n);
+  std::map<std::string, std::vector<std::size_t>> readers;
+  for (std::size_t b = 0; b < n; ++b) {
+    for (const auto& in : g.components[b].inputs) {
+      for (const auto& t : in.topics) readers[t].push_back(b);
+    }
+  }
+  for (std::size_t a = 0; a < n; ++a) {
+    for (const auto& out : g.components[a].outputs) {
+      for (const auto& t : out.topics) {
+        auto r = readers.find(t);
+        if (r == readers.end()) continue;
+        for (std::size_t b : r->second) edges[a].emplace_back(b, t);
+      }
+    }
+  }
+  // Depth-first search; a back edge closes a loop, reported once per set of components.
+  std::vector<int> state(n, 0);  // 0 new, 1 on the path, 2 done
+  std::vector<std::pair<std::size_t, std::string>> path;  // {component, topic it was reached by}
+  std::set<std::set<std::size_t>> reported;
+  std::function<void(std::size_t)> visit = [&](std::size_t a) {
+    state[a] = 1;
+    for (const auto& [b, topic] : edges[a]) {
+      if (state[b] == 1) {
+        auto from = std::find_if(path.begin(), path.end(), [&](const auto& p) { return p.first == b; });
+        std::vector<std::pair<std::size_t, std::string>> loop(from, path.end());
+        std::set<std::size_t> members;
+        bool allowed = false;
+        for (const auto& [c, via] : loop) {
+          members.insert(c);
+          allowed = allowed || g.components[c].allow_cycle;
+        }
+        if (allowed || !reported.insert(members).second) continue;
+        std::string text = "'" + g.components[b].id + "'";
+        for (std::size_t i = 1; i < loop.size(); ++i) {
+          text += " -> " + loop[i].second + " -> '" + g.components[loop[i].first].id + "'";
+        }
+        text += " -> " + topic + " -> '" + g.components[b].id + "'";
+        const std::string message =
+            "component '" + g.components[b].id + "': the graph has a cycle " + text +
+            ": a sample can circulate for ever; break it, or set allow_cycle: true on one of these components if the"
+            " loop is intended";
+        problems.add_error(ConfigError(g.components[b].location, "allow_cycle", message,
+                                       g.components[b].location + ": " + message));
+      } else if (state[b] == 0) {
+        path.emplace_back(b, topic);
+        visit(b);
+        path.pop_back();
+      }
+    }
+    state[a] = 2;
+  };
+  for (std::size_t a = 0; a < n; ++a) {
+    if (state[a] != 0) continue;
+    path.assign(1, {a, ""});
+    visit(a);
+  }
+}
+
+}  // namespace
+
 Graph load_graph_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ConfigError::located(path, "", "", "cannot open graph file");
@@ -271,7 +380,8 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
     problems.add(root, "a graph file is a map with 'components' (and optionally 'topics', 'dds', 'plugin_path')");
     problems.throw_if_any();
   }
-  check_keys(root, {"dds", "clock", "plugin_path", "topics", "components", "name", "description", "health"}, "graph", problems);
+  check_keys(root, {"dds", "clock", "plugin_path", "topics", "components", "name", "description", "health", "stop_timeout_s"},
+             "graph", problems);
   const std::filesystem::path base_dir = std::filesystem::absolute(source).parent_path();
 
   // dds
@@ -290,6 +400,16 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
                                     g.transport.middleware + ")";
         problems.add_error(ConfigError(p.location("security"), "dds.security", message,
                                        p.location("security") + ": dds.security " + message));
+      }
+      for (const char* key : {"interfaces", "initial_peers"}) {
+        const YAML::Node list = dds[key];
+        if (!list.IsDefined()) continue;  // the only question a missing key of a const node may be asked
+        for (std::size_t i = 0; list.IsSequence() && i < list.size(); ++i) {
+          if (!list[i].IsScalar()) continue;  // get_strings reported it
+          if (const std::string bad = ipv4_address_problem(list[i].Scalar()); !bad.empty()) {
+            problems.add(list[i], "dds." + std::string(key) + "[" + std::to_string(i) + "]: " + bad, key);
+          }
+        }
       }
       for (const auto& k : p.unread_keys()) {
         if (k.rfind("security.", 0) == 0) continue;  // reported by parse_security
@@ -312,6 +432,7 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
       if (g.health.topic.empty() || g.health.topic[0] != '/') {
         p.fail("topic", "expected a topic name starting with '/', got '" + g.health.topic + "'");
       }
+      if (const std::string bad = topic_name_problem(g.health.topic); !bad.empty()) p.fail("topic", bad);
       g.health.period_s = p.get_double("period_s", g.health.period_s, Bounds{0.0, 3600.0, true, false});
       const auto unknown = p.unread_keys();
       if (!unknown.empty()) p.fail(unknown.front(), "unknown field (known: enabled, topic, period_s)");
@@ -321,6 +442,19 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
   }
 
   if (root["clock"].IsDefined()) g.clock = parse_clock(root["clock"], source, problems);
+
+  // stop_timeout_s: how long stopping may take before the process gives up on a stuck component
+  if (root["stop_timeout_s"].IsDefined()) {
+    const YAML::Node n = root["stop_timeout_s"];
+    double v = 0;
+    const bool number = n.IsScalar() && YAML::convert<double>::decode(n, v);
+    if (!number || !(v > 0) || !(v <= 3600)) {
+      problems.add(n, "stop_timeout_s: expected > 0 and <= 3600 (seconds), got '" + (n.IsScalar() ? n.Scalar() : "a " + std::string(n.IsMap() ? "map" : "list")) + "'",
+                   "stop_timeout_s");
+    } else {
+      g.stop_timeout_s = v;
+    }
+  }
 
   // plugin_path (relative entries are relative to the graph file)
   if (root["plugin_path"].IsDefined()) {
@@ -354,6 +488,9 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
         continue;
       }
       tc.name = t["name"].Scalar();
+      if (const std::string bad = topic_name_problem(tc.name); !bad.empty()) {
+        problems.add(t["name"], "topics[" + std::to_string(i) + "].name: " + bad, "name");
+      }
       if (!topic_names.insert(tc.name).second) {
         problems.add(t["name"], "topic '" + tc.name + "' is declared twice", "name");
       }
@@ -390,7 +527,8 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
       problems.add(c, where + ": expected a map {id, plugin, params, inputs, outputs}");
       continue;
     }
-    check_keys(c, {"id", "plugin", "params", "inputs", "outputs", "description"}, where, problems);
+    check_keys(c, {"id", "plugin", "params", "inputs", "outputs", "description", "allow_cycle", "isolate"}, where,
+               problems);
     ComponentConfig cc;
     cc.location = at(source, c);
     if (scalar_at(c, "id").empty()) {
@@ -411,6 +549,13 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
     }
     cc.inputs = parse_ports(c["inputs"], source, "component '" + cc.id + "' inputs", problems, true);
     cc.outputs = parse_ports(c["outputs"], source, "component '" + cc.id + "' outputs", problems, false);
+    for (const auto& [key, target] : {std::pair<const char*, bool*>{"allow_cycle", &cc.allow_cycle}, {"isolate", &cc.isolate}}) {
+      const YAML::Node a = c[key];
+      if (!a.IsDefined()) continue;
+      if (!a.IsScalar() || !YAML::convert<bool>::decode(a, *target)) {
+        problems.add(a, "component '" + cc.id + "': " + key + ": expected true or false", key);
+      }
+    }
     g.components.push_back(std::move(cc));
   }
   if (const TopicConfig* t = g.find_topic(g.clock.topic);
@@ -419,6 +564,7 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
                                 g.clock.location + ") and must be of type Clock, got " + t->type_name;
     problems.add_error(ConfigError(t->location, "type", message, t->location + ": " + message));
   }
+  check_cycles(g, problems);
   problems.throw_if_any();
   return g;
 }

@@ -1,11 +1,20 @@
 #include <vacgrasp/runtime/plugin_loader.hpp>
 
 #include <dlfcn.h>
+#include <elf.h>
+#include <fcntl.h>
+#include <link.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <set>
+#include <sstream>
 
 #ifndef VACGRASP_BUILD_PLUGIN_DIR
 #define VACGRASP_BUILD_PLUGIN_DIR ""
@@ -25,6 +34,67 @@ std::string executable_dir() {
   std::error_code ec;
   fs::path self = fs::read_symlink("/proc/self/exe", ec);
   return ec ? std::string() : self.parent_path().string();
+}
+
+// A plugin is foreign code: its entry point and the PluginInfo it returns are
+// checked before the runtime reads through them, so a broken library is a
+// located error and never a crash of the loader.
+
+// Copies `n` bytes at `p` into `out`; false when they are not readable memory
+// of this process. write(2) to a pipe reports EFAULT instead of faulting; the
+// raw system call, so a sanitizer's interceptor does not read `p` itself.
+bool read_memory(const void* p, void* out, std::size_t n) {
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) return false;
+  const bool ok = ::syscall(SYS_write, fds[1], p, n) == static_cast<long>(n) &&
+                  ::syscall(SYS_read, fds[0], out, n) == static_cast<long>(n);
+  ::close(fds[0]);
+  ::close(fds[1]);
+  return ok;
+}
+
+// The NUL-terminated text at `p` (at most `max` characters), or nullopt when
+// it is not readable or longer.
+bool read_c_string(const char* p, std::string& out, std::size_t max = 4096) {
+  out.clear();
+  for (std::size_t i = 0; i < max; ++i) {
+    char c;
+    if (!read_memory(p + i, &c, 1)) return false;
+    if (c == '\0') return true;
+    out.push_back(c);
+  }
+  return false;
+}
+
+// Whether `address` lies in an executable mapping of this process (/proc/self/maps).
+bool is_code(const void* address) {
+  const auto a = reinterpret_cast<std::uintptr_t>(address);
+  std::ifstream maps("/proc/self/maps");
+  for (std::string line; std::getline(maps, line);) {
+    std::uintptr_t begin = 0, end = 0;
+    char perms[5] = {0};
+    if (std::sscanf(line.c_str(), "%lx-%lx %4s", &begin, &end, perms) != 3) continue;
+    if (a >= begin && a < end) return perms[2] == 'x';
+  }
+  return false;
+}
+
+std::string address_text(const void* p) {
+  std::ostringstream s;
+  s << p;
+  return s.str();
+}
+
+// Whether the dynamic symbol at `address` is a function (an ELF STT_FUNC or
+// GNU indirect function), not data that merely bears the entry's name.
+bool is_function_symbol(void* address) {
+  Dl_info info{};
+  ElfW(Sym)* symbol = nullptr;
+  if (::dladdr1(address, &info, reinterpret_cast<void**>(&symbol), RTLD_DL_SYMENT) == 0 || symbol == nullptr) {
+    return false;
+  }
+  const unsigned type = ELF64_ST_TYPE(symbol->st_info);
+  return (type == STT_FUNC || type == STT_GNU_IFUNC) && is_code(address);
 }
 }  // namespace
 
@@ -111,26 +181,47 @@ std::shared_ptr<PluginLibrary> PluginCatalog::load(const std::string& plugin_nam
   if (handle == nullptr) {
     throw ConfigError("plugin '" + plugin_name + "': cannot load " + found + ": " + dlerror());
   }
+  auto refuse = [&](const std::string& what) {
+    dlclose(handle);
+    return ConfigError("plugin '" + plugin_name + "': " + found + " " + what);
+  };
+  void* symbol = dlsym(handle, VACGRASP_PLUGIN_ENTRY_SYMBOL);
+  if (symbol == nullptr) {
+    throw refuse("has no " VACGRASP_PLUGIN_ENTRY_SYMBOL " entry point (was it built with VACGRASP_PLUGIN?)");
+  }
+  if (!is_function_symbol(symbol)) {
+    throw refuse(": " VACGRASP_PLUGIN_ENTRY_SYMBOL " is not a function (a data symbol of that name); "
+                 "define it with VACGRASP_PLUGIN");
+  }
   using Entry = const PluginInfo* (*)();
-  auto entry = reinterpret_cast<Entry>(dlsym(handle, VACGRASP_PLUGIN_ENTRY_SYMBOL));
-  if (entry == nullptr) {
-    dlclose(handle);
-    throw ConfigError("plugin '" + plugin_name + "': " + found + " has no " VACGRASP_PLUGIN_ENTRY_SYMBOL
-                      " entry point (was it built with VACGRASP_PLUGIN?)");
+  const PluginInfo* info = reinterpret_cast<Entry>(symbol)();
+  PluginInfo copy{};
+  if (info != nullptr && !read_memory(info, &copy, sizeof copy)) {
+    throw refuse(": " VACGRASP_PLUGIN_ENTRY_SYMBOL " returned " + address_text(info) +
+                 ", which is not readable memory (expected a pointer to its PluginInfo)");
   }
-  const PluginInfo* info = entry();
-  if (info == nullptr || info->abi_version != kComponentAbiVersion) {
-    const std::string got = info == nullptr ? "none" : std::to_string(info->abi_version);
-    dlclose(handle);
-    throw ConfigError("plugin '" + plugin_name + "': " + found + " was built for component ABI version " + got +
-                      ", this runtime needs version " + std::to_string(kComponentAbiVersion) +
-                      ": rebuild the plugin against this SDK");
+  if (info == nullptr || copy.abi_version != kComponentAbiVersion) {
+    const std::string got = info == nullptr ? "none" : std::to_string(copy.abi_version);
+    throw refuse("was built for component ABI version " + got + ", this runtime needs version " +
+                 std::to_string(kComponentAbiVersion) + ": rebuild the plugin against this SDK");
   }
-  if (plugin_name != info->name) {
-    const std::string declared = info->name;
-    dlclose(handle);
-    throw ConfigError("plugin '" + plugin_name + "': " + found + " declares itself as '" + declared + "'");
+  std::string declared, description;
+  if (copy.name == nullptr) throw refuse(": its PluginInfo has no name (null): define it with VACGRASP_PLUGIN");
+  if (!read_c_string(copy.name, declared)) {
+    throw refuse(": its PluginInfo name points to " + address_text(copy.name) + ", not readable text");
   }
+  if (copy.description != nullptr && !read_c_string(copy.description, description)) {
+    throw refuse(": its PluginInfo description points to " + address_text(copy.description) +
+                 ", not readable text");
+  }
+  for (const auto& [field, fn] : {std::pair<const char*, const void*>{"create", reinterpret_cast<const void*>(copy.create)},
+                                  {"destroy", reinterpret_cast<const void*>(copy.destroy)}}) {
+    if (fn == nullptr) throw refuse(std::string(": its PluginInfo has a null ") + field + " function");
+    if (!is_code(fn)) {
+      throw refuse(std::string(": its PluginInfo ") + field + " points to " + address_text(fn) + ", which is not code");
+    }
+  }
+  if (plugin_name != declared) throw refuse("declares itself as '" + declared + "'");
   auto lib = std::make_shared<PluginLibrary>(found, handle, info);
   loaded_.emplace_back(plugin_name, lib);
   return lib;

@@ -4,12 +4,18 @@
 #include <vacgrasp/runtime/clock.hpp>
 #include <vacgrasp/runtime/plugin_loader.hpp>
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <cctype>
 #include <deque>
 #include <iostream>
 #include <map>
@@ -39,25 +45,100 @@ std::string timestamp_text() {
 }
 
 // One sink for every log line of the process, so lines never interleave.
+// Warnings and errors go through one rate limiter (limited()): a failure that
+// repeats at the sample rate (a disk full, a component throwing on every
+// cloud, a write the transport refuses) prints its first kBurst lines per
+// window, then one line saying how many like it were suppressed.
 class LogSink {
  public:
   explicit LogSink(std::ostream& out) : out_(out) {}
   void line(const char* level, const std::string& who, const std::string& text) {
     std::lock_guard<std::mutex> lock(mutex_);
+    write(level, who, text);
+  }
+  void limited(const char* level, const std::string& who, const std::string& text) {
+    const auto now = Clock::now();
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (kinds_.size() > kMaxKinds) {
+      flush_locked();
+      kinds_.clear();
+    }
+    Kind& k = kinds_[std::string(level) + "|" + who + "|" + kind_of(text)];
+    if (k.count == 0 || now - k.window_start >= kWindow) {
+      if (k.suppressed > 0) write(level, who, suppressed_text(k.suppressed, now - k.window_start));
+      k.window_start = now;
+      k.count = 0;
+      k.suppressed = 0;
+    }
+    if (++k.count <= kBurst) {
+      write(level, who, k.count == kBurst ? text + " (repeats of this message are counted, not printed, for " +
+                                                std::to_string(kWindowSeconds) + " s)"
+                                          : text);
+    } else {
+      k.suppressed++;
+    }
+  }
+  // Prints the counts of what is still suppressed (at shutdown).
+  void flush_suppressed() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    flush_locked();
+  }
+  std::ostream& stream() { return out_; }
+
+ private:
+  static constexpr int kBurst = 5;
+  static constexpr int kWindowSeconds = 10;
+  static constexpr std::chrono::seconds kWindow{kWindowSeconds};
+  static constexpr std::size_t kMaxKinds = 1000;
+  struct Kind {
+    Clock::time_point window_start;
+    std::uint64_t count = 0;
+    std::uint64_t suppressed = 0;
+  };
+  // Messages that differ only in their numbers (a sequence number, a byte
+  // count) are of one kind.
+  static std::string kind_of(const std::string& text) {
+    std::string k;
+    for (std::size_t i = 0; i < text.size() && k.size() < 160; ++i) {
+      if (std::isdigit(static_cast<unsigned char>(text[i]))) {
+        if (k.empty() || k.back() != '#') k.push_back('#');
+      } else {
+        k.push_back(text[i]);
+      }
+    }
+    return k;
+  }
+  static std::string suppressed_text(std::uint64_t n, Clock::duration over) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "... %llu more like the above suppressed in the last %.1f s",
+                  static_cast<unsigned long long>(n), std::chrono::duration<double>(over).count());
+    return buf;
+  }
+  void flush_locked() {
+    const auto now = Clock::now();
+    for (auto& [key, k] : kinds_) {
+      if (k.suppressed == 0) continue;
+      const auto bar1 = key.find('|'), bar2 = key.find('|', bar1 + 1);
+      write(key.substr(0, bar1).c_str(), key.substr(bar1 + 1, bar2 - bar1 - 1),
+            suppressed_text(k.suppressed, now - k.window_start));
+      k.suppressed = 0;
+    }
+  }
+  void write(const char* level, const std::string& who, const std::string& text) {
     out_ << timestamp_text() << " " << level << " [" << who << "] " << text << std::endl;
   }
 
- private:
   std::ostream& out_;
   std::mutex mutex_;
+  std::map<std::string, Kind> kinds_;
 };
 
 class ComponentLogger : public Logger {
  public:
   ComponentLogger(LogSink& sink, std::string who) : sink_(sink), who_(std::move(who)) {}
   void info(const std::string& text) override { sink_.line("INFO ", who_, text); }
-  void warn(const std::string& text) override { sink_.line("WARN ", who_, text); }
-  void error(const std::string& text) override { sink_.line("ERROR", who_, text); }
+  void warn(const std::string& text) override { sink_.limited("WARN ", who_, text); }
+  void error(const std::string& text) override { sink_.limited("ERROR", who_, text); }
 
  private:
   LogSink& sink_;
@@ -132,6 +213,98 @@ class TimedCall {
   std::chrono::steady_clock::time_point begin_;
 };
 
+// header.seq of a sample of any vg type but Clock: every message starts with
+// a vg::Header {Time stamp; string frame_id; uint64 seq; ...} (idl/Common.idl),
+// read from the CDR without decoding the rest. nullopt when too short.
+std::optional<std::uint64_t> header_seq(const std::vector<std::uint8_t>& cdr) {
+  constexpr std::size_t kEncapsulation = 4;
+  if (cdr.size() < kEncapsulation + 12) return std::nullopt;
+  const bool little = (cdr[1] & 1) != 0;
+  auto read = [&](std::size_t at, int bytes) {
+    std::uint64_t v = 0;
+    for (int i = 0; i < bytes; ++i) {
+      const std::uint64_t b = cdr[kEncapsulation + at + static_cast<std::size_t>(little ? i : bytes - 1 - i)];
+      v |= b << (8 * i);
+    }
+    return v;
+  };
+  const std::uint64_t frame_id_length = read(8, 4);  // after Time stamp (8 bytes)
+  const std::uint64_t body = cdr.size() - kEncapsulation;
+  if (frame_id_length > body) return std::nullopt;
+  const std::size_t seq_at = static_cast<std::size_t>((12 + frame_id_length + 7) / 8 * 8);
+  if (seq_at + 8 > body) return std::nullopt;
+  return read(seq_at, 8);
+}
+
+// What the fatal-signal handler says about the thread that crashed. Each
+// executor thread points t_crash at its own; the text is written before each
+// callback (not in the handler, which may only call async-signal-safe code).
+struct CrashContext {
+  char component[200] = {0};  // "component 'perception' (plugin perception)"
+  char callback[400] = {0};   // "input 'cloud' (topic /camera/cloud), sample header.seq 12"
+  volatile sig_atomic_t in_callback = 0;
+};
+thread_local CrashContext* t_crash = nullptr;
+
+const char* signal_name(int sig) {
+  switch (sig) {
+    case SIGSEGV: return "SIGSEGV (segmentation fault)";
+    case SIGBUS: return "SIGBUS (bus error)";
+    case SIGFPE: return "SIGFPE (arithmetic error)";
+    case SIGILL: return "SIGILL (illegal instruction)";
+    case SIGABRT: return "SIGABRT (abort)";
+    default: return "a fatal signal";
+  }
+}
+
+constexpr int kFatalSignals[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT};
+struct sigaction g_previous_actions[std::size(kFatalSignals)];  // restored before the signal is re-raised
+
+void write_all(const char* text) {
+  std::size_t n = std::strlen(text);
+  while (n > 0) {
+    const ssize_t w = ::write(STDERR_FILENO, text, n);
+    if (w <= 0) return;
+    text += w;
+    n -= static_cast<std::size_t>(w);
+  }
+}
+
+// Names the component whose thread got the signal and what it was doing,
+// then lets the previous disposition (the default: core dump and death, or a
+// sanitizer's report) handle the re-raised signal.
+extern "C" void on_fatal_signal(int sig) {
+  write_all("vacgrasp: fatal signal ");
+  write_all(signal_name(sig));
+  const CrashContext* c = t_crash;
+  if (c == nullptr) {
+    write_all(" on a thread of no component (main, middleware or health thread)\n");
+  } else {
+    write_all(" in ");
+    write_all(c->component);
+    write_all(c->in_callback ? " while handling " : " between callbacks; its last callback: ");
+    write_all(c->callback[0] != 0 ? c->callback : "(none yet)");
+    write_all("\n");
+  }
+  for (std::size_t i = 0; i < std::size(kFatalSignals); ++i) {
+    if (kFatalSignals[i] == sig) ::sigaction(sig, &g_previous_actions[i], nullptr);
+  }
+  ::raise(sig);  // pending until this handler returns, then handled the previous way
+}
+
+void install_fatal_signal_handler() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    for (std::size_t i = 0; i < std::size(kFatalSignals); ++i) {
+      struct sigaction sa {};
+      sa.sa_handler = on_fatal_signal;
+      sigemptyset(&sa.sa_mask);
+      sa.sa_flags = SA_ONSTACK;  // a stack overflow still gets its report (each executor has an alternate stack)
+      ::sigaction(kFatalSignals[i], &sa, &g_previous_actions[i]);
+    }
+  });
+}
+
 // Runs one component's callbacks, one at a time, on its own thread.
 class Executor {
  public:
@@ -139,9 +312,13 @@ class Executor {
     int lane;                      // input port index (-1 for timers and control)
     std::function<void()> run;
     std::string what;              // "input 'cloud' (topic /camera/cloud)"
+    std::optional<std::uint64_t> seq = std::nullopt;  // the sample's header.seq, when it has one
   };
 
-  Executor(std::string who, Logger& log) : who_(std::move(who)), log_(log) {}
+  // `who`: the component id; `description`: "component 'x' (plugin p)" for crash reports.
+  Executor(std::string who, Logger& log, const std::string& description) : who_(std::move(who)), log_(log) {
+    std::snprintf(crash_.component, sizeof crash_.component, "%s", description.c_str());
+  }
   ~Executor() {
     if (replay_) replay_->unwatch(replay_watch_);
     stop();
@@ -240,6 +417,12 @@ class Executor {
   }
   // The callback times (ms) since the last call, and how many callbacks ran.
   CallbackTimes take_callback_times() { return times_.take(); }
+  // The callback running now and for how long, or nullopt when idle.
+  std::optional<std::pair<std::string, double>> busy() const {
+    std::lock_guard<std::mutex> lock(busy_mutex_);
+    if (busy_what_.empty()) return std::nullopt;
+    return std::make_pair(busy_what_, std::chrono::duration<double>(Clock::now() - busy_since_).count());
+  }
 
  private:
   struct Timer {
@@ -276,6 +459,20 @@ class Executor {
 
   void loop() {
     thread_id_.store(std::this_thread::get_id());
+    t_crash = &crash_;
+    // An alternate signal stack, so a stack overflow in a callback is still reported.
+    std::vector<char> signal_stack(std::max<std::size_t>(65536, static_cast<std::size_t>(SIGSTKSZ)));
+    stack_t alt{};
+    alt.ss_sp = signal_stack.data();
+    alt.ss_size = signal_stack.size();
+    ::sigaltstack(&alt, nullptr);
+    run_loop();
+    alt.ss_flags = SS_DISABLE;
+    ::sigaltstack(&alt, nullptr);
+    t_crash = nullptr;
+  }
+
+  void run_loop() {
     std::unique_lock<std::mutex> lock(mutex_);
     while (!stopping_) {
       auto next_timer = std::min_element(timers_.begin(), timers_.end(),
@@ -284,7 +481,7 @@ class Executor {
         Task task = std::move(queue_.front());
         queue_.pop_front();
         lock.unlock();
-        invoke(task.run, task.what);
+        invoke(task.run, task.what, task.seq);
         lock.lock();
         callback_time_ns_.reset();
         continue;
@@ -314,8 +511,29 @@ class Executor {
     }
   }
 
-  void invoke(const std::function<void()>& fn, const std::string& what) {
+  void invoke(const std::function<void()>& fn, const std::string& what,
+              std::optional<std::uint64_t> seq = std::nullopt) {
     const TimedCall timed(times_);
+    if (seq) {
+      std::snprintf(crash_.callback, sizeof crash_.callback, "%s, sample header.seq %llu", what.c_str(),
+                    static_cast<unsigned long long>(*seq));
+    } else {
+      std::snprintf(crash_.callback, sizeof crash_.callback, "%s", what.c_str());
+    }
+    {
+      std::lock_guard<std::mutex> lock(busy_mutex_);
+      busy_what_ = crash_.callback;
+      busy_since_ = Clock::now();
+    }
+    crash_.in_callback = 1;
+    struct Done {
+      Executor& e;
+      ~Done() {
+        e.crash_.in_callback = 0;
+        std::lock_guard<std::mutex> lock(e.busy_mutex_);
+        e.busy_what_.clear();
+      }
+    } done{*this};
     try {
       fn();
     } catch (const std::exception& e) {
@@ -344,6 +562,10 @@ class Executor {
   std::atomic<std::thread::id> thread_id_{};  // the executor thread, once running
   std::optional<std::int64_t> callback_time_ns_;  // executor thread only
   CallbackTimer times_;
+  CrashContext crash_;
+  mutable std::mutex busy_mutex_;
+  std::string busy_what_;  // "" when idle
+  Clock::time_point busy_since_;
 };
 
 // The component's output before wiring: the DDS writer is attached at start(),
@@ -412,6 +634,13 @@ struct Runtime::Impl {
   std::string shutdown_reason;
   bool started = false;
   bool stopped = false;
+  std::mutex stop_phase_mutex;
+  std::string stop_phase;  // what stop() is doing now, for the stop-timeout report
+  void set_stop_phase(std::string phase) {
+    std::lock_guard<std::mutex> lock(stop_phase_mutex);
+    stop_phase = std::move(phase);
+  }
+  class StopWatchdog;
 
   struct Instance;
   std::vector<std::unique_ptr<Instance>> instances;
@@ -445,6 +674,7 @@ struct Runtime::Impl {
     QosSpec q;
     return q;
   }
+  std::string stuck_report(double timeout_s);
   void request_shutdown(const std::string& who, const std::string& why) {
     std::lock_guard<std::mutex> lock(shutdown_mutex);
     if (!shutdown_requested.exchange(true)) shutdown_reason = "component '" + who + "' asked to stop: " + why;
@@ -456,7 +686,7 @@ namespace {
 class ContextImpl : public Context {
  public:
   ContextImpl(Runtime::Impl& rt, const ComponentConfig& config, LogSink& sink)
-      : rt_(rt), config_(config), params_(config.params), logger_(sink, config.id), executor_(config.id, logger_) {
+      : rt_(rt), config_(config), params_(config.params), logger_(sink, config.id), executor_(config.id, logger_, "component '" + config.id + "' (plugin " + config.plugin + ")") {
     if (rt_.replay_clock) executor_.use_replay_clock(*rt_.replay_clock);
   }
 
@@ -569,6 +799,8 @@ class ContextImpl : public Context {
     return rt_.transport->create_reader(
         topic, type_name, q, [this, lane, shared_handler, what, is_sink](RawSample&& sample) {
           auto s = std::make_shared<RawSample>(std::move(sample));
+          const std::optional<std::uint64_t> seq =
+              s->type_name == MessageTraits<vg::Clock>::type_name() ? std::nullopt : header_seq(s->cdr);
           executor_.post(Executor::Task{lane,
                                         [this, shared_handler, s, is_sink] {
                                           if (rt_.replay_clock) executor_.set_callback_time(s->source_time_ns);
@@ -576,7 +808,7 @@ class ContextImpl : public Context {
                                           (*shared_handler)(*s);
                                           if (is_sink) rt_.sink_samples++;
                                         },
-                                        what});
+                                        what, seq});
         });
   }
 
@@ -716,6 +948,67 @@ void Runtime::Impl::HealthPublisher::publish() {
   }
   serialize_message(m, buffer_);
   writer_->write(buffer_);
+}
+
+// Gives stop() `timeout_s`: a component stuck in a callback (or in its stop())
+// would otherwise keep the process from ever exiting. On expiry it names what
+// is stuck and ends the process with kStopTimeoutExitCode: the stuck thread
+// cannot be stopped, and nothing it uses may be destroyed under it.
+class Runtime::Impl::StopWatchdog {
+ public:
+  StopWatchdog(Runtime::Impl& rt, double timeout_s) : rt_(rt), timeout_s_(timeout_s), thread_([this] { watch(); }) {}
+  ~StopWatchdog() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  StopWatchdog(const StopWatchdog&) = delete;
+  StopWatchdog& operator=(const StopWatchdog&) = delete;
+
+ private:
+  void watch() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (cv_.wait_for(lock, std::chrono::duration<double>(timeout_s_), [this] { return done_; })) return;
+    const std::string report = rt_.stuck_report(timeout_s_);
+    if (rt_.options.on_stop_timeout) {
+      rt_.options.on_stop_timeout(report);
+    } else {
+      rt_.sink->line("ERROR", "runtime", report);
+    }
+    rt_.sink->stream().flush();
+    std::_Exit(kStopTimeoutExitCode);
+  }
+
+  Runtime::Impl& rt_;
+  double timeout_s_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool done_ = false;
+  std::thread thread_;  // last: starts after the other members exist
+};
+
+std::string Runtime::Impl::stuck_report(double timeout_s) {
+  char head[160];
+  std::snprintf(head, sizeof head, "stop timeout: not stopped after %g s (stop_timeout_s, --stop-timeout)", timeout_s);
+  std::string text = head;
+  bool named = false;
+  for (const auto& inst : instances) {
+    if (auto busy = inst->context->executor_.busy()) {
+      char took[48];
+      std::snprintf(took, sizeof took, "%.1f s", busy->second);
+      text += "; component '" + inst->config->id + "' (plugin " + inst->config->plugin +
+              ") is stuck in its callback on " + busy->first + " (running for " + took + ")";
+      named = true;
+    }
+  }
+  {
+    std::lock_guard<std::mutex> lock(stop_phase_mutex);
+    if (!named || stop_phase.rfind("calling stop()", 0) == 0) text += "; stop() was " + stop_phase;
+  }
+  return text + "; exiting with status " + std::to_string(kStopTimeoutExitCode) + " without finishing the shutdown";
 }
 
 Runtime::Runtime(Graph graph, RuntimeOptions options)
@@ -909,6 +1202,7 @@ void Runtime::start() {
   Impl& rt = *impl_;
   if (rt.started) return;
   rt.started = true;
+  install_fatal_signal_handler();
   rt.graph.transport.participant_name = "vacgrasp";
   rt.transport = make_transport(rt.graph.transport);
   // Writers first, so nothing a component publishes from start() is lost locally.
@@ -962,22 +1256,31 @@ void Runtime::stop() {
   Impl& rt = *impl_;
   if (!rt.started || rt.stopped) return;
   rt.stopped = true;
+  const Impl::StopWatchdog watchdog(rt, rt.options.stop_timeout_s.value_or(rt.graph.stop_timeout_s));
+  rt.set_stop_phase("closing the health reports and readers");
   rt.health.reset();  // its thread reads the instances
   rt.clock_reader.reset();
   for (auto& inst : rt.instances) {
     inst->context->readers_.clear();
     inst->context->dynamic_readers_.clear();
   }
-  for (auto& inst : rt.instances) inst->context->executor_.stop();
   for (auto& inst : rt.instances) {
+    rt.set_stop_phase("waiting for the callback of component '" + inst->config->id + "' to return");
+    inst->context->executor_.stop();
+  }
+  for (auto& inst : rt.instances) {
+    rt.set_stop_phase("calling stop() of component '" + inst->config->id + "' (plugin " + inst->config->plugin + ")");
     try {
       inst->component->stop();
     } catch (const std::exception& e) {
       inst->context->logger_.error(std::string("stop() failed: ") + e.what());
     }
   }
+  rt.set_stop_phase("destroying the components");
   rt.instances.clear();
+  rt.set_stop_phase("closing the transport");
   rt.transport.reset();
+  rt.sink->flush_suppressed();
 }
 
 std::string Runtime::run(const RunLimits& limits, const std::atomic<bool>& interrupted) {

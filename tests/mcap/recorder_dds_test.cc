@@ -247,8 +247,8 @@ TEST(RecorderComponent, SnapshotOnSigusr1WritesTheLastSeconds) {
   vacgrasp::Runtime rt(vacgrasp::load_graph_text(yaml, "test.yaml"), vacgrasp::RuntimeOptions{});
   rt.start();
   std::this_thread::sleep_for(std::chrono::milliseconds(3000));
-  EXPECT_TRUE(std::filesystem::exists(out + ".pid"));
-  // The CLI call: `vacgrasp bag snapshot OUTPUT.mcap` signals the pid in OUTPUT.mcap.pid.
+  EXPECT_TRUE(std::filesystem::is_fifo(out + ".ctl"));
+  // The CLI call: `vacgrasp bag snapshot OUTPUT.mcap` writes to the recorder's control FIFO OUTPUT.mcap.ctl.
   std::ostringstream cli_out, cli_err;
   ASSERT_EQ(vacgrasp::cli::bag_command({"snapshot", out}, cli_out, cli_err), 0) << cli_err.str();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));

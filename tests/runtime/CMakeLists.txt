@@ -17,12 +17,16 @@ function(vacgrasp_runtime_test name)
   target_compile_definitions(${name} PRIVATE ${runtime_test_defs})
   target_compile_options(${name} PRIVATE ${VACGRASP_WARNINGS})
   add_dependencies(${name} vacgrasp vacgrasp_plugin_test_source vacgrasp_plugin_test_relay
-    vacgrasp_plugin_test_sink vacgrasp_plugin_test_bad_abi)
+    vacgrasp_plugin_test_sink vacgrasp_plugin_test_bad_abi vacgrasp_plugin_test_faulty
+    vacgrasp_plugin_test_null_name vacgrasp_plugin_test_null_create vacgrasp_plugin_test_bad_entry
+    vacgrasp_plugin_test_wild_info)
   gtest_discover_tests(${name} PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 30)
 endfunction()
 
 vacgrasp_runtime_test(graph_test)
 vacgrasp_runtime_test(runtime_test)
+vacgrasp_runtime_test(plugin_loader_test)
+vacgrasp_runtime_test(failure_test)
 vacgrasp_runtime_test(input_queue_test)
 vacgrasp_runtime_test(health_test)
 vacgrasp_runtime_test(cyclonedds_transport_test)

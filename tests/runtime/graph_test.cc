@@ -103,4 +103,71 @@ TEST(GraphFile, ASingleProblemKeepsItsLocationAndKey) {
   }
 }
 
+// --- item 7: cycles, item 14: topic names and addresses, item 4: stop timeout ---
+
+const char* kLoop =
+    "components:\n"
+    "  - {id: a, plugin: test_relay, inputs: {in: /x}, outputs: {out: /y}}\n"
+    "  - {id: b, plugin: test_relay, inputs: {in: /y}, outputs: {out: /x}}\n";
+
+TEST(GraphFile, ACycleThroughTwoComponentsIsRefusedNamingTheLoop) {
+  const auto e = error_of(kLoop);
+  EXPECT_NE(e.find("g.yaml:2:"), std::string::npos) << e;
+  EXPECT_NE(e.find("the graph has a cycle 'a' -> /y -> 'b' -> /x -> 'a'"), std::string::npos) << e;
+  EXPECT_NE(e.find("allow_cycle: true"), std::string::npos) << e;
+}
+
+TEST(GraphFile, AComponentFeedingItsOwnInputIsACycle) {
+  const auto e = error_of("components:\n  - {id: echo, plugin: test_relay, inputs: {in: /x}, outputs: {out: /x}}\n");
+  EXPECT_NE(e.find("cycle 'echo' -> /x -> 'echo'"), std::string::npos) << e;
+}
+
+TEST(GraphFile, AllowCycleOnOneComponentOfTheLoopAcceptsIt) {
+  const auto g = load_graph_text(
+      "components:\n"
+      "  - {id: a, plugin: test_relay, inputs: {in: /x}, outputs: {out: /y}, allow_cycle: true}\n"
+      "  - {id: b, plugin: test_relay, inputs: {in: /y}, outputs: {out: /x}}\n",
+      "g.yaml");
+  EXPECT_TRUE(g.components[0].allow_cycle);
+  EXPECT_NE(error_of("components:\n  - {id: a, plugin: p, allow_cycle: maybe}\n").find("allow_cycle: expected true or false"),
+            std::string::npos);
+}
+
+TEST(GraphFile, AChainWithAFanInIsNoCycle) {
+  EXPECT_NO_THROW(load_graph_text(
+      "components:\n"
+      "  - {id: a, plugin: test_relay, inputs: {in: /x}, outputs: {out: /y}}\n"
+      "  - {id: b, plugin: test_relay, inputs: {in: /x}, outputs: {out: /y}}\n"
+      "  - {id: c, plugin: test_relay, inputs: {in: /y}, outputs: {out: /z}}\n",
+      "g.yaml"));
+}
+
+TEST(GraphFile, TopicNamesThatAreNumbersOrHoldSpacesAreRefusedWhereTheyAppear) {
+  const auto number = error_of("topics:\n  - {name: 42, type: PointCloud}\ncomponents:\n  - {id: a, plugin: p}\n");
+  EXPECT_NE(number.find("g.yaml:2:12: topics[0].name: topic name '42' must start with"), std::string::npos) << number;
+  const auto spaces = error_of("components:\n  - {id: a, plugin: p, outputs: {out: my cloud}}\n");
+  EXPECT_NE(spaces.find("g.yaml:2:"), std::string::npos) << spaces;
+  EXPECT_NE(spaces.find("outputs.out: topic name 'my cloud' contains white space"), std::string::npos) << spaces;
+}
+
+TEST(GraphFile, InterfacesAndPeersMustBeIPv4AddressesLocatedPerEntry) {
+  const auto e = error_of(
+      "dds: {interfaces: [127.0.0.1, 300.1.2.3, localhost, \"::1\"], initial_peers: [not.an.ip]}\n"
+      "components:\n  - {id: a, plugin: p}\n");
+  EXPECT_NE(e.find("g.yaml:1:31: dds.interfaces[1]: expected an IPv4 address (four numbers 0..255), got '300.1.2.3'"),
+            std::string::npos) << e;
+  EXPECT_NE(e.find("dds.interfaces[2]: expected an IPv4 address, got 'localhost' (host names are not resolved"),
+            std::string::npos) << e;
+  EXPECT_NE(e.find("dds.interfaces[3]: '::1' is an IPv6 address"), std::string::npos) << e;
+  EXPECT_NE(e.find("dds.initial_peers[0]: expected an IPv4 address, got 'not.an.ip'"), std::string::npos) << e;
+}
+
+TEST(GraphFile, StopTimeoutIsReadAndBounded) {
+  EXPECT_DOUBLE_EQ(load_graph_text("components:\n  - {id: a, plugin: p}\n", "g.yaml").stop_timeout_s, 5.0);
+  EXPECT_DOUBLE_EQ(load_graph_text("stop_timeout_s: 2.5\ncomponents:\n  - {id: a, plugin: p}\n", "g.yaml").stop_timeout_s,
+                   2.5);
+  const auto e = error_of("stop_timeout_s: -1\ncomponents:\n  - {id: a, plugin: p}\n");
+  EXPECT_NE(e.find("g.yaml:1:17: stop_timeout_s: expected > 0 and <= 3600 (seconds), got '-1'"), std::string::npos) << e;
+}
+
 }  // namespace

@@ -53,3 +53,23 @@ if(TARGET vacgrasp_recording)
     vacgrasp_plugin_test_source vacgrasp_plugin_test_sink)
   gtest_discover_tests(vacgrasp_record_play_test PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 30)
 endif()
+
+# `graph --check` and `run` refuse the same bad graphs (tests/runtime/bad_graphs) with the same lines.
+if(TARGET vacgrasp_plugin_recorder AND TARGET vacgrasp_plugin_file_sensor AND TARGET vacgrasp_plugin_perception
+   AND TARGET vacgrasp_plugin_grasp_solver_lp)
+  add_executable(vacgrasp_bad_graphs_test bad_graphs_test.cc)
+  target_link_libraries(vacgrasp_bad_graphs_test PRIVATE GTest::gtest_main)
+  target_include_directories(vacgrasp_bad_graphs_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/runtime)  # test_support.hpp
+  target_compile_definitions(vacgrasp_bad_graphs_test PRIVATE
+    VACGRASP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
+    VACGRASP_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test_plugins"
+    VACGRASP_EXE="$<TARGET_FILE:vacgrasp>"
+    VACGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_options(vacgrasp_bad_graphs_test PRIVATE ${VACGRASP_WARNINGS})
+  add_dependencies(vacgrasp_bad_graphs_test vacgrasp vacgrasp_plugin_recorder vacgrasp_plugin_player
+    vacgrasp_plugin_file_sensor vacgrasp_plugin_perception vacgrasp_plugin_grasp_solver_lp
+    vacgrasp_plugin_vacuum_gripper_sim vacgrasp_plugin_console_printer vacgrasp_plugin_test_source
+    vacgrasp_plugin_test_sink vacgrasp_plugin_test_relay vacgrasp_plugin_test_bad_abi vacgrasp_plugin_test_null_name
+    vacgrasp_plugin_test_null_create vacgrasp_plugin_test_bad_entry vacgrasp_plugin_test_wild_info)
+  gtest_discover_tests(vacgrasp_bad_graphs_test PROPERTIES TIMEOUT 60 DISCOVERY_TIMEOUT 30)
+endif()

@@ -5,7 +5,7 @@
 # vacgrasp_grasp, plan needs vacgrasp_perception (+ the grasp planner).
 find_package(CLI11 CONFIG REQUIRED)
 
-add_library(vacgrasp_cli STATIC run.cc graph.cc plugins.cc topic.cc)
+add_library(vacgrasp_cli STATIC run.cc run_settings.cc supervisor.cc graph.cc plugins.cc topic.cc)
 target_include_directories(vacgrasp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vacgrasp_cli PUBLIC vacgrasp_runtime PRIVATE vacgrasp_cdr CLI11::CLI11)
 target_compile_options(vacgrasp_cli PRIVATE ${VACGRASP_WARNINGS})

@@ -1,7 +1,10 @@
 // vacgrasp bag info | recover | diff | echo | verify | snapshot: MCAP
 // recordings without DDS. Exit codes: 0 fine, 1 differences found / file
 // damaged, 2 usage error or unreadable input.
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -417,20 +420,36 @@ int cmd_verify(const BagArgs& p, std::ostream& out, std::ostream& err) {
 // ---- snapshot: ask a recorder in snapshot mode to write its buffer
 
 int cmd_snapshot(const BagArgs& p, std::ostream& out, std::ostream& err) {
-  if (p.files.size() != 1) throw UsageError("bag snapshot: expected the recorder's OUTPUT.mcap (or its .pid file)");
-  std::string pid_file = p.files[0];
-  if (pid_file.size() < 4 || pid_file.compare(pid_file.size() - 4, 4, ".pid") != 0) pid_file += ".pid";
-  std::ifstream in(pid_file);
-  long pid = 0;
-  if (!(in >> pid) || pid <= 1) {
-    err << "bag snapshot: " << pid_file << ": no recorder in snapshot mode is running for it (no valid pid)\n";
+  if (p.files.size() != 1) throw UsageError("bag snapshot: expected the recorder's OUTPUT.mcap (or its .ctl FIFO)");
+  std::string fifo = p.files[0];
+  if (fifo.size() < 4 || fifo.compare(fifo.size() - 4, 4, ".ctl") != 0) fifo += ".ctl";
+  // The recorder's control FIFO, never a pid: opening it for writing succeeds
+  // only while that recorder has it open, so nothing else is ever signalled.
+  struct stat st {};
+  if (::lstat(fifo.c_str(), &st) != 0) {
+    err << "bag snapshot: " << fifo << ": no recorder in snapshot mode is recording to it (no control FIFO)\n";
     return 2;
   }
-  if (::kill(static_cast<pid_t>(pid), SIGUSR1) != 0) {
-    err << "bag snapshot: cannot signal recorder process " << pid << ": " << std::strerror(errno) << "\n";
+  if (!S_ISFIFO(st.st_mode)) {
+    err << "bag snapshot: " << fifo << " is not a recorder's control FIFO; nothing was asked\n";
     return 2;
   }
-  out << "asked recorder process " << pid << " to write a snapshot\n";
+  const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    err << "bag snapshot: " << fifo << ": "
+        << (errno == ENXIO ? "the recorder that made it is not running (killed?); nothing was asked"
+                           : std::string("cannot open: ") + std::strerror(errno))
+        << "\n";
+    return 2;
+  }
+  const char command[] = "snapshot\n";
+  const bool sent = ::write(fd, command, sizeof command - 1) == static_cast<ssize_t>(sizeof command - 1);
+  ::close(fd);
+  if (!sent) {
+    err << "bag snapshot: " << fifo << ": write failed: " << std::strerror(errno) << "\n";
+    return 2;
+  }
+  out << "asked the recorder of " << fifo.substr(0, fifo.size() - 4) << " to write a snapshot\n";
   return 0;
 }
 
@@ -473,8 +492,8 @@ int bag_command(const std::vector<std::string>& args, std::ostream& out, std::os
   CLI::App* verify = app.add_subcommand("verify", "strict check: CRCs, indexes, every message decodes");
   verify->add_option("FILE", a.files, "the recording");
   subs.emplace_back(verify, cmd_verify);
-  CLI::App* snapshot = app.add_subcommand("snapshot", "make a recorder in snapshot mode write its buffer (SIGUSR1)");
-  snapshot->add_option("OUTPUT", a.files, "the recorder's OUTPUT.mcap (or its .pid file)");
+  CLI::App* snapshot = app.add_subcommand("snapshot", "make a recorder in snapshot mode write its buffer (through its control FIFO OUTPUT.ctl)");
+  snapshot->add_option("OUTPUT", a.files, "the recorder's OUTPUT.mcap (or its .ctl FIFO)");
   subs.emplace_back(snapshot, cmd_snapshot);
   try {
     if (!args.empty() && !args[0].empty() && args[0][0] != '-' && !has_subcommand(app, args[0]))

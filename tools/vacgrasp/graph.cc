@@ -7,24 +7,40 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "run_settings.hpp"
 
 namespace vacgrasp {
 namespace cli {
 
 int graph_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  std::string path;
-  bool dot = false;
+  RunSettings s;
+  std::string& path = s.graph_path;
+  bool dot = false, check = false;
   CLI::App app("prints the components and the topics that connect them; --dot prints Graphviz\n"
-               "(vacgrasp graph g.yaml --dot | dot -Tpng > g.png)",
+               "(vacgrasp graph g.yaml --dot | dot -Tpng > g.png); --check validates it exactly as `run` would\n"
+               "(the run options --only, --set, --middleware ... apply) without starting anything",
                "vacgrasp graph");
   app.add_option("GRAPH", path, "the graph file (YAML)");
   app.add_flag("--dot", dot, "print Graphviz instead of text");
+  app.add_flag("--check", check,
+               "load every plugin and build every component as `vacgrasp run` does (parameters, files, ports, "
+               "topic types), with no DDS participant; exit 3 with run's errors, 0 when run would start");
+  add_run_options(app, s);  // accepted so `graph --check` sees what `run` will be given
   try {
     if (!parse_args(app, args, out)) return 0;
+    finish_run_options(app, s);
   } catch (const UsageError& e) {
     return usage_error(err, "graph", e.what());
   }
-  if (path.empty()) return usage_error(err, "graph", "which graph file? usage: vacgrasp graph GRAPH.yaml [--dot]");
+  if (path.empty()) return usage_error(err, "graph", "which graph file? usage: vacgrasp graph GRAPH.yaml [--dot|--check]");
+  if (check) {
+    std::unique_ptr<Runtime> runtime;
+    if (const int status = build_checked_runtime("graph", s, runtime, err); status != 0) return status;
+    const std::size_t n = runtime->graph().components.size();
+    out << "vacgrasp graph: " << path << ": OK (" << n << " component" << (n == 1 ? "" : "s")
+        << ": plugins, parameters, files, ports and topic types checked as `vacgrasp run` does)\n";
+    return 0;
+  }
   Graph g;
   try {
     g = load_graph_file(path);

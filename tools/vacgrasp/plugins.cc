@@ -46,7 +46,7 @@ int plugins_command(const std::vector<std::string>& args, std::ostream& out, std
   for (const auto& name : catalog.available()) {
     try {
       auto lib = catalog.load(name);
-      out << name << "  " << lib->info().description << "\n    " << lib->path() << "\n";
+      out << name << "  " << (lib->info().description != nullptr ? lib->info().description : "") << "\n    " << lib->path() << "\n";
     } catch (const ConfigError& e) {
       out << name << "  (cannot load: " << e.what() << ")\n";
     }

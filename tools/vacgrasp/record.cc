@@ -114,6 +114,7 @@ int record_command(const std::vector<std::string>& args, std::ostream& out, std:
   } catch (const UsageError& e) {
     return usage_error(err, "record", e.what());
   }
+  params["shutdown_on_error"] = true;  // a failed recording (disk full) ends `vacgrasp record` with status 1
   return run_one_node("record", "recorder", params, app, a.dds, err);
 }
 

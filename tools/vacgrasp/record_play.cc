@@ -29,6 +29,15 @@ std::string graph_yaml(const Graph& g, const YAML::Node& params) {
   dds["middleware"] = g.transport.middleware;
   for (const auto& i : g.transport.interfaces) dds["interfaces"].push_back(i);
   for (const auto& p : g.transport.initial_peers) dds["initial_peers"].push_back(p);
+  dds["shared_memory"] = g.transport.shared_memory;
+  if (const auto& sec = g.transport.security) {  // the files' paths (absolute), never their contents
+    dds["security"]["identity_ca"] = sec->identity_ca;
+    dds["security"]["identity_certificate"] = sec->identity_certificate;
+    dds["security"]["private_key"] = sec->private_key;
+    dds["security"]["permissions_ca"] = sec->permissions_ca;
+    dds["security"]["governance"] = sec->governance;
+    dds["security"]["permissions"] = sec->permissions;
+  }
   root["dds"] = dds;
   for (const TopicConfig& t : g.topics) {
     YAML::Node topic;
@@ -121,6 +130,10 @@ int run_one_node(const std::string& verb, const std::string& plugin, const YAML:
   const std::string why = runtime->run(limits, g_interrupted);
   err << source << ": stopping: " << why << "\n";
   runtime->stop();  // the recorder closes its file (summary, footer) here
+  if (why.find("asked to stop: recording failed") != std::string::npos) {
+    err << source << ": the recording failed (see above)\n";
+    return 1;
+  }
   return 0;
 }
 

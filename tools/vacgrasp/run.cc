@@ -1,4 +1,6 @@
+#include <chrono>
 #include <csignal>
+#include <thread>
 #include <iostream>
 #include <sstream>
 
@@ -6,6 +8,8 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "run_settings.hpp"
+#include "supervisor.hpp"
 
 namespace vacgrasp {
 namespace cli {
@@ -15,79 +19,75 @@ std::atomic<bool> g_interrupted{false};  // written by the signal handler only
 
 extern "C" void on_signal(int) { g_interrupted.store(true); }
 
+// A process whose every component is isolated only supervises: it waits for
+// a signal or --duration (--max-samples counts this process's sinks: none).
+std::string supervise_only(const RunLimits& limits) {
+  const auto begin = std::chrono::steady_clock::now();
+  while (!g_interrupted.load()) {
+    if (limits.duration_s > 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count() >= limits.duration_s) {
+      return "ran " + std::to_string(limits.duration_s) + " s (--duration)";
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return "interrupted";
+}
+
 }  // namespace
 
 int run_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  std::string graph_path;
-  RuntimeOptions options;
-  RunLimits limits;
-  std::string middleware;  // empty: the graph's
-  std::vector<std::string> only, sets;
-  int domain = 0;
+  RunSettings s;
   CLI::App app("runs a graph (or part of it: --only) until stopped (Ctrl-C), --duration or --max-samples",
                "vacgrasp run");
-  app.add_option("GRAPH", graph_path, "the graph file (YAML)");
-  app.add_option("--only", only, "run only these components, ID[,ID...] (the rest of the graph runs elsewhere)")
-      ->allow_extra_args(false)->type_name("ID[,ID...]");
-  app.add_option("--duration", limits.duration_s, "stop after S seconds")->check(number_at_least(0))->type_name("S");
-  app.add_option("--max-samples", limits.max_samples,
-                 "stop after N samples reached the sink components (those with no outputs)")
-      ->check(number_at_least(0))->type_name("N");
-  app.add_option("--domain", domain, "DDS domain id (overrides dds.domain_id)")->check(CLI::Range(0, 232))->type_name("D");
-  app.add_option("--middleware", middleware,
-                 "DDS implementation (overrides dds.middleware); inproc: this process only, no network")
-      ->type_name("fastdds|cyclonedds|inproc");
-  std::string clock;
-  app.add_option("--clock", clock,
-                 "the graph's clock (overrides clock:): replay follows the recording's time on the clock topic")
-      ->type_name("system|replay");
-  app.add_option("--set", sets, "override a component parameter, e.g. --set camera.rate_hz=5")
-      ->allow_extra_args(false)->type_name("ID.PARAM=VALUE");
+  app.add_option("GRAPH", s.graph_path, "the graph file (YAML)");
+  add_run_options(app, s);
   try {
     if (!parse_args(app, args, out)) return 0;
-    for (const auto& kv : sets) {
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos) throw UsageError("--set expects ID.PARAM=VALUE, got '" + kv + "'");
-      options.param_overrides.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
-    }
-    if (!clock.empty()) {
-      options.clock = parse_clock_source(clock);
-      if (!options.clock) throw UsageError("--clock: expected system or replay, got '" + clock + "'");
-    }
+    finish_run_options(app, s);
   } catch (const UsageError& e) {
     return usage_error(err, "run", e.what());
   }
-  if (graph_path.empty()) {
+  if (s.graph_path.empty()) {
     err << app.help();
     return 2;
   }
-  options.only = split_commas(only);
-  if (app.count("--domain")) options.domain_id = domain;
   std::unique_ptr<Runtime> runtime;
-  try {
-    Graph graph = load_graph_file(graph_path);
-    if (!middleware.empty()) graph.transport.middleware = middleware;  // checked by make_transport at start
-    if (graph.transport.middleware == "inproc" && !options.only.empty()) {
-      err << "vacgrasp run: --only with middleware inproc: the components left out could never reach this process"
-             " (an inproc graph lives in one process); run the whole graph, or use middleware fastdds or cyclonedds\n";
-      return 2;
+  s.options.on_stop_timeout = [&err](const std::string& report) { err << "vacgrasp run: " << report << std::endl; };
+  if (const int status = build_checked_runtime("run", s, runtime, err); status != 0) return status;
+  // Isolated components run in child processes; this one runs the others.
+  const Placement placement = place_components(runtime->graph(), s);
+  std::unique_ptr<Supervisor> supervisor;
+  if (!placement.isolated.empty()) {
+    runtime.reset();  // checked whole; now built again with this process's part only
+    if (!placement.here.empty()) {
+      RunSettings here = s;
+      here.options.only = placement.here;
+      if (const int status = build_checked_runtime("run", here, runtime, err); status != 0) return status;
     }
-    runtime = std::make_unique<Runtime>(std::move(graph), options);
-  } catch (const ConfigError& e) {
-    err << "vacgrasp run: the graph has errors; nothing was started:\n" << e.what() << "\n";
-    return 3;
+    std::vector<std::pair<std::string, std::vector<std::string>>> children;
+    for (const auto& id : placement.isolated) children.emplace_back(id, isolated_child_argv(s, id));
+    supervisor = std::make_unique<Supervisor>(std::move(children), err);
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  runtime->start();
-  const std::string why = runtime->run(limits, g_interrupted);
+  if (runtime) runtime->start();
+  if (supervisor) supervisor->start();
+  const std::string why = runtime ? runtime->run(s.limits, g_interrupted) : supervise_only(s.limits);
   err << "vacgrasp run: stopping: " << why << "\n";
-  for (const auto& s : runtime->stats()) {
-    err << "  " << s.id << ": " << s.delivered << " samples in, " << s.dropped << " dropped, " << s.errors
-        << " errors\n";
+  if (runtime) {
+    for (const auto& st : runtime->stats()) {
+      err << "  " << st.id << ": " << st.delivered << " samples in, " << st.dropped << " dropped, " << st.errors
+          << " errors\n";
+    }
   }
-  runtime->stop();
-  return 0;
+  bool clean = true;
+  if (supervisor) {
+    const double timeout_s = s.options.stop_timeout_s.value_or(runtime ? runtime->graph().stop_timeout_s : 5.0);
+    clean = supervisor->stop(timeout_s + 1.0);  // a child has its own stop timeout; 1 s more to report it
+    err << supervisor->summary();
+  }
+  if (runtime) runtime->stop();  // a stuck component: the stop timeout names it and exits with status 4
+  return clean ? 0 : kStopTimeoutExitCode;
 }
 
 }  // namespace cli

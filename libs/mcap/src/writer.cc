@@ -7,6 +7,8 @@
 
 #include "bytes.hpp"
 
+#include <unistd.h>
+
 namespace vacgrasp::mcap {
 
 using namespace detail;
@@ -33,6 +35,42 @@ Writer::~Writer() {
     // A destructor must not throw; close() explicitly to see the error.
   }
   if (file_) std::fclose(file_);
+}
+
+void Writer::sync() {
+  if (std::fflush(file_) != 0) throw McapError(path_, offset_, std::string("flush failed: ") + std::strerror(errno));
+  // Everything up to here is with the OS: a write error later cuts back to this point.
+  durable_offset_ = offset_;
+  durable_messages_ = stats_.message_count - chunk_message_count_;
+}
+
+bool Writer::abandon() {
+  if (closed_ || !file_) return false;
+  closed_ = true;
+  std::fclose(file_);  // its buffer may hold part of a record: cut off below
+  file_ = nullptr;
+  if (::truncate(path_.c_str(), static_cast<off_t>(durable_offset_)) != 0) return false;
+  std::FILE* f = std::fopen(path_.c_str(), "r+b");
+  if (!f) return false;
+  // DataEnd (CRC 0: not computed), a Footer with no summary, the magic: a
+  // complete file that every reader reads in order.
+  std::vector<std::uint8_t> tail;
+  put_u8(tail, static_cast<std::uint8_t>(Opcode::DataEnd));
+  put_u64(tail, 4);
+  put_u32(tail, 0);
+  put_u8(tail, static_cast<std::uint8_t>(Opcode::Footer));
+  put_u64(tail, 20);
+  put_u64(tail, 0);
+  put_u64(tail, 0);
+  put_u32(tail, 0);
+  tail.insert(tail.end(), kMagic, kMagic + kMagicSize);
+  bool ok = std::fseek(f, 0, SEEK_END) == 0 && std::fwrite(tail.data(), 1, tail.size(), f) == tail.size();
+  ok = std::fflush(f) == 0 && ok;
+  std::fclose(f);
+  if (!ok) {
+    if (::truncate(path_.c_str(), static_cast<off_t>(durable_offset_)) != 0) return false;  // no half a footer
+  }
+  return ok;
 }
 
 void Writer::write_raw(const void* data, std::size_t size) {
@@ -116,7 +154,7 @@ void Writer::add_channel(const Channel& channel) {
   channels_.push_back(channel);
   stats_.channel_count = static_cast<std::uint32_t>(channels_.size());
   // The record reaches the OS now, so a recovered file knows the channel.
-  if (std::fflush(file_) != 0) throw McapError(path_, offset_, std::string("flush failed: ") + std::strerror(errno));
+  sync();
 }
 
 void Writer::write_message(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
@@ -214,7 +252,7 @@ void Writer::write_single_message_chunk(std::uint16_t channel_id, std::uint32_t 
   chunk_indexes_.push_back(std::move(index));
   ++stats_.chunk_count;
   count_message(channel_id, log_time_ns);
-  if (std::fflush(file_) != 0) throw McapError(path_, offset_, std::string("flush failed: ") + std::strerror(errno));
+  sync();
 }
 
 void Writer::count_message(std::uint16_t channel_id, std::uint64_t log_time_ns) {
@@ -302,7 +340,7 @@ void Writer::close_chunk() {
 void Writer::flush() {
   if (closed_) return;
   close_chunk();
-  if (std::fflush(file_) != 0) throw McapError(path_, offset_, std::string("flush failed: ") + std::strerror(errno));
+  sync();
 }
 
 void Writer::write_attachment(const Attachment& attachment) {
@@ -463,6 +501,10 @@ void Writer::close() {
   write_raw(kMagic, kMagicSize);
   closed_ = true;
   const bool flushed = std::fflush(file_) == 0;
+  if (flushed) {
+    durable_offset_ = offset_;
+    durable_messages_ = stats_.message_count;
+  }
   const bool closed_ok = std::fclose(file_) == 0;
   file_ = nullptr;
   if (!flushed || !closed_ok) throw McapError(path_, offset_, std::string("closing failed: ") + std::strerror(errno));
@@ -513,6 +555,7 @@ void RotatingWriter::write_attachment(const Attachment& attachment) {
 
 void RotatingWriter::rotate() {
   writer_->close();
+  earlier_messages_ += writer_->message_count();
   files_.push_back(file_name(files_.size()));
   writer_ = std::make_unique<Writer>(files_.back(), options_);
   for (const auto& s : schemas_) writer_->add_schema(s);

@@ -105,14 +105,22 @@ RecorderCore::Topic& RecorderCore::topic_for(const std::string& topic, const std
   if (s != schema_ids_.end()) {
     schema_id = s->second;
   } else if (writer_) {
-    schema_id = writer_->add_schema(type_name, "omgidl", schema_text);
+    try {
+      schema_id = writer_->add_schema(type_name, "omgidl", schema_text);
+    } catch (const McapError& e) {
+      throw McapError(fail(e));
+    }
     schema_ids_[type_name] = schema_id;
   } else {
     schema_id = static_cast<std::uint16_t>(next_schema_id_++);
     schema_ids_[type_name] = schema_id;
   }
   if (writer_) {
-    t->channel_id = writer_->add_channel(schema_id, topic, "cdr", qos_metadata(qos));
+    try {
+      t->channel_id = writer_->add_channel(schema_id, topic, "cdr", qos_metadata(qos));
+    } catch (const McapError& e) {
+      throw McapError(fail(e));
+    }
   } else {
     t->channel_id = static_cast<std::uint16_t>(next_channel_id_++);
   }
@@ -146,7 +154,7 @@ RecorderCore::Topic& RecorderCore::topic_for(const std::string& topic, const std
 }
 
 void RecorderCore::add_topic(const std::string& topic, const std::string& type_name, const std::string& qos) {
-  if (!selected(topic)) return;
+  if (failed_ || !selected(topic)) return;
   topic_for(topic, type_name, qos);
 }
 
@@ -162,6 +170,10 @@ bool RecorderCore::selected(const std::string& topic) {
 
 bool RecorderCore::on_sample(const std::string& topic, const std::string& type_name, const std::uint8_t* cdr,
                              std::size_t size, std::int64_t receive_time_ns, std::int64_t source_time_ns) {
+  if (failed_) {
+    if (selected(topic)) ++refused_after_failure_;
+    return false;
+  }
   if (closed_ || !selected(topic)) return false;
   Topic& t = topic_for(topic, type_name, "");
   ++t.counts.received;
@@ -203,7 +215,12 @@ bool RecorderCore::on_sample(const std::string& topic, const std::string& type_n
     }
   }
   if (writer_) {
-    writer_->write_message(t.channel_id, t.sequence++, log_time, publish_time, cdr, size);
+    ++accepted_;
+    try {
+      writer_->write_message(t.channel_id, t.sequence++, log_time, publish_time, cdr, size);
+    } catch (const McapError& e) {
+      throw McapError(fail(e));
+    }
     ++t.counts.written;
     return true;
   }
@@ -219,7 +236,28 @@ bool RecorderCore::on_sample(const std::string& topic, const std::string& type_n
 }
 
 void RecorderCore::poll() {
-  if (writer_ && !closed_) writer_->poll();
+  if (!writer_ || closed_) return;
+  try {
+    writer_->poll();
+  } catch (const McapError& e) {
+    throw McapError(fail(e));
+  }
+}
+
+std::string RecorderCore::fail(const McapError& e) {
+  failed_ = true;
+  closed_ = true;
+  kept_ = writer_->durable_message_count();
+  const std::string file = writer_->current_file();
+  const bool footer = writer_->abandon();
+  failure_ = std::string(e.what()) + "; recording stopped: " + file + " ends at its last complete chunk (" +
+             std::to_string(kept_) + " messages kept, " + std::to_string(accepted_ - kept_) + " lost" +
+             (footer ? "" : "; no room for its footer: read it with `vacgrasp bag recover`") + ")";
+  return failure_;
+}
+
+std::uint64_t RecorderCore::lost_by_failure() const {
+  return failed_ ? accepted_ - kept_ + refused_after_failure_ : 0;
 }
 
 std::string RecorderCore::take_snapshot_trigger() {
@@ -259,7 +297,12 @@ void RecorderCore::write_snapshot_file(const std::string& path) {
 
 std::string RecorderCore::trigger_snapshot(const std::string& reason) {
   if (writer_) {
-    writer_->flush();
+    if (closed_) return "";
+    try {
+      writer_->flush();
+    } catch (const McapError& e) {
+      throw McapError(fail(e));
+    }
     return "";
   }
   if (ring_.empty()) return "";
@@ -294,7 +337,12 @@ std::string RecorderCore::trigger_snapshot(const std::string& reason) {
 void RecorderCore::close() {
   if (closed_) return;
   closed_ = true;
-  if (writer_) writer_->close();
+  if (!writer_) return;
+  try {
+    writer_->close();
+  } catch (const McapError& e) {
+    throw McapError(fail(e));
+  }
 }
 
 std::vector<TopicCounts> RecorderCore::counts() const {

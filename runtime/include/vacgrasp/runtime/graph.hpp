@@ -62,6 +62,13 @@ struct ComponentConfig {
   std::vector<PortBinding> inputs;
   std::vector<PortBinding> outputs;
   std::string location;
+  // A loop through this component (its output reaches its own input) is
+  // intended; without it the graph refuses the loop at load.
+  bool allow_cycle = false;
+  // `isolate: true`: `vacgrasp run` runs this component in a child process of
+  // its own, restarted with a back-off when it dies, so its crash takes no
+  // other component down (a DDS middleware only: inproc cannot cross processes).
+  bool isolate = false;
 };
 
 // `health: {topic: /vacgrasp/health, period_s: 1.0}`: every process of the
@@ -82,6 +89,9 @@ struct Graph {
   std::vector<TopicConfig> topics;
   std::vector<ComponentConfig> components;
   HealthConfig health;
+  // `stop_timeout_s:`: how long stopping may take (a component stuck in a
+  // callback or in stop()) before `vacgrasp run` names it and exits non-zero.
+  double stop_timeout_s = 5.0;
 
   const TopicConfig* find_topic(const std::string& name) const;
   const ComponentConfig* find_component(const std::string& id) const;
@@ -91,6 +101,14 @@ struct Graph {
 // QoS values). Throws ConfigError listing every problem found, each located.
 Graph load_graph_file(const std::string& path);
 Graph load_graph_text(const std::string& yaml_text, const std::string& source);
+
+// "" when `name` is a usable topic name, else what is wrong with it (a
+// number, white space, ...).
+std::string topic_name_problem(const std::string& name);
+// "" when `text` is a dotted IPv4 address, else what is wrong (host names
+// and IPv6 are refused: the transports are UDPv4 and a graph must mean the
+// same on every host).
+std::string ipv4_address_problem(const std::string& text);
 
 // Parses "reliable", "transient_local", ... from a QoS map; used by the graph
 // and by the tools (`topic echo --qos`).

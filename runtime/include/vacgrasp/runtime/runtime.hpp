@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <optional>
@@ -21,7 +22,18 @@ struct RuntimeOptions {
   std::optional<ClockSource> clock;                    // overrides the graph's `clock:` (vacgrasp run --clock)
   std::vector<std::pair<std::string, std::string>> param_overrides;  // {"seg.leaf_size_m", "0.01"}
   std::ostream* log = nullptr;                         // default std::cerr
+  // How long stop() may take before the process gives up (overrides the
+  // graph's stop_timeout_s; vacgrasp run --stop-timeout).
+  std::optional<double> stop_timeout_s;
+  // Called with the report (which component is stuck, in what) when stop()
+  // times out, before the process exits with kStopTimeoutExitCode; default:
+  // the report goes to the log.
+  std::function<void(const std::string&)> on_stop_timeout;
 };
+
+// The exit status of a process whose stop() timed out (a component stuck in
+// a callback or in its stop()): the process ends without finishing the shutdown.
+constexpr int kStopTimeoutExitCode = 4;
 
 struct ComponentStats {
   std::string id;

@@ -67,6 +67,14 @@ class Writer {
   // Bytes in the file so far plus the open chunk's uncompressed records.
   std::uint64_t size_bytes() const;
   std::uint64_t message_count() const { return stats_.message_count; }
+  // Messages in the part of the file the OS has accepted (complete chunks).
+  std::uint64_t durable_message_count() const { return durable_messages_; }
+  // After a write error (disk full, file size limit): cuts the file back to
+  // the end of the last complete chunk the OS accepted, ends it there with
+  // DataEnd and a Footer (no summary) and closes it. The file is then
+  // complete and readable; what came after is lost. True when the footer
+  // fitted (else the file ends at that chunk, as after a power loss).
+  bool abandon();
   const std::string& path() const { return path_; }
   const std::vector<Schema>& schemas() const { return schemas_; }
   const std::vector<Channel>& channels() const { return channels_; }
@@ -81,12 +89,15 @@ class Writer {
   void write_record(Opcode opcode, const std::vector<std::uint8_t>& content);
   void close_chunk();
   bool has_channel(std::uint16_t id) const;
+  void sync();  // fflush; on success the file is durable up to offset_
 
   std::string path_;
   WriterOptions options_;
   std::FILE* file_ = nullptr;
   bool closed_ = false;
   std::uint64_t offset_ = 0;      // bytes written to the file
+  std::uint64_t durable_offset_ = 0;    // bytes the OS accepted (the last successful flush)
+  std::uint64_t durable_messages_ = 0;  // messages within them
   std::uint32_t data_crc_ = 0;    // running CRC of the data section
   std::vector<std::uint8_t> scratch_;
 
@@ -128,6 +139,11 @@ class RotatingWriter {
   void poll() { writer_->poll(); }
   void flush() { writer_->flush(); }
   void close() { writer_->close(); }
+  // See Writer::abandon (the current file; earlier files are complete).
+  bool abandon() { return writer_->abandon(); }
+  // Messages in complete chunks of every file so far.
+  std::uint64_t durable_message_count() const { return earlier_messages_ + writer_->durable_message_count(); }
+  const std::string& current_file() const { return writer_->path(); }
   const std::vector<std::string>& files() const { return files_; }
   Writer& current() { return *writer_; }
 
@@ -139,6 +155,7 @@ class RotatingWriter {
   WriterOptions options_;
   SplitOptions split_;
   std::unique_ptr<Writer> writer_;
+  std::uint64_t earlier_messages_ = 0;  // messages of the files closed by rotation
   std::vector<std::string> files_;
   std::vector<Schema> schemas_;
   std::vector<Channel> channels_;

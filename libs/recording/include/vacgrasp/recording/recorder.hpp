@@ -93,6 +93,15 @@ class RecorderCore {
   // mode ("" when none fired); clears it.
   std::string take_snapshot_trigger();
   void close();
+  // A write error (disk full, file size limit) stops the recording for good:
+  // on_sample, poll, trigger_snapshot and close throw McapError once with
+  // failure(); the file is cut back to its last complete chunk and closed
+  // there (Writer::abandon); later samples are counted, not written.
+  bool failed() const { return failed_; }
+  const std::string& failure() const { return failure_; }
+  // Messages lost to the failure: handed to the writer but not in a complete
+  // chunk, plus every selected sample that came after it.
+  std::uint64_t lost_by_failure() const;
 
   std::vector<TopicCounts> counts() const;
   std::string counts_text() const;  // one line per topic
@@ -118,6 +127,12 @@ class RecorderCore {
   std::vector<std::string> snapshot_files_;
   std::string trigger_pending_;  // reason of a fired trigger, "" when none
   bool closed_ = false;
+  std::string fail(const McapError& e);  // returns failure()
+  bool failed_ = false;
+  std::string failure_;
+  std::uint64_t accepted_ = 0;               // messages handed to the writer
+  std::uint64_t kept_ = 0;                   // of them, in complete chunks when it failed
+  std::uint64_t refused_after_failure_ = 0;  // selected samples that came after
   std::uint32_t next_channel_id_ = 1;
   std::uint32_t next_schema_id_ = 1;
 

@@ -1,0 +1,5 @@
+# expect: duplicate component id 'src'
+dds: {domain_id: 76, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}
+components:
+  - {id: src, plugin: test_source, params: {count: 3}, outputs: {out: /a}}
+  - {id: src, plugin: test_source, outputs: {out: /b}}

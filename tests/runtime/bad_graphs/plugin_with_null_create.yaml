@@ -1,0 +1,4 @@
+# expect: its PluginInfo has a null create function
+dds: {domain_id: 76, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}
+components:
+  - {id: p, plugin: test_null_create}

@@ -1,0 +1,4 @@
+# expect: its PluginInfo has no name (null)
+dds: {domain_id: 76, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}
+components:
+  - {id: p, plugin: test_null_name}

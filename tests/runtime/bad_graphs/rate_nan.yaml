@@ -1,0 +1,4 @@
+# expect: rate_hz
+dds: {domain_id: 76, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}
+components:
+  - {id: src, plugin: test_source, params: {rate_hz: .nan}, outputs: {out: /a}}

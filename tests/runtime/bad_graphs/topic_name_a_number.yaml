@@ -1,0 +1,6 @@
+# expect: topic name '42' must start with
+dds: {domain_id: 76, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}
+topics:
+  - {name: 42, type: PointCloud}
+components:
+  - {id: src, plugin: test_source, params: {count: 3}, outputs: {out: /a}}

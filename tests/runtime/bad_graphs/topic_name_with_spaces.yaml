@@ -1,0 +1,4 @@
+# expect: topic name 'my cloud' contains white space
+dds: {domain_id: 76, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}
+components:
+  - {id: src, plugin: test_source, outputs: {out: my cloud}}

@@ -1,0 +1,4 @@
+# expect: unknown parameter 'cuont' for plugin test_source
+dds: {domain_id: 76, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}
+components:
+  - {id: src, plugin: test_source, params: {cuont: 3}, outputs: {out: /a}}

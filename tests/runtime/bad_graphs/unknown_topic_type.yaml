@@ -1,0 +1,6 @@
+# expect: unknown type 'PointClod'
+dds: {domain_id: 76, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}
+topics:
+  - {name: /a, type: PointClod}
+components:
+  - {id: src, plugin: test_source, params: {count: 3}, outputs: {out: /a}}

@@ -153,6 +153,62 @@ TEST(FastDdsSecurity, NonSecureParticipantDoesNotReceiveTheSecureTopic) {
   EXPECT_EQ(outsider_inbox.count(), 0u);
 }
 
+// An HMI gets a read-only identity (make-test-certs.sh NAME:readonly: its
+// permissions allow subscribing to every topic and publishing none). It
+// receives the cell's topics; a writer it makes is refused by its own access
+// control or, if created, never matched by the secure graph, while a full
+// identity's writer on the same topic is (the control). Domain 79.
+TEST(FastDdsSecurity, AReadOnlyHmiIdentityReceivesTheCellsTopicsAndItsWriterIsNeverMatched) {
+  TempDir dir("security_hmi");
+  ASSERT_EQ(make_test_pki(dir, {"node_a", "node_b", "hmi:readonly"}), "");
+  TransportConfig a = loopback(79, "cell");
+  a.security = security_for(dir, "node_a");
+  TransportConfig b = loopback(79, "controller");
+  b.security = security_for(dir, "node_b");
+  TransportConfig h = loopback(79, "hmi");
+  h.security = security_for(dir, "hmi");
+  auto cell = make_transport(a);
+  auto controller = make_transport(b);
+  auto hmi = make_transport(h);
+  QosSpec qos;
+
+  // Subscribing is allowed: the HMI sees what the cell publishes.
+  Inbox hmi_inbox;
+  auto hmi_reader = hmi->create_reader("/vacgrasp/grasps", "vg::GraspCommand", qos, hmi_inbox.handler());
+  auto cell_writer = cell->create_writer("/vacgrasp/grasps", "vg::GraspCommand", qos);
+  ASSERT_TRUE(wait_for([&] { return cell_writer->matched_readers() > 0; }, std::chrono::seconds(15)))
+      << "the read-only HMI's reader was not matched (its subscribe permission failed)";
+  cell_writer->write(test_sample());
+  EXPECT_TRUE(wait_for([&] { return hmi_inbox.count() > 0; }, std::chrono::seconds(5)));
+
+  // Publishing is not: the cell's reader of commands matches the controller's writer, never the HMI's.
+  Inbox cell_inbox;
+  auto cell_reader = cell->create_reader("/gripper/command", "vg::GripperCommand", qos, cell_inbox.handler());
+  std::unique_ptr<TransportWriter> hmi_writer;
+  std::string refused;
+  try {
+    hmi_writer = hmi->create_writer("/gripper/command", "vg::GripperCommand", qos);
+  } catch (const std::exception& e) {
+    refused = e.what();
+  }
+  auto controller_writer = controller->create_writer("/gripper/command", "vg::GripperCommand", qos);
+  ASSERT_TRUE(wait_for([&] { return cell_reader->matched_writers() > 0; }, std::chrono::seconds(15)))
+      << "the control writer (full identity) did not match: this test would prove nothing";
+  if (hmi_writer) {
+    // Keep writing for 3 s after the control matched: time enough to match if it could.
+    const auto until = Clock::now() + std::chrono::seconds(3);
+    while (Clock::now() < until) {
+      hmi_writer->write(test_sample());
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    EXPECT_EQ(hmi_writer->matched_readers(), 0) << "the read-only HMI's writer was matched";
+    EXPECT_EQ(cell_reader->matched_writers(), 1) << "only the controller's writer may match";
+    EXPECT_EQ(cell_inbox.count(), 0u) << "a sample of the read-only HMI reached the cell";
+  } else {
+    EXPECT_NE(refused, "");
+  }
+}
+
 TEST(FastDdsSecurity, PermissionsSignedByAnotherCaAreRefusedNamingTheFiles) {
   TempDir dir("security_wrong_ca");
   TempDir other("security_other_ca");

@@ -39,3 +39,5 @@ run "$BIN/vacgrasp_mcap_play_bench" --dir "$BUILD_DIR" --messages 300
 # cloud, same binary), then the mOSD segmentation scores (skips without the data).
 run env OMP_NUM_THREADS=1 taskset -c 0 "$BIN/perception_speed_bench" 50
 run "$BIN/perception_mosd_bench"
+# Soak: the demo graph at 30 Hz for 10 minutes (RSS, p99 per minute, drops).
+run bash bench/soak/soak.sh "$BUILD_DIR" 600 30

@@ -34,6 +34,15 @@ if(VACGRASP_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${VACGRASP_CCACHE})
 endif()
 
+# Sanitizers (`make test SANITIZE=address,undefined`, in its own build folder):
+# every target of ours, plugins included, is instrumented; UBSan stops at the
+# first report so a test fails on it instead of printing and passing.
+set(VACGRASP_SANITIZE "" CACHE STRING "comma-separated -fsanitize= list, e.g. address,undefined (empty: off)")
+if(VACGRASP_SANITIZE)
+  add_compile_options(-fsanitize=${VACGRASP_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=${VACGRASP_SANITIZE})
+endif()
+
 # Our own code is warning-clean; third-party headers are included as SYSTEM.
 set(VACGRASP_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 

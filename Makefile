@@ -1,7 +1,17 @@
 # The two commands of the README. Each installs what is missing, configures and
 # builds, so either one works alone on a fresh Debian 12 machine.
-BUILD_DIR ?= build
 JOBS ?= 2
+# `make test SANITIZE=address,undefined`: the same suite, built with those
+# sanitizers in a folder of its own (build-sanitize), so build/ stays as it is.
+SANITIZE ?=
+ifneq ($(SANITIZE),)
+BUILD_DIR ?= build-sanitize
+SANITIZE_FLAGS := -DVACGRASP_SANITIZE=$(SANITIZE) -DVACGRASP_BUILD_BENCH=OFF
+# Leak reports come from libraries we do not own (Fast DDS keeps singletons until exit).
+export ASAN_OPTIONS ?= detect_leaks=0:abort_on_error=0:allow_user_segv_handler=1
+export UBSAN_OPTIONS ?= print_stacktrace=1:halt_on_error=1
+endif
+BUILD_DIR ?= build
 
 .PHONY: all deps configure build demo test bench clean install
 
@@ -11,7 +21,7 @@ deps:
 	@bash deploy/install-deps.sh
 
 configure: deps
-	@if [ ! -f $(BUILD_DIR)/build.ninja ]; then cmake --preset default -B $(BUILD_DIR); fi
+	@if [ ! -f $(BUILD_DIR)/build.ninja ]; then cmake --preset default -B $(BUILD_DIR) $(SANITIZE_FLAGS); fi
 
 build: configure
 	cmake --build $(BUILD_DIR) -j$(JOBS)

@@ -45,3 +45,5 @@ run bash bench/cell/run.sh "$BUILD_DIR" 500
 run /usr/bin/python3 bench/plc/plc_latency.py "$BUILD_DIR" --graph config/graphs/cell.yaml --cycles 200
 # Operator page and Foxglove bridge: their cost on the demo cell at 30 Hz (npm ci of the HMI tests' lock file).
 run "$BIN/vacgrasp_hmi_work_bench" 30 && run bash bench/hmi/run.sh "$BUILD_DIR" 30 30
+# Soak: the demo graph at 30 Hz for 10 minutes (RSS, p99 per minute, drops).
+run bash bench/soak/soak.sh "$BUILD_DIR" 600 30

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Soak: the demo graph (config/graphs/demo.yaml: file_sensor -> perception ->
+# Soak: the vision graph (config/graphs/vision.yaml: file_sensor -> perception ->
 # grasp_solver_lp -> gripper simulator -> console) with the camera at RATE_HZ
 # for DURATION_S, on loopback, DDS domain 84. Measures, per minute:
 #   - RSS of the `vacgrasp run` process (VmRSS, sampled every 10 s; the last sample of each
@@ -22,7 +22,7 @@ mkdir -p "$OUT"
 
 "$EXE" topic echo /vacgrasp/health --domain 84 --loopback --format json > "$OUT/health.jsonl" 2> "$OUT/echo.log" &
 ECHO_PID=$!
-"$EXE" run config/graphs/demo.yaml --domain 84 --set camera.rate_hz="$RATE_HZ" --duration "$DURATION_S" \
+"$EXE" run config/graphs/vision.yaml --domain 84 --set camera.rate_hz="$RATE_HZ" --duration "$DURATION_S" \
   > "$OUT/run.log" 2>&1 &
 RUN_PID=$!
 trap 'kill "$ECHO_PID" 2>/dev/null || true; kill "$RUN_PID" 2>/dev/null || true' EXIT
@@ -36,7 +36,7 @@ wait "$RUN_PID" || { echo "soak: vacgrasp run failed, see $OUT/run.log" >&2; exi
 kill "$ECHO_PID" 2>/dev/null || true
 wait "$ECHO_PID" 2>/dev/null || true
 
-echo "soak: demo graph, camera at $RATE_HZ Hz for $DURATION_S s, commit $(git rev-parse --short HEAD 2>/dev/null || echo ?), load average $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "soak: vision graph, camera at $RATE_HZ Hz for $DURATION_S s, commit $(git rev-parse --short HEAD 2>/dev/null || echo ?), load average $(cut -d' ' -f1-3 /proc/loadavg)"
 # One health report a second; its components[] carry id, samples_in, dropped, callback_p99_ms.
 awk '
   function field(text, name,   m) {

@@ -32,6 +32,7 @@
 #include <sstream>
 
 #include <vacgrasp/component.hpp>
+#include <vacgrasp/config_file.hpp>
 #include <vacgrasp/recording/recorder.hpp>
 
 namespace {
@@ -44,13 +45,9 @@ namespace mcap = vacgrasp::mcap;
 std::atomic<int> g_snapshot_signals{0};
 extern "C" void on_sigusr1(int) { g_snapshot_signals.fetch_add(1, std::memory_order_relaxed); }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read '" + path + "'");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+// Bounded and regular files only (libs/params): an attached file of
+// /dev/zero must not fill memory.
+std::string read_file(const std::string& path) { return vacgrasp::read_config_file(path); }
 
 std::string media_type_of(const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();

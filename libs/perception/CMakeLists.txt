@@ -6,7 +6,7 @@ add_library(vacgrasp_perception STATIC
   src/segment_pcl.cc
   src/estimate.cc)
 target_include_directories(vacgrasp_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(vacgrasp_perception PUBLIC Eigen3::Eigen PRIVATE yaml-cpp ${PCL_LIBRARIES})
+target_link_libraries(vacgrasp_perception PUBLIC Eigen3::Eigen PRIVATE yaml-cpp vacgrasp_params ${PCL_LIBRARIES})
 target_include_directories(vacgrasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(vacgrasp_perception PRIVATE ${PCL_DEFINITIONS})
 target_compile_options(vacgrasp_perception PRIVATE ${VACGRASP_WARNINGS})

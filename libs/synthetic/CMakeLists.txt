@@ -4,5 +4,5 @@ add_library(vacgrasp_synthetic
   src/scene_loader.cc)
 target_include_directories(vacgrasp_synthetic PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(vacgrasp_synthetic PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(vacgrasp_synthetic PUBLIC Eigen3::Eigen PRIVATE yaml-cpp vacgrasp_params)
 target_compile_options(vacgrasp_synthetic PRIVATE ${VACGRASP_WARNINGS})

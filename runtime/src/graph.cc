@@ -1,4 +1,5 @@
 #include <vacgrasp/runtime/graph.hpp>
+#include <vacgrasp/config_file.hpp>
 
 #include <yaml-cpp/yaml.h>
 
@@ -248,11 +249,7 @@ const ComponentConfig* Graph::find_component(const std::string& id) const {
 }
 
 Graph load_graph_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError::located(path, "", "", "cannot open graph file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return load_graph_text(text.str(), path);
+  return load_graph_text(read_config_file(path), path);
 }
 
 Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
@@ -266,6 +263,7 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
     throw ConfigError::located(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1),
                                "", "", "invalid YAML: " + e.msg);
   }
+  check_unique_keys(root, source);
   Problems problems(source);
   if (!root.IsMap()) {
     problems.add(root, "a graph file is a map with 'components' (and optionally 'topics', 'dds', 'plugin_path')");

@@ -50,6 +50,14 @@ TEST(GraphFile, DuplicateComponentIdIsLocated) {
             "g.yaml:3:10: duplicate component id 'a'");
 }
 
+// Issue 14: yaml-cpp keeps both copies of a key and a lookup takes one
+// silently; the graph loader refuses it (the check every YAML loader uses).
+TEST(GraphFile, DuplicateKeyIsRefusedWithItsLine) {
+  const auto e = error_of("components:\n  - id: a\n    plugin: x\n    params: {rate_hz: 5, rate_hz: 50}\n");
+  EXPECT_NE(e.find("g.yaml:4:26"), std::string::npos) << e;
+  EXPECT_NE(e.find("duplicate key 'rate_hz'"), std::string::npos) << e;
+}
+
 TEST(GraphFile, UnknownFieldListsTheKnownOnes) {
   const auto e = error_of("components:\n  - {id: a, plugin: x, parmas: {}}\n");
   EXPECT_NE(e.find("g.yaml:2:"), std::string::npos) << e;

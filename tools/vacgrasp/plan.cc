@@ -16,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include <vacgrasp/config_file.hpp>
 #include <vacgrasp/params.hpp>
 #include <vacgrasp/runtime/graph.hpp>
 
@@ -92,7 +93,7 @@ CameraIntrinsics parse_intrinsics(const std::string& text) {
   } else {
     YAML::Node n;
     try {
-      n = YAML::LoadFile(text);
+      n = vacgrasp::parse_yaml_text(vacgrasp::read_config_file(text), text);
     } catch (const std::exception& e) {
       throw std::runtime_error("--intrinsics " + text + ": " + e.what());
     }

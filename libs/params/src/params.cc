@@ -1,4 +1,5 @@
 #include <vacgrasp/params.hpp>
+#include <vacgrasp/config_file.hpp>
 
 #include <yaml-cpp/yaml.h>
 
@@ -136,6 +137,7 @@ Params Params::from_yaml_text(const std::string& yaml_text, const std::string& s
   } catch (const YAML::Exception& e) {
     throw ConfigError::located(mark_text(source, e.mark), owner, "", "invalid YAML: " + e.msg);
   }
+  check_unique_keys(node, source);
   if (node.IsNull()) node = YAML::Node(YAML::NodeType::Map);
   if (!node.IsMap()) {
     throw ConfigError::located(mark_text(source, node.Mark()), owner, "",
@@ -146,11 +148,7 @@ Params Params::from_yaml_text(const std::string& yaml_text, const std::string& s
 }
 
 Params Params::from_yaml_file(const std::string& path, const std::string& owner) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError::located(path, owner, "", "cannot open file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return from_yaml_text(text.str(), path, owner);
+  return from_yaml_text(read_config_file(path), path, owner);
 }
 
 

@@ -4,6 +4,8 @@
 #include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
+#include <vacgrasp/config_file.hpp>
+#include <vacgrasp/params.hpp>
 
 #include "vacgrasp/perception/perception.hpp"
 
@@ -74,7 +76,7 @@ void validate(const EstimatorConfig& c) {
 std::map<std::string, Material> load_materials(const std::string& path) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = parse_yaml_text(read_config_file(path), path);
   } catch (const std::exception& e) {
     throw std::invalid_argument(path + ": cannot read materials: " + e.what());
   }
@@ -103,7 +105,7 @@ std::map<std::string, Material> load_materials(const std::string& path) {
 Eigen::Matrix4d load_cell_extrinsic(const std::string& path) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = parse_yaml_text(read_config_file(path), path);
   } catch (const std::exception& e) {
     throw std::invalid_argument(path + ": cannot read cell config: " + e.what());
   }

@@ -8,6 +8,8 @@
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
+#include <vacgrasp/config_file.hpp>
+#include <vacgrasp/params.hpp>
 
 #include "vacgrasp/synthetic/synthetic_camera.hpp"
 
@@ -355,8 +357,11 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source_name) 
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
+    check_unique_keys(root, source_name);
   } catch (const YAML::ParserException& e) {
     throw SceneError(source_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  } catch (const ConfigError& e) {
+    throw SceneError(e.what());
   }
   if (!root.IsMap()) throw SceneError(source_name + ": expected a mapping at the top (camera, table, objects...)");
   r.check_keys(root, "", {"name", "seed", "rate_hz", "camera", "noise", "table", "materials", "objects"});
@@ -394,11 +399,13 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source_name) 
 }
 
 Scene load_scene(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw SceneError(path + ": cannot open scene file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_scene(ss.str(), path);
+  std::string text;
+  try {
+    text = read_config_file(path);
+  } catch (const ConfigError& e) {
+    throw SceneError(std::string(e.what()) + " (scene file)");
+  }
+  return parse_scene(text, path);
 }
 
 }  // namespace vacgrasp::synthetic

@@ -16,6 +16,6 @@ target_include_directories(vacgrasp_grasp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 find_library(VACGRASP_GLPK_LIBRARY glpk REQUIRED)
 find_path(VACGRASP_GLPK_INCLUDE glpk.h REQUIRED)
 target_include_directories(vacgrasp_grasp SYSTEM PRIVATE ${VACGRASP_GLPK_INCLUDE})
-target_link_libraries(vacgrasp_grasp PRIVATE PkgConfig::CLP PkgConfig::IPOPT ${VACGRASP_GLPK_LIBRARY} yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(vacgrasp_grasp PRIVATE PkgConfig::CLP PkgConfig::IPOPT ${VACGRASP_GLPK_LIBRARY} yaml-cpp vacgrasp_params nlohmann_json::nlohmann_json)
 
 target_compile_options(vacgrasp_grasp PRIVATE ${VACGRASP_WARNINGS})

@@ -7,6 +7,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <vacgrasp/config_file.hpp>
+#include <vacgrasp/params.hpp>
+
 #include <vacgrasp/grasp/geometry.hpp>
 
 #include "format.hpp"
@@ -14,6 +17,14 @@
 namespace vacgrasp::grasp {
 
 namespace {
+
+// Input values are shown as given (1e-300 is not "0"), unlike fmt's rounding
+// for the reasons of a solution.
+std::string given(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
 
 // Locates messages at a node: "file:line:col: field: message".
 class Reader {
@@ -39,6 +50,15 @@ class Reader {
         fail(kv.first, join(where, key), "unknown field (expected one of: " + list + ")");
       }
     }
+  }
+
+  // A number within [lo, hi] (or (lo, hi] when lo_exclusive), located at the value.
+  double ranged(const YAML::Node& node, const std::string& field, double lo, double hi, bool lo_exclusive = false) const {
+    const double v = number(node, field);
+    if (lo_exclusive ? !(v > lo) : !(v >= lo))
+      fail(node, field, std::string("expected ") + (lo_exclusive ? "> " : ">= ") + given(lo) + ", got " + given(v));
+    if (!(v <= hi)) fail(node, field, "expected <= " + given(hi) + " (a plausible value), got " + given(v));
+    return v;
   }
 
   static std::string join(const std::string& where, const std::string& key) {
@@ -78,8 +98,10 @@ class Reader {
     return out;
   }
 
-  Vec3 vec3(const YAML::Node& node, const std::string& field) const {
+  // `max_abs` bounds each coordinate (located at it).
+  Vec3 vec3(const YAML::Node& node, const std::string& field, double max_abs = kMaxLengthM) const {
     const auto v = numbers(node, field, 3);
+    for (int i = 0; i < 3; ++i) ranged(node[i], field + "[" + std::to_string(i) + "]", -max_abs, max_abs);
     return {v[0], v[1], v[2]};
   }
 
@@ -94,21 +116,27 @@ class Reader {
 };
 
 YAML::Node load(const std::string& text, const std::string& source) {
+  YAML::Node root;
   try {
-    return YAML::Load(text);
+    root = YAML::Load(text);
+    check_unique_keys(root, source);
   } catch (const YAML::ParserException& e) {
     std::ostringstream s;
     s << source << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": YAML syntax error: " << e.msg;
     throw ProblemFileError(s.str());
+  } catch (const ConfigError& e) {
+    throw ProblemFileError(e.what());
   }
+  return root;
 }
 
+// Bounded, regular files only (a gripper_file of /dev/zero is refused).
 std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ProblemFileError(path + ": cannot open file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  try {
+    return read_config_file(path);
+  } catch (const ConfigError& e) {
+    throw ProblemFileError(e.what());
+  }
 }
 
 GripperConfig read_gripper(const Reader& r, const YAML::Node& node, const std::string& where) {
@@ -118,17 +146,17 @@ GripperConfig read_gripper(const Reader& r, const YAML::Node& node, const std::s
   GripperConfig cfg;
   Gripper& g = cfg.gripper;
   auto field = [&](const std::string& k) { return Reader::join(where, k); };
-  g.cup_radius_m = r.required(node, where, "cup_radius_m");
-  r.check(g.cup_radius_m > 0, node["cup_radius_m"], field("cup_radius_m"), "expected > 0, got " + fmt(g.cup_radius_m));
-  g.cup_distance_m = r.required(node, where, "cup_distance_m");
+  r.required(node, where, "cup_radius_m");
+  g.cup_radius_m = r.ranged(node["cup_radius_m"], field("cup_radius_m"), 0.0, kMaxLengthM, true);
+  r.required(node, where, "cup_distance_m");
+  g.cup_distance_m = r.ranged(node["cup_distance_m"], field("cup_distance_m"), 0.0, kMaxLengthM, true);
   r.check(g.cup_distance_m >= 2 * g.cup_radius_m, node["cup_distance_m"], field("cup_distance_m"),
-          "expected >= 2 * cup_radius_m = " + fmt(2 * g.cup_radius_m) + " (the cups would overlap), got " +
-              fmt(g.cup_distance_m));
-  g.friction = r.required(node, where, "friction");
-  r.check(g.friction >= 0, node["friction"], field("friction"), "expected >= 0, got " + fmt(g.friction));
-  g.min_contact_force_n = r.optional(node, where, "min_contact_force_n", 0.0);
-  r.check(g.min_contact_force_n >= 0, node["min_contact_force_n"], field("min_contact_force_n"),
-          "expected >= 0, got " + fmt(g.min_contact_force_n));
+          "expected >= 2 * cup_radius_m = " + given(2 * g.cup_radius_m) + " (the cups would overlap), got " +
+              given(g.cup_distance_m));
+  r.required(node, where, "friction");
+  g.friction = r.ranged(node["friction"], field("friction"), 0.0, kMaxFriction);
+  if (node["min_contact_force_n"].IsDefined())
+    g.min_contact_force_n = r.ranged(node["min_contact_force_n"], field("min_contact_force_n"), 0.0, kMaxForceN);
   if (node["contact_model"].IsDefined()) {
     const YAML::Node m = node["contact_model"];
     const std::string model = m.IsScalar() ? m.Scalar() : "";
@@ -136,8 +164,8 @@ GripperConfig read_gripper(const Reader& r, const YAML::Node& node, const std::s
     else if (model == "ring") g.contact_model = ContactModel::ring;
     else r.fail(m, field("contact_model"), "expected point or ring, got '" + model + "'");
   }
-  cfg.stand_off_m = r.optional(node, where, "stand_off_m", cfg.stand_off_m);
-  r.check(cfg.stand_off_m >= 0, node["stand_off_m"], field("stand_off_m"), "expected >= 0, got " + fmt(cfg.stand_off_m));
+  if (node["stand_off_m"].IsDefined())
+    cfg.stand_off_m = r.ranged(node["stand_off_m"], field("stand_off_m"), 0.0, kMaxLengthM);
   if (node["description"].IsDefined()) cfg.description = node["description"].as<std::string>();
   const YAML::Node levels = node["vacuum_levels"];
   if (!levels.IsDefined()) r.fail(node, field("vacuum_levels"), "missing (required)");
@@ -151,10 +179,14 @@ GripperConfig read_gripper(const Reader& r, const YAML::Node& node, const std::s
     if (!l["name"].IsDefined() || !l["name"].IsScalar() || l["name"].Scalar().empty())
       r.fail(l, lw + ".name", "missing (required)");
     v.name = l["name"].Scalar();
-    v.pressure_bar = r.required(l, lw, "pressure_bar");
-    r.check(v.pressure_bar >= 0, l["pressure_bar"], lw + ".pressure_bar", "expected >= 0, got " + fmt(v.pressure_bar));
-    v.force_n = r.required(l, lw, "force_n");
-    r.check(v.force_n > 0, l["force_n"], lw + ".force_n", "expected > 0, got " + fmt(v.force_n));
+    for (std::size_t j = 0; j < g.vacuum_levels.size(); ++j)
+      if (g.vacuum_levels[j].name == v.name)
+        r.fail(l["name"], lw + ".name", "'" + v.name + "' is already the name of " + field("vacuum_levels") + "[" +
+                                            std::to_string(j) + "] (names must be unique)");
+    r.required(l, lw, "pressure_bar");
+    v.pressure_bar = r.ranged(l["pressure_bar"], lw + ".pressure_bar", 0.0, kMaxPressureBar);
+    r.required(l, lw, "force_n");
+    v.force_n = r.ranged(l["force_n"], lw + ".force_n", 0.0, kMaxForceN, true);
     g.vacuum_levels.push_back(v);
   }
   return cfg;
@@ -172,12 +204,12 @@ std::vector<LoadCase> read_load_cases(const Reader& r, const YAML::Node& node) {
       r.fail(c["gravity_scs_mps2"], where,
              "give tilt_x_deg or gravity_scs_mps2, not both (tilt_x_deg sets gravity 9.81 (0, -sin b, -cos b))");
     }
-    const Vec3 accel = c["accel_scs_mps2"].IsDefined() ? r.vec3(c["accel_scs_mps2"], where + ".accel_scs_mps2") : Vec3{};
+    const Vec3 accel = c["accel_scs_mps2"].IsDefined() ? r.vec3(c["accel_scs_mps2"], where + ".accel_scs_mps2", kMaxAccelMps2) : Vec3{};
     LoadCase lc;
     if (tilt) {
-      lc = LoadCase::tilt_x(r.number(c["tilt_x_deg"], where + ".tilt_x_deg"), accel);
+      lc = LoadCase::tilt_x(r.ranged(c["tilt_x_deg"], where + ".tilt_x_deg", -360.0, 360.0), accel);
     } else if (grav) {
-      lc = LoadCase::gravity(r.vec3(c["gravity_scs_mps2"], where + ".gravity_scs_mps2"), accel);
+      lc = LoadCase::gravity(r.vec3(c["gravity_scs_mps2"], where + ".gravity_scs_mps2", kMaxAccelMps2), accel);
     } else {
       lc = LoadCase::gravity({0.0, 0.0, -kStandardGravityMps2}, accel);
       lc.label = "gravity (0, 0, -9.81)";
@@ -220,15 +252,21 @@ GraspProblem parse_problem_text(const std::string& text, const std::string& sour
   const YAML::Node obj = root["object"];
   if (!obj.IsDefined()) r.fail(root, "object", "missing (required)");
   r.only_keys(obj, "object", {"mass_kg", "com_scs_m", "surface_polygon_m"});
-  p.mass_kg = r.required(obj, "object", "mass_kg");
-  r.check(p.mass_kg > 0, obj["mass_kg"], "object.mass_kg", "expected > 0, got " + fmt(p.mass_kg));
+  r.required(obj, "object", "mass_kg");
+  p.mass_kg = r.ranged(obj["mass_kg"], "object.mass_kg", 0.0, kMaxMassKg, true);
   if (!obj["com_scs_m"].IsDefined()) r.fail(obj, "object.com_scs_m", "missing (required)");
   p.com_scs_m = r.vec3(obj["com_scs_m"], "object.com_scs_m");
+  if (p.com_scs_m.z > 0)
+    r.fail(obj["com_scs_m"][2], "object.com_scs_m[2]",
+           "expected <= 0 (the centre of mass lies at or below the top surface, SCS z up), got " + given(p.com_scs_m.z));
   const YAML::Node poly = obj["surface_polygon_m"];
   if (!poly.IsDefined()) r.fail(obj, "object.surface_polygon_m", "missing (required)");
   if (!poly.IsSequence()) r.fail(poly, "object.surface_polygon_m", "expected a list of [x, y] points");
   for (std::size_t i = 0; i < poly.size(); ++i) {
     const auto v = r.numbers(poly[i], "object.surface_polygon_m[" + std::to_string(i) + "]", 2);
+    for (int k = 0; k < 2; ++k)
+      r.ranged(poly[i][k], "object.surface_polygon_m[" + std::to_string(i) + "][" + std::to_string(k) + "]",
+               -kMaxLengthM, kMaxLengthM);
     p.surface_polygon_m.push_back({v[0], v[1]});
   }
   try {
@@ -249,8 +287,8 @@ GraspProblem parse_problem_text(const std::string& text, const std::string& sour
     r.fail(root, "gripper", "missing (required; or gripper_file)");
   }
 
-  p.safety_factor = r.optional(root, "", "safety_factor", 1.0);
-  r.check(p.safety_factor >= 1.0, root["safety_factor"], "safety_factor", "expected >= 1, got " + fmt(p.safety_factor));
+  if (root["safety_factor"].IsDefined())
+    p.safety_factor = r.ranged(root["safety_factor"], "safety_factor", 1.0, kMaxSafetyFactor);
   if (root["load_cases"].IsDefined()) {
     p.load_cases = read_load_cases(r, root["load_cases"]);
     if (p.load_cases.empty()) r.fail(root["load_cases"], "load_cases", "expected at least one load case (or omit the key)");
@@ -259,9 +297,10 @@ GraspProblem parse_problem_text(const std::string& text, const std::string& sour
     const YAML::Node pose = root["pose"];
     r.only_keys(pose, "pose", {"x_m", "y_m", "yaw_deg"});
     SurfacePose sp;
-    sp.x_m = r.required(pose, "pose", "x_m");
-    sp.y_m = r.required(pose, "pose", "y_m");
-    sp.yaw_rad = r.required(pose, "pose", "yaw_deg") * M_PI / 180.0;
+    for (const char* k : {"x_m", "y_m", "yaw_deg"}) r.required(pose, "pose", k);
+    sp.x_m = r.ranged(pose["x_m"], "pose.x_m", -kMaxLengthM, kMaxLengthM);
+    sp.y_m = r.ranged(pose["y_m"], "pose.y_m", -kMaxLengthM, kMaxLengthM);
+    sp.yaw_rad = r.ranged(pose["yaw_deg"], "pose.yaw_deg", -360.0, 360.0) * M_PI / 180.0;
     p.fixed_pose = sp;
   }
   try {

@@ -61,6 +61,23 @@ void choose_level(const GraspProblem& p, const FixedPoseForce& force, const std:
   out.reject_flags |= kRejectForce;
 }
 
+// Both solvers end here: an answer computed from a NaN or an infinity (an
+// overflow inside the LP, Ipopt or a closed form) is refused, never reported
+// as a pose or a force.
+void refuse_non_finite(GraspSolution& out) {
+  const bool pose_ok = !out.pose || (std::isfinite(out.pose->x_m) && std::isfinite(out.pose->y_m) &&
+                                     std::isfinite(out.pose->yaw_rad));
+  const bool force_ok = !out.vacuum_force_min_n || std::isfinite(*out.vacuum_force_min_n);
+  if (pose_ok && force_ok) return;
+  out.feasible = false;
+  out.reason = std::string("internal: the solver produced a non-finite ") + (pose_ok ? "force" : "pose") +
+               " (the inputs overflow double arithmetic); no grasp is reported";
+  out.pose.reset();
+  out.vacuum_force_min_n.reset();
+  out.vacuum_level.reset();
+  out.reject_flags |= kRejectForce;
+}
+
 double elapsed_ms(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
@@ -109,6 +126,7 @@ GraspSolution solve_fixed_pose(const GraspProblem& p, const SolveOptions& option
     }
   }
   for (std::size_t i = 0; i < reasons.size(); ++i) out.reason += (i ? "; " : "") + reasons[i];
+  refuse_non_finite(out);
   out.solve_ms = elapsed_ms(start);
   return out;
 }
@@ -286,6 +304,7 @@ GraspSolution finish(const GraspProblem& p, const SearchOutcome& outcome, const 
     out.reject_flags |= kRejectNoSeal;  // better poses were rejected by the filter
     out.notes = std::to_string(rejected) + " better pose(s) rejected; " + first_rejection;
   }
+  refuse_non_finite(out);
   out.solve_ms = elapsed_ms(start);
   return out;
 }

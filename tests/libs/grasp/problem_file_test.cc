@@ -10,6 +10,9 @@
 #include <nlohmann/json.hpp>
 
 #include <vacgrasp/grasp/problem_file.hpp>
+#include <vacgrasp/grasp/solver.hpp>
+
+#include <cmath>
 
 #include "problem_fixture.hpp"
 
@@ -96,6 +99,85 @@ TEST(ProblemFile, GripperFileOfTheRepositoryIsReadable) {
   EXPECT_DOUBLE_EQ(paper.gripper.cup_distance_m, 0.0392);
   EXPECT_DOUBLE_EQ(paper.gripper.vacuum_levels[0].force_n, 4.0);
   EXPECT_DOUBLE_EQ(paper.gripper.vacuum_levels[2].pressure_bar, 1.4);
+}
+
+// Issue 14 item 3: an endless or special file as gripper_file is refused, not read.
+TEST(ProblemFile, GripperFileThatIsADeviceIsRefusedWithoutReading) {
+  const std::string text = kProblem.substr(0, kProblem.find("gripper:")) + "gripper_file: /dev/zero\n" +
+                           kProblem.substr(kProblem.find("safety_factor:"));
+  const std::string e = error_of(text);
+  EXPECT_NE(e.find("/dev/zero"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected a regular file, got a device"), std::string::npos) << e;
+}
+
+// Issue 14 item 8: implausible physical inputs are refused, located, with the value.
+TEST(ProblemFile, ImplausiblePhysicalInputsAreRefusedWithTheirLocation) {
+  EXPECT_NE(error_of(edited("mass_kg: 0.544", "mass_kg: 1.7e308")).find("p.yaml:2:12: object.mass_kg: expected <= 1000 (a plausible value), got 1.7e+308"),
+            std::string::npos)
+      << error_of(edited("mass_kg: 0.544", "mass_kg: 1.7e308"));
+  EXPECT_NE(error_of(edited("safety_factor: 1.0", "safety_factor: 1e160")).find("safety_factor: expected <= 100 (a plausible value), got 1e+160"),
+            std::string::npos);
+  EXPECT_NE(error_of(edited("force_n: 4.0", "force_n: 1e300")).find("gripper.vacuum_levels[0].force_n: expected <= 1e+06"),
+            std::string::npos);
+  EXPECT_NE(error_of(edited("friction: 0.5", "friction: 1e9")).find("gripper.friction: expected <= 10 (a plausible value), got 1e+09"),
+            std::string::npos);
+  EXPECT_NE(error_of(edited("{tilt_x_deg: 0}", "{gravity_scs_mps2: [0, 0, -1e200]}")).find("load_cases[0].gravity_scs_mps2[2]"),
+            std::string::npos);
+  EXPECT_NE(error_of(edited("[-0.20, -0.012], [0.20", "[-2e5, -0.012], [0.20")).find("object.surface_polygon_m[0][0]"),
+            std::string::npos);
+}
+
+// Issue 14: a tiny value is shown as given, not as "got 0".
+TEST(ProblemFile, TinyValueIsShownAsGivenNotAsZero) {
+  const std::string e = error_of(edited("cup_distance_m: 0.0392", "cup_distance_m: 1e-300"));
+  EXPECT_NE(e.find("got 1e-300"), std::string::npos) << e;
+  EXPECT_EQ(e.find("got 0"), std::string::npos) << e;
+}
+
+// Issue 14: two vacuum levels of one name are refused (a PLC selects by name).
+TEST(ProblemFile, DuplicateVacuumLevelNamesAreRefused) {
+  const std::string e = error_of(edited("{name: II,", "{name: I,"));
+  EXPECT_NE(e.find("p.yaml:14:"), std::string::npos) << e;
+  EXPECT_NE(e.find("gripper.vacuum_levels[1].name: 'I' is already the name of gripper.vacuum_levels[0]"), std::string::npos) << e;
+}
+
+// Issue 14: a centre of mass above the top surface (SCS z up) is refused.
+TEST(ProblemFile, CentreOfMassAboveTheTopSurfaceIsRefused) {
+  const std::string e = error_of(edited("com_scs_m: [0.0, 0.0, -0.025]", "com_scs_m: [0.0, 0.0, 0.025]"));
+  EXPECT_NE(e.find("object.com_scs_m[2]: expected <= 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("got 0.025"), std::string::npos) << e;
+}
+
+// Issue 14: a key given twice is refused, not silently resolved.
+TEST(ProblemFile, DuplicateKeyIsRefused) {
+  const std::string e = error_of(edited("  friction: 0.5\n", "  friction: 0.5\n  friction: 5\n"));
+  EXPECT_NE(e.find("duplicate key 'friction'"), std::string::npos) << e;
+}
+
+// Issue 14 item 8: validate() (the planner's path, no file) bounds the same
+// inputs, and both solvers answer a huge but in-range problem with finite numbers.
+TEST(ProblemFile, ValidateBoundsProgrammaticProblemsAndSolversStayFinite) {
+  GraspProblem p = parse_problem_text(kProblem, "p.yaml");
+  p.mass_kg = 1e160;
+  p.safety_factor = 1e160;
+  try {
+    validate(p);
+    ADD_FAILURE() << "validate accepted mass 1e160";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("mass_kg: expected <= 1000 (a plausible value), got 1e+160"), std::string::npos) << e.what();
+  }
+  p = parse_problem_text(edited("mass_kg: 0.544", "mass_kg: 1000"), "p.yaml");
+  p.safety_factor = 100;
+  for (const std::string name : {"lp", "ipopt"}) {
+    const GraspSolution s = make_solver(name)->solve(p);
+    if (s.pose) {
+      EXPECT_TRUE(std::isfinite(s.pose->yaw_rad)) << name;
+    }
+    if (s.vacuum_force_min_n) {
+      EXPECT_TRUE(std::isfinite(*s.vacuum_force_min_n)) << name;
+    }
+    EXPECT_FALSE(s.feasible) << name << ": 1000 kg x 100 on 11 N cups";
+  }
 }
 
 }  // namespace

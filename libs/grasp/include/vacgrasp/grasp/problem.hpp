@@ -81,6 +81,20 @@ Vec3 external_force_n(const GraspProblem& problem, const LoadCase& load_case);
 // The load cases that apply: the problem's, or the default static one.
 std::vector<LoadCase> effective_load_cases(const GraspProblem& problem);
 
+// Plausible physical ranges, checked by validate() and, located at the value,
+// by the problem-file parser. A value outside is a typo or a hostile file, and
+// values near the double range overflow inside the solvers (1e160 * 1e160 =
+// inf, inf * 0 = nan) into answers such as "feasible with 0 N" or "yaw -nan".
+// Generous for a vacuum gripper cell: no object above 1000 kg, no length above
+// 10 m, no force above 1 MN, no acceleration above 100 g.
+constexpr double kMaxMassKg = 1000.0;
+constexpr double kMaxLengthM = 10.0;
+constexpr double kMaxForceN = 1e6;
+constexpr double kMaxPressureBar = 10.0;
+constexpr double kMaxFriction = 10.0;
+constexpr double kMaxSafetyFactor = 100.0;
+constexpr double kMaxAccelMps2 = 1000.0;
+
 // Throws std::invalid_argument naming the field and value when the problem is
 // not well formed (mass <= 0, polygon not convex or not counter-clockwise, ...).
 void validate(const GraspProblem& problem);

@@ -13,6 +13,8 @@
 //   wait_for_readers_s  before the first frame, wait up to this long for a reader (default 2):
 //                   a reliable volatile topic gives nothing to a reader that matches later
 //   preload         read every file at start (default true when at most 64 files)
+//   max_input_points  a file declaring more points (PCD/PLY) or pixels (PNG) is refused
+//                   before anything is allocated (default 16777216)
 #include <vacgrasp/cloud_io/cloud_io.hpp>
 #include <vacgrasp/component.hpp>
 
@@ -42,12 +44,19 @@ class FileSensor : public vacgrasp::Component {
       depth_.intrinsics = {k[0], k[1], k[2], k[3]};
       if (!depth_.intrinsics.valid()) p.fail("intrinsics", "fx and fy must be > 0");
     }
+    depth_.max_points = static_cast<std::uint64_t>(p.get_int(
+        "max_input_points", static_cast<std::int64_t>(vacgrasp::cloud_io::kDefaultMaxInputPoints), Bounds::at_least(1)));
+    // Each error is reported against the parameter it comes from.
     const std::string intrinsics_file = p.get_path("intrinsics_file", "");
     try {
       if (!intrinsics_file.empty()) depth_.intrinsics = vacgrasp::cloud_io::load_intrinsics_file(intrinsics_file);
+    } catch (const vacgrasp::cloud_io::CloudFileError& e) {
+      p.fail("intrinsics_file", e.what());
+    }
+    try {
       files_ = vacgrasp::cloud_io::expand_cloud_paths(pattern);
     } catch (const vacgrasp::cloud_io::CloudFileError& e) {
-      p.fail(intrinsics_file.empty() ? "path" : "intrinsics_file", e.what());
+      p.fail("path", e.what());
     }
     const bool preload = p.get_bool("preload", files_.size() <= 64);
     if (preload) {
@@ -88,8 +97,17 @@ class FileSensor : public vacgrasp::Component {
     }
     const std::size_t index = next_++;
     CloudFrame loaded;
-    const CloudFrame& frame = frames_.empty() ? (loaded = vacgrasp::cloud_io::load_cloud_file(files_[index], depth_))
-                                              : frames_[index];
+    if (frames_.empty()) {
+      // Not preloaded: a file that turned up broken is skipped with its error,
+      // the other components and the next files go on.
+      try {
+        loaded = vacgrasp::cloud_io::load_cloud_file(files_[index], depth_);
+      } catch (const vacgrasp::cloud_io::CloudFileError& e) {
+        ctx_.log().error(std::string("skipped: ") + e.what());
+        return;
+      }
+    }
+    const CloudFrame& frame = frames_.empty() ? loaded : frames_[index];
     fill(frame);
     out_.publish(message_);
   }

@@ -103,4 +103,40 @@ TEST(FileSensorComponent, DepthPngNeedsIntrinsicsAndSaysSo) {
   EXPECT_NE(e.find("g.yaml:1:"), std::string::npos) << e;
 }
 
+// Issue 14: a missing `path` is reported against `path`, not `intrinsics_file`.
+TEST(FileSensorComponent, MissingPathIsReportedAgainstPathEvenWithAnIntrinsicsFile) {
+  TempDir dir("file_sensor_k_path");
+  std::ofstream(dir.file("k.yaml")) << "fx: 500\nfy: 500\ncx: 1\ncy: 1\n";
+  const std::string e =
+      construct_error("{path: " + dir.file("none/*.pcd") + ", intrinsics_file: " + dir.file("k.yaml") + "}");
+  EXPECT_NE(e.find("component 'cam': path: "), std::string::npos) << e;
+  EXPECT_EQ(e.find("intrinsics_file"), std::string::npos) << e;
+}
+
+// Issue 14 items 1, 2: max_input_points is the graph's limit; a file over it is
+// refused at start-up (preload) and skipped with its error mid-run.
+TEST(FileSensorComponent, MaxInputPointsRefusesAtStartAndSkipsMidRun) {
+  TempDir dir("file_sensor_limit");
+  vacgrasp::cloud_io::CloudFrame f;
+  f.width = 5;
+  f.height = 1;
+  for (int p = 0; p < 5; ++p) f.xyz.insert(f.xyz.end(), {0.0f, 0.0f, 1.0f});
+  vacgrasp::cloud_io::save_pcd(dir.file("a.pcd"), f);
+  const std::string e = construct_error("{path: " + dir.file("a.pcd") + ", max_input_points: 4}");
+  EXPECT_NE(e.find("component 'cam': path: " + dir.file("a.pcd") + ": POINTS 5 is more than max_input_points (4)"),
+            std::string::npos)
+      << e;
+  // The issue's crash: a binary_compressed file with both sizes 0, read mid-run.
+  std::ofstream(dir.file("b.pcd"), std::ios::binary)
+      << "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 4\nPOINTS 4\nDATA binary_compressed\n" << std::string(8, '\0');
+  ComponentHarness h("file_sensor", "{path: " + dir.path().string() + ", preload: false, rate_hz: 10}", camera());
+  h.start();
+  h.advance(0.1);
+  h.advance(0.1);
+  h.stop();
+  ASSERT_EQ(h.outputs<vg::PointCloud>("cloud").size(), 1u) << h.log_text();
+  EXPECT_NE(h.log_text().find("skipped: " + dir.file("b.pcd") + ": not a valid pcd file"), std::string::npos)
+      << h.log_text();
+}
+
 }  // namespace

@@ -141,4 +141,178 @@ TEST(CloudIo, IntrinsicsFileAcceptsNamedFieldsOrCameraMatrix) {
             std::string::npos);
 }
 
+// ---------------------------------------------------------------------------
+// Issue 14 items 1, 2 and 14: hostile or mistaken files give a located error
+// before any large allocation; nothing reaches a parser that could crash.
+
+const std::string kXyzHeader = "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+
+std::string le32(std::uint32_t v) {
+  std::string s(4, '\0');
+  for (int i = 0; i < 4; ++i) s[i] = static_cast<char>(v >> (8 * i));
+  return s;
+}
+
+TEST(CloudIo, CompressedPcdWithZeroSizesIsRefusedNotCrashed) {
+  TempDir dir("cloud_io_lzf0");
+  // The issue's 144-byte file: binary_compressed, compressed and uncompressed size 0.
+  const std::string f = dir.write("zero.pcd", kXyzHeader + "WIDTH 4\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\n"
+                                              "DATA binary_compressed\n" + le32(0) + le32(0));
+  const std::string e = error_of([&] { load_cloud_file(f); });
+  EXPECT_NE(e.find("zero.pcd: not a valid pcd file: binary_compressed uncompressed size 0 but 4 points x 12 bytes = 48"),
+            std::string::npos)
+      << e;
+}
+
+TEST(CloudIo, CompressedPcdSizesAreCheckedAgainstTheFileBeforeAllocating) {
+  TempDir dir("cloud_io_lzf1");
+  const std::string head = kXyzHeader + "WIDTH 4\nHEIGHT 1\nPOINTS 4\nDATA binary_compressed\n";
+  EXPECT_NE(error_of([&] { load_cloud_file(dir.write("a.pcd", head + le32(5) + le32(0xFFFFFFFFu) + "abcde")); })
+                .find("uncompressed size 4294967295 but 4 points x 12 bytes = 48"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { load_cloud_file(dir.write("b.pcd", head + le32(1000) + le32(48) + "abc")); })
+                .find("compressed size 1000 but only 3 bytes follow"),
+            std::string::npos);
+  // A back reference before the start of the output.
+  EXPECT_NE(error_of([&] { load_cloud_file(dir.write("c.pcd", head + le32(2) + le32(48) + "\xe0\xff")); })
+                .find("does not decompress to 48 bytes"),
+            std::string::npos);
+}
+
+TEST(CloudIo, CompressedPcdIsDecodedFieldByField) {
+  TempDir dir("cloud_io_lzf2");
+  // Two points, fields stored one after another (x x y y z z), as one LZF literal run.
+  std::string raw;
+  for (float v : {1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f}) raw.append(reinterpret_cast<const char*>(&v), 4);
+  const std::string lzf = std::string(1, static_cast<char>(raw.size() - 1)) + raw;
+  const std::string f = dir.write("ok.pcd", kXyzHeader + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary_compressed\n" +
+                                                le32(static_cast<std::uint32_t>(lzf.size())) + le32(24) + lzf);
+  const CloudFrame c = load_cloud_file(f);
+  ASSERT_EQ(c.xyz.size(), 6u);
+  EXPECT_FLOAT_EQ(c.xyz[0], 1.0f);  // x0
+  EXPECT_FLOAT_EQ(c.xyz[1], 3.0f);  // y0
+  EXPECT_FLOAT_EQ(c.xyz[5], 6.0f);  // z1
+}
+
+TEST(CloudIo, HugeOrMalformedCountsAreRefusedBeforeAllocating) {
+  TempDir dir("cloud_io_huge");
+  auto pcd = [&](const std::string& name, const std::string& dims) {
+    return error_of([&] { load_cloud_file(dir.write(name, kXyzHeader + dims + "DATA ascii\n0 0 1\n")); });
+  };
+  EXPECT_NE(pcd("a.pcd", "WIDTH 1e8\nHEIGHT 1\nPOINTS 100000000\n").find("a.pcd:6: not a valid pcd file: WIDTH: expected a whole number >= 0, got '1e8'"),
+            std::string::npos);
+  EXPECT_NE(pcd("b.pcd", "WIDTH -1\nHEIGHT 1\nPOINTS 1\n").find("WIDTH: expected a whole number >= 0, got '-1'"),
+            std::string::npos);
+  EXPECT_NE(pcd("c.pcd", "WIDTH 100000000\nHEIGHT 1\nPOINTS 100000000\n")
+                .find("c.pcd: POINTS 100000000 is more than max_input_points (16777216)"),
+            std::string::npos);
+  EXPECT_NE(pcd("d.pcd", "WIDTH 4000000000\nHEIGHT 4000000000\nPOINTS 1\n").find("WIDTH x HEIGHT"), std::string::npos);
+  EXPECT_NE(error_of([&] {
+              load_cloud_file(dir.write("e.pcd", "FIELDS x y z\nSIZE 4 4 4000000\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n"));
+            }).find("SIZE of 'z': expected 1, 2, 4 or 8, got 4000000"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              load_cloud_file(dir.write("f.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 99999999999\nWIDTH 1\nPOINTS 1\nDATA ascii\n"));
+            }).find("COUNT of 'z': expected 1 to 4096"),
+            std::string::npos);
+  // The limit is configurable.
+  DepthImageOptions small;
+  small.max_points = 2;
+  EXPECT_NE(error_of([&] {
+              load_cloud_file(dir.write("g.pcd", kXyzHeader + "WIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n0 0 1\n0 0 1\n0 0 1\n"), small);
+            }).find("POINTS 3 is more than max_input_points (2)"),
+            std::string::npos);
+  // Binary data shorter than the header says.
+  EXPECT_NE(error_of([&] { load_cloud_file(dir.write("h.pcd", kXyzHeader + "WIDTH 1000\nHEIGHT 1\nPOINTS 1000\nDATA binary\nxyz")); })
+                .find("needs 12000 bytes, the file has 3"),
+            std::string::npos);
+}
+
+TEST(CloudIo, PlyWithHugeOrNegativeVertexCountIsRefused) {
+  TempDir dir("cloud_io_plyhuge");
+  auto ply = [&](const std::string& name, const std::string& count, const std::string& format) {
+    return error_of([&] {
+      load_cloud_file(dir.write(name, "ply\nformat " + format + " 1.0\nelement vertex " + count +
+                                          "\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 1\n"));
+    });
+  };
+  EXPECT_NE(ply("a.ply", "4000000000", "binary_little_endian").find("a.ply: vertex count 4000000000 is more than max_input_points"),
+            std::string::npos);
+  EXPECT_NE(ply("b.ply", "-1", "ascii").find("b.ply:3: not a valid ply file: element: expected"), std::string::npos);
+  EXPECT_NE(ply("c.ply", "1000", "binary_little_endian").find("1000 vertices of at least 12 bytes do not fit the 6 bytes"),
+            std::string::npos);
+  EXPECT_NE(ply("d.ply", "2", "ascii").find("the data ends inside element 'vertex' 1"), std::string::npos);
+  EXPECT_NE(ply("e.ply", "1000", "ascii").find("1000 vertices cannot fit the 6 bytes"), std::string::npos);
+}
+
+TEST(CloudIo, HugePngIsRefusedFromItsHeaderBeforeDecoding) {
+  TempDir dir("cloud_io_pnghuge");
+  // A PNG header (signature + IHDR) declaring 23000 x 23000 16-bit grayscale pixels.
+  std::string png = "\x89PNG\r\n\x1a\n";
+  png += std::string("\0\0\0\x0dIHDR", 8);
+  png += std::string("\0\0\x59\xd8\0\0\x59\xd8\x10\0\0\0\0", 13);
+  png += std::string(4, '\0');  // CRC (not reached)
+  DepthImageOptions o;
+  o.intrinsics = {500, 500, 1, 1};
+  const std::string e = error_of([&] { load_cloud_file(dir.write("big.png", png), o); });
+  EXPECT_NE(e.find("big.png: image of 23000x23000 pixels: 529000000 is more than max_input_points (16777216)"),
+            std::string::npos)
+      << e;
+}
+
+TEST(CloudIo, SixteenBitColourPngIsRefusedAsDepth) {
+  TempDir dir("cloud_io_png16rgb");
+  cv::imwrite(dir.file("rgb16.png"), cv::Mat(2, 2, CV_16UC3, cv::Scalar(1000, 2000, 3000)));
+  DepthImageOptions o;
+  o.intrinsics = {500, 500, 1, 1};
+  const std::string e = error_of([&] { load_cloud_file(dir.file("rgb16.png"), o); });
+  EXPECT_NE(e.find("rgb16.png: a depth image must be 16-bit single-channel grayscale (got a 16-bit RGB PNG)"),
+            std::string::npos)
+      << e;
+}
+
+TEST(CloudIo, PngWithoutIntrinsicsNamesTheFile) {
+  TempDir dir("cloud_io_pngk2");
+  cv::imwrite(dir.file("d.png"), cv::Mat(2, 2, CV_16UC1, cv::Scalar(1000)));
+  const std::string e = error_of([&] { load_cloud_file(dir.file("d.png")); });
+  EXPECT_NE(e.find(dir.file("d.png") + ": a depth image needs camera intrinsics"), std::string::npos) << e;
+}
+
+TEST(CloudIo, PcdWithIntegerXyzIsRefused) {
+  TempDir dir("cloud_io_u8");
+  const std::string e = error_of([&] {
+    load_cloud_file(dir.write("u8.pcd", "FIELDS x y z\nSIZE 1 1 1\nTYPE U U U\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n"));
+  });
+  EXPECT_NE(e.find("u8.pcd: field 'x' must be a float (TYPE F, SIZE 4 or 8, COUNT 1), got TYPE U SIZE 1 COUNT 1"),
+            std::string::npos)
+      << e;
+}
+
+TEST(CloudIo, AsciiPcdDataLinesMustMatchPointsAndBeNumbers) {
+  TempDir dir("cloud_io_lines");
+  const std::string head = kXyzHeader + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n";
+  EXPECT_NE(error_of([&] { load_cloud_file(dir.write("more.pcd", head + "0 0 1\n0 0 2\n0 0 3\n")); })
+                .find("more.pcd:12: not a valid pcd file: more data lines than POINTS (2)"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { load_cloud_file(dir.write("fewer.pcd", head + "0 0 1\n")); })
+                .find("fewer.pcd: not a valid pcd file: 1 data lines but POINTS = 2"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { load_cloud_file(dir.write("word.pcd", head + "0 0 1\n0 abc 2\n")); })
+                .find("word.pcd:11: not a valid pcd file: expected a number, got 'abc'"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { load_cloud_file(dir.write("short.pcd", head + "0 0 1\n0 2\n")); })
+                .find("short.pcd:11: not a valid pcd file: 2 values, a point has 3"),
+            std::string::npos);
+  const CloudFrame ok = load_cloud_file(dir.write("ok.pcd", head + "0 0 1\n\n0.5 nan 2\n"));
+  EXPECT_FLOAT_EQ(ok.xyz[3], 0.5f);
+  EXPECT_TRUE(std::isnan(ok.xyz[4]));
+}
+
+TEST(CloudIo, DevicesAndFifosAreNotReadAsClouds) {
+  TempDir dir("cloud_io_dev");
+  const std::string link = dir.file("zero.pcd");
+  std::filesystem::create_symlink("/dev/zero", link);
+  EXPECT_NE(error_of([&] { load_cloud_file(link); }).find("expected a regular file"), std::string::npos);
+}
+
 }  // namespace

@@ -1,5 +1,7 @@
-// Reading depth-camera frames from files: .pcd and .ply (PCL io) and 16-bit
-// depth PNG plus intrinsics (OpenCV). No PCL or OpenCV in this header.
+// Reading depth-camera frames from files: .pcd and .ply (own parsers that
+// check every header field against the file's size before allocating) and
+// 16-bit grayscale depth PNG plus intrinsics (OpenCV). No PCL or OpenCV in
+// this header.
 #pragma once
 
 #include <cstdint>
@@ -26,9 +28,16 @@ struct CloudFrame {
   bool is_dense() const;
 };
 
+// A point count no camera of a cell comes near (a 4K depth image is 8.3 M);
+// 16 M points are 192 MB of xyz. A file declaring more is refused before any
+// allocation, so a 144-byte header cannot ask for gigabytes.
+constexpr std::uint64_t kDefaultMaxInputPoints = 16u << 20;
+
+// How to read a file; the limits apply to every kind (.pcd, .ply, .png).
 struct DepthImageOptions {
   Intrinsics intrinsics;          // required for depth PNGs
   double depth_scale_m = 0.001;   // metres per depth unit (0.001: millimetres, Kinect/RealSense convention)
+  std::uint64_t max_points = kDefaultMaxInputPoints;  // points of a PCD/PLY, pixels of a PNG
 };
 
 // Thrown for a missing, unreadable or malformed file; the message names the file.
@@ -37,8 +46,15 @@ class CloudFileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Reads one file by its extension (.pcd, .ply, .png).
+// Reads one file by its extension (.pcd, .ply, .png). Refuses a file that is
+// not a regular file, a header that disagrees with the file's size, more
+// points than options.max_points, x/y/z that are not floats, and data lines
+// that are not numbers or not as many as POINTS; every message names the file.
 CloudFrame load_cloud_file(const std::string& path, const DepthImageOptions& depth = {});
+
+// The same from bytes in memory (`name` gives the kind by its extension and
+// names the source in messages): the fuzz targets' entry point.
+CloudFrame parse_cloud_bytes(const std::string& bytes, const std::string& name, const DepthImageOptions& depth = {});
 
 // Back-projects a depth image (row-major, `depth_units` per pixel, 0 = invalid).
 CloudFrame depth_to_cloud(const std::vector<std::uint16_t>& depth_units, std::uint32_t width, std::uint32_t height,

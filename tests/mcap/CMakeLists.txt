@@ -12,6 +12,16 @@ target_compile_options(vacgrasp_mcap_tests PRIVATE ${VACGRASP_WARNINGS})
 include(GoogleTest)
 gtest_discover_tests(vacgrasp_mcap_tests DISCOVERY_TIMEOUT 30)
 
+# The official conformance suite (416 files, both reading modes), read from
+# ../shared/data/mcap-conformance beside the project (skipped when absent).
+set(VACGRASP_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
+  "The shared data folder beside the project (tests that use it skip when absent)")
+add_executable(vacgrasp_mcap_conformance_test mcap_conformance_test.cc)
+target_link_libraries(vacgrasp_mcap_conformance_test PRIVATE vacgrasp_mcap nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(vacgrasp_mcap_conformance_test PRIVATE VACGRASP_SHARED_DIR="${VACGRASP_SHARED_DIR}")
+target_compile_options(vacgrasp_mcap_conformance_test PRIVATE ${VACGRASP_WARNINGS})
+gtest_discover_tests(vacgrasp_mcap_conformance_test PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 30)
+
 # Recorder and player components in real graphs (Fast DDS, loopback).
 if(TARGET vacgrasp_runtime)  # test_source/test_relay come from tests/runtime
   # 640x480 cloud source, shared with bench/mcap.

@@ -453,6 +453,38 @@ ScanResult scan_file(const std::string& path, const ScanCallbacks& cb, bool tole
 // Reader
 
 namespace {
+// The chunk indexes give log-time order only if every message of the data
+// section is in an indexed chunk. Statistics, where present, say how many
+// chunks there are; a walk over the data section's record headers (9 bytes
+// read per record, chunks are skipped unread) checks the rest: no Message
+// record outside a chunk, and exactly as many chunks as indexes.
+bool chunks_cover_all_messages(InFile& file, std::uint64_t data_end, const std::vector<ChunkIndex>& chunk_indexes_,
+                                const std::optional<Statistics>& statistics_) {
+  if (chunk_indexes_.empty()) return statistics_ && statistics_->message_count == 0;
+  if (statistics_ && statistics_->chunk_count != chunk_indexes_.size()) return false;
+  std::set<std::uint64_t> indexed;
+  for (const auto& ci : chunk_indexes_) indexed.insert(ci.chunk_start_offset);
+  std::uint64_t pos = kMagicSize;
+  std::uint64_t chunks = 0;
+  std::uint8_t prefix[kRecordPrefixSize];
+  while (pos + kRecordPrefixSize <= data_end) {
+    file.read(pos, prefix, kRecordPrefixSize, "record header");
+    const std::uint64_t length = get_le(prefix + 1, 8);
+    const auto opcode = static_cast<Opcode>(prefix[0]);
+    if (opcode == Opcode::Message) return false;
+    if (opcode == Opcode::Chunk) {
+      if (!indexed.count(pos)) return false;
+      ++chunks;
+    }
+    if (opcode == Opcode::DataEnd || length > data_end - pos - kRecordPrefixSize) break;
+    pos += kRecordPrefixSize + length;
+  }
+  return chunks == chunk_indexes_.size();
+}
+
+}  // namespace
+
+namespace {
 struct FileCloser {
   void operator()(std::FILE* f) const {
     if (f) std::fclose(f);
@@ -571,10 +603,31 @@ void Reader::read_summary(const Footer& footer) {
     }
     pos += kRecordPrefixSize + static_cast<std::size_t>(length);
   }
+  // The summary may repeat only some of the data section's records (the spec
+  // makes every summary group optional): Channels without their Schemas, Schemas
+  // without Channels, or neither. Only a summary whose Statistics confirm its
+  // counts, and whose channels all find their schema, is taken as complete;
+  // otherwise the schemas and channels come from a strict scan of the data, so
+  // no message is lost for want of its channel.
+  bool complete = statistics_.has_value() && statistics_->channel_count == channels_.size() &&
+                  statistics_->schema_count == std::count_if(schemas_.begin(), schemas_.end(),
+                                                             [](const auto& e) { return e.first != 0; });
+  for (const auto& [id, c] : channels_)
+    if (c.schema_id != 0 && !schemas_.count(c.schema_id)) complete = false;
+  for (const auto& ci : chunk_indexes_)
+    for (const auto& [channel, offset] : ci.message_index_offsets)
+      if (!channels_.count(channel)) complete = false;
+  if (!complete) {
+    ScanCallbacks cb;
+    cb.on_schema = [this](const Schema& s) { schemas_[s.id] = s; };
+    cb.on_channel = [this](const Channel& c) { channels_[c.id] = c; };
+    scan_file(path_, cb, /*tolerant=*/false);
+  }
   for (const auto& [id, c] : channels_)
     if (c.schema_id != 0 && !schemas_.count(c.schema_id))
       throw McapError(path_, footer.summary_start, "channel '" + c.topic + "' refers to schema " +
-                                                       std::to_string(c.schema_id) + " missing from the summary");
+                                                       std::to_string(c.schema_id) + " that the file never defines");
+  indexed_ = chunks_cover_all_messages(file, footer.summary_start, chunk_indexes_, statistics_);
 }
 
 const Schema* Reader::schema_of(const Channel& channel) const {
@@ -802,7 +855,7 @@ MessageIterator Reader::messages(const ReadOptions& options) const {
   for (const auto& [id, c] : channels_)
     if (options.topics.empty() || std::find(options.topics.begin(), options.topics.end(), c.topic) != options.topics.end())
       state->channels.insert(id);
-  if (has_summary_ && statistics_ && (statistics_->message_count == 0 || !chunk_indexes_.empty())) {
+  if (has_summary_ && indexed_) {
     for (const auto& ci : chunk_indexes_) {
       if (ci.message_end_time < options.start_time_ns || ci.message_start_time > options.end_time_ns) continue;
       const bool has_wanted = std::any_of(ci.message_index_offsets.begin(), ci.message_index_offsets.end(),

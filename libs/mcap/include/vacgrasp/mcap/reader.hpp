@@ -59,8 +59,9 @@ struct ReadOptions {
 
 class Reader;
 
-// Pull iterator over messages. With a summary: log-time order through the
-// chunk indexes, loading only the chunks needed. Without: file order.
+// Pull iterator over messages. With chunk indexes that cover every message of
+// the file (checked when the Reader opens it): log-time order, loading only
+// the chunks needed. Otherwise: every message in file order.
 class MessageIterator {
  public:
   MessageIterator(MessageIterator&&) noexcept;
@@ -88,8 +89,11 @@ class Reader {
   std::uint64_t file_size() const { return file_size_; }
   const Header& header() const { return header_; }
   // False for a file whose writer died (no footer) or that was written
-  // without one; the schemas and channels then come from a linear scan.
+  // without one; the schemas and channels then come from a linear scan (as
+  // they do when a summary holds only some of them).
   bool has_summary() const { return has_summary_; }
+  // True when messages() gives log-time order (chunk indexes cover every message).
+  bool log_time_ordered() const { return indexed_; }
   const std::map<std::uint16_t, Schema>& schemas() const { return schemas_; }
   const std::map<std::uint16_t, Channel>& channels() const { return channels_; }
   const std::optional<Statistics>& statistics() const { return statistics_; }
@@ -118,6 +122,7 @@ class Reader {
   std::uint64_t file_size_ = 0;
   Header header_;
   bool has_summary_ = false;
+  bool indexed_ = false;  // log-time order through the chunk indexes is complete
   std::map<std::uint16_t, Schema> schemas_;
   std::map<std::uint16_t, Channel> channels_;
   std::optional<Statistics> statistics_;

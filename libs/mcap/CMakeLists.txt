@@ -6,6 +6,7 @@ add_library(vacgrasp_mcap
   src/compression.cc
   src/writer.cc
   src/reader.cc
+  src/verify.cc
 )
 target_include_directories(vacgrasp_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # zlib for its fast CRC-32 (Debian: zlib1g-dev, already pulled in by PCL/Fast DDS).

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include <vacgrasp/mcap/reader.hpp>
+#include <vacgrasp/mcap/verify.hpp>
 #include <vacgrasp/mcap/writer.hpp>
 
 #include "test_support.hpp"
@@ -258,6 +259,52 @@ TEST(McapFuzz, RandomTruncationsAndByteFlipsGiveErrorsNeverCrashes) {
       }
     }
   }
+}
+
+
+// Issue 14 item 13: whatever recover writes passes verify (the strict check),
+// over 1000 mutated recordings (bytes flipped, overwritten, cut), with and
+// without compression and CRCs.
+TEST(McapRecover, RecoveredFileAlwaysPassesVerifyOverAThousandMutations) {
+  const std::string dir = ::testing::TempDir();
+  const std::string good_plain = dir + "mut_good_plain.mcap", good_zstd = dir + "mut_good_zstd.mcap";
+  write_file(good_plain, Compression::None, 24, 2000);
+  write_file(good_zstd, Compression::Zstd, 24, 2000);
+  const std::vector<std::uint8_t> sources[2] = {vgtest::read_bytes(good_plain), vgtest::read_bytes(good_zstd)};
+  std::mt19937 rng(14);
+  int recovered = 0, refused = 0;
+  std::vector<std::string> failures;
+  for (int i = 0; i < 1000; ++i) {
+    std::vector<std::uint8_t> bytes = sources[i % 2];
+    const int kind = static_cast<int>(rng() % 4);
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits; ++e) {
+      const std::size_t at = rng() % bytes.size();
+      if (kind == 0) bytes[at] ^= static_cast<std::uint8_t>(1u << (rng() % 8));  // a bit flip
+      if (kind == 1) bytes[at] = static_cast<std::uint8_t>(rng());               // a byte overwritten
+      if (kind == 2) bytes[at] = 0;                                               // a byte zeroed
+    }
+    if (kind == 3 || rng() % 3 == 0) bytes.resize(8 + rng() % (bytes.size() - 8));  // cut
+    const std::string in = dir + "mut_in.mcap", out = dir + "mut_out.mcap";
+    vgtest::write_bytes(in, bytes, bytes.size());
+    try {
+      recover_file(in, out);
+    } catch (const McapError&) {
+      ++refused;  // not an MCAP file any more (the magic was hit): nothing written
+      continue;
+    }
+    ++recovered;
+    try {
+      verify_file(out);
+    } catch (const McapError& e) {
+      if (failures.size() < 5) failures.push_back("mutation " + std::to_string(i) + ": " + e.what());
+      vgtest::write_bytes(dir + "mut_fail_" + std::to_string(i) + ".mcap", bytes, bytes.size());
+    }
+  }
+  std::string text;
+  for (const auto& f : failures) text += f + "\n";
+  EXPECT_TRUE(failures.empty()) << text;
+  EXPECT_GT(recovered, 900) << refused << " refused";
 }
 
 }  // namespace

@@ -123,6 +123,27 @@ TEST(BagCommand, BadUsageAndBadFilesGiveClearErrors) {
   EXPECT_NE(err.find("cannot open"), std::string::npos) << err;
 }
 
+// Issue 14 item 13: an omgidl schema that does not parse is damage: verify
+// fails (it said OK before, printing "0 decoded"), recover leaves it out.
+TEST(BagVerify, FailsWhenASchemaDoesNotParseAndRecoverRepairsIt) {
+  vgtest::TempDir dir;
+  {
+    Writer writer(dir.file("bad.mcap"));
+    const auto s = writer.add_schema("vg::VacuumStatus", "omgidl", "module vg { struct VacuumStatus { long x; ");
+    const auto c = writer.add_channel(s, "/gripper/status", "cdr");
+    const auto status = vgtest::vacuum_status_cdr(0, 2, -0.5);
+    writer.write_message(c, 0, 1000, 0, status.data(), status.size());
+    writer.close();
+  }
+  std::string out, err;
+  EXPECT_NE(run({"verify", dir.file("bad.mcap")}, out, err), 0) << out;
+  EXPECT_NE(err.find("channel '/gripper/status': its omgidl schema does not parse"), std::string::npos) << err;
+  ASSERT_EQ(run({"recover", dir.file("bad.mcap"), "-o", dir.file("fixed.mcap")}, out, err), 0) << err;
+  EXPECT_NE(out.find("does not parse"), std::string::npos) << out;
+  EXPECT_NE(out.find("recovered 1 messages"), std::string::npos) << out;
+  EXPECT_EQ(run({"verify", dir.file("fixed.mcap")}, out, err), 0) << err;
+}
+
 TEST(BagEcho, PrintsDecodedMessages) {
   vgtest::TempDir dir;
   record(dir.file("a.mcap"), 0.f);

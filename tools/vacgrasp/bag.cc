@@ -18,6 +18,7 @@
 #include <vacgrasp/cdr/cdr.hpp>
 #include <vacgrasp/cdr/idl.hpp>
 #include <vacgrasp/mcap/reader.hpp>
+#include <vacgrasp/mcap/verify.hpp>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
@@ -60,35 +61,6 @@ struct BagArgs {
   std::string topic;
   std::string format = "text";
 };
-
-// A decoder for one channel, when its schema is omgidl + cdr.
-struct ChannelDecoder {
-  std::shared_ptr<idl::Definitions> defs;
-  const idl::StructDef* root = nullptr;
-  std::string problem;  // why there is none
-};
-
-ChannelDecoder make_decoder(const Reader& reader, const Channel& channel) {
-  ChannelDecoder d;
-  const Schema* schema = reader.schema_of(channel);
-  if (!schema) {
-    d.problem = "channel has no schema";
-    return d;
-  }
-  if (schema->encoding != "omgidl" || channel.message_encoding != "cdr") {
-    d.problem = "schema encoding '" + schema->encoding + "' / message encoding '" + channel.message_encoding +
-                "' is not omgidl/cdr";
-    return d;
-  }
-  try {
-    d.defs = std::make_shared<idl::Definitions>(idl::Definitions::parse(schema->data, "schema " + schema->name));
-    d.root = d.defs->find_struct(schema->name);
-    if (!d.root) d.problem = "schema text does not define struct '" + schema->name + "'";
-  } catch (const idl::IdlError& e) {
-    d.problem = e.what();
-  }
-  return d;
-}
 
 // ---- info
 
@@ -244,7 +216,8 @@ int cmd_recover(const BagArgs& p, std::ostream& out, std::ostream& err) {
   out << "input: " << (r.input_was_clean ? "was complete" : "was incomplete or damaged") << "; readable up to offset "
       << r.input_bytes_used << "\n";
   if (r.skipped_chunks) out << "skipped " << r.skipped_chunks << " corrupt chunks\n";
-  if (r.dropped_messages) out << "dropped " << r.dropped_messages << " messages of unknown channels\n";
+  if (r.dropped_messages)
+    out << "dropped " << r.dropped_messages << " messages (of unknown channels, or not decoding against their schema)\n";
   for (const auto& pr : r.problems) out << "  problem: " << pr << "\n";
   (void)err;
   return 0;
@@ -388,28 +361,8 @@ int cmd_echo(const BagArgs& p, std::ostream& out, std::ostream& err) {
 
 int cmd_verify(const BagArgs& p, std::ostream& out, std::ostream& err) {
   if (p.files.size() != 1) throw UsageError("bag verify: expected one FILE");
-  Reader reader(p.files[0]);  // checks summary CRC and indexes
-  std::map<std::uint16_t, ChannelDecoder> decoders;
-  std::uint64_t messages = 0, decoded = 0;
-  ScanCallbacks cb;
-  cb.on_message = [&](const Message& m) {
-    ++messages;
-    auto d = decoders.find(m.channel_id);
-    if (d == decoders.end()) d = decoders.emplace(m.channel_id, make_decoder(reader, reader.channels().at(m.channel_id))).first;
-    if (!d->second.root) return;
-    try {
-      cdr::count_values(*d->second.root, m.data.data(), m.data.size());
-      ++decoded;
-    } catch (const cdr::CdrError& e) {
-      throw McapError(reader.path() + ": message " + std::to_string(messages - 1) + " on '" +
-                      reader.channels().at(m.channel_id).topic + "' does not decode: " + e.what());
-    }
-  };
-  scan_file(reader.path(), cb, /*tolerant=*/false);
-  if (reader.statistics() && reader.statistics()->message_count != messages)
-    throw McapError(reader.path() + ": statistics say " + std::to_string(reader.statistics()->message_count) +
-                    " messages, the data section holds " + std::to_string(messages));
-  out << reader.path() << ": OK, " << messages << " messages, " << decoded << " decoded against their schema\n";
+  const VerifyReport r = verify_file(p.files[0]);
+  out << p.files[0] << ": OK, " << r.messages << " messages, " << r.decoded << " decoded against their schema\n";
   (void)err;
   return 0;
 }

@@ -6,6 +6,9 @@
 #include <set>
 #include <sstream>
 
+#include <vacgrasp/cdr/cdr.hpp>
+#include <vacgrasp/mcap/verify.hpp>
+
 #include "bytes.hpp"
 
 namespace vacgrasp::mcap {
@@ -882,15 +885,52 @@ RecoverReport recover_file(const std::string& input, const std::string& output, 
   // Collect messages first into the output writer directly: the writer needs
   // schemas and channels before messages, which the scan guarantees.
   Writer writer(output, options);
-  std::set<std::uint16_t> schemas, channels;
+  // The output must pass verify_file: an omgidl schema whose text was damaged
+  // is left out (its channels are written without a schema, their bytes kept),
+  // and a CDR message that does not decode against its schema is dropped.
+  std::map<std::uint16_t, Schema> schemas;
+  std::set<std::uint16_t> broken_schemas;
+  std::map<std::uint16_t, ChannelDecoder> channels;
+  auto note = [&](const std::string& problem) {
+    if (report.problems.size() < 100) report.problems.push_back(problem);
+  };
   ScanCallbacks cb;
   cb.on_schema = [&](const Schema& s) {
-    if (s.id != 0 && schemas.insert(s.id).second) writer.add_schema(s);
+    if (s.id == 0 || schemas.count(s.id)) return;
+    schemas.emplace(s.id, s);
+    if (s.encoding == "omgidl") {
+      Channel probe;
+      probe.message_encoding = "cdr";
+      const ChannelDecoder d = make_decoder(&s, probe);
+      if (!d.root) {
+        broken_schemas.insert(s.id);
+        note("schema " + std::to_string(s.id) + " '" + s.name + "' does not parse (" + d.problem +
+             "): left out, its channels are written without a schema");
+        return;
+      }
+    }
+    writer.add_schema(s);
   };
   cb.on_channel = [&](const Channel& c) {
-    if (channels.insert(c.id).second) writer.add_channel(c);
+    if (channels.count(c.id)) return;
+    Channel out = c;
+    if (broken_schemas.count(c.schema_id)) out.schema_id = 0;
+    const auto it = schemas.find(out.schema_id);
+    channels.emplace(c.id, make_decoder(it == schemas.end() ? nullptr : &it->second, out));
+    writer.add_channel(out);
   };
   cb.on_message = [&](const Message& m) {
+    const auto d = channels.find(m.channel_id);
+    if (d != channels.end() && d->second.root) {
+      try {
+        cdr::count_values(*d->second.root, m.data.data(), m.data.size());
+      } catch (const cdr::CdrError& e) {
+        ++report.dropped_messages;
+        note("message on channel " + std::to_string(m.channel_id) + " at log time " + std::to_string(m.log_time_ns) +
+             " does not decode against its schema (" + e.what() + "): dropped");
+        return;
+      }
+    }
     writer.write_message(m);
     ++report.messages;
   };
@@ -906,10 +946,10 @@ RecoverReport recover_file(const std::string& input, const std::string& output, 
   writer.close();
   report.chunks = scan.chunks;
   report.skipped_chunks = scan.skipped_chunks;
-  report.dropped_messages = scan.dropped_messages;
+  report.dropped_messages += scan.dropped_messages;
   report.input_bytes_used = scan.end_offset;
-  report.input_was_clean = scan.clean;
-  report.problems = scan.problems;
+  report.input_was_clean = scan.clean && report.dropped_messages == 0 && broken_schemas.empty();
+  for (const auto& problem : scan.problems) note(problem);
   return report;
 }
 

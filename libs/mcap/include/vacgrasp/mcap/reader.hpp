@@ -135,12 +135,12 @@ struct RecoverReport {
   std::uint64_t messages = 0;
   std::uint64_t chunks = 0;
   std::uint64_t skipped_chunks = 0;
-  std::uint64_t dropped_messages = 0;
+  std::uint64_t dropped_messages = 0;  // of unknown channels, or not decoding against their schema
   std::uint64_t attachments = 0;
   std::uint64_t metadata = 0;
   std::uint64_t input_bytes_used = 0;  // where the readable data ended
   bool input_was_clean = false;
-  std::vector<std::string> problems;
+  std::vector<std::string> problems;  // the first 100
 };
 
 // Reads `input` tolerantly (see scan_file) and writes every schema, channel,

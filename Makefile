@@ -3,7 +3,7 @@
 BUILD_DIR ?= build
 JOBS ?= 2
 
-.PHONY: all deps configure build demo test bench clean install
+.PHONY: all deps configure build demo test bench fuzz clean install
 
 all: build
 
@@ -24,6 +24,18 @@ test: build
 
 bench: build
 	bash bench/run_all.sh $(BUILD_DIR)
+
+# Every fuzz target of tests/fuzz (libFuzzer + ASan + UBSan, Debian's clang) in
+# its own build folder, each run for FUZZ_SECONDS from the seeds in
+# tests/fuzz/corpus/; fails when a target finds a crash (the input is kept in
+# $(FUZZ_DIR)/fuzz-artifacts/). Not part of `make test`.
+FUZZ_DIR ?= build-fuzz
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	@if [ ! -f $(FUZZ_DIR)/build.ninja ]; then CC=clang CXX=clang++ cmake -S . -B $(FUZZ_DIR) -G Ninja \
+	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVACGRASP_FUZZ=ON -DVACGRASP_BUILD_TESTS=OFF -DVACGRASP_BUILD_BENCH=OFF; fi
+	cmake --build $(FUZZ_DIR) -j$(JOBS) --target fuzz_targets
+	bash tests/fuzz/run.sh $(FUZZ_DIR) $(FUZZ_SECONDS)
 
 # PREFIX=/usr/local by default; docs/deploy.md has the rest of a cell install.
 PREFIX ?= /usr/local

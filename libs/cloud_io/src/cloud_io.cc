@@ -105,12 +105,16 @@ struct PcdField {
   std::uint64_t offset = 0;  // within a point (binary)
 };
 
-// One element of a field as a double; `p` points at it (little endian).
-double element_value(const PcdField& f, const std::uint8_t* p) {
+// One binary number as a double: `size` bytes at `p`, integer (signed or not)
+// or IEEE float; PCD is little endian, PLY either.
+double decode_number(const std::uint8_t* p, std::size_t size, bool is_float, bool is_signed, bool big_endian) {
   std::uint64_t u = 0;
-  for (std::uint64_t i = 0; i < f.size; ++i) u |= static_cast<std::uint64_t>(p[i]) << (8 * i);
-  if (f.type == 'F') {
-    if (f.size == 4) {
+  for (std::size_t i = 0; i < size; ++i) {
+    const std::size_t byte = big_endian ? size - 1 - i : i;
+    u |= static_cast<std::uint64_t>(p[byte]) << (8 * i);
+  }
+  if (is_float) {
+    if (size == 4) {
       float v;
       const std::uint32_t b = static_cast<std::uint32_t>(u);
       std::memcpy(&v, &b, 4);
@@ -120,11 +124,15 @@ double element_value(const PcdField& f, const std::uint8_t* p) {
     std::memcpy(&v, &u, 8);
     return v;
   }
-  if (f.type == 'I') {
-    const int shift = static_cast<int>(64 - 8 * f.size);
+  if (is_signed) {
+    const int shift = static_cast<int>(64 - 8 * size);
     return static_cast<double>(static_cast<std::int64_t>(u << shift) >> shift);
   }
   return static_cast<double>(u);
+}
+
+double element_value(const PcdField& f, const std::uint8_t* p) {
+  return decode_number(p, f.size, f.type == 'F', f.type == 'I', false);
 }
 
 // The 32 bits of a packed rgb/rgba element.
@@ -432,27 +440,7 @@ bool ply_type(const std::string& t, int& size, bool& is_float, bool& is_signed) 
 }
 
 double ply_value(const std::uint8_t* p, int size, bool is_float, bool is_signed, bool big_endian) {
-  std::uint64_t u = 0;
-  for (int i = 0; i < size; ++i) {
-    const int byte = big_endian ? size - 1 - i : i;
-    u |= static_cast<std::uint64_t>(p[byte]) << (8 * i);
-  }
-  if (is_float) {
-    if (size == 4) {
-      float v;
-      const std::uint32_t b = static_cast<std::uint32_t>(u);
-      std::memcpy(&v, &b, 4);
-      return v;
-    }
-    double v;
-    std::memcpy(&v, &u, 8);
-    return v;
-  }
-  if (is_signed) {
-    const int shift = 64 - 8 * size;
-    return static_cast<double>(static_cast<std::int64_t>(u << shift) >> shift);
-  }
-  return static_cast<double>(u);
+  return decode_number(p, static_cast<std::size_t>(size), is_float, is_signed, big_endian);
 }
 
 CloudFrame parse_ply(const std::string& bytes, const std::string& source, const DepthImageOptions& options) {

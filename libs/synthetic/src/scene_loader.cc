@@ -399,9 +399,10 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source_name) 
 }
 
 Scene load_scene(const std::string& path) {
+  if (!std::ifstream(path)) throw SceneError(path + ": cannot open scene file");
   std::string text;
   try {
-    text = read_config_file(path);
+    text = read_config_file(path);  // bounded, regular files only
   } catch (const ConfigError& e) {
     throw SceneError(std::string(e.what()) + " (scene file)");
   }

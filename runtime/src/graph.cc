@@ -1,4 +1,5 @@
 #include <vacgrasp/runtime/graph.hpp>
+#include <vacgrasp/config_file.hpp>
 
 #include <arpa/inet.h>
 #include <yaml-cpp/yaml.h>
@@ -357,11 +358,7 @@ void check_cycles(const Graph& g, Problems& problems) {
 }  // namespace
 
 Graph load_graph_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError::located(path, "", "", "cannot open graph file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return load_graph_text(text.str(), path);
+  return load_graph_text(read_config_file(path), path);
 }
 
 Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
@@ -375,6 +372,7 @@ Graph load_graph_text(const std::string& yaml_text, const std::string& source) {
     throw ConfigError::located(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1),
                                "", "", "invalid YAML: " + e.msg);
   }
+  check_unique_keys(root, source);
   Problems problems(source);
   if (!root.IsMap()) {
     problems.add(root, "a graph file is a map with 'components' (and optionally 'topics', 'dds', 'plugin_path')");

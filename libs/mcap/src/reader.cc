@@ -6,6 +6,9 @@
 #include <set>
 #include <sstream>
 
+#include <vacgrasp/cdr/cdr.hpp>
+#include <vacgrasp/mcap/verify.hpp>
+
 #include "bytes.hpp"
 
 namespace vacgrasp::mcap {
@@ -453,6 +456,38 @@ ScanResult scan_file(const std::string& path, const ScanCallbacks& cb, bool tole
 // Reader
 
 namespace {
+// The chunk indexes give log-time order only if every message of the data
+// section is in an indexed chunk. Statistics, where present, say how many
+// chunks there are; a walk over the data section's record headers (9 bytes
+// read per record, chunks are skipped unread) checks the rest: no Message
+// record outside a chunk, and exactly as many chunks as indexes.
+bool chunks_cover_all_messages(InFile& file, std::uint64_t data_end, const std::vector<ChunkIndex>& chunk_indexes_,
+                                const std::optional<Statistics>& statistics_) {
+  if (chunk_indexes_.empty()) return statistics_ && statistics_->message_count == 0;
+  if (statistics_ && statistics_->chunk_count != chunk_indexes_.size()) return false;
+  std::set<std::uint64_t> indexed;
+  for (const auto& ci : chunk_indexes_) indexed.insert(ci.chunk_start_offset);
+  std::uint64_t pos = kMagicSize;
+  std::uint64_t chunks = 0;
+  std::uint8_t prefix[kRecordPrefixSize];
+  while (pos + kRecordPrefixSize <= data_end) {
+    file.read(pos, prefix, kRecordPrefixSize, "record header");
+    const std::uint64_t length = get_le(prefix + 1, 8);
+    const auto opcode = static_cast<Opcode>(prefix[0]);
+    if (opcode == Opcode::Message) return false;
+    if (opcode == Opcode::Chunk) {
+      if (!indexed.count(pos)) return false;
+      ++chunks;
+    }
+    if (opcode == Opcode::DataEnd || length > data_end - pos - kRecordPrefixSize) break;
+    pos += kRecordPrefixSize + length;
+  }
+  return chunks == chunk_indexes_.size();
+}
+
+}  // namespace
+
+namespace {
 struct FileCloser {
   void operator()(std::FILE* f) const {
     if (f) std::fclose(f);
@@ -571,10 +606,31 @@ void Reader::read_summary(const Footer& footer) {
     }
     pos += kRecordPrefixSize + static_cast<std::size_t>(length);
   }
+  // The summary may repeat only some of the data section's records (the spec
+  // makes every summary group optional): Channels without their Schemas, Schemas
+  // without Channels, or neither. Only a summary whose Statistics confirm its
+  // counts, and whose channels all find their schema, is taken as complete;
+  // otherwise the schemas and channels come from a strict scan of the data, so
+  // no message is lost for want of its channel.
+  bool complete = statistics_.has_value() && statistics_->channel_count == channels_.size() &&
+                  statistics_->schema_count == std::count_if(schemas_.begin(), schemas_.end(),
+                                                             [](const auto& e) { return e.first != 0; });
+  for (const auto& [id, c] : channels_)
+    if (c.schema_id != 0 && !schemas_.count(c.schema_id)) complete = false;
+  for (const auto& ci : chunk_indexes_)
+    for (const auto& [channel, offset] : ci.message_index_offsets)
+      if (!channels_.count(channel)) complete = false;
+  if (!complete) {
+    ScanCallbacks cb;
+    cb.on_schema = [this](const Schema& s) { schemas_[s.id] = s; };
+    cb.on_channel = [this](const Channel& c) { channels_[c.id] = c; };
+    scan_file(path_, cb, /*tolerant=*/false);
+  }
   for (const auto& [id, c] : channels_)
     if (c.schema_id != 0 && !schemas_.count(c.schema_id))
       throw McapError(path_, footer.summary_start, "channel '" + c.topic + "' refers to schema " +
-                                                       std::to_string(c.schema_id) + " missing from the summary");
+                                                       std::to_string(c.schema_id) + " that the file never defines");
+  indexed_ = chunks_cover_all_messages(file, footer.summary_start, chunk_indexes_, statistics_);
 }
 
 const Schema* Reader::schema_of(const Channel& channel) const {
@@ -802,7 +858,7 @@ MessageIterator Reader::messages(const ReadOptions& options) const {
   for (const auto& [id, c] : channels_)
     if (options.topics.empty() || std::find(options.topics.begin(), options.topics.end(), c.topic) != options.topics.end())
       state->channels.insert(id);
-  if (has_summary_ && statistics_ && (statistics_->message_count == 0 || !chunk_indexes_.empty())) {
+  if (has_summary_ && indexed_) {
     for (const auto& ci : chunk_indexes_) {
       if (ci.message_end_time < options.start_time_ns || ci.message_start_time > options.end_time_ns) continue;
       const bool has_wanted = std::any_of(ci.message_index_offsets.begin(), ci.message_index_offsets.end(),
@@ -829,15 +885,52 @@ RecoverReport recover_file(const std::string& input, const std::string& output, 
   // Collect messages first into the output writer directly: the writer needs
   // schemas and channels before messages, which the scan guarantees.
   Writer writer(output, options);
-  std::set<std::uint16_t> schemas, channels;
+  // The output must pass verify_file: an omgidl schema whose text was damaged
+  // is left out (its channels are written without a schema, their bytes kept),
+  // and a CDR message that does not decode against its schema is dropped.
+  std::map<std::uint16_t, Schema> schemas;
+  std::set<std::uint16_t> broken_schemas;
+  std::map<std::uint16_t, ChannelDecoder> channels;
+  auto note = [&](const std::string& problem) {
+    if (report.problems.size() < 100) report.problems.push_back(problem);
+  };
   ScanCallbacks cb;
   cb.on_schema = [&](const Schema& s) {
-    if (s.id != 0 && schemas.insert(s.id).second) writer.add_schema(s);
+    if (s.id == 0 || schemas.count(s.id)) return;
+    schemas.emplace(s.id, s);
+    if (s.encoding == "omgidl") {
+      Channel probe;
+      probe.message_encoding = "cdr";
+      const ChannelDecoder d = make_decoder(&s, probe);
+      if (!d.root) {
+        broken_schemas.insert(s.id);
+        note("schema " + std::to_string(s.id) + " '" + s.name + "' does not parse (" + d.problem +
+             "): left out, its channels are written without a schema");
+        return;
+      }
+    }
+    writer.add_schema(s);
   };
   cb.on_channel = [&](const Channel& c) {
-    if (channels.insert(c.id).second) writer.add_channel(c);
+    if (channels.count(c.id)) return;
+    Channel out = c;
+    if (broken_schemas.count(c.schema_id)) out.schema_id = 0;
+    const auto it = schemas.find(out.schema_id);
+    channels.emplace(c.id, make_decoder(it == schemas.end() ? nullptr : &it->second, out));
+    writer.add_channel(out);
   };
   cb.on_message = [&](const Message& m) {
+    const auto d = channels.find(m.channel_id);
+    if (d != channels.end() && d->second.root) {
+      try {
+        cdr::count_values(*d->second.root, m.data.data(), m.data.size());
+      } catch (const cdr::CdrError& e) {
+        ++report.dropped_messages;
+        note("message on channel " + std::to_string(m.channel_id) + " at log time " + std::to_string(m.log_time_ns) +
+             " does not decode against its schema (" + e.what() + "): dropped");
+        return;
+      }
+    }
     writer.write_message(m);
     ++report.messages;
   };
@@ -853,10 +946,10 @@ RecoverReport recover_file(const std::string& input, const std::string& output, 
   writer.close();
   report.chunks = scan.chunks;
   report.skipped_chunks = scan.skipped_chunks;
-  report.dropped_messages = scan.dropped_messages;
+  report.dropped_messages += scan.dropped_messages;
   report.input_bytes_used = scan.end_offset;
-  report.input_was_clean = scan.clean;
-  report.problems = scan.problems;
+  report.input_was_clean = scan.clean && report.dropped_messages == 0 && broken_schemas.empty();
+  for (const auto& problem : scan.problems) note(problem);
   return report;
 }
 

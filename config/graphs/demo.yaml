@@ -41,7 +41,7 @@ components:
     inputs: {cloud: /camera/cloud}
     outputs: {objects: /vacgrasp/objects}
   - id: grasp_solver
-    plugin: grasp_solver_lp
+    plugin: grasp_solver_ipopt
     params:
       gripper_file: ../grippers/paper_two_cup.yaml
       pick_order: highest_first

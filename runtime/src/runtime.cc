@@ -4,6 +4,7 @@
 #include <vacgrasp/runtime/clock.hpp>
 #include <vacgrasp/runtime/plugin_loader.hpp>
 
+#include <pthread.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -276,6 +277,9 @@ class Executor {
 
   void loop() {
     thread_id_.store(std::this_thread::get_id());
+    // The component's id as the thread's name (Linux keeps 15 characters): top -H,
+    // gdb and /proc/PID/task/*/comm then say whose CPU time it is (bench/e2e reads it).
+    pthread_setname_np(pthread_self(), who_.substr(0, 15).c_str());
     std::unique_lock<std::mutex> lock(mutex_);
     while (!stopping_) {
       auto next_timer = std::min_element(timers_.begin(), timers_.end(),

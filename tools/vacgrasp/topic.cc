@@ -1,12 +1,14 @@
-// vacgrasp topic list | hz | echo
+// vacgrasp topic list | hz | echo | delay
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <deque>
 #include <iomanip>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <vacgrasp/runtime/graph.hpp>
@@ -67,6 +69,139 @@ int list(const TopicOptions& o, std::ostream& out) {
   }
   if (topics.empty()) out << "(no topics seen on domain " << o.transport.domain_id << " within " << o.wait_s << " s)\n";
   return 0;
+}
+
+// `topic delay`: the age of each sample at arrival, against its header's
+// source_stamp (camera time: the whole pipeline) and stamp (when its writer
+// made it: the last hop), over a sliding window of samples. Ages are taken on
+// the system clock, which is what Context::now() stamps with under `clock:
+// system` (with `clock: replay` the stamps are the recording's time and the
+// ages mean nothing); between hosts they include the hosts' clock offset.
+struct DelaySample {
+  std::optional<double> source_age_ms;  // nullopt: source_stamp not set (0)
+  double stamp_age_ms = 0;
+  double arrival_s = 0;  // steady clock, since the subscription
+};
+
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const std::size_t at = std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())));
+  return v[at];
+}
+
+void print_ages(std::ostream& out, const char* label, const std::vector<double>& ages_ms) {
+  out << label;
+  if (ages_ms.empty()) {
+    out << "not set (0) in every sample of the window\n";
+    return;
+  }
+  out << "median " << percentile(ages_ms, 0.5) << " ms  p90 " << percentile(ages_ms, 0.9) << " ms  p99 "
+      << percentile(ages_ms, 0.99) << " ms  max " << *std::max_element(ages_ms.begin(), ages_ms.end()) << " ms\n";
+}
+
+void print_delay_report(std::ostream& out, const std::deque<DelaySample>& window) {
+  std::vector<double> source, stamp;
+  for (const DelaySample& d : window) {
+    if (d.source_age_ms) source.push_back(*d.source_age_ms);
+    stamp.push_back(d.stamp_age_ms);
+  }
+  out << std::fixed << std::setprecision(3);
+  print_ages(out, "source_stamp age: ", source);
+  print_ages(out, "stamp age:        ", stamp);
+  const double span_s = window.back().arrival_s - window.front().arrival_s;
+  out << "rate: ";
+  if (window.size() >= 2 && span_s > 0) out << static_cast<double>(window.size() - 1) / span_s << " Hz";
+  else out << "(one sample)";
+  out << "  window: " << window.size() << " samples\n";
+  out.flush();
+}
+
+// The message's Header as the schema says (libs/cdr), so any of our types works.
+bool has_header(const idl::StructDef& root) {
+  return !root.members.empty() && root.members[0].name == "header" &&
+         root.members[0].type->kind == idl::Kind::Struct && root.members[0].type->struct_def->name == "vg::Header";
+}
+
+std::optional<std::int64_t> read_time_ns(const idl::StructDef& root, const RawSample& s, const std::string& field) {
+  const auto sec = cdr::read_number(root, s.cdr.data(), s.cdr.size(), "header." + field + ".sec");
+  const auto nsec = cdr::read_number(root, s.cdr.data(), s.cdr.size(), "header." + field + ".nanosec");
+  if (!sec || !nsec) return std::nullopt;
+  return static_cast<std::int64_t>(*sec) * 1000000000 + static_cast<std::int64_t>(*nsec);
+}
+
+int delay(const TopicOptions& o, std::ostream& out, std::ostream& err) {
+  auto transport = make_transport(o.transport);
+  const std::string type = find_type(*transport, o.topic, o.wait_s);
+  if (type.empty()) {
+    err << "vacgrasp topic: no writer of topic '" << o.topic << "' seen on domain " << o.transport.domain_id
+        << " within " << o.wait_s << " s (vacgrasp topic list shows what is there)\n";
+    return 1;
+  }
+  cdr::SchemaCache schemas;
+  const idl::StructDef* root = nullptr;
+  try {
+    root = &schemas.root(type, message_schema_idl(type));
+  } catch (const std::exception& e) {
+    err << "vacgrasp topic delay: topic '" << o.topic << "' has type " << type << ", whose schema is unknown here: "
+        << e.what() << "\n";
+    return 1;
+  }
+  if (!has_header(*root)) {
+    err << "vacgrasp topic delay: topic '" << o.topic << "' has type " << type
+        << ", which has no Header (its first member is not 'header: vg::Header'), so its samples carry no stamp"
+           " to measure the delay against\n";
+    return 1;
+  }
+  QosSpec qos;
+  if (o.graph != nullptr) {
+    if (const TopicConfig* t = o.graph->find_topic(o.topic)) qos = t->qos;
+  }
+  std::mutex mutex;
+  std::deque<DelaySample> window;
+  std::uint64_t received = 0, undecodable = 0;
+  const auto begin = Clock::now();
+  auto reader = transport->create_reader(o.topic, type, qos, [&](RawSample&& s) {
+    const std::int64_t now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                    std::chrono::system_clock::now().time_since_epoch())
+                                    .count();
+    std::optional<std::int64_t> stamp, source;
+    try {
+      stamp = read_time_ns(*root, s, "stamp");
+      source = read_time_ns(*root, s, "source_stamp");
+    } catch (const std::exception&) {  // malformed bytes: counted, never fatal
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    if (o.count > 0 && received >= o.count) return;
+    if (!stamp || !source) {
+      undecodable++;
+      return;
+    }
+    received++;
+    DelaySample d;
+    d.stamp_age_ms = static_cast<double>(now_ns - *stamp) / 1e6;
+    if (*source != 0) d.source_age_ms = static_cast<double>(now_ns - *source) / 1e6;
+    d.arrival_s = std::chrono::duration<double>(Clock::now() - begin).count();
+    window.push_back(d);
+    if (window.size() > o.window) window.pop_front();
+  });
+  auto last_report = Clock::now();
+  bool reported_last = false;
+  for (;;) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const double elapsed = std::chrono::duration<double>(Clock::now() - begin).count();
+    std::lock_guard<std::mutex> lock(mutex);
+    const bool done = g_stop.load() || (o.count > 0 && received >= o.count) || (o.duration_s > 0 && elapsed >= o.duration_s);
+    if (!window.empty() && (done || Clock::now() - last_report >= std::chrono::seconds(1))) {
+      last_report = Clock::now();
+      print_delay_report(out, window);
+      reported_last = true;
+    }
+    if (done) break;
+  }
+  reader.reset();
+  if (undecodable > 0) err << "vacgrasp topic delay: " << undecodable << " sample(s) could not be decoded\n";
+  if (!reported_last) err << "vacgrasp topic delay: no sample received on '" << o.topic << "'\n";
+  return reported_last ? 0 : 1;
 }
 
 int subscribe(const TopicOptions& o, std::ostream& out, std::ostream& err, bool hz) {
@@ -140,7 +275,7 @@ int topic_command(const std::vector<std::string>& args, std::ostream& out, std::
   int domain_value = 0;
   std::string middleware;
   bool loopback = false;
-  CLI::App app("list, echo or measure the rate of the topics of a running graph", "vacgrasp topic");
+  CLI::App app("list, echo or measure the rate or delay of the topics of a running graph", "vacgrasp topic");
   app.require_subcommand(0, 1);
   // The options every sub-command takes (the DDS settings, how long to look).
   auto common = [&](CLI::App* sub) {
@@ -159,6 +294,12 @@ int topic_command(const std::vector<std::string>& args, std::ostream& out, std::
   hz_cmd->add_option("TOPIC", o.topic, "the topic name");
   hz_cmd->add_option("--window", o.window, "periods averaged (default 50)")->check(number_at_least(1))->type_name("N");
   common(hz_cmd);
+  CLI::App* delay_cmd = app.add_subcommand(
+      "delay", "the age of each sample against its header's source_stamp and stamp, median/p90/p99/max, every second");
+  delay_cmd->add_option("TOPIC", o.topic, "the topic name");
+  delay_cmd->add_option("--window", o.window, "samples the figures cover (default 100)")
+      ->check(number_at_least(1))->type_name("N");
+  common(delay_cmd);
   CLI::App* echo_cmd = app.add_subcommand("echo", "print the samples of a topic, decoded from their IDL schema");
   echo_cmd->add_option("TOPIC", o.topic, "the topic name");
   echo_cmd->add_option("--format", o.format, "text (default), yaml or json (one line per sample)")
@@ -168,14 +309,14 @@ int topic_command(const std::vector<std::string>& args, std::ostream& out, std::
   common(echo_cmd);
   try {
     if (!args.empty() && !args[0].empty() && args[0][0] != '-' && !has_subcommand(app, args[0]))
-      throw UsageError("unknown subcommand '" + args[0] + "' (list, hz or echo)");
+      throw UsageError("unknown subcommand '" + args[0] + "' (list, hz, echo or delay)");
     if (!parse_args(app, args, out)) return 0;
     if (app.get_subcommands().empty()) {
       if (args.empty()) {
         err << app.help();
         return 2;
       }
-      throw UsageError("unknown subcommand '" + args[0] + "' (list, hz or echo)");
+      throw UsageError("unknown subcommand '" + args[0] + "' (list, hz, echo or delay)");
     }
   } catch (const UsageError& e) {
     return usage_error(err, "topic", e.what());
@@ -206,6 +347,10 @@ int topic_command(const std::vector<std::string>& args, std::ostream& out, std::
   if (o.topic.empty()) {
     err << "vacgrasp topic " << sub << ": which topic? (vacgrasp topic list shows them)\n";
     return 2;
+  }
+  if (sub == "delay") {
+    if (!delay_cmd->count("--window")) o.window = 100;
+    return delay(o, out, err);
   }
   return subscribe(o, out, err, sub == "hz");
 }

@@ -29,6 +29,7 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
+#include <mutex>
 
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
@@ -390,8 +391,23 @@ SurfacePose slide_towards_origin(const GraspProblem& p, SurfacePose pose, double
   return pose;
 }
 
+// MUMPS (Debian 12's sequential build under Ipopt 3.11) keeps state of its own
+// across instances and is not safe to enter from two threads at once (Ipopt
+// 3.14 takes a lock around it for the same reason), so every call that can
+// reach it (solve, and the application's teardown) holds this one lock: solver
+// instances on several threads (grasp_planner::ParallelPlanner) stay correct,
+// and overlap in everything else (the GLPK pre-scan, the exact LPs).
+std::mutex& mumps_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 class IpoptSolver final : public GraspSolver {
  public:
+  ~IpoptSolver() override {
+    std::lock_guard<std::mutex> lock(mumps_mutex());
+    app_ = nullptr;
+  }
   IpoptSolver() : app_(IpoptApplicationFactory()) {
     // VACGRASP_IPOPT_PRINT_LEVEL (0-12) shows Ipopt's iterations when debugging.
     const char* level = std::getenv("VACGRASP_IPOPT_PRINT_LEVEL");
@@ -530,6 +546,7 @@ class IpoptSolver final : public GraspSolver {
   bool optimize(const GraspProblem& p, const Start& start, Ipopt::SmartPtr<GraspNlp>& nlp) const {
     auto solve_from = [&](const Start& st) {
       Ipopt::ApplicationReturnStatus status;
+      std::lock_guard<std::mutex> lock(mumps_mutex());
       if (IsValid(nlp) && nlp->yaw_fixed() == st.yaw_fixed) {
         nlp->set_start(st);
         status = app_->ReOptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));

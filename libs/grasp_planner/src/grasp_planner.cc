@@ -1,7 +1,11 @@
 #include <vacgrasp/grasp_planner/grasp_planner.hpp>
 
+#include <pthread.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <stdexcept>
 
 #include <Eigen/Geometry>
 
@@ -133,107 +137,115 @@ grasp::GraspProblem problem_for(const vg::EstimatedObject& o, const PlannerConfi
   return p;
 }
 
-vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerConfig& c,
-                             const grasp::GraspSolver& solver, std::vector<std::string>* notes) {
-  struct Planned {
-    vg::Grasp grasp;
-    double height_m = 0.0;
-    std::size_t index = 0;
-    bool doubtful = false;  // perception is unsure what this cluster is (quality flags)
-  };
-  // Clusters perception is unsure of (possibly several objects, cut by the
-  // image border, too few points) are picked after the sure ones, whatever
-  // the pick order: their pose and mass are the least trustworthy.
-  constexpr std::uint32_t kDoubtfulQuality =
-      vg::QUALITY_MERGED_SUSPECTED | vg::QUALITY_CUT_BY_BORDER | vg::QUALITY_FEW_POINTS;
-  std::vector<Planned> planned;
-  for (std::size_t i = 0; i < estimate.objects().size(); ++i) {
-    const vg::EstimatedObject& o = estimate.objects()[i];
-    Planned pl;
-    pl.index = i;
-    pl.doubtful = (o.quality_flags() & kDoubtfulQuality) != 0;
-    vg::Grasp& g = pl.grasp;
-    g.object_id(o.id());
-    g.solver(solver.name());
-    const Eigen::Quaterniond q_scs = to_eigen(o.scs_in_rcs().orientation()).normalized();
-    const Eigen::Vector3d t_scs = to_eigen(o.scs_in_rcs().position());
-    pl.height_m = t_scs.z();
-    const grasp::GraspProblem problem = problem_for(o, c);
-    grasp::GraspSolution s;
-    try {
-      grasp::validate(problem);
-      grasp::SolveOptions options;
-      options.yaw_samples = c.yaw_samples;
-      const auto& points = o.top_surface_points_scs();
-      grasp::SealCheckParams seal = c.seal;
-      // The band, gap and flatness limits follow the density and the noise of
-      // what perception measured: the check must not see holes the sensor cannot resolve.
-      const grasp::SurfaceSampling sampling =
-          grasp::estimate_sampling(points, grasp::polygon_area(problem.surface_polygon_m));
-      seal.point_spacing_m = sampling.point_spacing_m;
-      seal.noise_sigma_m = sampling.noise_sigma_m;
-      if (c.seal_check && !points.empty()) {
-        options.pose_filter = [&points, &c, seal](const grasp::SurfacePose& pose) {
-          return grasp::seal_reason(points, pose, c.gripper.gripper, seal);
-        };
-      }
-      s = solver.solve(problem, options);
-    } catch (const std::invalid_argument& e) {
-      s.feasible = false;
-      s.reason = std::string("object ") + std::to_string(o.id()) + ": no usable top surface or mass: " + e.what();
-      s.reject_flags = grasp::kRejectNoSurface;
-      s.solver = solver.name();
+namespace {
+
+// One object's grasp before ranking, with what ranking needs.
+struct Planned {
+  vg::Grasp grasp;
+  double height_m = 0.0;
+  std::size_t index = 0;
+  bool doubtful = false;  // perception is unsure what this cluster is (quality flags)
+};
+
+// Clusters perception is unsure of (possibly several objects, cut by the
+// image border, too few points) are picked after the sure ones, whatever
+// the pick order: their pose and mass are the least trustworthy.
+constexpr std::uint32_t kDoubtfulQuality =
+    vg::QUALITY_MERGED_SUSPECTED | vg::QUALITY_CUT_BY_BORDER | vg::QUALITY_FEW_POINTS;
+
+// Plans object `index` alone: it reads nothing but its arguments, so objects
+// can be planned on any thread, in any order, with any instance of the solver.
+Planned plan_object(const vg::EstimatedObject& o, std::size_t index, const PlannerConfig& c,
+                    const grasp::GraspSolver& solver, std::vector<std::string>* notes) {
+  Planned pl;
+  pl.index = index;
+  pl.doubtful = (o.quality_flags() & kDoubtfulQuality) != 0;
+  vg::Grasp& g = pl.grasp;
+  g.object_id(o.id());
+  g.solver(solver.name());
+  const Eigen::Quaterniond q_scs = to_eigen(o.scs_in_rcs().orientation()).normalized();
+  const Eigen::Vector3d t_scs = to_eigen(o.scs_in_rcs().position());
+  pl.height_m = t_scs.z();
+  const grasp::GraspProblem problem = problem_for(o, c);
+  grasp::GraspSolution s;
+  try {
+    grasp::validate(problem);
+    grasp::SolveOptions options;
+    options.yaw_samples = c.yaw_samples;
+    const auto& points = o.top_surface_points_scs();
+    grasp::SealCheckParams seal = c.seal;
+    // The band, gap and flatness limits follow the density and the noise of
+    // what perception measured: the check must not see holes the sensor cannot resolve.
+    const grasp::SurfaceSampling sampling =
+        grasp::estimate_sampling(points, grasp::polygon_area(problem.surface_polygon_m));
+    seal.point_spacing_m = sampling.point_spacing_m;
+    seal.noise_sigma_m = sampling.noise_sigma_m;
+    if (c.seal_check && !points.empty()) {
+      options.pose_filter = [&points, &c, seal](const grasp::SurfacePose& pose) {
+        return grasp::seal_reason(points, pose, c.gripper.gripper, seal);
+      };
     }
-    if (o.quality_flags() & vg::QUALITY_NO_FLAT_TOP) {
-      s.feasible = false;
-      s.reject_flags |= grasp::kRejectNoSurface;
-      s.reason = "perception found no flat top surface" + (s.reason.empty() ? "" : "; " + s.reason);
-    }
-    if (o.quality_flags() & vg::QUALITY_MERGED_SUSPECTED) {
-      // Planned as one object, but perception suspects several (touching boxes
-      // of one height, an L-shaped footprint): the integrator must know the
-      // grasp may lift only part of what it thinks it lifts.
-      const std::string warning =
-          "perception suspects this cluster holds several touching objects (QUALITY_MERGED_SUSPECTED): planned as one";
-      s.reason = s.reason.empty() ? warning : s.reason + "; " + warning;
-      if (notes) notes->push_back("object " + std::to_string(o.id()) + ": " + warning);
-    }
-    if (notes && !s.notes.empty()) notes->push_back("object " + std::to_string(o.id()) + ": " + s.notes);
-    g.feasible(s.feasible);
-    g.reason(s.reason);
-    g.reject_flags(s.reject_flags);
-    g.solve_ms(s.solve_ms);
-    if (s.vacuum_force_min_n) g.vacuum_force_min_n(*s.vacuum_force_min_n);
-    if (s.vacuum_level) {
-      g.has_vacuum_level(true);
-      vg::VacuumLevel level;
-      level.name(s.vacuum_level->name);
-      level.pressure_bar(s.vacuum_level->pressure_bar);
-      level.force_n(s.vacuum_level->force_n);
-      g.vacuum_level(level);
-    }
-    if (s.pose) {
-      g.x_scs_m(s.pose->x_m);
-      g.y_scs_m(s.pose->y_m);
-      g.yaw_rad(s.pose->yaw_rad);
-      // Tool frame in SCS: x along the cup line, z into the surface (-z_scs).
-      const double cy = std::cos(s.pose->yaw_rad), sy = std::sin(s.pose->yaw_rad);
-      Eigen::Matrix3d r_tool_scs;
-      r_tool_scs.col(0) = Eigen::Vector3d(cy, sy, 0.0);
-      r_tool_scs.col(1) = Eigen::Vector3d(sy, -cy, 0.0);
-      r_tool_scs.col(2) = Eigen::Vector3d(0.0, 0.0, -1.0);
-      const Eigen::Quaterniond q_tool = q_scs * Eigen::Quaterniond(r_tool_scs);
-      const Eigen::Vector3d p_tcp = t_scs + q_scs * Eigen::Vector3d(s.pose->x_m, s.pose->y_m, 0.0);
-      const Eigen::Vector3d normal = q_scs * Eigen::Vector3d::UnitZ();
-      g.tcp_in_rcs(to_msg(p_tcp, q_tool));
-      g.pre_grasp_in_rcs(to_msg(p_tcp + c.stand_off_m * normal, q_tool));
-      const auto cups = grasp::cup_centers(*s.pose, problem.gripper.cup_distance_m);
-      std::array<vg::Vector3, 2> cups_rcs;
-      for (int k = 0; k < 2; ++k) cups_rcs[k] = to_msg(t_scs + q_scs * Eigen::Vector3d(cups[k].x, cups[k].y, 0.0));
-      g.cup_centers_rcs(cups_rcs);
-    }
-    planned.push_back(std::move(pl));
+    s = solver.solve(problem, options);
+  } catch (const std::invalid_argument& e) {
+    s.feasible = false;
+    s.reason = std::string("object ") + std::to_string(o.id()) + ": no usable top surface or mass: " + e.what();
+    s.reject_flags = grasp::kRejectNoSurface;
+    s.solver = solver.name();
   }
+  if (o.quality_flags() & vg::QUALITY_NO_FLAT_TOP) {
+    s.feasible = false;
+    s.reject_flags |= grasp::kRejectNoSurface;
+    s.reason = "perception found no flat top surface" + (s.reason.empty() ? "" : "; " + s.reason);
+  }
+  if (o.quality_flags() & vg::QUALITY_MERGED_SUSPECTED) {
+    // Planned as one object, but perception suspects several (touching boxes
+    // of one height, an L-shaped footprint): the integrator must know the
+    // grasp may lift only part of what it thinks it lifts.
+    const std::string warning =
+        "perception suspects this cluster holds several touching objects (QUALITY_MERGED_SUSPECTED): planned as one";
+    s.reason = s.reason.empty() ? warning : s.reason + "; " + warning;
+    if (notes) notes->push_back("object " + std::to_string(o.id()) + ": " + warning);
+  }
+  if (notes && !s.notes.empty()) notes->push_back("object " + std::to_string(o.id()) + ": " + s.notes);
+  g.feasible(s.feasible);
+  g.reason(s.reason);
+  g.reject_flags(s.reject_flags);
+  g.solve_ms(s.solve_ms);
+  if (s.vacuum_force_min_n) g.vacuum_force_min_n(*s.vacuum_force_min_n);
+  if (s.vacuum_level) {
+    g.has_vacuum_level(true);
+    vg::VacuumLevel level;
+    level.name(s.vacuum_level->name);
+    level.pressure_bar(s.vacuum_level->pressure_bar);
+    level.force_n(s.vacuum_level->force_n);
+    g.vacuum_level(level);
+  }
+  if (s.pose) {
+    g.x_scs_m(s.pose->x_m);
+    g.y_scs_m(s.pose->y_m);
+    g.yaw_rad(s.pose->yaw_rad);
+    // Tool frame in SCS: x along the cup line, z into the surface (-z_scs).
+    const double cy = std::cos(s.pose->yaw_rad), sy = std::sin(s.pose->yaw_rad);
+    Eigen::Matrix3d r_tool_scs;
+    r_tool_scs.col(0) = Eigen::Vector3d(cy, sy, 0.0);
+    r_tool_scs.col(1) = Eigen::Vector3d(sy, -cy, 0.0);
+    r_tool_scs.col(2) = Eigen::Vector3d(0.0, 0.0, -1.0);
+    const Eigen::Quaterniond q_tool = q_scs * Eigen::Quaterniond(r_tool_scs);
+    const Eigen::Vector3d p_tcp = t_scs + q_scs * Eigen::Vector3d(s.pose->x_m, s.pose->y_m, 0.0);
+    const Eigen::Vector3d normal = q_scs * Eigen::Vector3d::UnitZ();
+    g.tcp_in_rcs(to_msg(p_tcp, q_tool));
+    g.pre_grasp_in_rcs(to_msg(p_tcp + c.stand_off_m * normal, q_tool));
+    const auto cups = grasp::cup_centers(*s.pose, problem.gripper.cup_distance_m);
+    std::array<vg::Vector3, 2> cups_rcs;
+    for (int k = 0; k < 2; ++k) cups_rcs[k] = to_msg(t_scs + q_scs * Eigen::Vector3d(cups[k].x, cups[k].y, 0.0));
+    g.cup_centers_rcs(cups_rcs);
+  }
+  return pl;
+}
+
+// Ranks by c.pick_order (a stable sort on the input order: the result does not
+// depend on which thread planned what).
+vg::GraspCommand rank(std::vector<Planned> planned, const vg::ObjectEstimate& estimate, const PlannerConfig& c) {
   auto force = [](const Planned& p) { return p.grasp.vacuum_force_min_n(); };
   std::stable_sort(planned.begin(), planned.end(), [&](const Planned& a, const Planned& b) {
     if (a.grasp.feasible() != b.grasp.feasible()) return a.grasp.feasible();
@@ -258,6 +270,108 @@ vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerCo
     out.grasps().push_back(planned[r].grasp);
   }
   return out;
+}
+
+}  // namespace
+
+vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerConfig& c,
+                             const grasp::GraspSolver& solver, std::vector<std::string>* notes) {
+  std::vector<Planned> planned;
+  for (std::size_t i = 0; i < estimate.objects().size(); ++i)
+    planned.push_back(plan_object(estimate.objects()[i], i, c, solver, notes));
+  return rank(std::move(planned), estimate, c);
+}
+
+int default_workers() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
+// One estimate being planned: the objects are taken one at a time from `next`,
+// so a thread that got easy objects takes more; each result has its slot.
+struct ParallelPlanner::Batch {
+  const vg::ObjectEstimate* estimate = nullptr;
+  const PlannerConfig* config = nullptr;
+  bool want_notes = false;
+  std::atomic<std::size_t> next{0};
+  std::vector<Planned> planned;
+  std::vector<std::vector<std::string>> notes;  // per object, joined in object order
+  std::vector<std::exception_ptr> errors;       // per object: rethrown as plan_grasps would (the first)
+};
+
+ParallelPlanner::ParallelPlanner(const std::string& solver_name, int workers) {
+  if (workers < 1) throw std::invalid_argument("workers: expected >= 1, got " + std::to_string(workers));
+  for (int k = 0; k < workers; ++k) solvers_.push_back(grasp::make_solver(solver_name));
+  for (std::size_t k = 1; k < solvers_.size(); ++k) threads_.emplace_back([this, k] { worker_loop(k); });
+}
+
+ParallelPlanner::~ParallelPlanner() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  for (std::thread& t : threads_) t.join();
+}
+
+void ParallelPlanner::run_share(Batch& b, std::size_t worker) {
+  const grasp::GraspSolver& solver = *solvers_[worker];
+  const auto& objects = b.estimate->objects();
+  for (std::size_t i = b.next.fetch_add(1); i < objects.size(); i = b.next.fetch_add(1)) {
+    try {
+      b.planned[i] = plan_object(objects[i], i, *b.config, solver, b.want_notes ? &b.notes[i] : nullptr);
+    } catch (...) {
+      b.errors[i] = std::current_exception();
+    }
+  }
+}
+
+void ParallelPlanner::worker_loop(std::size_t worker) {
+  // Named for top -H and /proc/PID/task/*/comm (bench/e2e counts its CPU time
+  // with the component's): "plan-w1", "plan-w2", ...
+  pthread_setname_np(pthread_self(), ("plan-w" + std::to_string(worker)).c_str());
+  std::uint64_t seen = 0;
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [&] { return stop_ || (batch_ != nullptr && generation_ != seen); });
+    if (stop_) return;
+    seen = generation_;
+    Batch* b = batch_;
+    ++busy_;
+    lock.unlock();
+    run_share(*b, worker);
+    lock.lock();
+    if (--busy_ == 0) finished_.notify_all();
+  }
+}
+
+vg::GraspCommand ParallelPlanner::plan(const vg::ObjectEstimate& estimate, const PlannerConfig& config,
+                                       std::vector<std::string>* notes) {
+  const std::size_t n = estimate.objects().size();
+  if (threads_.empty() || n < 2) return plan_grasps(estimate, config, *solvers_.front(), notes);
+  Batch b;
+  b.estimate = &estimate;
+  b.config = &config;
+  b.want_notes = notes != nullptr;
+  b.planned.resize(n);
+  b.notes.resize(n);
+  b.errors.resize(n);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    batch_ = &b;
+    ++generation_;
+  }
+  wake_.notify_all();
+  run_share(b, 0);
+  {
+    // Every object is taken once `next` passed the end; wait for the workers
+    // still planning theirs, and keep the late ones out of this batch.
+    std::unique_lock<std::mutex> lock(mutex_);
+    batch_ = nullptr;
+    finished_.wait(lock, [&] { return busy_ == 0; });
+  }
+  for (const std::exception_ptr& e : b.errors)
+    if (e) std::rethrow_exception(e);
+  if (notes)
+    for (const auto& object_notes : b.notes) notes->insert(notes->end(), object_notes.begin(), object_notes.end());
+  return rank(std::move(b.planned), estimate, config);
 }
 
 }  // namespace vacgrasp::grasp_planner

@@ -3,7 +3,14 @@
 // all call it, so a cloud gets the same grasps whichever way it is planned.
 #pragma once
 
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <vacgrasp/grasp/problem_file.hpp>
@@ -53,5 +60,46 @@ grasp::GraspProblem problem_for(const vg::EstimatedObject& object, const Planner
 // empty when it is feasible).
 vg::GraspCommand plan_grasps(const vg::ObjectEstimate& estimate, const PlannerConfig& config,
                              const grasp::GraspSolver& solver, std::vector<std::string>* notes = nullptr);
+
+// plan_grasps on a pool of `workers` threads (the calling thread is one of
+// them), for estimates of many objects: the objects of one estimate are shared
+// out one at a time, each thread has its own solver instance (an Ipopt
+// application is not safe to share), and the results are ranked as
+// plan_grasps ranks them, so the command is the same as plan_grasps' in every
+// field but Grasp.solve_ms (wall time), notes included, in object order.
+// (The ipopt solver serialises its calls into MUMPS, which is not thread-safe;
+// its GLPK pre-scan, seal checks and exact-LP checks run in parallel.)
+// plan() is for one caller at a time (a component's executor thread).
+class ParallelPlanner {
+ public:
+  // workers >= 1 (1: plan_grasps on the caller's thread, no thread started);
+  // throws std::invalid_argument for a bad solver name or workers < 1.
+  ParallelPlanner(const std::string& solver_name, int workers);
+  ~ParallelPlanner();
+  ParallelPlanner(const ParallelPlanner&) = delete;
+  ParallelPlanner& operator=(const ParallelPlanner&) = delete;
+
+  vg::GraspCommand plan(const vg::ObjectEstimate& estimate, const PlannerConfig& config,
+                        std::vector<std::string>* notes = nullptr);
+  int workers() const { return static_cast<int>(solvers_.size()); }
+  const grasp::GraspSolver& solver() const { return *solvers_.front(); }
+
+ private:
+  struct Batch;
+  void worker_loop(std::size_t worker);
+  void run_share(Batch& batch, std::size_t worker);
+
+  std::vector<std::unique_ptr<grasp::GraspSolver>> solvers_;  // [0]: the caller's
+  std::mutex mutex_;
+  std::condition_variable wake_, finished_;
+  Batch* batch_ = nullptr;        // the batch being planned, under mutex_
+  std::uint64_t generation_ = 0;  // counts batches, so a worker takes each once
+  std::size_t busy_ = 0;          // workers still inside the current batch
+  bool stop_ = false;
+  std::vector<std::thread> threads_;  // workers 1..n-1
+};
+
+// The default of the `workers` parameter: the machine's cores (at least 1).
+int default_workers();
 
 }  // namespace vacgrasp::grasp_planner

@@ -22,8 +22,10 @@ demo: build
 test: build
 	ctest --test-dir $(BUILD_DIR) -j$(JOBS) --output-on-failure --timeout 300
 
+# QUICK=1: the short variants (under 5 minutes); tables in docs/bench/ (quick: docs/bench/quick/).
+QUICK ?= 0
 bench: build
-	bash bench/run_all.sh $(BUILD_DIR)
+	QUICK=$(QUICK) bash bench/run_all.sh $(BUILD_DIR)
 
 # PREFIX=/usr/local by default; docs/deploy.md has the rest of a cell install.
 PREFIX ?= /usr/local

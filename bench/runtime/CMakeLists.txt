@@ -1,3 +1,4 @@
 add_executable(transport_bench transport_bench.cc)
 target_link_libraries(transport_bench PRIVATE vacgrasp_runtime)
 target_compile_options(transport_bench PRIVATE ${VACGRASP_WARNINGS})
+add_subdirectory(zero_copy)

@@ -4,6 +4,7 @@
 //   process, and two processes on one host (the writer is a forked child).
 // Usage: transport_bench [samples=200] [domain=201] [--glibc-defaults]
 //                        [--middleware fastdds|cyclonedds] [--pair PUB SUB [--udp-only]]
+//                        [--size WxH]  (default 640x480; e.g. 1280x720)
 // With --middleware cyclonedds it measures Cyclone DDS alone and against Fast
 // DDS in both directions (two processes, UDP loopback); --pair runs only the
 // two-process case with writer middleware PUB and reader middleware SUB.
@@ -83,15 +84,20 @@ class LatencyReader {
   std::unique_ptr<TransportReader> reader_;
 };
 
-// Waits for a reader, then writes `samples` clouds at 30 Hz.
-void publish_clouds(Transport& side, int samples) {
+struct CloudSize {
+  std::uint32_t width = 640, height = 480;
+  std::string text() const { return std::to_string(width) + "x" + std::to_string(height); }
+};
+
+// Waits for a reader, then writes `samples` clouds of `size` at 30 Hz.
+void publish_clouds(Transport& side, int samples, const CloudSize& size = {}) {
   auto writer = side.create_writer("/bench/cloud", "vg::PointCloud", bench_qos());
   while (writer->matched_readers() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   vg::PointCloud m;
-  m.width(640);
-  m.height(480);
-  m.xyz(std::vector<float>(3 * 640 * 480, 0.5f));
+  m.width(size.width);
+  m.height(size.height);
+  m.xyz(std::vector<float>(3 * static_cast<std::size_t>(size.width) * size.height, 0.5f));
   std::vector<std::uint8_t> buffer;
   auto next = Clock::now();
   for (int i = 0; i < samples; ++i) {
@@ -116,15 +122,16 @@ void run_case(const char* name, Transport& pub_side, Transport& sub_side, int sa
 // The writer is this program again (`--publish-as MIDDLEWARE`), started with
 // exec: a forked copy would inherit the DDS libraries' threads in a broken state.
 void run_two_process_case(const char* self, const char* name, const std::string& pub_middleware,
-                          const TransportConfig& sub, int samples) {
+                          const TransportConfig& sub, int samples, const CloudSize& size = {}) {
   auto side = make_transport(sub);
   LatencyReader reader(*side);
   const std::string count = std::to_string(samples);
   const std::string domain = std::to_string(sub.domain_id);
   const pid_t child = ::fork();
   if (child == 0) {
+    const std::string size_text = size.text();
     ::execl(self, self, count.c_str(), domain.c_str(), "--publish-as", pub_middleware.c_str(),
-            sub.shared_memory ? "--shm" : "--udp-only", static_cast<char*>(nullptr));
+            sub.shared_memory ? "--shm" : "--udp-only", "--size", size_text.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
   int status = 0;
@@ -141,9 +148,20 @@ int main(int argc, char** argv) {
   std::string publish_as;  // the writer process of a two-process case
   std::string pair_pub, pair_sub;  // --pair PUB SUB: only that two-process case
   bool udp_only = false;           // Fast DDS without shared memory (--pair only)
+  CloudSize size;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--glibc-defaults") glibc_defaults = true;
+    else if (a == "--size" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      const auto x = v.find('x');
+      if (x == std::string::npos || std::atoi(v.c_str()) <= 0 || std::atoi(v.c_str() + x + 1) <= 0) {
+        std::fprintf(stderr, "transport_bench: --size: expected WxH (e.g. 1280x720), got '%s'\n", v.c_str());
+        return 2;
+      }
+      size.width = static_cast<std::uint32_t>(std::atoi(v.c_str()));
+      size.height = static_cast<std::uint32_t>(std::atoi(v.c_str() + x + 1));
+    }
     else if (a == "--shm") udp_only = false;
     else if (a == "--middleware" && i + 1 < argc) middleware = argv[++i];
     else if (a == "--publish-as" && i + 1 < argc) publish_as = argv[++i];
@@ -166,13 +184,14 @@ int main(int argc, char** argv) {
   if (!publish_as.empty()) {
     config.middleware = publish_as;
     auto side = make_transport(config);
-    publish_clouds(*side, samples);
+    publish_clouds(*side, samples, size);
     return 0;
   }
   if (!pair_pub.empty()) {
     config.middleware = pair_sub;
-    const std::string name = pair_pub + " -> " + pair_sub + ", two processes";
-    run_two_process_case("/proc/self/exe", name.c_str(), pair_pub, config, samples);
+    const std::string name = pair_pub + " -> " + pair_sub + ", two processes, " + size.text() +
+                             (pair_pub == "fastdds" && pair_sub == "fastdds" ? (udp_only ? " (UDP)" : " (SHM)") : " (UDP)");
+    run_two_process_case("/proc/self/exe", name.c_str(), pair_pub, config, samples, size);
     return 0;
   }
   if (middleware == "cyclonedds") {

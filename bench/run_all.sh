@@ -106,6 +106,8 @@ for scene in touching_objects stacked_boxes floor_beyond_table; do
 done
 # Grasp solver: fixed-pose LP per backend and optimal pose per solver (one thread).
 bench grasp -- "$BIN/vacgrasp_grasp_bench" "$(pick 200 20)"
+# The planner on 1/5/20 objects, one after the other and on the worker pool (workers = cores).
+bench planner --md -- "$BIN/vacgrasp_planner_bench" "$(pick 30 5)"
 # Runtime transport: 640x480 clouds at 30 Hz, same participant and across participants.
 bench transport -- "$BIN/transport_bench" "$(pick 200 50)"
 # MCAP recording: the writer alone (to local disk, fsync'd), then through Fast DDS

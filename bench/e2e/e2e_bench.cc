@@ -19,7 +19,7 @@
 //
 // Usage: vacgrasp_e2e_bench --exe build/bin/vacgrasp --source-dir . [--objects 1,5,20]
 //          [--middlewares fastdds,cyclonedds] [--splits one,two] [--duration 60] [--rate 30]
-//          [--solver ipopt] [--workers 0] [--domain 93] [--work-dir DIR]
+//          [--solver ipopt] [--workers 0] [--repeat-frames 10] [--domain 93] [--work-dir DIR]
 // Prints markdown (the tables) on stdout, progress on stderr.
 #include <vacgrasp/messages.hpp>
 #include <vacgrasp/runtime/transport.hpp>
@@ -76,6 +76,9 @@ struct Options {
   std::vector<std::string> middlewares{"fastdds", "cyclonedds"}, splits{"one", "two"};
   double duration_s = 60, rate_hz = 30;
   int workers = 0;  // 0: the component's default (the core count)
+  // The camera renders this many frames once and repeats them (0: renders every frame, which
+  // costs the host 35-60 ms of CPU per frame: more than a core at 30 Hz, and no real camera does).
+  int repeat_frames = 10;
   int domain = 93;
 };
 
@@ -198,7 +201,8 @@ std::string graph_text(const Options& o, int objects, const std::string& middlew
     << "components:\n"
     << "  - id: camera\n    plugin: synthetic_sensor\n"
     << "    params: {scene_file: " << scene << ", rate_hz: " << o.rate_hz << ", max_frames: " << frames
-    << ", wait_for_readers_s: 30}\n"
+    << ", wait_for_readers_s: 30" << (o.repeat_frames > 0 ? ", repeat_frames: " + std::to_string(o.repeat_frames) : std::string())
+    << "}\n"
     << "    outputs: {cloud: /camera/cloud, truth: /camera/truth}\n"
     << "  - id: perception\n    plugin: perception\n"
     << "    params: {object_estimator: {cell_file: " << src << "/config/cells/default.yaml, materials_file: " << src
@@ -451,10 +455,13 @@ void print_results(const std::vector<CaseResult>& results, const Options& o) {
                 per_frame("dds+runtime"), per.c_str(), cb("perception").first, cb("perception").second,
                 cb("grasp_solver").first, cb("grasp_solver").second);
   }
-  std::printf("\nSettings: %g Hz for %g s per case (%zu frames), solver grasp_solver_%s with %s worker(s), "
+  std::printf("\nSettings: %g Hz for %g s per case (%zu frames; the camera %s), solver grasp_solver_%s with %s worker(s), "
               "/camera/cloud reliable keep_last 2 (the demo's: perception's input queue holds 2 frames and drops the "
               "oldest when a third arrives), the first second left out.\n",
-              o.rate_hz, o.duration_s, static_cast<std::size_t>(o.duration_s * o.rate_hz), o.solver.c_str(),
+              o.rate_hz, o.duration_s, static_cast<std::size_t>(o.duration_s * o.rate_hz),
+              o.repeat_frames > 0 ? ("renders " + std::to_string(o.repeat_frames) + " frames once and repeats them").c_str()
+                                  : "renders every frame",
+              o.solver.c_str(),
               o.workers > 0 ? std::to_string(o.workers).c_str() : "the default (core count)");
   std::fflush(stdout);
 }
@@ -484,6 +491,7 @@ int main(int argc, char** argv) {
     else if (a == "--duration") o.duration_s = std::stod(value());
     else if (a == "--rate") o.rate_hz = std::stod(value());
     else if (a == "--workers") o.workers = std::stoi(value());
+    else if (a == "--repeat-frames") o.repeat_frames = std::stoi(value());
     else if (a == "--domain") o.domain = std::stoi(value());
     else {
       std::fprintf(stderr, "vacgrasp_e2e_bench: unknown option '%s'\n", a.c_str());

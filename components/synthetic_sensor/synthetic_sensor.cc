@@ -14,6 +14,9 @@
 //   lateral_sigma_px  override the lateral jitter in pixels (default: the scene's)
 //   T_rcs_ccs       16 numbers, row-major camera-to-robot extrinsic for the *_in_rcs poses (default identity)
 //   wait_for_readers_s  before the first frame, wait up to this long for a reader of `cloud` (default 2)
+//   repeat_frames   0 (default): render every frame; N > 0: render frames 0..N-1 once, then publish
+//                   frame k as frame k mod N (its points and truth; seq and stamps are new), so the
+//                   camera costs the host no rendering at 30 Hz (bench/e2e: a real camera renders nothing)
 #include <vacgrasp/component.hpp>
 #include <vacgrasp/synthetic/synthetic_camera.hpp>
 
@@ -104,6 +107,7 @@ class SyntheticSensor : public vacgrasp::Component {
     T_rcs_ccs_.linear() = R;
     T_rcs_ccs_.translation() = T.topRightCorner<3, 1>();
     wait_for_readers_s_ = p.get_double("wait_for_readers_s", 2.0, Bounds::non_negative());
+    repeat_frames_ = static_cast<std::size_t>(p.get_int("repeat_frames", 0, Bounds::between(0, 300)));
     try {
       vs::validate_scene(scene_);
     } catch (const vs::SceneError& e) {
@@ -128,7 +132,9 @@ class SyntheticSensor : public vacgrasp::Component {
       while (cloud_out_.matched_readers() == 0 && std::chrono::steady_clock::now() < until)
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    const vs::Frame frame = vs::render(scene_, seed_, frame_index_);
+    if (repeat_frames_ > 0 && cache_.size() < repeat_frames_) cache_.push_back(vs::render(scene_, seed_, frame_index_));
+    const vs::Frame rendered = repeat_frames_ > 0 ? vs::Frame{} : vs::render(scene_, seed_, frame_index_);
+    const vs::Frame& frame = repeat_frames_ > 0 ? cache_[frame_index_ % repeat_frames_] : rendered;
     const vg::Time stamp = ctx_.now();
     fill_cloud(frame, stamp);
     cloud_out_.publish(cloud_);
@@ -199,6 +205,8 @@ class SyntheticSensor : public vacgrasp::Component {
   double rate_hz_ = 5.0;
   std::uint64_t seed_ = 1;
   std::uint64_t max_frames_ = 0;
+  std::size_t repeat_frames_ = 0;
+  std::vector<vs::Frame> cache_;  // frames 0..repeat_frames_-1, rendered once
   Eigen::Isometry3d T_rcs_ccs_ = Eigen::Isometry3d::Identity();
   double wait_for_readers_s_ = 2.0;
   std::uint64_t frame_index_ = 0;

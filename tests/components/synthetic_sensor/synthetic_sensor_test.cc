@@ -7,6 +7,7 @@
 #include <vacgrasp/testing/harness.hpp>
 
 #include <cstdio>
+#include <cstring>
 
 using vacgrasp::ConfigError;
 using vacgrasp::testing::ComponentHarness;
@@ -110,3 +111,50 @@ TEST(SyntheticSensorComponent, MissingSceneFileIsAConfigurationError) {
 }
 
 }  // namespace
+
+std::int64_t ns(const vg::Time& t) { return static_cast<std::int64_t>(t.sec()) * 1000000000 + t.nanosec(); }
+
+// Bit for bit (NaN marks invalid points, and NaN != NaN).
+bool same_points(const vg::PointCloud& a, const vg::PointCloud& b) {
+  return a.xyz().size() == b.xyz().size() &&
+         std::memcmp(a.xyz().data(), b.xyz().data(), a.xyz().size() * sizeof(float)) == 0;
+}
+
+TEST(SyntheticSensorComponent, RepeatFramesPublishesTheFirstNFramesInTurnWithNewSequenceNumbers) {
+  const std::string scene = std::string(VACGRASP_SOURCE_DIR) + "/config/scenes/demo_three_objects.yaml";
+  ComponentHarness repeated("synthetic_sensor",
+                            "{scene_file: " + scene + ", rate_hz: 10, seed: 4, max_frames: 5, repeat_frames: 2}",
+                            camera());
+  repeated.start();
+  repeated.advance(1.0);
+  repeated.stop();
+  ComponentHarness rendered("synthetic_sensor", "{scene_file: " + scene + ", rate_hz: 10, seed: 4, max_frames: 2}",
+                            camera());
+  rendered.start();
+  rendered.advance(1.0);
+  rendered.stop();
+  const auto clouds = repeated.outputs<vg::PointCloud>("cloud");
+  const auto truths = repeated.outputs<vg::ObjectEstimate>("truth");
+  const auto reference = rendered.outputs<vg::PointCloud>("cloud");
+  ASSERT_EQ(clouds.size(), 5u) << repeated.log_text();
+  ASSERT_EQ(truths.size(), 5u);
+  ASSERT_EQ(reference.size(), 2u);
+  for (std::uint32_t i = 0; i < 5; ++i) EXPECT_EQ(clouds[i].header().seq(), i);
+  // Frames 0 and 1 are the rendered ones; 2, 3, 4 repeat them in turn.
+  EXPECT_TRUE(same_points(clouds[0], reference[0]));
+  EXPECT_TRUE(same_points(clouds[1], reference[1]));
+  EXPECT_FALSE(same_points(clouds[0], clouds[1]));  // the noise differs per frame
+  EXPECT_TRUE(same_points(clouds[2], clouds[0]));
+  EXPECT_TRUE(same_points(clouds[3], clouds[1]));
+  EXPECT_TRUE(same_points(clouds[4], clouds[0]));
+  EXPECT_EQ(truths[3].objects().size(), truths[1].objects().size());
+  EXPECT_NE(ns(clouds[2].header().stamp()), ns(clouds[0].header().stamp()));
+  EXPECT_EQ(ns(truths[4].header().stamp()), ns(clouds[4].header().stamp()));
+}
+
+TEST(SyntheticSensorComponent, RepeatFramesOutOfRangeIsLocated) {
+  const std::string scene = std::string(VACGRASP_SOURCE_DIR) + "/config/scenes/demo_three_objects.yaml";
+  const std::string e = construct_error("{scene_file: " + scene + ", repeat_frames: -1}");
+  EXPECT_NE(e.find("repeat_frames"), std::string::npos) << e;
+  EXPECT_NE(e.find("got -1"), std::string::npos) << e;
+}

@@ -21,9 +21,7 @@
 //          [--middlewares fastdds,cyclonedds] [--splits one,two] [--duration 60] [--rate 30]
 //          [--solver ipopt] [--workers 0] [--repeat-frames 10] [--domain 93] [--work-dir DIR]
 // Prints markdown (the tables) on stdout, progress on stderr.
-#include <vacgrasp/messages.hpp>
-#include <vacgrasp/runtime/transport.hpp>
-
+#include <dirent.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -32,7 +30,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <dirent.h>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -43,6 +40,8 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vacgrasp/messages.hpp>
+#include <vacgrasp/runtime/transport.hpp>
 #include <vector>
 
 using namespace vacgrasp;
@@ -164,7 +163,7 @@ struct FrameRecord {
 };
 
 struct HealthRecord {
-  std::map<std::string, vg::ComponentHealth> last;       // by component id: the latest report
+  std::map<std::string, vg::ComponentHealth> last;      // by component id: the latest report
   std::map<std::string, std::vector<double>> p50, p99;  // by component id: one per window with callbacks
 };
 
@@ -178,15 +177,35 @@ struct CaseResult {
   std::map<std::string, vg::ComponentHealth> health;
   std::map<std::string, std::pair<double, double>> callback_ms;  // median p50, worst p99
   std::map<std::string, double> cpu_pct;                         // of one core, by owner (summed over processes)
-  std::vector<std::pair<std::string, double>> process_cpu_pct;    // per process
+  std::vector<std::pair<std::string, double>> process_cpu_pct;   // per process
   double window_s = 0;
   std::size_t frames_in_cpu_window = 0;
   std::string problem;
 };
 
+// A reader that decodes `Message` and hands it, with its arrival time, to `on`
+// under `mutex` (an undecodable sample is skipped).
+template <typename Message>
+std::unique_ptr<TransportReader> typed_reader(Transport& t, const std::string& topic, const std::string& type,
+                                              const QosSpec& qos, std::mutex& mutex,
+                                              std::function<void(const Message&, std::int64_t)> on) {
+  return t.create_reader(topic, type, qos, [&mutex, on](RawSample&& s) {
+    const std::int64_t now = system_now_ns();
+    Message m;
+    try {
+      deserialize_message(s.cdr, m);
+    } catch (const std::exception&) {
+      return;
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    on(m, now);
+  });
+}
+
 std::string graph_text(const Options& o, int objects, const std::string& middleware, int domain) {
   const std::string src = std::filesystem::absolute(o.source_dir).lexically_normal().string();
-  const std::string scene = src + "/config/scenes/e2e_" + std::to_string(objects) + (objects == 1 ? "_object" : "_objects") + ".yaml";
+  const std::string scene =
+      src + "/config/scenes/e2e_" + std::to_string(objects) + (objects == 1 ? "_object" : "_objects") + ".yaml";
   const long frames = static_cast<long>(o.duration_s * o.rate_hz);
   std::ostringstream g;
   g << "name: e2e\n"
@@ -195,14 +214,17 @@ std::string graph_text(const Options& o, int objects, const std::string& middlew
     << "health: {topic: /vacgrasp/health, period_s: 1.0}\n"
     << "topics:\n"
     << "  - {name: /camera/truth, type: ObjectEstimate, qos: {reliability: reliable, depth: 50}}\n"
-    << "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, durability: volatile, history: keep_last, depth: 2}}\n"
-    << "  - {name: /vacgrasp/objects, type: ObjectEstimate, qos: {reliability: reliable, durability: transient_local, history: keep_last, depth: 1}}\n"
-    << "  - {name: /vacgrasp/grasps, type: GraspCommand, qos: {reliability: reliable, durability: transient_local, history: keep_last, depth: 1}}\n"
+    << "  - {name: /camera/cloud, type: PointCloud, qos: {reliability: reliable, durability: volatile, history: "
+       "keep_last, depth: 2}}\n"
+    << "  - {name: /vacgrasp/objects, type: ObjectEstimate, qos: {reliability: reliable, durability: transient_local, "
+       "history: keep_last, depth: 1}}\n"
+    << "  - {name: /vacgrasp/grasps, type: GraspCommand, qos: {reliability: reliable, durability: transient_local, "
+       "history: keep_last, depth: 1}}\n"
     << "components:\n"
     << "  - id: camera\n    plugin: synthetic_sensor\n"
     << "    params: {scene_file: " << scene << ", rate_hz: " << o.rate_hz << ", max_frames: " << frames
-    << ", wait_for_readers_s: 30" << (o.repeat_frames > 0 ? ", repeat_frames: " + std::to_string(o.repeat_frames) : std::string())
-    << "}\n"
+    << ", wait_for_readers_s: 30"
+    << (o.repeat_frames > 0 ? ", repeat_frames: " + std::to_string(o.repeat_frames) : std::string()) << "}\n"
     << "    outputs: {cloud: /camera/cloud, truth: /camera/truth}\n"
     << "  - id: perception\n    plugin: perception\n"
     << "    params: {object_estimator: {cell_file: " << src << "/config/cells/default.yaml, materials_file: " << src
@@ -215,7 +237,8 @@ std::string graph_text(const Options& o, int objects, const std::string& middlew
   return g.str();
 }
 
-CaseResult run_case(const Options& o, int objects, const std::string& middleware, const std::string& split, int domain) {
+CaseResult run_case(const Options& o, int objects, const std::string& middleware, const std::string& split,
+                    int domain) {
   CaseResult r;
   r.objects = objects;
   r.middleware = middleware;
@@ -235,69 +258,43 @@ CaseResult run_case(const Options& o, int objects, const std::string& middleware
   auto probe = make_transport(tc);
   std::mutex mutex;
   std::map<std::int64_t, FrameRecord> frames;  // by source_stamp
-  std::map<int, HealthRecord> health;            // by pid
+  std::map<int, HealthRecord> health;          // by pid
   QosSpec q;
   q.depth = 50;
   // The camera's ground truth, published right after each cloud (same stamp): counts
   // the frames it really sent (a camera that falls behind skips ticks).
   std::set<std::int64_t> sent;
-  auto truth_reader = probe->create_reader("/camera/truth", "vg::ObjectEstimate", q, [&](RawSample&& s) {
-    vg::ObjectEstimate m;
-    try {
-      deserialize_message(s.cdr, m);
-    } catch (const std::exception&) {
-      return;
-    }
-    std::lock_guard<std::mutex> lock(mutex);
-    sent.insert(ns_of(m.header().source_stamp()));
-  });
-  auto objects_reader = probe->create_reader("/vacgrasp/objects", "vg::ObjectEstimate", q, [&](RawSample&& s) {
-    vg::ObjectEstimate m;
-    try {
-      deserialize_message(s.cdr, m);
-    } catch (const std::exception&) {
-      return;
-    }
-    std::lock_guard<std::mutex> lock(mutex);
-    FrameRecord& f = frames[ns_of(m.header().source_stamp())];
-    f.source_ns = ns_of(m.header().source_stamp());
-    f.objects_stamp_ns = ns_of(m.header().stamp());
-    f.perception_ms = m.perception_ms();
-    f.to_perception_ms = (f.objects_stamp_ns - f.source_ns) / 1e6 - m.perception_ms();
-    f.objects = m.objects().size();
-  });
-  auto grasps_reader = probe->create_reader("/vacgrasp/grasps", "vg::GraspCommand", q, [&](RawSample&& s) {
-    const std::int64_t now = system_now_ns();
-    vg::GraspCommand m;
-    try {
-      deserialize_message(s.cdr, m);
-    } catch (const std::exception&) {
-      return;
-    }
-    std::lock_guard<std::mutex> lock(mutex);
-    FrameRecord& f = frames[ns_of(m.header().source_stamp())];
-    f.source_ns = ns_of(m.header().source_stamp());
-    f.total_ms = (now - f.source_ns) / 1e6;
-    f.to_probe_ms = (now - ns_of(m.header().stamp())) / 1e6;
-    if (f.objects_stamp_ns != 0) f.solver_ms = (ns_of(m.header().stamp()) - f.objects_stamp_ns) / 1e6;
-  });
-  auto health_reader = probe->create_reader("/vacgrasp/health", "vg::ProcessHealth", QosSpec{}, [&](RawSample&& s) {
-    vg::ProcessHealth m;
-    try {
-      deserialize_message(s.cdr, m);
-    } catch (const std::exception&) {
-      return;
-    }
-    std::lock_guard<std::mutex> lock(mutex);
-    HealthRecord& h = health[m.pid()];
-    for (const vg::ComponentHealth& c : m.components()) {
-      h.last[c.id()] = c;
-      if (c.callbacks() > 0) {
-        h.p50[c.id()].push_back(c.callback_p50_ms());
-        h.p99[c.id()].push_back(c.callback_p99_ms());
-      }
-    }
-  });
+  auto truth_reader = typed_reader<vg::ObjectEstimate>(
+      *probe, "/camera/truth", "vg::ObjectEstimate", q, mutex,
+      [&](const vg::ObjectEstimate& m, std::int64_t) { sent.insert(ns_of(m.header().source_stamp())); });
+  auto objects_reader = typed_reader<vg::ObjectEstimate>(
+      *probe, "/vacgrasp/objects", "vg::ObjectEstimate", q, mutex, [&](const vg::ObjectEstimate& m, std::int64_t) {
+        FrameRecord& f = frames[ns_of(m.header().source_stamp())];
+        f.source_ns = ns_of(m.header().source_stamp());
+        f.objects_stamp_ns = ns_of(m.header().stamp());
+        f.perception_ms = m.perception_ms();
+        f.to_perception_ms = (f.objects_stamp_ns - f.source_ns) / 1e6 - m.perception_ms();
+        f.objects = m.objects().size();
+      });
+  auto grasps_reader = typed_reader<vg::GraspCommand>(
+      *probe, "/vacgrasp/grasps", "vg::GraspCommand", q, mutex, [&](const vg::GraspCommand& m, std::int64_t now) {
+        FrameRecord& f = frames[ns_of(m.header().source_stamp())];
+        f.source_ns = ns_of(m.header().source_stamp());
+        f.total_ms = (now - f.source_ns) / 1e6;
+        f.to_probe_ms = (now - ns_of(m.header().stamp())) / 1e6;
+        if (f.objects_stamp_ns != 0) f.solver_ms = (ns_of(m.header().stamp()) - f.objects_stamp_ns) / 1e6;
+      });
+  auto health_reader = typed_reader<vg::ProcessHealth>(*probe, "/vacgrasp/health", "vg::ProcessHealth", QosSpec{},
+                                                       mutex, [&](const vg::ProcessHealth& m, std::int64_t) {
+                                                         HealthRecord& h = health[m.pid()];
+                                                         for (const vg::ComponentHealth& c : m.components()) {
+                                                           h.last[c.id()] = c;
+                                                           if (c.callbacks() > 0) {
+                                                             h.p50[c.id()].push_back(c.callback_p50_ms());
+                                                             h.p99[c.id()].push_back(c.callback_p99_ms());
+                                                           }
+                                                         }
+                                                       });
 
   const double run_s = o.duration_s + 120;  // a bound; the bench stops them when the case is over
   auto run_args = [&](const std::string& only) {
@@ -324,7 +321,8 @@ CaseResult run_case(const Options& o, int objects, const std::string& middleware
   // Wait for the first frame, then measure CPU from the end of warm-up (1 s) to the last frame.
   auto wait_for = [&](double seconds, const std::function<bool()>& done) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (std::chrono::steady_clock::now() < end && !done()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    while (std::chrono::steady_clock::now() < end && !done())
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
     return done();
   };
   auto first_seen = [&] {
@@ -391,13 +389,14 @@ CaseResult run_case(const Options& o, int objects, const std::string& middleware
 }
 
 void print_results(const std::vector<CaseResult>& results, const Options& o) {
-  std::printf("| objects | processes | middleware | frames planned / sent | dropped at perception / solver / other | "
-              "latency median | p99 | max | p99 <= 33 ms | objects found (median) | camera rate |\n");
+  std::printf(
+      "| objects | processes | middleware | frames planned / sent | dropped at perception / solver / other | "
+      "latency median | p99 | max | p99 <= 33 ms | objects found (median) | camera rate |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const CaseResult& r : results) {
     if (!r.problem.empty()) {
-      std::printf("| %d | %s | %s | - | - | - | - | - | %s | - | - |\n", r.objects, r.split.c_str(), r.middleware.c_str(),
-                  r.problem.c_str());
+      std::printf("| %d | %s | %s | - | - | - | - | - | %s | - | - |\n", r.objects, r.split.c_str(),
+                  r.middleware.c_str(), r.problem.c_str());
       continue;
     }
     auto dropped = [&](const std::string& id) {
@@ -405,29 +404,37 @@ void print_results(const std::vector<CaseResult>& results, const Options& o) {
       return it == r.health.end() ? 0ul : static_cast<unsigned long>(it->second.dropped());
     };
     const unsigned long at_perception = dropped("perception"), at_solver = dropped("grasp_solver");
-    const long other = static_cast<long>(r.published) - static_cast<long>(r.planned) - static_cast<long>(at_perception) -
-                       static_cast<long>(at_solver);
+    const long other = static_cast<long>(r.published) - static_cast<long>(r.planned) -
+                       static_cast<long>(at_perception) - static_cast<long>(at_solver);
     const double p99 = pct(r.total, 0.99);
-    std::printf("| %d | %s | %s | %zu / %zu (%zu) | %lu / %lu / %ld | %.1f ms | %.1f ms | %.1f ms | %s | %.0f | %.1f Hz |\n", r.objects,
-                r.split == "one" ? "one" : "two", r.middleware.c_str(), r.planned, r.published, r.expected, at_perception, at_solver, other,
-                pct(r.total, 0.5), p99, max_of(r.total),
-                p99 <= 33.0 ? "met" : ("missed by " + std::to_string(static_cast<int>(p99 - 33.0 + 0.5)) + " ms").c_str(),
-                pct(r.objects_found, 0.5), r.camera_rate_hz);
+    std::printf(
+        "| %d | %s | %s | %zu / %zu (%zu) | %lu / %lu / %ld | %.1f ms | %.1f ms | %.1f ms | %s | %.0f | %.1f Hz |\n",
+        r.objects, r.split == "one" ? "one" : "two", r.middleware.c_str(), r.planned, r.published, r.expected,
+        at_perception, at_solver, other, pct(r.total, 0.5), p99, max_of(r.total),
+        p99 <= 33.0 ? "met" : ("missed by " + std::to_string(static_cast<int>(p99 - 33.0 + 0.5)) + " ms").c_str(),
+        pct(r.objects_found, 0.5), r.camera_rate_hz);
   }
-  std::printf("\nWhere the time goes (median / p99 of each stage, ms; the stages of one frame add up to its latency):\n\n");
-  std::printf("| objects | processes | middleware | to perception (delivery + queue) | perception | solver (delivery + queue + planning) | to probe |\n");
+  std::printf(
+      "\nWhere the time goes (median / p99 of each stage, ms; the stages of one frame add up to its latency):\n\n");
+  std::printf(
+      "| objects | processes | middleware | to perception (delivery + queue) | perception | solver (delivery + queue + "
+      "planning) | to probe |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (const CaseResult& r : results) {
     if (!r.problem.empty()) continue;
-    std::printf("| %d | %s | %s | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f |\n", r.objects, r.split.c_str(),
-                r.middleware.c_str(), pct(r.to_perception, 0.5), pct(r.to_perception, 0.99), pct(r.perception, 0.5),
-                pct(r.perception, 0.99), pct(r.solver, 0.5), pct(r.solver, 0.99), pct(r.to_probe, 0.5),
-                pct(r.to_probe, 0.99));
+    std::printf("| %d | %s | %s | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f |\n", r.objects,
+                r.split.c_str(), r.middleware.c_str(), pct(r.to_perception, 0.5), pct(r.to_perception, 0.99),
+                pct(r.perception, 0.5), pct(r.perception, 0.99), pct(r.solver, 0.5), pct(r.solver, 0.99),
+                pct(r.to_probe, 0.5), pct(r.to_probe, 0.99));
   }
-  std::printf("\nCPU (%% of one core over the run and, in brackets, CPU ms per frame sent, from /proc per thread; camera = the synthetic camera's rendering, "
-              "which a real camera does not cost the host) and callback times from the health topic (median of the "
-              "windows' p50 / worst window's p99, ms):\n\n");
-  std::printf("| objects | processes | middleware | camera CPU | perception CPU | solver CPU | DDS + runtime CPU | per process | perception callback p50 / p99 | solver callback p50 / p99 |\n");
+  std::printf(
+      "\nCPU (%% of one core over the run and, in brackets, CPU ms per frame: per frame sent for the camera and DDS, per sample processed for perception and the solver; from /proc per thread; camera = the "
+      "synthetic camera's rendering, "
+      "which a real camera does not cost the host) and callback times from the health topic (median of the "
+      "windows' p50 / worst window's p99, ms):\n\n");
+  std::printf(
+      "| objects | processes | middleware | camera CPU | perception CPU | solver CPU | DDS + runtime CPU | per process "
+      "| perception callback p50 / p99 | solver callback p50 / p99 |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const CaseResult& r : results) {
     if (!r.problem.empty()) continue;
@@ -445,24 +452,33 @@ void print_results(const std::vector<CaseResult>& results, const Options& o) {
       std::snprintf(buf, sizeof buf, "%s%s %.0f %%", per.empty() ? "" : ", ", name.c_str(), pc);
       per += buf;
     }
-    // CPU per frame: what each part would need of a core at any load (the machine is shared).
+    // CPU per frame: what each part needs of a core per frame it handled, at this load (the
+    // machine is shared): the camera and DDS per frame sent in the window, perception and the
+    // solver per sample they processed (their health samples_in over the run, scaled to the window).
     auto per_frame = [&](const std::string& k) {
-      return r.frames_in_cpu_window == 0 ? 0.0 : cpu(k) / 100.0 * r.window_s * 1000.0 / static_cast<double>(r.frames_in_cpu_window);
+      double frames = static_cast<double>(r.frames_in_cpu_window);
+      const auto h = r.health.find(k);
+      if (h != r.health.end() && r.published > 0)
+        frames = static_cast<double>(h->second.samples_in()) * static_cast<double>(r.frames_in_cpu_window) /
+                 static_cast<double>(r.published);
+      return frames <= 0 ? 0.0 : cpu(k) / 100.0 * r.window_s * 1000.0 / frames;
     };
-    std::printf("| %d | %s | %s | %.0f %% (%.1f) | %.0f %% (%.1f) | %.0f %% (%.1f) | %.0f %% (%.1f) | %s | %.1f / %.1f | %.1f / %.1f |\n",
-                r.objects, r.split.c_str(), r.middleware.c_str(), cpu("camera"), per_frame("camera"), cpu("perception"),
-                per_frame("perception"), cpu("grasp_solver"), per_frame("grasp_solver"), cpu("dds+runtime"),
-                per_frame("dds+runtime"), per.c_str(), cb("perception").first, cb("perception").second,
-                cb("grasp_solver").first, cb("grasp_solver").second);
+    std::printf(
+        "| %d | %s | %s | %.0f %% (%.1f) | %.0f %% (%.1f) | %.0f %% (%.1f) | %.0f %% (%.1f) | %s | %.1f / %.1f | %.1f "
+        "/ %.1f |\n",
+        r.objects, r.split.c_str(), r.middleware.c_str(), cpu("camera"), per_frame("camera"), cpu("perception"),
+        per_frame("perception"), cpu("grasp_solver"), per_frame("grasp_solver"), cpu("dds+runtime"),
+        per_frame("dds+runtime"), per.c_str(), cb("perception").first, cb("perception").second,
+        cb("grasp_solver").first, cb("grasp_solver").second);
   }
-  std::printf("\nSettings: %g Hz for %g s per case (%zu frames; the camera %s), solver grasp_solver_%s with %s worker(s), "
-              "/camera/cloud reliable keep_last 2 (the demo's: perception's input queue holds 2 frames and drops the "
-              "oldest when a third arrives), the first second left out.\n",
-              o.rate_hz, o.duration_s, static_cast<std::size_t>(o.duration_s * o.rate_hz),
-              o.repeat_frames > 0 ? ("renders " + std::to_string(o.repeat_frames) + " frames once and repeats them").c_str()
-                                  : "renders every frame",
-              o.solver.c_str(),
-              o.workers > 0 ? std::to_string(o.workers).c_str() : "the default (core count)");
+  std::printf(
+      "\nSettings: %g Hz for %g s per case (%zu frames; the camera %s), solver grasp_solver_%s with %s worker(s), "
+      "/camera/cloud reliable keep_last 2 (the demo's: perception's input queue holds 2 frames and drops the "
+      "oldest when a third arrives), the first second left out.\n",
+      o.rate_hz, o.duration_s, static_cast<std::size_t>(o.duration_s * o.rate_hz),
+      o.repeat_frames > 0 ? ("renders " + std::to_string(o.repeat_frames) + " frames once and repeats them").c_str()
+                          : "renders every frame",
+      o.solver.c_str(), o.workers > 0 ? std::to_string(o.workers).c_str() : "the default (core count)");
   std::fflush(stdout);
 }
 
@@ -479,20 +495,31 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--exe") o.exe = value();
-    else if (a == "--source-dir") o.source_dir = value();
-    else if (a == "--work-dir") o.work_dir = value();
-    else if (a == "--solver") o.solver = value();
+    if (a == "--exe")
+      o.exe = value();
+    else if (a == "--source-dir")
+      o.source_dir = value();
+    else if (a == "--work-dir")
+      o.work_dir = value();
+    else if (a == "--solver")
+      o.solver = value();
     else if (a == "--objects") {
       o.objects.clear();
       for (const std::string& s : split_list(value())) o.objects.push_back(std::stoi(s));
-    } else if (a == "--middlewares") o.middlewares = split_list(value());
-    else if (a == "--splits") o.splits = split_list(value());
-    else if (a == "--duration") o.duration_s = std::stod(value());
-    else if (a == "--rate") o.rate_hz = std::stod(value());
-    else if (a == "--workers") o.workers = std::stoi(value());
-    else if (a == "--repeat-frames") o.repeat_frames = std::stoi(value());
-    else if (a == "--domain") o.domain = std::stoi(value());
+    } else if (a == "--middlewares")
+      o.middlewares = split_list(value());
+    else if (a == "--splits")
+      o.splits = split_list(value());
+    else if (a == "--duration")
+      o.duration_s = std::stod(value());
+    else if (a == "--rate")
+      o.rate_hz = std::stod(value());
+    else if (a == "--workers")
+      o.workers = std::stoi(value());
+    else if (a == "--repeat-frames")
+      o.repeat_frames = std::stoi(value());
+    else if (a == "--domain")
+      o.domain = std::stoi(value());
     else {
       std::fprintf(stderr, "vacgrasp_e2e_bench: unknown option '%s'\n", a.c_str());
       return 2;

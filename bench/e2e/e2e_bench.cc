@@ -458,7 +458,7 @@ void print_results(const std::vector<CaseResult>& results, const Options& o) {
     auto per_frame = [&](const std::string& k) {
       double frames = static_cast<double>(r.frames_in_cpu_window);
       const auto h = r.health.find(k);
-      if (h != r.health.end() && r.published > 0)
+      if (h != r.health.end() && h->second.samples_in() > 0 && r.published > 0)
         frames = static_cast<double>(h->second.samples_in()) * static_cast<double>(r.frames_in_cpu_window) /
                  static_cast<double>(r.published);
       return frames <= 0 ? 0.0 : cpu(k) / 100.0 * r.window_s * 1000.0 / frames;

@@ -59,6 +59,24 @@ std::string find_type(Transport& transport, const std::string& topic, double wai
   return type;
 }
 
+// The type of o.topic's writers, or "" after saying on `err` that none was seen.
+std::string writer_type(Transport& transport, const TopicOptions& o, std::ostream& err) {
+  const std::string type = find_type(transport, o.topic, o.wait_s);
+  if (type.empty()) {
+    err << "vacgrasp topic: no writer of topic '" << o.topic << "' seen on domain " << o.transport.domain_id
+        << " within " << o.wait_s << " s (vacgrasp topic list shows what is there)\n";
+  }
+  return type;
+}
+
+// The topic's QoS in --graph, else the defaults.
+QosSpec topic_qos(const TopicOptions& o) {
+  if (o.graph != nullptr) {
+    if (const TopicConfig* t = o.graph->find_topic(o.topic)) return t->qos;
+  }
+  return QosSpec{};
+}
+
 int list(const TopicOptions& o, std::ostream& out) {
   auto transport = make_transport(o.transport);
   std::this_thread::sleep_for(std::chrono::duration<double>(o.wait_s));
@@ -131,12 +149,8 @@ std::optional<std::int64_t> read_time_ns(const idl::StructDef& root, const RawSa
 
 int delay(const TopicOptions& o, std::ostream& out, std::ostream& err) {
   auto transport = make_transport(o.transport);
-  const std::string type = find_type(*transport, o.topic, o.wait_s);
-  if (type.empty()) {
-    err << "vacgrasp topic: no writer of topic '" << o.topic << "' seen on domain " << o.transport.domain_id
-        << " within " << o.wait_s << " s (vacgrasp topic list shows what is there)\n";
-    return 1;
-  }
+  const std::string type = writer_type(*transport, o, err);
+  if (type.empty()) return 1;
   cdr::SchemaCache schemas;
   const idl::StructDef* root = nullptr;
   try {
@@ -152,10 +166,7 @@ int delay(const TopicOptions& o, std::ostream& out, std::ostream& err) {
            " to measure the delay against\n";
     return 1;
   }
-  QosSpec qos;
-  if (o.graph != nullptr) {
-    if (const TopicConfig* t = o.graph->find_topic(o.topic)) qos = t->qos;
-  }
+  const QosSpec qos = topic_qos(o);
   std::mutex mutex;
   std::deque<DelaySample> window;
   std::uint64_t received = 0, undecodable = 0;
@@ -206,16 +217,9 @@ int delay(const TopicOptions& o, std::ostream& out, std::ostream& err) {
 
 int subscribe(const TopicOptions& o, std::ostream& out, std::ostream& err, bool hz) {
   auto transport = make_transport(o.transport);
-  const std::string type = find_type(*transport, o.topic, o.wait_s);
-  if (type.empty()) {
-    err << "vacgrasp topic: no writer of topic '" << o.topic << "' seen on domain " << o.transport.domain_id
-        << " within " << o.wait_s << " s (vacgrasp topic list shows what is there)\n";
-    return 1;
-  }
-  QosSpec qos;
-  if (o.graph != nullptr) {
-    if (const TopicConfig* t = o.graph->find_topic(o.topic)) qos = t->qos;
-  }
+  const std::string type = writer_type(*transport, o, err);
+  if (type.empty()) return 1;
+  const QosSpec qos = topic_qos(o);
   std::mutex mutex;
   std::vector<double> arrivals_s;
   std::uint64_t received = 0;

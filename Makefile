@@ -33,8 +33,10 @@ demo: build
 test: build
 	ctest --test-dir $(BUILD_DIR) -j$(JOBS) --output-on-failure --timeout 300
 
+# QUICK=1: the short variants (under 5 minutes); tables in docs/bench/ (quick: docs/bench/quick/).
+QUICK ?= 0
 bench: build
-	bash bench/run_all.sh $(BUILD_DIR)
+	QUICK=$(QUICK) bash bench/run_all.sh $(BUILD_DIR)
 
 # Every fuzz target of tests/fuzz (libFuzzer + ASan + UBSan, Debian's clang) in
 # its own build folder, each run for FUZZ_SECONDS from the seeds in

@@ -4,6 +4,7 @@
 #include <vacgrasp/runtime/clock.hpp>
 #include <vacgrasp/runtime/plugin_loader.hpp>
 
+#include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -459,6 +460,9 @@ class Executor {
 
   void loop() {
     thread_id_.store(std::this_thread::get_id());
+    // The component's id as the thread's name (Linux keeps 15 characters): top -H,
+    // gdb and /proc/PID/task/*/comm then say whose CPU time it is (bench/e2e reads it).
+    pthread_setname_np(pthread_self(), who_.substr(0, 15).c_str());
     t_crash = &crash_;
     // An alternate signal stack, so a stack overflow in a callback is still reported.
     std::vector<char> signal_stack(std::max<std::size_t>(65536, static_cast<std::size_t>(SIGSTKSZ)));

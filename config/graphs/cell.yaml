@@ -67,6 +67,8 @@ components:
     outputs: {grasps: /vacgrasp/grasps}
   - id: controller
     plugin: cell_controller
+    # the loop through the gripper (or PLC, HMI) and back is the cycle itself
+    allow_cycle: true
     params:
       mode: vision
       gripper_file: ../grippers/paper_two_cup.yaml

@@ -104,6 +104,8 @@ components:
     outputs: {status: /gripper/status, placed: /gripper/placed}
   - id: cell
     plugin: cell_controller
+    # the loop through the gripper (or PLC, HMI) and back is the cycle itself
+    allow_cycle: true
     params:
       gripper_file: ../grippers/paper_two_cup.yaml
       lift_acceleration_mps2: 2.0

@@ -65,6 +65,7 @@ std::string graph(const std::string& dds) {
          "    outputs: {status: /gripper/status, placed: /gripper/placed}\n"
          "  - id: cell\n"
          "    plugin: cell_controller\n"
+         "    allow_cycle: true\n"
          "    params: {gripper_file: " + kSrc + "/config/grippers/paper_two_cup.yaml, trigger_period_s: 1.0, max_jobs: 6,"
          " plan_timeout_s: 30, job_timeout_s: 60}\n"
          "    inputs: {trigger: /cell/trigger, cloud: /camera/cloud, objects: /vacgrasp/objects, grasps: /vacgrasp/grasps,"

@@ -19,6 +19,8 @@ components:
     outputs: {trigger: /cell/trigger}
   - id: controller
     plugin: fake_cell_controller
+    # the loop through the gripper (or PLC, HMI) and back is the cycle itself
+    allow_cycle: true
     params: {}
     inputs: {trigger: /cell/trigger}
     outputs: {status: /cell/status, grasps: /vacgrasp/grasps, objects: /vacgrasp/objects, gripper: /gripper/status}

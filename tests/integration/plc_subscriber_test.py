@@ -2,7 +2,7 @@
 """deploy/subscriber (the standalone C program on Cyclone DDS) against live
 graphs over real DDS (Fast DDS writers, loopback, private domains 61 and 62).
 
-  plc_subscriber_test.py demo     the demo graph: GraspCommand and VacuumStatus lines, CSV,
+  plc_subscriber_test.py demo     the vision graph (config/graphs/vision.yaml, the former demo): GraspCommand and VacuumStatus lines, CSV,
                                   silence detection (the graph stopped with SIGSTOP), the lost
                                   publisher (the graph ended) and exit code 3
   plc_subscriber_test.py cell     the cell graph (needs cell_controller): a PLC job over Modbus
@@ -95,7 +95,7 @@ def check(cond, text):
 def demo():
     domain = 61
     sub = subscriber(domain, "--silence-s", "2", "--exit-on-lost")
-    g = graph(os.path.join(SRC, "config/graphs/demo.yaml"), domain)
+    g = graph(os.path.join(SRC, "config/graphs/vision.yaml"), domain)
     try:
         out = Lines(sub)
         out.until(lambda l: "MATCHED topic=/vacgrasp/grasps" in l, 30, "MATCHED /vacgrasp/grasps")
@@ -122,7 +122,7 @@ def demo():
         stop(sub)
     # CSV: a header, then rows of a fixed column count.
     sub = subscriber(domain, "--csv", "--count", "6", "--duration", "40")
-    g = graph(os.path.join(SRC, "config/graphs/demo.yaml"), domain)
+    g = graph(os.path.join(SRC, "config/graphs/vision.yaml"), domain)
     try:
         out = Lines(sub)
         header = out.next(10)

@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <string>
 
 #include "test_support.hpp"
 
@@ -58,7 +60,13 @@ TEST(GraphCheck, TheCorpusCoversAtLeastFortyMistakes) { EXPECT_GE(corpus().size(
 TEST(GraphCheck, TheDemoGraphPasses) {
   const auto check = run_process(vacgrasp_exe() + " graph --check " VACGRASP_SOURCE_DIR "/config/graphs/demo.yaml");
   EXPECT_EQ(check.exit_code, 0) << check.output;
-  EXPECT_NE(check.output.find("OK (5 components"), std::string::npos) << check.output;
+  // As many components as the graph file lists (`  - id:` entries that are not comments).
+  std::ifstream demo(VACGRASP_SOURCE_DIR "/config/graphs/demo.yaml");
+  int components = 0;
+  for (std::string line; std::getline(demo, line);)
+    if (line.rfind("  - id:", 0) == 0) ++components;
+  ASSERT_GT(components, 0);
+  EXPECT_NE(check.output.find("OK (" + std::to_string(components) + " components"), std::string::npos) << check.output;
 }
 
 TEST(GraphCheck, CheckingAGraphWithARecorderCreatesNoRecording) {

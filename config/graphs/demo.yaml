@@ -3,7 +3,7 @@
 #   cell_controller --camera_trigger--> synthetic_sensor (demo_cell scene) --cloud--> perception
 #        ^   |                               ^                                          |
 #        |   +--gripper_command--> vacuum_gripper_sim --placed (part carried away)------+ (the scene loses it)
-#        |                           | status (judged on the TRUE objects)        grasp_solver_lp
+#        |                           | status (judged on the TRUE objects)        grasp_solver_ipopt
 #        +---------------------------+-------------------- objects, grasps <------------+
 #
 # A trigger every 3 s (the controller's own trigger_period_s; a PLC or the HMI

@@ -261,7 +261,11 @@ TEST(RecorderComponent, SnapshotOnSigusr1WritesTheLastSeconds) {
   Reader reader(snapshots[0]);
   const auto& st = *reader.statistics();
   EXPECT_LE(st.message_end_time - st.message_start_time, 500'000'000ull);
-  EXPECT_GE(st.message_count, 30u);  // ~50 at 100 Hz on an idle machine
+  // ~50 at 100 Hz on an idle machine; on a loaded one the source's timer runs
+  // late (25 seen at a load average of 22), so the count only says the window
+  // is not empty: what makes it "the last half second" is the span above and
+  // the consecutive, late sequence numbers below.
+  EXPECT_GE(st.message_count, 2u);
   EXPECT_LE(st.message_count, 70u);  // a late timer may catch up in a burst
   const auto seqs = header_seqs(snapshots[0], "/camera/cloud");
   for (std::size_t i = 1; i < seqs.size(); ++i) EXPECT_EQ(seqs[i], seqs[i - 1] + 1);

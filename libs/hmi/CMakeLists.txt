@@ -3,6 +3,7 @@
 # and event fan-out (cpp-httplib), and the Foxglove WebSocket protocol with the
 # derived well-known messages (websocketpp + standalone asio). No SDK, no DDS:
 # components/hmi_web and components/foxglove_bridge are the glue.
+vacgrasp_requires(vacgrasp_cell)  # the cycle's state and code names
 set(web_files ${CMAKE_CURRENT_SOURCE_DIR}/web/index.html ${CMAKE_CURRENT_SOURCE_DIR}/web/hmi.js
               ${CMAKE_CURRENT_SOURCE_DIR}/web/hmi.css)
 set(schema_dir ${CMAKE_CURRENT_SOURCE_DIR}/foxglove_schemas)
@@ -30,6 +31,6 @@ add_library(vacgrasp_hmi STATIC
 target_include_directories(vacgrasp_hmi PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_include_directories(vacgrasp_hmi SYSTEM PRIVATE ${VACGRASP_WEBSOCKETPP_INCLUDE}
   ${VACGRASP_ASIO_INCLUDE})
-target_link_libraries(vacgrasp_hmi PUBLIC vacgrasp_msgs nlohmann_json::nlohmann_json PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+target_link_libraries(vacgrasp_hmi PUBLIC vacgrasp_msgs vacgrasp_cell nlohmann_json::nlohmann_json PRIVATE PkgConfig::HTTPLIB Threads::Threads)
 set_target_properties(vacgrasp_hmi PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(vacgrasp_hmi PRIVATE ${VACGRASP_WARNINGS})

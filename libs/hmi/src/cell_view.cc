@@ -1,5 +1,7 @@
 #include <vacgrasp/hmi/cell_view.hpp>
 
+#include <vacgrasp/cell/pick_cycle.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -160,41 +162,13 @@ std::string gripper_state_name(vg::GripperState s) {
   return "UNKNOWN";
 }
 
-std::string cell_state_name(vg::CellState s) {
-  switch (s) {
-    case vg::CELL_IDLE: return "IDLE";
-    case vg::CELL_WAIT_FRAME: return "WAIT_FRAME";
-    case vg::CELL_WAIT_PLAN: return "WAIT_PLAN";
-    case vg::CELL_PLANNED: return "PLANNED";
-    case vg::CELL_GRASPING: return "GRASPING";
-    case vg::CELL_LIFTING: return "LIFTING";
-    case vg::CELL_PLACING: return "PLACING";
-    case vg::CELL_ATTEMPT_FAILED: return "ATTEMPT_FAILED";
-    case vg::CELL_DONE: return "DONE";
-    case vg::CELL_FAILED: return "FAILED";
-  }
-  return "UNKNOWN";
-}
+// The names are the cell controller's (libs/cell), so the page and the
+// controller's log never disagree on what a state or a code is called.
+std::string cell_state_name(vg::CellState s) { return vacgrasp::cell::state_name(s); }
 
 std::string cell_code_name(std::int32_t code) {
-  switch (code) {
-    case vg::CELL_CODE_OK: return "OK";
-    case vg::CELL_CODE_NO_OBJECT: return "NO_OBJECT";
-    case vg::CELL_CODE_NO_FEASIBLE_GRASP: return "NO_FEASIBLE_GRASP";
-    case vg::CELL_CODE_NO_TABLE: return "NO_TABLE";
-    case vg::CELL_CODE_TRIGGER_REJECTED: return "TRIGGER_REJECTED";
-    case vg::CELL_CODE_NO_SEAL: return "NO_SEAL";
-    case vg::CELL_CODE_DROPPED: return "DROPPED";
-    case vg::CELL_CODE_GRIPPER_FAULT: return "GRIPPER_FAULT";
-    case vg::CELL_CODE_RETRIES_EXHAUSTED: return "RETRIES_EXHAUSTED";
-    case vg::CELL_CODE_JOB_TIMEOUT: return "JOB_TIMEOUT";
-    case vg::CELL_CODE_CAMERA_SILENT: return "CAMERA_SILENT";
-    case vg::CELL_CODE_INTERNAL: return "INTERNAL";
-    case vg::CELL_CODE_GRIPPER_SILENT: return "GRIPPER_SILENT";
-    case vg::CELL_CODE_PERCEPTION_ERROR: return "PERCEPTION_ERROR";
-    case vg::CELL_CODE_ABORTED: return "ABORTED";
-  }
-  return std::to_string(code);
+  const std::string name = vacgrasp::cell::code_name(code);
+  return name == "UNKNOWN" ? std::to_string(code) : name;  // a code newer than this build: show its number
 }
 
 CellView::CellView(ViewOptions options) : options_(options) {}

@@ -5,7 +5,10 @@
 # 32 MiB segment + UDP 4 MiB buffers, or UDP only; Cyclone UDP with the tuned
 # fragment and buffer sizes), the runtime's Fast DDS data sharing (the same CDR
 # bytes, the topic bounded by qos.max_sample_bytes), and Fast DDS data sharing
-# with loaned samples of a bounded plain type (bench/runtime/zero_copy). Both processes are pinned to
+# with loaned samples of a bounded plain type (bench/runtime/zero_copy), and the
+# best case of a loaned path for vg::PointCloud in the runtime (cdr_loan_bench:
+# a plain frame of CDR bytes, the cloud encoded into the loan and decoded from
+# it; not in the runtime, see deploy/large-samples.md). Both processes are pinned to
 # core 0 while a CPU hog spins on core 1 (the other core, as perception would).
 # Prints a markdown table. Usage: large_samples.sh BIN_DIR [SAMPLES=300] [DOMAIN=97]
 set -euo pipefail
@@ -40,6 +43,12 @@ for size in 640x480 1280x720; do
   row "Fast DDS, UDP only" "$size" -- "$BIN/transport_bench" "$SAMPLES" "$DOMAIN" --pair fastdds fastdds --udp-only --size "$size"
   row "Cyclone DDS (UDP, tuned)" "$size" -- "$BIN/transport_bench" "$SAMPLES" "$((DOMAIN + 1))" --pair cyclonedds cyclonedds --size "$size"
   row "Fast DDS data sharing, loaned samples (bounded plain type)" "$size" -- "$BIN/zero_copy_bench" --size "$size" --samples "$SAMPLES" --domain "$((DOMAIN + 2))"
+  row "Fast DDS data sharing, loaned CDR frame (vg::PointCloud encoded into the loan, decoded from it)" "$size" -- "$BIN/cdr_loan_bench" --size "$size" --samples "$SAMPLES" --domain "$((DOMAIN + 2))"
 done
+# What a loaned plain type sends to a reader that cannot share (another host,
+# Cyclone DDS): its fixed size, whatever the sample holds.
 echo
-echo "$SAMPLES samples per row at 30 Hz; latency from the writer's clock before serialising (or loaning) to the reader's decoded (or taken) sample: the runtime's rows include encoding and decoding the vg::PointCloud, the loaned row neither."
+taskset -c 0 "$BIN/cdr_loan_bench" --size 640x480 --cloud 320x240 --samples 30 --domain "$((DOMAIN + 2))" --probe-wire 2>&1 \
+  | grep -m1 '^wire probe' | sed 's/^wire probe: /Wire probe (cdr_loan_bench --probe-wire, a 320x240 cloud in the frame bounded for 640x480): /' || true
+echo
+echo "$SAMPLES samples per row at 30 Hz; latency from the writer's clock before serialising (or loaning) to the reader's decoded (or taken) sample: the runtime's rows and the loaned CDR frame include encoding and decoding the vg::PointCloud, the loaned plain-type row neither."

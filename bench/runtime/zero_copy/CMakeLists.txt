@@ -15,3 +15,10 @@ add_executable(zero_copy_bench zero_copy_bench.cc ${gen}/PlainCloud.cxx ${gen}/P
 target_include_directories(zero_copy_bench SYSTEM PRIVATE ${gen})
 target_link_libraries(zero_copy_bench PRIVATE fastrtps fastcdr)
 target_compile_options(zero_copy_bench PRIVATE ${VACGRASP_WARNINGS})
+
+# The best case of a loaned vg::PointCloud path in the runtime (a plain frame of
+# CDR bytes, encoded into the loan and decoded from it) and what such a type
+# puts on the wire for a reader that cannot share (--probe-wire).
+add_executable(cdr_loan_bench cdr_loan_bench.cc)
+target_link_libraries(cdr_loan_bench PRIVATE vacgrasp_msgs vacgrasp_allocator fastrtps fastcdr)
+target_compile_options(cdr_loan_bench PRIVATE ${VACGRASP_WARNINGS})

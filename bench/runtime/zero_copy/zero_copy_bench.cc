@@ -34,42 +34,14 @@
 #include <vector>
 
 #include "PlainCloudPubSubTypes.h"
+#include "participant.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-
-// One participant on loopback (UDP for discovery, SHM beside it), as the runtime's.
-struct Participant {
-  explicit Participant(int domain, const char* name) {
-    auto* factory = fdds::DomainParticipantFactory::get_instance();
-    fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
-    qos.name(name);
-    qos.transport().use_builtin_transports = false;
-    auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
-    shm->segment_size(32u * 1024u * 1024u);
-    qos.transport().user_transports.push_back(shm);
-    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-    udp->interfaceWhiteList.push_back("127.0.0.1");
-    qos.transport().user_transports.push_back(udp);
-    eprosima::fastrtps::rtps::Locator_t peer;
-    eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, "127.0.0.1");
-    qos.wire_protocol().builtin.initialPeersList.push_back(peer);
-    participant = factory->create_participant(domain, qos);
-  }
-  ~Participant() {
-    if (participant) {
-      participant->delete_contained_entities();
-      fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
-    }
-  }
-  fdds::DomainParticipant* participant = nullptr;
-};
+using vgbench::now_ns;
+using vgbench::Participant;
 
 template <typename Cloud>
 fdds::DataWriterQos writer_qos(fdds::Publisher* p) {
@@ -181,9 +153,7 @@ int subscribe(const char* self, const std::string& size, int domain, int samples
   }
   ::waitpid(child, nullptr, 0);
   std::sort(latency_ms.begin(), latency_ms.end());
-  auto pct = [&](double q) {
-    return latency_ms.empty() ? 0.0 : latency_ms[std::min(latency_ms.size() - 1, static_cast<std::size_t>(q * latency_ms.size()))];
-  };
+  auto pct = [&](double q) { return vgbench::quantile(latency_ms, q); };
   std::printf("fastdds data sharing (loans), two processes, %s: sent %d received %zu  latency median %.2f ms  p99 %.2f ms"
               "  max %.2f ms  (%zu bytes/sample, %s, %zu bad)\n",
               size.c_str(), samples, latency_ms.size(), pct(0.5), pct(0.99), latency_ms.empty() ? 0.0 : latency_ms.back(),

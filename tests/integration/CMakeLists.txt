@@ -51,6 +51,13 @@ target_link_libraries(fastdds_data_sharing_test PRIVATE vacgrasp_runtime GTest::
 target_compile_options(fastdds_data_sharing_test PRIVATE ${VACGRASP_WARNINGS})
 gtest_discover_tests(fastdds_data_sharing_test PROPERTIES TIMEOUT 120 DISCOVERY_TIMEOUT 30)
 
+# Fast DDS 2.9's loans (why the transport does not use them, deploy/large-samples.md):
+# checks Fast DDS itself, so it links Fast DDS directly (domain 229).
+add_executable(fastdds_loans_test fastdds_loans_test.cc)
+target_link_libraries(fastdds_loans_test PRIVATE fastrtps fastcdr GTest::gtest)
+target_compile_options(fastdds_loans_test PRIVATE ${VACGRASP_WARNINGS})
+gtest_discover_tests(fastdds_loans_test PROPERTIES TIMEOUT 60 DISCOVERY_TIMEOUT 30)
+
 # `vacgrasp topic delay` against a publisher with known stamps, both vendors (domains 90-92).
 vacgrasp_integration_test(NAME topic_delay_test LIBS vacgrasp_runtime)
 target_include_directories(topic_delay_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/runtime)

@@ -8,7 +8,8 @@
 # with loaned samples of a bounded plain type (bench/runtime/zero_copy), and the
 # best case of a loaned path for vg::PointCloud in the runtime (cdr_loan_bench:
 # a plain frame of CDR bytes, the cloud encoded into the loan and decoded from
-# it; not in the runtime, see deploy/large-samples.md). Both processes are pinned to
+# it; not in the runtime, see deploy/large-samples.md) with its controls (the
+# writer's copy, both copies of the runtime's data sharing). Both processes are pinned to
 # core 0 while a CPU hog spins on core 1 (the other core, as perception would).
 # Prints a markdown table. Usage: large_samples.sh BIN_DIR [SAMPLES=300] [DOMAIN=97]
 set -euo pipefail
@@ -44,6 +45,8 @@ for size in 640x480 1280x720; do
   row "Cyclone DDS (UDP, tuned)" "$size" -- "$BIN/transport_bench" "$SAMPLES" "$((DOMAIN + 1))" --pair cyclonedds cyclonedds --size "$size"
   row "Fast DDS data sharing, loaned samples (bounded plain type)" "$size" -- "$BIN/zero_copy_bench" --size "$size" --samples "$SAMPLES" --domain "$((DOMAIN + 2))"
   row "Fast DDS data sharing, loaned CDR frame (vg::PointCloud encoded into the loan, decoded from it)" "$size" -- "$BIN/cdr_loan_bench" --size "$size" --samples "$SAMPLES" --domain "$((DOMAIN + 2))"
+  row "Fast DDS data sharing, loaned CDR frame, the writer's copy (encoded into a buffer, copied into the loan)" "$size" -- "$BIN/cdr_loan_bench" --size "$size" --samples "$SAMPLES" --domain "$((DOMAIN + 2))" --copies writer
+  row "Fast DDS data sharing, loaned CDR frame, both copies (control: the runtime data sharing's copies)" "$size" -- "$BIN/cdr_loan_bench" --size "$size" --samples "$SAMPLES" --domain "$((DOMAIN + 2))" --copies both
 done
 # What a loaned plain type sends to a reader that cannot share (another host,
 # Cyclone DDS): its fixed size, whatever the sample holds.

@@ -17,11 +17,20 @@
 // sets payload.length = m_typeSize, and write() of a loaned sample never calls
 // serialize()), so such a reader gets max_sample_bytes, not the CDR.
 //
+// --copies writer|both is the control: the writer encodes into its own buffer
+// (vacgrasp::serialize_message, as Output<T>::write) and copies it into the
+// loan, and with `both` the reader copies the CDR out of the loan into a
+// buffer and decodes that (vacgrasp::deserialize_message): the copies of the
+// runtime's data-sharing path (serialize() into the segment, deserialize() out
+// of it), so this harness can be compared with transport_bench's, and `writer`
+// is the half a serialize() that encodes straight into the segment would save.
+//
 // Latency: CLOCK_MONOTONIC before loaning and encoding, to the decoded cloud
 // in the reader. Reliable, keep_last 4, 30 Hz, the runtime's data-sharing QoS.
 // The writer is this program again (--role pub), exec'ed.
 //
 // Usage: cdr_loan_bench [--size 640x480|1280x720] [--samples 200] [--domain 97]
+//                       [--copies none|writer|both]
 //                       [--probe-wire [--cloud WxH]]  (clouds of WxH, default
 //                       --size, sent in the type bounded for --size)
 #include <vacgrasp/messages.hpp>
@@ -206,7 +215,16 @@ void decode_from(const std::uint8_t* in, std::uint32_t bytes, vg::PointCloud& m)
   m.deserialize(cdr);
 }
 
-int publish(int domain, int samples, std::uint32_t max_cdr, const CloudSize& cloud, int readers) {
+enum class Copies { none, writer, both };
+
+Copies parse_copies(const std::string& text) {
+  if (text == "none") return Copies::none;
+  if (text == "writer") return Copies::writer;
+  if (text == "both") return Copies::both;
+  throw std::invalid_argument("--copies: expected none, writer or both, got '" + text + "'");
+}
+
+int publish(int domain, int samples, std::uint32_t max_cdr, const CloudSize& cloud, int readers, Copies copies) {
   Participant p(domain, "cdr-loan-pub");
   if (!p.participant) return 1;
   fdds::TypeSupport type(new CdrFrameType(max_cdr));
@@ -229,6 +247,7 @@ int publish(int domain, int samples, std::uint32_t max_cdr, const CloudSize& clo
   } while (matched.current_count < readers);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   vg::PointCloud m = make_cloud(cloud);
+  std::vector<std::uint8_t> buffer;  // --copies: the encoded message, reused like Output<T>'s
   auto next = std::chrono::steady_clock::now();
   int failed = 0;
   for (int i = 0; i < samples; ++i) {
@@ -240,8 +259,15 @@ int publish(int domain, int samples, std::uint32_t max_cdr, const CloudSize& clo
       m.header().seq(i);
       FrameHeader h{t, 0, 0};
       try {
-        h.cdr_bytes = encode_into(m, frame_cdr(raw), max_cdr);
-      } catch (const eprosima::fastcdr::exception::Exception& e) {
+        if (copies == Copies::none) {
+          h.cdr_bytes = encode_into(m, frame_cdr(raw), max_cdr);
+        } else {
+          vacgrasp::serialize_message(m, buffer);
+          if (buffer.size() > max_cdr) throw std::length_error(std::to_string(buffer.size()) + " CDR bytes");
+          std::memcpy(frame_cdr(raw), buffer.data(), buffer.size());
+          h.cdr_bytes = static_cast<std::uint32_t>(buffer.size());
+        }
+      } catch (const std::exception& e) {  // Fast CDR's NotEnoughMemoryException, or the copy's check
         std::fprintf(stderr, "cdr_loan_bench: the cloud does not fit the %u-byte bound: %s\n", max_cdr, e.what());
         writer->discard_loan(raw);
         return 1;
@@ -279,7 +305,9 @@ class WireProbe : public fdds::DataReaderListener {
   std::vector<WireSample> received_;
 };
 
-int subscribe(const std::string& size_text, const std::string& cloud_text, int domain, int samples, bool probe) {
+int subscribe(const std::string& size_text, const std::string& cloud_text, int domain, int samples, bool probe,
+              const std::string& copies_text) {
+  const Copies copies = parse_copies(copies_text);
   const CloudSize size = parse_size(size_text);
   const std::uint32_t max_cdr = cdr_size(size);
   Participant p(domain, "cdr-loan-sub");
@@ -321,7 +349,7 @@ int subscribe(const std::string& size_text, const std::string& cloud_text, int d
   if (child == 0) {
     ::execl("/proc/self/exe", "cdr_loan_bench", "--role", "pub", "--size", size_text.c_str(), "--cloud",
             cloud_text.c_str(), "--samples", count.c_str(), "--domain", dom.c_str(), "--readers", readers.c_str(),
-            static_cast<char*>(nullptr));
+            "--copies", copies_text.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
   std::vector<double> latency_ms;
@@ -344,8 +372,13 @@ int subscribe(const std::string& size_text, const std::string& cloud_text, int d
         const FrameHeader& h = data[i];
         vg::PointCloud m;
         try {
-          decode_from(frame_cdr(&data[i]), h.cdr_bytes, m);
-        } catch (const eprosima::fastcdr::exception::Exception&) {
+          if (copies == Copies::both) {
+            const std::uint8_t* cdr = frame_cdr(&data[i]);
+            vacgrasp::deserialize_message(std::vector<std::uint8_t>(cdr, cdr + h.cdr_bytes), m);
+          } else {
+            decode_from(frame_cdr(&data[i]), h.cdr_bytes, m);
+          }
+        } catch (const std::exception&) {
           bad++;
           continue;
         }
@@ -361,10 +394,12 @@ int subscribe(const std::string& size_text, const std::string& cloud_text, int d
   }
   ::waitpid(child, nullptr, 0);
   std::sort(latency_ms.begin(), latency_ms.end());
-  std::printf("fastdds data sharing, loaned plain CDR frame (encode into the loan, decode from it), two processes, %s: "
+  static const char* const kCopies[] = {"encode into the loan, decode from it", "writer copies into the loan",
+                                       "writer copies into the loan, reader copies out"};
+  std::printf("fastdds data sharing, loaned plain CDR frame (%s), two processes, %s: "
               "sent %d received %zu  latency median %.2f ms  p99 %.2f ms  max %.2f ms  (%u CDR bytes/sample, bound %u, "
               "%s, %zu bad)\n",
-              size_text.c_str(), samples, latency_ms.size(), vgbench::quantile(latency_ms, 0.5),
+              kCopies[static_cast<int>(copies)], size_text.c_str(), samples, latency_ms.size(), vgbench::quantile(latency_ms, 0.5),
               vgbench::quantile(latency_ms, 0.99), latency_ms.empty() ? 0.0 : latency_ms.back(), cdr_bytes, max_cdr,
               copied == 0 && loaned > 0 ? "zero-copy: loaned to the reader" : "NOT zero-copy (copied)", bad);
   if (probe) {
@@ -386,7 +421,7 @@ int subscribe(const std::string& size_text, const std::string& cloud_text, int d
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string role = "sub", size = "640x480", cloud;
+  std::string role = "sub", size = "640x480", cloud, copies = "none";
   int samples = 200, domain = 97, readers = 1;
   bool probe = false;
   for (int i = 1; i < argc; ++i) {
@@ -406,6 +441,7 @@ int main(int argc, char** argv) {
     else if (a == "--samples") samples = std::stoi(v);
     else if (a == "--domain") domain = std::stoi(v);
     else if (a == "--readers") readers = std::stoi(v);
+    else if (a == "--copies") copies = v;
     else {
       std::fprintf(stderr, "cdr_loan_bench: unknown option '%s'\n", a.c_str());
       return 2;
@@ -414,8 +450,10 @@ int main(int argc, char** argv) {
   if (cloud.empty()) cloud = size;
   vacgrasp::tune_allocator_for_large_samples();
   try {
-    if (role == "pub") return publish(domain, samples, cdr_size(parse_size(size)), parse_size(cloud), readers);
-    return subscribe(size, cloud, domain, samples, probe);
+    if (role == "pub") {
+      return publish(domain, samples, cdr_size(parse_size(size)), parse_size(cloud), readers, parse_copies(copies));
+    }
+    return subscribe(size, cloud, domain, samples, probe, copies);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cdr_loan_bench: %s\n", e.what());
     return 2;

@@ -13,7 +13,11 @@
 // another host, a reader without the bound) still get it through SHM/UDP. Fast
 // DDS 2.9 requires of the type only is_bounded() plus a PREALLOCATED history
 // and no key; loans (loan_sample) would need is_plain(), i.e. a fixed-size C
-// layout instead of CDR, which the seam (CDR bytes) and Cyclone interop rule out.
+// layout instead of CDR, which the seam (CDR bytes) and Cyclone interop rule out:
+// Fast DDS 2.9.1 sends a loaned sample to every reader that cannot share at the
+// type's whole fixed size and never calls serialize() for it, so the topic's CDR
+// cannot go on the wire at its length (tests/integration/fastdds_loans_test.cc,
+// deploy/large-samples.md "Zero-copy (loans)").
 #include <vacgrasp/runtime/transport.hpp>
 
 #include "transport_detail.hpp"  // runtime/src

@@ -193,6 +193,8 @@ Actions PickCycle::on_trigger(const vg::CellTrigger& trigger, std::int64_t now_n
   frame_ns_.reset();
   estimate_.reset();
   grasps_.reset();
+  pending_estimates_.clear();
+  pending_grasps_.clear();
   candidates_.clear();
   next_candidate_ = 0;
   current_.reset();
@@ -220,30 +222,55 @@ Actions PickCycle::on_frame(std::int64_t frame_stamp_ns, std::int64_t now_ns) {
 Actions PickCycle::on_estimate(const vg::ObjectEstimate& estimate, std::int64_t now_ns) {
   const std::int64_t src = to_ns(estimate.header().source_stamp());
   const vg::CellState s = status_.state();
-  if ((s != vg::CELL_WAIT_FRAME && s != vg::CELL_WAIT_PLAN) || src <= trigger_ns_ || estimate_) return {};
+  if ((s != vg::CELL_WAIT_FRAME && s != vg::CELL_WAIT_PLAN) || src <= trigger_ns_ || grasps_) return {};
   Actions a;
   if (s == vg::CELL_WAIT_FRAME) {
     a = on_frame(src, now_ns);  // the camera topic was not seen first: the estimate names the frame
   } else if (src < *frame_ns_) {
     return {};  // an estimate of an older frame (still after the trigger): not this job's
-  } else if (src > *frame_ns_) {
-    frame_ns_ = src;  // perception skipped the job's frame (it drops what it cannot keep up with)
-    status_.frame_stamp(to_time(src));
   }
-  estimate_ = estimate;
-  if (grasps_ && to_ns(grasps_->header().source_stamp()) != src) grasps_.reset();
-  a.append(try_plan(now_ns));
+  // Held, not taken as the job's: perception may skip the job's frame (it drops what it cannot keep
+  // up with) and the solver may skip or supersede an estimate (supersede, queue `latest`), so the job
+  // plans on the first frame after the trigger for which both an estimate and its grasps arrive.
+  // Replacing one held estimate by the newest instead would never match a solver slower than the
+  // camera: each GraspCommand would arrive for an estimate already replaced.
+  hold(pending_estimates_, estimate);
+  a.append(match_and_plan(now_ns));
   return a;
 }
 
 Actions PickCycle::on_grasps(const vg::GraspCommand& grasps, std::int64_t now_ns) {
   const vg::CellState s = status_.state();
   const std::int64_t src = to_ns(grasps.header().source_stamp());
-  if ((s != vg::CELL_WAIT_FRAME && s != vg::CELL_WAIT_PLAN) || src <= trigger_ns_) return {};
+  if ((s != vg::CELL_WAIT_FRAME && s != vg::CELL_WAIT_PLAN) || src <= trigger_ns_ || grasps_) return {};
   if (frame_ns_ && src < *frame_ns_) return {};
-  if (estimate_ && to_ns(estimate_->header().source_stamp()) != src) return {};
-  grasps_ = grasps;
-  return try_plan(now_ns);
+  hold(pending_grasps_, grasps);
+  return match_and_plan(now_ns);
+}
+
+template <typename Message>
+void PickCycle::hold(std::deque<Message>& pending, const Message& message) {
+  // Bounded: a job waits at most plan_timeout_s, and a frame's estimate and grasps arrive within a
+  // few frames of each other; beyond that the oldest is the least likely to be answered.
+  constexpr std::size_t kMaxHeldPerTopic = 16;
+  if (pending.size() == kMaxHeldPerTopic) pending.pop_front();
+  pending.push_back(message);
+}
+
+Actions PickCycle::match_and_plan(std::int64_t now_ns) {
+  for (const vg::GraspCommand& g : pending_grasps_) {
+    const auto e = std::find_if(pending_estimates_.begin(), pending_estimates_.end(), [&](const vg::ObjectEstimate& x) {
+      return to_ns(x.header().source_stamp()) == to_ns(g.header().source_stamp());
+    });
+    if (e == pending_estimates_.end()) continue;
+    estimate_ = *e;
+    grasps_ = g;
+    frame_ns_ = to_ns(g.header().source_stamp());
+    pending_estimates_.clear();
+    pending_grasps_.clear();
+    return try_plan(now_ns);
+  }
+  return {};
 }
 
 void PickCycle::build_candidates() {
@@ -419,8 +446,11 @@ Actions PickCycle::tick(std::int64_t now_ns) {
     case vg::CELL_WAIT_PLAN:
       if (in_state_s >= config_.plan_timeout_s)
         return end_job(false, vg::CELL_CODE_PERCEPTION_ERROR,
-                       std::string("perception: no ") + (estimate_ ? "GraspCommand" : "ObjectEstimate") +
-                           " for the job's frame within " + fixed(config_.plan_timeout_s, 1) + " s",
+                       (pending_estimates_.empty()
+                            ? std::string("perception: no ObjectEstimate")
+                            : "perception: no GraspCommand for any of the " +
+                                  std::to_string(pending_estimates_.size()) + " frame(s) estimated") +
+                           " after the trigger within " + fixed(config_.plan_timeout_s, 1) + " s",
                        now_ns);
       break;
     case vg::CELL_GRASPING:

@@ -333,6 +333,61 @@ TEST(PickCycle, AnEstimateOfALaterFrameIsTakenWhenPerceptionSkippedTheJobsFrame)
   EXPECT_EQ(ns(a.status[0].frame_stamp()), kT0 + 300);
 }
 
+// The solver gives up a frame when a newer estimate comes first (supersede, or its input queue
+// `latest`): the job must plan on the newer frame's grasps, not wait plan_timeout_s for the skipped one.
+TEST(PickCycle, GraspsOfALaterEstimateAreTakenWhenTheSolverSkippedTheFirstEstimate) {
+  vc::PickCycle cycle(config());
+  cycle.on_trigger(trigger(1), kT0);
+  cycle.on_frame(kT0 + 100, kT0 + 100);
+  EXPECT_TRUE(states(cycle.on_estimate(estimate(kT0 + 100, 1), kT0 + 200)).empty());
+  EXPECT_TRUE(states(cycle.on_estimate(estimate(kT0 + 300, 2), kT0 + 400)).empty());
+  const vc::Actions a = cycle.on_grasps(grasps(kT0 + 300, {grasp(0, 0, true), grasp(1, 1, true)}), kT0 + 500);
+  ASSERT_FALSE(a.status.empty());
+  EXPECT_EQ(a.status[0].state(), vg::CELL_PLANNED);
+  EXPECT_EQ(ns(a.status[0].frame_stamp()), kT0 + 300);
+  EXPECT_EQ(a.status[0].object_count(), 2u);  // the later frame's estimate, not the first one's
+}
+
+// A solver slower than the camera answers each frame after several newer estimates have come:
+// holding only the newest estimate would never match; the first answered frame is planned.
+TEST(PickCycle, ASolverSlowerThanTheCameraIsMatchedToTheFrameItAnswered) {
+  vc::PickCycle cycle(config());
+  cycle.on_trigger(trigger(1), kT0);
+  cycle.on_frame(kT0 + 100, kT0 + 100);
+  for (int frame = 1; frame <= 5; ++frame)
+    EXPECT_TRUE(states(cycle.on_estimate(estimate(kT0 + frame * 100, frame), kT0 + frame * 100 + 10)).empty());
+  const vc::Actions a = cycle.on_grasps(grasps(kT0 + 200, {grasp(0, 0, true)}), kT0 + 600);
+  ASSERT_FALSE(a.status.empty());
+  EXPECT_EQ(a.status[0].state(), vg::CELL_PLANNED);
+  EXPECT_EQ(ns(a.status[0].frame_stamp()), kT0 + 200);
+  EXPECT_EQ(a.status[0].object_count(), 2u);
+  // The job's frame is fixed once planned: a later frame's grasps change nothing.
+  EXPECT_TRUE(cycle.on_grasps(grasps(kT0 + 500, {grasp(0, 0, true)}), kT0 + 700).empty());
+}
+
+// Grasps may arrive before their estimate (two topics, no order between them).
+TEST(PickCycle, GraspsArrivingBeforeTheirEstimateArePlannedWhenTheEstimateComes) {
+  vc::PickCycle cycle(config());
+  cycle.on_trigger(trigger(1), kT0);
+  cycle.on_frame(kT0 + 100, kT0 + 100);
+  EXPECT_TRUE(cycle.on_grasps(grasps(kT0 + 100, {grasp(0, 0, true)}), kT0 + 200).empty());
+  const vc::Actions a = cycle.on_estimate(estimate(kT0 + 100, 1), kT0 + 300);
+  ASSERT_FALSE(a.status.empty());
+  EXPECT_EQ(a.status[0].state(), vg::CELL_PLANNED);
+}
+
+TEST(PickCycle, AnEstimateWithoutAnyGraspsEndsThePlanTimeoutNamingTheMissingGraspCommand) {
+  vc::PickCycle cycle(config());
+  cycle.on_trigger(trigger(1), kT0);
+  cycle.on_estimate(estimate(kT0 + 100, 1), kT0 + 200);
+  cycle.on_estimate(estimate(kT0 + 300, 1), kT0 + 400);
+  const vc::Actions a = cycle.tick(kT0 + 11 * kS);
+  ASSERT_EQ(states(a), std::vector<vg::CellState>{vg::CELL_FAILED});
+  EXPECT_EQ(a.status[0].code(), vg::CELL_CODE_PERCEPTION_ERROR);
+  EXPECT_NE(a.status[0].text().find("no GraspCommand for any of the 2 frame(s)"), std::string::npos)
+      << a.status[0].text();
+}
+
 TEST(PickCycle, AnEstimateWithoutACameraFrameSeenTakesItsFrame) {
   vc::PickCycle cycle(config());
   cycle.on_trigger(trigger(1), kT0);

@@ -29,6 +29,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <string>
 #include <vector>
@@ -109,6 +110,9 @@ class PickCycle {
   Actions transition(vg::CellState state, std::int32_t code, const std::string& text, std::int64_t now_ns);
   Actions end_job(bool ok, std::int32_t code, const std::string& text, std::int64_t now_ns);
   Actions try_plan(std::int64_t now_ns);
+  Actions match_and_plan(std::int64_t now_ns);
+  template <typename Message>
+  static void hold(std::deque<Message>& pending, const Message& message);
   Actions start_attempt(std::int64_t now_ns);
   Actions attempt_failed(std::int32_t code, const std::string& text, std::int64_t now_ns);
   vg::GripperCommand gripper_command(vg::GripperAction action, std::int64_t now_ns) const;
@@ -123,8 +127,12 @@ class PickCycle {
   std::int64_t trigger_ns_ = 0;        // when the job's trigger was received
   std::int64_t state_entered_ns_ = 0;
   std::optional<std::int64_t> frame_ns_;
+  // The job's frame once planned: the first estimate and GraspCommand after the trigger with the
+  // same source_stamp; until then every candidate of each is held.
   std::optional<vg::ObjectEstimate> estimate_;
   std::optional<vg::GraspCommand> grasps_;
+  std::deque<vg::ObjectEstimate> pending_estimates_;
+  std::deque<vg::GraspCommand> pending_grasps_;
   std::vector<Candidate> candidates_;
   std::size_t next_candidate_ = 0;
   std::optional<Candidate> current_;

@@ -213,14 +213,56 @@ void explain_joins(const std::string& scene, const std::vector<int>& labels, con
       std::fclose(f);
     }
   }
+  // Each false cluster of the segmentation (IoU < 0.5 against every object): the
+  // cluster holding most of the rest of its majority object (the "host"), how far
+  // apart they are (3-D, working points) and their height ranges above the table.
+  {
+    std::map<int, std::size_t> object_size;
+    for (int l : labels)
+      if (l >= 20) ++object_size[l / 10];
+    std::vector<std::map<int, std::size_t>> counts(seg.clusters.size());
+    for (std::size_t c = 0; c < seg.clusters.size(); ++c)
+      for (std::uint32_t i : seg.clusters[c].indices) ++counts[c][labels[i] >= 20 ? labels[i] / 10 : 0];
+    auto heights = [&](const vp::Cluster& cl) {
+      std::vector<double> h;
+      for (const auto& p : cl.points) h.push_back(seg.table.distance(p.cast<double>()));
+      std::sort(h.begin(), h.end());
+      return std::pair<double, double>(h[h.size() / 50], h[h.size() - 1 - h.size() / 50]);
+    };
+    for (std::size_t c = 0; c < seg.clusters.size(); ++c) {
+      int majority = 0;
+      std::size_t mc = 0;
+      for (const auto& [l, n] : counts[c])
+        if (n > mc) majority = l, mc = n;
+      const double iou = majority ? double(mc) / double(seg.clusters[c].indices.size() + object_size[majority] - mc) : 0.0;
+      if (iou >= 0.5) continue;
+      std::size_t host = c, hc = 0;
+      for (std::size_t d = 0; d < seg.clusters.size(); ++d)
+        if (d != c && counts[d].count(majority) && counts[d][majority] > hc) host = d, hc = counts[d][majority];
+      const auto hf = heights(seg.clusters[c]);
+      std::printf("  %s: FALSE %zu: %zu px %zu pts obj %d (%.0f%%), h %.3f-%.3f, border %d, reason [%s]", scene.c_str(), c,
+                  seg.clusters[c].indices.size(), seg.clusters[c].points.size(), majority, 100.0 * mc / seg.clusters[c].indices.size(),
+                  hf.first, hf.second, seg.clusters[c].touches_border ? 1 : 0, seg.clusters[c].merge_reason.c_str());
+      if (host != c) {
+        double d2 = 1e9;
+        for (const auto& p : seg.clusters[c].points)
+          for (const auto& q : seg.clusters[host].points) d2 = std::min<double>(d2, (p - q).squaredNorm());
+        const auto hh = heights(seg.clusters[host]);
+        std::printf(" | host %zu: %zu px (%.0f%% obj %d), h %.3f-%.3f, gap %.1f mm", host, seg.clusters[host].indices.size(),
+                    100.0 * hc / seg.clusters[host].indices.size(), majority, hh.first, hh.second, 1000 * std::sqrt(d2));
+      }
+      std::printf("\n");
+    }
+  }
   for (std::size_t c = 0; c < seg.clusters.size(); ++c) {
     const vp::Cluster& cl = seg.clusters[c];
     const bool joined = cl.merge_reason.find("across an occluder") != std::string::npos;
     const bool side_wall = cl.merge_reason.find("side wall joined") != std::string::npos;
-    if (!joined && !side_wall && !std::getenv("VACGRASP_EXPLAIN_ALL")) continue;
+    const bool fragment = cl.merge_reason.find("fragment of one surface") != std::string::npos;
+    if (!joined && !side_wall && !fragment && !std::getenv("VACGRASP_EXPLAIN_ALL")) continue;
     std::map<int, std::size_t> count;
     for (std::uint32_t i : cl.indices) ++count[labels[i] >= 20 ? labels[i] / 10 : (labels[i] >= 1 ? 1 : 0)];
-    std::printf("  %s: %s cluster %zu, %zu px:", scene.c_str(), joined ? "joined" : side_wall ? "side-wall" : "plain", c,
+    std::printf("  %s: %s cluster %zu, %zu px:", scene.c_str(), joined ? "joined" : side_wall ? "side-wall" : fragment ? "fragment" : "plain", c,
                 cl.indices.size());
     for (const auto& [label, n] : count) std::printf(" %.0f%% %d", 100.0 * n / cl.indices.size(), label);
     std::printf(" (%s)\n", cl.merge_reason.c_str());
@@ -228,7 +270,7 @@ void explain_joins(const std::string& scene, const std::vector<int>& labels, con
 }
 
 int main(int argc, char** argv) {
-  bool explain = false, no_split = false, no_join = false, no_side_walls = false, pcl = true;
+  bool explain = false, no_split = false, no_join = false, no_side_walls = false, no_fragments = false, pcl = true;
   bool mixed_filter = vp::MixedPixelFilterConfig{}.enabled;
   int repeat = 1;
   std::string dir = std::string(VACGRASP_SOURCE_DIR) + "/../shared/data/real/mosd";
@@ -237,6 +279,7 @@ int main(int argc, char** argv) {
     else if (std::string(argv[a]) == "--no-split") no_split = true;  // split_touching off: what the splits cost
     else if (std::string(argv[a]) == "--no-join") no_join = true;    // join_occluded off: what the join does
     else if (std::string(argv[a]) == "--no-side-walls") no_side_walls = true;  // attach_side_walls off
+    else if (std::string(argv[a]) == "--no-fragments") no_fragments = true;    // join_surface_fragments off
     else if (std::string(argv[a]) == "--no-pcl") pcl = false;  // ours only (the classic chain takes 20x longer)
     else if (std::string(argv[a]) == "--mixed-pixel-filter") mixed_filter = true;  // before / after the filter
     else if (std::string(argv[a]) == "--no-mixed-pixel-filter") mixed_filter = false;
@@ -274,6 +317,7 @@ int main(int argc, char** argv) {
       config.segmenter.split_touching = !no_split;
       config.segmenter.join_occluded = !no_join;
       config.segmenter.attach_side_walls = !no_side_walls;
+      config.segmenter.join_surface_fragments = !no_fragments;
       config.mixed_pixels.enabled = mixed_filter;
       // Time: the least thread CPU time of `repeat` runs (what one core spends,
       // nearly independent of what else the machine runs).

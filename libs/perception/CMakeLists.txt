@@ -5,6 +5,7 @@ add_library(vacgrasp_perception STATIC
   src/merge_check.cc
   src/occlusion_join.cc
   src/side_wall.cc
+  src/surface_fragment.cc
   src/segment_pcl.cc
   src/estimate.cc
   src/cluster_geometry.cc

@@ -204,6 +204,26 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
                                      const std::vector<std::uint8_t>& rgb, const SegmenterConfig& c,
                                      std::vector<std::string>* reasons);
 
+// Shared by the passes over the organized working grid (occlusion_join.cc):
+// each cluster's mean chromaticity, its pixel count and its spread (rgb: 3 bytes
+// per grid pixel; all zero when empty), and the normal (PCA of the 7 x 7 pixels
+// of cluster l around (u, v), oriented to the camera; false: too few pixels).
+void cluster_chromaticity(const std::vector<std::int32_t>& label, int clusters, const std::vector<std::uint8_t>& rgb,
+                          std::vector<Eigen::Vector3d>& chroma_of, std::vector<int>& chroma_n, std::vector<double>& spread);
+bool grid_patch_normal(int W, int H, const std::vector<Eigen::Vector3f>& pts, const std::vector<std::int32_t>& label,
+                       int u, int v, std::int32_t l, Eigen::Vector3d& n);
+
+// Surface fragments (surface_fragment.cc): clusters of the organized working
+// grid (as join_occluded_parts) that touch another within cluster_tolerance_m
+// on the same surface (coplanar across the contact), a seam of noise having cut
+// them apart, and whose union the touching-objects analysis keeps as one object
+// and colour does not separate. Returns the group of each cluster; reasons[c]
+// says why c was joined.
+std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::Vector3f>& pts,
+                                        const std::vector<std::int32_t>& label, int clusters,
+                                        const std::vector<std::uint8_t>& rgb, const Plane& table,
+                                        const SegmenterConfig& c, std::vector<std::string>* reasons);
+
 // Side-wall fragments (side_wall.cc): clusters of the organized working grid
 // (as join_occluded_parts) that are steep pieces of another cluster's side,
 // under its top. Returns the group of each cluster: its host, or itself;

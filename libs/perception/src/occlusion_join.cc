@@ -123,6 +123,40 @@ struct PairEvidence {
 
 }  // namespace
 
+// Mean chromaticity (r, g, b) / (r + g + b) of each cluster: independent of
+// the light's intensity (a shadow scales r, g and b alike), and its spread (RMS
+// distance to the mean): a printed carton spreads widely, a plain one hardly
+// (sensor noise). Pixels too dark for a chromaticity (r + g + b < 30) are skipped.
+void cluster_chromaticity(const std::vector<std::int32_t>& label, int clusters, const std::vector<std::uint8_t>& rgb,
+                          std::vector<Eigen::Vector3d>& chroma_of, std::vector<int>& chroma_n, std::vector<double>& spread) {
+  chroma_of.assign(static_cast<std::size_t>(clusters), Eigen::Vector3d::Zero());
+  chroma_n.assign(static_cast<std::size_t>(clusters), 0);
+  spread.assign(static_cast<std::size_t>(clusters), 0.0);
+  if (rgb.size() != 3 * label.size()) return;
+  for (std::size_t k = 0; k < label.size(); ++k) {
+    const std::int32_t l = label[k];
+    const double sum = 1.0 * rgb[3 * k] + rgb[3 * k + 1] + rgb[3 * k + 2];
+    if (l < 0 || sum < 30) continue;  // too dark for a chromaticity
+    chroma_of[l] += Eigen::Vector3d(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]) / sum;
+    ++chroma_n[l];
+  }
+  for (int l = 0; l < clusters; ++l)
+    if (chroma_n[l] > 0) chroma_of[l] /= chroma_n[l];
+  for (std::size_t k = 0; k < label.size(); ++k) {
+    const std::int32_t l = label[k];
+    const double sum = 1.0 * rgb[3 * k] + rgb[3 * k + 1] + rgb[3 * k + 2];
+    if (l < 0 || sum < 30) continue;
+    spread[l] += (Eigen::Vector3d(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]) / sum - chroma_of[l]).squaredNorm();
+  }
+  for (int l = 0; l < clusters; ++l)
+    if (chroma_n[l] > 0) spread[l] = std::sqrt(spread[l] / chroma_n[l]);
+}
+
+bool grid_patch_normal(int W, int H, const std::vector<Eigen::Vector3f>& pts, const std::vector<std::int32_t>& label,
+                       int u, int v, std::int32_t l, Eigen::Vector3d& n) {
+  return local_normal(Grid{W, H, &pts, &label}, u, v, l, n);
+}
+
 std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vector3f>& pts,
                                      const std::vector<std::int32_t>& label, int clusters,
                                      const std::vector<std::uint8_t>& rgb, const SegmenterConfig& c,
@@ -136,33 +170,10 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
   const double slope = std::tan(kSlopeDeg * M_PI / 180.0);
   const double margin = c.cluster_tolerance_m;
   auto range = [&](int u, int v) { return static_cast<double>(g.at(u, v).norm()); };
-  // Mean chromaticity (r, g, b) / (r + g + b) of each cluster: independent of
-  // the light's intensity (a shadow scales r, g and b alike).
-  std::vector<Eigen::Vector3d> chroma_of(static_cast<std::size_t>(clusters), Eigen::Vector3d::Zero());
-  std::vector<int> chroma_n(static_cast<std::size_t>(clusters), 0);
-  if (colour)
-    for (std::size_t k = 0; k < pts.size(); ++k) {
-      const std::int32_t l = label[k];
-      const double sum = 1.0 * rgb[3 * k] + rgb[3 * k + 1] + rgb[3 * k + 2];
-      if (l < 0 || sum < 30) continue;  // too dark for a chromaticity
-      chroma_of[l] += Eigen::Vector3d(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]) / sum;
-      ++chroma_n[l];
-    }
-  for (int l = 0; l < clusters; ++l)
-    if (chroma_n[l] > 0) chroma_of[l] /= chroma_n[l];
-  // Spread (RMS distance to the mean) of each cluster's chromaticity: a printed
-  // carton spreads widely, a plain one hardly (sensor noise).
-  std::vector<double> spread(static_cast<std::size_t>(clusters), 0.0);
-  if (colour) {
-    for (std::size_t k = 0; k < pts.size(); ++k) {
-      const std::int32_t l = label[k];
-      const double sum = 1.0 * rgb[3 * k] + rgb[3 * k + 1] + rgb[3 * k + 2];
-      if (l < 0 || sum < 30) continue;
-      spread[l] += (Eigen::Vector3d(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]) / sum - chroma_of[l]).squaredNorm();
-    }
-    for (int l = 0; l < clusters; ++l)
-      if (chroma_n[l] > 0) spread[l] = std::sqrt(spread[l] / chroma_n[l]);
-  }
+  std::vector<Eigen::Vector3d> chroma_of;
+  std::vector<int> chroma_n;
+  std::vector<double> spread;
+  cluster_chromaticity(label, clusters, rgb, chroma_of, chroma_n, spread);
   std::map<std::pair<int, int>, PairEvidence> evidence;
   const int dirs[8][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}, {-1, 0}, {0, -1}, {-1, -1}, {1, -1}};
   for (int v = 0; v < H; ++v)

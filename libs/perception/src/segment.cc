@@ -325,12 +325,8 @@ std::vector<std::int32_t> grid_labels(const WorkSet& ws, const std::vector<std::
   return label;
 }
 
-// Regroups `kept` (and its per-cluster flags) by detail::join_occluded_parts.
-void join_occluded_clusters(const WorkSet& ws, const std::vector<std::uint32_t>& obj, const std::uint8_t* rgb,
-                            const SegmenterConfig& config, std::vector<std::vector<std::int32_t>>& kept,
-                            std::vector<bool>& suspected, std::vector<std::string>& merge_reason,
-                            std::vector<detail::MergeAnalysis>& footprint) {
-  const std::vector<std::int32_t> label = grid_labels(ws, obj, kept);
+// The colour of every working-grid pixel (its source pixel's), or empty.
+std::vector<std::uint8_t> grid_colours(const WorkSet& ws, const std::uint8_t* rgb) {
   std::vector<std::uint8_t> grid_rgb;
   if (rgb) {
     grid_rgb.resize(3 * ws.pts.size());
@@ -338,6 +334,16 @@ void join_occluded_clusters(const WorkSet& ws, const std::vector<std::uint32_t>&
       std::copy(rgb + 3 * static_cast<std::size_t>(ws.source[k]), rgb + 3 * static_cast<std::size_t>(ws.source[k]) + 3,
                 grid_rgb.begin() + 3 * k);
   }
+  return grid_rgb;
+}
+
+// Regroups `kept` (and its per-cluster flags) by detail::join_occluded_parts.
+void join_occluded_clusters(const WorkSet& ws, const std::vector<std::uint32_t>& obj, const std::uint8_t* rgb,
+                            const SegmenterConfig& config, std::vector<std::vector<std::int32_t>>& kept,
+                            std::vector<bool>& suspected, std::vector<std::string>& merge_reason,
+                            std::vector<detail::MergeAnalysis>& footprint) {
+  const std::vector<std::int32_t> label = grid_labels(ws, obj, kept);
+  const std::vector<std::uint8_t> grid_rgb = grid_colours(ws, rgb);
   std::vector<std::string> reasons(kept.size());
   const std::vector<int> group = detail::join_occluded_parts(ws.grid_w, ws.grid_h, ws.pts, label,
                                                              static_cast<int>(kept.size()), grid_rgb, config, &reasons);
@@ -353,6 +359,19 @@ void attach_side_wall_clusters(const WorkSet& ws, const std::vector<std::uint32_
   std::vector<std::string> reasons(kept.size());
   const std::vector<int> group = detail::attach_side_walls(ws.grid_w, ws.grid_h, ws.pts, label,
                                                            static_cast<int>(kept.size()), table, config, &reasons);
+  regroup_clusters(group, reasons, false, kept, suspected, merge_reason, footprint);
+}
+
+// Fragments of one surface cut off by a seam of noise rejoin (surface_fragment.cc).
+void join_surface_fragment_clusters(const WorkSet& ws, const std::vector<std::uint32_t>& obj, const std::uint8_t* rgb,
+                                    const Plane& table, const SegmenterConfig& config,
+                                    std::vector<std::vector<std::int32_t>>& kept, std::vector<bool>& suspected,
+                                    std::vector<std::string>& merge_reason, std::vector<detail::MergeAnalysis>& footprint) {
+  const std::vector<std::int32_t> label = grid_labels(ws, obj, kept);
+  std::vector<std::string> reasons(kept.size());
+  const std::vector<int> group = detail::join_surface_fragments(ws.grid_w, ws.grid_h, ws.pts, label,
+                                                                static_cast<int>(kept.size()), grid_colours(ws, rgb),
+                                                                table, config, &reasons);
   regroup_clusters(group, reasons, false, kept, suspected, merge_reason, footprint);
 }
 
@@ -815,6 +834,9 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
   // Side-wall fragments (side_wall.cc): join the object whose top they hang from.
   if (config.attach_side_walls && ws.organized() && kept.size() > 1)
     attach_side_wall_clusters(ws, obj, plane, config, kept, suspected, merge_reason, footprint);
+  // Fragments of one surface (surface_fragment.cc): join the rest of that surface.
+  if (config.join_surface_fragments && ws.organized() && kept.size() > 1)
+    join_surface_fragment_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint);
   // Deterministic order: left to right in the image (by mean CCS x).
   std::vector<double> mean_x(kept.size(), 0);
   for (std::size_t c = 0; c < kept.size(); ++c) {

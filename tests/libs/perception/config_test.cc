@@ -135,4 +135,15 @@ TEST(Config, AttachSideWallsIsReadAndABadValueIsALocatedError) {
   EXPECT_NE(msg.find("walls.yaml"), std::string::npos) << msg;
   EXPECT_NE(msg.find("true or false"), std::string::npos) << msg;
 }
+
+TEST(Config, JoinSurfaceFragmentsIsReadAndABadValueIsALocatedError) {
+  EXPECT_TRUE(vp::SegmenterConfig{}.join_surface_fragments);
+  vacgrasp::Params off = vacgrasp::Params::from_yaml_text("join_surface_fragments: false\n", "frag.yaml", "component 'segmenter'");
+  EXPECT_FALSE(vp::segmenter_config_from_params(off).join_surface_fragments);
+  vacgrasp::Params bad = vacgrasp::Params::from_yaml_text("join_surface_fragments: 3\n", "frag.yaml", "component 'segmenter'");
+  const std::string msg = error_of([&] { vp::segmenter_config_from_params(bad); });
+  EXPECT_NE(msg.find("join_surface_fragments"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("frag.yaml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("true or false"), std::string::npos) << msg;
+}
 #endif

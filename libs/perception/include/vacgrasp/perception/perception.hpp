@@ -140,6 +140,11 @@ struct SegmenterConfig {
   // side wall or end face split off by grazing-angle pixel spacing) joins the
   // cluster whose top it stands under. Criteria: docs/perception.md, "Side-wall fragments".
   bool attach_side_walls = true;          // default true
+  // Beyond the paper, organized clouds: a cluster that touches another within
+  // cluster_tolerance_m on the same surface (a seam of noise cut it off; no
+  // crease, no height step, no colour change between them) is joined back.
+  // Criteria: docs/perception.md, "Surface fragments".
+  bool join_surface_fragments = true;     // default true
 
   // Work bound: clouds with more points than this are sub-sampled (with a
   // stride) before anything else, so a 10-million-point cloud finishes quickly.
@@ -340,7 +345,8 @@ std::vector<std::uint32_t> find_mixed_pixels(const CloudView& cloud, const Mixed
 // min_object_height_m,
 // max_object_height_m, cluster_tolerance_m, cluster_min_points,
 // cluster_max_points, split_touching,
-// split_normal_angle_deg, flag_merged_suspected, join_occluded, attach_side_walls, max_input_points,
+// split_normal_angle_deg, flag_merged_suspected, join_occluded, attach_side_walls, join_surface_fragments,
+// max_input_points,
 // method). Bounds-checked; errors
 // (vacgrasp::ConfigError) name the file, line and value.
 SegmenterConfig segmenter_config_from_params(const Params& params);

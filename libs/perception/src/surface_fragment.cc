@@ -1,0 +1,186 @@
+// Surface fragments (docs/perception.md, "Surface fragments").
+//
+// The crease split cuts the organized grid along concave seams, the seam
+// between two objects. On a real scan a seam of noise (a dent of disparity
+// steps, a specular patch, the border of a printed label the depth camera sees
+// as a small step) can also cut a piece off ONE surface: a wedge of a round
+// box's lid, a strip of a carton's top, half of a small lying box. The piece is
+// reported as an object of its own although nothing separates it from the rest
+// of the surface: on the 31 mOSD scans that is about half of the false clusters.
+//
+// A cluster F is a fragment of the cluster T when:
+//  - they TOUCH: pixels of F within kWindowPx working-grid pixels of a pixel of
+//    T (the seam pixels the clustering dropped between them) at most
+//    cluster_tolerance_m apart in 3-D: the distance under which the clustering
+//    itself calls two points one surface;
+//  - the contact is ONE SURFACE, not a crease: at least kMinContactLines contact
+//    pixels with a normal on both sides (PCA of 7 x 7 pixels of each cluster's
+//    own pixels) must be coplanar (normals within kMaxNormalAngleDeg, the
+//    occlusion join's noise of a 7 x 7 normal at 1.5 m, and the two points on
+//    their mean plane within ransac_distance_m, the sensor's height noise) or
+//    meet in a clear convex edge (normals diverge: one solid's top and its side
+//    wall), and they must be a clear majority (kMinConsistentFraction) of all
+//    such contacts. Where two separate solids touch, the visible surface has a
+//    concave valley (the seam the crease split cuts): it fails both tests;
+//  - the union is ONE OBJECT for the touching-objects analysis (merge_check.cc,
+//    analyse_merge with the split allowed): no flat tops at different heights
+//    it would split (a flush stack: the upper box's front face is coplanar with
+//    the lower box's) and no merged_suspected criterion the two pieces did not
+//    already raise on their own (two tops at one height with a groove between:
+//    two boxes side by side);
+//  - where the cloud has colour, their mean chromaticities do not differ by
+//    more than kChromaSpreads times their own spread (the occlusion join's
+//    colour test): two plain objects of different colours stay apart.
+// Pairs are joined strongest contact first; the analysis runs on the union of
+// the groups joined so far. Every length is the segmenter's own tolerance or
+// the sensor's noise band, every angle a normal's noise, so the rule holds for
+// any depth camera and range; nothing was tuned to a scene.
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+#include "internal.hpp"
+
+namespace vacgrasp::perception::detail {
+
+namespace {
+
+// Image neighbourhood of a contact, in working-grid pixels: the crease pixels
+// the clustering dilates by one and may drop (two on each side of the seam).
+constexpr int kWindowPx = 2;
+// The normal of a 7 x 7 patch carries a few degrees of noise at 1.5 m (as the occlusion join).
+constexpr double kMaxNormalAngleDeg = 20.0;
+// Enough contact, and a clear majority of it coplanar (as the occlusion join's lines).
+constexpr int kMinContactLines = 3;
+constexpr double kMinConsistentFraction = 0.6;
+constexpr double kChromaSpreads = 3.0;
+// A clear edge, as the crease split's: (n_p - n_q) . unit(p - q) beyond 0.35, so
+// the terraces of disparity quantisation on a curved surface do not count.
+constexpr double kClearEdge = 0.35;
+
+struct Contact {
+  int lines = 0;       // contact pixels with a normal on both sides
+  int consistent = 0;  // of those, coplanar across the contact
+};
+
+}  // namespace
+
+std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::Vector3f>& pts,
+                                        const std::vector<std::int32_t>& label, int clusters,
+                                        const std::vector<std::uint8_t>& rgb, const Plane& table,
+                                        const SegmenterConfig& c, std::vector<std::string>* reasons) {
+  std::vector<int> group(static_cast<std::size_t>(clusters));
+  std::iota(group.begin(), group.end(), 0);
+  if (clusters < 2 || W <= 0 || H <= 0) return group;
+  const float tol2 = static_cast<float>(c.cluster_tolerance_m * c.cluster_tolerance_m);
+  const double cos_normal = std::cos(kMaxNormalAngleDeg * M_PI / 180.0);
+  auto valid = [&](int u, int v) {
+    return u >= 0 && v >= 0 && u < W && v < H && std::isfinite(pts[static_cast<std::size_t>(v) * W + u].x());
+  };
+  // Contacts: for each pixel of a, the nearest pixel of every other cluster b
+  // within the window and the tolerance; its normals compared on both sides.
+  std::map<std::pair<int, int>, Contact> contact;
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const std::size_t k = static_cast<std::size_t>(v) * W + u;
+      const std::int32_t a = label[k];
+      if (a < 0) continue;
+      std::int32_t seen[(2 * kWindowPx + 1) * (2 * kWindowPx + 1)];
+      int best_u[(2 * kWindowPx + 1) * (2 * kWindowPx + 1)], best_v[(2 * kWindowPx + 1) * (2 * kWindowPx + 1)];
+      float best_d2[(2 * kWindowPx + 1) * (2 * kWindowPx + 1)];
+      int nseen = 0;
+      for (int dv = -kWindowPx; dv <= kWindowPx; ++dv)
+        for (int du = -kWindowPx; du <= kWindowPx; ++du) {
+          const int x = u + du, y = v + dv;
+          if (!valid(x, y)) continue;
+          const std::int32_t b = label[static_cast<std::size_t>(y) * W + x];
+          if (b < 0 || b == a) continue;
+          const float d2 = (pts[static_cast<std::size_t>(y) * W + x] - pts[k]).squaredNorm();
+          if (d2 > tol2) continue;
+          int s = 0;
+          while (s < nseen && seen[s] != b) ++s;
+          if (s == nseen) seen[nseen] = b, best_d2[nseen] = 1e30f, ++nseen;
+          if (d2 < best_d2[s]) best_d2[s] = d2, best_u[s] = x, best_v[s] = y;
+        }
+      if (nseen == 0) continue;
+      Eigen::Vector3d na;
+      if (!grid_patch_normal(W, H, pts, label, u, v, a, na)) continue;
+      for (int s = 0; s < nseen; ++s) {
+        Eigen::Vector3d nb;
+        if (!grid_patch_normal(W, H, pts, label, best_u[s], best_v[s], seen[s], nb)) continue;
+        Contact& e = contact[{std::min(a, seen[s]), std::max(a, seen[s])}];
+        ++e.lines;
+        const Eigen::Vector3d p = pts[k].cast<double>();
+        const Eigen::Vector3d q = pts[static_cast<std::size_t>(best_v[s]) * W + best_u[s]].cast<double>();
+        const Eigen::Vector3d nm = (na + nb).normalized();
+        const bool coplanar = na.dot(nb) >= cos_normal && std::abs(nm.dot(q - p)) <= c.ransac_distance_m;
+        // A clear convex edge (normals diverge, the crease rule's clarity mirrored):
+        // one solid's top and side; two solids touching meet in a concave valley.
+        const Eigen::Vector3d dpq = (p - q).normalized();
+        const bool convex = na.dot(nb) < cos_normal && (na - nb).dot(dpq) > kClearEdge;
+        if (coplanar || convex) ++e.consistent;
+      }
+    }
+  if (contact.empty()) return group;
+  std::vector<Eigen::Vector3d> chroma_of;
+  std::vector<int> chroma_n;
+  std::vector<double> spread;
+  cluster_chromaticity(label, clusters, rgb, chroma_of, chroma_n, spread);
+  const bool colour = rgb.size() == 3 * pts.size();
+  // Candidate pairs, the strongest contact first.
+  std::vector<std::pair<std::pair<int, int>, Contact>> pairs;
+  for (const auto& [pair, e] : contact)
+    if (e.consistent >= kMinContactLines && e.consistent >= kMinConsistentFraction * e.lines) pairs.emplace_back(pair, e);
+  if (pairs.empty()) return group;
+  std::sort(pairs.begin(), pairs.end(), [](const auto& x, const auto& y) {
+    return x.second.consistent != y.second.consistent ? x.second.consistent > y.second.consistent : x.first < y.first;
+  });
+  std::vector<std::vector<Eigen::Vector3f>> points(static_cast<std::size_t>(clusters));
+  for (std::size_t k = 0; k < label.size(); ++k)
+    if (label[k] >= 0) points[label[k]].push_back(pts[k]);
+  std::function<int(int)> find = [&](int x) { return group[x] == x ? x : group[x] = find(group[x]); };
+  // The analysis of a group's points: one object, and whether it is suspected.
+  auto one_object = [&](const std::vector<Eigen::Vector3f>& p) {
+    const MergeAnalysis m = analyse_merge(p, table, c, true, false);
+    return std::pair<bool, bool>(m.parts <= 1, m.merged_suspected);
+  };
+  std::map<int, bool> suspected_alone;  // per group root
+  auto suspected_of = [&](int root) {
+    auto it = suspected_alone.find(root);
+    if (it == suspected_alone.end()) it = suspected_alone.emplace(root, one_object(points[root]).second).first;
+    return it->second;
+  };
+  for (const auto& [pair, e] : pairs) {
+    const int ca = pair.first, cb = pair.second;
+    const int ra = find(ca), rb = find(cb);
+    if (ra == rb) continue;
+    const double chroma_m = colour && chroma_n[ca] > 0 && chroma_n[cb] > 0 ? (chroma_of[ca] - chroma_of[cb]).norm() : 0.0;
+    const double spread_m = std::max(spread[ca], spread[cb]);
+    if (chroma_m > 0 && chroma_m > kChromaSpreads * spread_m) continue;  // two colours: two objects
+    std::vector<Eigen::Vector3f> both = points[ra];
+    both.insert(both.end(), points[rb].begin(), points[rb].end());
+    const auto [single, suspected] = one_object(both);
+    if (!single) continue;                                              // tops at two heights: two objects
+    if (suspected && !suspected_of(ra) && !suspected_of(rb)) continue;  // the union raises a flag: keep apart
+    const int root = std::min(ra, rb), other = std::max(ra, rb);
+    group[other] = root;
+    points[root].swap(both);
+    points[other].clear();
+    suspected_alone[root] = suspected;
+    if (reasons) {
+      std::ostringstream why;
+      why.precision(2);
+      why << "fragment of one surface rejoined (" << e.consistent << " of " << e.lines << " contact pixels coplanar";
+      if (colour) why << ", chromaticity difference " << chroma_m << " vs spread " << spread_m;
+      why << "); ";
+      (*reasons)[ca == root ? cb : ca] += why.str();
+    }
+  }
+  for (int i = 0; i < clusters; ++i) group[i] = find(i);
+  return group;
+}
+
+}  // namespace vacgrasp::perception::detail

@@ -38,6 +38,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -77,26 +78,55 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
   if (clusters < 2 || W <= 0 || H <= 0) return group;
   const float tol2 = static_cast<float>(c.cluster_tolerance_m * c.cluster_tolerance_m);
   const double cos_normal = std::cos(kMaxNormalAngleDeg * M_PI / 180.0);
-  auto valid = [&](int u, int v) {
-    return u >= 0 && v >= 0 && u < W && v < H && std::isfinite(pts[static_cast<std::size_t>(v) * W + u].x());
+  // Pixels with two clusters in their window: a separable min / max of the
+  // labels over the window (rows, then columns), so the full window scan below
+  // runs only near contacts (a few % of the pixels), not over every cluster pixel.
+  constexpr std::int32_t kNone = std::numeric_limits<std::int32_t>::max();
+  std::vector<std::int32_t> row_min(label.size(), kNone), row_max(label.size(), -1);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      std::int32_t lo = kNone, hi = -1;
+      for (int x = std::max(0, u - kWindowPx); x <= std::min(W - 1, u + kWindowPx); ++x) {
+        const std::int32_t l = label[static_cast<std::size_t>(v) * W + x];
+        if (l < 0) continue;
+        lo = std::min(lo, l), hi = std::max(hi, l);
+      }
+      row_min[static_cast<std::size_t>(v) * W + u] = lo, row_max[static_cast<std::size_t>(v) * W + u] = hi;
+    }
+  auto near_contact = [&](int u, int v) {
+    std::int32_t lo = kNone, hi = -1;
+    for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y) {
+      lo = std::min(lo, row_min[static_cast<std::size_t>(y) * W + u]);
+      hi = std::max(hi, row_max[static_cast<std::size_t>(y) * W + u]);
+    }
+    return hi >= 0 && lo != hi;
+  };
+  // Normals of the contact pixels, each computed once (PCA of its 7 x 7 window).
+  std::vector<Eigen::Vector3d> normal_cache(label.size());
+  std::vector<std::uint8_t> normal_state(label.size(), 0);  // 0 not yet, 1 valid, 2 none
+  auto normal_of = [&](int u, int v, Eigen::Vector3d& n) {
+    const std::size_t k = static_cast<std::size_t>(v) * W + u;
+    if (normal_state[k] == 0)
+      normal_state[k] = grid_patch_normal(W, H, pts, label, u, v, label[k], normal_cache[k]) ? 1 : 2;
+    n = normal_cache[k];
+    return normal_state[k] == 1;
   };
   // Contacts: for each pixel of a, the nearest pixel of every other cluster b
   // within the window and the tolerance; its normals compared on both sides.
   std::map<std::pair<int, int>, Contact> contact;
+  constexpr int kWindow = (2 * kWindowPx + 1) * (2 * kWindowPx + 1);
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const std::size_t k = static_cast<std::size_t>(v) * W + u;
       const std::int32_t a = label[k];
-      if (a < 0) continue;
-      std::int32_t seen[(2 * kWindowPx + 1) * (2 * kWindowPx + 1)];
-      int best_u[(2 * kWindowPx + 1) * (2 * kWindowPx + 1)], best_v[(2 * kWindowPx + 1) * (2 * kWindowPx + 1)];
-      float best_d2[(2 * kWindowPx + 1) * (2 * kWindowPx + 1)];
+      if (a < 0 || !near_contact(u, v)) continue;
+      std::int32_t seen[kWindow];
+      int best_u[kWindow], best_v[kWindow];
+      float best_d2[kWindow];
       int nseen = 0;
-      for (int dv = -kWindowPx; dv <= kWindowPx; ++dv)
-        for (int du = -kWindowPx; du <= kWindowPx; ++du) {
-          const int x = u + du, y = v + dv;
-          if (!valid(x, y)) continue;
-          const std::int32_t b = label[static_cast<std::size_t>(y) * W + x];
+      for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y)
+        for (int x = std::max(0, u - kWindowPx); x <= std::min(W - 1, u + kWindowPx); ++x) {
+          const std::int32_t b = label[static_cast<std::size_t>(y) * W + x];  // a labelled pixel is a valid point
           if (b < 0 || b == a) continue;
           const float d2 = (pts[static_cast<std::size_t>(y) * W + x] - pts[k]).squaredNorm();
           if (d2 > tol2) continue;
@@ -107,10 +137,10 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
         }
       if (nseen == 0) continue;
       Eigen::Vector3d na;
-      if (!grid_patch_normal(W, H, pts, label, u, v, a, na)) continue;
+      if (!normal_of(u, v, na)) continue;
       for (int s = 0; s < nseen; ++s) {
         Eigen::Vector3d nb;
-        if (!grid_patch_normal(W, H, pts, label, best_u[s], best_v[s], seen[s], nb)) continue;
+        if (!normal_of(best_u[s], best_v[s], nb)) continue;
         Contact& e = contact[{std::min(a, seen[s]), std::max(a, seen[s])}];
         ++e.lines;
         const Eigen::Vector3d p = pts[k].cast<double>();

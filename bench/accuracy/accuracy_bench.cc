@@ -4,7 +4,7 @@
 //
 //   vacgrasp_bench_accuracy [--scenes DIR] [--seeds N] [--distances 0.6,0.7,...]
 //                           [--elevation-deg 50] [--lateral-px 0] [--noise kinect|tof|active_stereo|none]
-//                           [--[no-]mixed-pixel-filter] [--only NAME_PART] [--verbose] [--no-join] [--no-side-walls]
+//                           [--[no-]mixed-pixel-filter] [--only NAME_PART] [--verbose] [--no-join] [--no-side-walls] [--no-fragments]
 //   vacgrasp_bench_accuracy --scene config/scenes/touching_objects.yaml [--seeds N]
 //
 // Errors are measured in the TRUE SCS axes (x along the object's major axis,
@@ -95,7 +95,7 @@ void apply_noise_model(const std::string& name, vs::Scene& scene) {
 // seeds: how often each object gets its own estimate (matched by centroid) and
 // how far its SCS origin is; and how many estimates each frame produced.
 int run_scene(const std::string& path, int seeds, bool verbose, const std::string& noise_model,
-              bool mixed_pixel_filter, bool join_occluded, bool attach_side_walls) {
+              bool mixed_pixel_filter, bool join_occluded, bool attach_side_walls, bool join_fragments) {
   vs::Scene scene;
   try {
     scene = vs::load_scene(path);
@@ -107,6 +107,7 @@ int run_scene(const std::string& path, int seeds, bool verbose, const std::strin
   vp::PerceptionConfig config;
   config.segmenter.join_occluded = join_occluded;
   config.segmenter.attach_side_walls = attach_side_walls;
+  config.segmenter.join_surface_fragments = join_fragments;
   config.mixed_pixels.enabled = mixed_pixel_filter;
   std::vector<Samples> per_object(scene.objects.size());
   std::vector<double> estimates_per_frame;
@@ -177,6 +178,7 @@ int main(int argc, char** argv) {
   bool verbose = false;
   bool join_occluded = true;
   bool attach_side_walls = true;
+  bool join_fragments = true;
   std::string noise_model = "kinect";
   // --mixed-pixel-filter / --no-mixed-pixel-filter: perception with / without it (default: the library's).
   bool mixed_pixel_filter = vp::MixedPixelFilterConfig{}.enabled;
@@ -199,6 +201,7 @@ int main(int argc, char** argv) {
     else if (a == "--verbose") verbose = true;
     else if (a == "--no-join") join_occluded = false;  // the occlusion join off: what it changes
     else if (a == "--no-side-walls") attach_side_walls = false;  // the side-wall pass off: what it changes
+    else if (a == "--no-fragments") join_fragments = false;  // the surface-fragment pass off: what it changes
     else if (a == "--only") only = next();
     else if (a == "--noise") noise_model = next();
     else if (a == "--scene") single_scene = next();
@@ -207,7 +210,7 @@ int main(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: %s [--scenes DIR] [--seeds N] [--distances a,b,..] [--elevation-deg E] "
-                   "[--lateral-px S] [--noise kinect|tof|active_stereo|none] [--[no-]mixed-pixel-filter] [--only NAME_PART] [--verbose] [--no-join] [--no-side-walls] | --scene FILE [--seeds N]\n",
+                   "[--lateral-px S] [--noise kinect|tof|active_stereo|none] [--[no-]mixed-pixel-filter] [--only NAME_PART] [--verbose] [--no-join] [--no-side-walls] [--no-fragments] | --scene FILE [--seeds N]\n",
                    argv[0]);
       return 2;
     }
@@ -222,7 +225,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (!single_scene.empty()) return run_scene(single_scene, seeds, verbose, noise_model == "kinect" ? "scene" : noise_model,
-                                               mixed_pixel_filter, join_occluded, attach_side_walls);
+                                               mixed_pixel_filter, join_occluded, attach_side_walls, join_fragments);
 
   std::printf("Perception accuracy on synthetic Table I scenes: %d seeds x %zu distances (", seeds, distances.size());
   for (std::size_t i = 0; i < distances.size(); ++i) std::printf("%s%.2f", i ? "," : "", distances[i]);
@@ -252,6 +255,7 @@ int main(int argc, char** argv) {
     vp::PerceptionConfig config;
     config.segmenter.join_occluded = join_occluded;
     config.segmenter.attach_side_walls = attach_side_walls;
+    config.segmenter.join_surface_fragments = join_fragments;
     config.mixed_pixels.enabled = mixed_pixel_filter;
     // The material as an operator would declare it in config: density, and for the
     // board box and the pipe hollow with the wall thickness.

@@ -64,11 +64,13 @@ std::string graph(const std::string& dds, const std::string& solver_extra = "") 
          "/config/scenes/demo_three_objects.yaml, cell_file: " + kSrc + "/config/cells/default.yaml, rate_hz: 50}\n"
          "    inputs: {command: /gripper/command}\n"
          "    outputs: {status: /gripper/status, placed: /gripper/placed}\n"
+         // Timeouts far above a frame's time: this test is about picking every object, and a
+         // sanitized build on a loaded machine renders a frame in seconds (CAMERA_SILENT at 3 s).
          "  - id: cell\n"
          "    plugin: cell_controller\n"
          "    allow_cycle: true\n"
          "    params: {gripper_file: " + kSrc + "/config/grippers/paper_two_cup.yaml, trigger_period_s: 1.0, max_jobs: 6,"
-         " plan_timeout_s: 30, job_timeout_s: 60}\n"
+         " frame_timeout_s: 30, plan_timeout_s: 30, job_timeout_s: 60}\n"
          "    inputs: {trigger: /cell/trigger, cloud: /camera/cloud, objects: /vacgrasp/objects, grasps: /vacgrasp/grasps,"
          " gripper_status: /gripper/status}\n"
          "    outputs: {status: /cell/status, gripper_command: /gripper/command, camera_trigger: /camera/trigger}\n";

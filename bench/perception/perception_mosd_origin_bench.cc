@@ -227,13 +227,128 @@ void explain_joins(const std::string& scene, const std::vector<int>& labels, con
   }
 }
 
+// --origins: one line per labelled object (by object): its truth top, the
+// estimate whose cluster overlaps it most (IoU), that estimate's origin error,
+// and the truth rule applied to the cluster's own points ("rule on cluster"):
+// when that is right and the estimate is not, the origin choice is at fault,
+// not the cluster.
+void explain_origins(const std::string& scene, const vp::Cloud& cloud, const std::vector<int>& labels,
+                     const vp::SceneEstimate& estimate, const std::vector<TruthTop>& tops, const vg_test::LabelledTable& table) {
+  std::map<int, std::vector<std::uint32_t>> objects;
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (labels[i] >= 20 && cloud.view().point(i).allFinite()) objects[labels[i] / 10].push_back(static_cast<std::uint32_t>(i));
+  // VACGRASP_DUMP_DIR: <scene>_origins.ppm, the colour image dimmed, each truth
+  // top region green, each estimate's top surface red, its origin a white
+  // cross, the truth origin a yellow one (pinhole intrinsics fitted to the cloud).
+  const char* dump = std::getenv("VACGRASP_DUMP_DIR");
+  std::vector<unsigned char> img;
+  double fx = 0, cx = 0, fy = 0, cy = 0;
+  auto plot = [&](const Eigen::Vector3d& q, int r, int g, int b, int size) {
+    if (!(q.z() > 0)) return;
+    const long u = std::lround(fx * q.x() / q.z() + cx), v = std::lround(fy * q.y() / q.z() + cy);
+    for (long d = -size; d <= size; ++d)
+      for (const auto& [a, bb] : {std::pair<long, long>{u + d, v}, std::pair<long, long>{u, v + d}}) {
+        if (a < 0 || bb < 0 || a >= long(cloud.width) || bb >= long(cloud.height)) continue;
+        unsigned char* px = &img[3 * (bb * cloud.width + a)];
+        px[0] = r, px[1] = g, px[2] = b;
+      }
+  };
+  if (dump) {
+    img.assign(3 * cloud.width * cloud.height, 0);
+    for (std::size_t i = 0; i < cloud.width * cloud.height; ++i)
+      for (int k = 0; k < 3; ++k) img[3 * i + k] = cloud.rgb.empty() ? 0 : cloud.rgb[3 * i + k] / 3;
+    // col = fx x / z + cx, row = fy y / z + cy: least squares over the finite points.
+    Eigen::Matrix2d A = Eigen::Matrix2d::Zero(), B = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();
+    for (std::size_t i = 0; i < cloud.width * cloud.height; i += 7) {
+      const Eigen::Vector3d q = cloud.view().point(i).cast<double>();
+      if (!q.allFinite() || q.z() <= 0) continue;
+      const Eigen::Vector2d rx(q.x() / q.z(), 1.0), ry(q.y() / q.z(), 1.0);
+      A += rx * rx.transpose(), a += rx * double(i % cloud.width);
+      B += ry * ry.transpose(), b += ry * double(i / cloud.width);
+    }
+    const Eigen::Vector2d sx = A.ldlt().solve(a), sy = B.ldlt().solve(b);
+    fx = sx(0), cx = sx(1), fy = sy(0), cy = sy(1);
+    for (const auto& o : estimate.objects)
+      for (const auto& q : o.top_surface_points_scs) {
+        const Eigen::Vector3d w = o.scs_in_ccs.rotation * q.cast<double>() + o.scs_in_ccs.position;
+        plot(w, 255, 0, 0, 0);
+      }
+  }
+  std::size_t t = 0;
+  for (const auto& [id, pix] : objects) {
+    const TruthTop& top = tops[t++];
+    if (dump) {
+      for (std::uint32_t i : pix) {
+        const Eigen::Vector3d q = cloud.view().point(i).cast<double>();
+        if (table.height(q) >= top.height_m - kTopBandM) img[3 * i + 1] = std::max<unsigned char>(img[3 * i + 1], 160);
+      }
+      // The truth origin: in the table plane at the top height.
+      const Eigen::Vector3d o = top.origin_in_plane.x() * table.u + top.origin_in_plane.y() * table.v +
+                                (top.height_m - table.d) * table.normal;
+      plot(o, 255, 255, 0, 4);
+    }
+    std::vector<char> in(labels.size(), 0);
+    for (std::uint32_t i : pix) in[i] = 1;
+    double best_iou = 0;
+    int best = -1;
+    for (std::size_t e = 0; e < estimate.objects.size(); ++e) {
+      std::size_t inter = 0;
+      for (std::uint32_t i : estimate.objects[e].indices) inter += in[i];
+      const double iou = double(inter) / double(pix.size() + estimate.objects[e].indices.size() - inter);
+      if (iou > best_iou) best_iou = iou, best = static_cast<int>(e);
+    }
+    if (best < 0) {
+      std::printf("  %s obj %d: cut %d, no cluster\n", scene.c_str(), id, top.cut);
+      continue;
+    }
+    const vp::ObjectEstimate& o = estimate.objects[best];
+    const Eigen::Vector3d p = o.scs_in_ccs.position;
+    const double dxy = (table.in_plane(p) - top.origin_in_plane).norm(), dz = table.height(p) - top.height_m;
+    // The truth rule on the cluster's points.
+    std::vector<double> h;
+    std::vector<Eigen::Vector3d> pts;
+    for (std::uint32_t i : o.indices) {
+      const Eigen::Vector3d q = cloud.view().point(i).cast<double>();
+      if (!q.allFinite()) continue;
+      pts.push_back(q);
+      h.push_back(table.height(q));
+    }
+    std::vector<double> sorted = h;
+    std::sort(sorted.begin(), sorted.end());
+    const double ctop = sorted.empty() ? 0 : sorted[static_cast<std::size_t>(kTopPercentile * (sorted.size() - 1))];
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    int cn = 0;
+    for (std::size_t k = 0; k < pts.size(); ++k)
+      if (h[k] >= ctop - kTopBandM) c += table.in_plane(pts[k]), ++cn;
+    if (cn) c /= cn;
+    const double rxy = (c - top.origin_in_plane).norm(), rz = ctop - top.height_m;
+    const bool ok = dxy <= kHorizontalToleranceM && std::abs(dz) <= kHeightToleranceM;
+    const bool rule_ok = rxy <= kHorizontalToleranceM && std::abs(rz) <= kHeightToleranceM;
+    std::printf("  %s obj %d: %s cut %d, %zu px, IoU %.2f, flags %u, dims %.3f x %.3f x %.3f, origin off %.1f mm / %+.1f mm;"
+                " rule on cluster off %.1f mm / %+.1f mm%s\n",
+                scene.c_str(), id, ok ? "RIGHT" : "WRONG", top.cut, pix.size(), best_iou, o.quality_flags, o.dimensions_m.x(),
+                o.dimensions_m.y(), o.dimensions_m.z(), 1e3 * dxy, 1e3 * dz, 1e3 * rxy, 1e3 * rz,
+                ok ? "" : (best_iou < 0.5 ? " [cluster]" : rule_ok ? " [origin choice]" : " [cluster top]"));
+  }
+  if (dump) {
+    for (const auto& o : estimate.objects) plot(o.scs_in_ccs.position, 255, 255, 255, 4);
+    if (FILE* f = std::fopen((std::string(dump) + "/" + scene + "_origins.ppm").c_str(), "wb")) {
+      std::fprintf(f, "P6 %u %u 255\n", cloud.width, cloud.height);
+      std::fwrite(img.data(), 1, img.size(), f);
+      std::fclose(f);
+    }
+  }
+}
+
 int main(int argc, char** argv) {
-  bool explain = false, no_split = false, no_join = false, no_side_walls = false, pcl = true;
+  bool explain = false, origins = false, no_split = false, no_join = false, no_side_walls = false, pcl = true;
   bool mixed_filter = vp::MixedPixelFilterConfig{}.enabled;
   int repeat = 1;
   std::string dir = std::string(VACGRASP_SOURCE_DIR) + "/../shared/data/real/mosd";
   for (int a = 1; a < argc; ++a) {
     if (std::string(argv[a]) == "--explain") explain = true;
+    else if (std::string(argv[a]) == "--origins") origins = true;  // per-object origin errors (explain_origins)
     else if (std::string(argv[a]) == "--no-split") no_split = true;  // split_touching off: what the splits cost
     else if (std::string(argv[a]) == "--no-join") no_join = true;    // join_occluded off: what the join does
     else if (std::string(argv[a]) == "--no-side-walls") no_side_walls = true;  // attach_side_walls off
@@ -311,6 +426,7 @@ int main(int argc, char** argv) {
           scene.table_found ? std::acos(std::min(1.0, std::abs(scene.table.normal.dot(table.normal)))) * 180.0 / M_PI : 180.0;
       if (explain && m == 0) explain_false_clusters(name, labels, scene);
       if (explain && m == 0) explain_joins(name, labels, cloud, config.segmenter);
+      if (origins && m == 0) explain_origins(name, cloud, labels, scene, object_tops, table);
       std::printf("| %d/%d | %d/%zu | %.1f%s ", object_found, object_false, object_right, scene.objects.size(),
                   cpu_ms, table_deg > 3.0 ? " (table off)" : "");
     }

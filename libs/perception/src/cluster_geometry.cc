@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <set>
 
 #include <Eigen/Dense>
 
@@ -106,6 +108,36 @@ TableCircle fit_circle_on_table(const std::vector<Eigen::Vector2d>& pts, double 
   out.r = chosen.r;
   out.rms = chosen.rms;
   out.used = chosen.used;
+  return out;
+}
+
+VisibleTop visible_top(const std::vector<TopBandPoint>& band, int regions, int largest_region,
+                       std::size_t min_region_cells, bool join_pieces) {
+  VisibleTop out;
+  out.region_in_top.assign(static_cast<std::size_t>(std::max(0, regions)), 0);
+  if (largest_region < 0 || largest_region >= regions) return out;
+  std::vector<std::set<int>> cells(out.region_in_top.size());
+  for (const TopBandPoint& p : band)
+    if (p.region >= 0 && p.region < regions) cells[p.region].insert(p.cell);
+  for (int r = 0; r < regions; ++r) {
+    const bool piece = r == largest_region || (join_pieces && cells[r].size() >= min_region_cells);
+    out.region_in_top[r] = piece;
+    out.pieces += piece;
+  }
+  auto in_top = [&](const TopBandPoint& p) { return p.region >= 0 && p.region < regions && out.region_in_top[p.region]; };
+  const std::size_t in_pieces = static_cast<std::size_t>(std::count_if(band.begin(), band.end(), in_top));
+  out.rim = join_pieces && 2 * in_pieces < band.size();
+  // Mean of the per-cell means of the top's points.
+  std::map<int, std::pair<Eigen::Vector2d, int>> per_cell;
+  for (const TopBandPoint& p : band) {
+    if (!out.rim && !in_top(p)) continue;
+    auto& c = per_cell.try_emplace(p.cell, Eigen::Vector2d::Zero(), 0).first->second;
+    c.first += p.xy;
+    ++c.second;
+  }
+  for (const auto& [cell, sum] : per_cell) out.centroid += sum.first / sum.second;
+  out.cells = per_cell.size();
+  if (out.cells > 0) out.centroid /= static_cast<double>(out.cells);
   return out;
 }
 

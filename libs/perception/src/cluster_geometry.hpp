@@ -33,4 +33,40 @@ struct TableCircle {
 // when it spans at least 4 samples).
 TableCircle fit_circle_on_table(const std::vector<Eigen::Vector2d>& pts, double c0, double r0, double spacing_m);
 
+// ---- The visible top of a partly visible object (issue 13: occluded and
+// border-cut tops, container rims).
+
+// One point of a cluster's top band (within the estimator's top tolerance of
+// the top level): its flat region of the top-view raster (-1 when its cell is
+// not flat), its raster cell and its position in the top plane.
+struct TopBandPoint {
+  int region = -1;
+  int cell = -1;
+  Eigen::Vector2d xy = Eigen::Vector2d::Zero();
+};
+
+struct VisibleTop {
+  std::vector<char> region_in_top;  // per flat region: 1 when it is a piece of the top
+  int pieces = 0;                   // regions in the top (the largest included)
+  bool rim = false;                 // the flat pieces hold less than half the band: the top is the whole band
+  std::size_t cells = 0;            // raster cells of the visible top
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  // area centroid of the visible top (top plane)
+};
+
+// The top of one cluster as the camera sees it. Its pieces: the largest flat
+// region of the top band and every other flat region of the band that spans at
+// least min_region_cells cells (flat and at the top level is what the
+// estimator calls top: an object cut by a nearer one, the occlusion join's
+// clusters, shows its one top as several such pieces). With join_pieces false
+// (a cluster that may hold several objects) the top is the largest region
+// alone. When the pieces hold less than half of the band's points the top is
+// not a plate but a rim (a container's, with the inner and outer walls' upper
+// millimetres in the band): the top is then the whole band (rim = true). The
+// centroid is the mean of the per-cell means of the top's points: every
+// visible cell weighs the same, so it is the visible area's centroid, not the
+// point density's (walls seen edge-on pile points up on the rim) nor a guessed
+// extent's (the convex hull of the pieces spans what an occluder hides).
+VisibleTop visible_top(const std::vector<TopBandPoint>& band, int regions, int largest_region,
+                       std::size_t min_region_cells, bool join_pieces);
+
 }  // namespace vacgrasp::perception::detail

@@ -354,7 +354,7 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     }
   // Largest 8-connected flat region.
   std::vector<int> region(flat.size(), -1);
-  int best_region = -1;
+  int best_region = -1, regions = 0;
   std::size_t best_size = 0;
   {
     int next = 0;
@@ -380,6 +380,7 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       if (size > best_size) { best_size = size; best_region = next; }
       ++next;
     }
+    regions = next;
   }
   // The region loses its border cells: visible side walls project onto the
   // silhouette border, so their upper few millimetres would otherwise join the
@@ -485,6 +486,68 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       origin = o - sz * (top_plane.distance(o) / std::max(1e-6, sz.dot(top_plane.normal)));
       mid = Vec2((origin - ref).dot(sx), (origin - ref).dot(sy));
       est.scs_in_ccs.position = origin;
+    }
+  }
+  // ---- The visible top (issue 13, docs/perception.md "Partly visible tops"):
+  // an object cut by a nearer one shows its top as several flat pieces, a
+  // container's top is a rim, and an occluded, border-cut or concave top covers
+  // only part of its convex hull, whose centroid then lies in a guessed extent.
+  // The origin goes to the centroid of the visible top (detail::visible_top)
+  // when the top has more than one piece, is a rim, or when that centroid and
+  // the hull's differ by more than one raster cell (what the raster's over-
+  // and under-covered border cells can move it on a fully visible convex top:
+  // at most half a cell per side).
+  if (!cylinder && best_region >= 0) {
+    std::vector<detail::TopBandPoint> band;
+    std::vector<std::size_t> band_point;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (h[i] < top_level - config.top_surface_tolerance_m) continue;
+      const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
+      if (!top.inside(a, b)) continue;
+      const std::size_t k = static_cast<std::size_t>(b) * top.nx + a;
+      const Eigen::Vector3d q = cluster.points[i].cast<double>();
+      // In the table plane's axes: the top-view centroid, whatever the top plane's tilt.
+      band.push_back({region[k], static_cast<int>(k), Vec2((q - ref).dot(X), (q - ref).dot(Y))});
+      band_point.push_back(i);
+    }
+    // The hull's midpoint (the origin so far) in the same table-plane axes.
+    const Vec2 hull_mid_xy((origin - ref).dot(X), (origin - ref).dot(Y));
+    // A piece needs as many cells as the eroded core the top plane is fitted on.
+    constexpr std::size_t kMinPieceCells = 4;
+    const detail::VisibleTop visible = detail::visible_top(band, regions, best_region, kMinPieceCells, !cluster.merged_suspected);
+    if (visible.cells > 0 && (visible.pieces > 1 || visible.rim || (hull_mid_xy - visible.centroid).norm() > cell)) {
+      if (visible.rim) {
+        // A rim's plane is the table's (a container stands on its base); a
+        // plane fitted to the few flat cells of a rim is noise.
+        sz = Z;
+        sx = (X - sz * sz.dot(X)).normalized();
+        sy = sz.cross(sx);
+        top_plane = Plane{Z, -Z.dot(ref)};
+        est.quality_flags &= ~static_cast<std::uint32_t>(kTiltedTop);
+      }
+      std::vector<Vec2> visible_xy;
+      std::vector<Eigen::Vector3f> visible_pts;
+      for (std::size_t j = 0; j < band.size(); ++j) {
+        const bool piece = band[j].region >= 0 && visible.region_in_top[band[j].region];
+        if (!visible.rim && !piece) continue;
+        const Eigen::Vector3d q = cluster.points[band_point[j]].cast<double>() - ref;
+        visible_xy.emplace_back(q.dot(sx), q.dot(sy));
+        // The other pieces' points join the published surface (the seal check
+        // then finds cups on either piece, and none over the hidden gap).
+        if (visible.rim || band[j].region != best_region) visible_pts.push_back(cluster.points[band_point[j]]);
+      }
+      if (visible.rim) top_pts.swap(visible_pts);
+      else top_pts.insert(top_pts.end(), visible_pts.begin(), visible_pts.end());
+      std::vector<Vec2> visible_hull = detail::convex_hull(visible_xy);
+      if (visible_hull.size() >= 3) poly.swap(visible_hull);
+      // The centroid seen from above, onto the top plane along the table normal.
+      const Eigen::Vector3d o = ref + visible.centroid.x() * X + visible.centroid.y() * Y;
+      origin = o - Z * (top_plane.distance(o) / std::max(1e-6, Z.dot(top_plane.normal)));
+      mid = Vec2((origin - ref).dot(sx), (origin - ref).dot(sy));
+      est.scs_in_ccs.position = origin;
+      est.scs_in_ccs.rotation.col(0) = sx;
+      est.scs_in_ccs.rotation.col(1) = sy;
+      est.scs_in_ccs.rotation.col(2) = sz;
     }
   }
   for (Vec2& p : poly) p -= mid;

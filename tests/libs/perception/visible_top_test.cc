@@ -1,0 +1,128 @@
+// The grasp origin on partly visible tops (issue 13, docs/perception.md
+// "Partly visible tops"): synthetic clusters seen from straight above (table
+// z = 1.05 m in CCS, normal towards the camera), and a standing cylinder
+// rendered by the test scene's camera.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "cluster_geometry.hpp"
+#include "test_scene.hpp"
+#include "vacgrasp/perception/perception.hpp"
+
+namespace vp = vacgrasp::perception;
+
+namespace {
+
+constexpr double kTableZ = 1.05;
+const vp::Plane kTable{{0, 0, -1}, kTableZ};  // z = 1.05, normal towards the camera
+constexpr double kSpacing = 0.003;           // sample spacing of the synthetic tops, m
+
+// A flat top at height h above the table, sampled where keep(x, y) holds.
+template <typename Keep>
+void add_top(vp::Cluster& c, double x0, double x1, double y0, double y1, double h, Keep keep) {
+  for (double x = x0; x <= x1 + 1e-9; x += kSpacing)
+    for (double y = y0; y <= y1 + 1e-9; y += kSpacing)
+      if (keep(x, y)) c.points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(kTableZ - h));
+}
+
+double angle_to_up_deg(const vp::ObjectEstimate& o) {
+  return std::acos(std::min(1.0, o.scs_in_ccs.rotation.col(2).dot(Eigen::Vector3d(0, 0, -1)))) * 180 / M_PI;
+}
+
+}  // namespace
+
+// A 24 x 10 cm box top, 7 cm high, whose middle (x in [-3, 5] cm) a nearer
+// object hides: two pieces of 9 and 7 cm. The origin is the visible area's
+// centroid (x = -0.5 cm), not the largest piece's (-7.5 cm), and both pieces
+// are on the published surface.
+TEST(VisibleTop, AnOccludedBoxTopInTwoPiecesGetsItsOriginAtTheVisibleAreasCentroid) {
+  vp::Cluster c;
+  add_top(c, -0.12, 0.12, -0.05, 0.05, 0.07, [](double x, double) { return x < -0.03 || x > 0.05; });
+  const vp::ObjectEstimate o = vp::estimate_object(c, kTable, {});
+  const Eigen::Vector3d p = o.scs_in_ccs.position;
+  EXPECT_NEAR(p.x(), -0.005, 0.003);
+  EXPECT_NEAR(p.y(), 0.0, 0.002);
+  EXPECT_NEAR(p.z(), kTableZ - 0.07, 0.001);
+  EXPECT_LT(angle_to_up_deg(o), 0.5);
+  bool left = false, right = false;
+  for (const auto& q : o.top_surface_points_scs) {
+    const double x = p.x() + (o.scs_in_ccs.rotation * q.cast<double>()).x();
+    left |= x < -0.06, right |= x > 0.07;
+  }
+  EXPECT_TRUE(left && right) << "both pieces are on the published surface";
+}
+
+// A 10 x 10 cm top cut by the image border and with one corner (6 x 6 cm)
+// hidden: the visible part is an L. Its origin is the L's area centroid
+// (3.875, 3.875 cm), on the L itself, not the centroid of the L's convex hull
+// (a guessed extent across the hidden corner); the cluster keeps its flag.
+TEST(VisibleTop, ABorderCutLShapedTopGetsItsOriginOnItsVisiblePartAndTheFlag) {
+  vp::Cluster c;
+  c.touches_border = true;
+  add_top(c, 0.0, 0.1, 0.0, 0.1, 0.05, [](double x, double y) { return x < 0.04 || y < 0.04; });
+  const vp::ObjectEstimate o = vp::estimate_object(c, kTable, {});
+  EXPECT_TRUE(o.quality_flags & vp::kCutByBorder);
+  const Eigen::Vector3d p = o.scs_in_ccs.position;
+  EXPECT_NEAR(p.x(), 0.03875, 0.003);
+  EXPECT_NEAR(p.y(), 0.03875, 0.003);
+  EXPECT_NEAR(p.z(), kTableZ - 0.05, 0.001);
+  EXPECT_TRUE(p.x() < 0.04 + kSpacing || p.y() < 0.04 + kSpacing) << "on the visible L";
+}
+
+// A bowl: a 5 mm rim at radius 7 cm, 9 cm high, its inner wall falling away
+// below the rim and its bottom far below. The top is the rim: the origin is
+// the rim's centre at the rim's height, the normal the table's, not a plane
+// fitted to a few flat cells of the rim, and the top is not flagged tilted.
+TEST(VisibleTop, AContainersRimGetsItsOriginAtTheRimCentreWithTheTableNormal) {
+  vp::Cluster c;
+  const double cx = 0.02, cy = -0.01;
+  for (double x = -0.09; x <= 0.09; x += kSpacing)
+    for (double y = -0.09; y <= 0.09; y += kSpacing) {
+      const double r = std::hypot(x, y);
+      double h = -1;
+      if (r >= 0.070 && r <= 0.075) h = 0.09;                      // the rim
+      else if (r >= 0.055 && r < 0.070) h = 0.09 - 3.0 * (0.070 - r);  // the inner wall, steep
+      else if (r < 0.055) h = 0.01;                                // the bottom inside
+      if (h > 0) c.points.emplace_back(static_cast<float>(cx + x), static_cast<float>(cy + y), static_cast<float>(kTableZ - h));
+    }
+  const vp::ObjectEstimate o = vp::estimate_object(c, kTable, {});
+  const Eigen::Vector3d p = o.scs_in_ccs.position;
+  EXPECT_NEAR(p.x(), cx, 0.003);
+  EXPECT_NEAR(p.y(), cy, 0.003);
+  EXPECT_NEAR(p.z(), kTableZ - 0.09, 0.002);
+  EXPECT_LT(angle_to_up_deg(o), 0.5);
+  EXPECT_FALSE(o.quality_flags & vp::kTiltedTop);
+}
+
+// A standing cylinder (a can, 8 cm across, 12 cm high) seen obliquely by the
+// test scene's Kinect-like camera, its wall visible on one side: the origin
+// stays at the centre of its top disc.
+TEST(VisibleTop, AStandingCylinderSeenFromAboveGetsItsOriginAtTheCentreOfItsTop) {
+  vg_test::Shape s;
+  s.kind = vg_test::Shape::kStandingCylinder;
+  s.size = {0.08, 0.08, 0.12};
+  s.center_xy = {0.02, -0.01};
+  vg_test::Scene scene;
+  scene.shapes = {s};
+  scene.noise_sigma_at_1m = 0.0015;
+  const vp::SceneEstimate e = vp::perceive(vg_test::render(scene).view(), {});
+  ASSERT_EQ(e.objects.size(), 1u) << e.status;
+  EXPECT_LT(1000 * (e.objects[0].scs_in_ccs.position - scene.to_ccs(s.top_center_world())).norm(), 3.0);
+}
+
+// A cluster that may hold two objects (merged suspected) keeps the largest
+// flat region as its top: two tops side by side are not one top.
+TEST(VisibleTop, FlatRegionsOfAMergedClusterAreNotJoined) {
+  namespace vd = vacgrasp::perception::detail;
+  std::vector<vd::TopBandPoint> band;
+  for (int k = 0; k < 40; ++k) band.push_back({0, k, {0.003 * k, 0}});
+  for (int k = 0; k < 10; ++k) band.push_back({1, 100 + k, {0.3 + 0.003 * k, 0}});
+  const vd::VisibleTop merged = vd::visible_top(band, 2, 0, 4, false);
+  EXPECT_EQ(merged.pieces, 1);
+  EXPECT_NEAR(merged.centroid.x(), 0.003 * 19.5, 1e-9);
+  const vd::VisibleTop one = vd::visible_top(band, 2, 0, 4, true);
+  EXPECT_EQ(one.pieces, 2);
+  EXPECT_NEAR(one.centroid.x(), (0.003 * 19.5 * 40 + (0.3 + 0.003 * 4.5) * 10) / 50, 1e-9);
+  EXPECT_FALSE(one.rim);
+}

@@ -493,10 +493,12 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   // container's top is a rim, and an occluded, border-cut or concave top covers
   // only part of its convex hull, whose centroid then lies in a guessed extent.
   // The origin goes to the centroid of the visible top (detail::visible_top)
-  // when the top has more than one piece, is a rim, or when that centroid and
-  // the hull's differ by more than one raster cell (what the raster's over-
-  // and under-covered border cells can move it on a fully visible convex top:
-  // at most half a cell per side).
+  // when the top has more than one piece or is a rim; a top of one plate keeps
+  // the midpoint of its visible points' hull (a border-cut top: the middle of
+  // what is seen). Not done: moving a one-plate top's origin to its visible
+  // centroid when that differs from the hull's by more than a raster cell; it
+  // changed nothing on the mOSD scans and moved a stacked box's origin (its
+  // top partly under the box on it) 16 mm off the top's middle.
   if (!cylinder && best_region >= 0) {
     std::vector<detail::TopBandPoint> band;
     std::vector<std::size_t> band_point;
@@ -510,12 +512,10 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       band.push_back({region[k], static_cast<int>(k), Vec2((q - ref).dot(X), (q - ref).dot(Y))});
       band_point.push_back(i);
     }
-    // The hull's midpoint (the origin so far) in the same table-plane axes.
-    const Vec2 hull_mid_xy((origin - ref).dot(X), (origin - ref).dot(Y));
     // A piece needs as many cells as the eroded core the top plane is fitted on.
     constexpr std::size_t kMinPieceCells = 4;
     const detail::VisibleTop visible = detail::visible_top(band, regions, best_region, kMinPieceCells, !cluster.merged_suspected);
-    if (visible.cells > 0 && (visible.pieces > 1 || visible.rim || (hull_mid_xy - visible.centroid).norm() > cell)) {
+    if (visible.cells > 0 && (visible.pieces > 1 || visible.rim)) {
       if (visible.rim) {
         // A rim's plane is the table's (a container stands on its base); a
         // plane fitted to the few flat cells of a rim is noise.

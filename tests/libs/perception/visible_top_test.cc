@@ -53,21 +53,20 @@ TEST(VisibleTop, AnOccludedBoxTopInTwoPiecesGetsItsOriginAtTheVisibleAreasCentro
   EXPECT_TRUE(left && right) << "both pieces are on the published surface";
 }
 
-// A 10 x 10 cm top cut by the image border and with one corner (6 x 6 cm)
-// hidden: the visible part is an L. Its origin is the L's area centroid
-// (3.875, 3.875 cm), on the L itself, not the centroid of the L's convex hull
-// (a guessed extent across the hidden corner); the cluster keeps its flag.
-TEST(VisibleTop, ABorderCutLShapedTopGetsItsOriginOnItsVisiblePartAndTheFlag) {
+// A 10 x 10 cm top cut by the image border at x = 7 cm: the origin is the
+// middle of the visible part (x = 3.45 cm between the samples at 0 and 6.9),
+// not of the object's extent that the border hides (x = 5 cm), and the
+// cluster keeps its flag.
+TEST(VisibleTop, ABorderCutTopGetsItsOriginOnItsVisiblePartAndTheFlag) {
   vp::Cluster c;
   c.touches_border = true;
-  add_top(c, 0.0, 0.1, 0.0, 0.1, 0.05, [](double x, double y) { return x < 0.04 || y < 0.04; });
+  add_top(c, 0.0, 0.1, 0.0, 0.1, 0.05, [](double x, double) { return x < 0.07; });
   const vp::ObjectEstimate o = vp::estimate_object(c, kTable, {});
   EXPECT_TRUE(o.quality_flags & vp::kCutByBorder);
   const Eigen::Vector3d p = o.scs_in_ccs.position;
-  EXPECT_NEAR(p.x(), 0.03875, 0.003);
-  EXPECT_NEAR(p.y(), 0.03875, 0.003);
+  EXPECT_NEAR(p.x(), 0.0345, 0.002);
+  EXPECT_NEAR(p.y(), 0.05, 0.002);
   EXPECT_NEAR(p.z(), kTableZ - 0.05, 0.001);
-  EXPECT_TRUE(p.x() < 0.04 + kSpacing || p.y() < 0.04 + kSpacing) << "on the visible L";
 }
 
 // A bowl: a 5 mm rim at radius 7 cm, 9 cm high, its inner wall falling away

@@ -18,7 +18,7 @@
 // process's CPU time (every thread of the pool), not the calling thread's.
 //
 // --dump FILE writes every estimate of every frame (both methods, exact values
-// as hex floats) instead of timing: two builds' dumps are identical when a
+// as hex floats; the same stages as perceive(), mixed-pixel filter included) instead of timing: two builds' dumps are identical when a
 // change keeps the clusters and estimates bit for bit.
 //
 //   perception_component_bench [--reps 5] [--classic-reps 1] [--only SUBSTR]
@@ -30,6 +30,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <regex>
 #include <string>
@@ -196,9 +197,16 @@ int main(int argc, char** argv) {
         if (!classic && std::string(method) == "pcl_classic") continue;
         vp::PerceptionConfig cfg;
         cfg.segmenter.method = method;
-        const vp::Segmentation seg = vp::segment(fr.cloud.view(), cfg.segmenter, nullptr, &pool);
+        // As perceive() does: the mixed-pixel filter first (ours only), then segment and estimate.
+        vp::Cloud filtered = fr.cloud;
+        if (cfg.segmenter.method != "pcl_classic" && fr.cloud.view().size() <= cfg.segmenter.max_input_points &&
+            cfg.mixed_pixels.enabled)
+          for (std::uint32_t i : vp::find_mixed_pixels(fr.cloud.view(), cfg.mixed_pixels))
+            for (int a = 0; a < 3; ++a) filtered.xyz[3 * i + a] = std::numeric_limits<float>::quiet_NaN();
+        const vp::CloudView view = filtered.view();
+        const vp::Segmentation seg = vp::segment(view, cfg.segmenter, nullptr, &pool);
         vp::SceneEstimate s;
-        s.objects = vp::estimate_objects(seg, fr.cloud.view(), cfg.estimator, &pool);
+        s.objects = vp::estimate_objects(seg, view, cfg.estimator, &pool);
         s.table_found = seg.table_found;
         s.table = seg.table;
         s.status = seg.status;

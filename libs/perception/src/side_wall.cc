@@ -175,6 +175,13 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
   };
   std::vector<Stats> s(static_cast<std::size_t>(clusters));
   std::vector<std::vector<double>> heights(static_cast<std::size_t>(clusters));
+  // Points per cluster first: `flat` decides only wall() (and is printed only for
+  // walls), so a cluster's local-surface PCAs stop once its flat count has passed
+  // kMaxFlatFraction of its points: it is not a wall whatever the rest gives. The
+  // PCAs were most of this function's cost on an object's flat top.
+  std::vector<int> cluster_points(static_cast<std::size_t>(clusters), 0);
+  for (std::size_t k = 0; k < label.size(); ++k)
+    if (label[k] >= 0) ++cluster_points[label[k]];
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const std::int32_t l = lab(u, v);
@@ -185,6 +192,7 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
       heights[l].push_back(table.distance(p));
       st.height.push_back(heights[l].back());
       st.top_view.emplace_back((p - f.p0).dot(f.e1), (p - f.p0).dot(f.e2));
+      if (st.flat > kMaxFlatFraction * cluster_points[l]) continue;  // not a wall already
       // Local surface: PCA of the 5 x 5 pixels of the same cluster within the tolerance.
       std::array<Eigen::Vector3d, 25> q;
       int k = 0;

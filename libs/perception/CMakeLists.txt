@@ -2,6 +2,7 @@
 add_library(vacgrasp_perception STATIC
   src/config.cc
   src/segment.cc
+  src/organized_clusters.cc
   src/merge_check.cc
   src/occlusion_join.cc
   src/side_wall.cc

@@ -19,6 +19,7 @@
 #include <unordered_map>
 
 #include "internal.hpp"
+#include "organized_clusters.hpp"
 #include "vacgrasp/perception/worker_pool.hpp"
 
 namespace vacgrasp::perception {
@@ -266,24 +267,6 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
   return out;
 }
 
-// Union-find over working-point indices.
-struct DisjointSets {
-  std::vector<std::int32_t> parent;
-  explicit DisjointSets(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  std::int32_t find(std::int32_t x) {
-    while (parent[x] != x) {
-      parent[x] = parent[parent[x]];
-      x = parent[x];
-    }
-    return x;
-  }
-  void unite(std::int32_t a, std::int32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
 // Regroups `kept` (and its per-cluster flags) by `group` (the representative
 // of each cluster, whose own group is itself; it keeps its footprint analysis).
 // reasons[c] is added to the merge reason of c's group. clear_notch: the notch of
@@ -496,222 +479,13 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
     return seg;
   }
 
-  DisjointSets sets(obj.size());
+  detail::DisjointSets sets(obj.size());
   std::vector<unsigned char> veil(obj.size(), 0);
   const double tol2 = config.cluster_tolerance_m * config.cluster_tolerance_m;
   if (ws.organized()) {
-    const int W = ws.grid_w, H = ws.grid_h;
-    // Normals from image neighbours (central differences), oriented to the camera.
-    std::vector<Eigen::Vector3f> normals(obj.size(), Eigen::Vector3f::Zero());
-    auto valid_at = [&](int u, int v) -> const Eigen::Vector3f* {
-      if (u < 0 || v < 0 || u >= W || v >= H) return nullptr;
-      const Eigen::Vector3f& p = ws.pts[static_cast<std::size_t>(v) * W + u];
-      return std::isfinite(p.x()) ? &p : nullptr;
-    };
-    const double cos_veil = std::cos(84.0 * M_PI / 180.0);
-    for (std::size_t i = 0; i < obj.size(); ++i) {
-      const int u = static_cast<int>(obj[i] % W), v = static_cast<int>(obj[i] / W);
-      const Eigen::Vector3f& p = ws.pts[obj[i]];
-      // Baseline of three pixels where the surface continues (less noise, and
-      // smooths the terraces of disparity quantisation), else fewer.
-      auto near = [&](const Eigen::Vector3f* q, float k) { return q && (*q - p).squaredNorm() <= k * k * tol2; };
-      auto diff = [&](int du, int dv, Eigen::Vector3f& d) {
-        for (int k = 3; k >= 1; --k) {
-          const Eigen::Vector3f* m = valid_at(u - k * du, v - k * dv);
-          const Eigen::Vector3f* q = valid_at(u + k * du, v + k * dv);
-          if (near(m, k) && near(q, k)) { d = *q - *m; return true; }
-        }
-        const Eigen::Vector3f* m = valid_at(u - du, v - dv);
-        const Eigen::Vector3f* q = valid_at(u + du, v + dv);
-        if (near(q, 1)) { d = *q - p; return true; }
-        if (near(m, 1)) { d = p - *m; return true; }
-        return false;
-      };
-      Eigen::Vector3f dx, dy;
-      if (!diff(1, 0, dx) || !diff(0, 1, dy)) continue;
-      Eigen::Vector3f n = dx.cross(dy);
-      const float len = n.norm();
-      if (len < 1e-12f) continue;
-      n /= len;
-      if (n.dot(p) > 0) n = -n;
-      normals[i] = n;
-      // Veil (mixed) pixels at depth edges: surface almost parallel to the ray.
-      if (std::abs(n.dot(p.normalized())) < cos_veil) veil[i] = 1;
-    }
-    const double cos_split = std::cos(config.split_normal_angle_deg * M_PI / 180.0);
-    // The normals compared across an edge (i, j) are taken one pixel beyond each
-    // end (i - dir, j + dir): central differences blur a crease over the pixels
-    // next to it, so the normals of i and j themselves differ by only half the
-    // crease angle.
-    auto normal_at = [&](int u, int v, std::size_t fallback) -> const Eigen::Vector3f& {
-      if (u >= 0 && v >= 0 && u < W && v < H) {
-        const std::int32_t k = candidate[static_cast<std::size_t>(v) * W + u];
-        if (k >= 0 && normals[k].squaredNorm() > 0) return normals[k];
-      }
-      return normals[fallback];
-    };
-    // Pass 1: crease pixels. A concave crease (normals converge) sharper than
-    // split_normal_angle_deg is the seam between two objects (a box standing on
-    // another, objects touching); a convex edge of one object (top face to side
-    // wall) is not a crease. Both ends of such an edge, dilated by one pixel,
-    // form a barrier that the union below does not cross (one leaking edge would
-    // otherwise merge the objects again).
-    std::vector<unsigned char> crease(obj.size(), 0);
-    const int dirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
-    auto neighbour = [&](std::size_t i, int du, int dv) -> std::int32_t {
-      const int u = static_cast<int>(obj[i] % W) + du, v = static_cast<int>(obj[i] / W) + dv;
-      if (u < 0 || v < 0 || u >= W || v >= H) return -1;
-      const std::int32_t j = candidate[static_cast<std::size_t>(v) * W + u];
-      if (j < 0 || veil[j]) return -1;
-      if ((ws.pts[obj[i]] - ws.pts[obj[j]]).squaredNorm() > tol2) return -1;
-      return j;
-    };
-    if (config.split_touching) {
-      for (std::size_t i = 0; i < obj.size(); ++i) {
-        if (veil[i]) continue;
-        const int ui = static_cast<int>(obj[i] % W), vi = static_cast<int>(obj[i] / W);
-        for (const auto& d : dirs) {
-          const std::int32_t j = neighbour(i, d[0], d[1]);
-          if (j < 0) continue;
-          // Normals two pixels beyond each end, so neither window straddles the crease.
-          const Eigen::Vector3f& np = normal_at(ui - 2 * d[0], vi - 2 * d[1], i);
-          const Eigen::Vector3f& nq = normal_at(ui + 3 * d[0], vi + 3 * d[1], static_cast<std::size_t>(j));
-          const Eigen::Vector3f dpq = (ws.pts[obj[i]] - ws.pts[obj[j]]).normalized();
-          if (np.squaredNorm() > 0 && nq.squaredNorm() > 0 && np.dot(nq) < cos_split && (np - nq).dot(dpq) < -0.35f) {
-            crease[i] = 1;
-            crease[j] = 1;
-          }
-        }
-      }
-      std::vector<unsigned char> grown = crease;
-      for (std::size_t i = 0; i < obj.size(); ++i) {
-        if (!crease[i]) continue;
-        for (int dv = -1; dv <= 1; ++dv)
-          for (int du = -1; du <= 1; ++du) {
-            const std::int32_t j = neighbour(i, du, dv);
-            if (j >= 0) grown[j] = 1;
-          }
-      }
-      crease.swap(grown);
-    }
-    // Pass 2: union of neighbours within the tolerance, barrier excluded.
-    for (std::size_t i = 0; i < obj.size(); ++i) {
-      if (veil[i] || crease[i]) continue;
-      for (const auto& d : dirs) {
-        const std::int32_t j = neighbour(i, d[0], d[1]);
-        if (j >= 0 && !crease[j]) sets.unite(static_cast<std::int32_t>(i), j);
-      }
-    }
-    // Segments a seam separated: pairs of roots seen around the same barrier pixel.
-    std::map<std::pair<std::int32_t, std::int32_t>, int> seam_pixels;
-    for (std::size_t i = 0; i < obj.size(); ++i) {
-      if (!crease[i]) continue;
-      std::int32_t roots[25];
-      int nroots = 0;
-      for (int dv = -2; dv <= 2; ++dv)
-        for (int du = -2; du <= 2; ++du) {
-          const std::int32_t j = neighbour(i, du, dv);
-          if (j < 0 || crease[j]) continue;
-          const std::int32_t r = sets.find(j);
-          if (std::find(roots, roots + nroots, r) == roots + nroots) roots[nroots++] = r;
-        }
-      for (int a = 0; a < nroots; ++a)
-        for (int b = a + 1; b < nroots; ++b) ++seam_pixels[{std::min(roots[a], roots[b]), std::max(roots[a], roots[b])}];
-    }
-    std::vector<std::int32_t> first_root(obj.size(), -1);
-    std::vector<int> first_size(obj.size(), 0);
-    for (std::size_t i = 0; i < obj.size(); ++i)
-      if (!veil[i] && !crease[i]) ++first_size[first_root[i] = sets.find(static_cast<std::int32_t>(i))];
-    // A seam separates two segments when it is long: a few crease pixels are
-    // noise or the inside of a concave object (a cup), not two objects.
-    std::set<std::pair<std::int32_t, std::int32_t>> split_pairs;
-    for (const auto& [pair, count] : seam_pixels) {
-      const int smaller = std::min(first_size[pair.first], first_size[pair.second]);
-      if (count >= 8 && count * count >= smaller) split_pairs.insert(pair);
-    }
-    // Pass 3: barrier pixels join ONE neighbouring cluster each (nearest in 3-D),
-    // growing a few rings so the seam is not lost, without merging clusters.
-    for (int ring = 0; ring < 4; ++ring) {
-      bool changed = false;
-      std::vector<std::pair<std::size_t, std::int32_t>> joins;
-      for (std::size_t i = 0; i < obj.size(); ++i) {
-        if (!crease[i]) continue;
-        float best = 1e30f;
-        std::int32_t best_j = -1;
-        for (int dv = -1; dv <= 1; ++dv)
-          for (int du = -1; du <= 1; ++du) {
-            const std::int32_t j = neighbour(i, du, dv);
-            if (j < 0 || crease[j]) continue;
-            const float d2 = (ws.pts[obj[i]] - ws.pts[obj[j]]).squaredNorm();
-            if (d2 < best) { best = d2; best_j = j; }
-          }
-        if (best_j >= 0) joins.emplace_back(i, best_j);
-      }
-      for (const auto& [i, j] : joins) {
-        sets.parent[i] = sets.find(j);
-        crease[i] = 0;
-        changed = true;
-      }
-      if (!changed) break;
-    }
-    for (std::size_t i = 0; i < obj.size(); ++i)
-      if (crease[i]) veil[i] = 1;  // isolated seam pixels: dropped
-    // Pass 4: true Euclidean closure. Image neighbours miss points that are close
-    // in 3-D but a few pixels apart (a cup's rim across the dropped grazing-angle
-    // pixels); segments within the tolerance inside a small window join, unless a
-    // seam separated them.
-    {
-      const int R = 3;
-      auto first_of = [&](std::size_t i) {
-        std::int32_t r = first_root[i];
-        return r;
-      };
-      for (std::size_t i = 0; i < obj.size(); ++i) {
-        if (veil[i]) continue;
-        const std::int32_t ri0 = first_of(i);
-        for (int dv = 0; dv <= R; ++dv)
-          for (int du = -R; du <= R; ++du) {
-            if (dv == 0 && du <= 0) continue;
-            if (std::abs(du) <= 1 && dv <= 1) continue;  // immediate neighbours: done above
-            const int u = static_cast<int>(obj[i] % W) + du, v = static_cast<int>(obj[i] / W) + dv;
-            if (u < 0 || v < 0 || u >= W || v >= H) continue;
-            const std::int32_t j = candidate[static_cast<std::size_t>(v) * W + u];
-            if (j < 0 || veil[j]) continue;
-            if (sets.find(static_cast<std::int32_t>(i)) == sets.find(j)) continue;
-            if ((ws.pts[obj[i]] - ws.pts[obj[j]]).squaredNorm() > tol2) continue;
-            const std::int32_t rj0 = first_of(static_cast<std::size_t>(j));
-            if (ri0 >= 0 && rj0 >= 0 && split_pairs.count({std::min(ri0, rj0), std::max(ri0, rj0)})) continue;
-            if (ri0 < 0 || rj0 < 0) continue;  // seam pixels never bridge
-            sets.unite(static_cast<std::int32_t>(i), j);
-          }
-      }
-    }
-    // Fragments a seam cut off (smaller than cluster_min_points) go back to the
-    // largest neighbouring segment instead of being lost as noise.
-    if (config.split_touching) {
-      std::vector<int> size(obj.size(), 0);
-      for (std::size_t i = 0; i < obj.size(); ++i)
-        if (!veil[i]) ++size[sets.find(static_cast<std::int32_t>(i))];
-      std::vector<std::int32_t> target(obj.size(), -1);
-      std::vector<int> target_size(obj.size(), 0);
-      for (std::size_t i = 0; i < obj.size(); ++i) {
-        if (veil[i]) continue;
-        const std::int32_t ri = sets.find(static_cast<std::int32_t>(i));
-        if (size[ri] >= config.cluster_min_points) continue;
-        for (int dv = -2; dv <= 2; ++dv)
-          for (int du = -2; du <= 2; ++du) {
-            const std::int32_t j = neighbour(i, du, dv);
-            if (j < 0 || veil[j]) continue;
-            const std::int32_t rj = sets.find(j);
-            if (rj != ri && size[rj] >= config.cluster_min_points && size[rj] > target_size[ri]) {
-              target[ri] = rj;
-              target_size[ri] = size[rj];
-            }
-          }
-      }
-      for (std::size_t r = 0; r < obj.size(); ++r)
-        if (target[r] >= 0) sets.parent[r] = sets.find(target[r]);
-    }
+    // Normals, crease barrier, union of image neighbours, seams, window closure,
+    // fragments (organized_clusters.cc).
+    detail::cluster_organized(ws.grid_w, ws.grid_h, ws.pts, obj, candidate, config, sets, veil);
   } else {
     // Euclidean clustering with a hash grid of cell = tolerance (27 neighbour cells).
     const double inv = 1.0 / config.cluster_tolerance_m;

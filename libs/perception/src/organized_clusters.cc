@@ -1,0 +1,337 @@
+// Clustering of an organized working grid's object points (segment.cc).
+//
+// The passes and their rules are segment()'s (docs/perception.md); this file
+// runs them on a copy of the grid's index planes with a border of kPad pixels
+// (-1), so that no neighbour lookup needs a bounds test or a division of the
+// grid index into (u, v), and the pixel offsets of every window are computed
+// once. Each pass is its own function (not inlined) so that a profile
+// (valgrind --tool=callgrind) gives the cost of each pass; the stage functions
+// run once per frame, so the calls cost nothing. Every test, its order and
+// every floating-point expression are those of the plain loops: the segments
+// (and their roots) are the same bit for bit.
+#include "organized_clusters.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <utility>
+
+namespace vacgrasp::perception::detail {
+
+namespace {
+
+// The widest neighbourhood of any pass: normals 3 pixels out, the crease test's
+// normals 3 beyond an edge, the window closure 3.
+constexpr int kPad = 3;
+
+// The grid's index planes, padded, and each object point's padded position.
+struct PaddedGrid {
+  int W = 0, H = 0, WP = 0;                 // grid size and padded row length
+  const std::vector<Eigen::Vector3f>* pts = nullptr;
+  const std::vector<std::uint32_t>* obj = nullptr;
+  std::vector<std::int32_t> valid;          // grid index of a finite point, else -1
+  std::vector<std::int32_t> cand;           // object-point index, else -1
+  std::vector<std::int32_t> pos;            // padded position of each object point
+  const Eigen::Vector3f& point(std::int32_t i) const { return (*pts)[(*obj)[i]]; }
+  std::int32_t offset(int du, int dv) const { return dv * WP + du; }
+};
+
+// One pass over the grid fills both padded planes.
+[[gnu::noinline]] void build_padded(int W, int H, const std::vector<Eigen::Vector3f>& pts,
+                                    const std::vector<std::uint32_t>& obj, const std::vector<std::int32_t>& candidate,
+                                    PaddedGrid& g) {
+  g.W = W;
+  g.H = H;
+  g.WP = W + 2 * kPad;
+  g.pts = &pts;
+  g.obj = &obj;
+  const std::size_t n = static_cast<std::size_t>(g.WP) * (H + 2 * kPad);
+  g.valid.assign(n, -1);
+  g.cand.assign(n, -1);
+  for (int v = 0; v < H; ++v) {
+    const std::size_t row = static_cast<std::size_t>(v) * W;
+    const std::size_t prow = static_cast<std::size_t>(v + kPad) * g.WP + kPad;
+    for (int u = 0; u < W; ++u) {
+      const std::size_t k = row + u;
+      if (std::isfinite(pts[k].x())) g.valid[prow + u] = static_cast<std::int32_t>(k);
+      g.cand[prow + u] = candidate[k];
+    }
+  }
+  g.pos.resize(obj.size());
+  for (std::size_t i = 0; i < obj.size(); ++i) {
+    const int u = static_cast<int>(obj[i] % W), v = static_cast<int>(obj[i] / W);
+    g.pos[i] = (v + kPad) * g.WP + u + kPad;
+  }
+}
+
+// Normals from image neighbours (central differences), oriented to the camera;
+// veil (mixed) pixels at depth edges: surface almost parallel to the ray.
+[[gnu::noinline]] void normals_and_veil(const PaddedGrid& g, double tol2, std::vector<Eigen::Vector3f>& normals,
+                                        std::vector<unsigned char>& veil) {
+  const double cos_veil = std::cos(84.0 * M_PI / 180.0);
+  const std::vector<Eigen::Vector3f>& pts = *g.pts;
+  for (std::size_t i = 0; i < g.obj->size(); ++i) {
+    const std::int32_t pp = g.pos[i];
+    const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
+    auto at = [&](std::int32_t off) -> const Eigen::Vector3f* {
+      const std::int32_t k = g.valid[pp + off];
+      return k >= 0 ? &pts[k] : nullptr;
+    };
+    // Baseline of three pixels where the surface continues (less noise, and
+    // smooths the terraces of disparity quantisation), else fewer.
+    auto near = [&](const Eigen::Vector3f* q, float k) { return q && (*q - p).squaredNorm() <= k * k * tol2; };
+    auto diff = [&](std::int32_t step, Eigen::Vector3f& d) {
+      for (int k = 3; k >= 1; --k) {
+        const Eigen::Vector3f* m = at(-k * step);
+        const Eigen::Vector3f* q = at(k * step);
+        if (near(m, k) && near(q, k)) { d = *q - *m; return true; }
+      }
+      const Eigen::Vector3f* m = at(-step);
+      const Eigen::Vector3f* q = at(step);
+      if (near(q, 1)) { d = *q - p; return true; }
+      if (near(m, 1)) { d = p - *m; return true; }
+      return false;
+    };
+    Eigen::Vector3f dx, dy;
+    if (!diff(1, dx) || !diff(g.WP, dy)) continue;
+    Eigen::Vector3f n = dx.cross(dy);
+    const float len = n.norm();
+    if (len < 1e-12f) continue;
+    n /= len;
+    if (n.dot(p) > 0) n = -n;
+    normals[i] = n;
+    if (std::abs(n.dot(p.normalized())) < cos_veil) veil[i] = 1;
+  }
+}
+
+// An image neighbour (at padded offset `off`) that is an object point, not veil,
+// within the tolerance in 3-D; else -1.
+inline std::int32_t neighbour(const PaddedGrid& g, const std::vector<unsigned char>& veil, double tol2,
+                              std::int32_t i, std::int32_t off) {
+  const std::int32_t j = g.cand[g.pos[i] + off];
+  if (j < 0 || veil[j]) return -1;
+  if ((g.point(i) - g.point(j)).squaredNorm() > tol2) return -1;
+  return j;
+}
+
+const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
+
+// Pass 1: crease pixels. A concave crease (normals converge) sharper than
+// split_normal_angle_deg is the seam between two objects (a box standing on
+// another, objects touching); a convex edge of one object (top face to side
+// wall) is not a crease. Both ends of such an edge, dilated by one pixel, form a
+// barrier that the union does not cross (one leaking edge would otherwise merge
+// the objects again). The normals compared across an edge (i, j) are taken
+// beyond each end (i - 2 dir, j + 2 dir): central differences blur a crease over
+// the pixels next to it, so the normals of i and j themselves differ by only
+// half the crease angle.
+[[gnu::noinline]] void crease_barrier(const PaddedGrid& g, const std::vector<Eigen::Vector3f>& normals,
+                                      const std::vector<unsigned char>& veil, const SegmenterConfig& config,
+                                      double tol2, std::vector<unsigned char>& crease) {
+  const double cos_split = std::cos(config.split_normal_angle_deg * M_PI / 180.0);
+  auto normal_at = [&](std::int32_t padded, std::size_t fallback) -> const Eigen::Vector3f& {
+    const std::int32_t k = g.cand[padded];
+    if (k >= 0 && normals[k].squaredNorm() > 0) return normals[k];
+    return normals[fallback];
+  };
+  const std::size_t n = g.obj->size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (veil[i]) continue;
+    const std::int32_t ii = static_cast<std::int32_t>(i);
+    for (const auto& d : kDirs) {
+      const std::int32_t step = g.offset(d[0], d[1]);
+      const std::int32_t j = neighbour(g, veil, tol2, ii, step);
+      if (j < 0) continue;
+      // Normals two pixels beyond each end, so neither window straddles the crease.
+      const Eigen::Vector3f& np = normal_at(g.pos[i] - 2 * step, i);
+      const Eigen::Vector3f& nq = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j));
+      // The edge direction only where the normals differ (the last test).
+      if (np.squaredNorm() > 0 && nq.squaredNorm() > 0 && np.dot(nq) < cos_split &&
+          (np - nq).dot((g.point(ii) - g.point(j)).normalized()) < -0.35f) {
+        crease[i] = 1;
+        crease[j] = 1;
+      }
+    }
+  }
+  std::vector<unsigned char> grown = crease;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!crease[i]) continue;
+    for (int dv = -1; dv <= 1; ++dv)
+      for (int du = -1; du <= 1; ++du) {
+        const std::int32_t j = neighbour(g, veil, tol2, static_cast<std::int32_t>(i), g.offset(du, dv));
+        if (j >= 0) grown[j] = 1;
+      }
+  }
+  crease.swap(grown);
+}
+
+// Pass 2: union of neighbours within the tolerance, barrier excluded.
+[[gnu::noinline]] void union_neighbours(const PaddedGrid& g, const std::vector<unsigned char>& veil,
+                                        const std::vector<unsigned char>& crease, double tol2, DisjointSets& sets) {
+  std::int32_t steps[4];
+  for (int d = 0; d < 4; ++d) steps[d] = g.offset(kDirs[d][0], kDirs[d][1]);
+  for (std::size_t i = 0; i < g.obj->size(); ++i) {
+    if (veil[i] || crease[i]) continue;
+    for (const std::int32_t step : steps) {
+      const std::int32_t j = neighbour(g, veil, tol2, static_cast<std::int32_t>(i), step);
+      if (j >= 0 && !crease[j]) sets.unite(static_cast<std::int32_t>(i), j);
+    }
+  }
+}
+
+// Segments a seam separated: pairs of roots seen around the same barrier pixel,
+// kept when the seam is long (a few crease pixels are noise or the inside of a
+// concave object, a cup, not two objects). Also each point's first root.
+[[gnu::noinline]] std::set<std::pair<std::int32_t, std::int32_t>> seam_pairs(
+    const PaddedGrid& g, const std::vector<unsigned char>& veil, const std::vector<unsigned char>& crease, double tol2,
+    DisjointSets& sets, std::vector<std::int32_t>& first_root) {
+  const std::size_t n = g.obj->size();
+  std::map<std::pair<std::int32_t, std::int32_t>, int> seam_pixels;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!crease[i]) continue;
+    std::int32_t roots[25];
+    int nroots = 0;
+    for (int dv = -2; dv <= 2; ++dv)
+      for (int du = -2; du <= 2; ++du) {
+        const std::int32_t j = neighbour(g, veil, tol2, static_cast<std::int32_t>(i), g.offset(du, dv));
+        if (j < 0 || crease[j]) continue;
+        const std::int32_t r = sets.find(j);
+        if (std::find(roots, roots + nroots, r) == roots + nroots) roots[nroots++] = r;
+      }
+    for (int a = 0; a < nroots; ++a)
+      for (int b = a + 1; b < nroots; ++b) ++seam_pixels[{std::min(roots[a], roots[b]), std::max(roots[a], roots[b])}];
+  }
+  first_root.assign(n, -1);
+  std::vector<int> first_size(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!veil[i] && !crease[i]) ++first_size[first_root[i] = sets.find(static_cast<std::int32_t>(i))];
+  std::set<std::pair<std::int32_t, std::int32_t>> split_pairs;
+  for (const auto& [pair, count] : seam_pixels) {
+    const int smaller = std::min(first_size[pair.first], first_size[pair.second]);
+    if (count >= 8 && count * count >= smaller) split_pairs.insert(pair);
+  }
+  return split_pairs;
+}
+
+// Pass 3: barrier pixels join ONE neighbouring cluster each (nearest in 3-D),
+// growing a few rings so the seam is not lost, without merging clusters;
+// isolated seam pixels are dropped (veil).
+[[gnu::noinline]] void absorb_barrier(const PaddedGrid& g, std::vector<unsigned char>& veil,
+                                      std::vector<unsigned char>& crease, double tol2, DisjointSets& sets) {
+  const std::size_t n = g.obj->size();
+  for (int ring = 0; ring < 4; ++ring) {
+    bool changed = false;
+    std::vector<std::pair<std::size_t, std::int32_t>> joins;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!crease[i]) continue;
+      const std::int32_t ii = static_cast<std::int32_t>(i);
+      float best = 1e30f;
+      std::int32_t best_j = -1;
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          const std::int32_t j = neighbour(g, veil, tol2, ii, g.offset(du, dv));
+          if (j < 0 || crease[j]) continue;
+          const float d2 = (g.point(ii) - g.point(j)).squaredNorm();
+          if (d2 < best) { best = d2; best_j = j; }
+        }
+      if (best_j >= 0) joins.emplace_back(i, best_j);
+    }
+    for (const auto& [i, j] : joins) {
+      sets.parent[i] = sets.find(j);
+      crease[i] = 0;
+      changed = true;
+    }
+    if (!changed) break;
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (crease[i]) veil[i] = 1;
+}
+
+// Pass 4: true Euclidean closure. Image neighbours miss points that are close in
+// 3-D but a few pixels apart (a cup's rim across the dropped grazing-angle
+// pixels); segments within the tolerance inside a small window join, unless a
+// seam separated them. Seam pixels (no first root) never bridge, so a point
+// without one is skipped whole; the tests that cannot unite anything (cheap
+// ones) come first. The unions, and their order, are the plain loop's.
+[[gnu::noinline]] void window_closure(const PaddedGrid& g, const std::vector<unsigned char>& veil,
+                                      const std::vector<std::int32_t>& first_root,
+                                      const std::set<std::pair<std::int32_t, std::int32_t>>& split_pairs, double tol2,
+                                      DisjointSets& sets) {
+  const int R = 3;
+  std::vector<std::int32_t> window;
+  for (int dv = 0; dv <= R; ++dv)
+    for (int du = -R; du <= R; ++du) {
+      if (dv == 0 && du <= 0) continue;
+      if (std::abs(du) <= 1 && dv <= 1) continue;  // immediate neighbours: done by the union
+      window.push_back(g.offset(du, dv));
+    }
+  for (std::size_t i = 0; i < g.obj->size(); ++i) {
+    if (veil[i]) continue;
+    const std::int32_t ri0 = first_root[i];
+    if (ri0 < 0) continue;
+    const std::int32_t ii = static_cast<std::int32_t>(i);
+    const Eigen::Vector3f& p = g.point(ii);
+    for (const std::int32_t off : window) {
+      const std::int32_t j = g.cand[g.pos[i] + off];
+      if (j < 0 || veil[j]) continue;
+      const std::int32_t rj0 = first_root[j];
+      if (rj0 < 0 || rj0 == ri0) continue;  // one first segment: in one set already
+      if ((p - g.point(j)).squaredNorm() > tol2) continue;
+      if (sets.find(ii) == sets.find(j)) continue;
+      if (split_pairs.count({std::min(ri0, rj0), std::max(ri0, rj0)})) continue;
+      sets.unite(ii, j);
+    }
+  }
+}
+
+// Fragments a seam cut off (smaller than cluster_min_points) go back to the
+// largest neighbouring segment instead of being lost as noise.
+[[gnu::noinline]] void absorb_fragments(const PaddedGrid& g, const std::vector<unsigned char>& veil,
+                                        const SegmenterConfig& config, double tol2, DisjointSets& sets) {
+  const std::size_t n = g.obj->size();
+  std::vector<int> size(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!veil[i]) ++size[sets.find(static_cast<std::int32_t>(i))];
+  std::vector<std::int32_t> target(n, -1);
+  std::vector<int> target_size(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (veil[i]) continue;
+    const std::int32_t ri = sets.find(static_cast<std::int32_t>(i));
+    if (size[ri] >= config.cluster_min_points) continue;
+    for (int dv = -2; dv <= 2; ++dv)
+      for (int du = -2; du <= 2; ++du) {
+        const std::int32_t j = neighbour(g, veil, tol2, static_cast<std::int32_t>(i), g.offset(du, dv));
+        if (j < 0 || veil[j]) continue;
+        const std::int32_t rj = sets.find(j);
+        if (rj != ri && size[rj] >= config.cluster_min_points && size[rj] > target_size[ri]) {
+          target[ri] = rj;
+          target_size[ri] = size[rj];
+        }
+      }
+  }
+  for (std::size_t r = 0; r < n; ++r)
+    if (target[r] >= 0) sets.parent[r] = sets.find(target[r]);
+}
+
+}  // namespace
+
+void cluster_organized(int W, int H, const std::vector<Eigen::Vector3f>& pts, const std::vector<std::uint32_t>& obj,
+                       const std::vector<std::int32_t>& candidate, const SegmenterConfig& config, DisjointSets& sets,
+                       std::vector<unsigned char>& veil) {
+  const double tol2 = config.cluster_tolerance_m * config.cluster_tolerance_m;
+  PaddedGrid g;
+  build_padded(W, H, pts, obj, candidate, g);
+  std::vector<Eigen::Vector3f> normals(obj.size(), Eigen::Vector3f::Zero());
+  normals_and_veil(g, tol2, normals, veil);
+  std::vector<unsigned char> crease(obj.size(), 0);
+  if (config.split_touching) crease_barrier(g, normals, veil, config, tol2, crease);
+  union_neighbours(g, veil, crease, tol2, sets);
+  std::vector<std::int32_t> first_root;
+  const auto split_pairs = seam_pairs(g, veil, crease, tol2, sets, first_root);
+  absorb_barrier(g, veil, crease, tol2, sets);
+  window_closure(g, veil, first_root, split_pairs, tol2, sets);
+  if (config.split_touching) absorb_fragments(g, veil, config, tol2, sets);
+}
+
+}  // namespace vacgrasp::perception::detail

@@ -384,6 +384,8 @@ class Executor {
   void set_callback_seq(const std::string& what, std::uint64_t seq) {
     std::snprintf(crash_.callback, sizeof crash_.callback, "%s, sample header.seq %llu", what.c_str(),
                   static_cast<unsigned long long>(seq));
+    std::lock_guard<std::mutex> lock(busy_mutex_);
+    busy_what_ = crash_.callback;  // the stop watchdog's "stuck in its callback on ..."
   }
 
   void every(double period_s, std::function<void()> tick, std::string what) {

@@ -384,8 +384,8 @@ void explain_origins(const std::string& scene, const vp::Cloud& cloud, const std
 }
 
 int main(int argc, char** argv) {
-  bool explain = false, no_split = false, no_join = false, no_side_walls = false, no_fragments = false, pcl = true;
-  bool explain = false, origins = false, no_split = false, no_join = false, no_side_walls = false, pcl = true;
+  bool explain = false, origins = false, no_split = false, no_join = false, no_side_walls = false, no_fragments = false;
+  bool pcl = true;
   bool mixed_filter = vp::MixedPixelFilterConfig{}.enabled;
   int repeat = 1;
   std::string dir = std::string(VACGRASP_SOURCE_DIR) + "/../shared/data/real/mosd";

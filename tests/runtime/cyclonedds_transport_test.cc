@@ -168,6 +168,24 @@ TEST(CycloneDdsTransport, TransientLocalLateJoinerGetsTheLastSample) {
   EXPECT_TRUE(got[0].cdr == small_cloud_cdr(2));
 }
 
+// The topic's depth, not 1: Cyclone keeps late joiners' samples by the durability service's
+// history, which the transport sets from the topic's (domain 231).
+TEST(CycloneDdsTransport, TransientLocalLateJoinerGetsEverySampleTheTopicsDepthKeeps) {
+  auto a = make_transport(loopback("cyclonedds", 231));
+  auto b = make_transport(loopback("cyclonedds", 231));
+  QosSpec qos;
+  qos.transient_local = true;
+  qos.depth = 50;
+  auto writer = a->create_writer("/cy/history", "vg::PointCloud", qos);
+  for (std::uint64_t seq = 0; seq < 20; ++seq) writer->write(small_cloud_cdr(seq));
+  Inbox inbox;  // joins after every write
+  auto reader = b->create_reader("/cy/history", "vg::PointCloud", qos, inbox.handler());
+  ASSERT_TRUE(inbox.wait_for(20, 10.0)) << "the late joiner got " << inbox.samples().size() << " of 20";
+  const auto got = inbox.samples();
+  ASSERT_EQ(got.size(), 20u);
+  for (std::uint64_t seq = 0; seq < 20; ++seq) EXPECT_TRUE(got[seq].cdr == small_cloud_cdr(seq)) << "sample " << seq;
+}
+
 TEST(CycloneDdsTransport, FullSizeColourFrameArrivesIntact) {
   const auto cdr = full_frame_cdr();
   ASSERT_GT(cdr.size(), 4500000u);

@@ -372,6 +372,13 @@ struct Qos {
     dds_qset_history(qos, q.keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, std::max(q.depth, 1));
     // KEEP_ALL is bounded, as in the Fast DDS transport, so a stalled peer cannot exhaust memory.
     if (q.keep_all) dds_qset_resource_limits(qos, 5000, DDS_LENGTH_UNLIMITED, 5000);
+    // Cyclone keeps a transient-local writer's samples for late joiners by the durability
+    // service's history, not the writer's (its default is keep_last 1): without this a late
+    // reader of a depth-50 topic got 1 of 20 samples, where Fast DDS gives all 20.
+    if (q.transient_local)
+      dds_qset_durability_service(qos, 0, q.keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, std::max(q.depth, 1),
+                                  q.keep_all ? 5000 : DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED,
+                                  q.keep_all ? 5000 : DDS_LENGTH_UNLIMITED);
     const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
     dds_qset_data_representation(qos, 1, &xcdr1);
   }

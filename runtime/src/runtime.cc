@@ -357,10 +357,12 @@ class Executor {
     return static_cast<int>(lanes_.size()) - 1;
   }
 
-  void post(Task task) {
+  // True when the task's lane was full and its oldest task was dropped (and counted).
+  bool post(Task task) {
+    bool dropped = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (stopping_) return;
+      if (stopping_) return false;
       if (task.lane >= 0) {
         std::size_t pending = 0;
         for (const auto& t : queue_) pending += t.lane == task.lane;
@@ -368,11 +370,22 @@ class Executor {
           auto oldest = std::find_if(queue_.begin(), queue_.end(), [&](const Task& t) { return t.lane == task.lane; });
           queue_.erase(oldest);
           dropped_++;
+          dropped = true;
         }
       }
       queue_.push_back(std::move(task));
     }
     cv_.notify_one();
+    return dropped;
+  }
+
+  // From inside an input's callback that took its sample itself (a pull
+  // reader's): the sample's header.seq for a crash report, as post() gives it.
+  void set_callback_seq(const std::string& what, std::uint64_t seq) {
+    std::snprintf(crash_.callback, sizeof crash_.callback, "%s, sample header.seq %llu", what.c_str(),
+                  static_cast<unsigned long long>(seq));
+    std::lock_guard<std::mutex> lock(busy_mutex_);
+    busy_what_ = crash_.callback;  // the stop watchdog's "stuck in its callback on ..."
   }
 
   void every(double period_s, std::function<void()> tick, std::string what) {
@@ -703,6 +716,8 @@ class ContextImpl : public Context {
       : rt_(rt), config_(config), params_(config.params), logger_(sink, config.id), executor_(config.id, logger_, "component '" + config.id + "' (plugin " + config.plugin + ")", config.cpu_priority) {
     if (rt_.replay_clock) executor_.use_replay_clock(*rt_.replay_clock);
   }
+  // The executor stops before the readers its callbacks take from are destroyed.
+  ~ContextImpl() override { executor_.stop(); }
 
   const std::string& name() const override { return config_.id; }
   const std::string& graph_yaml() const override { return rt_.graph.yaml_text; }
@@ -754,8 +769,9 @@ class ContextImpl : public Context {
     if (!rt_.graph.find_topic(topic)) {
       q.keep_all = true;  // a generic tool must not lose what it did not ask to lose
     }
-    const int lane = executor_.add_lane(q.keep_all ? SIZE_MAX : static_cast<std::size_t>(q.depth));
-    dynamic_readers_.push_back(make_reader(topic, type_name, q, lane, std::move(on_sample), "topic " + topic));
+    const std::size_t capacity = q.keep_all ? SIZE_MAX : static_cast<std::size_t>(q.depth);
+    const int lane = executor_.add_lane(capacity);
+    dynamic_readers_.push_back(make_reader(topic, type_name, q, lane, capacity, std::move(on_sample), "topic " + topic));
   }
   RawOutput& advertise_raw(const std::string& topic, const std::string& type_name) override {
     if (!rt_.transport) throw std::logic_error("advertise_raw before start()");
@@ -812,12 +828,39 @@ class ContextImpl : public Context {
     return it == topic_types_.end() ? "" : it->second;
   }
 
+  // `lane_capacity`: what the input's lane keeps (SIZE_MAX: no bound).
   std::unique_ptr<TransportReader> make_reader(const std::string& topic, const std::string& type_name,
-                                               const QosSpec& q, int lane,
+                                               const QosSpec& q, int lane, std::size_t lane_capacity,
                                                std::function<void(const RawSample&)> handler,
                                                const std::string& what) {
     auto shared_handler = std::make_shared<std::function<void(const RawSample&)>>(std::move(handler));
     const bool is_sink = is_sink_;
+    if (lane_capacity <= kMaxPullQueueCapacity) {
+      // A bounded lane: the sample stays in the middleware until this
+      // component's thread takes it (the copy is the component's CPU, at its
+      // cpu_priority). The lane holds notices; one it drops makes the reader
+      // drop its oldest waiting sample (SampleNotice), so what the component
+      // gets and the dropped count are what a lane of samples would give.
+      return rt_.transport->create_pull_reader(
+          topic, type_name, q, lane_capacity, [this, lane, shared_handler, what, is_sink](TransportReader& reader) {
+            return executor_.post(Executor::Task{lane,
+                                                 [this, &reader, shared_handler, what, is_sink] {
+                                                   std::optional<RawSample> s = reader.take_next();
+                                                   if (!s) return;
+                                                   if (s->type_name != MessageTraits<vg::Clock>::type_name()) {
+                                                     if (auto seq = header_seq(s->cdr)) executor_.set_callback_seq(what, *seq);
+                                                   }
+                                                   if (rt_.replay_clock) executor_.set_callback_time(s->source_time_ns);
+                                                   delivered_++;
+                                                   (*shared_handler)(*s);
+                                                   if (is_sink) rt_.sink_samples++;
+                                                 },
+                                                 what, std::nullopt});
+          });
+    }
+    // No bound (or a very long one): a middleware history cannot stand in for
+    // the lane without holding up the writer once full (KEEP_ALL is bounded),
+    // so the sample is copied where it arrives, as before.
     return rt_.transport->create_reader(
         topic, type_name, q, [this, lane, shared_handler, what, is_sink](RawSample&& sample) {
           auto s = std::make_shared<RawSample>(std::move(sample));
@@ -1278,10 +1321,11 @@ void Runtime::start() {
                             [&](const PortBinding& pb) { return pb.port == i.port; });
       for (const auto& topic : b->topics) {
         const QosSpec q = rt.qos_for(topic);
-        const int lane = ctx.executor_.add_lane(lane_capacity(b->queue, q));
+        const std::size_t capacity = lane_capacity(b->queue, q);
+        const int lane = ctx.executor_.add_lane(capacity);
         const std::string type = i.raw ? ctx.topic_types_[topic] : i.type_name;
-        ctx.readers_.push_back(
-            ctx.make_reader(topic, type, q, lane, i.handler, "input '" + i.port + "' (topic " + topic + ")"));
+        ctx.readers_.push_back(ctx.make_reader(topic, type, q, lane, capacity, i.handler,
+                                               "input '" + i.port + "' (topic " + topic + ")"));
       }
     }
   }
@@ -1300,16 +1344,19 @@ void Runtime::stop() {
   if (!rt.started || rt.stopped) return;
   rt.stopped = true;
   const Impl::StopWatchdog watchdog(rt, rt.options.stop_timeout_s.value_or(rt.graph.stop_timeout_s));
-  rt.set_stop_phase("closing the health reports and readers");
+  rt.set_stop_phase("closing the health reports");
   rt.health.reset();  // its thread reads the instances
   rt.clock_reader.reset();
-  for (auto& inst : rt.instances) {
-    inst->context->readers_.clear();
-    inst->context->dynamic_readers_.clear();
-  }
+  // Executors before readers: a queued or running input callback takes its
+  // sample from its reader (pull readers); a stopped executor refuses notices.
   for (auto& inst : rt.instances) {
     rt.set_stop_phase("waiting for the callback of component '" + inst->config->id + "' to return");
     inst->context->executor_.stop();
+  }
+  rt.set_stop_phase("closing the readers");
+  for (auto& inst : rt.instances) {
+    inst->context->readers_.clear();
+    inst->context->dynamic_readers_.clear();
   }
   for (auto& inst : rt.instances) {
     rt.set_stop_phase("calling stop() of component '" + inst->config->id + "' (plugin " + inst->config->plugin + ")");

@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <optional>
 #include <map>
 #include <mutex>
@@ -471,6 +472,12 @@ class CycloneWriter : public TransportWriter {
   std::function<void()> release_;  // gives the topic name back to the transport
 };
 
+// create_reader(): each sample is handed over in the listener. create_pull_reader()
+// (a SampleNotice instead of a handler): the listener only takes a reference on
+// the sample (dds_takecdr copies nothing) and gives notice; take_next() copies it
+// on the consumer's thread. Cyclone DDS runs the listener of a reader of this
+// process on the writer's thread, inside dds_writecdr (local delivery), where
+// the copy of every reader would otherwise land.
 class CycloneReader : public TransportReader {
  public:
   CycloneReader(std::string topic, std::string type_name, SampleHandler handler, std::function<void()> release)
@@ -478,10 +485,16 @@ class CycloneReader : public TransportReader {
         type_name_(std::move(type_name)),
         handler_(std::move(handler)),
         release_(std::move(release)) {}
+  CycloneReader(std::string topic, std::string type_name, SampleNotice on_notice, std::function<void()> release)
+      : topic_(std::move(topic)),
+        type_name_(std::move(type_name)),
+        on_notice_(std::move(on_notice)),
+        release_(std::move(release)) {}
   ~CycloneReader() override {
     // dds_delete waits for a listener callback in progress: none runs afterwards.
     if (reader_ > 0) dds_delete(reader_);
     if (topic_handle_.topic > 0) dds_delete(topic_handle_.topic);
+    for (auto& w : waiting_) ddsi_serdata_unref(w.data);
     release_();
   }
   void start(dds_entity_t participant, const QosSpec& q) {
@@ -503,8 +516,25 @@ class CycloneReader : public TransportReader {
     if (dds_get_subscription_matched_status(reader_, &status) < 0) return 0;
     return static_cast<int>(status.current_count);
   }
+  std::optional<RawSample> take_next() override {
+    Waiting w{};
+    {
+      std::lock_guard<std::mutex> lock(waiting_mutex_);
+      if (waiting_.empty()) return std::nullopt;
+      w = waiting_.front();
+      waiting_.pop_front();
+    }
+    RawSample sample = to_sample(w.data, w.source_time_ns);
+    ddsi_serdata_unref(w.data);
+    return sample;
+  }
 
  private:
+  struct Waiting {
+    ddsi_serdata* data;  // our reference
+    std::int64_t source_time_ns;
+  };
+
   // Runs on a Cyclone thread, possibly before dds_create_reader has returned
   // (transient-local history): it uses the entity it is given.
   static void on_data_available(dds_entity_t reader, void* arg) {
@@ -513,12 +543,36 @@ class CycloneReader : public TransportReader {
       ddsi_serdata* d = nullptr;
       dds_sample_info_t info;
       if (dds_takecdr(reader, &d, 1, &info, DDS_ANY_STATE) <= 0) break;
-      if (info.valid_data) self->deliver(d, info);
-      ddsi_serdata_unref(d);
+      if (!info.valid_data) {
+        ddsi_serdata_unref(d);
+      } else if (self->on_notice_) {
+        self->give_notice(d, info.source_timestamp);  // keeps the reference
+      } else {
+        self->handler_(self->to_sample(d, info.source_timestamp));
+        ddsi_serdata_unref(d);
+      }
     }
   }
 
-  void deliver(ddsi_serdata* d, const dds_sample_info_t& info) {
+  void give_notice(ddsi_serdata* d, std::int64_t source_time_ns) {
+    {
+      std::lock_guard<std::mutex> lock(waiting_mutex_);
+      waiting_.push_back(Waiting{d, source_time_ns});
+    }
+    if (on_notice_(*this)) {  // the consumer's queue dropped its oldest notice: drop the oldest sample
+      ddsi_serdata* dropped = nullptr;
+      {
+        std::lock_guard<std::mutex> lock(waiting_mutex_);
+        if (!waiting_.empty()) {
+          dropped = waiting_.front().data;
+          waiting_.pop_front();
+        }
+      }
+      if (dropped != nullptr) ddsi_serdata_unref(dropped);
+    }
+  }
+
+  RawSample to_sample(ddsi_serdata* d, std::int64_t source_time_ns) {
     RawSample sample;
     sample.topic = topic_;
     sample.type_name = type_name_;
@@ -533,14 +587,17 @@ class CycloneReader : public TransportReader {
       sample.cdr.resize(size);
       ddsi_serdata_to_ser(d, 0, size, sample.cdr.data());
     }
-    sample.source_time_ns = info.source_timestamp;
+    sample.source_time_ns = source_time_ns;
     sample.receive_time_ns = now_ns();
-    handler_(std::move(sample));
+    return sample;
   }
 
   std::string topic_;
   std::string type_name_;
-  SampleHandler handler_;
+  SampleHandler handler_;   // create_reader()
+  SampleNotice on_notice_;  // create_pull_reader()
+  std::mutex waiting_mutex_;
+  std::deque<Waiting> waiting_;  // pull: taken from Cyclone, not yet by the consumer
   TopicHandle topic_handle_;
   dds_entity_t reader_ = 0;
   std::function<void()> release_;
@@ -593,6 +650,18 @@ class CycloneTransport : public Transport {
     TopicUse use(*this, topic_name, type_name);
     auto reader = std::make_unique<CycloneReader>(topic_name, type_name, std::move(on_sample), use.keep());
     reader->start(participant_, q);  // on failure the reader's destructor gives the name back
+    return reader;
+  }
+
+  // Cyclone's history is the topic's; the samples wait as references here
+  // (as many as the consumer's queue keeps, it drops the rest through the notice).
+  std::unique_ptr<TransportReader> create_pull_reader(const std::string& topic_name, const std::string& type_name,
+                                                      const QosSpec& q, std::size_t queue_capacity,
+                                                      SampleNotice on_notice) override {
+    (void)queue_capacity;
+    TopicUse use(*this, topic_name, type_name);
+    auto reader = std::make_unique<CycloneReader>(topic_name, type_name, std::move(on_notice), use.keep());
+    reader->start(participant_, q);
     return reader;
   }
 

@@ -28,6 +28,7 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -45,6 +46,7 @@
 #include <cstring>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -64,6 +66,16 @@ using Bytes = std::vector<std::uint8_t>;
 // Initial payload size of an unbounded topic; the writer's and reader's pools
 // grow on demand (PREALLOCATED_WITH_REALLOC), so larger samples still fit.
 constexpr std::uint32_t kUnboundedInitialPayloadBytes = 64 * 1024;
+
+// A sample as a reader takes it: its bytes copied out of the reader's history
+// (view_only false), or only pointed at (view_only true: a loaned sample, valid
+// until its loan is returned; a discarded one, not valid at all).
+struct ReaderSample {
+  bool view_only = true;
+  Bytes bytes;
+  const std::uint8_t* view = nullptr;
+  std::uint32_t view_bytes = 0;
+};
 
 class RawBytesType : public dds::TopicDataType {
  public:
@@ -94,16 +106,24 @@ class RawBytesType : public dds::TopicDataType {
     payload->encapsulation = bytes[1] == 0 ? CDR_BE : CDR_LE;
     return true;
   }
+  // Readers take into a ReaderSample (writers serialize from Bytes): copied,
+  // or, for a loan or a discarded sample, only pointed at.
   bool deserialize(rtps::SerializedPayload_t* payload, void* data) override {
-    Bytes& bytes = *static_cast<Bytes*>(data);
-    bytes.assign(payload->data, payload->data + payload->length);
+    ReaderSample& sample = *static_cast<ReaderSample*>(data);
+    if (sample.view_only) {
+      sample.view = payload->data;
+      sample.view_bytes = payload->length;
+    } else {
+      sample.bytes.assign(payload->data, payload->data + payload->length);
+    }
     return true;
   }
   std::function<std::uint32_t()> getSerializedSizeProvider(void* data) override {
     return [data]() { return static_cast<std::uint32_t>(static_cast<const Bytes*>(data)->size()); };
   }
-  void* createData() override { return new Bytes(); }
-  void deleteData(void* data) override { delete static_cast<Bytes*>(data); }
+  // Only Fast DDS's loans create data (SampleLoanManager): views.
+  void* createData() override { return new ReaderSample(); }
+  void deleteData(void* data) override { delete static_cast<ReaderSample*>(data); }
   bool getKey(void*, rtps::InstanceHandle_t*, bool) override { return false; }
 
  private:
@@ -158,6 +178,20 @@ dds::DataWriterQos writer_qos(dds::Publisher* publisher, const QosSpec& q) {
 dds::DataReaderQos reader_qos(dds::Subscriber* subscriber, const QosSpec& q) {
   dds::DataReaderQos qos = subscriber->get_default_datareader_qos();
   apply_qos(qos, q);
+  return qos;
+}
+
+// A pull reader's history: the consumer's queue plus the sample being taken
+// (KEEP_LAST, whatever the topic's history: the consumer's queue decides what
+// is kept), and room for the two loans of a take and a discard beside it.
+dds::DataReaderQos pull_reader_qos(dds::Subscriber* subscriber, const QosSpec& q, std::size_t queue_capacity) {
+  dds::DataReaderQos qos = reader_qos(subscriber, q);
+  const auto kept = static_cast<std::int32_t>(std::min(queue_capacity, kMaxPullQueueCapacity) + 1);
+  qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = kept;
+  qos.resource_limits().max_samples = kept + 2;
+  qos.resource_limits().max_samples_per_instance = kept + 2;
+  qos.resource_limits().allocated_samples = std::min(kept + 2, 4);
   return qos;
 }
 
@@ -218,10 +252,12 @@ class FastDdsWriter : public TransportWriter, public dds::DataWriterListener {
   }
 };
 
-class FastDdsReader : public TransportReader, public dds::DataReaderListener {
+// What every reader shares: the matched count, the warnings, and turning the
+// bytes of a taken sample into a RawSample.
+class FastDdsReaderBase : public TransportReader, public dds::DataReaderListener {
  public:
-  FastDdsReader(std::string topic, std::string type_name, SampleHandler handler)
-      : topic_(std::move(topic)), type_name_(std::move(type_name)), handler_(std::move(handler)) {}
+  FastDdsReaderBase(std::string topic, std::string type_name)
+      : topic_(std::move(topic)), type_name_(std::move(type_name)) {}
   int matched_writers() const override { return matched_.load(); }
   void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& status) override {
     matched_.store(status.current_count);
@@ -237,46 +273,116 @@ class FastDdsReader : public TransportReader, public dds::DataReaderListener {
                    topic_.c_str(), status.total_count);
     }
   }
-  void on_data_available(dds::DataReader* reader) override {
-    dds::SampleInfo info;
-    for (;;) {
-      Bytes bytes;
-      if (reader->take_next_sample(&bytes, &info) != ReturnCode_t::RETCODE_OK) break;
-      if (!info.valid_data) continue;
-      // Every CDR sample starts with its 4-byte encapsulation header. Under
-      // loss with large samples from a Cyclone DDS writer, Fast DDS 2.9 was
-      // seen to hand over an empty sample after a GAP (1-2 per 200-frame
-      // run): not a sample of this topic, so it is dropped here rather than
-      // reaching recorders and printers, with one warning per reader.
-      if (bytes.size() < 4) {
-        if (!warned_short_.exchange(true)) {
-          std::fprintf(stderr,
-                       "WARN  [fastdds] topic '%s': dropped a %zu-byte sample (shorter than a CDR header); "
-                       "further ones on this reader are dropped without a message\n",
-                       topic_.c_str(), bytes.size());
-        }
-        continue;
-      }
-      RawSample sample;
-      sample.topic = topic_;
-      sample.type_name = type_name_;
-      sample.cdr = std::move(bytes);
-      sample.source_time_ns = info.source_timestamp.to_ns();
-      sample.receive_time_ns = now_ns();
-      handler_(std::move(sample));
-    }
-  }
-  ~FastDdsReader() override {
-    if (release) release();
-  }
-
   std::string topic_;
   std::string type_name_;
-  SampleHandler handler_;
-  std::function<void()> release;
+  std::function<void()> release;  // deletes the DDS entities
+
+ protected:
+  // Each derived destructor calls this first: no callback may run into its dying members.
+  void detach() {
+    if (release) release();
+    release = nullptr;
+  }
+
+  // The sample of `bytes`, or nullopt for one that is not a sample of the topic.
+  std::optional<RawSample> make_sample(Bytes&& bytes, const dds::SampleInfo& info) {
+    const std::size_t size = bytes.size();
+    // Every CDR sample starts with its 4-byte encapsulation header. Under
+    // loss with large samples from a Cyclone DDS writer, Fast DDS 2.9 was
+    // seen to hand over an empty sample after a GAP (1-2 per 200-frame
+    // run): not a sample of this topic, so it is dropped here rather than
+    // reaching recorders and printers, with one warning per reader.
+    if (size < 4) {
+      if (!warned_short_.exchange(true)) {
+        std::fprintf(stderr,
+                     "WARN  [fastdds] topic '%s': dropped a %zu-byte sample (shorter than a CDR header); "
+                     "further ones on this reader are dropped without a message\n",
+                     topic_.c_str(), size);
+      }
+      return std::nullopt;
+    }
+    RawSample sample;
+    sample.topic = topic_;
+    sample.type_name = type_name_;
+    sample.cdr = std::move(bytes);
+    sample.source_time_ns = info.source_timestamp.to_ns();
+    sample.receive_time_ns = now_ns();
+    return sample;
+  }
+
+ private:
   std::atomic<int> matched_{0};
   std::atomic<bool> warned_short_{false};  // a sample shorter than a CDR header was dropped
   std::atomic<bool> warned_lost_{false};   // Fast DDS reported a lost sample
+};
+
+// create_reader(): each sample is taken (copied) in the DDS callback and handed over.
+class FastDdsReader : public FastDdsReaderBase {
+ public:
+  FastDdsReader(std::string topic, std::string type_name, SampleHandler handler)
+      : FastDdsReaderBase(std::move(topic), std::move(type_name)), handler_(std::move(handler)) {}
+  ~FastDdsReader() override { detach(); }
+  void on_data_available(dds::DataReader* reader) override {
+    dds::SampleInfo info;
+    for (;;) {
+      ReaderSample taken;
+      taken.view_only = false;
+      if (reader->take_next_sample(&taken, &info) != ReturnCode_t::RETCODE_OK) break;
+      if (!info.valid_data) continue;
+      if (auto sample = make_sample(std::move(taken.bytes), info)) handler_(std::move(*sample));
+    }
+  }
+
+ private:
+  SampleHandler handler_;
+};
+
+// create_pull_reader(): the DDS callback only gives notice; the consumer takes
+// the sample on its own thread (take_next). Fast DDS delivers a sample of a
+// writer of this process on the writer's thread, inside write(): copying the
+// sample there (3.7 MB per camera frame and reader) put every reader's copy,
+// the viewers' ones included, on the camera's thread at the camera's priority.
+// The reader's history (KEEP_LAST, see pull_reader_qos) holds the samples that
+// wait; a notice the consumer's queue drops discards the oldest waiting sample
+// uncopied, so the consumer sees exactly what its queue kept.
+class FastDdsPullReader : public FastDdsReaderBase {
+ public:
+  FastDdsPullReader(std::string topic, std::string type_name, SampleNotice on_notice)
+      : FastDdsReaderBase(std::move(topic), std::move(type_name)), on_notice_(std::move(on_notice)) {}
+  ~FastDdsPullReader() override { detach(); }
+  // One call per sample added to the history (Fast DDS 2.9 DataReaderImpl's
+  // onNewCacheChangeAdded), possibly before create_datareader has returned
+  // (transient-local history): it keeps the entity it is given.
+  void on_data_available(dds::DataReader* reader) override {
+    reader_.store(reader);
+    if (on_notice_(*this)) discard_oldest(reader);
+  }
+  std::optional<RawSample> take_next() override {
+    dds::DataReader* reader = reader_.load();
+    if (reader == nullptr) return std::nullopt;
+    for (;;) {
+      // A loan: the reader's lock is held only to take a reference on the
+      // payload (shared with the writer in this process), not for the copy,
+      // so a consumer at idle priority never holds up the writer's delivery.
+      dds::LoanableSequence<ReaderSample> data;
+      dds::SampleInfoSeq infos;
+      if (reader->take(data, infos, 1) != ReturnCode_t::RETCODE_OK) return std::nullopt;
+      std::optional<RawSample> sample;
+      if (infos[0].valid_data) sample = make_sample(Bytes(data[0].view, data[0].view + data[0].view_bytes), infos[0]);
+      reader->return_loan(data, infos);
+      if (sample) return sample;
+    }
+  }
+
+ private:
+  static void discard_oldest(dds::DataReader* reader) {
+    ReaderSample discarded;  // view_only: nothing is copied
+    dds::SampleInfo info;
+    reader->take_next_sample(&discarded, &info);
+  }
+
+  SampleNotice on_notice_;
+  std::atomic<dds::DataReader*> reader_{nullptr};
 };
 
 class DiscoveryListener : public dds::DomainParticipantListener {
@@ -420,25 +526,22 @@ class FastDdsTransport : public Transport {
 
   std::unique_ptr<TransportReader> create_reader(const std::string& topic_name, const std::string& type_name,
                                                  const QosSpec& q, SampleHandler on_sample) override {
-    std::lock_guard<std::mutex> lock(mutex_);
-    check_bounded_allowed(topic_name, q);
-    dds::Topic* topic = acquire_topic(topic_name, type_name);
     auto reader = std::make_unique<FastDdsReader>(topic_name, type_name, std::move(on_sample));
-    types_.at(type_name)->prepare_endpoint(q.max_sample_bytes);
-    dds::StatusMask mask = dds::StatusMask::data_available() << dds::StatusMask::subscription_matched();
-    if (q.max_sample_bytes > 0) mask << dds::StatusMask::sample_lost();
-    dds::DataReader* r = subscriber_->create_datareader(topic, reader_qos(subscriber_, q), reader.get(), mask);
-    if (r == nullptr) {
-      release_topic(topic_name);
-      throw std::runtime_error("Fast DDS: cannot create a reader on topic '" + topic_name + "'" + bound_hint(q));
+    attach_reader(*reader, q, [this, &q] { return reader_qos(subscriber_, q); });
+    return reader;
+  }
+
+  std::unique_ptr<TransportReader> create_pull_reader(const std::string& topic_name, const std::string& type_name,
+                                                      const QosSpec& q, std::size_t queue_capacity,
+                                                      SampleNotice on_notice) override {
+    // A data-sharing sample lives in the writer's shared pool: one that waited
+    // for its consumer could be overwritten there (docs/graph.md "Large
+    // samples"), so bounded topics keep the take in the callback.
+    if (q.max_sample_bytes > 0) {
+      return Transport::create_pull_reader(topic_name, type_name, q, queue_capacity, std::move(on_notice));
     }
-    reader->release = [this, r, topic_name]() {
-      std::lock_guard<std::mutex> l(mutex_);
-      // Detach the listener first: no callback may run into a dying reader.
-      r->set_listener(nullptr);
-      subscriber_->delete_datareader(r);
-      release_topic(topic_name);
-    };
+    auto reader = std::make_unique<FastDdsPullReader>(topic_name, type_name, std::move(on_notice));
+    attach_reader(*reader, q, [this, &q, queue_capacity] { return pull_reader_qos(subscriber_, q, queue_capacity); });
     return reader;
   }
 
@@ -449,6 +552,29 @@ class FastDdsTransport : public Transport {
     dds::Topic* topic;
     int users;
   };
+
+  // Creates the DDS reader of `reader` (its listener) with the QoS `make_qos` returns.
+  void attach_reader(FastDdsReaderBase& reader, const QosSpec& q, const std::function<dds::DataReaderQos()>& make_qos) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    check_bounded_allowed(reader.topic_, q);
+    const std::string topic_name = reader.topic_;
+    dds::Topic* topic = acquire_topic(topic_name, reader.type_name_);
+    types_.at(reader.type_name_)->prepare_endpoint(q.max_sample_bytes);
+    dds::StatusMask mask = dds::StatusMask::data_available() << dds::StatusMask::subscription_matched();
+    if (q.max_sample_bytes > 0) mask << dds::StatusMask::sample_lost();
+    dds::DataReader* r = subscriber_->create_datareader(topic, make_qos(), &reader, mask);
+    if (r == nullptr) {
+      release_topic(topic_name);
+      throw std::runtime_error("Fast DDS: cannot create a reader on topic '" + topic_name + "'" + bound_hint(q));
+    }
+    reader.release = [this, r, topic_name]() {
+      std::lock_guard<std::mutex> l(mutex_);
+      // Detach the listener first: no callback may run into a dying reader.
+      r->set_listener(nullptr);
+      subscriber_->delete_datareader(r);
+      release_topic(topic_name);
+    };
+  }
 
   dds::Topic* acquire_topic(const std::string& topic_name, const std::string& type_name) {
     auto it = topics_.find(topic_name);

@@ -4,6 +4,7 @@
 // every topic type, and recorders see exactly the bytes that were on the wire.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -88,9 +89,25 @@ class TransportReader {
  public:
   virtual ~TransportReader() = default;
   virtual int matched_writers() const = 0;
+  // A pull reader's (Transport::create_pull_reader) oldest waiting sample, its
+  // bytes copied out of the middleware on the calling thread; nullopt when
+  // none waits. Other readers have none.
+  virtual std::optional<RawSample> take_next() { return std::nullopt; }
 };
 
 using SampleHandler = std::function<void(RawSample&&)>;
+
+// A pull reader's "a sample arrived": runs on a middleware thread (for a writer
+// of this process, the writer's own thread inside write()) and must only queue
+// a notice for the consumer, who then calls reader.take_next() on its own
+// thread. Returns true when the consumer's queue was full and dropped its
+// oldest notice: the reader then drops its oldest waiting sample, uncopied, so
+// that notices and waiting samples stay one to one.
+using SampleNotice = std::function<bool(TransportReader& reader)>;
+
+// The longest consumer queue a pull reader serves (its middleware history is
+// that long); the runtime gives longer and unbounded queues create_reader().
+constexpr std::size_t kMaxPullQueueCapacity = 4096;
 
 class Transport {
  public:
@@ -100,6 +117,17 @@ class Transport {
   // `on_sample` runs on a middleware thread: hand the sample over, don't work there.
   virtual std::unique_ptr<TransportReader> create_reader(const std::string& topic, const std::string& type_name,
                                                          const QosSpec& qos, SampleHandler on_sample) = 0;
+  // A reader whose samples stay in the middleware until the consumer takes
+  // them (take_next() on its own thread): the copy of each sample out of the
+  // middleware is the consumer's CPU, at the consumer's priority, not the
+  // delivering thread's. `queue_capacity` (1 .. kMaxPullQueueCapacity): the notices the
+  // consumer keeps; the reader keeps that many waiting samples plus the one
+  // being taken. docs/graph.md "Input queues". This default keeps a queue of
+  // samples copied by create_reader()'s handler (the copy stays on the
+  // middleware thread); Fast DDS and Cyclone DDS implement it natively.
+  virtual std::unique_ptr<TransportReader> create_pull_reader(const std::string& topic, const std::string& type_name,
+                                                              const QosSpec& qos, std::size_t queue_capacity,
+                                                              SampleNotice on_notice);
   // Every topic seen in discovery so far, ours included.
   virtual std::vector<DiscoveredTopic> discovered_topics() const = 0;
 };

@@ -63,6 +63,9 @@ using Bytes = std::vector<std::uint8_t>;
 // grow on demand (PREALLOCATED_WITH_REALLOC), so larger samples still fit.
 constexpr std::uint32_t kUnboundedInitialPayloadBytes = 64 * 1024;
 
+// KEEP_ALL is bounded (max_samples) so that a stalled peer cannot exhaust memory.
+constexpr std::int32_t kKeepAllMaxSamples = 5000;
+
 // A sample as a reader takes it: its bytes copied out of the reader's history
 // (view_only false), or only pointed at (view_only true: a loaned sample, valid
 // until its loan is returned; a discarded one, not valid at all).
@@ -144,7 +147,7 @@ void apply_qos(EndpointQos& qos, const QosSpec& q) {
     qos.data_sharing().off();
   }
   // Unkeyed topics: one instance. KEEP_ALL is bounded so a stalled peer cannot exhaust memory.
-  qos.resource_limits().max_samples = q.keep_all ? 5000 : std::max(q.depth, 1) + 1;
+  qos.resource_limits().max_samples = q.keep_all ? kKeepAllMaxSamples : std::max(q.depth, 1) + 1;
   qos.resource_limits().max_instances = 1;
   qos.resource_limits().max_samples_per_instance = qos.resource_limits().max_samples;
   qos.resource_limits().allocated_samples = std::min(qos.resource_limits().max_samples, 4);
@@ -177,12 +180,20 @@ dds::DataReaderQos reader_qos(dds::Subscriber* subscriber, const QosSpec& q) {
   return qos;
 }
 
-// A pull reader's history: the consumer's queue plus the sample being taken
-// (KEEP_LAST, whatever the topic's history: the consumer's queue decides what
-// is kept), and room for the two loans of a take and a discard beside it.
+// A pull reader's history (KEEP_LAST, whatever the topic's history: the
+// consumer's queue decides what is kept, and counts what it drops) holds the
+// samples that wait for the consumer, counted ones: its queue plus the one
+// being taken; and beside them, as a create_reader() reader's history does,
+// up to the topic's depth of samples not counted yet (received after a lost
+// one and waiting for its repair, or made available but not yet counted by
+// the listener). Fast DDS's KEEP_LAST replaces the oldest sample when full,
+// silently: were the history only queue + 1 long, a burst (a repair, a late
+// joiner's history) would replace waiting samples that the queue has counted
+// as kept. Room for the two loans of a take and a discard beside it.
 dds::DataReaderQos pull_reader_qos(dds::Subscriber* subscriber, const QosSpec& q, std::size_t queue_capacity) {
   dds::DataReaderQos qos = reader_qos(subscriber, q);
-  const auto kept = static_cast<std::int32_t>(std::min(queue_capacity, kMaxPullQueueCapacity) + 1);
+  const std::int32_t not_yet_counted = q.keep_all ? kKeepAllMaxSamples : std::max(q.depth, 1);
+  const auto kept = static_cast<std::int32_t>(std::min(queue_capacity, kMaxPullQueueCapacity) + 1) + not_yet_counted;
   qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   qos.history().depth = kept;
   qos.resource_limits().max_samples = kept + 2;
@@ -341,40 +352,60 @@ class FastDdsReader : public FastDdsReaderBase {
 // The reader's history (KEEP_LAST, see pull_reader_qos) holds the samples that
 // wait; a notice the consumer's queue drops discards the oldest waiting sample
 // uncopied, so the consumer sees exactly what its queue kept.
+//
+// Notices and waiting samples stay one to one whatever Fast DDS's callback
+// pattern: Fast DDS 2.9 calls on_data_available once per *range* of samples
+// that became available together, not once per sample (StatefulReader::
+// NotifyChanges: a lost sample repaired after later ones arrived, a late
+// joiner's history); one notice per call left the rest of such a range in the
+// history for good, in order and uncounted (RecordPlayCli.Records*: 13 of 20).
+// So the listener counts the samples that are new since its last call and
+// marks them read in one step under the reader's lock (get_unread_count(true)),
+// gives one notice per sample counted, and the consumer and the discard take
+// only samples so marked (READ_SAMPLE_STATE): never one that has no notice.
 class FastDdsPullReader : public FastDdsReaderBase {
  public:
   FastDdsPullReader(std::string topic, std::string type_name, SampleNotice on_notice)
       : FastDdsReaderBase(std::move(topic), std::move(type_name)), on_notice_(std::move(on_notice)) {}
   ~FastDdsPullReader() override { detach(); }
-  // One call per sample added to the history (Fast DDS 2.9 DataReaderImpl's
-  // onNewCacheChangeAdded), possibly before create_datareader has returned
-  // (transient-local history): it keeps the entity it is given.
+  // One call for one or several new samples, possibly before
+  // create_datareader has returned (transient-local history): it keeps the
+  // entity it is given.
   void on_data_available(dds::DataReader* reader) override {
     reader_.store(reader);
-    if (on_notice_(*this)) discard_oldest(reader);
+    for (std::uint64_t arrived = reader->get_unread_count(true); arrived > 0; --arrived) {
+      if (on_notice_(*this)) discard_oldest(reader);
+    }
   }
+  // The oldest counted sample, one per notice; nullopt for one that is no
+  // sample of the topic (not valid data, shorter than a CDR header): its
+  // notice is used up, the next notice takes the next sample.
   std::optional<RawSample> take_next() override {
     dds::DataReader* reader = reader_.load();
     if (reader == nullptr) return std::nullopt;
-    for (;;) {
-      // A loan: the reader's lock is held only to take a reference on the
-      // payload (shared with the writer in this process), not for the copy,
-      // so a consumer at idle priority never holds up the writer's delivery.
-      dds::LoanableSequence<ReaderSample> data;
-      dds::SampleInfoSeq infos;
-      if (reader->take(data, infos, 1) != ReturnCode_t::RETCODE_OK) return std::nullopt;
-      std::optional<RawSample> sample;
-      if (infos[0].valid_data) sample = make_sample(Bytes(data[0].view, data[0].view + data[0].view_bytes), infos[0]);
-      reader->return_loan(data, infos);
-      if (sample) return sample;
-    }
+    // A loan: the reader's lock is held only to take a reference on the
+    // payload (shared with the writer in this process), not for the copy,
+    // so a consumer at idle priority never holds up the writer's delivery.
+    dds::LoanableSequence<ReaderSample> data;
+    dds::SampleInfoSeq infos;
+    if (!take_oldest_counted(reader, data, infos)) return std::nullopt;
+    std::optional<RawSample> sample;
+    if (infos[0].valid_data) sample = make_sample(Bytes(data[0].view, data[0].view + data[0].view_bytes), infos[0]);
+    reader->return_loan(data, infos);
+    return sample;
   }
 
  private:
+  // Loans the oldest sample the listener has counted (marked read).
+  static bool take_oldest_counted(dds::DataReader* reader, dds::LoanableSequence<ReaderSample>& data,
+                                  dds::SampleInfoSeq& infos) {
+    return reader->take(data, infos, 1, dds::READ_SAMPLE_STATE, dds::ANY_VIEW_STATE, dds::ANY_INSTANCE_STATE) ==
+           ReturnCode_t::RETCODE_OK;
+  }
   static void discard_oldest(dds::DataReader* reader) {
-    ReaderSample discarded;  // view_only: nothing is copied
-    dds::SampleInfo info;
-    reader->take_next_sample(&discarded, &info);
+    dds::LoanableSequence<ReaderSample> data;  // a loan of views: nothing is copied
+    dds::SampleInfoSeq infos;
+    if (take_oldest_counted(reader, data, infos)) reader->return_loan(data, infos);
   }
 
   SampleNotice on_notice_;

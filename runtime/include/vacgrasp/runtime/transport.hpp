@@ -122,7 +122,10 @@ class Transport {
   // middleware is the consumer's CPU, at the consumer's priority, not the
   // delivering thread's. `queue_capacity` (1 .. kMaxPullQueueCapacity): the notices the
   // consumer keeps; the reader keeps that many waiting samples plus the one
-  // being taken. docs/graph.md "Input queues". This default keeps a queue of
+  // being taken. `on_notice` runs once per sample that arrives, whether the
+  // middleware reports samples one by one or several in one callback, and
+  // each take_next() takes a sample that had its notice: notices and waiting
+  // samples stay one to one. docs/graph.md "Input queues". This default keeps a queue of
   // samples copied by create_reader()'s handler (the copy stays on the
   // middleware thread); Fast DDS and Cyclone DDS implement it natively.
   virtual std::unique_ptr<TransportReader> create_pull_reader(const std::string& topic, const std::string& type_name,

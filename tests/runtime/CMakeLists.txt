@@ -31,6 +31,8 @@ vacgrasp_runtime_test(input_queue_test)
 vacgrasp_runtime_test(health_test)
 vacgrasp_runtime_test(cyclonedds_transport_test)
 vacgrasp_runtime_test(pull_reader_test)
+# Links Fast DDS itself: its test transport makes the writer that loses a sample.
+vacgrasp_runtime_test(pull_reader_fastdds_test fastrtps fastcdr)
 vacgrasp_runtime_test(clock_test)
 vacgrasp_runtime_test(cpu_priority_test)
 add_dependencies(cpu_priority_test vacgrasp_plugin_test_threads)

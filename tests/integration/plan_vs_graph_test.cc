@@ -40,30 +40,34 @@ TEST(PlanVsGraph, PlanOnAFrameGivesTheGraspsTheDemoGraphGivesOnIt) {
 
   // The demo graph on that one frame, without the gripper: the console prints
   // the ObjectEstimate and the GraspCommand as JSON (schema-driven printer).
-  const auto run = run_process(vacgrasp_exe() + " run " + graph + " --domain 60 --only camera,perception,grasp_solver,console" +
+  // stdout apart from stderr: a runtime log line (stderr) written while the
+  // console prints must not split a JSON line.
+  const auto run = run_process_split(vacgrasp_exe() + " run " + graph + " --domain 60 --only camera,perception,grasp_solver,console" +
                                " --set camera.path=" + frame + " --set camera.loop=false --set console.format=json" +
                                " --set console.max_elements=0 --max-samples 2 --duration 60");
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  const json command = last_json_with(run.output, "grasps");
-  ASSERT_TRUE(command.is_object()) << run.output;
-  ASSERT_FALSE(command["grasps"].empty()) << run.output;
+  const std::string run_output = run.out + "\n[stderr]\n" + run.err;
+  ASSERT_EQ(run.exit_code, 0) << run_output;
+  const json command = last_json_with(run.out, "grasps");
+  ASSERT_TRUE(command.is_object()) << run_output;
+  ASSERT_FALSE(command["grasps"].empty()) << run_output;
 
   // The CLI on the same frame with the graph's parameters.
   // The intrinsics come from the graph's camera (file_sensor) too.
-  const auto plan = run_process(vacgrasp_exe() + " plan " + frame + " --graph " + graph);
-  ASSERT_EQ(plan.exit_code, 0) << plan.output;
-  const json planned = last_json_with(plan.output, "objects");  // stderr (notes) is mixed in
-  ASSERT_TRUE(planned.is_object()) << plan.output;
+  const auto plan_run = run_process_split(vacgrasp_exe() + " plan " + frame + " --graph " + graph);
+  const std::string plan_output = plan_run.out + "\n[stderr]\n" + plan_run.err;
+  ASSERT_EQ(plan_run.exit_code, 0) << plan_output;
+  const json planned = last_json_with(plan_run.out, "objects");
+  ASSERT_TRUE(planned.is_object()) << plan_output;
   std::map<std::uint64_t, json> by_id;
   for (const auto& o : planned["objects"]) by_id[o["id"].get<std::uint64_t>()] = o;
-  ASSERT_EQ(by_id.size(), command["grasps"].size()) << plan.output;
+  ASSERT_EQ(by_id.size(), command["grasps"].size()) << plan_output;
 
   int feasible = 0;
   std::vector<std::uint64_t> graph_order;
   for (const auto& g : command["grasps"]) {
     const std::uint64_t id = g["object_id"].get<std::uint64_t>();
     graph_order.push_back(id);
-    ASSERT_TRUE(by_id.count(id)) << "object " << id << " is not in plan's output: " << plan.output;
+    ASSERT_TRUE(by_id.count(id)) << "object " << id << " is not in plan's output: " << plan_output;
     const json& p = by_id[id]["grasp"];
     SCOPED_TRACE("object " + std::to_string(id));
     EXPECT_EQ(p["feasible"].get<bool>(), g["feasible"].get<bool>());
@@ -81,7 +85,7 @@ TEST(PlanVsGraph, PlanOnAFrameGivesTheGraspsTheDemoGraphGivesOnIt) {
     EXPECT_TRUE(near_rel(p["vacuum_force_min_n"].get<double>(), g["vacuum_force_min_n"].get<double>()))
         << p["vacuum_force_min_n"] << " vs " << g["vacuum_force_min_n"];
   }
-  EXPECT_GE(feasible, 1) << "the demo frames hold graspable boxes: " << run.output;
+  EXPECT_GE(feasible, 1) << "the demo frames hold graspable boxes: " << run_output;
   EXPECT_EQ(planned["pick_order"].get<std::vector<std::uint64_t>>(), graph_order);
 }
 

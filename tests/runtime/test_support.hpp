@@ -97,6 +97,34 @@ inline ProcessResult run_process(const std::string& command) {
   return r;
 }
 
+struct SplitProcessResult {
+  int exit_code = -1;
+  std::string out;  // stdout alone
+  std::string err;  // stderr alone
+};
+
+// Runs a command line through the shell with stdout and stderr captured apart.
+// For parsing what a process prints on stdout: with `2>&1` a log line written
+// on another thread can land in the middle of a printed line.
+inline SplitProcessResult run_process_split(const std::string& command) {
+  SplitProcessResult r;
+  char err_path[] = "/tmp/vacgrasp_stderr_XXXXXX";
+  const int err_fd = ::mkstemp(err_path);
+  if (err_fd < 0) return r;
+  ::close(err_fd);
+  FILE* pipe = ::popen((command + " 2>" + err_path).c_str(), "r");
+  if (pipe != nullptr) {
+    char buf[4096];
+    std::size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+    const int status = ::pclose(pipe);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  r.err = read_file(err_path);
+  ::unlink(err_path);
+  return r;
+}
+
 // A process started in the background; its output goes to a file.
 class BackgroundProcess {
  public:

@@ -27,8 +27,8 @@
 //                 superseded_frames, skipped_frames. false: every estimate planned to its
 //                 end on the executor thread, as before. Why true: at camera rate the
 //                 rest of a frame is stale once the next frame's estimate exists, and
-//                 the robot acts on the early command (cell_controller takes the first
-//                 command of its frame); planning it anyway costs the CPU the next frame
+//                 the robot acts on the early command (cell_controller plans on the first
+//                 command of its frame; its retries take the complete one when it comes); planning it anyway costs the CPU the next frame
 //                 needs. A frame planned before the next comes is never superseded, so
 //                 below camera rate nothing changes.
 //   rest_nice     10 (default; 0..19): with plan_first_n, the objects left once the early

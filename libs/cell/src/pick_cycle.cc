@@ -132,9 +132,9 @@ vg::GripperCommand PickCycle::gripper_command(vg::GripperAction action, std::int
   c.job_id(status_.job_id());
   c.attempt(status_.attempt());
   if (current_) {
-    c.object_id(current_->grasp->object_id());
-    c.tcp_in_rcs(current_->grasp->tcp_in_rcs());
-    c.cup_centers_rcs(current_->grasp->cup_centers_rcs());
+    c.object_id(current_->grasp.object_id());
+    c.tcp_in_rcs(current_->grasp.tcp_in_rcs());
+    c.cup_centers_rcs(current_->grasp.cup_centers_rcs());
     c.level_name(current_->level.name());
     c.pressure_bar(current_->level.pressure_bar());
   }
@@ -242,6 +242,10 @@ Actions PickCycle::on_estimate(const vg::ObjectEstimate& estimate, std::int64_t 
 Actions PickCycle::on_grasps(const vg::GraspCommand& grasps, std::int64_t now_ns) {
   const vg::CellState s = status_.state();
   const std::int64_t src = to_ns(grasps.header().source_stamp());
+  if (grasps_ && (s == vg::CELL_GRASPING || s == vg::CELL_LIFTING || s == vg::CELL_PLACING)) {
+    adopt_complete_command(grasps);
+    return {};
+  }
   if ((s != vg::CELL_WAIT_FRAME && s != vg::CELL_WAIT_PLAN) || src <= trigger_ns_ || grasps_) return {};
   if (frame_ns_ && src < *frame_ns_) return {};
   hold(pending_grasps_, grasps);
@@ -273,6 +277,37 @@ Actions PickCycle::match_and_plan(std::int64_t now_ns) {
   return {};
 }
 
+void PickCycle::adopt_complete_command(const vg::GraspCommand& grasps) {
+  // A solver with plan_first_n publishes an early command of the next N picks, then the complete one
+  // of the same frame (same source_stamp, more grasps; the first N exactly as in the early one). The
+  // job started on the early one; the complete one gives its retries the other objects too, instead
+  // of only the early N at stronger levels.
+  if (to_ns(grasps.header().source_stamp()) != *frame_ns_ || grasps.grasps().size() <= grasps_->grasps().size())
+    return;
+  std::vector<std::pair<std::uint32_t, std::string>> tried;
+  for (std::size_t i = 0; i < next_candidate_; ++i)
+    tried.emplace_back(candidates_[i].grasp.object_id(), candidates_[i].level.name());
+  grasps_ = grasps;
+  status_.grasp_seq(grasps_->header().seq());
+  build_candidates();
+  // The candidates already tried go first, in the order they were tried, and next_candidate_ counts
+  // them, so that none is tried twice.
+  const auto is_tried = [&](const Candidate& c) {
+    return std::find(tried.begin(), tried.end(), std::make_pair(c.grasp.object_id(), c.level.name())) != tried.end();
+  };
+  std::vector<Candidate> ordered;
+  for (const auto& [object_id, level_name] : tried) {
+    const auto it = std::find_if(candidates_.begin(), candidates_.end(), [&](const Candidate& c) {
+      return c.grasp.object_id() == object_id && c.level.name() == level_name;
+    });
+    if (it != candidates_.end()) ordered.push_back(*it);
+  }
+  next_candidate_ = ordered.size();
+  for (const Candidate& c : candidates_)
+    if (!is_tried(c)) ordered.push_back(c);
+  candidates_ = std::move(ordered);
+}
+
 void PickCycle::build_candidates() {
   candidates_.clear();
   next_candidate_ = 0;
@@ -285,7 +320,7 @@ void PickCycle::build_candidates() {
   for (std::size_t step = 0; step <= levels.size(); ++step) {
     for (const vg::Grasp* g : feasible) {
       if (step == 0) {
-        candidates_.push_back({g, g->vacuum_level()});
+        candidates_.push_back({*g, g->vacuum_level()});
         continue;
       }
       // One level stronger per round: the configured level `step` above the planned one.
@@ -294,7 +329,7 @@ void PickCycle::build_candidates() {
       });
       if (it == levels.end()) continue;
       const std::size_t k = static_cast<std::size_t>(it - levels.begin()) + step;
-      if (k < levels.size()) candidates_.push_back({g, levels[k]});
+      if (k < levels.size()) candidates_.push_back({*g, levels[k]});
     }
   }
 }
@@ -333,7 +368,7 @@ Actions PickCycle::try_plan(std::int64_t now_ns) {
       text += "; and " + std::to_string(refused.size() - kMaxReasonsInText) + " more";
   } else {
     text = std::to_string(e.objects().size()) + " object(s), " + std::to_string(candidates_.size()) +
-           " candidate(s); first: object " + std::to_string(candidates_.front().grasp->object_id()) + " at level " +
+           " candidate(s); first: object " + std::to_string(candidates_.front().grasp.object_id()) + " at level " +
            candidates_.front().level.name();
   }
   Actions a = transition(vg::CELL_PLANNED, code, text, now_ns);
@@ -348,10 +383,10 @@ Actions PickCycle::try_plan(std::int64_t now_ns) {
 Actions PickCycle::start_attempt(std::int64_t now_ns) {
   current_ = candidates_[next_candidate_++];
   status_.attempt(status_.attempt() + 1);
-  status_.object_id(current_->grasp->object_id());
+  status_.object_id(current_->grasp.object_id());
   Actions a = transition(vg::CELL_GRASPING, vg::CELL_CODE_OK,
                          "attempt " + std::to_string(status_.attempt()) + ": object " +
-                             std::to_string(current_->grasp->object_id()) + " at level " + current_->level.name() +
+                             std::to_string(current_->grasp.object_id()) + " at level " + current_->level.name() +
                              " (" + fixed(current_->level.pressure_bar()) + " bar)",
                          now_ns);
   a.gripper.push_back(gripper_command(vg::GRIPPER_GRIP, now_ns));

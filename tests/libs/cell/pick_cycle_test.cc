@@ -477,6 +477,40 @@ TEST(PickCycle, RetriesGoToTheNextGraspThenOneLevelStrongerAndReportEveryAttempt
   EXPECT_EQ(d.cycle.take_attempts().size(), 5u);
 }
 
+TEST(PickCycle, RetriesTakeTheOtherObjectsOfTheCompleteCommandThatFollowsAnEarlyOne) {
+  // A solver with plan_first_n: 1 publishes the next pick first (object 0 alone), then the complete
+  // command of the same frame while the gripper works on the first attempt.
+  Driver d(config(3));
+  const std::int64_t frame = d.to_grasping({grasp(0, 0, true, "I")}, 3);
+  d.now += kS / 20;
+  vc::Actions a = d.cycle.on_grasps(
+      grasps(frame, {grasp(0, 0, true, "I"), grasp(1, 1, true, "II"), grasp(2, 2, true, "I")}, 8), d.now);
+  EXPECT_TRUE(a.status.empty() && a.gripper.empty()) << "the running attempt goes on unchanged";
+  EXPECT_EQ(d.cycle.status().grasp_seq(), 8u);
+  std::vector<std::pair<std::uint32_t, std::string>> tried{{0, "I"}};
+  for (int k = 0; k < 2; ++k) {
+    d.now += kS / 2;
+    a = d.cycle.on_gripper(gripper(d.now, vg::GRIPPER_FAULT, false, 4, "not holding after 1 s"), d.now);
+    for (const auto& g : a.gripper)
+      if (g.action() == vg::GRIPPER_GRIP) tried.emplace_back(g.object_id(), g.level_name());
+  }
+  // The next objects at their planned levels, not object 0 one level stronger.
+  EXPECT_EQ(tried, (std::vector<std::pair<std::uint32_t, std::string>>{{0, "I"}, {1, "II"}, {2, "I"}}));
+}
+
+TEST(PickCycle, ACommandOfAnotherFrameOrNoLongerDoesNotReplaceTheJobsGrasps) {
+  Driver d(config(3));
+  const std::int64_t frame = d.to_grasping({grasp(0, 0, true, "I")}, 2);
+  d.cycle.on_grasps(grasps(frame + kS / 30, {grasp(0, 0, true, "II"), grasp(1, 1, true, "I")}, 9), d.now);
+  d.cycle.on_grasps(grasps(frame, {grasp(5, 0, true, "III")}, 10), d.now);  // same frame, not longer
+  EXPECT_EQ(d.cycle.status().grasp_seq(), 7u);
+  d.now += kS / 2;
+  const vc::Actions a = d.cycle.on_gripper(gripper(d.now, vg::GRIPPER_FAULT, false, 4, "not holding"), d.now);
+  ASSERT_FALSE(a.gripper.empty());
+  EXPECT_EQ(a.gripper.back().object_id(), 0u);
+  EXPECT_EQ(a.gripper.back().level_name(), "II");  // the job's only grasp, one level stronger
+}
+
 TEST(PickCycle, ADropThenASuccessfulRetryEndsDoneAtAttemptTwo) {
   Driver d(config(3));
   d.to_grasping({grasp(0, 0, true, "I")}, 1);

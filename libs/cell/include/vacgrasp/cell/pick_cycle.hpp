@@ -25,7 +25,9 @@
 // TRIGGER_REJECTED (the rejected request_id, the state unchanged, no job).
 // Candidates for the attempts: every feasible grasp of the job's GraspCommand in rank order at its
 // planned level, then the same grasps one vacuum level stronger (from the configured levels), and
-// so on, up to max_attempts.
+// so on, up to max_attempts. A job planned on a solver's early command (plan_first_n) takes the
+// complete command of the same frame when it arrives during the attempts: the attempts after that
+// have every object's grasp (the ones tried are not tried again).
 #pragma once
 
 #include <cstdint>
@@ -104,7 +106,7 @@ class PickCycle {
 
  private:
   struct Candidate {
-    const vg::Grasp* grasp;
+    vg::Grasp grasp;  // a copy: the job's GraspCommand may be replaced by the frame's complete one
     vg::VacuumLevel level;
   };
   Actions transition(vg::CellState state, std::int32_t code, const std::string& text, std::int64_t now_ns);
@@ -117,6 +119,7 @@ class PickCycle {
   Actions attempt_failed(std::int32_t code, const std::string& text, std::int64_t now_ns);
   vg::GripperCommand gripper_command(vg::GripperAction action, std::int64_t now_ns) const;
   void build_candidates();
+  void adopt_complete_command(const vg::GraspCommand& grasps);
   double since_s(std::int64_t from_ns, std::int64_t now_ns) const { return (now_ns - from_ns) * 1e-9; }
 
   CycleConfig config_;

@@ -38,7 +38,7 @@ SANITIZE_LIB_DIR ?= build-sanitize
 SANITIZE_LIB_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:allow_user_segv_handler=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
-.PHONY: all deps configure build demo test test-sanitize-libs bench fuzz clean install
+.PHONY: all deps configure build demo test test-sanitize-libs bench bench-hmi-campaign fuzz clean install
 
 all: build
 
@@ -74,6 +74,15 @@ test-sanitize-libs: deps
 QUICK ?= 0
 bench: build
 	QUICK=$(QUICK) bash bench/run_all.sh $(BUILD_DIR)
+
+# Issue 12's latency bar (the operator page and the Foxglove bridge with a client
+# each grow the p99 by <= 1 ms): short alternating runs pooled, a bootstrap over
+# the pairs (bench/hmi/campaign.sh; docs/benchmarks.md "HMI latency campaign").
+# Appends to CAMPAIGN_RAW (resumable); CAMPAIGN_CHUNKS locked runs of ~9 minutes.
+CAMPAIGN_RAW ?= $(BUILD_DIR)/bench_hmi/campaign.jsonl
+CAMPAIGN_CHUNKS ?= 3
+bench-hmi-campaign: build
+	bash bench/hmi/campaign.sh $(BUILD_DIR) $(CAMPAIGN_RAW) $(CAMPAIGN_CHUNKS)
 
 # Every fuzz target of tests/fuzz (libFuzzer + ASan + UBSan, Debian's clang) in
 # its own build folder, each run for FUZZ_SECONDS from the seeds in

@@ -18,7 +18,13 @@
 // one core; then, per base/both pair, the p99 differences and their spread.
 // Usage: node hmi_bench.mjs VACGRASP SOURCE_DIR [RATE] [SECONDS] [PAIRS] [VARIANTS]
 //   VARIANTS: comma-separated, default base,both. Environment: VG_BENCH_DOMAIN
-//   (DDS domain, default 19), VG_BENCH_HMI_PORT (18099), VG_BENCH_WS_PORT (18799).
+//   (DDS domain, default 19), VG_BENCH_HMI_PORT (18099), VG_BENCH_WS_PORT (18799),
+//   VG_BENCH_WARMUP_S (8: from start to the clients), VG_BENCH_DISCOVERY_S (5: from
+//   the clients and echoes to the window), VG_BENCH_RAW (a file: one JSON line per
+//   run appended, with every command of the window, for campaign_stats.mjs),
+//   VG_BENCH_CHUNK (a label for those lines: which locked run they came from),
+//   VG_BENCH_WRAP (a command to run the cell under, e.g. valgrind), VG_BENCH_DURING
+//   (a command run during each window, e.g. perf sched record: sched_delay.sh).
 import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -28,7 +34,13 @@ import wsProtocol from '@foxglove/ws-protocol';
 const { FoxgloveClient } = wsProtocol;
 
 const [exe, src, rateArg, secondsArg, pairsArg, variantsArg] = process.argv.slice(2);
-const RATE = Number(rateArg || 30), SECONDS = Number(secondsArg || 30), WARMUP_S = 8;
+const RATE = Number(rateArg || 30), SECONDS = Number(secondsArg || 30);
+const WARMUP_S = Number(process.env.VG_BENCH_WARMUP_S || 8), DISCOVERY_S = Number(process.env.VG_BENCH_DISCOVERY_S || 5);
+const RAW = process.env.VG_BENCH_RAW || '', CHUNK = process.env.VG_BENCH_CHUNK || '';
+// A command that the cell runs under (space-separated), e.g. valgrind for callgrind.sh.
+const WRAP = (process.env.VG_BENCH_WRAP || '').split(' ').filter((x) => x);
+// A command run during each window (space-separated; {pid}, {variant}, {pair}, {seconds} replaced), e.g. perf sched record.
+const DURING = (process.env.VG_BENCH_DURING || '').split(' ').filter((x) => x);
 const PAIRS = Number(pairsArg || 1), VARIANTS = (variantsArg || 'base,both').split(',');
 const DOMAIN = Number(process.env.VG_BENCH_DOMAIN || 19);
 const HMI_PORT = Number(process.env.VG_BENCH_HMI_PORT || 18099), WS_PORT = Number(process.env.VG_BENCH_WS_PORT || 18799);
@@ -71,6 +83,8 @@ function statTicks(file) {
   return Number(f[11]) + Number(f[12]);  // utime + stime
 }
 const cpuTicks = (pid) => statTicks(`/proc/${pid}/stat`);
+// The machine's ticks (/proc/stat "cpu" line): user (nice 0), nice (niced user), system, idle, iowait, irq, softirq, steal.
+const machineTicks = () => fs.readFileSync('/proc/stat', 'utf8').split('\n')[0].trim().split(/\s+/).slice(1, 9).map(Number);
 // "name: policy/nice" of every thread not at SCHED_OTHER nice 0 (cpu_priority: idle is SCHED_IDLE = 5, nice 19).
 function lowered(pid) {
   const out = new Set();
@@ -109,8 +123,9 @@ function groupCpu(t0, t1, seconds, named) {
   return g;
 }
 
-function echo(file, topic, seconds, into) {
-  const p = spawn(exe, ['topic', 'echo', topic, '--graph', file, '--format', 'json', '--max-elements', '1',
+function echo(file, topic, seconds, into, maxElements = 1) {
+  // maxElements: the grasps' echo prints every grasp (for their solve_ms), the objects' one.
+  const p = spawn(exe, ['topic', 'echo', topic, '--graph', file, '--format', 'json', '--max-elements', String(maxElements),
                         '--duration', String(seconds), '--wait', '5'], { stdio: ['ignore', 'pipe', 'ignore'] });
   let buf = '';
   p.stdout.on('data', (d) => {
@@ -123,7 +138,11 @@ function echo(file, topic, seconds, into) {
 
 async function pageClient(stop) {
   // The page's traffic: the event stream, and each announced frame fetched once the previous one arrived.
-  const res = await fetch(`http://127.0.0.1:${HMI_PORT}/events`);
+  // The server may still be starting on a loaded machine: retry for 20 s.
+  let res = null;
+  for (let i = 0; !res; ++i) {
+    try { res = await fetch(`http://127.0.0.1:${HMI_PORT}/events`); } catch (e) { if (i >= 40 || stop.done) throw e; await sleep(500); }
+  }
   const reader = res.body.getReader();
   const dec = new TextDecoder();
   let buf = '', loading = false, frames = 0;
@@ -155,25 +174,38 @@ function foxgloveClient() {
   return { client, stats };
 }
 
+const NAMED = new Set(['camera', 'perception', 'grasp_solver', 'gripper', 'hmi', 'hmi_web http', 'foxglove', 'foxglove ws']);
+const runIndex = { pair: 0 };
 const ns = (t) => t.sec * 1e9 + t.nanosec;
 const pct = (v, q) => { if (!v.length) return NaN; const s = [...v].sort((a, b) => a - b); return s[Math.min(s.length - 1, Math.max(0, Math.ceil(q * s.length) - 1))]; };
 
 async function run(variant) {
   const file = graph(variant);
   const log = fs.openSync(file + '.log', 'w');
-  const proc = spawn(exe, ['run', file, '--duration', String(WARMUP_S + SECONDS + 60)], { stdio: ['ignore', log, log] });
+  const runArgs = ['run', file, '--duration', String(WARMUP_S + SECONDS + 60)];
+  const proc = WRAP.length ? spawn(WRAP[0], [...WRAP.slice(1), exe, ...runArgs], { stdio: ['ignore', log, log] })
+                           : spawn(exe, runArgs, { stdio: ['ignore', log, log] });
   const exited = new Promise((r) => proc.on('exit', (code) => { if (code) console.log(`${variant}: vacgrasp run exited with ${code}: see ${file}.log`); r(); }));
   await sleep(WARMUP_S * 1000);
   const stop = { done: false };
   let page = null, fox = null;
-  if (hasHmi(variant)) page = pageClient(stop);
+  if (hasHmi(variant)) page = pageClient(stop).catch((e) => { console.log(`${variant}: the page client failed: ${e.message}`); return -2; });
   if (hasFox(variant)) fox = foxgloveClient();
   const grasps = [], objects = [];
-  const echoes = Promise.all([echo(file, '/vacgrasp/grasps', SECONDS + 5, grasps), echo(file, '/vacgrasp/objects', SECONDS + 5, objects)]);
-  await sleep(5000);  // the readers' discovery
-  const c0 = cpuTicks(proc.pid), th0 = threadTicks(proc.pid), t0 = Date.now();
+  const echoes = Promise.all([echo(file, '/vacgrasp/grasps', SECONDS + DISCOVERY_S, grasps, 64), echo(file, '/vacgrasp/objects', SECONDS + DISCOVERY_S, objects)]);
+  await sleep(DISCOVERY_S * 1000);  // the readers' discovery
+  const c0 = cpuTicks(proc.pid), th0 = threadTicks(proc.pid), t0 = Date.now(), u0 = process.cpuUsage(), m0 = machineTicks();
+  const during = DURING.length ? spawn(DURING[0], DURING.slice(1).map((a) => a.replaceAll('{pid}', String(proc.pid)).replaceAll('{variant}', variant)
+    .replaceAll('{pair}', String(runIndex.pair)).replaceAll('{seconds}', String(SECONDS))), { stdio: ['ignore', 'ignore', 'inherit'] }) : null;
+  const duringExit = during ? new Promise((r) => during.on('exit', r)) : null;
   await sleep(SECONDS * 1000);
-  const c1 = cpuTicks(proc.pid), th1 = threadTicks(proc.pid), t1 = Date.now();
+  if (duringExit) await duringExit;
+  const c1 = cpuTicks(proc.pid), th1 = threadTicks(proc.pid), t1 = Date.now(), u1 = process.cpuUsage(u0), m1 = machineTicks();
+  // This node process: the clients and the parsing of the echoes (normal priority, on the same 2 cores).
+  const benchCpu = (u1.user + u1.system) / 1e4 / ((t1 - t0) / 1000);
+  // The whole machine over the window, % of one core: who else ran (at normal priority or niced).
+  const m = m1.map((x, i) => (100 * (x - m0[i]) / hz) / ((t1 - t0) / 1000));
+  const machine = { user: m[0], nice: m[1], system: m[2], idle: m[3], iowait: m[4], irq: m[5] + m[6], steal: m[7] };
   const low = lowered(proc.pid);
   await echoes;
   stop.done = true;
@@ -184,18 +216,37 @@ async function run(variant) {
   const objStamp = new Map(objects.map((o) => [ns(o.header.source_stamp), ns(o.header.stamp)]));
   const e2e = grasps.map((g) => (ns(g.header.stamp) - ns(g.header.source_stamp)) / 1e6);
   const plan = grasps.filter((g) => objStamp.has(ns(g.header.source_stamp))).map((g) => (ns(g.header.stamp) - objStamp.get(ns(g.header.source_stamp))) / 1e6);
-  const named = new Set(['camera', 'perception', 'grasp_solver', 'gripper', 'hmi', 'hmi_web http', 'foxglove', 'foxglove ws']);
+  if (RAW) {
+    // Every command whose cloud was stamped inside the CPU window (stamps are the
+    // system clock, as Date.now()), in ms: [cloud stamp from t0, cloud -> objects,
+    // objects -> grasps, perception_ms (received to published), sum of the grasps'
+    // solve_ms, cloud -> grasps, grasps in the command]; the objects fields are null
+    // when the echo missed that sample.
+    const objOf = new Map(objects.map((o) => [ns(o.header.source_stamp), o]));
+    const cmds = [];
+    for (const g of grasps) {
+      const src = ns(g.header.source_stamp);
+      if (src < t0 * 1e6 || src > t1 * 1e6) continue;
+      const o = objOf.get(src);
+      const solve = (g.grasps || []).reduce((a, x) => a + (x.solve_ms || 0), 0);
+      cmds.push([(src - t0 * 1e6) / 1e6, o ? (ns(o.header.stamp) - src) / 1e6 : null, o ? (ns(g.header.stamp) - ns(o.header.stamp)) / 1e6 : null,
+                 o ? o.perception_ms : null, solve, (ns(g.header.stamp) - src) / 1e6, (g.grasps || []).length]);
+    }
+    fs.appendFileSync(RAW, JSON.stringify({ chunk: CHUNK, pair: runIndex.pair, variant, rate: RATE, window_s: (t1 - t0) / 1000, t0,
+      load: os.loadavg(), cpu: (100 * (c1 - c0) / hz) / ((t1 - t0) / 1000), threads: groupCpu(th0, th1, (t1 - t0) / 1000, NAMED), bench_cpu: benchCpu, machine, cmds }) + '\n');
+  }
+  const named = NAMED;
   const clients = [];
   if (page) clients.push(`page: ${pageFrames} frames fetched`);
   if (fox) clients.push(`foxglove: ${fox.stats.messages} msgs, ${(fox.stats.bytes / 1e6).toFixed(0)} MB`);
   return { variant, commands: grasps.length, e2e50: pct(e2e, 0.5), e2e99: pct(e2e, 0.99), plan50: pct(plan, 0.5), plan99: pct(plan, 0.99),
            cpu: (100 * (c1 - c0) / hz) / ((t1 - t0) / 1000), threads: groupCpu(th0, th1, (t1 - t0) / 1000, named),
-           load: os.loadavg()[0], client: clients.join('; '), lowered: low };
+           load: os.loadavg()[0], client: clients.join('; '), lowered: low, bench_cpu: benchCpu };
 }
 
 console.log(`hmi_bench: demo cell at ${RATE} Hz, ${SECONDS} s per run, ${PAIRS} x [${VARIANTS.join(', ')}], domain ${DOMAIN}, load average ${os.loadavg().map((l) => l.toFixed(2)).join(' ')}`);
 const rows = [];
-for (let k = 0; k < PAIRS; ++k) for (const v of VARIANTS) { const r = await run(v); r.pair = k; rows.push(r); console.log(JSON.stringify(r)); }
+for (let k = 0; k < PAIRS; ++k) for (const v of VARIANTS) { runIndex.pair = k; const r = await run(v); r.pair = k; rows.push(r); console.log(JSON.stringify(r)); }
 const f1 = (x) => (Number.isFinite(x) ? x.toFixed(1) : 'n/a');
 console.log('| run | GraspCommands | cloud->grasps p50 / p99 ms | objects->grasps p50 / p99 ms | process CPU % of a core | load (1 min) | client |');
 console.log('|---|---|---|---|---|---|---|');

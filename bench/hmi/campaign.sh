@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# bench/hmi: a campaign that can resolve a small growth of the p99 (issue 12's
+# bar: objects -> grasps p99 grows by <= 1 ms with both viewers and a client
+# each): many short runs, base and both alternating (the order flips from one
+# locked chunk to the next), every command's latency kept (VG_BENCH_RAW), then
+# campaign_stats.mjs pools them per variant and bootstraps over the pairs.
+# Each chunk is one run of hmi_bench.mjs holding the shared bench lock (under
+# ~10 minutes, so that others get the lock between chunks), inside
+# /work/wt/isolated.sh when it exists (private network and /dev/shm).
+# Usage: bench/hmi/campaign.sh BUILD_DIR RAW.jsonl [CHUNKS] [PAIRS_PER_CHUNK] [RATE_HZ] [SECONDS]
+#   defaults: 3 chunks of 8 pairs of 20 s windows at 30 Hz (about 9 minutes a chunk).
+#   Appends to RAW.jsonl (a campaign can be resumed or extended), then prints the statistics.
+#   Environment: VG_BENCH_DOMAIN, VG_BENCH_HMI_PORT, VG_BENCH_WS_PORT (as hmi_bench.mjs),
+#   VG_BENCH_LOCK (default /work/wt/bench.lock; empty: no lock).
+set -euo pipefail
+build=${1:?usage: campaign.sh BUILD_DIR RAW.jsonl [CHUNKS] [PAIRS] [RATE_HZ] [SECONDS]}
+raw=$(realpath -m "${2:?RAW.jsonl}")
+chunks=${3:-3} pairs=${4:-8} rate=${5:-30} seconds=${6:-20}
+here=$(cd "$(dirname "$0")" && pwd)
+lock=${VG_BENCH_LOCK-/work/wt/bench.lock}
+isolate=()
+if [[ -x /work/wt/isolated.sh ]]; then isolate=(/work/wt/isolated.sh); fi
+first=$(grep -c '^{' "$raw" 2>/dev/null || true)
+for ((c = 1; c <= chunks; ++c)); do
+  label="$(date -u +%H%M%S)-$c"
+  order=base,both
+  if (( (c + first) % 2 == 0 )); then order=both,base; fi
+  cmd=("${isolate[@]}" env VG_BENCH_RAW="$raw" VG_BENCH_CHUNK="$label" VG_BENCH_WARMUP_S="${VG_BENCH_WARMUP_S:-4}"
+       VG_BENCH_DISCOVERY_S="${VG_BENCH_DISCOVERY_S:-3}" VG_BENCH_DOMAIN="${VG_BENCH_DOMAIN:-19}"
+       VG_BENCH_HMI_PORT="${VG_BENCH_HMI_PORT:-18099}" VG_BENCH_WS_PORT="${VG_BENCH_WS_PORT:-18799}"
+       bash "$here/run.sh" "$build" "$rate" "$seconds" "$pairs" "$order")
+  echo "campaign: chunk $c of $chunks ($label, $order), load average $(cut -d' ' -f1-3 /proc/loadavg), $(date -u +%H:%M:%S) UTC"
+  if [[ -n "$lock" ]]; then flock "$lock" "${cmd[@]}"; else "${cmd[@]}"; fi
+done
+echo "campaign: done $(date -u +%H:%M:%S) UTC, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+node "$here/campaign_stats.mjs" "$raw"

@@ -8,6 +8,7 @@ grasp_solver / plan-w*; other agents' load shows in both variants.
 Usage: sched_delay.py DIR   (files DIR/sched.VARIANT.PAIR.PID.data)"""
 import collections
 import glob
+import math
 import os
 import re
 import subprocess
@@ -23,7 +24,7 @@ def group(name):
 
 def quantile(v, q):
     v = sorted(v)
-    return v[min(len(v) - 1, max(0, -(-len(v) * q // 1) - 1))] if v else float("nan")
+    return v[min(len(v) - 1, max(0, math.ceil(len(v) * q) - 1))] if v else float("nan")
 
 
 def main():

@@ -37,7 +37,7 @@ const [exe, src, rateArg, secondsArg, pairsArg, variantsArg] = process.argv.slic
 const RATE = Number(rateArg || 30), SECONDS = Number(secondsArg || 30);
 const WARMUP_S = Number(process.env.VG_BENCH_WARMUP_S || 8), DISCOVERY_S = Number(process.env.VG_BENCH_DISCOVERY_S || 5);
 const RAW = process.env.VG_BENCH_RAW || '', CHUNK = process.env.VG_BENCH_CHUNK || '';
-// A command that the cell runs under (space-separated), e.g. valgrind for callgrind.sh.
+// A command that the cell runs under (space-separated), e.g. valgrind.
 const WRAP = (process.env.VG_BENCH_WRAP || '').split(' ').filter((x) => x);
 // A command run during each window (space-separated; {pid}, {variant}, {pair}, {seconds} replaced), e.g. perf sched record.
 const DURING = (process.env.VG_BENCH_DURING || '').split(' ').filter((x) => x);

@@ -23,7 +23,7 @@ events=/sys/kernel/tracing/uprobe_events
 echo "p:vgbench_write/w $lib:$off" >> "$events"
 echo "r:vgbench_write/wr $lib:$off" >> "$events"
 trap 'echo "-:vgbench_write/w" >> "$events"; echo "-:vgbench_write/wr" >> "$events"' EXIT
-cmd=("${isolate[@]}" env VG_BENCH_DURING="perf record -q -e vgbench_write:w -e vgbench_write:wr -p {pid} -o $out/w.{variant}.{pair}.{pid}.data -- sleep {seconds}"
+cmd=("${isolate[@]}" env VG_BENCH_DURING="perf record -q --switch-events -e vgbench_write:w -e vgbench_write:wr -p {pid} -o $out/w.{variant}.{pair}.{pid}.data -- sleep {seconds}"
      VG_BENCH_RAW="$out/raw.jsonl" VG_BENCH_CHUNK="write-$(date -u +%H%M%S)" VG_BENCH_WARMUP_S="${VG_BENCH_WARMUP_S:-4}"
      VG_BENCH_DISCOVERY_S="${VG_BENCH_DISCOVERY_S:-3}" VG_BENCH_DOMAIN="${VG_BENCH_DOMAIN:-19}"
      VG_BENCH_HMI_PORT="${VG_BENCH_HMI_PORT:-18099}" VG_BENCH_WS_PORT="${VG_BENCH_WS_PORT:-18799}"

@@ -113,6 +113,32 @@ for (const v of ['base', OTHER]) {
   }
 }
 
+// Variance reduced at its source, statistically: the other processes' CPU at
+// normal priority in a run's window (/proc/stat less the cell and the bench's
+// node) explains much of a run's p99; the per-pair difference of the runs' p99,
+// adjusted by the slope fitted on all runs (within variant), with a t interval.
+{
+  const others = (r) => r.machine.user + r.machine.system + r.machine.irq - r.cpu - r.bench_cpu;
+  const ps = pairs.filter((p) => p.b.machine && p.x.machine);
+  if (ps.length >= 4) {
+    const p99 = (r) => quantile(values(r, plan).sort(), 0.99);
+    const pts = [];
+    for (const v of ['b', 'x']) {
+      const ys = ps.map((p) => p99(p[v])), xs = ps.map((p) => others(p[v])), my = mean(ys), mx = mean(xs);
+      ys.forEach((y, i) => pts.push([xs[i] - mx, y - my]));
+    }
+    const slope = pts.reduce((a, [x, y]) => a + x * y, 0) / pts.reduce((a, [x]) => a + x * x, 0);
+    const raw = ps.map((p) => p99(p.x) - p99(p.b));
+    const adj = ps.map((p, i) => raw[i] - slope * (others(p.x) - others(p.b)));
+    // t(0.975, n - 1) for small n; 1.96 beyond the table.
+    const T = [12.71, 4.30, 3.18, 2.78, 2.57, 2.45, 2.36, 2.31, 2.26, 2.23, 2.20, 2.18, 2.16, 2.14, 2.13, 2.12, 2.11, 2.10, 2.09, 2.09, 2.08, 2.07, 2.07, 2.06, 2.06, 2.06, 2.05, 2.05, 2.05, 2.04];
+    const t = T[ps.length - 2] || 1.96;
+    const show = (d) => `${f2(mean(d))} ms (sd ${f2(sd(d))}, 95 % t interval ${f2(mean(d) - t * sd(d) / Math.sqrt(d.length))} .. ${f2(mean(d) + t * sd(d) / Math.sqrt(d.length))})`;
+    console.log(`\nPer-pair difference of the runs' objects -> grasps p99 (${ps.length} pairs with the machine's CPU recorded): raw ${show(raw)}; ` +
+                `adjusted for the other processes' CPU at normal priority (slope ${f2(slope)} ms per % of a core) ${show(adj)}`);
+  }
+}
+
 // The tail's make-up: the commands above the pooled p99 of objects -> grasps
 // against all, per stage (solve_ms is the solver's compute, summed over grasps).
 console.log('\nThe tail (commands at or above the pooled p99 of objects -> grasps) against all commands, means in ms:');

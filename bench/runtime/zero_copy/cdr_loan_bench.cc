@@ -224,14 +224,19 @@ Copies parse_copies(const std::string& text) {
   throw std::invalid_argument("--copies: expected none, writer or both, got '" + text + "'");
 }
 
-int publish(int domain, int samples, std::uint32_t max_cdr, const CloudSize& cloud, int readers, Copies copies) {
-  Participant p(domain, "cdr-loan-pub");
-  if (!p.participant) return 1;
+// The bench's topic on `p`, its type registered for frames of up to `max_cdr` bytes of CDR.
+fdds::Topic* frame_topic(Participant& p, std::uint32_t max_cdr) {
   fdds::TypeSupport type(new CdrFrameType(max_cdr));
   type->auto_fill_type_information(false);
   type->auto_fill_type_object(false);
   type.register_type(p.participant);
-  fdds::Topic* topic = p.participant->create_topic(kTopic, kTypeName, fdds::TOPIC_QOS_DEFAULT);
+  return p.participant->create_topic(kTopic, kTypeName, fdds::TOPIC_QOS_DEFAULT);
+}
+
+int publish(int domain, int samples, std::uint32_t max_cdr, const CloudSize& cloud, int readers, Copies copies) {
+  Participant p(domain, "cdr-loan-pub");
+  if (!p.participant) return 1;
+  fdds::Topic* topic = frame_topic(p, max_cdr);
   fdds::Publisher* pub = p.participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   fdds::DataWriterQos qos = pub->get_default_datawriter_qos();
   data_sharing_qos(qos);
@@ -312,11 +317,7 @@ int subscribe(const std::string& size_text, const std::string& cloud_text, int d
   const std::uint32_t max_cdr = cdr_size(size);
   Participant p(domain, "cdr-loan-sub");
   if (!p.participant) return 1;
-  fdds::TypeSupport type(new CdrFrameType(max_cdr));
-  type->auto_fill_type_information(false);
-  type->auto_fill_type_object(false);
-  type.register_type(p.participant);
-  fdds::Topic* topic = p.participant->create_topic(kTopic, kTypeName, fdds::TOPIC_QOS_DEFAULT);
+  fdds::Topic* topic = frame_topic(p, max_cdr);
   fdds::Subscriber* sub = p.participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   fdds::DataReaderQos qos = sub->get_default_datareader_qos();
   data_sharing_qos(qos);

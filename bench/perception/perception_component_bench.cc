@@ -12,6 +12,11 @@
 // core (taskset -c 0) and under the bench lock. Also printed: the thread CPU
 // time of perceive() called directly on the same frame (library CPU, nearly
 // independent of the machine's load) and its per-stage times (StageTiming).
+// Component CPU = the thread CPU time of delivering the serialised cloud to the
+// plugin (the runtime's decode of the sample, the callback: perceive(),
+// to_message, publishing the estimate); the serialisation of the cloud is the
+// camera's cost and has its own column (before session 8 it was inside
+// component CPU: at 1280x720 most of the component-vs-library gap).
 //
 // --threads N: the component's `threads` parameter, and a WorkerPool of N for
 // the direct perceive() calls (default 1). With N > 1 the CPU columns are the
@@ -107,7 +112,7 @@ double cpu_ms(clockid_t clock) {
 }
 
 struct Times {
-  std::vector<double> component_ms, component_cpu_ms, cpu_ms, seg_ms, est_ms, cluster_ms;
+  std::vector<double> component_ms, component_cpu_ms, camera_cpu_ms, cpu_ms, seg_ms, est_ms, cluster_ms;
   std::size_t frames = 0, objects = 0;
 };
 
@@ -245,12 +250,17 @@ int main(int argc, char** argv) {
     }
     for (const Frame& fr : frames) {
       const vg::PointCloud msg = to_msg(fr.cloud);
-      std::vector<double> comp, comp_cpu, cpu, seg, est, clu;
+      std::vector<double> comp, comp_cpu, cam_cpu, cpu, seg, est, clu;
       std::size_t objects = 0;
       for (int r = 0; r < run.reps + 1; ++r) {
         h.clear_outputs();
+        // The camera's side apart: serialising the cloud (what push() does first)
+        // is the sender's cost, not the perception process's; timed on its own.
+        const double scpu0 = cpu_ms(cpu_clock);
+        std::vector<std::uint8_t> cdr;
+        vacgrasp::serialize_message(msg, cdr);
         const double ccpu0 = cpu_ms(cpu_clock);
-        h.push("cloud", msg);
+        h.push_cdr("cloud", vacgrasp::MessageTraits<vg::PointCloud>::type_name(), std::move(cdr));
         const double ccpu1 = cpu_ms(cpu_clock);
         const auto out = h.outputs<vg::ObjectEstimate>("objects");
         if (out.size() != 1) {
@@ -266,6 +276,7 @@ int main(int argc, char** argv) {
         cpu.push_back(cpu1 - cpu0);
         comp.push_back(out[0].perception_ms());
         comp_cpu.push_back(ccpu1 - ccpu0);
+        cam_cpu.push_back(ccpu0 - scpu0);
         seg.push_back(s.timing.crop_ms + s.timing.downsample_ms + s.timing.table_ms + s.timing.cluster_ms);
         clu.push_back(s.timing.cluster_ms);
         est.push_back(s.timing.estimate_ms);
@@ -276,6 +287,7 @@ int main(int argc, char** argv) {
         Times& t = times[run.label][g];
         t.component_ms.insert(t.component_ms.end(), comp.begin(), comp.end());
         t.component_cpu_ms.insert(t.component_cpu_ms.end(), comp_cpu.begin(), comp_cpu.end());
+        t.camera_cpu_ms.insert(t.camera_cpu_ms.end(), cam_cpu.begin(), cam_cpu.end());
         t.cpu_ms.insert(t.cpu_ms.end(), cpu.begin(), cpu.end());
         t.seg_ms.insert(t.seg_ms.end(), seg.begin(), seg.end());
         t.cluster_ms.insert(t.cluster_ms.end(), clu.begin(), clu.end());
@@ -288,17 +300,17 @@ int main(int argc, char** argv) {
 
   std::printf("threads %d\n", threads);
   std::printf("| frames | run | n frames | objects per frame | component p50 ms | component p90 ms | component CPU p50 ms | "
-              "component CPU p90 ms | library CPU p50 ms | "
+              "component CPU p90 ms | serialise (camera side) CPU p50 ms | library CPU p50 ms | "
               "library CPU p90 ms | segmentation p50 ms | of it clusters p50 ms | estimation p50 ms |\n"
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& g : group_order)
     for (const Run& run : runs) {
       const Times& t = times[run.label][g];
       if (t.frames == 0) continue;
-      std::printf("| %s | %s | %zu | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", g.c_str(),
+      std::printf("| %s | %s | %zu | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", g.c_str(),
                   run.label.c_str(), t.frames, static_cast<double>(t.objects) / static_cast<double>(t.frames),
                   pct(t.component_ms, 0.5), pct(t.component_ms, 0.9), pct(t.component_cpu_ms, 0.5),
-                  pct(t.component_cpu_ms, 0.9), pct(t.cpu_ms, 0.5), pct(t.cpu_ms, 0.9),
+                  pct(t.component_cpu_ms, 0.9), pct(t.camera_cpu_ms, 0.5), pct(t.cpu_ms, 0.5), pct(t.cpu_ms, 0.9),
                   pct(t.seg_ms, 0.5), pct(t.cluster_ms, 0.5), pct(t.est_ms, 0.5));
     }
   return 0;

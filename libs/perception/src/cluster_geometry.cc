@@ -3,8 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <set>
 
 #include <Eigen/Dense>
 
@@ -116,11 +114,21 @@ VisibleTop visible_top(const std::vector<TopBandPoint>& band, int regions, int l
   VisibleTop out;
   out.region_in_top.assign(static_cast<std::size_t>(std::max(0, regions)), 0);
   if (largest_region < 0 || largest_region >= regions) return out;
-  std::vector<std::set<int>> cells(out.region_in_top.size());
+  // Distinct cells per region, and below the per-cell sums in ascending cell
+  // order, from sorted arrays instead of a std::set per region and a std::map of
+  // cells (a node allocation per point: 3.4 M of a 20-object frame's 49 M
+  // estimation instructions). The same counts, and the same sums in the same
+  // order (a stable sort keeps the band's order within a cell).
+  std::vector<std::pair<int, int>> region_cell;  // (region, cell)
+  region_cell.reserve(band.size());
   for (const TopBandPoint& p : band)
-    if (p.region >= 0 && p.region < regions) cells[p.region].insert(p.cell);
+    if (p.region >= 0 && p.region < regions) region_cell.emplace_back(p.region, p.cell);
+  std::sort(region_cell.begin(), region_cell.end());
+  region_cell.erase(std::unique(region_cell.begin(), region_cell.end()), region_cell.end());
+  std::vector<std::size_t> cells_of_region(out.region_in_top.size(), 0);
+  for (const auto& rc : region_cell) ++cells_of_region[rc.first];
   for (int r = 0; r < regions; ++r) {
-    const bool piece = r == largest_region || (join_pieces && cells[r].size() >= min_region_cells);
+    const bool piece = r == largest_region || (join_pieces && cells_of_region[r] >= min_region_cells);
     out.region_in_top[r] = piece;
     out.pieces += piece;
   }
@@ -128,15 +136,22 @@ VisibleTop visible_top(const std::vector<TopBandPoint>& band, int regions, int l
   const std::size_t in_pieces = static_cast<std::size_t>(std::count_if(band.begin(), band.end(), in_top));
   out.rim = join_pieces && 2 * in_pieces < band.size();
   // Mean of the per-cell means of the top's points.
-  std::map<int, std::pair<Eigen::Vector2d, int>> per_cell;
-  for (const TopBandPoint& p : band) {
-    if (!out.rim && !in_top(p)) continue;
-    auto& c = per_cell.try_emplace(p.cell, Eigen::Vector2d::Zero(), 0).first->second;
-    c.first += p.xy;
-    ++c.second;
+  std::vector<const TopBandPoint*> top;
+  top.reserve(band.size());
+  for (const TopBandPoint& p : band)
+    if (out.rim || in_top(p)) top.push_back(&p);
+  std::stable_sort(top.begin(), top.end(), [](const TopBandPoint* a, const TopBandPoint* b) { return a->cell < b->cell; });
+  for (std::size_t i = 0; i < top.size();) {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    int count = 0;
+    const int cell = top[i]->cell;
+    for (; i < top.size() && top[i]->cell == cell; ++i) {
+      sum += top[i]->xy;
+      ++count;
+    }
+    out.centroid += sum / count;
+    ++out.cells;
   }
-  for (const auto& [cell, sum] : per_cell) out.centroid += sum.first / sum.second;
-  out.cells = per_cell.size();
   if (out.cells > 0) out.centroid /= static_cast<double>(out.cells);
   return out;
 }

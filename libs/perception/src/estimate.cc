@@ -588,13 +588,15 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       ++matched;
       continue;
     }
-    // Raster first (one lookup); the hull test only near the raster's border.
+    // Rasters first (one lookup each, both views); the hull tests (a cross
+    // product per edge) only near a raster's border and only for a sample both
+    // rasters hold. The tests have no side effects: any order counts the same.
     const int ta = top.ix(sx_), tb = top.iy(sy_);
     if (!top.inside(ta, tb) || !top.at(ta, tb)) continue;
-    if (!top_core[static_cast<std::size_t>(tb) * top.nx + ta] && !detail::in_convex(top_hull, Vec2(sx_, sy_))) continue;
     const Vec2 side_p(n_is_major ? sy_ : sx_, sz_);
     const int sa = side.ix(side_p.x()), sb = side.iy(side_p.y());
     if (!side.inside(sa, sb) || !side.at(sa, sb)) continue;
+    if (!top_core[static_cast<std::size_t>(tb) * top.nx + ta] && !detail::in_convex(top_hull, Vec2(sx_, sy_))) continue;
     if (!side_core[static_cast<std::size_t>(sb) * side.nx + sa] && !detail::in_convex(side_hull, side_p)) continue;
     ++matched;
   }

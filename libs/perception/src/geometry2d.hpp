@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -40,9 +42,10 @@ inline std::vector<Vec2> convex_hull(std::vector<Vec2> pts) {
 inline double polygon_area(const std::vector<Vec2>& poly, Vec2* centroid = nullptr) {
   double a2 = 0.0;
   Vec2 c = Vec2::Zero();
+  // The next vertex without `% size` (a 64-bit division per edge); the same sums in the same order.
   for (std::size_t i = 0; i < poly.size(); ++i) {
     const Vec2& p = poly[i];
-    const Vec2& q = poly[(i + 1) % poly.size()];
+    const Vec2& q = i + 1 < poly.size() ? poly[i + 1] : poly[0];
     const double w = p.x() * q.y() - q.x() * p.y();
     a2 += w;
     c += (p + q) * w;
@@ -60,11 +63,15 @@ inline double polygon_area(const std::vector<Vec2>& poly, Vec2* centroid = nullp
 }
 
 // Point in a counter-clockwise convex polygon (boundary included).
+// The filling-rate samples near a silhouette's border test this (tens of thousands
+// per frame): the closing edge apart instead of `(i + 1) % size` per edge, which
+// cost a 64-bit division each; the same tests in the same order.
 inline bool in_convex(const std::vector<Vec2>& poly, const Vec2& p) {
-  if (poly.size() < 3) return false;
-  for (std::size_t i = 0; i < poly.size(); ++i)
-    if (cross2(poly[i], poly[(i + 1) % poly.size()], p) < 0) return false;
-  return true;
+  const std::size_t n = poly.size();
+  if (n < 3) return false;
+  for (std::size_t i = 0; i + 1 < n; ++i)
+    if (cross2(poly[i], poly[i + 1], p) < 0) return false;
+  return !(cross2(poly[n - 1], poly[0], p) < 0);  // not `>= 0`: a NaN passes, as before
 }
 
 struct Rect2 {
@@ -124,8 +131,17 @@ struct Raster {
     ny = std::max(1, static_cast<int>(std::ceil((y1 - y0) / cell)) + 1 + 2 * margin);
     on.assign(static_cast<std::size_t>(nx) * ny, 0);
   }
-  int ix(double x) const { return static_cast<int>(std::floor((x - origin_x) / cell)); }
-  int iy(double y) const { return static_cast<int>(std::floor((y - origin_y) / cell)); }
+  int ix(double x) const { return floor_to_int((x - origin_x) / cell); }
+  int iy(double y) const { return floor_to_int((y - origin_y) / cell); }
+  // static_cast<int>(std::floor(t)) for every t whose floor fits an int (outside
+  // that range both conversions are undefined; on x86-64 both give INT_MIN), in a
+  // third of the instructions: the estimator and the merge check call ix/iy for
+  // every point and every filling-rate sample (4 per sample, 80 000 samples per
+  // 20-object frame). Test Internals.RasterFloorToIntIsTheIntegerFloor.
+  static int floor_to_int(double t) {
+    const int i = static_cast<int>(t);  // toward zero
+    return i > t && i != std::numeric_limits<int>::min() ? i - 1 : i;
+  }
   bool inside(int i, int j) const { return i >= 0 && j >= 0 && i < nx && j < ny; }
   unsigned char& at(int i, int j) { return on[static_cast<std::size_t>(j) * nx + i]; }
   unsigned char at(int i, int j) const { return on[static_cast<std::size_t>(j) * nx + i]; }
@@ -189,21 +205,22 @@ inline void close_and_fill(Raster& r, int radius) {
     morph(false);
   }
   // Hole filling: flood the outside from the border; whatever is not reached is inside.
+  // The stack holds (i, j), not the cell index: no division per visited cell. The
+  // flooded set does not depend on the visiting order.
   std::vector<unsigned char> outside(r.on.size(), 0);
-  std::vector<int> stack;
+  std::vector<std::pair<int, int>> stack;
   auto push = [&](int i, int j) {
     const std::size_t k = static_cast<std::size_t>(j) * nx + i;
     if (!r.on[k] && !outside[k]) {
       outside[k] = 1;
-      stack.push_back(static_cast<int>(k));
+      stack.emplace_back(i, j);
     }
   };
   for (int i = 0; i < nx; ++i) { push(i, 0); push(i, ny - 1); }
   for (int j = 0; j < ny; ++j) { push(0, j); push(nx - 1, j); }
   while (!stack.empty()) {
-    const int k = stack.back();
+    const auto [i, j] = stack.back();
     stack.pop_back();
-    const int i = k % nx, j = k / nx;
     if (i > 0) push(i - 1, j);
     if (i + 1 < nx) push(i + 1, j);
     if (j > 0) push(i, j - 1);

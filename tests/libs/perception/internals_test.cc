@@ -2,8 +2,11 @@
 // that exist for speed: each must give exactly what the code it replaced gave.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+#include <vector>
 
+#include "geometry2d.hpp"
 #include "internal.hpp"
 
 namespace vd = vacgrasp::perception::detail;
@@ -89,4 +92,33 @@ TEST(Internals, OccluderIndexGivesTheSameFractionAsTheFullScan) {
     }
   }
   EXPECT_GT(partly_hidden, 25);  // the cases tell hidden from visible points apart
+}
+
+// Raster::ix/iy's floor (geometry2d.hpp): the integer floor on every value
+// around the integers and the int range's ends, where truncation and floor differ.
+TEST(Internals, RasterFloorToIntIsTheIntegerFloor) {
+  using vacgrasp::perception::detail::Raster;
+  std::vector<double> values = {0.0, -0.0, 1e-300, -1e-300, 2147483647.0, 2147483646.5, -2147483648.0, -2147483647.5};
+  for (int k = -2000; k <= 2000; ++k) {
+    const double t = k * 0.0625;
+    values.insert(values.end(), {t, std::nextafter(t, -1e9), std::nextafter(t, 1e9)});
+  }
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1e6, 1e6);
+  for (int k = 0; k < 10000; ++k) values.push_back(u(rng));
+  for (double t : values) ASSERT_EQ(Raster::floor_to_int(t), static_cast<int>(std::floor(t))) << t;
+  EXPECT_EQ(Raster::floor_to_int(-0.5), -1);
+  EXPECT_EQ(Raster::floor_to_int(-2147483647.5), -2147483648);
+}
+
+// in_convex (geometry2d.hpp) tests the closing edge apart: a point outside only
+// that edge is out, points on any edge (the closing one too) are in.
+TEST(Internals, InConvexTestsEveryEdgeTheClosingOneToo) {
+  using vacgrasp::perception::detail::Vec2;
+  const std::vector<Vec2> square = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};  // CCW; closing edge (0,1) -> (0,0)
+  EXPECT_TRUE(vacgrasp::perception::detail::in_convex(square, Vec2(0.5, 0.5)));
+  EXPECT_FALSE(vacgrasp::perception::detail::in_convex(square, Vec2(-0.01, 0.5)));  // beyond the closing edge only
+  EXPECT_FALSE(vacgrasp::perception::detail::in_convex(square, Vec2(1.01, 0.5)));
+  EXPECT_TRUE(vacgrasp::perception::detail::in_convex(square, Vec2(0.0, 0.5)));  // on the closing edge
+  EXPECT_TRUE(vacgrasp::perception::detail::in_convex(square, Vec2(1.0, 1.0)));  // a vertex
 }

@@ -2,7 +2,11 @@
 // "Partly visible tops"): synthetic clusters seen from straight above (table
 // z = 1.05 m in CCS, normal towards the camera), and a standing cylinder
 // rendered by the test scene's camera.
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <random>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -124,4 +128,63 @@ TEST(VisibleTop, FlatRegionsOfAMergedClusterAreNotJoined) {
   EXPECT_EQ(one.pieces, 2);
   EXPECT_NEAR(one.centroid.x(), (0.003 * 19.5 * 40 + (0.3 + 0.003 * 4.5) * 10) / 50, 1e-9);
   EXPECT_FALSE(one.rim);
+}
+
+// visible_top() counts distinct cells and sums per cell from sorted arrays (no
+// std::set / std::map per call): the same pieces, rim and, bit for bit, the same
+// centroid as the per-region sets and the cell map it replaced (kept here as the
+// reference), on bands of many regions whose points come in no cell order.
+TEST(VisibleTop, SortedCellsGiveWhatTheSetsAndTheCellMapGave) {
+  namespace vd = vacgrasp::perception::detail;
+  auto reference = [](const std::vector<vd::TopBandPoint>& band, int regions, int largest, std::size_t min_cells, bool join) {
+    vd::VisibleTop out;
+    out.region_in_top.assign(static_cast<std::size_t>(std::max(0, regions)), 0);
+    if (largest < 0 || largest >= regions) return out;
+    std::vector<std::set<int>> cells(out.region_in_top.size());
+    for (const auto& p : band)
+      if (p.region >= 0 && p.region < regions) cells[p.region].insert(p.cell);
+    for (int r = 0; r < regions; ++r) {
+      const bool piece = r == largest || (join && cells[r].size() >= min_cells);
+      out.region_in_top[r] = piece;
+      out.pieces += piece;
+    }
+    auto in_top = [&](const vd::TopBandPoint& p) { return p.region >= 0 && p.region < regions && out.region_in_top[p.region]; };
+    const auto in_pieces = static_cast<std::size_t>(std::count_if(band.begin(), band.end(), in_top));
+    out.rim = join && 2 * in_pieces < band.size();
+    std::map<int, std::pair<Eigen::Vector2d, int>> per_cell;
+    for (const auto& p : band) {
+      if (!out.rim && !in_top(p)) continue;
+      auto& c = per_cell.try_emplace(p.cell, Eigen::Vector2d::Zero(), 0).first->second;
+      c.first += p.xy;
+      ++c.second;
+    }
+    for (const auto& [cell, sum] : per_cell) out.centroid += sum.first / sum.second;
+    out.cells = per_cell.size();
+    if (out.cells > 0) out.centroid /= static_cast<double>(out.cells);
+    return out;
+  };
+  std::mt19937 rng(13);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int regions = 1 + static_cast<int>(rng() % 6), cells = 5 + static_cast<int>(rng() % 80);
+    std::vector<int> region_of_cell(static_cast<std::size_t>(cells));
+    for (int& r : region_of_cell) r = static_cast<int>(rng() % (regions + 1)) - 1;  // -1: not flat
+    std::vector<vd::TopBandPoint> band(10 + rng() % 400);
+    std::uniform_real_distribution<double> xy(-0.1, 0.1);
+    for (auto& p : band) {
+      p.cell = static_cast<int>(rng() % static_cast<unsigned>(cells));
+      p.region = region_of_cell[static_cast<std::size_t>(p.cell)];
+      p.xy = Eigen::Vector2d(xy(rng), xy(rng));
+    }
+    const int largest = static_cast<int>(rng() % static_cast<unsigned>(regions));
+    for (bool join : {true, false}) {
+      const vd::VisibleTop got = vd::visible_top(band, regions, largest, 4, join);
+      const vd::VisibleTop want = reference(band, regions, largest, 4, join);
+      ASSERT_EQ(got.region_in_top, want.region_in_top) << trial;
+      ASSERT_EQ(got.pieces, want.pieces) << trial;
+      ASSERT_EQ(got.rim, want.rim) << trial;
+      ASSERT_EQ(got.cells, want.cells) << trial;
+      ASSERT_EQ(got.centroid.x(), want.centroid.x()) << trial;  // exact: the same sums in the same order
+      ASSERT_EQ(got.centroid.y(), want.centroid.y()) << trial;
+    }
+  }
 }

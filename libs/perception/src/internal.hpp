@@ -194,6 +194,25 @@ class OccluderIndex {
 MergeAnalysis analyse_merge(const std::vector<Eigen::Vector3f>& points, const Plane& table, const SegmenterConfig& c,
                             bool allow_split, bool footprint_reliable);
 
+// One surface or two, the test every pass that joins clusters of the organized
+// grid makes (occlusion_join.cc across an occluder, surface_fragment.cc across a
+// contact): one set, so the passes agree on what "the same surface" means.
+namespace same_surface {
+// Two ends of one face: their normals within this angle (the normal of a 7 x 7
+// patch carries a few degrees of noise at 1.5 m on a Kinect-class sensor).
+constexpr double kMaxNormalAngleDeg = 20.0;
+// Enough evidence: at least this many lines (walks across a gap, or contact
+// pixels) coplanar...
+constexpr int kMinLines = 3;
+// ... and a clear majority of all of them: two objects side by side whose faces
+// happen to line up give about half.
+constexpr double kMinConsistentFraction = 0.6;
+// Colour: two pieces whose mean chromaticities differ by more than this many
+// times the larger of their own spreads are two objects (a plain red box and a
+// plain blue one). A printed carton spreads widely and is never split by it.
+constexpr double kChromaSpreads = 3.0;
+}  // namespace same_surface
+
 // Occluded objects seen in pieces (occlusion_join.cc): clusters of the
 // organized working grid (W x H points, label = cluster per grid pixel, -1
 // none) that are pieces of one surface seen across a nearer occluder. rgb: 3

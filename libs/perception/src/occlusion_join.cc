@@ -48,23 +48,17 @@ namespace {
 // The widest occluder a gap may be: projected onto the hidden surface. Objects
 // of this cell are at most ~0.3 m across; a longer gap is two objects far apart.
 constexpr double kMaxGapM = 0.30;
-// Two ends of one face: their normals within this angle (the normal of a 5 x 5
-// patch carries a few degrees of noise at 1.5 m).
-constexpr double kMaxNormalAngleDeg = 20.0;
+// Normals, line counts and colour: the shared same-surface test (internal.hpp).
+using same_surface::kChromaSpreads;
+using same_surface::kMaxNormalAngleDeg;
+using same_surface::kMinConsistentFraction;
+using same_surface::kMinLines;
 // The slope a normal error of this angle adds over the gap, on top of the noise band.
 constexpr double kSlopeDeg = 5.0;
-constexpr int kMinLines = 3;
 // The surfaces are compared a few pixels away from the occlusion edge (whose
 // pixels mix the two depths), on 7 x 7 pixel patches.
 constexpr int kEdgeInset = 2;
 constexpr int kHalfWindow = 3;
-// A join needs a clear majority of the lines that reach B across an occluder:
-// two objects side by side whose faces happen to line up give about half.
-constexpr double kMinConsistentFraction = 0.6;
-// Colour: two pieces whose mean chromaticities differ by more than this many
-// times the larger of their own spreads are two objects (a plain red box and a
-// plain blue one). A printed carton spreads widely and is never split by it.
-constexpr double kChromaSpreads = 3.0;
 
 struct Grid {
   int W = 0, H = 0;

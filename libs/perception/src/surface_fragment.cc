@@ -52,12 +52,12 @@ namespace {
 // Image neighbourhood of a contact, in working-grid pixels: the crease pixels
 // the clustering dilates by one and may drop (two on each side of the seam).
 constexpr int kWindowPx = 2;
-// The normal of a 7 x 7 patch carries a few degrees of noise at 1.5 m (as the occlusion join).
-constexpr double kMaxNormalAngleDeg = 20.0;
-// Enough contact, and a clear majority of it coplanar (as the occlusion join's lines).
-constexpr int kMinContactLines = 3;
-constexpr double kMinConsistentFraction = 0.6;
-constexpr double kChromaSpreads = 3.0;
+// Normals, enough contact and a clear majority of it coplanar, colour: the
+// occlusion join's same-surface test (internal.hpp), one set for both passes.
+using same_surface::kChromaSpreads;
+using same_surface::kMaxNormalAngleDeg;
+using same_surface::kMinConsistentFraction;
+constexpr int kMinContactLines = same_surface::kMinLines;
 // A clear edge, as the crease split's: (n_p - n_q) . unit(p - q) beyond 0.35, so
 // the terraces of disparity quantisation on a curved surface do not count.
 constexpr double kClearEdge = 0.35;

@@ -10,6 +10,7 @@
 
 #include "internal.hpp"
 #include "mosd_score.hpp"
+#include "test_scene.hpp"
 #include "vacgrasp/perception/cloud_io.hpp"
 #include "vacgrasp/perception/perception.hpp"
 
@@ -18,32 +19,8 @@ namespace vd = vacgrasp::perception::detail;
 
 namespace {
 
-// A camera looking straight down at a table 1 m below it: height = 1 - z.
-// A working grid of W x H pixels, 5 mm apart, filled by the test.
-struct Scene {
-  static constexpr int W = 60, H = 60;
-  std::vector<Eigen::Vector3f> pts = std::vector<Eigen::Vector3f>(W * H, Eigen::Vector3f::Constant(NAN));
-  std::vector<std::int32_t> label = std::vector<std::int32_t>(W * H, -1);
-  vp::Plane table;
-  Scene() {
-    table.normal = Eigen::Vector3d(0, 0, -1);
-    table.d = 1.0;
-  }
-  void set(int u, int v, const Eigen::Vector3f& p, int l) {
-    pts[static_cast<std::size_t>(v) * W + u] = p;
-    label[static_cast<std::size_t>(v) * W + u] = l;
-  }
-  // A flat top at `height_m` over pixels [u0, u1) x [v0, v1).
-  void top(int u0, int u1, int v0, int v1, double height_m, int l) {
-    for (int v = v0; v < v1; ++v)
-      for (int u = u0; u < u1; ++u) set(u, v, {0.005f * (u - 30), 0.005f * (v - 30), static_cast<float>(1.0 - height_m)}, l);
-  }
-  // A vertical wall in the plane y = y_m, from height top_m down in rows v0.., 5 mm per row.
-  void wall(int u0, int u1, int v0, int rows, double y_m, double top_m, int l) {
-    for (int r = 0; r < rows; ++r)
-      for (int u = u0; u < u1; ++u)
-        set(u, v0 + r, {0.005f * (u - 30), static_cast<float>(y_m), static_cast<float>(1.0 - (top_m - 0.005 * r))}, l);
-  }
+// The grid of test_scene.hpp, grouped by the side-wall pass.
+struct Scene : vg_test::GridScene {
   std::vector<int> groups(int clusters) const {
     std::vector<std::string> reasons(static_cast<std::size_t>(clusters));
     return vd::attach_side_walls(W, H, pts, label, clusters, table, vp::SegmenterConfig{}, &reasons);

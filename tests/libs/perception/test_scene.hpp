@@ -4,8 +4,11 @@
 // World frame: Z up, table top z = 0.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <map>
 #include <optional>
 #include <random>
 #include <vector>
@@ -191,5 +194,47 @@ inline Scene three_object_scene(double noise = 0.0015) {
   sc.noise_sigma_at_1m = noise;
   return sc;
 }
+
+// The organized working grid of the passes over clusters (side walls, surface
+// fragments): a camera looking straight down at a table 1 m below it, so
+// height = 1 - z; W x H pixels, 5 mm apart, filled by the test with labelled
+// tops and walls (label = cluster per pixel, -1 none).
+struct GridScene {
+  static constexpr int W = 60, H = 60;
+  std::vector<Eigen::Vector3f> pts = std::vector<Eigen::Vector3f>(W * H, Eigen::Vector3f::Constant(NAN));
+  std::vector<std::int32_t> label = std::vector<std::int32_t>(W * H, -1);
+  std::vector<std::uint8_t> rgb;  // empty: no colour
+  vacgrasp::perception::Plane table;
+  GridScene() {
+    table.normal = Eigen::Vector3d(0, 0, -1);
+    table.d = 1.0;
+  }
+  void set(int u, int v, const Eigen::Vector3f& p, int l) {
+    pts[static_cast<std::size_t>(v) * W + u] = p;
+    label[static_cast<std::size_t>(v) * W + u] = l;
+  }
+  // A flat top at `height_m` over pixels [u0, u1) x [v0, v1).
+  void top(int u0, int u1, int v0, int v1, double height_m, int l) {
+    for (int v = v0; v < v1; ++v)
+      for (int u = u0; u < u1; ++u) set(u, v, {0.005f * (u - 30), 0.005f * (v - 30), static_cast<float>(1.0 - height_m)}, l);
+  }
+  // A vertical wall in the plane y = y_m, from height top_m down in rows v0.., 5 mm per row.
+  void wall(int u0, int u1, int v0, int rows, double y_m, double top_m, int l) {
+    for (int r = 0; r < rows; ++r)
+      for (int u = u0; u < u1; ++u)
+        set(u, v0 + r, {0.005f * (u - 30), static_cast<float>(y_m), static_cast<float>(1.0 - (top_m - 0.005 * r))}, l);
+  }
+  // Colour per cluster label: a base colour plus a deterministic +-20 pattern
+  // (a printed surface's spread).
+  void paint(const std::map<int, Eigen::Vector3i>& colour_of) {
+    rgb.assign(3 * pts.size(), 0);
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      if (label[k] < 0) continue;
+      const Eigen::Vector3i c = colour_of.at(label[k]);
+      const int wobble = static_cast<int>((k * 7919) % 41) - 20;
+      for (int a = 0; a < 3; ++a) rgb[3 * k + a] = static_cast<std::uint8_t>(std::clamp(c[a] + wobble, 0, 255));
+    }
+  }
+};
 
 }  // namespace vg_test

@@ -111,6 +111,95 @@ TableCircle fit_circle_on_table(const std::vector<Eigen::Vector2d>& pts, double 
   return out;
 }
 
+namespace {
+double median_of(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+}  // namespace
+
+SquareSection fit_square_section(const std::vector<Eigen::Vector2d>& pts, double top0, double band_m) {
+  SquareSection out;
+  std::vector<double> low_u;
+  for (const Eigen::Vector2d& p : pts)
+    if (p.y() < top0 - band_m) low_u.push_back(p.x());
+  if (low_u.size() < kMinFitPoints || pts.size() < 2 * kMinFitPoints) return out;
+  double top = top0, wall = median_of(low_u);
+  for (int it = 0; it < 5; ++it) {
+    std::vector<double> top_h, wall_u;
+    for (const Eigen::Vector2d& p : pts)
+      (std::abs(p.y() - top) < std::abs(p.x() - wall) ? top_h : wall_u).push_back(std::abs(p.y() - top) < std::abs(p.x() - wall) ? p.y() : p.x());
+    if (top_h.size() < kMinFitPoints || wall_u.size() < kMinFitPoints) return out;
+    top = median_of(top_h);
+    wall = median_of(wall_u);
+  }
+  double e2 = 0, face_min = 1e300, face_max = -1e300, face_mean = 0;
+  int face_n = 0;
+  for (const Eigen::Vector2d& p : pts) {
+    const double dt = std::abs(p.y() - top), dw = std::abs(p.x() - wall);
+    e2 += std::min(dt, dw) * std::min(dt, dw);
+    if (dt < dw) {
+      face_min = std::min(face_min, p.x());
+      face_max = std::max(face_max, p.x());
+      face_mean += p.x();
+      ++face_n;
+    }
+  }
+  if (face_n == 0) return out;
+  // The face lies on the side of the wall where its points are.
+  out.far = face_mean / face_n > wall ? face_max : face_min;
+  out.ok = std::abs(out.far - wall) > 0 && top > 0;
+  out.top = top;
+  out.wall = wall;
+  out.rms = std::sqrt(e2 / static_cast<double>(pts.size()));
+  return out;
+}
+
+double table_circle_rms(const std::vector<Eigen::Vector2d>& pts, double c, double r) {
+  if (pts.empty()) return 0;
+  double e2 = 0;
+  for (const Eigen::Vector2d& p : pts) e2 += std::pow(std::hypot(p.x() - c, p.y() - r) - r, 2);
+  return std::sqrt(e2 / static_cast<double>(pts.size()));
+}
+
+AxisExtent dense_axis_extent(const std::vector<double>& x, double x0, double x1, double bin_m) {
+  AxisExtent out{x0, x1};
+  if (!(bin_m > 0) || !(x1 > x0)) return out;
+  const int bins = static_cast<int>(std::ceil((x1 - x0) / bin_m));
+  if (bins < 4) return out;
+  std::vector<int> count(static_cast<std::size_t>(bins), 0);
+  for (double v : x) count[static_cast<std::size_t>(std::clamp(static_cast<int>((v - x0) / bin_m), 0, bins - 1))] += 1;
+  std::vector<int> sorted = count;
+  std::nth_element(sorted.begin(), sorted.begin() + bins / 2, sorted.end());
+  const double median = sorted[static_cast<std::size_t>(bins / 2)];
+  if (!(median > 0)) return out;
+  auto fill = [&](int i) { return i < 0 || i >= bins ? 0.0 : std::min(1.0, count[static_cast<std::size_t>(i)] / median); };
+  int lo = 0, hi = bins - 1;
+  while (lo < bins && 2 * count[static_cast<std::size_t>(lo)] < median) ++lo;
+  while (hi >= 0 && 2 * count[static_cast<std::size_t>(hi)] < median) --hi;
+  if (hi - lo < 2) return out;
+  // The end inside bin lo: its upper part holds the object, its fill says how much.
+  out.lo = std::max(x0, x0 + (lo + 1) * bin_m - (fill(lo) + fill(lo - 1)) * bin_m);
+  out.hi = std::min(x1, x0 + hi * bin_m + (fill(hi) + fill(hi + 1)) * bin_m);
+  return out;
+}
+
+int cylinder_length_row(const std::vector<int>& row_cells, int crest_row, int section_rows) {
+  const int rows = static_cast<int>(row_cells.size());
+  if (crest_row < 0 || crest_row >= rows) return crest_row;
+  const int lo = std::max(0, crest_row - std::max(0, section_rows));
+  const int hi = std::min(rows - 1, crest_row + std::max(0, section_rows));
+  int fullest = 0;
+  for (int i = lo; i <= hi; ++i) fullest = std::max(fullest, row_cells[static_cast<std::size_t>(i)]);
+  auto qualifies = [&](int i) { return 2 * row_cells[static_cast<std::size_t>(i)] >= fullest && fullest > 0; };
+  if (fullest == 0 || qualifies(crest_row)) return crest_row;
+  for (int d = 1; d <= hi - lo; ++d) {
+    if (crest_row - d >= lo && qualifies(crest_row - d)) return crest_row - d;
+    if (crest_row + d <= hi && qualifies(crest_row + d)) return crest_row + d;
+  }
+  return crest_row;
+}
+
 VisibleTop visible_top(const std::vector<TopBandPoint>& band, int regions, int largest_region,
                        std::size_t min_region_cells, bool join_pieces) {
   VisibleTop out;

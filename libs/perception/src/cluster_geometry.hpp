@@ -33,6 +33,63 @@ struct TableCircle {
 // when it spans at least 4 samples).
 TableCircle fit_circle_on_table(const std::vector<Eigen::Vector2d>& pts, double c0, double r0, double spacing_m);
 
+// ---- A square section: a lying batten, not a cylinder.
+
+// An end view (u, h) fitted as a rectangle's top face (h = top) and its one
+// visible side wall (u = wall): each point goes to the nearer of the two lines,
+// each line takes the median of its points, five times from (top0, the median
+// u of the points more than band_m below top0). far: the top face's far edge
+// (its points' extreme u on the side away from the wall). rms: of the points'
+// distances to the nearer line.
+struct SquareSection {
+  bool ok = false;
+  double top = 0, wall = 0, far = 0, rms = 0;
+};
+SquareSection fit_square_section(const std::vector<Eigen::Vector2d>& pts, double top0, double band_m);
+
+// rms distance of end-view points to the circle centred at (c, r) of radius r.
+double table_circle_rms(const std::vector<Eigen::Vector2d>& pts, double c, double r);
+
+// A square section rather than a round one: its two-line fit explains the end
+// view with less than kSquareOverRoundRms of the circle's rms (the same points).
+// On a 2 x 2 cm batten the circle passes its gate (rms < 2.5 mm: the corner is
+// within the noise of a circle) but the lines fit better, 0.60-0.74 of its rms
+// (Kinect, 0.6-1.0 m); a round section gives 0.9-1.1 on a 2 cm stick and 1.5-2.2
+// on the 4-5 cm cylinders. Between the two: 0.8.
+constexpr double kSquareOverRoundRms = 0.8;
+
+// ---- A lying cylinder's length in the fill test (eq. 3).
+
+// The top-silhouette row whose on-cells give the cylinder's length at each
+// position along its axis: the crest row (under the circle's centre) when it
+// holds at least half as many cells as the fullest row of the section (|row -
+// crest| <= section_rows), else the row nearest the crest that does. Why: the
+// crest lies on a raster cell's border as often as not, and when the camera
+// sees one side of it only (a 2 cm stick keeps its near half above the object
+// height cut; a time-of-flight camera's far half is mixed pixels), the crest
+// row is empty or patchy: the fill rate fell to 0-25 % of the true 0.785 and
+// the stick's mass with it. The fullest row itself is not taken: where mixed
+// pixels beside a cylinder lengthen the rows off the crest (a ToF camera), it
+// would count them. row_cells[i]: on-cells of row i. Returns crest_row when no
+// row of the section qualifies.
+int cylinder_length_row(const std::vector<int>& row_cells, int crest_row, int section_rows);
+
+// The ends of a lying cylinder along its axis: where the density of its points
+// along the axis falls below half its median. Why: mixed ("flying") pixels at
+// an end lie on the lines of sight past the end's silhouette, spread over
+// centimetres along the axis when the axis is not across the view (a 45 deg
+// cylinder on a ToF camera: the extent of all points put the origin 4.6-4.9 mm
+// off along the axis), but they are one pixel per silhouette pixel, a few per
+// bin against the body's dozens. Each end is placed inside its partly filled
+// bin by the bin's fill (its count over the median), and the next bin out adds
+// its fill too (an end within a bin of the threshold crossing). x: the points'
+// coordinates along the axis; [x0, x1] their extent; bin_m: the bin width
+// (the raster cell). Returns {x0, x1} when the profile has fewer than 4 bins.
+struct AxisExtent {
+  double lo = 0, hi = 0;
+};
+AxisExtent dense_axis_extent(const std::vector<double>& x, double x0, double x1, double bin_m);
+
 // ---- The visible top of a partly visible object (issue 13: occluded and
 // border-cut tops, container rims).
 

@@ -244,6 +244,8 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
 
   // ---- Lying-cylinder refinement: the end-view section (along X) a circle arc on the table?
   bool cylinder = false;
+  bool square = false;  // a lying object of square section (cyl_c: its middle, cyl_r: half its width)
+  const double top_level_seen = top_level;
   Vec2 cyl_c = Vec2::Zero();
   double cyl_r = 0;
   if (config.cylinder_refinement && (x1 - x0) > 1.5 * (y1 - y0)) {
@@ -272,11 +274,30 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     if (fit.ok && fit.rms < std::max(0.0025, 0.1 * fit.r) && std::abs(2 * fit.r - top_level) < 0.2 * top_level + 0.004 &&
         2 * fit.r < 1.6 * (y1 - y0) + 0.01) {
       cylinder = true;
+      // The ends along the axis where the points' density is the body's, not
+      // the extent of every point (mixed pixels past an end).
+      std::vector<double> along(n);
+      for (std::size_t i = 0; i < n; ++i) along[i] = oxy[i].x();
+      const detail::AxisExtent ends = detail::dense_axis_extent(along, x0, x1, cell);
+      x0 = ends.lo;
+      x1 = ends.hi;
       cyl_c = Vec2(fit.c, fit.r);
       cyl_r = fit.r;
       top_level = 2 * fit.r;  // the crest of the fitted circle, not the noisiest point
       y0 = fit.c - fit.r;
       y1 = fit.c + fit.r;
+      // A square section (a batten) passes the circle's gate at 2 cm: its top
+      // face and visible wall explain the end view better than the circle.
+      const detail::SquareSection sq = detail::fit_square_section(sec, top_level_seen, config.top_surface_tolerance_m);
+      if (sq.ok && sq.rms < detail::kSquareOverRoundRms * detail::table_circle_rms(sec, fit.c, fit.r)) {
+        square = true;
+        top_level = sq.top;
+        y0 = std::min(sq.wall, sq.far);
+        y1 = std::max(sq.wall, sq.far);
+        // The section's middle and half width stand for the circle's centre and radius below.
+        cyl_c = Vec2(0.5 * (y0 + y1), 0.5 * sq.top);
+        cyl_r = 0.5 * (y1 - y0);
+      }
     }
   }
 
@@ -299,7 +320,7 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
         if (side.at(a, b)) { g2_u += side.cell_center_x(a); g2_h += side.cell_center_y(b); cnt += 1; }
     if (cnt > 0) { g2_u /= cnt; g2_h /= cnt; } else { g2_u = n_is_major ? g1.y() : g1.x(); g2_h = 0.5 * top_level; }
     g2_h = std::clamp(g2_h, 0.0, top_level);
-    if (cylinder) g2_h = cyl_r;
+    if (cylinder) g2_h = square ? 0.5 * top_level : cyl_r;
   }
   auto to_ccs = [&](double x, double y, double z) { return Eigen::Vector3d(p0 + (x * ax_major.x() + y * ax_minor.x()) * e1 + (x * ax_major.y() + y * ax_minor.y()) * e2 + z * Z); };
   est.g1_ccs = to_ccs(g1.x(), g1.y(), 0.0);
@@ -455,7 +476,7 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   if (cylinder) {
     // The crest line of the fitted cylinder: y at the circle centre, z at the
     // diameter, x at the middle of its length (the crest strip fades near the caps).
-    origin = to_ccs(0.5 * (x0 + x1), cyl_c.x(), 2 * cyl_r);
+    origin = to_ccs(0.5 * (x0 + x1), cyl_c.x(), top_level);
     mid = Vec2((origin - ref).dot(sx), (origin - ref).dot(sy));
   }
   est.scs_in_ccs.position = origin;
@@ -579,12 +600,22 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   detail::FillDraws::Sampler uniform(draws);  // = detail::UniformSampler(config.fill_seed)
   int matched = 0;
   const int K = config.fill_samples;
+  // A lying cylinder's length along its axis: one row of the top silhouette,
+  // the crest's, or the nearest full one when the crest row is patchy.
+  int length_row = 0;
+  if (cylinder) {
+    std::vector<int> row_cells(static_cast<std::size_t>(top.ny), 0);
+    for (int b = 0; b < top.ny; ++b)
+      for (int a = 0; a < top.nx; ++a) row_cells[static_cast<std::size_t>(b)] += top.at(a, b) ? 1 : 0;
+    length_row = detail::cylinder_length_row(row_cells, top.iy(cyl_c.x()), static_cast<int>(std::floor(cyl_r / cell)));
+  }
   for (int k = 0; k < K; ++k) {
     const double sx_ = uniform(x0, x1), sy_ = uniform(y0, y1), sz_ = uniform(0.0, top_level);
     if (cylinder) {
       // Section: the fitted disc; length: the top silhouette.
-      if (!top.test(sx_, cyl_c.x())) continue;
-      if ((Vec2(sy_, sz_) - Vec2(cyl_c.x(), cyl_r)).squaredNorm() > cyl_r * cyl_r) continue;
+      const int la = top.ix(sx_);
+      if (!top.inside(la, length_row) || !top.at(la, length_row)) continue;
+      if (!square && (Vec2(sy_, sz_) - Vec2(cyl_c.x(), cyl_r)).squaredNorm() > cyl_r * cyl_r) continue;
       ++matched;
       continue;
     }
@@ -619,7 +650,11 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     // Shell = filled volume minus the same shape shrunk by the wall on every side
     // (exact for boxes and for cylinders; an open pipe's ends count as walls: 2t/L).
     double inner = 1.0;
-    for (int a = 0; a < 3; ++a) inner *= std::max(0.0, 1.0 - 2.0 * mat.wall_thickness_m / std::max(1e-9, est.dimensions_m[a]));
+    // A hollow lying cylinder (or square tube) is a pipe: open at its ends, so
+    // no wall across its length (counting them overstated the PVC pipe's shell
+    // by 2t/L x inner/shell = 11 %).
+    for (int a = cylinder ? 1 : 0; a < 3; ++a)
+      inner *= std::max(0.0, 1.0 - 2.0 * mat.wall_thickness_m / std::max(1e-9, est.dimensions_m[a]));
     est.volume_m3 = solid_volume * (1.0 - inner);
     est.mass_kg = mat.density_kg_m3 * est.volume_m3;
     est.mass_source = MassSource::kHollowWall;

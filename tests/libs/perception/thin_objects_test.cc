@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cluster_geometry.hpp"
@@ -26,6 +27,7 @@ vs::NoiseModel model(const std::string& name) {
 struct Measured {
   bool found = false;
   double width_err_m = 0;  // MVOBB minor extent - true width
+  double volume_err = 0;   // (estimated - true) / true volume (the envelope's)
   Eigen::Vector3d scs_err = Eigen::Vector3d::Zero();  // SCS origin error along the true SCS axes
 };
 
@@ -52,6 +54,7 @@ Measured measure(const std::string& scene_file, const std::string& noise, double
     best = d;
     m.found = true;
     m.width_err_m = o.dimensions_m.y() - t.dimensions_m.y();
+    m.volume_err = (o.volume_m3 - t.envelope_volume_m3) / t.envelope_volume_m3;
     m.scs_err = t.T_ccs_scs.linear().transpose() * (o.scs_in_ccs.position - t.scs_origin_ccs);
   }
   return m;
@@ -133,4 +136,46 @@ TEST(ThinObjects, SectionFitOfAShortArcRestsOnTheTable) {
   ASSERT_TRUE(fit.ok);
   EXPECT_NEAR(fit.c, c, 0.0003);
   EXPECT_NEAR(2 * fit.r, 0.020, 0.0005);
+}
+
+// The fill test's length of a lying cylinder: when the crest row of the top
+// silhouette is patchy (the crest on a cell border, one side of a thin stick
+// seen), the nearest full row gives the length; the fullest row is not taken
+// (mixed pixels beside a cylinder lengthen the rows off the crest).
+TEST(ThinObjects, ALyingCylindersLengthRowIsTheNearestFullRowWhenTheCrestRowIsPatchy) {
+  namespace d = vacgrasp::perception::detail;
+  // Rows 0..6, crest at 3: the crest row holds 5 cells, its neighbours 40 and 60.
+  EXPECT_EQ(d::cylinder_length_row({0, 20, 60, 5, 40, 0, 0}, 3, 2), 4);
+  // A full crest row stays, though a row off the crest is longer.
+  EXPECT_EQ(d::cylinder_length_row({0, 20, 60, 45, 40, 0, 0}, 3, 2), 3);
+  // Outside the raster or an empty section: the crest row as given.
+  EXPECT_EQ(d::cylinder_length_row({0, 0, 0}, 1, 1), 1);
+  EXPECT_EQ(d::cylinder_length_row({10, 10}, 5, 1), 5);
+}
+
+// A 2 cm stick on the ToF camera: the camera keeps the near half of its top
+// (the far half is mixed pixels), the crest row of the raster is empty or
+// patchy, and the fill rate was 0-25 % of the true 0.785 (volume -75 to -100 %).
+TEST(ThinObjects, TwoCentimetreStickVolumeOnTheToFModelIsNotLostWithItsCrestRow) {
+  std::vector<double> abs_err;
+  for (const auto& [d, seed] : std::vector<std::pair<double, int>>{{0.6, 2}, {0.6, 3}, {0.9, 2}}) {
+    const Measured m = measure("thin_stick_2cm_0deg.yaml", "tof", d, seed);
+    ASSERT_TRUE(m.found) << "d=" << d << " seed=" << seed;
+    abs_err.push_back(std::abs(m.volume_err));
+  }
+  EXPECT_LE(median(abs_err), 0.10) << "median |volume error| " << 100 * median(abs_err) << " %";
+}
+
+// The ends of a lying cylinder along its axis from the density of its points:
+// a sparse tail of mixed pixels past one end (2 points a bin against 20) does
+// not lengthen it; the extent of all points did (by the tail's 3 cm).
+TEST(ThinObjects, MixedPixelsPastALyingCylindersEndDoNotLengthenIt) {
+  std::vector<double> x;
+  for (int i = 0; i < 300; ++i)
+    for (int k = 0; k < 4; ++k) x.push_back(0.001 * i + 0.00025 * k);  // the body: 0 .. 0.300 m, 4 points a mm
+  for (int i = 0; i < 10; ++i) x.push_back(0.300 + 0.003 * i);          // the tail: to 0.327 m
+  const double x0 = *std::min_element(x.begin(), x.end()), x1 = *std::max_element(x.begin(), x.end());
+  const vacgrasp::perception::detail::AxisExtent e = vacgrasp::perception::detail::dense_axis_extent(x, x0, x1, 0.006);
+  EXPECT_NEAR(e.lo, 0.0, 0.0015);
+  EXPECT_NEAR(e.hi, 0.300, 0.0015);
 }

@@ -178,9 +178,12 @@ AxisExtent dense_axis_extent(const std::vector<double>& x, double x0, double x1,
   while (lo < bins && 2 * count[static_cast<std::size_t>(lo)] < median) ++lo;
   while (hi >= 0 && 2 * count[static_cast<std::size_t>(hi)] < median) --hi;
   if (hi - lo < 2) return out;
-  // The end inside bin lo: its upper part holds the object, its fill says how much.
-  out.lo = std::max(x0, x0 + (lo + 1) * bin_m - (fill(lo) + fill(lo - 1)) * bin_m);
-  out.hi = std::min(x1, x0 + hi * bin_m + (fill(hi) + fill(hi + 1)) * bin_m);
+  // A sharp end (no mixed pixels) leaves at most one sparse bin past the dense
+  // ones, the bin the end falls in: the extreme point is then the end. A tail
+  // of two bins or more is mixed pixels: the end inside the last dense bin
+  // (its fill says how much of it) and the next one out.
+  if (lo >= 2) out.lo = std::max(x0, x0 + (lo + 1) * bin_m - (fill(lo) + fill(lo - 1)) * bin_m);
+  if (hi <= bins - 3) out.hi = std::min(x1, x0 + hi * bin_m + (fill(hi) + fill(hi + 1)) * bin_m);
   return out;
 }
 

@@ -80,9 +80,11 @@ int cylinder_length_row(const std::vector<int>& row_cells, int crest_row, int se
 // centimetres along the axis when the axis is not across the view (a 45 deg
 // cylinder on a ToF camera: the extent of all points put the origin 4.6-4.9 mm
 // off along the axis), but they are one pixel per silhouette pixel, a few per
-// bin against the body's dozens. Each end is placed inside its partly filled
-// bin by the bin's fill (its count over the median), and the next bin out adds
-// its fill too (an end within a bin of the threshold crossing). x: the points'
+// bin against the body's dozens. An end with at most one sparse bin past it is
+// sharp (no mixed pixels: a structured-light or stereo camera) and stays at the
+// extreme point; past a sparse tail of two bins or more the end is placed
+// inside the last dense bin by the bin's fill (its count over the median), and
+// the next bin out adds its fill too (an end within a bin of the crossing). x: the points'
 // coordinates along the axis; [x0, x1] their extent; bin_m: the bin width
 // (the raster cell). Returns {x0, x1} when the profile has fewer than 4 bins.
 struct AxisExtent {

@@ -144,8 +144,9 @@ TEST(ThinObjects, SectionFitOfAShortArcRestsOnTheTable) {
 // (mixed pixels beside a cylinder lengthen the rows off the crest).
 TEST(ThinObjects, ALyingCylindersLengthRowIsTheNearestFullRowWhenTheCrestRowIsPatchy) {
   namespace d = vacgrasp::perception::detail;
-  // Rows 0..6, crest at 3: the crest row holds 5 cells, its neighbours 40 and 60.
-  EXPECT_EQ(d::cylinder_length_row({0, 20, 60, 5, 40, 0, 0}, 3, 2), 4);
+  // Rows 0..6, crest at 3 with 5 cells; row 4 (40) is the nearest full one,
+  // row 1 (60) the fullest.
+  EXPECT_EQ(d::cylinder_length_row({0, 60, 10, 5, 40, 0, 0}, 3, 2), 4);
   // A full crest row stays, though a row off the crest is longer.
   EXPECT_EQ(d::cylinder_length_row({0, 20, 60, 45, 40, 0, 0}, 3, 2), 3);
   // Outside the raster or an empty section: the crest row as given.

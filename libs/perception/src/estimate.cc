@@ -288,8 +288,13 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       y1 = fit.c + fit.r;
       // A square section (a batten) passes the circle's gate at 2 cm: its top
       // face and visible wall explain the end view better than the circle.
-      const detail::SquareSection sq = detail::fit_square_section(sec, top_level_seen, config.top_surface_tolerance_m);
-      if (sq.ok && sq.rms < detail::kSquareOverRoundRms * detail::table_circle_rms(sec, fit.c, fit.r)) {
+      // Both on the upper half (h >= r), which the circle was fitted on: the
+      // lower flank carries a ToF camera's multipath, which no line fits.
+      std::vector<Vec2> upper;
+      for (const Vec2& p : sec)
+        if (p.y() >= fit.r) upper.push_back(p);
+      const detail::SquareSection sq = detail::fit_square_section(upper, top_level_seen, config.top_surface_tolerance_m);
+      if (sq.ok && sq.rms < detail::kSquareOverRoundRms * detail::table_circle_rms(upper, fit.c, fit.r)) {
         square = true;
         top_level = sq.top;
         y0 = std::min(sq.wall, sq.far);

@@ -155,6 +155,11 @@ SquareSection fit_square_section(const std::vector<Eigen::Vector2d>& pts, double
   return out;
 }
 
+bool square_matches_circle(const SquareSection& sq, double r) {
+  const double d = 2.0 * r, tol = 0.25 * d;
+  return sq.ok && std::abs(std::abs(sq.far - sq.wall) - d) <= tol && std::abs(sq.top - d) <= tol;
+}
+
 double table_circle_rms(const std::vector<Eigen::Vector2d>& pts, double c, double r) {
   if (pts.empty()) return 0;
   double e2 = 0;

@@ -47,6 +47,13 @@ struct SquareSection {
 };
 SquareSection fit_square_section(const std::vector<Eigen::Vector2d>& pts, double top0, double band_m);
 
+// A square section and the circle fitted to the same points describe one
+// object: a square's points give a circle of about its side as diameter (1.0-1.1
+// x on the batten), so its width and height are within a quarter of 2 r. A
+// round section whose lower flank a ToF camera bends (a 4 cm stick) can fit
+// two lines better than a circle on its upper half, with a width 60 % of 2 r.
+bool square_matches_circle(const SquareSection& sq, double r);
+
 // rms distance of end-view points to the circle centred at (c, r) of radius r.
 double table_circle_rms(const std::vector<Eigen::Vector2d>& pts, double c, double r);
 

@@ -294,14 +294,17 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       for (const Vec2& p : sec)
         if (p.y() >= fit.r) upper.push_back(p);
       const detail::SquareSection sq = detail::fit_square_section(upper, top_level_seen, config.top_surface_tolerance_m);
-      if (sq.ok && sq.rms < detail::kSquareOverRoundRms * detail::table_circle_rms(upper, fit.c, fit.r)) {
+      if (sq.ok && sq.rms < detail::kSquareOverRoundRms * detail::table_circle_rms(upper, fit.c, fit.r) &&
+          detail::square_matches_circle(sq, fit.r)) {
         square = true;
         top_level = sq.top;
-        y0 = std::min(sq.wall, sq.far);
-        y1 = std::max(sq.wall, sq.far);
-        // The section's middle and half width stand for the circle's centre and radius below.
-        cyl_c = Vec2(0.5 * (y0 + y1), 0.5 * sq.top);
-        cyl_r = 0.5 * (y1 - y0);
+        // Across the axis the origin stays at the circle's centre: the section's
+        // middle from its wall and far edge carries a ToF camera's multipath on
+        // the wall and mixed pixels at the far edge (4 mm off), the circle not.
+        const double half = 0.5 * std::abs(sq.far - sq.wall);
+        y0 = fit.c - half;
+        y1 = fit.c + half;
+        cyl_r = half;  // half the width, for the length row below
       }
     }
   }

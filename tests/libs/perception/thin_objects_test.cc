@@ -28,11 +28,13 @@ struct Measured {
   bool found = false;
   double width_err_m = 0;  // MVOBB minor extent - true width
   double volume_err = 0;   // (estimated - true) / true volume (the envelope's)
+  double mass_err = 0;     // (estimated - true) / true mass
   Eigen::Vector3d scs_err = Eigen::Vector3d::Zero();  // SCS origin error along the true SCS axes
 };
 
 // The scene's object seen from `distance_m` (elevation 50 deg, as Table I), one seed.
-Measured measure(const std::string& scene_file, const std::string& noise, double distance_m, int seed) {
+Measured measure(const std::string& scene_file, const std::string& noise, double distance_m, int seed,
+                 const vp::PerceptionConfig& config = vp::PerceptionConfig{}) {
   vs::Scene scene = vs::load_scene(std::string(VACGRASP_SOURCE_DIR) + "/config/scenes/" + scene_file);
   scene.noise = model(noise);
   const vs::SceneTruth truth0 = vs::compute_truth(scene);
@@ -44,7 +46,7 @@ Measured measure(const std::string& scene_file, const std::string& noise, double
   cloud.width = static_cast<std::uint32_t>(frame.width());
   cloud.height = static_cast<std::uint32_t>(frame.height());
   cloud.intrinsics = {frame.intrinsics.fx, frame.intrinsics.fy, frame.intrinsics.cx, frame.intrinsics.cy};
-  const vp::SceneEstimate est = vp::perceive(cloud.view(), vp::PerceptionConfig{});
+  const vp::SceneEstimate est = vp::perceive(cloud.view(), config);
   const vs::ObjectTruth& t = frame.truth.objects[0];
   Measured m;
   double best = 0.10;
@@ -55,6 +57,7 @@ Measured measure(const std::string& scene_file, const std::string& noise, double
     m.found = true;
     m.width_err_m = o.dimensions_m.y() - t.dimensions_m.y();
     m.volume_err = (o.volume_m3 - t.envelope_volume_m3) / t.envelope_volume_m3;
+    m.mass_err = (o.mass_kg - t.mass_kg) / t.mass_kg;
     m.scs_err = t.T_ccs_scs.linear().transpose() * (o.scs_in_ccs.position - t.scs_origin_ccs);
   }
   return m;
@@ -179,4 +182,33 @@ TEST(ThinObjects, MixedPixelsPastALyingCylindersEndDoNotLengthenIt) {
   const vacgrasp::perception::detail::AxisExtent e = vacgrasp::perception::detail::dense_axis_extent(x, x0, x1, 0.006);
   EXPECT_NEAR(e.lo, 0.0, 0.0015);
   EXPECT_NEAR(e.hi, 0.300, 0.0015);
+}
+
+// A 2 x 2 cm batten passes the circle's gate; as a disc its volume was pi/4 of
+// the square's (-7 % to -24 % on the three cameras, after the width error).
+// Its top face and wall fit better than the circle: the section is a square.
+TEST(ThinObjects, SquareBattenIsMeasuredAsASquareSectionNotADisc) {
+  std::vector<double> err;
+  for (double d : {0.6, 0.8}) {
+    const Measured m = measure("thin_batten_2cm_30deg.yaml", "kinect", d, 1);
+    ASSERT_TRUE(m.found) << "d=" << d;
+    err.push_back(std::abs(m.volume_err));
+  }
+  EXPECT_LE(median(err), 0.05) << "median |volume error| " << 100 * median(err) << " %";
+}
+
+// A hollow lying cylinder is a pipe, open at its ends: the shell has no walls
+// across its length (counting them gave the PVC pipe +13 % of mass).
+TEST(ThinObjects, HollowLyingCylinderIsAnOpenPipe) {
+  vp::PerceptionConfig config;
+  vp::Material pvc;
+  pvc.name = "pvc";
+  pvc.density_kg_m3 = 1400;
+  pvc.hollow = true;
+  pvc.wall_thickness_m = 0.0043;  // the scene's pipe wall
+  config.estimator.materials = {{pvc.name, pvc}};
+  config.estimator.default_material = pvc.name;
+  const Measured m = measure("pvc_pipe_0deg.yaml", "kinect", 0.8, 1, config);
+  ASSERT_TRUE(m.found);
+  EXPECT_LE(std::abs(m.mass_err), 0.05) << "mass error " << 100 * m.mass_err << " %";
 }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cluster_geometry.hpp"
@@ -26,11 +27,14 @@ vs::NoiseModel model(const std::string& name) {
 struct Measured {
   bool found = false;
   double width_err_m = 0;  // MVOBB minor extent - true width
+  double volume_err = 0;   // (estimated - true) / true volume (the envelope's)
+  double mass_err = 0;     // (estimated - true) / true mass
   Eigen::Vector3d scs_err = Eigen::Vector3d::Zero();  // SCS origin error along the true SCS axes
 };
 
 // The scene's object seen from `distance_m` (elevation 50 deg, as Table I), one seed.
-Measured measure(const std::string& scene_file, const std::string& noise, double distance_m, int seed) {
+Measured measure(const std::string& scene_file, const std::string& noise, double distance_m, int seed,
+                 const vp::PerceptionConfig& config = vp::PerceptionConfig{}) {
   vs::Scene scene = vs::load_scene(std::string(VACGRASP_SOURCE_DIR) + "/config/scenes/" + scene_file);
   scene.noise = model(noise);
   const vs::SceneTruth truth0 = vs::compute_truth(scene);
@@ -42,7 +46,7 @@ Measured measure(const std::string& scene_file, const std::string& noise, double
   cloud.width = static_cast<std::uint32_t>(frame.width());
   cloud.height = static_cast<std::uint32_t>(frame.height());
   cloud.intrinsics = {frame.intrinsics.fx, frame.intrinsics.fy, frame.intrinsics.cx, frame.intrinsics.cy};
-  const vp::SceneEstimate est = vp::perceive(cloud.view(), vp::PerceptionConfig{});
+  const vp::SceneEstimate est = vp::perceive(cloud.view(), config);
   const vs::ObjectTruth& t = frame.truth.objects[0];
   Measured m;
   double best = 0.10;
@@ -52,6 +56,8 @@ Measured measure(const std::string& scene_file, const std::string& noise, double
     best = d;
     m.found = true;
     m.width_err_m = o.dimensions_m.y() - t.dimensions_m.y();
+    m.volume_err = (o.volume_m3 - t.envelope_volume_m3) / t.envelope_volume_m3;
+    m.mass_err = (o.mass_kg - t.mass_kg) / t.mass_kg;
     m.scs_err = t.T_ccs_scs.linear().transpose() * (o.scs_in_ccs.position - t.scs_origin_ccs);
   }
   return m;
@@ -133,4 +139,76 @@ TEST(ThinObjects, SectionFitOfAShortArcRestsOnTheTable) {
   ASSERT_TRUE(fit.ok);
   EXPECT_NEAR(fit.c, c, 0.0003);
   EXPECT_NEAR(2 * fit.r, 0.020, 0.0005);
+}
+
+// The fill test's length of a lying cylinder: when the crest row of the top
+// silhouette is patchy (the crest on a cell border, one side of a thin stick
+// seen), the nearest full row gives the length; the fullest row is not taken
+// (mixed pixels beside a cylinder lengthen the rows off the crest).
+TEST(ThinObjects, ALyingCylindersLengthRowIsTheNearestFullRowWhenTheCrestRowIsPatchy) {
+  namespace d = vacgrasp::perception::detail;
+  // Rows 0..6, crest at 3 with 5 cells; row 4 (40) is the nearest full one,
+  // row 1 (60) the fullest.
+  EXPECT_EQ(d::cylinder_length_row({0, 60, 10, 5, 40, 0, 0}, 3, 2), 4);
+  // A full crest row stays, though a row off the crest is longer.
+  EXPECT_EQ(d::cylinder_length_row({0, 20, 60, 45, 40, 0, 0}, 3, 2), 3);
+  // Outside the raster or an empty section: the crest row as given.
+  EXPECT_EQ(d::cylinder_length_row({0, 0, 0}, 1, 1), 1);
+  EXPECT_EQ(d::cylinder_length_row({10, 10}, 5, 1), 5);
+}
+
+// A 2 cm stick on the ToF camera: the camera keeps the near half of its top
+// (the far half is mixed pixels), the crest row of the raster is empty or
+// patchy, and the fill rate was 0-25 % of the true 0.785 (volume -75 to -100 %).
+TEST(ThinObjects, TwoCentimetreStickVolumeOnTheToFModelIsNotLostWithItsCrestRow) {
+  std::vector<double> abs_err;
+  for (const auto& [d, seed] : std::vector<std::pair<double, int>>{{0.6, 2}, {0.6, 3}, {0.9, 2}}) {
+    const Measured m = measure("thin_stick_2cm_0deg.yaml", "tof", d, seed);
+    ASSERT_TRUE(m.found) << "d=" << d << " seed=" << seed;
+    abs_err.push_back(std::abs(m.volume_err));
+  }
+  EXPECT_LE(median(abs_err), 0.10) << "median |volume error| " << 100 * median(abs_err) << " %";
+}
+
+// The ends of a lying cylinder along its axis from the density of its points:
+// a sparse tail of mixed pixels past one end (2 points a bin against 20) does
+// not lengthen it; the extent of all points did (by the tail's 3 cm).
+TEST(ThinObjects, MixedPixelsPastALyingCylindersEndDoNotLengthenIt) {
+  std::vector<double> x;
+  for (int i = 0; i < 300; ++i)
+    for (int k = 0; k < 4; ++k) x.push_back(0.001 * i + 0.00025 * k);  // the body: 0 .. 0.300 m, 4 points a mm
+  for (int i = 0; i < 10; ++i) x.push_back(0.300 + 0.003 * i);          // the tail: to 0.327 m
+  const double x0 = *std::min_element(x.begin(), x.end()), x1 = *std::max_element(x.begin(), x.end());
+  const vacgrasp::perception::detail::AxisExtent e = vacgrasp::perception::detail::dense_axis_extent(x, x0, x1, 0.006);
+  EXPECT_NEAR(e.lo, 0.0, 0.0015);
+  EXPECT_NEAR(e.hi, 0.300, 0.0015);
+}
+
+// A 2 x 2 cm batten passes the circle's gate; as a disc its volume was pi/4 of
+// the square's (-7 % to -24 % on the three cameras, after the width error).
+// Its top face and wall fit better than the circle: the section is a square.
+TEST(ThinObjects, SquareBattenIsMeasuredAsASquareSectionNotADisc) {
+  std::vector<double> err;
+  for (double d : {0.6, 0.8}) {
+    const Measured m = measure("thin_batten_2cm_30deg.yaml", "kinect", d, 1);
+    ASSERT_TRUE(m.found) << "d=" << d;
+    err.push_back(std::abs(m.volume_err));
+  }
+  EXPECT_LE(median(err), 0.05) << "median |volume error| " << 100 * median(err) << " %";
+}
+
+// A hollow lying cylinder is a pipe, open at its ends: the shell has no walls
+// across its length (counting them gave the PVC pipe +13 % of mass).
+TEST(ThinObjects, HollowLyingCylinderIsAnOpenPipe) {
+  vp::PerceptionConfig config;
+  vp::Material pvc;
+  pvc.name = "pvc";
+  pvc.density_kg_m3 = 1400;
+  pvc.hollow = true;
+  pvc.wall_thickness_m = 0.0043;  // the scene's pipe wall
+  config.estimator.materials = {{pvc.name, pvc}};
+  config.estimator.default_material = pvc.name;
+  const Measured m = measure("pvc_pipe_0deg.yaml", "kinect", 0.8, 1, config);
+  ASSERT_TRUE(m.found);
+  EXPECT_LE(std::abs(m.mass_err), 0.05) << "mass error " << 100 * m.mass_err << " %";
 }

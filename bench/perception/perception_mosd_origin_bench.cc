@@ -385,7 +385,7 @@ void explain_origins(const std::string& scene, const vp::Cloud& cloud, const std
 
 int main(int argc, char** argv) {
   bool explain = false, origins = false, no_split = false, no_join = false, no_side_walls = false, no_fragments = false;
-  bool pcl = true;
+  bool pcl = true, no_regrid = false;
   bool mixed_filter = vp::MixedPixelFilterConfig{}.enabled;
   int repeat = 1;
   std::string dir = std::string(VACGRASP_SOURCE_DIR) + "/../shared/data/real/mosd";
@@ -396,6 +396,7 @@ int main(int argc, char** argv) {
     else if (std::string(argv[a]) == "--no-join") no_join = true;    // join_occluded off: what the join does
     else if (std::string(argv[a]) == "--no-side-walls") no_side_walls = true;  // attach_side_walls off
     else if (std::string(argv[a]) == "--no-fragments") no_fragments = true;    // join_surface_fragments off
+    else if (std::string(argv[a]) == "--no-regrid") no_regrid = true;  // regrid_unorganized off: the voxel path as before
     else if (std::string(argv[a]) == "--no-pcl") pcl = false;  // ours only (the classic chain takes 20x longer)
     else if (std::string(argv[a]) == "--mixed-pixel-filter") mixed_filter = true;  // before / after the filter
     else if (std::string(argv[a]) == "--no-mixed-pixel-filter") mixed_filter = false;
@@ -434,6 +435,7 @@ int main(int argc, char** argv) {
       config.segmenter.join_occluded = !no_join;
       config.segmenter.attach_side_walls = !no_side_walls;
       config.segmenter.join_surface_fragments = !no_fragments;
+      config.segmenter.regrid_unorganized = !no_regrid;
       config.mixed_pixels.enabled = mixed_filter;
       // Time: the least thread CPU time of `repeat` runs (what one core spends,
       // nearly independent of what else the machine runs).

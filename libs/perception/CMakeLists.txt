@@ -11,6 +11,7 @@ add_library(vacgrasp_perception STATIC
   src/estimate.cc
   src/cluster_geometry.cc
   src/mixed_pixels.cc
+  src/regrid.cc
   src/worker_pool.cc)
 target_include_directories(vacgrasp_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(vacgrasp_perception PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp vacgrasp_params ${PCL_LIBRARIES})

@@ -55,6 +55,7 @@ SegmenterConfig segmenter_config_from_params(const Params& p) {
   c.join_occluded = p.get_bool("join_occluded", c.join_occluded);
   c.attach_side_walls = p.get_bool("attach_side_walls", c.attach_side_walls);
   c.join_surface_fragments = p.get_bool("join_surface_fragments", c.join_surface_fragments);
+  c.regrid_unorganized = p.get_bool("regrid_unorganized", c.regrid_unorganized);
   c.max_input_points = static_cast<std::size_t>(p.get_int("max_input_points", static_cast<std::int64_t>(c.max_input_points), Bounds::at_least(1000)));
   checked(p, c);
   return c;

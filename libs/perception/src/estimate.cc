@@ -658,11 +658,33 @@ SceneEstimate perceive(const CloudView& input, const PerceptionConfig& config, W
   // Mixed pixels out first (a copy of the cloud only when there are any); the
   // paper's classic chain stays as published, for comparison, and a cloud too
   // large for the work bound is strided by segment() instead.
+  // An unorganized cloud gets its image grid first (regrid.hpp), so the
+  // mixed-pixel filter and the organized path both see it as an image.
+  detail::Stopwatch regrid_sw;
+  RegriddedCloud grid;
+  const bool regrid = detail::wants_regrid(input, config.segmenter);
+  if (regrid) {
+    validate(config.segmenter);
+    grid = regrid_unorganized(input, {config.segmenter.max_input_points});
+  }
+  const CloudView source = regrid && grid.ok ? grid.cloud.view() : input;
   std::vector<float> filtered;
-  const bool filter = config.segmenter.method != "pcl_classic" && input.size() <= config.segmenter.max_input_points;
+  const bool filter = config.segmenter.method != "pcl_classic" && source.size() <= config.segmenter.max_input_points;
   const CloudView cloud =
-      filter ? without_mixed_pixels(input, config.mixed_pixels, filtered, scene.mixed_pixels_rejected) : input;
-  Segmentation seg = segment(cloud, config.segmenter, &scene.timing, pool);
+      filter ? without_mixed_pixels(source, config.mixed_pixels, filtered, scene.mixed_pixels_rejected) : source;
+  const double regrid_ms = regrid_sw.lap_ms();
+  Segmentation seg;
+  if (regrid && !grid.ok) {
+    SegmenterConfig voxel_path = config.segmenter;
+    voxel_path.regrid_unorganized = false;  // refused once: not again
+    seg = segment(cloud, voxel_path, &scene.timing, pool);
+    seg.regrid = grid.stats;
+    detail::note_refusal(grid.stats, seg.warnings);
+  } else {
+    seg = segment(cloud, config.segmenter, &scene.timing, pool);
+    if (regrid) detail::map_to_input(grid, seg);
+  }
+  if (regrid) scene.timing.crop_ms += regrid_ms;  // the pass is part of reading the input
   detail::Stopwatch sw;
   scene.objects = estimate_objects(seg, cloud, config.estimator, pool);
   scene.timing.estimate_ms = sw.lap_ms();
@@ -671,6 +693,7 @@ SceneEstimate perceive(const CloudView& input, const PerceptionConfig& config, W
   scene.table = seg.table;
   scene.status = seg.status;
   scene.warnings = seg.warnings;
+  scene.regrid = seg.regrid;
   return scene;
 }
 

@@ -13,6 +13,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "vacgrasp/perception/perception.hpp"
+#include "vacgrasp/perception/regrid.hpp"
 
 namespace vacgrasp::perception::detail {
 
@@ -231,6 +232,13 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
 std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector3f>& pts,
                                    const std::vector<std::int32_t>& label, int clusters, const Plane& table,
                                    const SegmenterConfig& c, std::vector<std::string>* reasons);
+
+// Unorganized clouds (segment.cc, regrid.hpp): whether segment() gives `cloud`
+// an image grid first; the clusters of a segmentation of grid.cloud as input
+// indices (ascending), with the grid's stats; the warning of a refusal.
+bool wants_regrid(const CloudView& cloud, const SegmenterConfig& config);
+void map_to_input(const RegriddedCloud& grid, Segmentation& seg);
+void note_refusal(const RegridStats& stats, std::vector<std::string>& warnings);
 
 // The PCL classic chain (segment_pcl.cc).
 Segmentation segment_pcl_classic(const CloudView& cloud, const SegmenterConfig& config, StageTiming* timing);

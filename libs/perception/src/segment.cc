@@ -20,6 +20,7 @@
 
 #include "internal.hpp"
 #include "organized_clusters.hpp"
+#include "vacgrasp/perception/regrid.hpp"
 #include "vacgrasp/perception/worker_pool.hpp"
 
 namespace vacgrasp::perception {
@@ -358,10 +359,7 @@ void join_surface_fragment_clusters(const WorkSet& ws, const std::vector<std::ui
   regroup_clusters(group, reasons, false, kept, suspected, merge_reason, footprint);
 }
 
-}  // namespace
-
-Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, StageTiming* timing, WorkerPool* pool) {
-  validate(config);
+Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config, StageTiming* timing, WorkerPool* pool) {
   if (config.method == "pcl_classic") {
     Segmentation seg = detail::segment_pcl_classic(cloud, config, timing);
     detail::assign_input_indices(cloud, config, seg);
@@ -708,6 +706,48 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
   }
   if (seg.clusters.empty()) seg.status = "nothing on the table (no cluster of at least cluster_min_points points)";
   t.cluster_ms = sw.lap_ms();
+  return seg;
+}
+
+}  // namespace
+
+namespace detail {
+
+bool wants_regrid(const CloudView& cloud, const SegmenterConfig& config) {
+  return config.regrid_unorganized && config.method == "organized" && !cloud.organized() && cloud.xyz != nullptr &&
+         cloud.size() > 0;
+}
+
+void map_to_input(const RegriddedCloud& grid, Segmentation& seg) {
+  for (Cluster& c : seg.clusters) {
+    for (std::uint32_t& i : c.indices) i = grid.source[i];
+    std::sort(c.indices.begin(), c.indices.end());
+  }
+  seg.regrid = grid.stats;
+}
+
+void note_refusal(const RegridStats& stats, std::vector<std::string>& warnings) {
+  warnings.push_back("unorganized cloud not given an image grid (" + stats.refused +
+                     "): segmented by the voxel path, without the organized passes");
+}
+
+}  // namespace detail
+
+Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, StageTiming* timing, WorkerPool* pool) {
+  validate(config);
+  if (!detail::wants_regrid(cloud, config)) return segment_cloud(cloud, config, timing, pool);
+  detail::Stopwatch sw;
+  const RegriddedCloud grid = regrid_unorganized(cloud, {config.max_input_points});
+  const double regrid_ms = sw.lap_ms();
+  if (!grid.ok) {
+    Segmentation seg = segment_cloud(cloud, config, timing, pool);
+    seg.regrid = grid.stats;
+    detail::note_refusal(grid.stats, seg.warnings);
+    return seg;
+  }
+  Segmentation seg = segment_cloud(grid.cloud.view(), config, timing, pool);
+  if (timing) timing->crop_ms += regrid_ms;  // the pass is part of reading the input
+  detail::map_to_input(grid, seg);
   return seg;
 }
 

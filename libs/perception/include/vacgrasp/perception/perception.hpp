@@ -149,6 +149,14 @@ struct SegmenterConfig {
   // Work bound: clouds with more points than this are sub-sampled (with a
   // stride) before anything else, so a 10-million-point cloud finishes quickly.
   std::size_t max_input_points = 2000000; // default 2e6
+
+  // Beyond the paper, method "organized": an unorganized cloud (height 1: NaNs
+  // removed, cropped, a point list) in the camera frame gets an image grid by
+  // re-projection through a pinhole estimated from its points (regrid.hpp), so
+  // the organized path segments it; cluster indices stay input indices. A cloud
+  // that cannot be gridded (not from one viewpoint at the origin) goes to the
+  // voxel path with a warning saying why. docs/perception.md, "Unorganized clouds".
+  bool regrid_unorganized = true;         // default true
 };
 
 // One material of config/materials.yaml.
@@ -238,6 +246,22 @@ struct Cluster {
   std::string merge_reason;               // which criteria fired, with their numbers; empty when none
 };
 
+// How segment() gave an unorganized cloud an image grid (regrid.hpp,
+// docs/perception.md "Unorganized clouds"). All zero for an organized cloud.
+struct RegridStats {
+  bool attempted = false;          // the cloud was unorganized and SegmenterConfig::regrid_unorganized on
+  bool gridded = false;            // it got a grid: the organized path segmented it
+  std::string refused;             // why not (then the voxel path did; also in the warnings)
+  std::uint32_t width = 0, height = 0;  // the grid, pixels
+  CameraIntrinsics intrinsics;     // the pinhole estimated from the points
+  std::size_t points = 0;          // finite input points in front of the camera
+  std::size_t placed = 0;          // points that got a pixel
+  std::size_t collisions = 0;      // points that fell in a pixel taken by a nearer one (dropped)
+  std::size_t hidden = 0;          // of those, farther than one surface allows: behind another surface on the same ray
+  double lattice_u = 0, lattice_v = 0;  // 0..1 phase coherence per axis: 1 = exactly on a pinhole lattice
+  double regularity = 0;           // share of neighbour spacings within 25 % of the median one
+};
+
 struct Segmentation {
   bool table_found = false;
   Plane table;
@@ -246,6 +270,7 @@ struct Segmentation {
   std::size_t table_inliers = 0;
   std::string status;                     // empty when fine; else why nothing was found
   std::vector<std::string> warnings;      // e.g. "cloud looks like millimetres"
+  RegridStats regrid;                     // unorganized input: the image grid it was given, or why not
 };
 
 // Quality flags (same bits as idl/ObjectEstimate.idl).
@@ -303,6 +328,7 @@ struct SceneEstimate {
   std::string status;                     // empty when fine; else why nothing was estimated
   std::vector<std::string> warnings;
   std::size_t mixed_pixels_rejected = 0;  // by the mixed-pixel filter (MixedPixelFilterConfig)
+  RegridStats regrid;                     // as Segmentation::regrid
 };
 
 // ---------------------------------------------------------------- functions
@@ -346,7 +372,7 @@ std::vector<std::uint32_t> find_mixed_pixels(const CloudView& cloud, const Mixed
 // max_object_height_m, cluster_tolerance_m, cluster_min_points,
 // cluster_max_points, split_touching,
 // split_normal_angle_deg, flag_merged_suspected, join_occluded, attach_side_walls, join_surface_fragments,
-// max_input_points,
+// max_input_points, regrid_unorganized,
 // method). Bounds-checked; errors
 // (vacgrasp::ConfigError) name the file, line and value.
 SegmenterConfig segmenter_config_from_params(const Params& params);

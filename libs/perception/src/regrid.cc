@@ -1,0 +1,290 @@
+// An image grid for an unorganized cloud by re-projection (regrid.hpp,
+// docs/perception.md "Unorganized clouds").
+//
+// A depth camera's cloud in its own frame is a back-projected image: point i of
+// pixel (u, v) has the ray (x/z, y/z) = ((u - cx)/fx, (v - cy)/fy). That holds
+// for structured light, stereo and ToF alike (each delivers a rectified or
+// undistorted depth image; an unrectified one is close to it, the pitch varying
+// by a few % over the image) and does not depend on depth, so cropping the
+// cloud or removing its NaNs leaves the rays of the points that remain on that
+// lattice. The pass estimates the lattice from the rays:
+//  1. pitch: for a sample of points, the nearest other ray within 26.6 deg of
+//     each axis (a hash of ray cells); the median spacing per axis is the pixel
+//     pitch (1/fx, 1/fy). Holes only make a few spacings 2-3 pitches long.
+//  2. phase: the circular mean of ray / pitch (mod 1) over the sample; then a
+//     least-squares line ray = pitch * pixel + offset over all points refines
+//     pitch and offset (a 1e-5 pitch error would shift the far side of a
+//     640-pixel image by 0.01 pixel; the fit removes even that).
+//  3. placement: each point to its pixel; in a pixel taken twice the nearer
+//     point stays (what the camera would see); pixels without a point stay NaN.
+// Refusals (the cloud then goes to the voxel path, and the caller says so):
+// too few points, points at or behind the camera plane or beyond +-80 deg,
+// no regular spacing, a grid far sparser than the points, or points hidden
+// behind a nearer surface on their own ray (a single viewpoint never sees those:
+// merged views, or a frame whose origin is not the camera).
+#include "vacgrasp/perception/regrid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "internal.hpp"
+
+namespace vacgrasp::perception {
+
+namespace {
+
+// The pitch is a median over neighbour pairs; below this many points no object
+// of cluster_min_points (default 50) and a table could be in the cloud anyway.
+constexpr std::size_t kMinPoints = 100;
+// |x/z| or |y/z| beyond tan 80 deg: a pinhole grid there stretches pixels by
+// more than 30x; no depth camera sees that wide (the widest ToF: +-60 deg).
+constexpr double kMaxRayTan = 5.671;
+// Points whose neighbours give the pitch: the median of 4096 spacings is exact
+// on a lattice and within ~1 % of the middle on a distorted one, for little work.
+constexpr std::size_t kPitchSamples = 4096;
+// A neighbour is along an axis when its offset is within atan(0.5) = 26.57 deg of
+// it: the lattice's diagonals (45 deg) and, with holes, the knight's move
+// (exactly 26.57 deg, excluded by the strict test) are not spacings.
+constexpr double kConeTan = 0.5;
+// Regular spacing: the share of spacings within 25 % of the median. A pinhole
+// lattice, holes and all, gives > 0.9, a lens-distorted one (+-10 % pitch) > 0.8;
+// rays without a lattice (views merged, voxel centroids) give Rayleigh-like
+// spacings, about 0.35 of them in that band.
+constexpr double kRegularBand = 0.25;
+constexpr double kMinRegularity = 0.5;
+// Points per grid pixel: a depth image cropped to its table and stripped of
+// NaNs keeps far more than 1 in 16 of its pixels (the mOSD clouds: 1 in 2); a
+// sparser grid means the pitch is much finer than the points: not an image.
+constexpr double kMinFill = 1.0 / 16;
+// A dropped point farther than the kept one of its pixel by more than 10 pitches
+// times the range is not on the kept point's surface (a surface at 84 deg to the
+// ray, tan 84 deg = 9.5, changes depth by less across one pixel): it is behind
+// another surface on the same ray, which one viewpoint cannot see.
+constexpr double kHiddenSlope = 10.0;
+// A single view meets that only where a collision (a distorted lattice) falls on
+// a depth edge: far below 1 % of the points. Merged views: the other view's back
+// faces and the table in the objects' shadows, several % at least.
+constexpr double kMaxHiddenShare = 0.01;
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+RegriddedCloud refuse(RegriddedCloud out, const std::string& why) {
+  out.ok = false;
+  out.refused = why;
+  out.cloud = Cloud{};
+  out.source.clear();
+  out.stats.gridded = false;
+  out.stats.refused = why;
+  return out;
+}
+
+std::string percent(double share) {
+  std::ostringstream s;
+  s.precision(share < 0.1 ? 2 : 3);
+  s << 100.0 * share << " %";
+  return s.str();
+}
+
+// Pixel coordinate of every ray on one axis: the least-squares line
+// ray = pitch * k + offset through the rounded pixel numbers k (ray / pitch -
+// phase), refined once. Returns the refined pitch and offset.
+void fit_axis(const std::vector<double>& ray, double& pitch, double& offset) {
+  for (int pass = 0; pass < 2; ++pass) {
+    double sk = 0, sr = 0, skk = 0, skr = 0;
+    for (double r : ray) {
+      const double k = std::round((r - offset) / pitch);
+      sk += k, sr += r, skk += k * k, skr += k * r;
+    }
+    const double n = static_cast<double>(ray.size());
+    const double det = n * skk - sk * sk;
+    if (!(det > 0)) return;
+    const double p = (n * skr - sk * sr) / det;
+    if (!(p > 0) || std::abs(p / pitch - 1.0) > 0.05) return;  // a fit that moves the pitch 5 % is not a refinement
+    pitch = p;
+    offset = (sr - p * sk) / n;
+  }
+}
+
+}  // namespace
+
+RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& options) {
+  RegriddedCloud out;
+  out.stats.attempted = true;
+  const std::size_t n_in = cloud.xyz ? cloud.size() : 0;
+  if (n_in > options.max_points)
+    return refuse(std::move(out), std::to_string(n_in) + " points, more than max_input_points (" +
+                                      std::to_string(options.max_points) + ")");
+  // Rays of the finite points.
+  std::vector<double> ra, rb;
+  std::vector<std::uint32_t> idx;
+  ra.reserve(n_in), rb.reserve(n_in), idx.reserve(n_in);
+  std::size_t behind = 0, wide = 0;
+  for (std::size_t i = 0; i < n_in; ++i) {
+    const float* p = cloud.xyz + 3 * i;
+    if (!detail::finite3(p)) continue;
+    if (!(p[2] > 0.0f)) {
+      ++behind;
+      continue;
+    }
+    const double a = p[0] / static_cast<double>(p[2]), b = p[1] / static_cast<double>(p[2]);
+    if (std::abs(a) > kMaxRayTan || std::abs(b) > kMaxRayTan) {
+      ++wide;
+      continue;
+    }
+    ra.push_back(a), rb.push_back(b), idx.push_back(static_cast<std::uint32_t>(i));
+  }
+  const std::size_t n = idx.size();
+  out.stats.points = n;
+  if (behind > 0)
+    return refuse(std::move(out), std::to_string(behind) + " point(s) at or behind the camera plane (z <= 0): not a cloud in the camera frame");
+  if (wide > 0)
+    return refuse(std::move(out), std::to_string(wide) + " point(s) more than 80 deg off the optical axis: not a pinhole camera's view");
+  if (n < kMinPoints)
+    return refuse(std::move(out), std::to_string(n) + " finite point(s): too few to estimate a pixel pitch (need " +
+                                      std::to_string(kMinPoints) + ")");
+
+  // 1. Pitch. Ray cells of the mean spacing the bounding box allows (not finer
+  // than the real pitch, since the points cannot fill more than their box).
+  const auto [amin_it, amax_it] = std::minmax_element(ra.begin(), ra.end());
+  const auto [bmin_it, bmax_it] = std::minmax_element(rb.begin(), rb.end());
+  const double amin = *amin_it, bmin = *bmin_it;
+  const double span_a = *amax_it - amin, span_b = *bmax_it - bmin;
+  if (!(span_a > 0) || !(span_b > 0))
+    return refuse(std::move(out), "all rays on one line (ray extent " + std::to_string(span_a) + " x " +
+                                      std::to_string(span_b) + "): no image to grid");
+  const double cell = std::sqrt(span_a * span_b / static_cast<double>(n));
+  const auto cw = static_cast<std::size_t>(span_a / cell) + 1, ch = static_cast<std::size_t>(span_b / cell) + 1;
+  std::vector<std::uint32_t> start(cw * ch + 1, 0), order(n);
+  std::vector<std::uint32_t> cell_of(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t cx = std::min(cw - 1, static_cast<std::size_t>((ra[i] - amin) / cell));
+    const std::size_t cy = std::min(ch - 1, static_cast<std::size_t>((rb[i] - bmin) / cell));
+    cell_of[i] = static_cast<std::uint32_t>(cy * cw + cx);
+    ++start[cell_of[i] + 1];
+  }
+  for (std::size_t c = 0; c < cw * ch; ++c) start[c + 1] += start[c];
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  // The 5 x 5 cells around a sample reach 2 cells: the axis pitch is found even
+  // when one axis' pitch is up to 4x the other's (the cell is their mean).
+  std::vector<double> spacing_a, spacing_b;
+  const std::size_t stride = std::max<std::size_t>(1, n / kPitchSamples);
+  for (std::size_t i = 0; i < n; i += stride) {
+    const long cx = static_cast<long>(cell_of[i] % cw), cy = static_cast<long>(cell_of[i] / cw);
+    double best_a = INFINITY, best_b = INFINITY;
+    for (long dy = -2; dy <= 2; ++dy)
+      for (long dx = -2; dx <= 2; ++dx) {
+        const long x = cx + dx, y = cy + dy;
+        if (x < 0 || y < 0 || x >= static_cast<long>(cw) || y >= static_cast<long>(ch)) continue;
+        const std::size_t c = static_cast<std::size_t>(y) * cw + static_cast<std::size_t>(x);
+        for (std::uint32_t k = start[c]; k < start[c + 1]; ++k) {
+          const std::uint32_t j = order[k];
+          const double da = std::abs(ra[j] - ra[i]), db = std::abs(rb[j] - rb[i]);
+          if (db < kConeTan * da) best_a = std::min(best_a, da);
+          if (da < kConeTan * db) best_b = std::min(best_b, db);
+        }
+      }
+    if (std::isfinite(best_a)) spacing_a.push_back(best_a);
+    if (std::isfinite(best_b)) spacing_b.push_back(best_b);
+  }
+  const std::size_t samples = (n + stride - 1) / stride;
+  if (spacing_a.size() < samples / 4 || spacing_b.size() < samples / 4)
+    return refuse(std::move(out), "no neighbouring rays along the image axes (" + std::to_string(spacing_a.size()) + " and " +
+                                      std::to_string(spacing_b.size()) + " of " + std::to_string(samples) +
+                                      " sampled points have one): not a depth image");
+  double pitch_a = median(spacing_a), pitch_b = median(spacing_b);
+  std::size_t regular = 0;
+  for (double s : spacing_a) regular += std::abs(s / pitch_a - 1.0) <= kRegularBand ? 1 : 0;
+  for (double s : spacing_b) regular += std::abs(s / pitch_b - 1.0) <= kRegularBand ? 1 : 0;
+  out.stats.regularity = static_cast<double>(regular) / static_cast<double>(spacing_a.size() + spacing_b.size());
+  if (out.stats.regularity < kMinRegularity)
+    return refuse(std::move(out), "no regular pixel spacing: " + percent(out.stats.regularity) +
+                                      " of the neighbour spacings within 25 % of the median (a depth image: > 80 %)");
+
+  // 2. Phase (circular mean over the sample), then the least-squares lattice.
+  auto phase = [&](const std::vector<double>& ray, double pitch, double& coherence) {
+    double c = 0, s = 0;
+    std::size_t m = 0;
+    for (std::size_t i = 0; i < n; i += stride, ++m) {
+      const double t = 2.0 * M_PI * ray[i] / pitch;
+      c += std::cos(t), s += std::sin(t);
+    }
+    coherence = std::hypot(c, s) / static_cast<double>(m);
+    return std::atan2(s, c) / (2.0 * M_PI) * pitch;  // the offset of pixel 0's ray
+  };
+  double offset_a = phase(ra, pitch_a, out.stats.lattice_u), offset_b = phase(rb, pitch_b, out.stats.lattice_v);
+  fit_axis(ra, pitch_a, offset_a);
+  fit_axis(rb, pitch_b, offset_b);
+
+  // 3. Placement.
+  std::vector<long> ku(n), kv(n);
+  long umin = 0, umax = 0, vmin = 0, vmax = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    ku[i] = std::lround((ra[i] - offset_a) / pitch_a);
+    kv[i] = std::lround((rb[i] - offset_b) / pitch_b);
+    if (i == 0 || ku[i] < umin) umin = ku[i];
+    if (i == 0 || ku[i] > umax) umax = ku[i];
+    if (i == 0 || kv[i] < vmin) vmin = kv[i];
+    if (i == 0 || kv[i] > vmax) vmax = kv[i];
+  }
+  const auto W = static_cast<std::size_t>(umax - umin + 1), H = static_cast<std::size_t>(vmax - vmin + 1);
+  out.stats.width = static_cast<std::uint32_t>(W);
+  out.stats.height = static_cast<std::uint32_t>(H);
+  out.stats.intrinsics = {1.0 / pitch_a, 1.0 / pitch_b, -offset_a / pitch_a - static_cast<double>(umin),
+                          -offset_b / pitch_b - static_cast<double>(vmin)};
+  if (W * H > options.max_pixels || H < 2)
+    return refuse(std::move(out), "the grid would be " + std::to_string(W) + " x " + std::to_string(H) +
+                                      " pixels (at most " + std::to_string(options.max_pixels) + ", at least 2 rows)");
+  if (static_cast<double>(n) < kMinFill * static_cast<double>(W * H))
+    return refuse(std::move(out), "the grid (" + std::to_string(W) + " x " + std::to_string(H) + ") would hold " +
+                                      percent(static_cast<double>(n) / static_cast<double>(W * H)) +
+                                      " points per pixel (at least 6.25 %): the points do not form an image");
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  out.cloud.width = static_cast<std::uint32_t>(W);
+  out.cloud.height = static_cast<std::uint32_t>(H);
+  out.cloud.intrinsics = out.stats.intrinsics;
+  out.cloud.xyz.assign(3 * W * H, nan);
+  out.source.assign(W * H, RegriddedCloud::kHole);
+  std::vector<float> range(W * H, INFINITY);
+  const double hidden_step = kHiddenSlope * std::sqrt(pitch_a * pitch_b);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t px = static_cast<std::size_t>(kv[i] - vmin) * W + static_cast<std::size_t>(ku[i] - umin);
+    const float* p = cloud.xyz + 3 * static_cast<std::size_t>(idx[i]);
+    const float r = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    if (out.source[px] != RegriddedCloud::kHole) {
+      ++out.stats.collisions;
+      const float near = std::min(r, range[px]), far = std::max(r, range[px]);
+      if (far - near > hidden_step * near) ++out.stats.hidden;
+      if (r >= range[px]) continue;
+    } else {
+      ++out.stats.placed;
+    }
+    range[px] = r;
+    out.source[px] = idx[i];
+    std::copy(p, p + 3, out.cloud.xyz.begin() + 3 * px);
+  }
+  const double hidden_share = static_cast<double>(out.stats.hidden) / static_cast<double>(n);
+  if (hidden_share > kMaxHiddenShare)
+    return refuse(std::move(out), percent(hidden_share) +
+                                      " of the points lie behind a nearer surface on their own ray (one viewpoint: < 1 %): "
+                                      "not a single view from the origin (merged views, or not the camera frame)");
+  if (cloud.rgb) {
+    out.cloud.rgb.assign(3 * W * H, 0);
+    for (std::size_t px = 0; px < W * H; ++px)
+      if (out.source[px] != RegriddedCloud::kHole)
+        std::copy(cloud.rgb + 3 * static_cast<std::size_t>(out.source[px]),
+                  cloud.rgb + 3 * static_cast<std::size_t>(out.source[px]) + 3, out.cloud.rgb.begin() + 3 * px);
+  }
+  out.ok = true;
+  out.stats.gridded = true;
+  return out;
+}
+
+}  // namespace vacgrasp::perception

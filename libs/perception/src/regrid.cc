@@ -17,6 +17,8 @@
 //     640-pixel image by 0.01 pixel; the fit removes even that).
 //  3. placement: each point to its pixel; in a pixel taken twice the nearer
 //     point stays (what the camera would see); pixels without a point stay NaN.
+//     A side of the grid where the points thin out (not a field-of-view cut)
+//     gets one empty line, so its clusters are not flagged cut by the border.
 // Refusals (the cloud then goes to the voxel path, and the caller says so):
 // too few points, points at or behind the camera plane or beyond +-80 deg,
 // no regular spacing, a grid far sparser than the points, or points hidden
@@ -233,6 +235,23 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
     if (i == 0 || ku[i] > umax) umax = ku[i];
     if (i == 0 || kv[i] < vmin) vmin = kv[i];
     if (i == 0 || kv[i] > vmax) vmax = kv[i];
+  }
+  // The grid's border: the organized path flags a cluster on it as cut by the
+  // image border (QUALITY_CUT_BY_BORDER). An outermost line at least half full
+  // is where the sensor's field of view cut the scene (the table runs into it);
+  // a sparser one is only where the points end (out of range, cropped, NaNs
+  // removed: a bottle top that is the cloud's highest point is not cut), so
+  // that side gets one empty line and a cluster there is not flagged.
+  {
+    std::size_t left = 0, right = 0, top = 0, bottom = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      left += ku[i] == umin, right += ku[i] == umax, top += kv[i] == vmin, bottom += kv[i] == vmax;
+    }
+    const auto full_column = static_cast<double>(vmax - vmin + 1), full_row = static_cast<double>(umax - umin + 1);
+    umin -= 2 * left < full_column ? 1 : 0;
+    umax += 2 * right < full_column ? 1 : 0;
+    vmin -= 2 * top < full_row ? 1 : 0;
+    vmax += 2 * bottom < full_row ? 1 : 0;
   }
   const auto W = static_cast<std::size_t>(umax - umin + 1), H = static_cast<std::size_t>(vmax - vmin + 1);
   out.stats.width = static_cast<std::uint32_t>(W);

@@ -105,7 +105,9 @@ TEST(OcclusionJoin, TwoColouredBoxesBehindAPoleStayApartWithColourOnly) {
 }
 
 TEST(OcclusionJoin, OffOnTheVoxelPathAndForUnorganizedClouds) {
-  // Unorganized clouds have no image to walk through: nothing is joined.
+  // The voxel path has no image to walk through: nothing is joined (an
+  // unorganized cloud reaches it when it is not re-gridded; regrid_test.cc
+  // covers the re-gridded one, which the organized path segments).
   vp::Cloud cloud = vg_test::render(occluded_box_scene());
   vp::Cloud flat;
   for (std::size_t i = 0; i < cloud.xyz.size() / 3; ++i)
@@ -113,7 +115,9 @@ TEST(OcclusionJoin, OffOnTheVoxelPathAndForUnorganizedClouds) {
       flat.xyz.insert(flat.xyz.end(), cloud.xyz.begin() + 3 * i, cloud.xyz.begin() + 3 * i + 3);
   flat.width = static_cast<std::uint32_t>(flat.xyz.size() / 3);
   flat.height = 1;
-  const vp::Segmentation seg = vp::segment(flat.view(), vp::SegmenterConfig{});
+  vp::SegmenterConfig voxel_path;
+  voxel_path.regrid_unorganized = false;
+  const vp::Segmentation seg = vp::segment(flat.view(), voxel_path);
   EXPECT_EQ(joined_clusters(seg), 0);
 }
 

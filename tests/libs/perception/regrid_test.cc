@@ -79,7 +79,51 @@ vp::Cloud point_list(std::vector<float> xyz) {
 
 }  // namespace
 
+TEST(Regrid, ShuffledFullFrameComesBackAsTheSameImageAndTheSameObjects) {
+  // The table fills the whole view: every pixel holds a point, so the grid is
+  // the image itself and everything downstream is the same.
+  vg_test::Scene sc = vg_test::three_object_scene(0.0015);
+  sc.table_half_m = {3.0, 3.0};
+  const vp::Cloud organized = vg_test::render(sc);
+  std::vector<std::uint32_t> order;
+  const vp::Cloud shuffled = shuffled_points(organized, order);
+  ASSERT_EQ(shuffled.width, organized.width * organized.height);
+  const vp::RegriddedCloud g = vp::regrid_unorganized(shuffled.view());
+  ASSERT_TRUE(g.ok) << g.refused;
+  ASSERT_EQ(g.cloud.width, organized.width);
+  ASSERT_EQ(g.cloud.height, organized.height);
+  for (std::size_t px = 0; px < g.source.size(); ++px) ASSERT_EQ(order[g.source[px]], px) << "pixel " << px;
+  EXPECT_NEAR(g.cloud.intrinsics.fx, sc.fx, 1e-3 * sc.fx);
+  EXPECT_NEAR(g.cloud.intrinsics.cx, sc.cx, 0.01);
+  EXPECT_NEAR(g.cloud.intrinsics.cy, sc.cy, 0.01);
+  EXPECT_GT(g.stats.lattice_u, 0.99);
+  EXPECT_GT(g.stats.lattice_v, 0.99);
+
+  const vp::SceneEstimate a = vp::perceive(organized.view(), {});
+  const vp::SceneEstimate b = vp::perceive(shuffled.view(), {});
+  ASSERT_TRUE(b.regrid.gridded) << b.regrid.refused;
+  ASSERT_EQ(a.objects.size(), 3u);
+  ASSERT_EQ(a.objects.size(), b.objects.size());
+  for (std::size_t k = 0; k < a.objects.size(); ++k) {
+    std::vector<std::uint32_t> back;
+    for (std::uint32_t j : b.objects[k].indices) back.push_back(order[j]);
+    std::sort(back.begin(), back.end());
+    std::vector<std::uint32_t> ref = a.objects[k].indices;
+    std::sort(ref.begin(), ref.end());
+    EXPECT_EQ(back, ref) << k;
+    EXPECT_LT((a.objects[k].scs_in_ccs.position - b.objects[k].scs_in_ccs.position).norm(), 1e-5) << k;
+    EXPECT_LT((a.objects[k].dimensions_m - b.objects[k].dimensions_m).cwiseAbs().maxCoeff(), 1e-5) << k;
+    EXPECT_NEAR(a.objects[k].mass_kg, b.objects[k].mass_kg, 1e-3 * a.objects[k].mass_kg) << k;
+    EXPECT_EQ(a.objects[k].quality_flags, b.objects[k].quality_flags) << k;
+  }
+}
+
 TEST(Regrid, ShuffledNaNFreeSceneSegmentsLikeTheOrganizedImage) {
+  // The table ends inside the view (NaN beyond it): the grid is the points'
+  // extent, not the image, so the organized path's pixel sub-grid (every
+  // step-th pixel from the grid's corner) samples the surfaces at another
+  // phase than in the image. Same clusters; estimates within what that
+  // sampling moves them (a few mm: 5 mm dims, 3 mm origin).
   const vg_test::Scene sc = vg_test::three_object_scene(0.0015);
   const vp::Cloud organized = vg_test::render(sc);
   std::vector<std::uint32_t> order;
@@ -89,8 +133,8 @@ TEST(Regrid, ShuffledNaNFreeSceneSegmentsLikeTheOrganizedImage) {
   ASSERT_TRUE(seg.regrid.gridded) << seg.regrid.refused;
   EXPECT_TRUE(seg.warnings.empty());
   // The pinhole comes back from the rays alone (no intrinsics given).
-  EXPECT_NEAR(seg.regrid.intrinsics.fx, sc.fx, 0.01 * sc.fx);
-  EXPECT_NEAR(seg.regrid.intrinsics.fy, sc.fy, 0.01 * sc.fy);
+  EXPECT_NEAR(seg.regrid.intrinsics.fx, sc.fx, 1e-3 * sc.fx);
+  EXPECT_NEAR(seg.regrid.intrinsics.fy, sc.fy, 1e-3 * sc.fy);
   EXPECT_GT(seg.regrid.lattice_u, 0.99);
   EXPECT_EQ(seg.regrid.collisions, 0u);
   EXPECT_EQ(seg.regrid.placed, shuffled.width);
@@ -99,16 +143,16 @@ TEST(Regrid, ShuffledNaNFreeSceneSegmentsLikeTheOrganizedImage) {
   EXPECT_NEAR(seg.table.normal.dot(ref.table.normal), 1.0, 1e-4);
   EXPECT_NEAR(seg.table.d, ref.table.d, 0.001);
   ASSERT_EQ(seg.clusters.size(), ref.clusters.size());
-  for (const vp::Cluster& c : ref.clusters) EXPECT_GT(best_iou(c.indices, seg, order), 0.98);
+  for (const vp::Cluster& c : ref.clusters) EXPECT_GT(best_iou(c.indices, seg, order), 0.95);
 
-  // The estimates: the same objects within a millimetre.
   const vp::SceneEstimate a = vp::perceive(organized.view(), {});
   const vp::SceneEstimate b = vp::perceive(shuffled.view(), {});
   ASSERT_TRUE(b.regrid.gridded) << b.regrid.refused;
   ASSERT_EQ(a.objects.size(), b.objects.size());
   for (std::size_t k = 0; k < a.objects.size(); ++k) {
-    EXPECT_LT((a.objects[k].scs_in_ccs.position - b.objects[k].scs_in_ccs.position).norm(), 0.001) << k;
-    EXPECT_LT((a.objects[k].dimensions_m - b.objects[k].dimensions_m).cwiseAbs().maxCoeff(), 0.001) << k;
+    EXPECT_LT((a.objects[k].scs_in_ccs.position - b.objects[k].scs_in_ccs.position).norm(), 0.003) << k;
+    EXPECT_LT((a.objects[k].dimensions_m - b.objects[k].dimensions_m).cwiseAbs().maxCoeff(), 0.005) << k;
+    // Not cut by the border: the grid gets an empty line where the points thin out.
     EXPECT_EQ(a.objects[k].quality_flags, b.objects[k].quality_flags) << k;
   }
 }

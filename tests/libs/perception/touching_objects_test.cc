@@ -39,6 +39,14 @@ vp::Cloud to_cloud(const vs::Frame& f, bool organized) {
   return c;
 }
 
+// The segmenter on the path a test names: the voxel path for the unorganized
+// cloud (not re-gridded: regrid_test.cc covers re-gridding), the organized one else.
+vp::SegmenterConfig path_config(bool organized) {
+  vp::SegmenterConfig c;
+  c.regrid_unorganized = organized;
+  return c;
+}
+
 // For an unorganized cloud the labels follow the valid points.
 std::vector<std::int32_t> labels_of(const vs::Frame& f, bool organized) {
   if (organized) return f.labels;
@@ -120,7 +128,7 @@ namespace {
 void expect_every_object_alone(const vs::Scene& sc, const std::string& context, std::uint64_t seed = 0) {
   const vs::Frame f = vs::render(sc, seed);
   for (bool organized : {true, false}) {
-    const vp::Segmentation seg = vp::segment(to_cloud(f, organized).view(), {});
+    const vp::Segmentation seg = vp::segment(to_cloud(f, organized).view(), path_config(organized));
     ASSERT_TRUE(seg.table_found) << context << ": " << seg.status;
     const Overlap o = overlap(seg, labels_of(f, organized));
     for (std::size_t label = 0; label < sc.objects.size(); ++label)
@@ -166,7 +174,7 @@ void expect_one_flagged_merge(const vs::Scene& sc, const std::string& context) {
   for (bool organized : {true, false}) {
     const std::string where = context + (organized ? ", organized: " : ", voxel: ");
     const vp::Cloud cloud = to_cloud(f, organized);
-    const vp::Segmentation seg = vp::segment(cloud.view(), {});
+    const vp::Segmentation seg = vp::segment(cloud.view(), path_config(organized));
     ASSERT_TRUE(seg.table_found) << where << seg.status;
     const Overlap o = overlap(seg, labels_of(f, organized));
     int merged = 0;
@@ -205,7 +213,7 @@ TEST(TouchingObjects, FlushLSceneFileGivesOneFlaggedEstimateOnBothPaths) {
   // config/scenes/touching_flush_l.yaml, all the way to the estimates.
   const vs::Scene sc = load("touching_flush_l.yaml");
   for (bool organized : {true, false}) {
-    const vp::SceneEstimate s = vp::perceive(to_cloud(vs::render(sc), organized).view(), {});
+    const vp::SceneEstimate s = vp::perceive(to_cloud(vs::render(sc), organized).view(), {path_config(organized), {}, {}});
     ASSERT_EQ(s.objects.size(), 1u) << (organized ? "organized" : "voxel");
     EXPECT_TRUE(s.objects[0].quality_flags & vp::kMergedSuspected) << (organized ? "organized" : "voxel");
   }
@@ -258,9 +266,9 @@ TEST(TouchingObjects, SingleObjectsAreNotFlagged) {
       for (bool organized : {true, false}) {
         const vs::Frame f = vs::render(sc, seed);
         const vp::Cloud cloud = to_cloud(f, organized);
-        const vp::SceneEstimate s = vp::perceive(cloud.view(), {});
+        const vp::SceneEstimate s = vp::perceive(cloud.view(), {path_config(organized), {}, {}});
         ASSERT_TRUE(s.table_found) << name << ": " << s.status;
-        const vp::Segmentation seg = vp::segment(cloud.view(), {});
+        const vp::Segmentation seg = vp::segment(cloud.view(), path_config(organized));
         // Objects with enough points to be estimated (FEW_POINTS fragments are not objects).
         std::size_t reliable = 0;
         for (const auto& o : s.objects) reliable += (o.quality_flags & vp::kFewPoints) ? 0 : 1;

@@ -69,6 +69,10 @@ constexpr double kHiddenSlope = 10.0;
 // faces and the table in the objects' shadows, several % at least.
 constexpr double kMaxHiddenShare = 0.01;
 
+// Nearest integer, halves away from zero (std::lround's rule), inline: std::round
+// and std::lround are library calls without SSE4.1, 20+ instructions per point.
+inline long round_to_long(double x) { return static_cast<long>(x + (x >= 0 ? 0.5 : -0.5)); }
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -98,8 +102,9 @@ std::string percent(double share) {
 void fit_axis(const std::vector<double>& ray, double& pitch, double& offset) {
   for (int pass = 0; pass < 2; ++pass) {
     double sk = 0, sr = 0, skk = 0, skr = 0;
+    const double inv = 1.0 / pitch;
     for (double r : ray) {
-      const double k = std::round((r - offset) / pitch);
+      const auto k = static_cast<double>(round_to_long((r - offset) * inv));
       sk += k, sr += r, skk += k * k, skr += k * r;
     }
     const double n = static_cast<double>(ray.size());
@@ -163,9 +168,10 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
   const auto cw = static_cast<std::size_t>(span_a / cell) + 1, ch = static_cast<std::size_t>(span_b / cell) + 1;
   std::vector<std::uint32_t> start(cw * ch + 1, 0), order(n);
   std::vector<std::uint32_t> cell_of(n);
+  const double inv_cell = 1.0 / cell;
   for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t cx = std::min(cw - 1, static_cast<std::size_t>((ra[i] - amin) / cell));
-    const std::size_t cy = std::min(ch - 1, static_cast<std::size_t>((rb[i] - bmin) / cell));
+    const std::size_t cx = std::min(cw - 1, static_cast<std::size_t>((ra[i] - amin) * inv_cell));
+    const std::size_t cy = std::min(ch - 1, static_cast<std::size_t>((rb[i] - bmin) * inv_cell));
     cell_of[i] = static_cast<std::uint32_t>(cy * cw + cx);
     ++start[cell_of[i] + 1];
   }
@@ -228,9 +234,10 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
   // 3. Placement.
   std::vector<long> ku(n), kv(n);
   long umin = 0, umax = 0, vmin = 0, vmax = 0;
+  const double inv_a = 1.0 / pitch_a, inv_b = 1.0 / pitch_b;
   for (std::size_t i = 0; i < n; ++i) {
-    ku[i] = std::lround((ra[i] - offset_a) / pitch_a);
-    kv[i] = std::lround((rb[i] - offset_b) / pitch_b);
+    ku[i] = round_to_long((ra[i] - offset_a) * inv_a);
+    kv[i] = round_to_long((rb[i] - offset_b) * inv_b);
     if (i == 0 || ku[i] < umin) umin = ku[i];
     if (i == 0 || ku[i] > umax) umax = ku[i];
     if (i == 0 || kv[i] < vmin) vmin = kv[i];

@@ -665,7 +665,9 @@ SceneEstimate perceive(const CloudView& input, const PerceptionConfig& config, W
   const bool regrid = detail::wants_regrid(input, config.segmenter);
   if (regrid) {
     validate(config.segmenter);
-    grid = regrid_unorganized(input, {config.segmenter.max_input_points});
+    RegridOptions options;
+    options.max_points = config.segmenter.max_input_points;
+    grid = regrid_unorganized(input, options);
   }
   const CloudView source = regrid && grid.ok ? grid.cloud.view() : input;
   std::vector<float> filtered;

@@ -737,7 +737,9 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
   validate(config);
   if (!detail::wants_regrid(cloud, config)) return segment_cloud(cloud, config, timing, pool);
   detail::Stopwatch sw;
-  const RegriddedCloud grid = regrid_unorganized(cloud, {config.max_input_points});
+  RegridOptions options;
+  options.max_points = config.max_input_points;
+  const RegriddedCloud grid = regrid_unorganized(cloud, options);
   const double regrid_ms = sw.lap_ms();
   if (!grid.ok) {
     Segmentation seg = segment_cloud(cloud, config, timing, pool);

@@ -180,5 +180,5 @@ TEST(PlanCommand, ReadsAnAsciiPly) {
   }
   const Result r = plan({path, "--no-grasp"});
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(nlohmann::json::parse(r.out)["objects"].size(), 3u);  // unorganized: the voxel path
+  EXPECT_EQ(nlohmann::json::parse(r.out)["objects"].size(), 3u);  // unorganized: re-gridded (regrid.hpp), then the organized path
 }

@@ -22,6 +22,7 @@
 #include <ctime>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <regex>
 #include <string>
@@ -108,7 +109,7 @@ struct TruthTop {
 };
 
 std::vector<TruthTop> truth_tops(const vp::Cloud& cloud, const std::vector<int>& labels, const vg_test::LabelledTable& table,
-                                 vg_test::Grouping grouping) {
+                                 vg_test::Grouping grouping, int shift_x = 0, int shift_y = 0) {
   std::map<int, std::vector<std::size_t>> objects;
   for (std::size_t i = 0; i < labels.size(); ++i)
     if (labels[i] >= 20 && cloud.view().point(i).allFinite()) objects[vg_test::truth_segment(labels[i], grouping)].push_back(i);
@@ -127,8 +128,11 @@ std::vector<TruthTop> truth_tops(const vp::Cloud& cloud, const std::vector<int>&
       const Eigen::Vector2d q = table.in_plane(cloud.view().point(idx[k]).cast<double>());
       region.push_back(q);
       centroid += q;
-      const long col = static_cast<long>(idx[k] % cloud.width), row = static_cast<long>(idx[k] / cloud.width);
-      if (col < kBorderPx || row < kBorderPx || col >= cloud.width - kBorderPx || row >= cloud.height - kBorderPx) cut = true;
+      // The border of the camera's image (without the --phase-shift padding).
+      const long col = static_cast<long>(idx[k] % cloud.width) - shift_x, row = static_cast<long>(idx[k] / cloud.width) - shift_y;
+      if (col < kBorderPx || row < kBorderPx || col >= long(cloud.width) - shift_x - kBorderPx ||
+          row >= long(cloud.height) - shift_y - kBorderPx)
+        cut = true;
     }
     centroid /= static_cast<double>(region.size());
     tops.push_back({cut ? min_area_rect_center(region) : centroid, top, cut});
@@ -169,6 +173,35 @@ struct Tally {
   int objects = 0, found = 0, false_clusters = 0, estimates = 0, right = 0;
   std::vector<double> ms;
 };
+
+// --phase-shift X,Y: the organized cloud with X empty (NaN) columns added on the
+// left and Y empty rows on the top, labels and colour with it (a camera whose
+// image starts X, Y pixels earlier). Nothing of the scene changes; only where
+// the organized path's every-step-th-pixel sub-grid falls on it. Unorganized
+// clouds are returned as they are (they have no image to shift).
+vp::Cloud shifted(const vp::Cloud& in, std::vector<int>& labels, int dx, int dy) {
+  if (in.height <= 1 || (dx == 0 && dy == 0)) return in;
+  vp::Cloud out;
+  out.width = in.width + static_cast<std::uint32_t>(dx);
+  out.height = in.height + static_cast<std::uint32_t>(dy);
+  out.intrinsics = in.intrinsics;
+  if (out.intrinsics.valid()) out.intrinsics.cx += dx, out.intrinsics.cy += dy;
+  const std::size_t n = static_cast<std::size_t>(out.width) * out.height;
+  out.xyz.assign(3 * n, std::numeric_limits<float>::quiet_NaN());
+  if (!in.rgb.empty()) out.rgb.assign(3 * n, 0);
+  std::vector<int> out_labels(n, 0);
+  for (std::uint32_t v = 0; v < in.height; ++v)
+    for (std::uint32_t u = 0; u < in.width; ++u) {
+      const std::size_t a = static_cast<std::size_t>(v) * in.width + u;
+      const std::size_t b = static_cast<std::size_t>(v + dy) * out.width + u + dx;
+      for (int k = 0; k < 3; ++k) out.xyz[3 * b + k] = in.xyz[3 * a + k];
+      if (!in.rgb.empty())
+        for (int k = 0; k < 3; ++k) out.rgb[3 * b + k] = in.rgb[3 * a + k];
+      if (a < labels.size()) out_labels[b] = labels[a];
+    }
+  labels.swap(out_labels);
+  return out;
+}
 
 }  // namespace
 
@@ -388,6 +421,7 @@ int main(int argc, char** argv) {
   bool pcl = true, no_regrid = false;
   bool mixed_filter = vp::MixedPixelFilterConfig{}.enabled;
   int repeat = 1;
+  int shift_x = 0, shift_y = 0;
   std::string dir = std::string(VACGRASP_SOURCE_DIR) + "/../shared/data/real/mosd";
   for (int a = 1; a < argc; ++a) {
     if (std::string(argv[a]) == "--explain") explain = true;
@@ -400,7 +434,13 @@ int main(int argc, char** argv) {
     else if (std::string(argv[a]) == "--no-pcl") pcl = false;  // ours only (the classic chain takes 20x longer)
     else if (std::string(argv[a]) == "--mixed-pixel-filter") mixed_filter = true;  // before / after the filter
     else if (std::string(argv[a]) == "--no-mixed-pixel-filter") mixed_filter = false;
-    else if (std::string(argv[a]) == "--repeat" && a + 1 < argc) repeat = std::max(1, std::atoi(argv[++a]));
+    else if (std::string(argv[a]) == "--phase-shift" && a + 1 < argc) {
+      // X,Y: empty columns / rows added on the left / top of organized clouds (shifted()).
+      if (std::sscanf(argv[++a], "%d,%d", &shift_x, &shift_y) != 2 || shift_x < 0 || shift_y < 0 || shift_x > 64 || shift_y > 64) {
+        std::fprintf(stderr, "--phase-shift: expected X,Y with 0 <= X, Y <= 64, got %s\n", argv[a]);
+        return 2;
+      }
+    } else if (std::string(argv[a]) == "--repeat" && a + 1 < argc) repeat = std::max(1, std::atoi(argv[++a]));
     else dir = argv[a];
   }
   if (!std::filesystem::is_directory(dir)) {
@@ -418,15 +458,27 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& name : scenes) {
     const std::string path = dir + "/" + name + ".pcd";
-    const vp::Cloud cloud = vp::read_cloud_file(path, {}, 0.001);
-    const std::vector<int> labels = vp::read_pcd_labels(path);
+    std::vector<int> labels = vp::read_pcd_labels(path);
+    const vp::Cloud cloud = shifted(vp::read_cloud_file(path, {}, 0.001), labels, shift_x, shift_y);
     vg_test::LabelledTable table;
     if (labels.size() != cloud.xyz.size() / 3 || !vg_test::fit_labelled_table(cloud, labels, table)) {
       std::printf("| %s | skipped: no labels or no table labels | | | | | | | |\n", name.c_str());
       continue;
     }
     const std::string category = category_of(name);
-    const std::vector<TruthTop> object_tops = truth_tops(cloud, labels, table, vg_test::Grouping::kObject);
+    const int sx = cloud.height > 1 ? shift_x : 0, sy = cloud.height > 1 ? shift_y : 0;
+    if (std::getenv("VACGRASP_PRINT_STEP")) {
+      // The organized path's pixel step (segment.cc: floor(leaf fx / median depth)).
+      std::vector<float> z;
+      for (std::size_t i = 2; i < cloud.xyz.size(); i += 3)
+        if (std::isfinite(cloud.xyz[i])) z.push_back(std::abs(cloud.xyz[i]));
+      std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+      const double fx = cloud.intrinsics.valid() ? cloud.intrinsics.fx : 525.0;
+      std::fprintf(stderr, "%s step %d (median z %.3f m)\n", name.c_str(),
+                   z.empty() ? 0 : std::max(1, static_cast<int>(std::floor(vp::SegmenterConfig{}.leaf_size_m * fx / z[z.size() / 2]))),
+                   z.empty() ? 0.0 : z[z.size() / 2]);
+    }
+    const std::vector<TruthTop> object_tops = truth_tops(cloud, labels, table, vg_test::Grouping::kObject, sx, sy);
     std::printf("| %s | %s | %zu ", name.c_str(), category.c_str(), object_tops.size());
     for (int m = 0; m < (pcl ? 2 : 1); ++m) {
       vp::PerceptionConfig config;
@@ -451,7 +503,7 @@ int main(int argc, char** argv) {
       int object_found = 0, object_false = 0, object_right = 0;
       for (int g = 0; g < 2; ++g) {
         const auto grouping = g == 0 ? vg_test::Grouping::kObject : vg_test::Grouping::kPart;
-        const std::vector<TruthTop> tops = g == 0 ? object_tops : truth_tops(cloud, labels, table, grouping);
+        const std::vector<TruthTop> tops = g == 0 ? object_tops : truth_tops(cloud, labels, table, grouping, sx, sy);
         const vg_test::SegmentationScore seg = vg_test::score_segmentation(labels, clusters, grouping);
         const int right = origins_right(scene, tops, table);
         // Per category, and per category of the data set's learn and test halves

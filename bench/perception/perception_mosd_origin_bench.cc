@@ -523,6 +523,18 @@ int main(int argc, char** argv) {
       // How far the table the method found is from the labelled table (angle between the normals).
       const double table_deg =
           scene.table_found ? std::acos(std::min(1.0, std::abs(scene.table.normal.dot(table.normal)))) * 180.0 / M_PI : 180.0;
+      if (std::getenv("VACGRASP_PRINT_STEP") && scene.table_found) {
+        // The found table against the labelled one: angle, and the mean height of
+        // the table-labelled points above the found plane.
+        double sum = 0;
+        std::size_t count = 0;
+        for (std::size_t i = 0; i < labels.size(); ++i) {
+          const Eigen::Vector3d q = cloud.view().point(i).cast<double>();
+          if (labels[i] >= 1 && labels[i] <= 9 && q.allFinite()) sum += scene.table.distance(q), ++count;
+        }
+        std::fprintf(stderr, "%s table %.2f deg, labelled table %+.1f mm above it\n", name.c_str(), table_deg,
+                     count ? 1e3 * sum / static_cast<double>(count) : 0.0);
+      }
       if (explain && m == 0) explain_false_clusters(name, labels, scene);
       if (explain && m == 0) explain_joins(name, labels, cloud, config.segmenter);
       if (origins && m == 0) explain_origins(name, cloud, labels, scene, object_tops, table);

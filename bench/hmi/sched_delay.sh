@@ -9,9 +9,9 @@ build=${1:?usage: sched_delay.sh BUILD_DIR OUT_DIR [PAIRS] [RATE_HZ] [SECONDS]}
 out=$(realpath -m "${2:?OUT_DIR}"); mkdir -p "$out"
 pairs=${3:-4} rate=${4:-30} seconds=${5:-15}
 here=$(cd "$(dirname "$0")" && pwd)
-lock=${VG_BENCH_LOCK-/work/wt/bench.lock}
+lock=${VG_BENCH_LOCK:-}
 isolate=()
-if [[ -x /work/wt/isolated.sh ]]; then isolate=(/work/wt/isolated.sh); fi
+if [[ -n "${VG_BENCH_ISOLATE:-}" ]]; then read -r -a isolate <<< "$VG_BENCH_ISOLATE"; fi
 cmd=("${isolate[@]}" env VG_BENCH_DURING="perf sched record -q -o $out/sched.{variant}.{pair}.{pid}.data -- sleep {seconds}"
      VG_BENCH_RAW="$out/raw.jsonl" VG_BENCH_CHUNK="sched-$(date -u +%H%M%S)" VG_BENCH_WARMUP_S="${VG_BENCH_WARMUP_S:-4}"
      VG_BENCH_DISCOVERY_S="${VG_BENCH_DISCOVERY_S:-3}" VG_BENCH_DOMAIN="${VG_BENCH_DOMAIN:-19}"

@@ -11,9 +11,9 @@ build=${1:?usage: write_time.sh BUILD_DIR OUT_DIR [PAIRS] [RATE_HZ] [SECONDS]}
 out=$(realpath -m "${2:?OUT_DIR}"); mkdir -p "$out"
 pairs=${3:-3} rate=${4:-30} seconds=${5:-12}
 here=$(cd "$(dirname "$0")" && pwd)
-lock=${VG_BENCH_LOCK-/work/wt/bench.lock}
+lock=${VG_BENCH_LOCK:-}
 isolate=()
-if [[ -x /work/wt/isolated.sh ]]; then isolate=(/work/wt/isolated.sh); fi
+if [[ -n "${VG_BENCH_ISOLATE:-}" ]]; then read -r -a isolate <<< "$VG_BENCH_ISOLATE"; fi
 lib=$(realpath "$(ldd "$build/bin/vacgrasp" | awk '/libfastrtps/ {print $3}')")
 sym=_ZN8eprosima7fastdds3dds10DataWriter5writeEPv
 # The symbol's address is its file offset in this library (text segment at offset = address).

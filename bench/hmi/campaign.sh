@@ -19,20 +19,15 @@ build=${1:?usage: campaign.sh BUILD_DIR RAW.jsonl [CHUNKS] [PAIRS] [RATE_HZ] [SE
 raw=$(realpath -m "${2:?RAW.jsonl}")
 chunks=${3:-3} pairs=${4:-8} rate=${5:-30} seconds=${6:-20}
 here=$(cd "$(dirname "$0")" && pwd)
-lock=${VG_BENCH_LOCK:-}
-isolate=()
-if [[ -n "${VG_BENCH_ISOLATE:-}" ]]; then read -r -a isolate <<< "$VG_BENCH_ISOLATE"; fi
+# shellcheck source=lib.sh
+source "$here/lib.sh"
 first=$(grep -c '^{' "$raw" 2>/dev/null || true)
 for ((c = 1; c <= chunks; ++c)); do
   label="$(date -u +%H%M%S)-$c"
   order=base,both
   if (( (c + first) % 2 == 0 )); then order=both,base; fi
-  cmd=("${isolate[@]}" env VG_BENCH_RAW="$raw" VG_BENCH_CHUNK="$label" VG_BENCH_WARMUP_S="${VG_BENCH_WARMUP_S:-4}"
-       VG_BENCH_DISCOVERY_S="${VG_BENCH_DISCOVERY_S:-3}" VG_BENCH_DOMAIN="${VG_BENCH_DOMAIN:-19}"
-       VG_BENCH_HMI_PORT="${VG_BENCH_HMI_PORT:-18099}" VG_BENCH_WS_PORT="${VG_BENCH_WS_PORT:-18799}"
-       bash "$here/run.sh" "$build" "$rate" "$seconds" "$pairs" "$order")
-  echo "campaign: chunk $c of $chunks ($label, $order), load average $(cut -d' ' -f1-3 /proc/loadavg), $(date -u +%H:%M:%S) UTC"
-  if [[ -n "$lock" ]]; then flock "$lock" "${cmd[@]}"; else "${cmd[@]}"; fi
+  echo "campaign: chunk $c of $chunks ($label, $order), $(vg_bench_load)"
+  vg_bench_windows "$build" "$rate" "$seconds" "$pairs" "$order" "$raw" "$label"
 done
-echo "campaign: done $(date -u +%H:%M:%S) UTC, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "campaign: done $(vg_bench_load)"
 node "$here/campaign_stats.mjs" "$raw"

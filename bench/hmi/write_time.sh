@@ -11,9 +11,8 @@ build=${1:?usage: write_time.sh BUILD_DIR OUT_DIR [PAIRS] [RATE_HZ] [SECONDS]}
 out=$(realpath -m "${2:?OUT_DIR}"); mkdir -p "$out"
 pairs=${3:-3} rate=${4:-30} seconds=${5:-12}
 here=$(cd "$(dirname "$0")" && pwd)
-lock=${VG_BENCH_LOCK:-}
-isolate=()
-if [[ -n "${VG_BENCH_ISOLATE:-}" ]]; then read -r -a isolate <<< "$VG_BENCH_ISOLATE"; fi
+# shellcheck source=lib.sh
+source "$here/lib.sh"
 lib=$(realpath "$(ldd "$build/bin/vacgrasp" | awk '/libfastrtps/ {print $3}')")
 sym=_ZN8eprosima7fastdds3dds10DataWriter5writeEPv
 # The symbol's address is its file offset in this library (text segment at offset = address).
@@ -23,12 +22,8 @@ events=/sys/kernel/tracing/uprobe_events
 echo "p:vgbench_write/w $lib:$off" >> "$events"
 echo "r:vgbench_write/wr $lib:$off" >> "$events"
 trap 'echo "-:vgbench_write/w" >> "$events"; echo "-:vgbench_write/wr" >> "$events"' EXIT
-cmd=("${isolate[@]}" env VG_BENCH_DURING="perf record -q --switch-events -e vgbench_write:w -e vgbench_write:wr -p {pid} -o $out/w.{variant}.{pair}.{pid}.data -- sleep {seconds}"
-     VG_BENCH_RAW="$out/raw.jsonl" VG_BENCH_CHUNK="write-$(date -u +%H%M%S)" VG_BENCH_WARMUP_S="${VG_BENCH_WARMUP_S:-4}"
-     VG_BENCH_DISCOVERY_S="${VG_BENCH_DISCOVERY_S:-3}" VG_BENCH_DOMAIN="${VG_BENCH_DOMAIN:-19}"
-     VG_BENCH_HMI_PORT="${VG_BENCH_HMI_PORT:-18099}" VG_BENCH_WS_PORT="${VG_BENCH_WS_PORT:-18799}"
-     bash "$here/run.sh" "$build" "$rate" "$seconds" "$pairs" base,both)
-echo "write_time: $(date -u +%H:%M:%S) UTC, load average $(cut -d' ' -f1-3 /proc/loadavg)"
-if [[ -n "$lock" ]]; then flock "$lock" "${cmd[@]}"; else "${cmd[@]}"; fi
-echo "write_time: done $(date -u +%H:%M:%S) UTC, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "write_time: $(vg_bench_load)"
+vg_bench_windows "$build" "$rate" "$seconds" "$pairs" base,both "$out/raw.jsonl" "write-$(date -u +%H%M%S)" \
+  "perf record -q --switch-events -e vgbench_write:w -e vgbench_write:wr -p {pid} -o $out/w.{variant}.{pair}.{pid}.data -- sleep {seconds}"
+echo "write_time: done $(vg_bench_load)"
 nice -n 19 python3 "$here/write_time.py" "$out"

@@ -10,6 +10,8 @@
 // off for the test: it would bypass the transport. Loopback, DDS domain 230.
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <vacgrasp/runtime/transport.hpp>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -30,6 +32,9 @@
 #include <vector>
 
 namespace {
+
+using vacgrasp::testing::tagged_cdr_sample;
+using vacgrasp::testing::wait_until;
 
 using namespace vacgrasp;
 namespace dds = eprosima::fastdds::dds;
@@ -143,25 +148,6 @@ class LossyWriter {
   dds::DataWriter* writer_ = nullptr;
 };
 
-std::vector<std::uint8_t> tagged_sample(std::uint8_t tag) {
-  std::vector<std::uint8_t> cdr(64, 0x5a);
-  cdr[0] = 0;
-  cdr[1] = 1;  // CDR little endian
-  cdr[2] = cdr[3] = 0;
-  cdr[4] = tag;
-  return cdr;
-}
-
-template <class Done>
-bool wait_for(Done done) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > until) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return true;
-}
-
 TransportConfig loopback() {
   TransportConfig config;
   config.middleware = "fastdds";
@@ -190,12 +176,12 @@ TEST(FastDdsPullReader, EverySampleOfARangeMadeAvailableAtOnceGetsItsNoticeAndIs
     return false;
   });
   LossyWriter writer(topic, q, /*lost_seq=*/2);
-  ASSERT_TRUE(wait_for([&] { return writer.matched_readers() == 1 && pull->matched_writers() == 1; }));
-  for (int i = 0; i < kSamples; ++i) writer.write(tagged_sample(static_cast<std::uint8_t>(i)));
+  ASSERT_TRUE(wait_until([&] { return writer.matched_readers() == 1 && pull->matched_writers() == 1; }));
+  for (int i = 0; i < kSamples; ++i) writer.write(tagged_cdr_sample(64, static_cast<std::uint8_t>(i)));
 
   std::vector<int> got;
   int taken = 0;
-  const bool all = wait_for([&] {
+  const bool all = wait_until([&] {
     while (taken < notices.load()) {
       taken++;
       if (auto s = pull->take_next()) got.push_back(s->cdr[4]);
@@ -233,9 +219,9 @@ TEST(FastDdsPullReader, ARangeIntoAFullQueueDropsAndCountsAllButTheNewestSamples
     return false;
   });
   LossyWriter writer(topic, q, /*lost_seq=*/2);
-  ASSERT_TRUE(wait_for([&] { return writer.matched_readers() == 1 && pull->matched_writers() == 1; }));
-  for (int i = 0; i < kSamples; ++i) writer.write(tagged_sample(static_cast<std::uint8_t>(i)));
-  const bool all = wait_for([&] {
+  ASSERT_TRUE(wait_until([&] { return writer.matched_readers() == 1 && pull->matched_writers() == 1; }));
+  for (int i = 0; i < kSamples; ++i) writer.write(tagged_cdr_sample(64, static_cast<std::uint8_t>(i)));
+  const bool all = wait_until([&] {
     std::lock_guard<std::mutex> lock(m);
     return pending + dropped == static_cast<std::size_t>(kSamples);
   });

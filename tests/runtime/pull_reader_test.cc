@@ -5,6 +5,8 @@
 // test, loopback, DDS domain 230 (this file's only id).
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <vacgrasp/runtime/transport.hpp>
 
 #include <atomic>
@@ -16,6 +18,9 @@
 #include <thread>
 
 namespace {
+
+using vacgrasp::testing::tagged_cdr_sample;
+using vacgrasp::testing::wait_until;
 
 // Large allocations (a sample's bytes; nothing else here is that large) per
 // thread: where a sample is copied is where its buffer is allocated.
@@ -54,26 +59,6 @@ TransportConfig loopback(const std::string& middleware) {
   return c;
 }
 
-// A CDR-looking sample of `bytes` bytes whose 5th byte is `tag`.
-std::vector<std::uint8_t> sample_bytes(std::size_t bytes, std::uint8_t tag) {
-  std::vector<std::uint8_t> cdr(bytes, 0x5a);
-  cdr[0] = 0;
-  cdr[1] = 1;  // CDR little endian
-  cdr[2] = cdr[3] = 0;
-  cdr[4] = tag;
-  return cdr;
-}
-
-template <class Done>
-bool wait_for(Done done) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > until) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return true;
-}
-
 // Large allocations on this thread while `write` runs.
 template <class Write>
 std::size_t large_allocations_in(Write write) {
@@ -89,7 +74,7 @@ TEST_P(PullReader, TheSampleIsCopiedOnTheTakingThreadNotInTheWritersWrite) {
   const std::string topic = "/pull/cloud_" + GetParam();
   QosSpec q;  // reliable, volatile, keep_last 5
   auto writer = transport->create_writer(topic, "vg::PointCloud", q);
-  const auto sample = sample_bytes(2 * kLarge, 7);
+  const auto sample = tagged_cdr_sample(2 * kLarge, 7);
 
   // The writer's own cost, no reader yet.
   const std::size_t writer_alone = large_allocations_in([&] { writer->write(sample); });
@@ -102,10 +87,10 @@ TEST_P(PullReader, TheSampleIsCopiedOnTheTakingThreadNotInTheWritersWrite) {
     notices++;
     return false;
   });
-  ASSERT_TRUE(wait_for([&] { return writer->matched_readers() == 1 && pull->matched_writers() == 1; }));
+  ASSERT_TRUE(wait_until([&] { return writer->matched_readers() == 1 && pull->matched_writers() == 1; }));
 
   const std::size_t with_pull = large_allocations_in([&] { writer->write(sample); });
-  ASSERT_TRUE(wait_for([&] { return notices.load() == 1; }));
+  ASSERT_TRUE(wait_until([&] { return notices.load() == 1; }));
   EXPECT_EQ(with_pull, writer_alone) << "the pull reader copied the sample on the writer's thread";
   // A reader of this process gets its notice inside write(): the copy it does
   // not do there would have been the writer's.
@@ -131,9 +116,9 @@ TEST_P(PullReader, TheSampleIsCopiedOnTheTakingThreadNotInTheWritersWrite) {
   // writer's thread (so the measure above sees a reader's copy).
   std::atomic<int> pushed{0};
   auto push = transport->create_reader(topic, "vg::PointCloud", q, [&](RawSample&&) { pushed++; });
-  ASSERT_TRUE(wait_for([&] { return writer->matched_readers() == 2; }));
+  ASSERT_TRUE(wait_until([&] { return writer->matched_readers() == 2; }));
   const std::size_t with_push = large_allocations_in([&] { writer->write(sample); });
-  ASSERT_TRUE(wait_for([&] { return pushed.load() == 1 && notices.load() == 2; }));
+  ASSERT_TRUE(wait_until([&] { return pushed.load() == 1 && notices.load() == 2; }));
   EXPECT_EQ(with_push, writer_alone + 1);
 }
 
@@ -156,9 +141,9 @@ TEST_P(PullReader, ADroppedNoticeDropsTheOldestWaitingSampleSoTheConsumerGetsWha
     pending++;
     return false;
   });
-  ASSERT_TRUE(wait_for([&] { return writer->matched_readers() == 1; }));
-  for (std::uint8_t i = 0; i < 10; ++i) writer->write(sample_bytes(64, i));
-  ASSERT_TRUE(wait_for([&] {
+  ASSERT_TRUE(wait_until([&] { return writer->matched_readers() == 1; }));
+  for (std::uint8_t i = 0; i < 10; ++i) writer->write(tagged_cdr_sample(64, i));
+  ASSERT_TRUE(wait_until([&] {
     std::lock_guard<std::mutex> lock(m);
     return pending + dropped == 10;
   }));

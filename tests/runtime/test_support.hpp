@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -54,6 +55,28 @@ inline std::vector<std::string> read_lines(const std::string& path) {
   std::ifstream in(path);
   for (std::string l; std::getline(in, l);) lines.push_back(l);
   return lines;
+}
+
+// A CDR-looking sample of `bytes` bytes (little-endian encapsulation header)
+// whose 5th byte is `tag`, so that a reader can tell samples apart.
+inline std::vector<std::uint8_t> tagged_cdr_sample(std::size_t bytes, std::uint8_t tag) {
+  std::vector<std::uint8_t> cdr(bytes, 0x5a);
+  cdr[0] = 0;
+  cdr[1] = 1;  // CDR little endian
+  cdr[2] = cdr[3] = 0;
+  cdr[4] = tag;
+  return cdr;
+}
+
+// Polls `done` every 10 ms until it holds (true) or `timeout` passes (false).
+template <class Done>
+bool wait_until(Done done, std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
 }
 
 // The DDS header of a test graph: a private domain, loopback only.

@@ -8,6 +8,8 @@
 #include <vacgrasp/runtime/runtime.hpp>
 #include <vacgrasp/runtime/transport.hpp>
 
+#include "../components/vacuum_gripper_sim/gripper_status_checks.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -27,6 +29,8 @@ using vacgrasp::ConfigError;
 using vacgrasp::Runtime;
 using vacgrasp::RuntimeOptions;
 using vacgrasp::load_graph_text;
+using vacgrasp::testing::ends_idle_after_release;
+using vacgrasp::testing::expect_one_pick;
 
 namespace {
 
@@ -71,26 +75,6 @@ vacgrasp::TransportConfig loopback(int domain_id, const std::string& middleware)
   return c;
 }
 
-vg::GraspCommand command_for(bool feasible, const std::string& reason) {
-  vg::GraspCommand cmd;
-  cmd.header().frame_id("rcs");
-  cmd.header().source_stamp().sec(1234);
-  cmd.header().source_stamp().nanosec(5678);
-  cmd.pick_order("highest_first");
-  vg::Grasp g;
-  g.object_id(4);
-  g.rank(0);
-  g.feasible(feasible);
-  g.reason(reason);
-  g.vacuum_force_min_n(2.67);
-  g.has_vacuum_level(feasible);
-  g.vacuum_level().name("I");
-  g.vacuum_level().pressure_bar(0.6);
-  g.vacuum_level().force_n(4.0);
-  cmd.grasps().push_back(g);
-  return cmd;
-}
-
 // Everything the test reads from /t/status, in arrival order.
 class StatusLog {
  public:
@@ -112,23 +96,6 @@ class StatusLog {
   std::condition_variable changed_;
   std::vector<vg::VacuumStatus> samples_;
 };
-
-// The states with consecutive repeats removed.
-std::vector<vg::GripperState> state_changes(const std::vector<vg::VacuumStatus>& samples) {
-  std::vector<vg::GripperState> out;
-  for (const auto& s : samples)
-    if (out.empty() || out.back() != s.state()) out.push_back(s.state());
-  return out;
-}
-
-std::string names(const std::vector<vg::GripperState>& states) {
-  static const char* kNames[] = {"IDLE", "EVACUATING", "HOLDING", "RELEASED", "FAULT"};
-  std::ostringstream out;
-  for (auto s : states) out << kNames[static_cast<int>(s)] << " ";
-  return out.str();
-}
-
-double stamp_s(const vg::Time& t) { return t.sec() + 1e-9 * t.nanosec(); }
 
 // A runtime running the gripper graph, plus this test's own DDS participant
 // that writes commands and reads statuses.
@@ -170,11 +137,6 @@ struct Bench {
   std::unique_ptr<vacgrasp::TransportReader> status_reader;
 };
 
-bool ends_idle_after_release(const std::vector<vg::VacuumStatus>& samples) {
-  const auto c = state_changes(samples);
-  return c.size() >= 2 && c.back() == vg::GRIPPER_IDLE && c[c.size() - 2] == vg::GRIPPER_RELEASED;
-}
-
 }  // namespace
 
 TEST(VacuumGripperSimDds, ParametersOutOfRangeAreLocatedInTheGraphFile) {
@@ -210,47 +172,14 @@ void pick_cycle_over(const std::string& middleware, int domain_id) {
   ASSERT_FALSE(before.empty()) << "no VacuumStatus within 10 s";
   EXPECT_EQ(before.front().state(), vg::GRIPPER_IDLE);
   const auto sent_at = Clock::now();
-  bench.send(command_for(true, ""));
+  bench.send(vacgrasp::testing::gripper_command_for(true, ""));
   const auto samples = bench.statuses.wait(10.0, [](const auto& s) { return ends_idle_after_release(s); });
   const double cycle_s = std::chrono::duration<double>(Clock::now() - sent_at).count();
   bench.runtime.stop();
 
-  const auto changes = state_changes(samples);
-  ASSERT_EQ(changes, (std::vector<vg::GripperState>{vg::GRIPPER_IDLE, vg::GRIPPER_EVACUATING, vg::GRIPPER_HOLDING,
-                                                     vg::GRIPPER_RELEASED, vg::GRIPPER_IDLE}))
-      << names(changes) << "\n" << bench.log_text.str();
-  double first_holding_s = -1, first_released_s = -1;
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const auto& s = samples[i];
-    if (i > 0) {
-      EXPECT_GT(s.header().seq(), samples[i - 1].header().seq());
-    }
-    EXPECT_GT(s.header().stamp().sec(), 0);
-    EXPECT_EQ(s.fault_code(), 0u) << s.fault_text();
-    if (s.state() == vg::GRIPPER_EVACUATING) {
-      EXPECT_EQ(s.commanded_level(), "I");
-      EXPECT_DOUBLE_EQ(s.commanded_pressure_bar(), 0.6);
-      EXPECT_EQ(s.header().source_stamp().sec(), 1234);
-      EXPECT_EQ(s.header().source_stamp().nanosec(), 5678u);
-    }
-    if (s.state() == vg::GRIPPER_HOLDING) {
-      if (first_holding_s < 0) first_holding_s = stamp_s(s.header().stamp());
-      EXPECT_TRUE(s.part_present());
-      EXPECT_TRUE(s.seal_ok()[0] && s.seal_ok()[1]);
-      for (double p : s.cup_pressure_bar()) EXPECT_NEAR(p, 0.6, 0.02 + 1e-9);
-    }
-    if (s.state() == vg::GRIPPER_RELEASED) {
-      if (first_released_s < 0) first_released_s = stamp_s(s.header().stamp());
-      EXPECT_FALSE(s.part_present());
-      EXPECT_EQ(s.commanded_level(), "");
-      EXPECT_EQ(s.commanded_pressure_bar(), 0.0);
-    }
-  }
-  // Held for hold_time_s of model time, which is the component's clock time
-  // (stamps are published one tick, 20 ms, apart).
-  EXPECT_GE(first_released_s - first_holding_s, hold_time_s - 0.021);
-  EXPECT_LT(first_released_s - first_holding_s, hold_time_s + 0.5);
-  std::cout << middleware << ": command to IDLE again: " << cycle_s << " s, held " << first_released_s - first_holding_s
+  const double held_s = expect_one_pick(samples, hold_time_s, bench.log_text.str());
+  ASSERT_GE(held_s, 0.0);
+  std::cout << middleware << ": command to IDLE again: " << cycle_s << " s, held " << held_s
             << " s, " << samples.size() << " statuses\n";
 }
 

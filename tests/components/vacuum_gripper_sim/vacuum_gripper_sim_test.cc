@@ -5,6 +5,8 @@
 
 #include <vacgrasp/testing/harness.hpp>
 
+#include "gripper_status_checks.hpp"
+
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -13,6 +15,11 @@
 using vacgrasp::ConfigError;
 using vacgrasp::testing::ComponentHarness;
 using vacgrasp::testing::HarnessOptions;
+using vacgrasp::testing::ends_idle_after_release;
+using vacgrasp::testing::expect_one_pick;
+using vacgrasp::testing::state_changes;
+using vacgrasp::testing::state_names;
+using vacgrasp::testing::stamp_s;
 
 namespace {
 
@@ -32,48 +39,6 @@ std::string construct_error(const std::string& params) {
     return e.what();
   }
   return "(no error)";
-}
-
-vg::GraspCommand command_for(bool feasible, const std::string& reason) {
-  vg::GraspCommand cmd;
-  cmd.header().frame_id("rcs");
-  cmd.header().source_stamp().sec(1234);
-  cmd.header().source_stamp().nanosec(5678);
-  cmd.pick_order("highest_first");
-  vg::Grasp g;
-  g.object_id(4);
-  g.rank(0);
-  g.feasible(feasible);
-  g.reason(reason);
-  g.vacuum_force_min_n(2.67);
-  g.has_vacuum_level(feasible);
-  g.vacuum_level().name("I");
-  g.vacuum_level().pressure_bar(0.6);
-  g.vacuum_level().force_n(4.0);
-  cmd.grasps().push_back(g);
-  return cmd;
-}
-
-// The states with consecutive repeats removed.
-std::vector<vg::GripperState> state_changes(const std::vector<vg::VacuumStatus>& samples) {
-  std::vector<vg::GripperState> out;
-  for (const auto& s : samples)
-    if (out.empty() || out.back() != s.state()) out.push_back(s.state());
-  return out;
-}
-
-std::string names(const std::vector<vg::GripperState>& states) {
-  static const char* kNames[] = {"IDLE", "EVACUATING", "HOLDING", "RELEASED", "FAULT"};
-  std::ostringstream out;
-  for (auto s : states) out << kNames[static_cast<int>(s)] << " ";
-  return out.str();
-}
-
-double stamp_s(const vg::Time& t) { return t.sec() + 1e-9 * t.nanosec(); }
-
-bool ends_idle_after_release(const std::vector<vg::VacuumStatus>& samples) {
-  const auto c = state_changes(samples);
-  return c.size() >= 2 && c.back() == vg::GRIPPER_IDLE && c[c.size() - 2] == vg::GRIPPER_RELEASED;
 }
 
 TEST(VacuumGripperSimComponent, ParametersOutOfRangeAreLocatedInTheParameterFile) {
@@ -108,54 +73,21 @@ TEST(VacuumGripperSimComponent, GraspCommandGoesIdleEvacuatingHoldingReleasedIdl
   const auto before = h.outputs<vg::VacuumStatus>("status");
   ASSERT_FALSE(before.empty()) << "no VacuumStatus at start\n" << h.log_text();
   EXPECT_EQ(before.front().state(), vg::GRIPPER_IDLE);
-  h.push("grasps", command_for(true, ""));
+  h.push("grasps", vacgrasp::testing::gripper_command_for(true, ""));
   const std::int64_t sent_at_ns = h.now_ns();
   ASSERT_TRUE(h.advance_until([&] { return ends_idle_after_release(h.outputs<vg::VacuumStatus>("status")); }, 10.0))
-      << names(state_changes(h.outputs<vg::VacuumStatus>("status"))) << "\n" << h.log_text();
+      << state_names(state_changes(h.outputs<vg::VacuumStatus>("status"))) << "\n" << h.log_text();
   const double cycle_s = 1e-9 * static_cast<double>(h.now_ns() - sent_at_ns);
   h.stop();
   const auto samples = h.outputs<vg::VacuumStatus>("status");
 
-  const auto changes = state_changes(samples);
-  ASSERT_EQ(changes, (std::vector<vg::GripperState>{vg::GRIPPER_IDLE, vg::GRIPPER_EVACUATING, vg::GRIPPER_HOLDING,
-                                                     vg::GRIPPER_RELEASED, vg::GRIPPER_IDLE}))
-      << names(changes) << "\n" << h.log_text();
-  double first_holding_s = -1, first_released_s = -1;
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const auto& s = samples[i];
-    if (i > 0) {
-      EXPECT_GT(s.header().seq(), samples[i - 1].header().seq());
-    }
-    EXPECT_GT(s.header().stamp().sec(), 0);
-    EXPECT_EQ(s.fault_code(), 0u) << s.fault_text();
-    if (s.state() == vg::GRIPPER_EVACUATING) {
-      EXPECT_EQ(s.commanded_level(), "I");
-      EXPECT_DOUBLE_EQ(s.commanded_pressure_bar(), 0.6);
-      EXPECT_EQ(s.header().source_stamp().sec(), 1234);
-      EXPECT_EQ(s.header().source_stamp().nanosec(), 5678u);
-    }
-    if (s.state() == vg::GRIPPER_HOLDING) {
-      if (first_holding_s < 0) first_holding_s = stamp_s(s.header().stamp());
-      EXPECT_TRUE(s.part_present());
-      EXPECT_TRUE(s.seal_ok()[0] && s.seal_ok()[1]);
-      for (double p : s.cup_pressure_bar()) EXPECT_NEAR(p, 0.6, 0.02 + 1e-9);
-    }
-    if (s.state() == vg::GRIPPER_RELEASED) {
-      if (first_released_s < 0) first_released_s = stamp_s(s.header().stamp());
-      EXPECT_FALSE(s.part_present());
-      EXPECT_EQ(s.commanded_level(), "");
-      EXPECT_EQ(s.commanded_pressure_bar(), 0.0);
-    }
-  }
-  // Held for hold_time_s of model time, which is the component's clock time
-  // (stamps are published one tick, 20 ms, apart).
-  EXPECT_GE(first_released_s - first_holding_s, hold_time_s - 0.021);
-  EXPECT_LT(first_released_s - first_holding_s, hold_time_s + 0.5);
+  const double held_s = expect_one_pick(samples, hold_time_s, h.log_text());
+  ASSERT_GE(held_s, 0.0);
   // Every status carries the harness clock of its tick: 20 ms apart.
   for (std::size_t i = 1; i < samples.size(); ++i) {
     EXPECT_NEAR(stamp_s(samples[i].header().stamp()) - stamp_s(samples[i - 1].header().stamp()), 0.02, 1e-6);
   }
-  std::cout << "command to IDLE again: " << cycle_s << " s of graph time, held " << first_released_s - first_holding_s
+  std::cout << "command to IDLE again: " << cycle_s << " s of graph time, held " << held_s
             << " s, " << samples.size() << " statuses\n";
 }
 
@@ -164,7 +96,7 @@ TEST(VacuumGripperSimComponent, InfeasibleCommandFaultsWithItsReason) {
   h.start();
   ASSERT_FALSE(h.outputs<vg::VacuumStatus>("status").empty());
   const std::string reason = "a cup disk leaves the top surface at every yaw";
-  h.push("grasps", command_for(false, reason));
+  h.push("grasps", vacgrasp::testing::gripper_command_for(false, reason));
   h.advance_until(
       [&] {
         const auto s = h.outputs<vg::VacuumStatus>("status");
@@ -175,7 +107,7 @@ TEST(VacuumGripperSimComponent, InfeasibleCommandFaultsWithItsReason) {
   const auto samples = h.outputs<vg::VacuumStatus>("status");
   ASSERT_FALSE(samples.empty());
   const auto& last = samples.back();
-  ASSERT_EQ(last.state(), vg::GRIPPER_FAULT) << names(state_changes(samples));
+  ASSERT_EQ(last.state(), vg::GRIPPER_FAULT) << state_names(state_changes(samples));
   EXPECT_EQ(last.fault_code(), 1u);
   EXPECT_NE(last.fault_text().find(reason), std::string::npos) << last.fault_text();
   EXPECT_NE(last.fault_text().find("object 4"), std::string::npos) << last.fault_text();
@@ -189,7 +121,7 @@ TEST(VacuumGripperSimComponent, OnChangePublishesEachStateOfAPickExactlyOnce) {
                      "{rate_hz: 50, publish: on_change, evacuation_time_constant_s: 0.05, hold_time_s: 0.1}", options());
   h.start();
   ASSERT_FALSE(h.outputs<vg::VacuumStatus>("status").empty()) << "no VacuumStatus at start\n" << h.log_text();
-  h.push("grasps", command_for(true, ""));
+  h.push("grasps", vacgrasp::testing::gripper_command_for(true, ""));
   h.advance_until([&] { return ends_idle_after_release(h.outputs<vg::VacuumStatus>("status")); }, 10.0);
   // Nothing more comes while idle: 10 more ticks of the clock.
   h.advance(0.2);
@@ -199,7 +131,7 @@ TEST(VacuumGripperSimComponent, OnChangePublishesEachStateOfAPickExactlyOnce) {
   for (const auto& s : samples) states.push_back(s.state());
   EXPECT_EQ(states, (std::vector<vg::GripperState>{vg::GRIPPER_IDLE, vg::GRIPPER_EVACUATING, vg::GRIPPER_HOLDING,
                                                     vg::GRIPPER_RELEASED, vg::GRIPPER_IDLE}))
-      << names(states);
+      << state_names(states);
   for (std::size_t i = 0; i < samples.size(); ++i) EXPECT_EQ(samples[i].header().seq(), i);
 }
 

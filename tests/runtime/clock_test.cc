@@ -13,9 +13,11 @@
 #include <vacgrasp/runtime/runtime.hpp>
 #include <vacgrasp/runtime/transport.hpp>
 
+#include "graph_error.hpp"
 #include "test_support.hpp"
 
 using namespace vacgrasp;
+using vacgrasp::testing::graph_error;
 
 namespace {
 
@@ -101,15 +103,6 @@ TEST(GraphClock, ReplayShortAndLongForm) {
   const Graph b = load_graph_text(std::string("clock: {source: replay, topic: /sim/clock}\n") + kComponents, "g.yaml");
   EXPECT_EQ(b.clock.source, ClockSource::replay);
   EXPECT_EQ(b.clock.topic, "/sim/clock");
-}
-
-std::string graph_error(const std::string& yaml) {
-  try {
-    load_graph_text(yaml, "g.yaml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 TEST(GraphClock, BadValuesAreReportedWithTheirLocation) {

@@ -11,6 +11,7 @@
 #include <vacgrasp/runtime/runtime.hpp>
 #include <vacgrasp/runtime/transport.hpp>
 
+#include "graph_error.hpp"
 #include "test_support.hpp"
 
 using vacgrasp::ConfigError;
@@ -20,15 +21,6 @@ using vacgrasp::load_graph_text;
 using namespace vacgrasp::testing;
 
 namespace {
-
-std::string graph_error(const std::string& yaml) {
-  try {
-    load_graph_text(yaml, "g.yaml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 TEST(Health, OnByDefaultAndConfigurable) {
   const std::string comps = "components:\n  - {id: s, plugin: test_source, outputs: {out: /a}}\n";

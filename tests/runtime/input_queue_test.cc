@@ -5,6 +5,7 @@
 
 #include <vacgrasp/runtime/runtime.hpp>
 
+#include "graph_error.hpp"
 #include "test_support.hpp"
 
 using vacgrasp::ConfigError;
@@ -15,15 +16,6 @@ using vacgrasp::load_graph_text;
 using namespace vacgrasp::testing;
 
 namespace {
-
-std::string graph_error(const std::string& yaml) {
-  try {
-    load_graph_text(yaml, "g.yaml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 TEST(InputQueue, LongFormBindingCarriesTopicAndQueue) {
   const auto g = load_graph_text(

@@ -13,6 +13,8 @@
 #include <vacgrasp/messages.hpp>
 #include <vacgrasp/runtime/transport.hpp>
 
+#include "../runtime/inbox.hpp"
+
 #include <net/if.h>
 #include <sched.h>
 #include <sys/ioctl.h>
@@ -32,6 +34,8 @@ using namespace vacgrasp;
 using Clock = std::chrono::steady_clock;
 
 namespace {
+
+using vacgrasp::testing::Inbox;
 
 bool g_private_network = false;  // set by main: this process has its own network namespace
 std::string g_self;              // this program, for the writer process
@@ -133,30 +137,6 @@ std::uint64_t loopback_bytes() {
   return 0;
 }
 
-class Inbox {
- public:
-  SampleHandler handler() {
-    return [this](RawSample&& s) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      samples_.push_back(std::move(s.cdr));
-      cv_.notify_all();
-    };
-  }
-  bool wait_for(std::size_t n, double timeout_s) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    return cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return samples_.size() >= n; });
-  }
-  std::vector<std::vector<std::uint8_t>> samples() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return samples_;
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::vector<std::vector<std::uint8_t>> samples_;
-};
-
 // The seq of a received frame, after checking its bytes are the frame's: a
 // Cyclone reader may get up to 3 zero bytes of RTPS padding appended
 // (tests/runtime CrossVendor: Fast DDS 2.9 does not declare its padding).
@@ -170,9 +150,9 @@ std::uint64_t check_frame(const std::vector<std::uint8_t>& cdr) {
   return m.header().seq();
 }
 
-std::vector<std::uint64_t> seqs_of(const std::vector<std::vector<std::uint8_t>>& samples) {
+std::vector<std::uint64_t> seqs_of(const std::vector<vacgrasp::RawSample>& samples) {
   std::vector<std::uint64_t> out;
-  for (const auto& s : samples) out.push_back(check_frame(s));
+  for (const auto& s : samples) out.push_back(check_frame(s.cdr));
   return out;
 }
 
@@ -272,8 +252,8 @@ TEST(FastDdsDataSharing, BoundedAndUnboundedTopicsOfOneTypeShareAParticipant) {
   }
   ASSERT_TRUE(bounded_inbox.wait_for(1, 1.0));
   ASSERT_TRUE(unbounded_inbox.wait_for(1, 1.0));
-  EXPECT_EQ(check_frame(bounded_inbox.samples().front()), 3u);
-  EXPECT_TRUE(unbounded_inbox.samples().front() == big);
+  EXPECT_EQ(check_frame(bounded_inbox.samples().front().cdr), 3u);
+  EXPECT_TRUE(unbounded_inbox.samples().front().cdr == big);
   EXPECT_THROW(bounded->write(big), std::runtime_error);
 }
 

@@ -14,12 +14,15 @@
 #include <vacgrasp/runtime/transport.hpp>
 
 #include "graph_error.hpp"
+#include "inbox.hpp"
 #include "test_support.hpp"
 
 using namespace vacgrasp;
 using vacgrasp::testing::graph_error;
 
 namespace {
+
+using vacgrasp::testing::Inbox;
 
 constexpr std::int64_t kMs = 1000000;
 constexpr std::int64_t kT0 = 1700000000LL * 1000000000LL + 123456789;  // a recording's time, ns
@@ -122,30 +125,6 @@ TEST(GraphClock, BadValuesAreReportedWithTheirLocation) {
 }
 
 // ---- source timestamps through the transports ------------------------------
-
-class Inbox {
- public:
-  SampleHandler handler() {
-    return [this](RawSample&& s) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      samples_.push_back(std::move(s));
-      cv_.notify_all();
-    };
-  }
-  bool wait_for(std::size_t n, double timeout_s) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    return cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return samples_.size() >= n; });
-  }
-  std::vector<RawSample> samples() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return samples_;
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::vector<RawSample> samples_;
-};
 
 TransportConfig loopback(const std::string& middleware, int domain) {
   TransportConfig c;

@@ -11,6 +11,7 @@
 #include <condition_variable>
 #include <mutex>
 
+#include "inbox.hpp"
 #include "test_support.hpp"
 
 using namespace vacgrasp;
@@ -18,6 +19,8 @@ using namespace vacgrasp::testing;
 using Clock = std::chrono::steady_clock;
 
 namespace {
+
+using vacgrasp::testing::Inbox;
 
 TransportConfig loopback(const std::string& middleware, int domain_id) {
   TransportConfig c;
@@ -28,35 +31,6 @@ TransportConfig loopback(const std::string& middleware, int domain_id) {
   c.participant_name = "test-" + middleware;
   return c;
 }
-
-// Collects what a reader receives; waits on a condition, not on a clock.
-class Inbox {
- public:
-  SampleHandler handler() {
-    return [this](RawSample&& s) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      samples_.push_back(std::move(s));
-      cv_.notify_all();
-    };
-  }
-  bool wait_for(std::size_t n, double timeout_s) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    return cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return samples_.size() >= n; });
-  }
-  std::size_t size() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return samples_.size();
-  }
-  std::vector<RawSample> samples() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return samples_;
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::vector<RawSample> samples_;
-};
 
 bool wait_until(double timeout_s, const std::function<bool()>& done) {
   const auto end = Clock::now() + std::chrono::duration<double>(timeout_s);

@@ -145,6 +145,8 @@ bench perception_speed -- env OMP_NUM_THREADS=1 taskset -c 0 "$BIN/perception_sp
 bench perception_mosd --full-only -- "$BIN/perception_mosd_bench"
 # Issue 13's real-data metric over all 31 mOSD scenes: segment and origin level, by object and by part.
 bench perception_mosd_origin --md --full-only -- "$BIN/perception_mosd_origin_bench" --repeat 3
+# The same metric summed over every sub-grid phase (a change is real only when it holds on each).
+bench perception_mosd_phases --md --full-only -- python3 bench/perception/mosd_phase_sweep.py "$BIN/perception_mosd_origin_bench"
 # Issue 13's speed: the perception component's perception_ms p50/p90 on one core (mOSD per category,
 # the synthetic 20-object scene at 640x480 and 1280x720), ours next to the classic PCL chain.
 bench perception_component --md --full-only -- taskset -c 0 "$BIN/perception_component_bench" --reps "$(pick 5 1)"

@@ -8,10 +8,12 @@ bench with --phase-shift X,Y for X, Y in 0..step-1 and prints, per category and
 summed over the phases, found / false / origin-right / estimates (truth by
 object), then every scene whose counts differ between phases.
 
-Usage: mosd_phase_sweep.py BENCH_BINARY MOSD_DIR [--step 3] [-- extra bench args]
+Usage: mosd_phase_sweep.py BENCH_BINARY [MOSD_DIR] [--step 3] [-- extra bench args]
+  MOSD_DIR: default ../shared/data/real/mosd beside the source tree (the bench's own default).
 """
 import argparse
 import collections
+import os
 import subprocess
 import sys
 
@@ -38,7 +40,7 @@ def parse_scene_rows(text):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("bench")
-    parser.add_argument("mosd_dir")
+    parser.add_argument("mosd_dir", nargs="?", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "shared", "data", "real", "mosd"))
     parser.add_argument("--step", type=int, default=3)
     parser.add_argument("extra", nargs="*")
     args = parser.parse_args()

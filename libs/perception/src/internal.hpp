@@ -218,11 +218,12 @@ constexpr double kChromaSpreads = 3.0;
 // organized working grid (W x H points, label = cluster per grid pixel, -1
 // none) that are pieces of one surface seen across a nearer occluder. rgb: 3
 // bytes per grid pixel, or empty. Returns the group (lowest cluster id) of each
-// cluster; reasons[i] gets why cluster i was joined.
+// cluster; reasons[i] gets why cluster i was joined. table (when known): two
+// ends parallel to it are compared by their heights above it (see the .cc).
 std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vector3f>& pts,
                                      const std::vector<std::int32_t>& label, int clusters,
                                      const std::vector<std::uint8_t>& rgb, const SegmenterConfig& c,
-                                     std::vector<std::string>* reasons);
+                                     std::vector<std::string>* reasons, const Plane* table = nullptr);
 
 // Shared by the passes over the organized working grid (occlusion_join.cc):
 // each cluster's mean chromaticity, its pixel count and its spread (rgb: 3 bytes

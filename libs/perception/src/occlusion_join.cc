@@ -15,7 +15,8 @@
 //    (7 x 7 pixels of their own cluster): one plane (normals within
 //    kMaxNormalAngleDeg, the ends on their mean plane within the table's inlier
 //    band ransac_distance_m plus the slope the normal error allows over the
-//    gap: a box face, a lying cylinder along its axis) or one convex cylinder
+//    gap: a box face, a lying cylinder along its axis; two ends parallel to
+//    the table when their heights above it agree within ransac_distance_m) or one convex cylinder
 //    (the ends' normals meet its axis at one radius of 1-25 cm: a standing can
 //    seen on both sides of a bottle). Two objects rarely pass along many lines.
 //  - enough lines: at least kMinLines such walks, and a clear majority
@@ -110,6 +111,12 @@ bool cocylindrical(const Eigen::Vector3d& p, const Eigen::Vector3d& na, const Ei
   return (dp - r * dn).norm() <= tol_m;
 }
 
+// Both ends' normals within the normal angle of the table's (either sign: the
+// table's normal need not point to the camera).
+bool parallel_to_table(const Eigen::Vector3d& na, const Eigen::Vector3d& nb, const Plane& table, double cos_normal) {
+  return std::abs(na.dot(table.normal)) >= cos_normal && std::abs(nb.dot(table.normal)) >= cos_normal;
+}
+
 struct PairEvidence {
   int lines = 0;       // walks from A that reached B across an occluder
   int consistent = 0;  // of those, with the same surface on both ends
@@ -154,7 +161,7 @@ bool grid_patch_normal(int W, int H, const std::vector<Eigen::Vector3f>& pts, co
 std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vector3f>& pts,
                                      const std::vector<std::int32_t>& label, int clusters,
                                      const std::vector<std::uint8_t>& rgb, const SegmenterConfig& c,
-                                     std::vector<std::string>* reasons) {
+                                     std::vector<std::string>* reasons, const Plane* table) {
   std::vector<int> group(static_cast<std::size_t>(clusters));
   std::iota(group.begin(), group.end(), 0);
   if (clusters < 2 || W <= 0 || H <= 0) return group;
@@ -225,7 +232,13 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
         const Eigen::Vector3d nm = (na + nb).normalized();
         const double len = (q - p).norm();
         const double tol = c.ransac_distance_m + slope * len;
-        const bool coplanar = na.dot(nb) >= cos_normal && std::abs(nm.dot(q - p)) <= tol;
+        bool coplanar = na.dot(nb) >= cos_normal && std::abs(nm.dot(q - p)) <= tol;
+        // Two ends parallel to the table (a top): their offset is their height
+        // difference above it. The table is a plane of thousands of points; the
+        // mean of two 7 x 7 patch normals is a few degrees off on real sensor
+        // noise, which over a 0.1-0.2 m gap tilts the offset by 10-30 mm.
+        if (!coplanar && table && na.dot(nb) >= cos_normal && parallel_to_table(na, nb, *table, cos_normal))
+          coplanar = std::abs(table->distance(q) - table->distance(p)) <= c.ransac_distance_m;
         if (!coplanar && !cocylindrical(p, na, q, nb, tol)) continue;
         ++e.consistent;
       }

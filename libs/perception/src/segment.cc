@@ -323,14 +323,14 @@ std::vector<std::uint8_t> grid_colours(const WorkSet& ws, const std::uint8_t* rg
 
 // Regroups `kept` (and its per-cluster flags) by detail::join_occluded_parts.
 void join_occluded_clusters(const WorkSet& ws, const std::vector<std::uint32_t>& obj, const std::uint8_t* rgb,
-                            const SegmenterConfig& config, std::vector<std::vector<std::int32_t>>& kept,
+                            const Plane& table, const SegmenterConfig& config, std::vector<std::vector<std::int32_t>>& kept,
                             std::vector<bool>& suspected, std::vector<std::string>& merge_reason,
                             std::vector<detail::MergeAnalysis>& footprint) {
   const std::vector<std::int32_t> label = grid_labels(ws, obj, kept);
   const std::vector<std::uint8_t> grid_rgb = grid_colours(ws, rgb);
   std::vector<std::string> reasons(kept.size());
   const std::vector<int> group = detail::join_occluded_parts(ws.grid_w, ws.grid_h, ws.pts, label,
-                                                             static_cast<int>(kept.size()), grid_rgb, config, &reasons);
+                                                             static_cast<int>(kept.size()), grid_rgb, config, &reasons, &table);
   regroup_clusters(group, reasons, true, kept, suspected, merge_reason, footprint);
 }
 
@@ -602,7 +602,7 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
   }
   // Occluded objects seen in pieces (occlusion_join.cc): join them.
   if (config.join_occluded && ws.organized() && kept.size() > 1)
-    join_occluded_clusters(ws, obj, cloud.rgb, config, kept, suspected, merge_reason, footprint);
+    join_occluded_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint);
   // Side-wall fragments (side_wall.cc): join the object whose top they hang from.
   if (config.attach_side_walls && ws.organized() && kept.size() > 1)
     attach_side_wall_clusters(ws, obj, plane, config, kept, suspected, merge_reason, footprint);

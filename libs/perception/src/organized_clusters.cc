@@ -135,6 +135,11 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     if (k >= 0 && normals[k].squaredNorm() > 0) return normals[k];
     return normals[fallback];
   };
+  // A surface beyond an end: an object point with a normal there.
+  auto surface_at = [&](std::int32_t padded) {
+    const std::int32_t k = g.cand[padded];
+    return k >= 0 && normals[k].squaredNorm() > 0;
+  };
   const std::size_t n = g.obj->size();
   for (std::size_t i = 0; i < n; ++i) {
     if (veil[i]) continue;
@@ -143,6 +148,13 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
       const std::int32_t step = g.offset(d[0], d[1]);
       const std::int32_t j = neighbour(g, veil, tol2, ii, step);
       if (j < 0) continue;
+      // A seam lies between two surfaces: at least one of them must be seen
+      // beyond its end. An object narrower than the window (a 2 cm stick at
+      // 0.9 m is 3-4 working pixels across) has no point there on either side,
+      // and the normals of i and j themselves (edge pixels: one-sided
+      // differences, the table within reach) are no evidence of a crease; they
+      // cut such an object across, the barrier spanning its whole width.
+      if (!surface_at(g.pos[i] - 2 * step) && !surface_at(g.pos[i] + 3 * step)) continue;
       // Normals two pixels beyond each end, so neither window straddles the crease.
       const Eigen::Vector3f& np = normal_at(g.pos[i] - 2 * step, i);
       const Eigen::Vector3f& nq = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j));

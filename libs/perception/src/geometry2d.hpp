@@ -206,21 +206,23 @@ inline void close_and_fill(Raster& r, int radius) {
   }
   // Hole filling: flood the outside from the border; whatever is not reached is inside.
   // The stack holds (i, j), not the cell index: no division per visited cell. The
-  // flooded set does not depend on the visiting order.
+  // flooded set does not depend on the visiting order. A cell is pushed at most
+  // once (marked when pushed), so the stack is one array of the raster's size with
+  // a top index: no growth and no out-of-line emplace_back per cell.
   std::vector<unsigned char> outside(r.on.size(), 0);
-  std::vector<std::pair<int, int>> stack;
+  std::vector<std::pair<int, int>> stack(r.on.size());
+  std::size_t top = 0;
   auto push = [&](int i, int j) {
     const std::size_t k = static_cast<std::size_t>(j) * nx + i;
     if (!r.on[k] && !outside[k]) {
       outside[k] = 1;
-      stack.emplace_back(i, j);
+      stack[top++] = {i, j};
     }
   };
   for (int i = 0; i < nx; ++i) { push(i, 0); push(i, ny - 1); }
   for (int j = 0; j < ny; ++j) { push(0, j); push(nx - 1, j); }
-  while (!stack.empty()) {
-    const auto [i, j] = stack.back();
-    stack.pop_back();
+  while (top > 0) {
+    const auto [i, j] = stack[--top];
     if (i > 0) push(i - 1, j);
     if (i + 1 < nx) push(i + 1, j);
     if (j > 0) push(i, j - 1);

@@ -300,12 +300,21 @@ void regroup_clusters(const std::vector<int>& group, const std::vector<std::stri
   footprint.swap(joined_footprint);
 }
 
-// The working-grid label of every cluster point (-1 elsewhere).
+// The working-grid label of every cluster point (-1 elsewhere), shared by the
+// joins below: built once for the frame (grid_labels), then rewritten over the
+// members only after each regrouping (relabel_members). A regrouping keeps every
+// point in some cluster, so which cells are labelled never changes, only their
+// labels: the same vector as a fresh grid_labels() without a fill of the grid.
+void relabel_members(const std::vector<std::uint32_t>& obj, const std::vector<std::vector<std::int32_t>>& kept,
+                     std::vector<std::int32_t>& label) {
+  for (std::size_t c = 0; c < kept.size(); ++c)
+    for (std::int32_t i : kept[c]) label[obj[i]] = static_cast<std::int32_t>(c);
+}
+
 std::vector<std::int32_t> grid_labels(const WorkSet& ws, const std::vector<std::uint32_t>& obj,
                                       const std::vector<std::vector<std::int32_t>>& kept) {
   std::vector<std::int32_t> label(ws.pts.size(), -1);
-  for (std::size_t c = 0; c < kept.size(); ++c)
-    for (std::int32_t i : kept[c]) label[obj[i]] = static_cast<std::int32_t>(c);
+  relabel_members(obj, kept, label);
   return label;
 }
 
@@ -321,42 +330,56 @@ std::vector<std::uint8_t> grid_colours(const WorkSet& ws, const std::uint8_t* rg
   return grid_rgb;
 }
 
+// What the joins share per frame: the labels (current after every regrouping)
+// and the grid colours (built on first use; they do not change).
+struct JoinGrid {
+  std::vector<std::int32_t> label;
+  std::vector<std::uint8_t> rgb;
+  bool rgb_built = false;
+  const std::vector<std::uint8_t>& colours(const WorkSet& ws, const std::uint8_t* cloud_rgb) {
+    if (!rgb_built) rgb = grid_colours(ws, cloud_rgb);
+    rgb_built = true;
+    return rgb;
+  }
+};
+
 // Regroups `kept` (and its per-cluster flags) by detail::join_occluded_parts.
 void join_occluded_clusters(const WorkSet& ws, const std::vector<std::uint32_t>& obj, const std::uint8_t* rgb,
                             const SegmenterConfig& config, std::vector<std::vector<std::int32_t>>& kept,
                             std::vector<bool>& suspected, std::vector<std::string>& merge_reason,
-                            std::vector<detail::MergeAnalysis>& footprint) {
-  const std::vector<std::int32_t> label = grid_labels(ws, obj, kept);
-  const std::vector<std::uint8_t> grid_rgb = grid_colours(ws, rgb);
+                            std::vector<detail::MergeAnalysis>& footprint, JoinGrid& grid) {
   std::vector<std::string> reasons(kept.size());
-  const std::vector<int> group = detail::join_occluded_parts(ws.grid_w, ws.grid_h, ws.pts, label,
-                                                             static_cast<int>(kept.size()), grid_rgb, config, &reasons);
+  const std::vector<int> group = detail::join_occluded_parts(ws.grid_w, ws.grid_h, ws.pts, grid.label,
+                                                             static_cast<int>(kept.size()), grid.colours(ws, rgb), config,
+                                                             &reasons);
   regroup_clusters(group, reasons, true, kept, suspected, merge_reason, footprint);
+  relabel_members(obj, kept, grid.label);
 }
 
 // Side-wall fragments join the cluster whose top they hang from (side_wall.cc).
 void attach_side_wall_clusters(const WorkSet& ws, const std::vector<std::uint32_t>& obj, const Plane& table,
                                const SegmenterConfig& config, std::vector<std::vector<std::int32_t>>& kept,
                                std::vector<bool>& suspected, std::vector<std::string>& merge_reason,
-                               std::vector<detail::MergeAnalysis>& footprint) {
-  const std::vector<std::int32_t> label = grid_labels(ws, obj, kept);
+                               std::vector<detail::MergeAnalysis>& footprint, JoinGrid& grid) {
   std::vector<std::string> reasons(kept.size());
-  const std::vector<int> group = detail::attach_side_walls(ws.grid_w, ws.grid_h, ws.pts, label,
+  const std::vector<int> group = detail::attach_side_walls(ws.grid_w, ws.grid_h, ws.pts, grid.label,
                                                            static_cast<int>(kept.size()), table, config, &reasons);
   regroup_clusters(group, reasons, false, kept, suspected, merge_reason, footprint);
+  relabel_members(obj, kept, grid.label);
 }
 
 // Fragments of one surface cut off by a seam of noise rejoin (surface_fragment.cc).
 void join_surface_fragment_clusters(const WorkSet& ws, const std::vector<std::uint32_t>& obj, const std::uint8_t* rgb,
                                     const Plane& table, const SegmenterConfig& config,
                                     std::vector<std::vector<std::int32_t>>& kept, std::vector<bool>& suspected,
-                                    std::vector<std::string>& merge_reason, std::vector<detail::MergeAnalysis>& footprint) {
-  const std::vector<std::int32_t> label = grid_labels(ws, obj, kept);
+                                    std::vector<std::string>& merge_reason, std::vector<detail::MergeAnalysis>& footprint,
+                                    JoinGrid& grid) {
   std::vector<std::string> reasons(kept.size());
-  const std::vector<int> group = detail::join_surface_fragments(ws.grid_w, ws.grid_h, ws.pts, label,
-                                                                static_cast<int>(kept.size()), grid_colours(ws, rgb),
+  const std::vector<int> group = detail::join_surface_fragments(ws.grid_w, ws.grid_h, ws.pts, grid.label,
+                                                                static_cast<int>(kept.size()), grid.colours(ws, rgb),
                                                                 table, config, &reasons);
   regroup_clusters(group, reasons, false, kept, suspected, merge_reason, footprint);
+  relabel_members(obj, kept, grid.label);
 }
 
 Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config, StageTiming* timing, WorkerPool* pool) {
@@ -397,10 +420,12 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     if (!seg.warnings.empty()) seg.status += " (" + seg.warnings.front() + ")";
     return seg;
   }
-  std::vector<std::uint32_t> valid_idx;
-  valid_idx.reserve(ws.valid);
+  // Written in place, not push_back (an out-of-line call per point here).
+  std::vector<std::uint32_t> valid_idx(ws.pts.size());
+  std::size_t valid_count = 0;
   for (std::size_t k = 0; k < ws.pts.size(); ++k)
-    if (std::isfinite(ws.pts[k].x())) valid_idx.push_back(static_cast<std::uint32_t>(k));
+    if (std::isfinite(ws.pts[k].x())) valid_idx[valid_count++] = static_cast<std::uint32_t>(k);
+  valid_idx.resize(valid_count);
 
   // Table: nearest large up-facing plane.
   const std::vector<PlaneCandidate> cands = plane_candidates(ws, valid_idx, config);
@@ -600,15 +625,22 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     merge_reason.swap(parts_reason);
     footprint.swap(parts_footprint);
   }
+  // The joins share one label grid (JoinGrid), built before the first that runs.
+  JoinGrid join_grid;
+  auto join_grid_for = [&]() -> JoinGrid& {
+    if (join_grid.label.empty()) join_grid.label = grid_labels(ws, obj, kept);
+    return join_grid;
+  };
   // Occluded objects seen in pieces (occlusion_join.cc): join them.
   if (config.join_occluded && ws.organized() && kept.size() > 1)
-    join_occluded_clusters(ws, obj, cloud.rgb, config, kept, suspected, merge_reason, footprint);
+    join_occluded_clusters(ws, obj, cloud.rgb, config, kept, suspected, merge_reason, footprint, join_grid_for());
   // Side-wall fragments (side_wall.cc): join the object whose top they hang from.
   if (config.attach_side_walls && ws.organized() && kept.size() > 1)
-    attach_side_wall_clusters(ws, obj, plane, config, kept, suspected, merge_reason, footprint);
+    attach_side_wall_clusters(ws, obj, plane, config, kept, suspected, merge_reason, footprint, join_grid_for());
   // Fragments of one surface (surface_fragment.cc): join the rest of that surface.
   if (config.join_surface_fragments && ws.organized() && kept.size() > 1)
-    join_surface_fragment_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint);
+    join_surface_fragment_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint,
+                                   join_grid_for());
   // Deterministic order: left to right in the image (by mean CCS x).
   std::vector<double> mean_x(kept.size(), 0);
   for (std::size_t c = 0; c < kept.size(); ++c) {
@@ -619,7 +651,12 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return mean_x[a] < mean_x[b]; });
 
-  std::vector<std::int32_t> label_of_work(ws.pts.size(), -1);
+  // The label of every working point in output order. When the joins built
+  // their label grid, exactly the cells of cluster members hold a label there,
+  // and the loop below overwrites every one of them: the grid is reused as it is
+  // instead of a fresh one filled with -1.
+  std::vector<std::int32_t> label_of_work =
+      join_grid.label.empty() ? std::vector<std::int32_t>(ws.pts.size(), -1) : std::move(join_grid.label);
   for (std::size_t oc = 0; oc < order.size(); ++oc) {
     const auto& members = kept[order[oc]];
     Cluster cl;
@@ -647,6 +684,11 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     // itself an object point close to that working point.
     // Only the s x s blocks around labelled working points are visited.
     const int s = ws.step;
+    // Each cluster's indices are written in place into room for s x s per member
+    // (the blocks do not overlap), then cut to what was written: the same indices
+    // in the same order as push_back, without an out-of-line call per pixel.
+    std::vector<std::size_t> written(seg.clusters.size(), 0);
+    for (Cluster& cl : seg.clusters) cl.indices.resize(cl.points.size() * static_cast<std::size_t>(s) * s);
     for (int gv = 0; gv < ws.grid_h; ++gv)
       for (int gu = 0; gu < ws.grid_w; ++gu) {
         const std::size_t k = static_cast<std::size_t>(gv) * ws.grid_w + gu;
@@ -663,9 +705,10 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
             const double h = plane.distance(q.cast<double>());
             if (h < config.min_object_height_m || h > config.max_object_height_m) continue;
             if ((q - ws.pts[k]).squaredNorm() > tol2) continue;
-            seg.clusters[lab].indices.push_back(static_cast<std::uint32_t>(src));
+            seg.clusters[lab].indices[written[lab]++] = static_cast<std::uint32_t>(src);
           }
       }
+    for (std::size_t c = 0; c < seg.clusters.size(); ++c) seg.clusters[c].indices.resize(written[c]);
   } else {
     for (std::size_t i = 0; i < ws.voxel_of_input.size(); ++i) {
       const std::int32_t vox = ws.voxel_of_input[i];

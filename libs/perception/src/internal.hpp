@@ -150,6 +150,12 @@ ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const
 // Warns when a cloud's depths look like millimetres. Returns the median |z| of a sample.
 double median_abs_depth(const CloudView& cloud, std::size_t max_samples = 4096);
 
+// For cells given in ascending order on a grid of width x height (row-major),
+// whether each lies on the grid's outer ring (u or v first or last): what
+// u = k % width, v = k / width then the four compares give, without two
+// divisions per cell (a row cursor follows the ascending cells).
+std::vector<unsigned char> on_grid_border(const std::vector<std::uint32_t>& ascending_cells, int width, int height);
+
 // Touching objects (merge_check.cc): the top-view analysis of one cluster.
 // part_of_point: 0..parts-1 per point (all 0 when not split). allow_split =
 // split_touching; footprint_reliable = the cluster is not cut by the image

@@ -52,6 +52,24 @@ double median_abs_depth(const CloudView& cloud, std::size_t max_samples) {
   return z[z.size() / 2];
 }
 
+std::vector<unsigned char> on_grid_border(const std::vector<std::uint32_t>& ascending_cells, int width, int height) {
+  std::vector<unsigned char> border(ascending_cells.size(), 0);
+  if (width <= 0 || height <= 0) return border;
+  const std::size_t w = static_cast<std::size_t>(width);
+  std::size_t row_start = 0;
+  int v = 0;
+  for (std::size_t i = 0; i < ascending_cells.size(); ++i) {
+    const std::size_t k = ascending_cells[i];
+    while (k >= row_start + w) {
+      row_start += w;
+      ++v;
+    }
+    const int u = static_cast<int>(k - row_start);
+    border[i] = u == 0 || v == 0 || u == width - 1 || v == height - 1;
+  }
+  return border;
+}
+
 }  // namespace detail
 
 namespace {
@@ -567,18 +585,21 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
   }
   // Touching objects (merge_check.cc): split between flat tops at different
   // heights, flag what may still hold several objects. Same on both paths.
+  // Whether each object point is at the border (of the image grid, or within a
+  // leaf of the crop box): computed once per point for the merge analysis and
+  // the clusters' touches_border below (obj is in ascending grid order).
   const float edge = static_cast<float>(config.leaf_size_m);
+  std::vector<unsigned char> at_border =
+      ws.organized() ? detail::on_grid_border(obj, ws.grid_w, ws.grid_h) : std::vector<unsigned char>(obj.size(), 0);
+  for (std::size_t i = 0; i < obj.size(); ++i) {
+    if (at_border[i]) continue;
+    const Eigen::Vector3f& p = ws.pts[obj[i]];
+    for (int a = 0; a < 3; ++a)
+      if (p[a] - config.crop_min_m[a] < edge || config.crop_max_m[a] - p[a] < edge) at_border[i] = 1;
+  }
   auto touches_border = [&](const std::vector<std::int32_t>& members) {
-    for (std::int32_t i : members) {
-      const std::uint32_t k = obj[i];
-      const Eigen::Vector3f& p = ws.pts[k];
-      if (ws.organized()) {
-        const int u = static_cast<int>(k % ws.grid_w), v = static_cast<int>(k / ws.grid_w);
-        if (u == 0 || v == 0 || u == ws.grid_w - 1 || v == ws.grid_h - 1) return true;
-      }
-      for (int a = 0; a < 3; ++a)
-        if (p[a] - config.crop_min_m[a] < edge || config.crop_max_m[a] - p[a] < edge) return true;
-    }
+    for (std::int32_t i : members)
+      if (at_border[i]) return true;
     return false;
   };
   std::vector<bool> suspected(kept.size(), false);
@@ -665,15 +686,9 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     cl.points.reserve(members.size());
     for (std::int32_t i : members) {
       const std::uint32_t k = obj[i];
-      const Eigen::Vector3f& p = ws.pts[k];
-      cl.points.push_back(p);
+      cl.points.push_back(ws.pts[k]);
       label_of_work[k] = static_cast<std::int32_t>(oc);
-      if (ws.organized()) {
-        const int u = static_cast<int>(k % ws.grid_w), v = static_cast<int>(k / ws.grid_w);
-        if (u == 0 || v == 0 || u == ws.grid_w - 1 || v == ws.grid_h - 1) cl.touches_border = true;
-      }
-      for (int a = 0; a < 3; ++a)
-        if (p[a] - config.crop_min_m[a] < edge || config.crop_max_m[a] - p[a] < edge) cl.touches_border = true;
+      if (at_border[i]) cl.touches_border = true;
     }
     seg.clusters.push_back(std::move(cl));
   }
@@ -689,25 +704,34 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     // in the same order as push_back, without an out-of-line call per pixel.
     std::vector<std::size_t> written(seg.clusters.size(), 0);
     for (Cluster& cl : seg.clusters) cl.indices.resize(cl.points.size() * static_cast<std::size_t>(s) * s);
-    for (int gv = 0; gv < ws.grid_h; ++gv)
-      for (int gu = 0; gu < ws.grid_w; ++gu) {
-        const std::size_t k = static_cast<std::size_t>(gv) * ws.grid_w + gu;
-        const std::int32_t lab = label_of_work[k];
-        if (lab < 0) continue;
-        const int v0 = std::max(0, gv * s - s / 2), v1 = std::min<int>(static_cast<int>(cloud.height), gv * s - s / 2 + s);
-        const int u0 = std::max(0, gu * s - s / 2), u1 = std::min<int>(static_cast<int>(cloud.width), gu * s - s / 2 + s);
-        for (int v = v0; v < v1; ++v)
-          for (int u = u0; u < u1; ++u) {
-            const std::size_t src = static_cast<std::size_t>(v) * cloud.width + u;
-            const float* p = cloud.xyz + 3 * src;
-            if (!finite3(p) || !in_crop(p, config)) continue;
-            const Eigen::Vector3f q(p[0], p[1], p[2]);
-            const double h = plane.distance(q.cast<double>());
-            if (h < config.min_object_height_m || h > config.max_object_height_m) continue;
-            if ((q - ws.pts[k]).squaredNorm() > tol2) continue;
-            seg.clusters[lab].indices[written[lab]++] = static_cast<std::uint32_t>(src);
-          }
+    // Only object points can be labelled, and obj is in ascending grid order:
+    // visiting obj (a row cursor for (gu, gv)) visits the labelled cells in the
+    // order of a scan of the whole grid, so each cluster gets the same order.
+    const std::size_t grid_w = static_cast<std::size_t>(ws.grid_w);
+    std::size_t row_start = 0;
+    int gv = 0;
+    for (const std::uint32_t k : obj) {
+      while (k >= row_start + grid_w) {
+        row_start += grid_w;
+        ++gv;
       }
+      const int gu = static_cast<int>(k - row_start);
+      const std::int32_t lab = label_of_work[k];
+      if (lab < 0) continue;
+      const int v0 = std::max(0, gv * s - s / 2), v1 = std::min<int>(static_cast<int>(cloud.height), gv * s - s / 2 + s);
+      const int u0 = std::max(0, gu * s - s / 2), u1 = std::min<int>(static_cast<int>(cloud.width), gu * s - s / 2 + s);
+      for (int v = v0; v < v1; ++v)
+        for (int u = u0; u < u1; ++u) {
+          const std::size_t src = static_cast<std::size_t>(v) * cloud.width + u;
+          const float* p = cloud.xyz + 3 * src;
+          if (!finite3(p) || !in_crop(p, config)) continue;
+          const Eigen::Vector3f q(p[0], p[1], p[2]);
+          const double h = plane.distance(q.cast<double>());
+          if (h < config.min_object_height_m || h > config.max_object_height_m) continue;
+          if ((q - ws.pts[k]).squaredNorm() > tol2) continue;
+          seg.clusters[lab].indices[written[lab]++] = static_cast<std::uint32_t>(src);
+        }
+    }
     for (std::size_t c = 0; c < seg.clusters.size(); ++c) seg.clusters[c].indices.resize(written[c]);
   } else {
     for (std::size_t i = 0; i < ws.voxel_of_input.size(); ++i) {

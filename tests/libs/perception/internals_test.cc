@@ -122,3 +122,29 @@ TEST(Internals, InConvexTestsEveryEdgeTheClosingOneToo) {
   EXPECT_TRUE(vacgrasp::perception::detail::in_convex(square, Vec2(0.0, 0.5)));  // on the closing edge
   EXPECT_TRUE(vacgrasp::perception::detail::in_convex(square, Vec2(1.0, 1.0)));  // a vertex
 }
+
+// on_grid_border (segment.cc): for ascending cells, the outer-ring test of
+// u = k % width, v = k / width, on grids of one row, one column and more, with
+// empty rows between cells and the last cell of the grid.
+TEST(Internals, OnGridBorderIsTheOuterRingOfTheDividedIndex) {
+  std::mt19937 rng(11);
+  for (const auto& [w, h] : std::vector<std::pair<int, int>>{{1, 1}, {1, 7}, {9, 1}, {2, 2}, {13, 11}, {320, 240}}) {
+    const std::uint32_t n = static_cast<std::uint32_t>(w * h);
+    for (double keep : {1.0, 0.3, 0.01}) {
+      std::bernoulli_distribution take(keep);
+      std::vector<std::uint32_t> cells;
+      for (std::uint32_t k = 0; k < n; ++k)
+        if (take(rng) || k + 1 == n) cells.push_back(k);
+      const std::vector<unsigned char> border = vd::on_grid_border(cells, w, h);
+      ASSERT_EQ(border.size(), cells.size());
+      for (std::size_t i = 0; i < cells.size(); ++i) {
+        const int u = static_cast<int>(cells[i] % w), v = static_cast<int>(cells[i] / w);
+        const bool expected = u == 0 || v == 0 || u == w - 1 || v == h - 1;
+        ASSERT_EQ(border[i] != 0, expected) << w << "x" << h << " cell " << cells[i];
+      }
+    }
+  }
+  EXPECT_TRUE(vd::on_grid_border({}, 5, 5).empty());
+  // A cell inside a 5x5 grid after an empty row: (2, 2) is not on the ring, (4, 2) is.
+  EXPECT_EQ(vd::on_grid_border({12, 14}, 5, 5), (std::vector<unsigned char>{0, 1}));
+}

@@ -52,6 +52,24 @@ double median_abs_depth(const CloudView& cloud, std::size_t max_samples) {
   return z[z.size() / 2];
 }
 
+std::vector<unsigned char> on_grid_border(const std::vector<std::uint32_t>& ascending_cells, int width, int height) {
+  std::vector<unsigned char> border(ascending_cells.size(), 0);
+  if (width <= 0 || height <= 0) return border;
+  const std::size_t w = static_cast<std::size_t>(width);
+  std::size_t row_start = 0;
+  int v = 0;
+  for (std::size_t i = 0; i < ascending_cells.size(); ++i) {
+    const std::size_t k = ascending_cells[i];
+    while (k >= row_start + w) {
+      row_start += w;
+      ++v;
+    }
+    const int u = static_cast<int>(k - row_start);
+    border[i] = u == 0 || v == 0 || u == width - 1 || v == height - 1;
+  }
+  return border;
+}
+
 }  // namespace detail
 
 namespace {
@@ -300,12 +318,21 @@ void regroup_clusters(const std::vector<int>& group, const std::vector<std::stri
   footprint.swap(joined_footprint);
 }
 
-// The working-grid label of every cluster point (-1 elsewhere).
+// The working-grid label of every cluster point (-1 elsewhere), shared by the
+// joins below: built once for the frame (grid_labels), then rewritten over the
+// members only after each regrouping (relabel_members). A regrouping keeps every
+// point in some cluster, so which cells are labelled never changes, only their
+// labels: the same vector as a fresh grid_labels() without a fill of the grid.
+void relabel_members(const std::vector<std::uint32_t>& obj, const std::vector<std::vector<std::int32_t>>& kept,
+                     std::vector<std::int32_t>& label) {
+  for (std::size_t c = 0; c < kept.size(); ++c)
+    for (std::int32_t i : kept[c]) label[obj[i]] = static_cast<std::int32_t>(c);
+}
+
 std::vector<std::int32_t> grid_labels(const WorkSet& ws, const std::vector<std::uint32_t>& obj,
                                       const std::vector<std::vector<std::int32_t>>& kept) {
   std::vector<std::int32_t> label(ws.pts.size(), -1);
-  for (std::size_t c = 0; c < kept.size(); ++c)
-    for (std::int32_t i : kept[c]) label[obj[i]] = static_cast<std::int32_t>(c);
+  relabel_members(obj, kept, label);
   return label;
 }
 
@@ -321,42 +348,56 @@ std::vector<std::uint8_t> grid_colours(const WorkSet& ws, const std::uint8_t* rg
   return grid_rgb;
 }
 
+// What the joins share per frame: the labels (current after every regrouping)
+// and the grid colours (built on first use; they do not change).
+struct JoinGrid {
+  std::vector<std::int32_t> label;
+  std::vector<std::uint8_t> rgb;
+  bool rgb_built = false;
+  const std::vector<std::uint8_t>& colours(const WorkSet& ws, const std::uint8_t* cloud_rgb) {
+    if (!rgb_built) rgb = grid_colours(ws, cloud_rgb);
+    rgb_built = true;
+    return rgb;
+  }
+};
+
 // Regroups `kept` (and its per-cluster flags) by detail::join_occluded_parts.
 void join_occluded_clusters(const WorkSet& ws, const std::vector<std::uint32_t>& obj, const std::uint8_t* rgb,
                             const Plane& table, const SegmenterConfig& config, std::vector<std::vector<std::int32_t>>& kept,
                             std::vector<bool>& suspected, std::vector<std::string>& merge_reason,
-                            std::vector<detail::MergeAnalysis>& footprint) {
-  const std::vector<std::int32_t> label = grid_labels(ws, obj, kept);
-  const std::vector<std::uint8_t> grid_rgb = grid_colours(ws, rgb);
+                            std::vector<detail::MergeAnalysis>& footprint, JoinGrid& grid) {
   std::vector<std::string> reasons(kept.size());
-  const std::vector<int> group = detail::join_occluded_parts(ws.grid_w, ws.grid_h, ws.pts, label,
-                                                             static_cast<int>(kept.size()), grid_rgb, config, &reasons, &table);
+  const std::vector<int> group = detail::join_occluded_parts(ws.grid_w, ws.grid_h, ws.pts, grid.label,
+                                                             static_cast<int>(kept.size()), grid.colours(ws, rgb), config,
+                                                             &reasons, &table);
   regroup_clusters(group, reasons, true, kept, suspected, merge_reason, footprint);
+  relabel_members(obj, kept, grid.label);
 }
 
 // Side-wall fragments join the cluster whose top they hang from (side_wall.cc).
 void attach_side_wall_clusters(const WorkSet& ws, const std::vector<std::uint32_t>& obj, const Plane& table,
                                const SegmenterConfig& config, std::vector<std::vector<std::int32_t>>& kept,
                                std::vector<bool>& suspected, std::vector<std::string>& merge_reason,
-                               std::vector<detail::MergeAnalysis>& footprint) {
-  const std::vector<std::int32_t> label = grid_labels(ws, obj, kept);
+                               std::vector<detail::MergeAnalysis>& footprint, JoinGrid& grid) {
   std::vector<std::string> reasons(kept.size());
-  const std::vector<int> group = detail::attach_side_walls(ws.grid_w, ws.grid_h, ws.pts, label,
+  const std::vector<int> group = detail::attach_side_walls(ws.grid_w, ws.grid_h, ws.pts, grid.label,
                                                            static_cast<int>(kept.size()), table, config, &reasons);
   regroup_clusters(group, reasons, false, kept, suspected, merge_reason, footprint);
+  relabel_members(obj, kept, grid.label);
 }
 
 // Fragments of one surface cut off by a seam of noise rejoin (surface_fragment.cc).
 void join_surface_fragment_clusters(const WorkSet& ws, const std::vector<std::uint32_t>& obj, const std::uint8_t* rgb,
                                     const Plane& table, const SegmenterConfig& config,
                                     std::vector<std::vector<std::int32_t>>& kept, std::vector<bool>& suspected,
-                                    std::vector<std::string>& merge_reason, std::vector<detail::MergeAnalysis>& footprint) {
-  const std::vector<std::int32_t> label = grid_labels(ws, obj, kept);
+                                    std::vector<std::string>& merge_reason, std::vector<detail::MergeAnalysis>& footprint,
+                                    JoinGrid& grid) {
   std::vector<std::string> reasons(kept.size());
-  const std::vector<int> group = detail::join_surface_fragments(ws.grid_w, ws.grid_h, ws.pts, label,
-                                                                static_cast<int>(kept.size()), grid_colours(ws, rgb),
+  const std::vector<int> group = detail::join_surface_fragments(ws.grid_w, ws.grid_h, ws.pts, grid.label,
+                                                                static_cast<int>(kept.size()), grid.colours(ws, rgb),
                                                                 table, config, &reasons);
   regroup_clusters(group, reasons, false, kept, suspected, merge_reason, footprint);
+  relabel_members(obj, kept, grid.label);
 }
 
 Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config, StageTiming* timing, WorkerPool* pool) {
@@ -397,10 +438,12 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     if (!seg.warnings.empty()) seg.status += " (" + seg.warnings.front() + ")";
     return seg;
   }
-  std::vector<std::uint32_t> valid_idx;
-  valid_idx.reserve(ws.valid);
+  // Written in place, not push_back (an out-of-line call per point here).
+  std::vector<std::uint32_t> valid_idx(ws.pts.size());
+  std::size_t valid_count = 0;
   for (std::size_t k = 0; k < ws.pts.size(); ++k)
-    if (std::isfinite(ws.pts[k].x())) valid_idx.push_back(static_cast<std::uint32_t>(k));
+    if (std::isfinite(ws.pts[k].x())) valid_idx[valid_count++] = static_cast<std::uint32_t>(k);
+  valid_idx.resize(valid_count);
 
   // Table: nearest large up-facing plane.
   const std::vector<PlaneCandidate> cands = plane_candidates(ws, valid_idx, config);
@@ -542,18 +585,21 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
   }
   // Touching objects (merge_check.cc): split between flat tops at different
   // heights, flag what may still hold several objects. Same on both paths.
+  // Whether each object point is at the border (of the image grid, or within a
+  // leaf of the crop box): computed once per point for the merge analysis and
+  // the clusters' touches_border below (obj is in ascending grid order).
   const float edge = static_cast<float>(config.leaf_size_m);
+  std::vector<unsigned char> at_border =
+      ws.organized() ? detail::on_grid_border(obj, ws.grid_w, ws.grid_h) : std::vector<unsigned char>(obj.size(), 0);
+  for (std::size_t i = 0; i < obj.size(); ++i) {
+    if (at_border[i]) continue;
+    const Eigen::Vector3f& p = ws.pts[obj[i]];
+    for (int a = 0; a < 3; ++a)
+      if (p[a] - config.crop_min_m[a] < edge || config.crop_max_m[a] - p[a] < edge) at_border[i] = 1;
+  }
   auto touches_border = [&](const std::vector<std::int32_t>& members) {
-    for (std::int32_t i : members) {
-      const std::uint32_t k = obj[i];
-      const Eigen::Vector3f& p = ws.pts[k];
-      if (ws.organized()) {
-        const int u = static_cast<int>(k % ws.grid_w), v = static_cast<int>(k / ws.grid_w);
-        if (u == 0 || v == 0 || u == ws.grid_w - 1 || v == ws.grid_h - 1) return true;
-      }
-      for (int a = 0; a < 3; ++a)
-        if (p[a] - config.crop_min_m[a] < edge || config.crop_max_m[a] - p[a] < edge) return true;
-    }
+    for (std::int32_t i : members)
+      if (at_border[i]) return true;
     return false;
   };
   std::vector<bool> suspected(kept.size(), false);
@@ -600,15 +646,23 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     merge_reason.swap(parts_reason);
     footprint.swap(parts_footprint);
   }
+  // The joins share one label grid (JoinGrid), built before the first that runs.
+  JoinGrid join_grid;
+  auto join_grid_for = [&]() -> JoinGrid& {
+    if (join_grid.label.empty()) join_grid.label = grid_labels(ws, obj, kept);
+    return join_grid;
+  };
   // Occluded objects seen in pieces (occlusion_join.cc): join them.
   if (config.join_occluded && ws.organized() && kept.size() > 1)
-    join_occluded_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint);
+    join_occluded_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint,
+                           join_grid_for());
   // Side-wall fragments (side_wall.cc): join the object whose top they hang from.
   if (config.attach_side_walls && ws.organized() && kept.size() > 1)
-    attach_side_wall_clusters(ws, obj, plane, config, kept, suspected, merge_reason, footprint);
+    attach_side_wall_clusters(ws, obj, plane, config, kept, suspected, merge_reason, footprint, join_grid_for());
   // Fragments of one surface (surface_fragment.cc): join the rest of that surface.
   if (config.join_surface_fragments && ws.organized() && kept.size() > 1)
-    join_surface_fragment_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint);
+    join_surface_fragment_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint,
+                                   join_grid_for());
   // Deterministic order: left to right in the image (by mean CCS x).
   std::vector<double> mean_x(kept.size(), 0);
   for (std::size_t c = 0; c < kept.size(); ++c) {
@@ -619,7 +673,12 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return mean_x[a] < mean_x[b]; });
 
-  std::vector<std::int32_t> label_of_work(ws.pts.size(), -1);
+  // The label of every working point in output order. When the joins built
+  // their label grid, exactly the cells of cluster members hold a label there,
+  // and the loop below overwrites every one of them: the grid is reused as it is
+  // instead of a fresh one filled with -1.
+  std::vector<std::int32_t> label_of_work =
+      join_grid.label.empty() ? std::vector<std::int32_t>(ws.pts.size(), -1) : std::move(join_grid.label);
   for (std::size_t oc = 0; oc < order.size(); ++oc) {
     const auto& members = kept[order[oc]];
     Cluster cl;
@@ -628,15 +687,9 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     cl.points.reserve(members.size());
     for (std::int32_t i : members) {
       const std::uint32_t k = obj[i];
-      const Eigen::Vector3f& p = ws.pts[k];
-      cl.points.push_back(p);
+      cl.points.push_back(ws.pts[k]);
       label_of_work[k] = static_cast<std::int32_t>(oc);
-      if (ws.organized()) {
-        const int u = static_cast<int>(k % ws.grid_w), v = static_cast<int>(k / ws.grid_w);
-        if (u == 0 || v == 0 || u == ws.grid_w - 1 || v == ws.grid_h - 1) cl.touches_border = true;
-      }
-      for (int a = 0; a < 3; ++a)
-        if (p[a] - config.crop_min_m[a] < edge || config.crop_max_m[a] - p[a] < edge) cl.touches_border = true;
+      if (at_border[i]) cl.touches_border = true;
     }
     seg.clusters.push_back(std::move(cl));
   }
@@ -647,25 +700,40 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     // itself an object point close to that working point.
     // Only the s x s blocks around labelled working points are visited.
     const int s = ws.step;
-    for (int gv = 0; gv < ws.grid_h; ++gv)
-      for (int gu = 0; gu < ws.grid_w; ++gu) {
-        const std::size_t k = static_cast<std::size_t>(gv) * ws.grid_w + gu;
-        const std::int32_t lab = label_of_work[k];
-        if (lab < 0) continue;
-        const int v0 = std::max(0, gv * s - s / 2), v1 = std::min<int>(static_cast<int>(cloud.height), gv * s - s / 2 + s);
-        const int u0 = std::max(0, gu * s - s / 2), u1 = std::min<int>(static_cast<int>(cloud.width), gu * s - s / 2 + s);
-        for (int v = v0; v < v1; ++v)
-          for (int u = u0; u < u1; ++u) {
-            const std::size_t src = static_cast<std::size_t>(v) * cloud.width + u;
-            const float* p = cloud.xyz + 3 * src;
-            if (!finite3(p) || !in_crop(p, config)) continue;
-            const Eigen::Vector3f q(p[0], p[1], p[2]);
-            const double h = plane.distance(q.cast<double>());
-            if (h < config.min_object_height_m || h > config.max_object_height_m) continue;
-            if ((q - ws.pts[k]).squaredNorm() > tol2) continue;
-            seg.clusters[lab].indices.push_back(static_cast<std::uint32_t>(src));
-          }
+    // Each cluster's indices are written in place into room for s x s per member
+    // (the blocks do not overlap), then cut to what was written: the same indices
+    // in the same order as push_back, without an out-of-line call per pixel.
+    std::vector<std::size_t> written(seg.clusters.size(), 0);
+    for (Cluster& cl : seg.clusters) cl.indices.resize(cl.points.size() * static_cast<std::size_t>(s) * s);
+    // Only object points can be labelled, and obj is in ascending grid order:
+    // visiting obj (a row cursor for (gu, gv)) visits the labelled cells in the
+    // order of a scan of the whole grid, so each cluster gets the same order.
+    const std::size_t grid_w = static_cast<std::size_t>(ws.grid_w);
+    std::size_t row_start = 0;
+    int gv = 0;
+    for (const std::uint32_t k : obj) {
+      while (k >= row_start + grid_w) {
+        row_start += grid_w;
+        ++gv;
       }
+      const int gu = static_cast<int>(k - row_start);
+      const std::int32_t lab = label_of_work[k];
+      if (lab < 0) continue;
+      const int v0 = std::max(0, gv * s - s / 2), v1 = std::min<int>(static_cast<int>(cloud.height), gv * s - s / 2 + s);
+      const int u0 = std::max(0, gu * s - s / 2), u1 = std::min<int>(static_cast<int>(cloud.width), gu * s - s / 2 + s);
+      for (int v = v0; v < v1; ++v)
+        for (int u = u0; u < u1; ++u) {
+          const std::size_t src = static_cast<std::size_t>(v) * cloud.width + u;
+          const float* p = cloud.xyz + 3 * src;
+          if (!finite3(p) || !in_crop(p, config)) continue;
+          const Eigen::Vector3f q(p[0], p[1], p[2]);
+          const double h = plane.distance(q.cast<double>());
+          if (h < config.min_object_height_m || h > config.max_object_height_m) continue;
+          if ((q - ws.pts[k]).squaredNorm() > tol2) continue;
+          seg.clusters[lab].indices[written[lab]++] = static_cast<std::uint32_t>(src);
+        }
+    }
+    for (std::size_t c = 0; c < seg.clusters.size(); ++c) seg.clusters[c].indices.resize(written[c]);
   } else {
     for (std::size_t i = 0; i < ws.voxel_of_input.size(); ++i) {
       const std::int32_t vox = ws.voxel_of_input[i];

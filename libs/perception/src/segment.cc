@@ -169,8 +169,8 @@ WorkSet build_voxels(const CloudView& cloud, const SegmenterConfig& c) {
 struct PlaneCandidate {
   Plane plane;
   double area_m2 = 0;
-  std::size_t sample_inliers = 0;
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of its sample inliers, CCS
+  std::size_t inliers = 0;  // working points in its band (not claimed by a larger candidate)
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of those inliers, CCS
 };
 
 double point_area(const WorkSet& ws, const Eigen::Vector3f& p, const Eigen::Vector3d& normal) {
@@ -183,13 +183,59 @@ double point_area(const WorkSet& ws, const Eigen::Vector3f& p, const Eigen::Vect
   return q.z() * q.z() * ws.area_per_point_scale * cos_off_axis / cos_incidence;
 }
 
-// Sequential RANSAC on a random sample of the working points: up to
-// max_plane_candidates planes, largest first, each honouring the up constraint.
+// Soft inlier score of a plane on working points (MSAC, Torr & Zisserman
+// 2000): a point at distance r within the band t counts 1 - (r/t)^2, a point
+// outside it nothing. Unlike a count it prefers the plane the points scatter
+// around to one tilted through the band that also grazes other surfaces.
+double soft_inliers(const WorkSet& ws, const std::vector<std::uint32_t>& idx, const Plane& pl, double t) {
+  const Eigen::Vector3f n = pl.normal.cast<float>();
+  const float d = static_cast<float>(pl.d);
+  const float inv_t2 = static_cast<float>(1.0 / (t * t));
+  double score = 0;
+  for (std::uint32_t k : idx) {
+    const float r = n.dot(ws.pts[k]) + d;
+    const float w = 1.0f - r * r * inv_t2;
+    if (w > 0) score += w;
+  }
+  return score;
+}
+
+// Least-squares refit of a plane on its band of working points, `passes` times
+// (the band follows the fit). False when the fit fails or leaves the up cone.
+bool refit_on_band(const WorkSet& ws, const std::vector<std::uint32_t>& idx, double t, int passes, bool use_up,
+                   const Eigen::Vector3d& up, double cos_tol, Plane& pl) {
+  std::vector<Eigen::Vector3f> inl;
+  inl.reserve(idx.size());
+  for (int pass = 0; pass < passes; ++pass) {
+    const Eigen::Vector3f n = pl.normal.cast<float>();
+    const float d = static_cast<float>(pl.d);
+    const float tf = static_cast<float>(t);
+    inl.clear();
+    for (std::uint32_t k : idx)
+      if (std::abs(n.dot(ws.pts[k]) + d) <= tf) inl.push_back(ws.pts[k]);
+    Plane refined;
+    if (!detail::fit_plane(inl, refined)) return pass > 0;
+    detail::orient_towards_camera(refined);
+    if (use_up && refined.normal.dot(up) < cos_tol) return pass > 0;
+    pl = refined;
+  }
+  return true;
+}
+
+// Sequential RANSAC: up to max_plane_candidates planes, largest first, each
+// honouring the up constraint. Hypotheses come from a seeded random sample of
+// the working points (cheap), but which one wins and where it ends is decided
+// on every remaining working point: the few best hypotheses of the sample are
+// each refitted by least squares on their band at full working resolution and
+// scored there (soft inliers), so a new seed, or a sub-grid phase that changes
+// the sample the way a new seed would, no longer changes the plane chosen.
 std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vector<std::uint32_t>& valid_idx,
                                              const SegmenterConfig& c) {
   std::vector<PlaneCandidate> out;
   std::mt19937 rng(c.ransac_seed);
   const std::size_t kMaxSample = 2000;
+  // Hypotheses of the sample refitted and scored on all points, per candidate.
+  const std::size_t kRefitted = 4;
   std::vector<std::uint32_t> sample = valid_idx;
   if (sample.size() > kMaxSample) {
     // Partial Fisher-Yates: only the first kMaxSample places are drawn.
@@ -199,15 +245,20 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
     }
     sample.resize(kMaxSample);
   }
-  const double scale = sample.empty() ? 0.0 : static_cast<double>(valid_idx.size()) / sample.size();
   const Eigen::Vector3d up = c.up_direction_ccs.normalized();
   const double cos_tol = std::cos(c.up_tolerance_deg * M_PI / 180.0);
+  const double t = c.ransac_distance_m;
   std::vector<std::uint32_t> remaining = sample;
+  std::vector<std::uint32_t> remaining_all = valid_idx;
   // Stop once what remains is a tenth of the sample: that is objects, not planes.
   const std::size_t min_remaining = std::max<std::size_t>(30, sample.size() / 10);
   for (int cand = 0; cand < c.max_plane_candidates && remaining.size() >= min_remaining; ++cand) {
     std::uniform_int_distribution<std::size_t> pick(0, remaining.size() - 1);
-    Plane best;
+    struct Hypothesis {
+      Plane plane;
+      double score = 0;
+    };
+    std::vector<Hypothesis> best;  // the kRefitted best by soft inliers in the sample, best first
     std::size_t best_count = 0;
     // Adaptive stop: enough hypotheses for 99.9 % confidence at the best inlier
     // ratio so far (at most ransac_iterations).
@@ -224,12 +275,18 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
       detail::orient_towards_camera(pl);
       if (c.use_up_direction && pl.normal.dot(up) < cos_tol) continue;
       std::size_t count = 0;
+      double score = 0;
       for (std::uint32_t k : remaining) {
-        if (std::abs(pl.distance(ws.pts[k].cast<double>())) <= c.ransac_distance_m) ++count;
+        const double r = pl.distance(ws.pts[k].cast<double>());
+        if (std::abs(r) <= t) ++count, score += 1.0 - (r * r) / (t * t);
+      }
+      if (best.size() < kRefitted || score > best.back().score) {
+        if (best.size() == kRefitted) best.pop_back();
+        auto at = std::find_if(best.begin(), best.end(), [&](const Hypothesis& h) { return score > h.score; });
+        best.insert(at, Hypothesis{pl, score});
       }
       if (count > best_count) {
         best_count = count;
-        best = pl;
         const double w = static_cast<double>(count) / remaining.size();
         const double p_fail = 1.0 - w * w * w;
         if (p_fail <= 0) needed = 0;
@@ -237,32 +294,39 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
       }
     }
     if (best_count < std::max<std::size_t>(30, remaining.size() / 50)) break;
-    // Least-squares refinement on the inliers, then the final inlier set.
-    std::vector<Eigen::Vector3f> inl;
-    for (std::uint32_t k : remaining)
-      if (std::abs(best.distance(ws.pts[k].cast<double>())) <= c.ransac_distance_m) inl.push_back(ws.pts[k]);
-    Plane refined = best;
-    if (detail::fit_plane(inl, refined)) {
-      detail::orient_towards_camera(refined);
-      if (!c.use_up_direction || refined.normal.dot(up) >= cos_tol) best = refined;
+    // Refit each at full working resolution (two least-squares passes on its
+    // band), score it there, keep the best.
+    Plane chosen = best.front().plane;
+    double chosen_score = -1;
+    for (const Hypothesis& h : best) {
+      Plane pl = h.plane;
+      if (!refit_on_band(ws, remaining_all, t, 2, c.use_up_direction, up, cos_tol, pl)) pl = h.plane;
+      const double score = soft_inliers(ws, remaining_all, pl, t);
+      if (score > chosen_score) chosen_score = score, chosen = pl;
     }
     PlaneCandidate pc;
-    pc.plane = best;
+    pc.plane = chosen;
+    const Eigen::Vector3f n = chosen.normal.cast<float>();
+    const float d = static_cast<float>(chosen.d);
+    const float tf = static_cast<float>(t);
     std::vector<std::uint32_t> rest;
-    rest.reserve(remaining.size());
-    for (std::uint32_t k : remaining) {
+    rest.reserve(remaining_all.size());
+    for (std::uint32_t k : remaining_all) {
       const Eigen::Vector3f& p = ws.pts[k];
-      if (std::abs(best.distance(p.cast<double>())) <= c.ransac_distance_m) {
-        ++pc.sample_inliers;
+      if (std::abs(n.dot(p) + d) <= tf) {
+        ++pc.inliers;
         pc.centroid += p.cast<double>();
-        pc.area_m2 += point_area(ws, p, best.normal);
+        pc.area_m2 += point_area(ws, p, chosen.normal);
       } else {
         rest.push_back(k);
       }
     }
-    pc.area_m2 *= scale;
-    if (pc.sample_inliers > 0) pc.centroid /= static_cast<double>(pc.sample_inliers);
+    if (pc.inliers > 0) pc.centroid /= static_cast<double>(pc.inliers);
     out.push_back(pc);
+    remaining_all.swap(rest);
+    rest.clear();
+    for (std::uint32_t k : remaining)
+      if (std::abs(n.dot(ws.pts[k]) + d) > tf) rest.push_back(k);
     remaining.swap(rest);
   }
   return out;
@@ -418,12 +482,12 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
   const PlaneCandidate* table = nullptr;
   double largest_area = 0;
   std::size_t largest_points = 0;
-  for (const PlaneCandidate& pc : cands) largest_points = std::max(largest_points, pc.sample_inliers);
+  for (const PlaneCandidate& pc : cands) largest_points = std::max(largest_points, pc.inliers);
   std::vector<const PlaneCandidate*> large;
   for (const PlaneCandidate& pc : cands) {
     largest_area = std::max(largest_area, pc.area_m2);
     if (pc.area_m2 < config.min_table_area_m2) continue;
-    if (static_cast<double>(pc.sample_inliers) < config.min_table_fraction * static_cast<double>(largest_points)) continue;
+    if (static_cast<double>(pc.inliers) < config.min_table_fraction * static_cast<double>(largest_points)) continue;
     large.push_back(&pc);
   }
   std::sort(large.begin(), large.end(), [](const PlaneCandidate* a, const PlaneCandidate* b) { return a->plane.d < b->plane.d; });
@@ -459,22 +523,15 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     t.table_ms = sw.lap_ms();
     return seg;
   }
-  // Refit on all working points inside the band (two passes, the band follows the fit).
+  // Refit on every working point inside the band (two passes, the band follows
+  // the fit): the candidate was fitted on what the larger candidates left.
   Plane plane = table->plane;
-  for (int pass = 0; pass < 2; ++pass) {
-    std::vector<Eigen::Vector3f> inl;
-    inl.reserve(valid_idx.size());
-    // Every 4th point: the fit is as good and four times cheaper.
-    for (std::size_t i = 0; i < valid_idx.size(); i += 4) {
-      const std::uint32_t k = valid_idx[i];
-      if (std::abs(plane.distance(ws.pts[k].cast<double>())) <= config.ransac_distance_m) inl.push_back(ws.pts[k]);
-    }
-    Plane refined;
-    if (inl.size() >= 3 && detail::fit_plane(inl, refined)) {
-      detail::orient_towards_camera(refined);
-      plane = refined;
-    }
-    seg.table_inliers = 4 * inl.size();
+  if (!refit_on_band(ws, valid_idx, config.ransac_distance_m, 2, false, config.up_direction_ccs, -1.0, plane)) plane = table->plane;
+  {
+    const Eigen::Vector3f n = plane.normal.cast<float>();
+    const float d = static_cast<float>(plane.d), tf = static_cast<float>(config.ransac_distance_m);
+    seg.table_inliers = static_cast<std::size_t>(std::count_if(
+        valid_idx.begin(), valid_idx.end(), [&](std::uint32_t k) { return std::abs(n.dot(ws.pts[k]) + d) <= tf; }));
   }
   seg.table_found = true;
   seg.table = plane;

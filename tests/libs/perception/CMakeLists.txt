@@ -10,7 +10,8 @@ add_executable(vacgrasp_perception_tests
   side_wall_test.cc
   surface_fragment_test.cc
   visible_top_test.cc
-  regrid_test.cc)
+  regrid_test.cc
+  table_plane_test.cc)
 target_link_libraries(vacgrasp_perception_tests PRIVATE vacgrasp_perception vacgrasp_perception_io
   nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs GTest::gtest_main)
 target_include_directories(vacgrasp_perception_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -183,43 +183,76 @@ double point_area(const WorkSet& ws, const Eigen::Vector3f& p, const Eigen::Vect
   return q.z() * q.z() * ws.area_per_point_scale * cos_off_axis / cos_incidence;
 }
 
-// Soft inlier score of a plane on working points (MSAC, Torr & Zisserman
-// 2000): a point at distance r within the band t counts 1 - (r/t)^2, a point
-// outside it nothing. Unlike a count it prefers the plane the points scatter
-// around to one tilted through the band that also grazes other surfaces.
-double soft_inliers(const WorkSet& ws, const std::vector<std::uint32_t>& idx, const Plane& pl, double t) {
+// Running least-squares plane of points (the moments about the first point
+// added, so no cancellation at ~1 m from the origin; the 3x3 eigen problem in
+// closed form).
+class PlaneMoments {
+ public:
+  void add(const Eigen::Vector3f& p) {
+    if (n_ == 0) ref_ = p;
+    const Eigen::Vector3d q = (p - ref_).cast<double>();
+    ++n_;
+    s_ += q;
+    sxx_ += q.x() * q.x(), sxy_ += q.x() * q.y(), sxz_ += q.x() * q.z();
+    syy_ += q.y() * q.y(), syz_ += q.y() * q.z(), szz_ += q.z() * q.z();
+  }
+  std::size_t count() const { return n_; }
+  // The plane (oriented towards the camera); false for fewer than 3 points.
+  bool fit(Plane& plane) const {
+    if (n_ < 3) return false;
+    const double inv = 1.0 / static_cast<double>(n_);
+    const Eigen::Vector3d m = s_ * inv;
+    Eigen::Matrix3d cov;
+    cov << sxx_ * inv - m.x() * m.x(), sxy_ * inv - m.x() * m.y(), sxz_ * inv - m.x() * m.z(),  //
+        0, syy_ * inv - m.y() * m.y(), syz_ * inv - m.y() * m.z(),                               //
+        0, 0, szz_ * inv - m.z() * m.z();
+    cov.triangularView<Eigen::StrictlyLower>() = cov.triangularView<Eigen::StrictlyUpper>().transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(cov);
+    if (es.info() != Eigen::Success) return false;
+    plane.normal = es.eigenvectors().col(0).normalized();
+    if (!plane.normal.allFinite()) return false;
+    plane.d = -plane.normal.dot(m + ref_.cast<double>());
+    detail::orient_towards_camera(plane);
+    return true;
+  }
+
+ private:
+  Eigen::Vector3f ref_ = Eigen::Vector3f::Zero();
+  std::size_t n_ = 0;
+  Eigen::Vector3d s_ = Eigen::Vector3d::Zero();
+  double sxx_ = 0, sxy_ = 0, sxz_ = 0, syy_ = 0, syz_ = 0, szz_ = 0;
+};
+
+// One pass of a plane over working points: its soft inlier score (MSAC, Torr
+// & Zisserman 2000: a point at distance r inside the band t counts
+// 1 - (r/t)^2, a point outside it nothing; unlike a count it prefers the plane
+// the points scatter around to one tilted through the band that also grazes
+// other surfaces), its inlier count and (fit) the least-squares plane of its band.
+struct BandPass {
+  double soft = 0;
+  std::size_t inliers = 0;
+  bool fitted = false;
+  Plane fit;
+};
+
+BandPass band_pass(const WorkSet& ws, const std::vector<std::uint32_t>& idx, const Plane& pl, double t, bool fit) {
   const Eigen::Vector3f n = pl.normal.cast<float>();
   const float d = static_cast<float>(pl.d);
   const float inv_t2 = static_cast<float>(1.0 / (t * t));
-  double score = 0;
+  BandPass out;
+  PlaneMoments moments;
   for (std::uint32_t k : idx) {
-    const float r = n.dot(ws.pts[k]) + d;
+    const Eigen::Vector3f& p = ws.pts[k];
+    const float r = n.dot(p) + d;
     const float w = 1.0f - r * r * inv_t2;
-    if (w > 0) score += w;
+    if (w < 0) continue;
+    ++out.inliers;
+    out.soft += w;
+    if (fit) moments.add(p);
   }
-  return score;
-}
-
-// Least-squares refit of a plane on its band of working points, `passes` times
-// (the band follows the fit). False when the fit fails or leaves the up cone.
-bool refit_on_band(const WorkSet& ws, const std::vector<std::uint32_t>& idx, double t, int passes, bool use_up,
-                   const Eigen::Vector3d& up, double cos_tol, Plane& pl) {
-  std::vector<Eigen::Vector3f> inl;
-  inl.reserve(idx.size());
-  for (int pass = 0; pass < passes; ++pass) {
-    const Eigen::Vector3f n = pl.normal.cast<float>();
-    const float d = static_cast<float>(pl.d);
-    const float tf = static_cast<float>(t);
-    inl.clear();
-    for (std::uint32_t k : idx)
-      if (std::abs(n.dot(ws.pts[k]) + d) <= tf) inl.push_back(ws.pts[k]);
-    Plane refined;
-    if (!detail::fit_plane(inl, refined)) return pass > 0;
-    detail::orient_towards_camera(refined);
-    if (use_up && refined.normal.dot(up) < cos_tol) return pass > 0;
-    pl = refined;
-  }
-  return true;
+  out.fitted = fit && moments.fit(out.fit);
+  return out;
 }
 
 // Sequential RANSAC: up to max_plane_candidates planes, largest first, each
@@ -294,18 +327,33 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
       }
     }
     if (best_count < std::max<std::size_t>(30, remaining.size() / 50)) break;
-    // Refit each at full working resolution (two least-squares passes on its
-    // band), score it there, keep the best.
+    // Each of the best: refitted by least squares on its band in the sample
+    // (twice; cheap), then, unless it is a plane already seen, scored on every
+    // remaining working point and refitted there in the same pass. The best
+    // full-resolution score wins.
+    const auto in_cone = [&](const Plane& pl) { return !c.use_up_direction || pl.normal.dot(up) >= cos_tol; };
     Plane chosen = best.front().plane;
     double chosen_score = -1;
+    std::vector<Plane> seen;
     for (const Hypothesis& h : best) {
       Plane pl = h.plane;
-      if (!refit_on_band(ws, remaining_all, t, 2, c.use_up_direction, up, cos_tol, pl)) pl = h.plane;
-      const double score = soft_inliers(ws, remaining_all, pl, t);
+      for (int pass = 0; pass < 2; ++pass) {
+        const BandPass r = band_pass(ws, remaining, pl, t, true);
+        if (r.fitted && in_cone(r.fit)) pl = r.fit;
+      }
+      const bool duplicate = std::any_of(seen.begin(), seen.end(), [&](const Plane& q) {
+        return q.normal.dot(pl.normal) > std::cos(0.5 * M_PI / 180.0) && std::abs(q.d - pl.d) < 0.25 * t;
+      });
+      if (duplicate) continue;
+      seen.push_back(pl);
+      const double score = band_pass(ws, remaining_all, pl, t, false).soft;
       if (score > chosen_score) chosen_score = score, chosen = pl;
     }
+    // Its band at full resolution is claimed (inliers, area, centroid) and
+    // gives the candidate its least-squares plane in the same pass.
     PlaneCandidate pc;
     pc.plane = chosen;
+    PlaneMoments moments;
     const Eigen::Vector3f n = chosen.normal.cast<float>();
     const float d = static_cast<float>(chosen.d);
     const float tf = static_cast<float>(t);
@@ -317,11 +365,14 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
         ++pc.inliers;
         pc.centroid += p.cast<double>();
         pc.area_m2 += point_area(ws, p, chosen.normal);
+        moments.add(p);
       } else {
         rest.push_back(k);
       }
     }
     if (pc.inliers > 0) pc.centroid /= static_cast<double>(pc.inliers);
+    Plane refined;
+    if (moments.fit(refined) && in_cone(refined)) pc.plane = refined;
     out.push_back(pc);
     remaining_all.swap(rest);
     rest.clear();
@@ -523,15 +574,13 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     t.table_ms = sw.lap_ms();
     return seg;
   }
-  // Refit on every working point inside the band (two passes, the band follows
-  // the fit): the candidate was fitted on what the larger candidates left.
+  // Refit on every working point inside its band: the candidate was fitted on
+  // what the larger candidates left (their bands may hold some table points).
   Plane plane = table->plane;
-  if (!refit_on_band(ws, valid_idx, config.ransac_distance_m, 2, false, config.up_direction_ccs, -1.0, plane)) plane = table->plane;
   {
-    const Eigen::Vector3f n = plane.normal.cast<float>();
-    const float d = static_cast<float>(plane.d), tf = static_cast<float>(config.ransac_distance_m);
-    seg.table_inliers = static_cast<std::size_t>(std::count_if(
-        valid_idx.begin(), valid_idx.end(), [&](std::uint32_t k) { return std::abs(n.dot(ws.pts[k]) + d) <= tf; }));
+    const BandPass r = band_pass(ws, valid_idx, plane, config.ransac_distance_m, true);
+    if (r.fitted) plane = r.fit;
+    seg.table_inliers = r.inliers;
   }
   seg.table_found = true;
   seg.table = plane;

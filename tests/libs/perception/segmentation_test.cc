@@ -14,13 +14,6 @@ using vg_test::Shape;
 
 namespace {
 
-// The true table plane in CCS for a scene (normal up, towards the camera).
-vp::Plane true_table(const Scene& sc) {
-  const Eigen::Vector3d n = sc.dir_to_ccs(Eigen::Vector3d::UnitZ());
-  const Eigen::Vector3d p = sc.to_ccs(Eigen::Vector3d::Zero());
-  return {n, -n.dot(p)};
-}
-
 Shape box(double l, double w, double h, double x, double y, double yaw = 0, double base = 0) {
   Shape s;
   s.size = {l, w, h};
@@ -85,7 +78,7 @@ TEST(Segmentation, TablePlaneMatchesTruth) {
   const vp::Cloud cloud = vg_test::render(sc);
   const vp::Segmentation seg = vp::segment(cloud.view(), {});
   ASSERT_TRUE(seg.table_found) << seg.status;
-  const vp::Plane truth = true_table(sc);
+  const vp::Plane truth = sc.table_ccs();
   EXPECT_GT(seg.table.normal.dot(truth.normal), std::cos(0.5 * M_PI / 180));
   EXPECT_NEAR(seg.table.d, truth.d, 0.002);
 }
@@ -124,7 +117,7 @@ TEST(Segmentation, FloorWithMorePointsThanTheTableIsNotTheTable) {
   cfg.crop_max_m.z() = 3.0;  // keep the floor in view: the plane choice must handle it
   const vp::Segmentation seg = vp::segment(cloud.view(), cfg);
   ASSERT_TRUE(seg.table_found) << seg.status;
-  EXPECT_NEAR(seg.table.d, true_table(sc).d, 0.005) << "picked the floor?";
+  EXPECT_NEAR(seg.table.d, sc.table_ccs().d, 0.005) << "picked the floor?";
   EXPECT_EQ(seg.clusters.size(), 1u);
 }
 

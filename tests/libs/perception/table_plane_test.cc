@@ -15,12 +15,6 @@ using vg_test::Shape;
 
 namespace {
 
-vp::Plane true_table(const Scene& sc) {
-  const Eigen::Vector3d n = sc.dir_to_ccs(Eigen::Vector3d::UnitZ());
-  const Eigen::Vector3d p = sc.to_ccs(Eigen::Vector3d::Zero());
-  return {n, -n.dot(p)};
-}
-
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::min(1.0, std::abs(a.dot(b)))) * 180.0 / M_PI;
 }
@@ -54,7 +48,7 @@ TEST(TablePlane, FlatBoxesAtOneEndDoNotTiltTheTableForAnySeed) {
   for (const auto& [height_m, cover_m] : {std::pair{0.015, 0.10}, std::pair{0.017, 0.15}, std::pair{0.019, 0.15}}) {
     const Scene sc = flat_boxes_at_one_end(height_m, cover_m);
     const vp::Cloud cloud = vg_test::render(sc);
-    const vp::Plane truth = true_table(sc);
+    const vp::Plane truth = sc.table_ccs();
     for (std::uint32_t seed = 1; seed <= 6; ++seed) {
       vp::SegmenterConfig cfg;
       cfg.ransac_seed = seed;

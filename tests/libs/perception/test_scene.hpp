@@ -65,6 +65,11 @@ struct Scene {
   }
   Eigen::Vector3d to_ccs(const Eigen::Vector3d& w) const { return T_world_ccs().inverse() * w; }
   Eigen::Vector3d dir_to_ccs(const Eigen::Vector3d& w) const { return T_world_ccs().linear().transpose() * w; }
+  // The true table top (world z = 0) in CCS, its normal up (towards the camera).
+  vacgrasp::perception::Plane table_ccs() const {
+    const Eigen::Vector3d n = dir_to_ccs(Eigen::Vector3d::UnitZ());
+    return {n, -n.dot(to_ccs(Eigen::Vector3d::Zero()))};
+  }
 };
 
 inline double hit_box(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {

@@ -187,8 +187,8 @@ WorkSet build_voxels(const CloudView& cloud, const SegmenterConfig& c) {
 struct PlaneCandidate {
   Plane plane;
   double area_m2 = 0;
-  std::size_t sample_inliers = 0;
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of its sample inliers, CCS
+  std::size_t inliers = 0;  // working points in its band (not claimed by a larger candidate)
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of those inliers, CCS
 };
 
 double point_area(const WorkSet& ws, const Eigen::Vector3f& p, const Eigen::Vector3d& normal) {
@@ -201,13 +201,92 @@ double point_area(const WorkSet& ws, const Eigen::Vector3f& p, const Eigen::Vect
   return q.z() * q.z() * ws.area_per_point_scale * cos_off_axis / cos_incidence;
 }
 
-// Sequential RANSAC on a random sample of the working points: up to
-// max_plane_candidates planes, largest first, each honouring the up constraint.
+// Running least-squares plane of points (the moments about the first point
+// added, so no cancellation at ~1 m from the origin; the 3x3 eigen problem in
+// closed form).
+class PlaneMoments {
+ public:
+  void add(const Eigen::Vector3f& p) {
+    if (n_ == 0) ref_ = p;
+    const Eigen::Vector3d q = (p - ref_).cast<double>();
+    ++n_;
+    s_ += q;
+    sxx_ += q.x() * q.x(), sxy_ += q.x() * q.y(), sxz_ += q.x() * q.z();
+    syy_ += q.y() * q.y(), syz_ += q.y() * q.z(), szz_ += q.z() * q.z();
+  }
+  std::size_t count() const { return n_; }
+  // The plane (oriented towards the camera); false for fewer than 3 points.
+  bool fit(Plane& plane) const {
+    if (n_ < 3) return false;
+    const double inv = 1.0 / static_cast<double>(n_);
+    const Eigen::Vector3d m = s_ * inv;
+    Eigen::Matrix3d cov;
+    cov << sxx_ * inv - m.x() * m.x(), sxy_ * inv - m.x() * m.y(), sxz_ * inv - m.x() * m.z(),  //
+        0, syy_ * inv - m.y() * m.y(), syz_ * inv - m.y() * m.z(),                               //
+        0, 0, szz_ * inv - m.z() * m.z();
+    cov.triangularView<Eigen::StrictlyLower>() = cov.triangularView<Eigen::StrictlyUpper>().transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(cov);
+    if (es.info() != Eigen::Success) return false;
+    plane.normal = es.eigenvectors().col(0).normalized();
+    if (!plane.normal.allFinite()) return false;
+    plane.d = -plane.normal.dot(m + ref_.cast<double>());
+    detail::orient_towards_camera(plane);
+    return true;
+  }
+
+ private:
+  Eigen::Vector3f ref_ = Eigen::Vector3f::Zero();
+  std::size_t n_ = 0;
+  Eigen::Vector3d s_ = Eigen::Vector3d::Zero();
+  double sxx_ = 0, sxy_ = 0, sxz_ = 0, syy_ = 0, syz_ = 0, szz_ = 0;
+};
+
+// One pass of a plane over working points: its soft inlier score (MSAC, Torr
+// & Zisserman 2000: a point at distance r inside the band t counts
+// 1 - (r/t)^2, a point outside it nothing; unlike a count it prefers the plane
+// the points scatter around to one tilted through the band that also grazes
+// other surfaces), its inlier count and (fit) the least-squares plane of its band.
+struct BandPass {
+  double soft = 0;
+  std::size_t inliers = 0;
+  bool fitted = false;
+  Plane fit;
+};
+
+BandPass band_pass(const WorkSet& ws, const std::vector<std::uint32_t>& idx, const Plane& pl, double t, bool fit) {
+  const Eigen::Vector3f n = pl.normal.cast<float>();
+  const float d = static_cast<float>(pl.d);
+  const float inv_t2 = static_cast<float>(1.0 / (t * t));
+  BandPass out;
+  PlaneMoments moments;
+  for (std::uint32_t k : idx) {
+    const Eigen::Vector3f& p = ws.pts[k];
+    const float r = n.dot(p) + d;
+    const float w = 1.0f - r * r * inv_t2;
+    if (w < 0) continue;
+    ++out.inliers;
+    out.soft += w;
+    if (fit) moments.add(p);
+  }
+  out.fitted = fit && moments.fit(out.fit);
+  return out;
+}
+
+// Sequential RANSAC: up to max_plane_candidates planes, largest first, each
+// honouring the up constraint. Hypotheses come from a seeded random sample of
+// the working points (cheap), but which one wins and where it ends is decided
+// on every remaining working point: the few best hypotheses of the sample are
+// each refitted by least squares on their band at full working resolution and
+// scored there (soft inliers), so a new seed, or a sub-grid phase that changes
+// the sample the way a new seed would, no longer changes the plane chosen.
 std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vector<std::uint32_t>& valid_idx,
                                              const SegmenterConfig& c) {
   std::vector<PlaneCandidate> out;
   std::mt19937 rng(c.ransac_seed);
   const std::size_t kMaxSample = 2000;
+  // Hypotheses of the sample refitted and scored on all points, per candidate.
+  const std::size_t kRefitted = 4;
   std::vector<std::uint32_t> sample = valid_idx;
   if (sample.size() > kMaxSample) {
     // Partial Fisher-Yates: only the first kMaxSample places are drawn.
@@ -217,15 +296,20 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
     }
     sample.resize(kMaxSample);
   }
-  const double scale = sample.empty() ? 0.0 : static_cast<double>(valid_idx.size()) / sample.size();
   const Eigen::Vector3d up = c.up_direction_ccs.normalized();
   const double cos_tol = std::cos(c.up_tolerance_deg * M_PI / 180.0);
+  const double t = c.ransac_distance_m;
   std::vector<std::uint32_t> remaining = sample;
+  std::vector<std::uint32_t> remaining_all = valid_idx;
   // Stop once what remains is a tenth of the sample: that is objects, not planes.
   const std::size_t min_remaining = std::max<std::size_t>(30, sample.size() / 10);
   for (int cand = 0; cand < c.max_plane_candidates && remaining.size() >= min_remaining; ++cand) {
     std::uniform_int_distribution<std::size_t> pick(0, remaining.size() - 1);
-    Plane best;
+    struct Hypothesis {
+      Plane plane;
+      double score = 0;
+    };
+    std::vector<Hypothesis> best;  // the kRefitted best by soft inliers in the sample, best first
     std::size_t best_count = 0;
     // Adaptive stop: enough hypotheses for 99.9 % confidence at the best inlier
     // ratio so far (at most ransac_iterations).
@@ -242,12 +326,18 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
       detail::orient_towards_camera(pl);
       if (c.use_up_direction && pl.normal.dot(up) < cos_tol) continue;
       std::size_t count = 0;
+      double score = 0;
       for (std::uint32_t k : remaining) {
-        if (std::abs(pl.distance(ws.pts[k].cast<double>())) <= c.ransac_distance_m) ++count;
+        const double r = pl.distance(ws.pts[k].cast<double>());
+        if (std::abs(r) <= t) ++count, score += 1.0 - (r * r) / (t * t);
+      }
+      if (best.size() < kRefitted || score > best.back().score) {
+        if (best.size() == kRefitted) best.pop_back();
+        auto at = std::find_if(best.begin(), best.end(), [&](const Hypothesis& h) { return score > h.score; });
+        best.insert(at, Hypothesis{pl, score});
       }
       if (count > best_count) {
         best_count = count;
-        best = pl;
         const double w = static_cast<double>(count) / remaining.size();
         const double p_fail = 1.0 - w * w * w;
         if (p_fail <= 0) needed = 0;
@@ -255,32 +345,57 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
       }
     }
     if (best_count < std::max<std::size_t>(30, remaining.size() / 50)) break;
-    // Least-squares refinement on the inliers, then the final inlier set.
-    std::vector<Eigen::Vector3f> inl;
-    for (std::uint32_t k : remaining)
-      if (std::abs(best.distance(ws.pts[k].cast<double>())) <= c.ransac_distance_m) inl.push_back(ws.pts[k]);
-    Plane refined = best;
-    if (detail::fit_plane(inl, refined)) {
-      detail::orient_towards_camera(refined);
-      if (!c.use_up_direction || refined.normal.dot(up) >= cos_tol) best = refined;
+    // Each of the best: refitted by least squares on its band in the sample
+    // (twice; cheap), then, unless it is a plane already seen, scored on every
+    // remaining working point and refitted there in the same pass. The best
+    // full-resolution score wins.
+    const auto in_cone = [&](const Plane& pl) { return !c.use_up_direction || pl.normal.dot(up) >= cos_tol; };
+    Plane chosen = best.front().plane;
+    double chosen_score = -1;
+    std::vector<Plane> seen;
+    for (const Hypothesis& h : best) {
+      Plane pl = h.plane;
+      for (int pass = 0; pass < 2; ++pass) {
+        const BandPass r = band_pass(ws, remaining, pl, t, true);
+        if (r.fitted && in_cone(r.fit)) pl = r.fit;
+      }
+      const bool duplicate = std::any_of(seen.begin(), seen.end(), [&](const Plane& q) {
+        return q.normal.dot(pl.normal) > std::cos(0.5 * M_PI / 180.0) && std::abs(q.d - pl.d) < 0.25 * t;
+      });
+      if (duplicate) continue;
+      seen.push_back(pl);
+      const double score = band_pass(ws, remaining_all, pl, t, false).soft;
+      if (score > chosen_score) chosen_score = score, chosen = pl;
     }
+    // Its band at full resolution is claimed (inliers, area, centroid) and
+    // gives the candidate its least-squares plane in the same pass.
     PlaneCandidate pc;
-    pc.plane = best;
+    pc.plane = chosen;
+    PlaneMoments moments;
+    const Eigen::Vector3f n = chosen.normal.cast<float>();
+    const float d = static_cast<float>(chosen.d);
+    const float tf = static_cast<float>(t);
     std::vector<std::uint32_t> rest;
-    rest.reserve(remaining.size());
-    for (std::uint32_t k : remaining) {
+    rest.reserve(remaining_all.size());
+    for (std::uint32_t k : remaining_all) {
       const Eigen::Vector3f& p = ws.pts[k];
-      if (std::abs(best.distance(p.cast<double>())) <= c.ransac_distance_m) {
-        ++pc.sample_inliers;
+      if (std::abs(n.dot(p) + d) <= tf) {
+        ++pc.inliers;
         pc.centroid += p.cast<double>();
-        pc.area_m2 += point_area(ws, p, best.normal);
+        pc.area_m2 += point_area(ws, p, chosen.normal);
+        moments.add(p);
       } else {
         rest.push_back(k);
       }
     }
-    pc.area_m2 *= scale;
-    if (pc.sample_inliers > 0) pc.centroid /= static_cast<double>(pc.sample_inliers);
+    if (pc.inliers > 0) pc.centroid /= static_cast<double>(pc.inliers);
+    Plane refined;
+    if (moments.fit(refined) && in_cone(refined)) pc.plane = refined;
     out.push_back(pc);
+    remaining_all.swap(rest);
+    rest.clear();
+    for (std::uint32_t k : remaining)
+      if (std::abs(n.dot(ws.pts[k]) + d) > tf) rest.push_back(k);
     remaining.swap(rest);
   }
   return out;
@@ -461,12 +576,12 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
   const PlaneCandidate* table = nullptr;
   double largest_area = 0;
   std::size_t largest_points = 0;
-  for (const PlaneCandidate& pc : cands) largest_points = std::max(largest_points, pc.sample_inliers);
+  for (const PlaneCandidate& pc : cands) largest_points = std::max(largest_points, pc.inliers);
   std::vector<const PlaneCandidate*> large;
   for (const PlaneCandidate& pc : cands) {
     largest_area = std::max(largest_area, pc.area_m2);
     if (pc.area_m2 < config.min_table_area_m2) continue;
-    if (static_cast<double>(pc.sample_inliers) < config.min_table_fraction * static_cast<double>(largest_points)) continue;
+    if (static_cast<double>(pc.inliers) < config.min_table_fraction * static_cast<double>(largest_points)) continue;
     large.push_back(&pc);
   }
   std::sort(large.begin(), large.end(), [](const PlaneCandidate* a, const PlaneCandidate* b) { return a->plane.d < b->plane.d; });
@@ -502,22 +617,13 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     t.table_ms = sw.lap_ms();
     return seg;
   }
-  // Refit on all working points inside the band (two passes, the band follows the fit).
+  // Refit on every working point inside its band: the candidate was fitted on
+  // what the larger candidates left (their bands may hold some table points).
   Plane plane = table->plane;
-  for (int pass = 0; pass < 2; ++pass) {
-    std::vector<Eigen::Vector3f> inl;
-    inl.reserve(valid_idx.size());
-    // Every 4th point: the fit is as good and four times cheaper.
-    for (std::size_t i = 0; i < valid_idx.size(); i += 4) {
-      const std::uint32_t k = valid_idx[i];
-      if (std::abs(plane.distance(ws.pts[k].cast<double>())) <= config.ransac_distance_m) inl.push_back(ws.pts[k]);
-    }
-    Plane refined;
-    if (inl.size() >= 3 && detail::fit_plane(inl, refined)) {
-      detail::orient_towards_camera(refined);
-      plane = refined;
-    }
-    seg.table_inliers = 4 * inl.size();
+  {
+    const BandPass r = band_pass(ws, valid_idx, plane, config.ransac_distance_m, true);
+    if (r.fitted) plane = r.fit;
+    seg.table_inliers = r.inliers;
   }
   seg.table_found = true;
   seg.table = plane;

@@ -10,7 +10,8 @@
 //
 // A cluster F is a fragment of the cluster T when:
 //  - they TOUCH: pixels of F within kWindowPx working-grid pixels of a pixel of
-//    T (the seam pixels the clustering dropped between them) at most
+//    T (the seam pixels the clustering dropped between them, and the mixed
+//    pixels dropped where the seam meets an occluder's edge) at most
 //    cluster_tolerance_m apart in 3-D: the distance under which the clustering
 //    itself calls two points one surface;
 //  - the contact is ONE SURFACE, not a crease: at least kMinContactLines contact
@@ -50,8 +51,15 @@ namespace vacgrasp::perception::detail {
 namespace {
 
 // Image neighbourhood of a contact, in working-grid pixels: the crease pixels
-// the clustering dilates by one and may drop (two on each side of the seam).
-constexpr int kWindowPx = 2;
+// the clustering dilates by one and may drop (two on each side of the seam),
+// and the veil of mixed pixels the depth camera leaves at an occluder's edge
+// where the seam runs into it (one or two on each side): the side-wall pass's
+// window (side_wall.cc). The window only bounds the search; the 3-D tolerance
+// and the coplanarity below decide, so a wider window joins nothing that is
+// farther apart than cluster_tolerance_m (a border-cut lid piece 7.6 mm from
+// its lid, a box's near top strip 12 mm from the rest of its top around the
+// box stacked on it, both 3 to 4 working pixels apart on the mOSD scans).
+constexpr int kWindowPx = 4;
 // Normals, enough contact and a clear majority of it coplanar, colour: the
 // occlusion join's same-surface test (internal.hpp), one set for both passes.
 using same_surface::kChromaSpreads;

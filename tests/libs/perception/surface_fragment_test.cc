@@ -45,6 +45,29 @@ TEST(SurfaceFragment, APieceOfOneTopCutOffBySeamRejoinsIt) {
   EXPECT_EQ(g[1], 0) << "the strip of the same top rejoins it";
 }
 
+// A strip of a top (3 rows, 12 mm: too narrow to hold a cup, like a border-cut
+// lid piece or a box's near top strip beside the box stacked on it; a wider
+// piece is a second top for the merge analysis) with a seam of two dropped
+// working-grid rows between it and the rest of the top (the mixed pixels at an
+// occluder's edge where the seam meets it), so their facing pixels are 3
+// pixels apart: at 4 mm pixel spacing 12 mm in 3-D, within the cluster
+// tolerance (15 mm): one surface, they rejoin. The same seam at 6 mm spacing
+// (facing pixels 18 mm apart) is not one surface by the clustering's own
+// distance: the pieces stay apart.
+TEST(SurfaceFragment, AStripOfATopAcrossASeamOfDroppedPixelsWithinTheToleranceRejoins) {
+  auto pieces = [](float spacing_m) {
+    Scene s;
+    for (int v = 10; v < 45; ++v)
+      for (int u = 10; u < 50; ++u) {
+        if (v == 40 || v == 41) continue;  // the seam: two dropped rows
+        s.set(u, v, {spacing_m * (u - 30), spacing_m * (v - 30), 0.90f}, v < 40 ? 0 : 1);
+      }
+    return s.groups(2);
+  };
+  EXPECT_EQ(pieces(0.004f)[1], 0) << "facing edges 12 mm apart: one top";
+  EXPECT_EQ(pieces(0.006f)[1], 1) << "facing edges 18 mm apart: beyond the cluster tolerance";
+}
+
 // A box's top and its front wall meet in a convex edge (normals diverge): the
 // faces of one solid, even when the wall came out as a cluster of its own.
 TEST(SurfaceFragment, ATopAndTheWallUnderItsConvexEdgeAreOneObject) {

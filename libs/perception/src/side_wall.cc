@@ -72,12 +72,9 @@ struct Stats {
 };
 
 double outside_distance(const std::vector<Vec2>& hull, const Vec2& p) {
-  if (hull.size() < 3) {
-    double d = INFINITY;
-    for (const Vec2& q : hull) d = std::min(d, (q - p).norm());
-    return d;
-  }
-  if (in_convex(hull, p)) return 0;
+  if (hull.size() < 2) return hull.empty() ? INFINITY : (hull[0] - p).norm();
+  // A hull of two points is a segment (a plane wall's collinear top view): its edges below.
+  if (hull.size() >= 3 && in_convex(hull, p)) return 0;
   double d = INFINITY;
   for (std::size_t i = 0; i < hull.size(); ++i) {
     const Vec2& a = hull[i];
@@ -87,6 +84,15 @@ double outside_distance(const std::vector<Vec2>& hull, const Vec2& p) {
     d = std::min(d, (a + t * ab - p).norm());
   }
   return d;
+}
+
+// The median distance of `points` outside `hull` (0 inside).
+double median_outside(const std::vector<Vec2>& hull, const std::vector<Vec2>& points) {
+  std::vector<double> out;
+  out.reserve(points.size());
+  for (const Vec2& p : points) out.push_back(outside_distance(hull, p));
+  std::nth_element(out.begin(), out.begin() + static_cast<long>(out.size() / 2), out.end());
+  return out[out.size() / 2];
 }
 
 // Algebraic least-squares circle (Kasa fit) through the points of `sets`.
@@ -261,11 +267,7 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
       // cluster is its top face alone.)
       if (s[l].top_m > s[t].top_m + c.ransac_distance_m) continue;
       if (s[l].top_m < s[t].bottom_m + c.ransac_distance_m && s[l].top_m < s[t].top_m - c.ransac_distance_m) continue;
-      std::vector<double> out;
-      out.reserve(s[l].top_view.size());
-      for (const Vec2& p : s[l].top_view) out.push_back(outside_distance(s[t].hull, p));
-      std::nth_element(out.begin(), out.begin() + static_cast<long>(out.size() / 2), out.end());
-      const double median_out = out[out.size() / 2];
+      const double median_out = median_outside(s[t].hull, s[l].top_view);
       if (median_out <= c.cluster_tolerance_m && median_out < best_out) {
         best = t;
         best_out = median_out;
@@ -298,6 +300,29 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
         r.precision(3);
         r << "side wall joined over a round rim (" << s[l].points << " points, " << (100 * s[l].flat / std::max(1, s[l].points))
           << " % flat, rims of both on one circle of radius " << radius << " m at " << top << " m); ";
+        why = r.str();
+      }
+    }
+    if (best < 0) {
+      // One steep surface cut by a horizontal seam (a printed band, a
+      // disparity step on a tall bottle or can seen from the side): F starts
+      // where the wall T under it ends (F's 2nd-percentile height within the
+      // noise band of T's 98th) and stands on T's footprint. T must be a wall
+      // too: an object standing on a top rises from a flat surface, which a
+      // wall does not offer; and this is only a fallback, so a cluster with a
+      // top that F hangs from wins.
+      double best_out_cont = INFINITY;
+      for (int t = 0; t < clusters; ++t) {
+        if (touches[l][t] != 2 || !s[t].wall()) continue;
+        if (std::abs(s[l].bottom_m - s[t].top_m) > c.ransac_distance_m || s[l].top_m <= s[t].top_m) continue;
+        const double median_out = median_outside(s[t].hull, s[l].top_view);
+        if (median_out <= c.cluster_tolerance_m && median_out < best_out_cont) best = t, best_out_cont = median_out;
+      }
+      if (best >= 0) {
+        std::ostringstream r;
+        r.precision(3);
+        r << "wall continued above a wall (" << s[l].points << " points, from " << s[l].bottom_m << " m where the lower wall's "
+          << s[best].top_m << " m top ends, " << 1000 * best_out_cont << " mm outside its footprint); ";
         why = r.str();
       }
     }

@@ -61,6 +61,33 @@ TEST(SideWall, AWallAwayFromTheTopOrAboveItStaysApart) {
   }
 }
 
+// A tall steep surface (a bottle or can seen from the side) cut by a
+// horizontal seam into two walls: the upper band starts where the lower one
+// ends and stands on its footprint: one surface, it joins. A wall rising from
+// a box's top (something steep standing on it, not the box) stays apart, and
+// so does a wall set 3 cm behind the lower wall's line.
+TEST(SideWall, AWallContinuingTheWallUnderItAcrossASeamJoinsIt) {
+  {
+    Scene s;
+    s.wall(10, 50, 30, 14, -0.005, 0.20, 0);       // the lower band: 20 cm down to 13.5 cm
+    s.wall(10, 50, 26, 4, -0.005, 0.22, 1);        // the upper band: 22 cm down to 20.5 cm
+    EXPECT_EQ(s.groups(2)[1], 0) << "the upper band continues the lower one";
+  }
+  {
+    Scene s;
+    s.top(10, 50, 10, 26, 0.20, 0);                // a box: top at 20 cm
+    s.wall(10, 50, 30, 14, -0.005, 0.20, 0);       // and its front wall
+    s.wall(10, 50, 26, 4, -0.005, 0.22, 1);        // a steep thing rising from its top's front edge
+    EXPECT_EQ(s.groups(2)[1], 1) << "standing on a top: not the box's wall";
+  }
+  {
+    Scene s;
+    s.wall(10, 50, 30, 14, -0.005, 0.20, 0);
+    s.wall(10, 50, 26, 4, 0.025, 0.22, 1);         // 3 cm behind the lower wall's plane
+    EXPECT_EQ(s.groups(2)[1], 1) << "off the lower wall's footprint";
+  }
+}
+
 // An object lying on a box: the box's front wall ends where the object's points
 // begin (it is what the object stands on), so it is not the object's side.
 TEST(SideWall, AWallEndingWhereTheObjectAboveBeginsStaysApart) {

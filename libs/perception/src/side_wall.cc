@@ -28,8 +28,11 @@
 //  - F touches T in the image: a pixel of F within kWindowPx working-grid pixels
 //    of a pixel of T whose 3-D distance is at most kMaxGapTolerances x
 //    cluster_tolerance_m (the dropped veil pixels between them).
-// Of several such T the one with the nearest footprint wins. T itself must not
-// be a wall (two pieces of one wall with no top between them are left alone).
+// Of several such T the one with the nearest footprint wins. When none hosts
+// F: the round rim below, then F CONTINUES A WALL T under it (one tall steep
+// surface cut by a horizontal seam: T a wall too, F starting where T ends
+// within the noise band and standing on T's footprint); something standing on
+// an object rises from its flat top, so a T with a top is never taken that way.
 // A wall that no cluster hosts stays a cluster of its own: it may be a real
 // object whose top is hidden (the lower box of a stack). Every length is the
 // segmenter's own tolerance or band and every angle is a surface slope, so the

@@ -110,6 +110,10 @@ TableCircle fit_circle_on_table(const std::vector<Eigen::Vector2d>& pts, double 
 }
 
 namespace {
+// The face band of a square section: 2.5 robust sigmas hold 99 % of a Gaussian
+// face's points; at least 1 mm (quantised depth has a MAD of zero).
+constexpr double kFaceBandSigmas = 2.5;
+constexpr double kMinFaceBand_m = 0.001;
 double median_of(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
@@ -131,12 +135,25 @@ SquareSection fit_square_section(const std::vector<Eigen::Vector2d>& pts, double
     top = median_of(top_h);
     wall = median_of(wall_u);
   }
+  // The face's far edge: the extreme of the points ON the face, within
+  // kFaceBandSigmas robust sigmas (MAD) of its height. Why: mixed pixels past
+  // the far edge lie on the lines of sight between the face and the table
+  // behind it, below the face and beyond its edge, yet nearer the face's line
+  // than the wall's; as face points they put the far edge 3-5 mm out on a
+  // time-of-flight camera (a 2 cm batten 2-3 mm too wide, +10-15 % of volume).
+  std::vector<double> face_dev;
+  for (const Eigen::Vector2d& p : pts) {
+    const double dt = std::abs(p.y() - top), dw = std::abs(p.x() - wall);
+    if (dt < dw) face_dev.push_back(dt);
+  }
+  if (face_dev.empty()) return out;
+  const double band = std::max(kMinFaceBand_m, kFaceBandSigmas * 1.4826 * median_of(face_dev));
   double e2 = 0, face_min = 1e300, face_max = -1e300, face_mean = 0;
   int face_n = 0;
   for (const Eigen::Vector2d& p : pts) {
     const double dt = std::abs(p.y() - top), dw = std::abs(p.x() - wall);
     e2 += std::min(dt, dw) * std::min(dt, dw);
-    if (dt < dw) {
+    if (dt < dw && dt <= band) {
       face_min = std::min(face_min, p.x());
       face_max = std::max(face_max, p.x());
       face_mean += p.x();
@@ -190,20 +207,20 @@ AxisExtent dense_axis_extent(const std::vector<double>& x, double x0, double x1,
   return out;
 }
 
-int cylinder_length_row(const std::vector<int>& row_cells, int crest_row, int section_rows) {
-  const int rows = static_cast<int>(row_cells.size());
-  if (crest_row < 0 || crest_row >= rows) return crest_row;
+double cylinder_length_fraction(const std::vector<unsigned char>& on, int nx, int ny, double origin_x, double cell,
+                                int crest_row, int section_rows, double x0, double x1) {
+  if (!(x1 > x0) || !(cell > 0) || nx <= 0 || ny <= 0 || on.size() < static_cast<std::size_t>(nx) * ny) return 0.0;
   const int lo = std::max(0, crest_row - std::max(0, section_rows));
-  const int hi = std::min(rows - 1, crest_row + std::max(0, section_rows));
-  int fullest = 0;
-  for (int i = lo; i <= hi; ++i) fullest = std::max(fullest, row_cells[static_cast<std::size_t>(i)]);
-  auto qualifies = [&](int i) { return 2 * row_cells[static_cast<std::size_t>(i)] >= fullest && fullest > 0; };
-  if (fullest == 0 || qualifies(crest_row)) return crest_row;
-  for (int d = 1; d <= hi - lo; ++d) {
-    if (crest_row - d >= lo && qualifies(crest_row - d)) return crest_row - d;
-    if (crest_row + d <= hi && qualifies(crest_row + d)) return crest_row + d;
+  const int hi = std::min(ny - 1, crest_row + std::max(0, section_rows));
+  double covered = 0;
+  for (int a = 0; a < nx; ++a) {
+    bool any = false;
+    for (int b = lo; b <= hi && !any; ++b) any = on[static_cast<std::size_t>(b) * nx + a] != 0;
+    if (!any) continue;
+    const double c0 = origin_x + a * cell, c1 = c0 + cell;
+    covered += std::max(0.0, std::min(c1, x1) - std::max(c0, x0));
   }
-  return crest_row;
+  return std::clamp(covered / (x1 - x0), 0.0, 1.0);
 }
 
 VisibleTop visible_top(const std::vector<TopBandPoint>& band, int regions, int largest_region,

@@ -39,7 +39,10 @@ TableCircle fit_circle_on_table(const std::vector<Eigen::Vector2d>& pts, double 
 // visible side wall (u = wall): each point goes to the nearer of the two lines,
 // each line takes the median of its points, five times from (top0, the median
 // u of the points more than band_m below top0). far: the top face's far edge
-// (its points' extreme u on the side away from the wall). rms: of the points'
+// (its points' extreme u on the side away from the wall), from the points
+// within 2.5 robust sigmas (MAD, at least 1 mm) of the face's height only:
+// mixed pixels past the far edge lie between the face and the table behind
+// it, below the face yet nearer its line than the wall's. rms: of the points'
 // distances to the nearer line.
 struct SquareSection {
   bool ok = false;
@@ -67,19 +70,19 @@ constexpr double kSquareOverRoundRms = 0.8;
 
 // ---- A lying cylinder's length in the fill test (eq. 3).
 
-// The top-silhouette row whose on-cells give the cylinder's length at each
-// position along its axis: the crest row (under the circle's centre) when it
-// holds at least half as many cells as the fullest row of the section (|row -
-// crest| <= section_rows), else the row nearest the crest that does. Why: the
-// crest lies on a raster cell's border as often as not, and when the camera
-// sees one side of it only (a 2 cm stick keeps its near half above the object
-// height cut; a time-of-flight camera's far half is mixed pixels), the crest
-// row is empty or patchy: the fill rate fell to 0-25 % of the true 0.785 and
-// the stick's mass with it. The fullest row itself is not taken: where mixed
-// pixels beside a cylinder lengthen the rows off the crest (a ToF camera), it
-// would count them. row_cells[i]: on-cells of row i. Returns crest_row when no
-// row of the section qualifies.
-int cylinder_length_row(const std::vector<int>& row_cells, int crest_row, int section_rows);
+// The fraction of [x0, x1] along a lying cylinder's axis that its body
+// covers: a column of the top silhouette (cells on[b * nx + a], column a
+// spanning [origin_x + a cell, origin_x + (a + 1) cell)) counts when any row of
+// the section (|row - crest_row| <= section_rows) is on in it. Why: the model
+// of a lying cylinder is one section along its whole length, so a position
+// along the axis holds the body when any line across the section saw it; a
+// gap in one row is a sampling dropout. One row (the crest's or the nearest
+// one at least half as full) lost 5-40 % of a 2 cm stick's length at 1 m on a
+// time-of-flight camera (cells of 6 mm, two of the four rows patchy), and the
+// fill rate and mass with it (-7 % to -25 %). Rows off the crest may carry
+// mixed pixels past the ends: [x0, x1] (dense_axis_extent) bounds them.
+double cylinder_length_fraction(const std::vector<unsigned char>& on, int nx, int ny, double origin_x, double cell,
+                                int crest_row, int section_rows, double x0, double x1);
 
 // The ends of a lying cylinder along its axis: where the density of its points
 // along the axis falls below half its median. Why: mixed ("flying") pixels at

@@ -608,25 +608,20 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   detail::FillDraws::Sampler uniform(draws);  // = detail::UniformSampler(config.fill_seed)
   int matched = 0;
   const int K = config.fill_samples;
-  // A lying cylinder's length along its axis: one row of the top silhouette,
-  // the crest's, or the nearest full one when the crest row is patchy.
-  int length_row = 0;
+  // A lying cylinder: its fill rate in closed form, the section's share of its
+  // box (a disc in its square: pi/4; a square section: 1) times the share of the
+  // length its body covers (detail::cylinder_length_fraction). The K_T draws
+  // would estimate the same product with a sampling error of their own, and the
+  // draws are the same every frame (one seed): their error on the disc was a
+  // fixed +1.9 % on every lying cylinder (fill 0.800 for pi/4 = 0.785).
+  double cylinder_fill = 0;
   if (cylinder) {
-    std::vector<int> row_cells(static_cast<std::size_t>(top.ny), 0);
-    for (int b = 0; b < top.ny; ++b)
-      for (int a = 0; a < top.nx; ++a) row_cells[static_cast<std::size_t>(b)] += top.at(a, b) ? 1 : 0;
-    length_row = detail::cylinder_length_row(row_cells, top.iy(cyl_c.x()), static_cast<int>(std::floor(cyl_r / cell)));
+    const double section_fill = square ? 1.0 : M_PI / 4.0;
+    cylinder_fill = section_fill * detail::cylinder_length_fraction(top.on, top.nx, top.ny, top.origin_x, top.cell, top.iy(cyl_c.x()),
+                                                                    static_cast<int>(std::floor(cyl_r / cell)), x0, x1);
   }
-  for (int k = 0; k < K; ++k) {
+  for (int k = 0; k < (cylinder ? 0 : K); ++k) {
     const double sx_ = uniform(x0, x1), sy_ = uniform(y0, y1), sz_ = uniform(0.0, top_level);
-    if (cylinder) {
-      // Section: the fitted disc; length: the top silhouette.
-      const int la = top.ix(sx_);
-      if (!top.inside(la, length_row) || !top.at(la, length_row)) continue;
-      if (!square && (Vec2(sy_, sz_) - Vec2(cyl_c.x(), cyl_r)).squaredNorm() > cyl_r * cyl_r) continue;
-      ++matched;
-      continue;
-    }
     // Rasters first (one lookup each, both views); the hull tests (a cross
     // product per edge) only near a raster's border and only for a sample both
     // rasters hold. The tests have no side effects: any order counts the same.
@@ -639,7 +634,7 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     if (!side_core[static_cast<std::size_t>(sb) * side.nx + sa] && !detail::in_convex(side_hull, side_p)) continue;
     ++matched;
   }
-  est.fill_rate = K > 0 ? static_cast<double>(matched) / K : 0.0;
+  est.fill_rate = cylinder ? cylinder_fill : K > 0 ? static_cast<double>(matched) / K : 0.0;
   const double box_volume = est.dimensions_m.prod();
   const double solid_volume = box_volume * est.fill_rate;
 

@@ -29,6 +29,7 @@ struct Measured {
   double width_err_m = 0;  // MVOBB minor extent - true width
   double volume_err = 0;   // (estimated - true) / true volume (the envelope's)
   double mass_err = 0;     // (estimated - true) / true mass
+  double fill_rate = 0;    // the estimate's filling rate
   Eigen::Vector3d scs_err = Eigen::Vector3d::Zero();  // SCS origin error along the true SCS axes
 };
 
@@ -58,6 +59,7 @@ Measured measure(const std::string& scene_file, const std::string& noise, double
     m.width_err_m = o.dimensions_m.y() - t.dimensions_m.y();
     m.volume_err = (o.volume_m3 - t.envelope_volume_m3) / t.envelope_volume_m3;
     m.mass_err = (o.mass_kg - t.mass_kg) / t.mass_kg;
+    m.fill_rate = o.fill_rate;
     m.scs_err = t.T_ccs_scs.linear().transpose() * (o.scs_in_ccs.position - t.scs_origin_ccs);
   }
   return m;
@@ -141,20 +143,71 @@ TEST(ThinObjects, SectionFitOfAShortArcRestsOnTheTable) {
   EXPECT_NEAR(2 * fit.r, 0.020, 0.0005);
 }
 
-// The fill test's length of a lying cylinder: when the crest row of the top
-// silhouette is patchy (the crest on a cell border, one side of a thin stick
-// seen), the nearest full row gives the length; the fullest row is not taken
-// (mixed pixels beside a cylinder lengthen the rows off the crest).
-TEST(ThinObjects, ALyingCylindersLengthRowIsTheNearestFullRowWhenTheCrestRowIsPatchy) {
+// A lying cylinder's length from its top silhouette: a position along the
+// axis counts when any row of the section is on there. Rows 0..6, crest 3,
+// section +-1 (rows 2..4), 10 columns of 1 cm over [0, 0.10] m: row 3 (the
+// crest) is patchy, rows 2 and 4 fill its gaps except columns 6 and 7;
+// row 0 (outside the section) fills everything and does not count. One row
+// (the old cylinder_length_row: the crest, at least half as full as the
+// fullest) gave 0.6.
+TEST(ThinObjects, ALyingCylindersLengthCountsAPositionThatAnyRowOfItsSectionSaw) {
   namespace d = vacgrasp::perception::detail;
-  // Rows 0..6, crest at 3 with 5 cells; row 4 (40) is the nearest full one,
-  // row 1 (60) the fullest.
-  EXPECT_EQ(d::cylinder_length_row({0, 60, 10, 5, 40, 0, 0}, 3, 2), 4);
-  // A full crest row stays, though a row off the crest is longer.
-  EXPECT_EQ(d::cylinder_length_row({0, 20, 60, 45, 40, 0, 0}, 3, 2), 3);
-  // Outside the raster or an empty section: the crest row as given.
-  EXPECT_EQ(d::cylinder_length_row({0, 0, 0}, 1, 1), 1);
-  EXPECT_EQ(d::cylinder_length_row({10, 10}, 5, 1), 5);
+  const int nx = 10, ny = 7;
+  std::vector<unsigned char> on(static_cast<std::size_t>(nx) * ny, 0);
+  auto row = [&](int b, const char* cells) {
+    for (int a = 0; a < nx; ++a) on[static_cast<std::size_t>(b) * nx + a] = cells[a] == '#';
+  };
+  row(0, "##########");
+  row(2, "#.#.#.....");
+  row(3, "##..##..##");
+  row(4, ".#.#....#.");
+  EXPECT_NEAR(d::cylinder_length_fraction(on, nx, ny, 0.0, 0.01, 3, 1, 0.0, 0.10), 0.8, 1e-9);
+  // [x0, x1] bounds the count: half of column 0 and all of 1..4 -> 4.5 of 4.5 cm.
+  EXPECT_NEAR(d::cylinder_length_fraction(on, nx, ny, 0.0, 0.01, 3, 1, 0.005, 0.05), 1.0, 1e-9);
+  // Degenerate input: nothing covered, no crash.
+  EXPECT_EQ(d::cylinder_length_fraction(on, nx, ny, 0.0, 0.01, 3, 1, 0.05, 0.05), 0.0);
+  EXPECT_EQ(d::cylinder_length_fraction({}, nx, ny, 0.0, 0.01, 3, 1, 0.0, 0.10), 0.0);
+}
+
+// A 2 cm stick at 1 m on the ToF camera: cells of 6 mm, four rows across, the
+// crest row patchy (20-25 % of the length missing): the fill rate from one row
+// was 0.61-0.75 for 0.785, the volume -5 % to -23 %.
+TEST(ThinObjects, TwoCentimetreStickVolumeOnTheToFModelAtOneMetreKeepsItsLength) {
+  std::vector<double> abs_err;
+  for (int seed : {1, 2, 3}) {
+    const Measured m = measure("thin_stick_2cm_0deg.yaml", "tof", 1.0, seed);
+    ASSERT_TRUE(m.found) << "seed=" << seed;
+    abs_err.push_back(std::abs(m.volume_err));
+  }
+  EXPECT_LE(median(abs_err), 0.05) << "median |volume error| " << 100 * median(abs_err) << " %";
+}
+
+// A lying cylinder's fill rate is its disc's share of the section's square,
+// pi/4, when its whole length is seen: in closed form, not from the K_T draws,
+// whose fixed seed gave 0.800 on every frame (+1.9 % on every lying cylinder).
+TEST(ThinObjects, LyingCylindersFillRateIsItsDiscsShareOfItsBox) {
+  const Measured m = measure("thin_stick_2cm_0deg.yaml", "kinect", 0.8, 1);
+  ASSERT_TRUE(m.found);
+  EXPECT_NEAR(m.fill_rate, M_PI / 4, 0.004);
+}
+
+// A square section's far edge from the points on its top face: a trail of
+// mixed pixels past the far edge (on the lines of sight down to the table,
+// 2-8 mm below the face) is nearer the face's line than the wall's, and as
+// face points it put the far edge at the trail's end (+5 mm here).
+TEST(ThinObjects, SquareSectionsFarEdgeIgnoresMixedPixelsBelowItsFace) {
+  namespace d = vacgrasp::perception::detail;
+  std::vector<Eigen::Vector2d> pts;
+  // A 20 x 20 mm section, its wall at u = 0 (h 0..20 mm), its face at h = 20 mm
+  // over u 0..20 mm, with +-0.2 mm of alternating noise.
+  for (int i = 0; i <= 40; ++i) pts.emplace_back(0.0005 * i, 0.020 + (i % 2 ? 0.0002 : -0.0002));
+  for (int i = 0; i <= 40; ++i) pts.emplace_back(i % 2 ? 0.0005 : -0.0005, 0.0005 * i);
+  // The trail: 1..5 mm past the edge, 2..8 mm down (a 50 deg line of sight).
+  for (int i = 1; i <= 5; ++i) pts.emplace_back(0.020 + 0.001 * i, 0.020 - 0.0016 * i);
+  const d::SquareSection sq = d::fit_square_section(pts, 0.020, 0.008);
+  ASSERT_TRUE(sq.ok);
+  EXPECT_NEAR(sq.wall, 0.0, 0.001);
+  EXPECT_NEAR(sq.far, 0.020, 0.0011);  // the first trail point, 1.6 mm down, is within the band
 }
 
 // A 2 cm stick on the ToF camera: the camera keeps the near half of its top

@@ -207,6 +207,13 @@ AxisExtent dense_axis_extent(const std::vector<double>& x, double x0, double x1,
   return out;
 }
 
+double halton_unit(unsigned i, unsigned base, double shift_unit) {
+  double f = 1.0 / base, r = 0;
+  for (; i > 0; i /= base, f /= base) r += f * (i % base);
+  r += shift_unit;
+  return r >= 1.0 ? r - 1.0 : r;
+}
+
 double cylinder_length_fraction(const std::vector<unsigned char>& on, int nx, int ny, double origin_x, double cell,
                                 int crest_row, int section_rows, double x0, double x1) {
   if (!(x1 > x0) || !(cell > 0) || nx <= 0 || ny <= 0 || on.size() < static_cast<std::size_t>(nx) * ny) return 0.0;

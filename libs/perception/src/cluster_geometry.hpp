@@ -68,6 +68,18 @@ double table_circle_rms(const std::vector<Eigen::Vector2d>& pts, double c, doubl
 // on the 4-5 cm cylinders. Between the two: 0.8.
 constexpr double kSquareOverRoundRms = 0.8;
 
+// ---- The fill test's points (eq. 3).
+
+// The i-th point (i >= 1) of the Halton sequence in base `base` (2, 3, 5 for
+// x, y, z), shifted by shift_unit in [0, 1) modulo 1 (Cranley-Patterson): the
+// K_T points of the fill test. Why not K_T draws of the seed: the draws are
+// the same every frame, so their sampling error is a fixed bias of every
+// estimate of one shape (a disc in its square: +0.9 % from std::mt19937(7)'s
+// (x, y) pairs, +1.9 % from its (y, z) pairs); the sequence's error on such a
+// shape is ~(log K)^3 / K, under 0.5 % at K = 4000 (test
+// ThinObjects.FillPointsPutPiOverFourInADisc).
+double halton_unit(unsigned i, unsigned base, double shift_unit);
+
 // ---- A lying cylinder's length in the fill test (eq. 3).
 
 // The fraction of [x0, x1] along a lying cylinder's axis that its body

@@ -21,6 +21,7 @@ namespace {
 vs::NoiseModel model(const std::string& name) {
   if (name == "tof") return vs::NoiseModel::time_of_flight();
   if (name == "active_stereo") return vs::NoiseModel::active_stereo();
+  if (name == "none") return vs::NoiseModel::none();
   return vs::NoiseModel::kinect();
 }
 
@@ -189,6 +190,34 @@ TEST(ThinObjects, LyingCylindersFillRateIsItsDiscsShareOfItsBox) {
   const Measured m = measure("thin_stick_2cm_0deg.yaml", "kinect", 0.8, 1);
   ASSERT_TRUE(m.found);
   EXPECT_NEAR(m.fill_rate, M_PI / 4, 0.004);
+}
+
+// The K_T points of the fill test are a shifted Halton sequence, not K_T
+// draws of one seed: the draws were the same every frame, and their (x, y)
+// pairs put 79.25 % of 4000 in a disc inscribed in the square, their (y, z)
+// pairs 80.03 %, for pi/4 = 78.54 %: a fixed +0.9 % on every standing
+// cylinder's footprint and +1.9 % on every lying cylinder. The sequence, under
+// any shift: within 0.5 % of pi/4 in every pair of axes (the draws: 0.9, 1.9 %).
+TEST(ThinObjects, FillPointsPutPiOverFourInADisc) {
+  namespace d = vacgrasp::perception::detail;
+  for (const auto& shift : std::vector<std::vector<double>>{{0, 0, 0}, {0.31, 0.77, 0.05}, {0.9, 0.5, 0.42}}) {
+    int xy = 0, yz = 0, xz = 0;
+    const int K = 4000;
+    for (int k = 1; k <= K; ++k) {
+      const double x = d::halton_unit(k, 2, shift[0]) - 0.5, y = d::halton_unit(k, 3, shift[1]) - 0.5,
+                   z = d::halton_unit(k, 5, shift[2]) - 0.5;
+      xy += x * x + y * y <= 0.25;
+      yz += y * y + z * z <= 0.25;
+      xz += x * x + z * z <= 0.25;
+    }
+    for (int n : {xy, yz, xz}) EXPECT_NEAR(static_cast<double>(n) / K / (M_PI / 4), 1.0, 0.005) << shift[0];
+  }
+  // Every point in [0, 1).
+  for (unsigned k = 1; k < 100; ++k) {
+    const double u = d::halton_unit(k, 5, 0.99);
+    EXPECT_GE(u, 0.0);
+    EXPECT_LT(u, 1.0);
+  }
 }
 
 // A square section's far edge from the points on its top face: a trail of

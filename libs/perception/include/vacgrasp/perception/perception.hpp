@@ -169,8 +169,8 @@ struct Material {
 
 // Object estimation (paper III-B, III-C).
 struct EstimatorConfig {
-  int fill_samples = 4000;                // K_T of eq. 3. Default 4000 (1.6 % std error at fill 0.5)
-  std::uint32_t fill_seed = 7;            // seed of the K_T samples. Default 7
+  int fill_samples = 4000;                // K_T of eq. 3 (points of a shifted Halton sequence). Default 4000
+  std::uint32_t fill_seed = 7;            // seed of the K_T points' shift. Default 7
   double raster_cell_m = 0.003;           // top- and side-view silhouette raster cell, m. Default 0.003
   int silhouette_close_cells = 1;         // morphological closing radius of the silhouettes (fills sensor holes) in cells. Default 1
   // Footprint axes: "min_area_rect" (minimum-area rectangle of the hull of the

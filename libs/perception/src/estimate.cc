@@ -68,12 +68,21 @@ bool fit_circle(const std::vector<Vec2>& pts, Vec2& center, double& radius, doub
 
 ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const EstimatorConfig& config,
                                std::uint32_t id) {
-  const detail::FillDraws draws(config.fill_seed, 3 * static_cast<std::size_t>(std::max(0, config.fill_samples)));
-  return detail::estimate_object(cluster, table, config, id, draws);
+  const detail::FillPoints fill_points(config.fill_seed, config.fill_samples);
+  return detail::estimate_object(cluster, table, config, id, fill_points);
+}
+
+detail::FillPoints::FillPoints(std::uint32_t seed, int count) : seed_(seed), points_(static_cast<std::size_t>(std::max(0, count))) {
+  UniformSampler uniform(seed);
+  const double shift[3] = {uniform(0.0, 1.0), uniform(0.0, 1.0), uniform(0.0, 1.0)};
+  for (std::size_t k = 0; k < points_.size(); ++k) {
+    const unsigned q = static_cast<unsigned>(k) + 1;
+    points_[k] = {halton_unit(q, 2, shift[0]), halton_unit(q, 3, shift[1]), halton_unit(q, 5, shift[2])};
+  }
 }
 
 ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& table, const EstimatorConfig& config,
-                                       std::uint32_t id, const FillDraws& draws) {
+                                       std::uint32_t id, const FillPoints& fill_points) {
   ObjectEstimate est;
   est.id = id;
   est.point_count = static_cast<std::uint32_t>(cluster.points.size());
@@ -605,9 +614,8 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     return core;
   };
   const std::vector<unsigned char> top_core = core_of(top), side_core = core_of(side);
-  detail::FillDraws::Sampler uniform(draws);  // = detail::UniformSampler(config.fill_seed): the sequence's shift
   int matched = 0;
-  const int K = config.fill_samples;
+  const int K = std::min(config.fill_samples, fill_points.size());
   // A lying cylinder: its fill rate in closed form, the section's share of its
   // box (a disc in its square: pi/4; a square section: 1) times the share of the
   // length its body covers (detail::cylinder_length_fraction). The K_T draws
@@ -625,13 +633,11 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   // the same every frame, so their sampling error is a fixed bias of every
   // estimate of one shape (a disc in its square: +0.9 % from the (x, y) pairs,
   // +1.9 % from the (y, z) pairs of std::mt19937(7)); the sequence's error on
-  // such a shape is ~(log K)^3 / K, under 0.5 % at K = 4000.
-  const double shift[3] = {uniform(0.0, 1.0), uniform(0.0, 1.0), uniform(0.0, 1.0)};
-  using detail::halton_unit;
+  // such a shape is ~(log K)^3 / K, under 0.5 % at K = 4000. The frame's
+  // FillPoints hold them (the same for every object).
   for (int k = 0; k < (cylinder ? 0 : K); ++k) {
-    const unsigned q = static_cast<unsigned>(k) + 1;
-    const double sx_ = x0 + (x1 - x0) * halton_unit(q, 2, shift[0]), sy_ = y0 + (y1 - y0) * halton_unit(q, 3, shift[1]),
-                 sz_ = top_level * halton_unit(q, 5, shift[2]);
+    const std::array<double, 3>& unit = fill_points[k];
+    const double sx_ = x0 + (x1 - x0) * unit[0], sy_ = y0 + (y1 - y0) * unit[1], sz_ = top_level * unit[2];
     // Rasters first (one lookup each, both views); the hull tests (a cross
     // product per edge) only near a raster's border and only for a sample both
     // rasters hold. The tests have no side effects: any order counts the same.
@@ -691,13 +697,13 @@ std::vector<ObjectEstimate> estimate_objects(const Segmentation& segmentation, c
   validate(config);
   std::vector<ObjectEstimate> out;
   if (!segmentation.table_found) return out;
-  // One set of filling-rate draws for the frame (every object draws the same).
-  const detail::FillDraws draws(config.fill_seed, 3 * static_cast<std::size_t>(std::max(0, config.fill_samples)));
+  // One set of filling-rate points for the frame (every object uses the same).
+  const detail::FillPoints fill_points(config.fill_seed, config.fill_samples);
   // Clusters are independent: each estimate goes to its own slot, so the order
   // (and every value) is the sequential one whatever the thread count.
   out.resize(segmentation.clusters.size());
   for_each_index(pool, out.size(), [&](std::size_t i) {
-    out[i] = detail::estimate_object(segmentation.clusters[i], segmentation.table, config, static_cast<std::uint32_t>(i), draws);
+    out[i] = detail::estimate_object(segmentation.clusters[i], segmentation.table, config, static_cast<std::uint32_t>(i), fill_points);
   });
   return out;
 }

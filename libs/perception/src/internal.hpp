@@ -1,6 +1,7 @@
 // Internal helpers shared by the perception sources.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -97,55 +98,32 @@ class UniformSampler {
   std::mt19937 rng_;
 };
 
-// The filling rate's draws for one seed, made once and shared by every object
-// of a frame (read only, so also by the threads of a WorkerPool): each object
-// seeds its sampler with the same fill_seed, so all of them draw the same unit
-// numbers, and drawing them (two mt19937 words per number, 3 numbers per
-// sample) was 14 % of a 20-object frame's instructions. FillDraws::Sampler
-// gives, bit for bit, what UniformSampler(seed) gives (same unit values, same
-// unit * (b - a) + a); test FillDrawsGiveWhatTheSamplerDraws.
-class FillDraws {
+// The filling rate's K_T points in the unit cube for one seed, made once per
+// frame and shared by every object (read only, so also by the threads of a
+// WorkerPool): the Halton sequence of bases 2, 3, 5 from index 1, shifted
+// (Cranley-Patterson) by the first three draws of UniformSampler(seed); see
+// halton_unit (cluster_geometry.hpp) for why a sequence and not draws. Every
+// object uses the same points, and making them per object (three radical
+// inverses per point) was a third of a 20-object frame's estimation
+// instructions. Test FillPointsAreTheShiftedHaltonSequence.
+class FillPoints {
  public:
-  FillDraws(std::uint32_t seed, std::size_t count) : seed_(seed), units_(count) {
-    UniformSampler s(seed);
-    for (double& u : units_) u = s(0.0, 1.0);
-  }
+  FillPoints(std::uint32_t seed, int count);
   std::uint32_t seed() const { return seed_; }
-  std::size_t size() const { return units_.size(); }
-  // Draws in order; past the table's end it falls back to its own generator
-  // continued from there, so any number of draws stays exact.
-  class Sampler {
-   public:
-    explicit Sampler(const FillDraws& d) : d_(d) {}
-    double operator()(double a, double b) {
-      if (__builtin_expect(next_ < d_.units_.size(), 1)) return d_.units_[next_++] * (b - a) + a;
-      return beyond_table(a, b);
-    }
-
-   private:
-    // Out of line, so the table path above inlines into the sampling loop.
-    __attribute__((noinline)) double beyond_table(double a, double b) {
-      if (!tail_) {
-        tail_ = std::make_unique<UniformSampler>(d_.seed_);
-        for (std::size_t k = 0; k < d_.units_.size(); ++k) (*tail_)(0.0, 1.0);
-      }
-      return (*tail_)(a, b);
-    }
-
-    const FillDraws& d_;
-    std::size_t next_ = 0;
-    std::unique_ptr<UniformSampler> tail_;
-  };
+  int size() const { return static_cast<int>(points_.size()); }
+  // Point k (0-based: the sequence's index k + 1), each coordinate in [0, 1).
+  const std::array<double, 3>& operator[](int k) const { return points_[static_cast<std::size_t>(k)]; }
 
  private:
   std::uint32_t seed_;
-  std::vector<double> units_;
+  std::vector<std::array<double, 3>> points_;
 };
 
-// estimate_object() with the frame's shared filling-rate draws (draws.seed()
-// must be config.fill_seed): what the public estimate_object() gives, exactly.
+// estimate_object() with the frame's shared filling-rate points (made from
+// config.fill_seed and config.fill_samples): what the public estimate_object()
+// gives, exactly.
 ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const EstimatorConfig& config,
-                               std::uint32_t id, const FillDraws& draws);
+                               std::uint32_t id, const FillPoints& fill_points);
 
 // Warns when a cloud's depths look like millimetres. Returns the median |z| of a sample.
 double median_abs_depth(const CloudView& cloud, std::size_t max_samples = 4096);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "geometry2d.hpp"
+#include "cluster_geometry.hpp"
 #include "internal.hpp"
 
 namespace vd = vacgrasp::perception::detail;
@@ -31,25 +32,30 @@ TEST(Internals, FillRateSamplerDrawsWhatTheStandardDistributionDraws) {
 }
 #endif
 
-// The frame's shared filling-rate draws (estimate_objects): a FillDraws::Sampler
-// gives what a fresh UniformSampler of the same seed gives, bit for bit, within
-// the table and past its end (more draws than it holds), and two samplers of one
-// table (two objects, maybe on two threads) both start at the first draw.
-TEST(Internals, FillDrawsGiveWhatTheSamplerDraws) {
+// The frame's shared filling-rate points (estimate_objects): point k is the
+// Halton point k + 1 of bases 2, 3, 5 shifted by the first three draws of a
+// UniformSampler of the seed, bit for bit (what estimate_object computed per
+// object before), every coordinate in [0, 1); a count <= 0 gives no points.
+TEST(Internals, FillPointsAreTheShiftedHaltonSequence) {
   for (std::uint32_t seed : {1u, 7u, 99u}) {
-    const vd::FillDraws draws(seed, 3 * 100);
-    EXPECT_EQ(draws.seed(), seed);
-    EXPECT_EQ(draws.size(), 300u);
-    const double ranges[][2] = {{-0.061, 0.0593}, {0.0, 0.2}, {1e-5, 2e-5}, {0.3, 0.3}, {-1.0, -0.5}};
-    for (int object = 0; object < 2; ++object) {
-      vd::UniformSampler expected(seed);
-      vd::FillDraws::Sampler got(draws);
-      for (int k = 0; k < 1000; ++k) {
-        const double a = ranges[(k + object) % 5][0], b = ranges[(k + object) % 5][1];
-        ASSERT_EQ(expected(a, b), got(a, b)) << "seed " << seed << ", object " << object << ", draw " << k;
+    const vd::FillPoints points(seed, 300);
+    EXPECT_EQ(points.seed(), seed);
+    ASSERT_EQ(points.size(), 300);
+    vd::UniformSampler uniform(seed);
+    const double shift[3] = {uniform(0.0, 1.0), uniform(0.0, 1.0), uniform(0.0, 1.0)};
+    for (int k = 0; k < points.size(); ++k) {
+      const unsigned q = static_cast<unsigned>(k) + 1;
+      ASSERT_EQ(points[k][0], vd::halton_unit(q, 2, shift[0])) << "seed " << seed << ", point " << k;
+      ASSERT_EQ(points[k][1], vd::halton_unit(q, 3, shift[1])) << "seed " << seed << ", point " << k;
+      ASSERT_EQ(points[k][2], vd::halton_unit(q, 5, shift[2])) << "seed " << seed << ", point " << k;
+      for (double u : points[k]) {
+        EXPECT_GE(u, 0.0);
+        EXPECT_LT(u, 1.0);
       }
     }
   }
+  EXPECT_EQ(vd::FillPoints(7, 0).size(), 0);
+  EXPECT_EQ(vd::FillPoints(7, -3).size(), 0);
 }
 
 // The merge check's occlusion test (segment.cc): the binned index gives the

@@ -65,17 +65,18 @@ struct PaddedGrid {
   }
 }
 
-// Normals from image neighbours (central differences), oriented to the camera;
-// veil (mixed) pixels at depth edges: surface almost parallel to the ray.
-[[gnu::noinline]] void normals_and_veil(const PaddedGrid& g, double tol2, std::vector<Eigen::Vector3f>& normals,
-                                        std::vector<unsigned char>& veil) {
+// Normals from image neighbours (central differences) among the points of
+// `plane` (padded: grid index, else -1), oriented to the camera; when `veil` is
+// given, the veil (mixed) pixels at depth edges: surface almost parallel to the ray.
+[[gnu::noinline]] void normals_and_veil(const PaddedGrid& g, const std::vector<std::int32_t>& plane, double tol2,
+                                        std::vector<Eigen::Vector3f>& normals, std::vector<unsigned char>* veil) {
   const double cos_veil = std::cos(84.0 * M_PI / 180.0);
   const std::vector<Eigen::Vector3f>& pts = *g.pts;
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     const std::int32_t pp = g.pos[i];
     const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
     auto at = [&](std::int32_t off) -> const Eigen::Vector3f* {
-      const std::int32_t k = g.valid[pp + off];
+      const std::int32_t k = plane[pp + off];
       return k >= 0 ? &pts[k] : nullptr;
     };
     // Baseline of three pixels where the surface continues (less noise, and
@@ -101,7 +102,7 @@ struct PaddedGrid {
     n /= len;
     if (n.dot(p) > 0) n = -n;
     normals[i] = n;
-    if (std::abs(n.dot(p.normalized())) < cos_veil) veil[i] = 1;
+    if (veil && std::abs(n.dot(p.normalized())) < cos_veil) (*veil)[i] = 1;
   }
 }
 
@@ -130,10 +131,28 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
                                       const std::vector<unsigned char>& veil, const SegmenterConfig& config,
                                       double tol2, std::vector<unsigned char>& crease) {
   const double cos_split = std::cos(config.split_normal_angle_deg * M_PI / 180.0);
-  auto normal_at = [&](std::int32_t padded, std::size_t fallback) -> const Eigen::Vector3f& {
+  static const Eigen::Vector3f kNone = Eigen::Vector3f::Zero();
+  // Whether the normal window of object point k reaches, along the edge
+  // direction `step`, a point that is not the object's (the table) within the
+  // reach of the normals' differences (k pixels, k * tolerance).
+  auto table_along = [&](std::int32_t k, std::int32_t step) {
+    const std::int32_t pp = g.pos[k];
+    for (int r = 1; r <= 3; ++r)
+      for (int sgn : {-1, 1}) {
+        const std::int32_t q = pp + sgn * r * step;
+        const std::int32_t v = g.valid[q];
+        if (v >= 0 && g.cand[q] < 0 && ((*g.pts)[v] - g.point(k)).squaredNorm() <= r * r * tol2) return true;
+      }
+    return false;
+  };
+  auto usable = [&](std::int32_t k, std::int32_t step) {
+    return normals[k].squaredNorm() > 0 && !table_along(k, step);
+  };
+  auto normal_at = [&](std::int32_t padded, std::size_t fallback, std::int32_t step) -> const Eigen::Vector3f& {
     const std::int32_t k = g.cand[padded];
-    if (k >= 0 && normals[k].squaredNorm() > 0) return normals[k];
-    return normals[fallback];
+    if (k >= 0 && usable(k, step)) return normals[k];
+    if (usable(static_cast<std::int32_t>(fallback), step)) return normals[fallback];
+    return kNone;
   };
   // A surface beyond an end: an object point with a normal there.
   auto surface_at = [&](std::int32_t padded) {
@@ -156,8 +175,8 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
       // cut such an object across, the barrier spanning its whole width.
       if (!surface_at(g.pos[i] - 2 * step) && !surface_at(g.pos[i] + 3 * step)) continue;
       // Normals two pixels beyond each end, so neither window straddles the crease.
-      const Eigen::Vector3f& np = normal_at(g.pos[i] - 2 * step, i);
-      const Eigen::Vector3f& nq = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j));
+      const Eigen::Vector3f& np = normal_at(g.pos[i] - 2 * step, i, step);
+      const Eigen::Vector3f& nq = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j), step);
       // The edge direction only where the normals differ (the last test).
       if (np.squaredNorm() > 0 && nq.squaredNorm() > 0 && np.dot(nq) < cos_split &&
           (np - nq).dot((g.point(ii) - g.point(j)).normalized()) < -0.35f) {
@@ -335,9 +354,22 @@ void cluster_organized(int W, int H, const std::vector<Eigen::Vector3f>& pts, co
   PaddedGrid g;
   build_padded(W, H, pts, obj, candidate, g);
   std::vector<Eigen::Vector3f> normals(obj.size(), Eigen::Vector3f::Zero());
-  normals_and_veil(g, tol2, normals, veil);
+  normals_and_veil(g, g.valid, tol2, normals, &veil);
   std::vector<unsigned char> crease(obj.size(), 0);
-  if (config.split_touching) crease_barrier(g, normals, veil, config, tol2, crease);
+  if (config.split_touching) {
+    // The crease test compares object surfaces, so its normals come from object
+    // points only (one-sided differences where the object ends). A window that
+    // reaches the table measures the corner between object and table, concave
+    // for everything standing on it; on a narrow object (a 2 cm batten, its side
+    // face 2-3 working pixels high) that corner tilts the normals across the
+    // whole face and cuts the object across. One-sided object normals still
+    // exist where a seam meets the table, so the seam keeps its ends.
+    std::vector<std::int32_t> object_plane(g.valid.size(), -1);
+    for (std::size_t i = 0; i < obj.size(); ++i) object_plane[g.pos[i]] = static_cast<std::int32_t>(obj[i]);
+    std::vector<Eigen::Vector3f> object_normals(obj.size(), Eigen::Vector3f::Zero());
+    normals_and_veil(g, object_plane, tol2, object_normals, nullptr);
+    crease_barrier(g, object_normals, veil, config, tol2, crease);
+  }
   union_neighbours(g, veil, crease, tol2, sets);
   std::vector<std::int32_t> first_root;
   const auto split_pairs = seam_pairs(g, veil, crease, tol2, sets, first_root);

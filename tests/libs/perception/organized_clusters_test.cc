@@ -100,3 +100,32 @@ TEST(OrganizedClusters, AConcaveCreaseBetweenTwoWideFacesStillSeparatesThem) {
   ASSERT_GE(sizes.size(), 2u);
   EXPECT_GE(sizes[1], 0.3 * sizes[0]) << "two faces of comparable size, not one";
 }
+
+// A 2 x 2 cm square batten, 30 cm long, yaw 30 deg, 0.8-0.9 m away with
+// Kinect-class noise: its side faces are 2-3 working pixels high, so their
+// normals' windows reach the table along the face and carry the concave
+// object/table corner. Compared across an edge running down the face, those
+// normals looked like a seam and cut the batten across (old code: pieces in
+// several of these frames). The crease test no longer takes a normal whose
+// window reaches the table along the edge's own direction.
+TEST(OrganizedClusters, ANarrowSquareBattenWithKinectNoiseIsOneCluster) {
+  int split = 0;
+  for (double distance_m : {0.8, 0.9})
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+      vg_test::Scene sc;
+      sc.cam_distance_m = distance_m;
+      sc.noise_sigma_at_1m = 0.00285;
+      sc.seed = seed;
+      vg_test::Shape batten;
+      batten.kind = vg_test::Shape::kBox;
+      batten.size = {0.30, 0.02, 0.02};
+      batten.yaw_rad = 30.0 * M_PI / 180.0;
+      sc.shapes = {batten};
+      const vp::Cloud cloud = vg_test::render(sc);
+      const vp::Segmentation seg = vp::segment(cloud.view(), {});
+      ASSERT_TRUE(seg.table_found);
+      EXPECT_EQ(seg.clusters.size(), 1u) << "distance " << distance_m << " m, seed " << seed;
+      if (seg.clusters.size() != 1u) ++split;
+    }
+  EXPECT_EQ(split, 0);
+}

@@ -33,6 +33,10 @@
 // surface cut by a horizontal seam: T a wall too, F starting where T ends
 // within the noise band and standing on T's footprint); something standing on
 // an object rises from its flat top, so a T with a top is never taken that way.
+// Last, F hangs under a HIDDEN part of T's top: an occluder O that F touches
+// and that touches T lies in front of T's top plane along the camera rays, so
+// T's footprint extends to where O's rays meet that plane (as far as O reaches)
+// and F must stand on it and reach up to T's top (hidden_top_host below).
 // A wall that no cluster hosts stays a cluster of its own: it may be a real
 // object whose top is hidden (the lower box of a stack). Every length is the
 // segmenter's own tolerance or band and every angle is a surface slope, so the
@@ -251,6 +255,83 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
           touches[l][t] = (pts[static_cast<std::size_t>(v + dv) * W + u + du] - p).squaredNorm() <= gap2 ? 2 : 1;
         }
     }
+  // The last fallback: a wall under a HIDDEN part of its host's top. An object
+  // O stacked on T (or standing in front of it) hides the part of T's top
+  // behind it, so T's visible footprint stops short of the wall F that hangs
+  // from that hidden edge, and F touches O, not T, in the image. Where O's
+  // points are in front of T's top plane along their camera rays (the ray
+  // meets the plane at T's top height beyond the point), T's top may continue
+  // behind them: those meeting points count as possibly T's top, so T's
+  // footprint extends under O, as far as O's image reaches and no farther. F
+  // joins T when it stands on that extended footprint (median outside distance
+  // at most cluster_tolerance_m), hangs from T's top (its top not above T's
+  // plus the noise band and within the contact gap below it: it reaches T's
+  // hidden top edge), touches O (the pass's window and 3-D gap) and O touches T
+  // in the image. T must have a top (a plane that could continue hidden).
+  // Occlusion is decided along the rays (the points are in the camera frame,
+  // the camera at the origin), so it holds for any depth camera and pose.
+  const double camera_height_m = table.distance(Eigen::Vector3d::Zero());
+  std::vector<std::vector<char>> image_adjacent(static_cast<std::size_t>(clusters));  // [o][t], computed on demand
+  auto adjacent = [&](int o) -> const std::vector<char>& {
+    std::vector<char>& a = image_adjacent[o];
+    if (!a.empty()) return a;
+    a.assign(static_cast<std::size_t>(clusters), 0);
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        if (lab(u, v) != o) continue;
+        for (int dv = -kWindowPx; dv <= kWindowPx; ++dv)
+          for (int du = -kWindowPx; du <= kWindowPx; ++du) {
+            const std::int32_t t = lab(u + du, v + dv);
+            if (t >= 0 && t != o) a[t] = 1;
+          }
+      }
+    return a;
+  };
+  // The top view of the points where the rays through O's pixels meet the plane
+  // at height_m above the table, for O's points in front of that plane.
+  auto hidden_plane_points = [&](int o, double height_m) {
+    std::vector<Vec2> out;
+    if (!(camera_height_m > height_m)) return out;  // the camera must look down on the plane
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        if (lab(u, v) != o) continue;
+        const Eigen::Vector3d p = pts[static_cast<std::size_t>(v) * W + u].cast<double>();
+        const double h = table.distance(p);
+        // On the ray x = t p the height is camera_height + t (h - camera_height):
+        // the plane is met at t > 1 (behind the point) iff the point is above it.
+        if (!(h > height_m) || !(h < camera_height_m)) continue;
+        const Eigen::Vector3d q = p * ((camera_height_m - height_m) / (camera_height_m - h));
+        out.emplace_back((q - f.p0).dot(f.e1), (q - f.p0).dot(f.e2));
+      }
+    return out;
+  };
+  const double gap_m = kMaxGapTolerances * c.cluster_tolerance_m;
+  auto hidden_top_host = [&](int l, std::string& why) {
+    int best = -1, best_occluder = -1;
+    double best_out = INFINITY;
+    for (int o = 0; o < clusters; ++o) {
+      if (touches[l][o] != 2) continue;
+      const std::vector<char>& next_to_o = adjacent(o);
+      for (int t = 0; t < clusters; ++t) {
+        if (t == l || t == o || !next_to_o[t] || s[t].wall()) continue;
+        if (s[l].top_m > s[t].top_m + c.ransac_distance_m || s[l].top_m < s[t].top_m - gap_m) continue;
+        std::vector<Vec2> under = hidden_plane_points(o, s[t].top_m);
+        if (under.empty()) continue;
+        under.insert(under.end(), s[t].hull.begin(), s[t].hull.end());
+        const double median_out = median_outside(convex_hull(std::move(under)), s[l].top_view);
+        if (median_out <= c.cluster_tolerance_m && median_out < best_out) best = t, best_occluder = o, best_out = median_out;
+      }
+    }
+    if (best >= 0) {
+      std::ostringstream r;
+      r.precision(3);
+      r << "side wall joined under a hidden top (" << s[l].points << " points, top " << s[l].top_m << " m under the host's "
+        << s[best].top_m << " m, " << 1000 * best_out << " mm outside its footprint extended under occluder cluster "
+        << best_occluder << ", " << 1000 * median_outside(s[best].hull, s[l].top_view) << " mm outside the visible one); ";
+      why = r.str();
+    }
+    return best;
+  };
   // Union of each wall with its host (a host may itself be a wall: the inside
   // of a mug seen over its rim lies within the mug's outer wall).
   std::vector<int> parent(static_cast<std::size_t>(clusters));
@@ -329,6 +410,7 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
         why = r.str();
       }
     }
+    if (best < 0) best = hidden_top_host(l, why);
     if (best < 0) continue;
     const int a = find(l), b = find(best);
     if (a != b) parent[std::max(a, b)] = std::min(a, b);

@@ -88,6 +88,44 @@ TEST(SideWall, AWallContinuingTheWallUnderItAcrossASeamJoinsIt) {
   }
 }
 
+// A box with a second box stacked on its front part, their front faces flush:
+// the upper box hides the front strip of the lower one's top, so the lower
+// box's front wall hangs 35 mm outside its visible top and touches only the
+// upper box in the image. The upper box's points are in front of the lower
+// top's plane along their rays: the lower top may continue under them, and the
+// wall hanging from that hidden edge joins the lower box. Guards: a wall 30 mm
+// beyond where the upper box's rays meet that plane (past the occluder's
+// reach), and the wall of a separate lower object under the occluder (its top
+// 5 cm below the host's top, not hanging from it), stay apart.
+TEST(SideWall, AWallUnderAHiddenPartOfItsHostsTopJoinsTheHost) {
+  auto scene = [](double wall_y_m, int occluder_wall_rows, double wall_top_m) {
+    Scene s;
+    s.top(10, 50, 10, 21, 0.10, 0);                            // the lower box's visible top, y <= -0.05
+    s.top(10, 50, 21, 27, 0.15, 1);                            // the stacked box's top at 15 cm
+    s.wall(10, 50, 27, occluder_wall_rows, -0.015, 0.15, 1);   // and its front face at y = -0.015
+    s.wall(10, 50, 27 + occluder_wall_rows, 12, wall_y_m, wall_top_m, 2);
+    return s.groups(3);
+  };
+  const std::vector<int> hidden = scene(-0.015, 10, 0.10);     // the stacked face ends at 10.5 cm
+  EXPECT_EQ(hidden[2], hidden[0]) << "the lower box's front wall, under its hidden top edge, joins it";
+  EXPECT_NE(hidden[1], hidden[0]) << "the stacked box stays its own object";
+  EXPECT_NE(scene(0.015, 10, 0.10)[2], 0) << "30 mm past the occluder's reach";
+  EXPECT_NE(scene(-0.015, 20, 0.05)[2], 0) << "a separate lower object's wall under the occluder";
+}
+
+// A cluster in the same place, but BEHIND the top's plane along the rays (a
+// low object at 5 cm, its points farther from the camera than the top's plane
+// there): it cannot hide the top, so the footprint does not extend under it and
+// the wall 35 mm outside the visible top stays apart (the wall rises 5 cm above
+// the low object: not its side either).
+TEST(SideWall, AClusterBehindTheTopsPlaneDoesNotExtendItsFootprint) {
+  Scene s;
+  s.top(10, 50, 10, 21, 0.10, 0);
+  s.top(10, 50, 21, 31, 0.05, 1);                              // 5 cm below the top: not in front of it
+  s.wall(10, 50, 31, 12, -0.015, 0.10, 2);
+  EXPECT_NE(s.groups(3)[2], 0);
+}
+
 // An object lying on a box: the box's front wall ends where the object's points
 // begin (it is what the object stands on), so it is not the object's side.
 TEST(SideWall, AWallEndingWhereTheObjectAboveBeginsStaysApart) {

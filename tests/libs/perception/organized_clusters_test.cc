@@ -51,6 +51,20 @@ struct Scene : vg_test::GridScene {
   }
 };
 
+// One shape on the table at distance_m, Kinect-class depth noise (sigma 2.85 mm
+// at 1 m, growing as z^2), rendered with `seed` and segmented with the defaults.
+vp::Segmentation segment_one_shape(const vg_test::Shape& shape, double distance_m, unsigned seed,
+                                   vg_test::Scene* scene_out = nullptr) {
+  vg_test::Scene sc;
+  sc.cam_distance_m = distance_m;
+  sc.noise_sigma_at_1m = 0.00285;
+  sc.seed = seed;
+  sc.shapes = {shape};
+  if (scene_out) *scene_out = sc;
+  const vp::Cloud cloud = vg_test::render(sc);
+  return vp::segment(cloud.view(), {});
+}
+
 }  // namespace
 
 // A 2 cm round stick, 30 cm long, lying on the table 0.8-0.9 m from a camera
@@ -65,16 +79,11 @@ struct Scene : vg_test::GridScene {
 TEST(OrganizedClusters, ANarrowConvexStickWithKinectNoiseIsOneCluster) {
   for (double distance_m : {0.8, 0.9})
     for (unsigned seed = 1; seed <= 6; ++seed) {
-      vg_test::Scene sc;
-      sc.cam_distance_m = distance_m;
-      sc.noise_sigma_at_1m = 0.00285;
-      sc.seed = seed;
       vg_test::Shape stick;
       stick.kind = vg_test::Shape::kLyingCylinder;
       stick.size = {0.30, 0.02, 0.02};
-      sc.shapes = {stick};
-      const vp::Cloud cloud = vg_test::render(sc);
-      const vp::Segmentation seg = vp::segment(cloud.view(), {});
+      vg_test::Scene sc;
+      const vp::Segmentation seg = segment_one_shape(stick, distance_m, seed, &sc);
       ASSERT_TRUE(seg.table_found);
       ASSERT_EQ(seg.clusters.size(), 1u) << "distance " << distance_m << " m, seed " << seed;
       // The whole length: its points' extent along the stick (world x) in the CCS.
@@ -112,17 +121,11 @@ TEST(OrganizedClusters, ANarrowSquareBattenWithKinectNoiseIsOneCluster) {
   int split = 0;
   for (double distance_m : {0.8, 0.9})
     for (unsigned seed = 1; seed <= 6; ++seed) {
-      vg_test::Scene sc;
-      sc.cam_distance_m = distance_m;
-      sc.noise_sigma_at_1m = 0.00285;
-      sc.seed = seed;
       vg_test::Shape batten;
       batten.kind = vg_test::Shape::kBox;
       batten.size = {0.30, 0.02, 0.02};
       batten.yaw_rad = 30.0 * M_PI / 180.0;
-      sc.shapes = {batten};
-      const vp::Cloud cloud = vg_test::render(sc);
-      const vp::Segmentation seg = vp::segment(cloud.view(), {});
+      const vp::Segmentation seg = segment_one_shape(batten, distance_m, seed);
       ASSERT_TRUE(seg.table_found);
       EXPECT_EQ(seg.clusters.size(), 1u) << "distance " << distance_m << " m, seed " << seed;
       if (seg.clusters.size() != 1u) ++split;

@@ -206,7 +206,8 @@ double point_area(const WorkSet& ws, const Eigen::Vector3f& p, const Eigen::Vect
 // closed form).
 class PlaneMoments {
  public:
-  void add(const Eigen::Vector3f& p) {
+  // Inlined (an out-of-line call per band point otherwise: ~80 000 per frame).
+  __attribute__((always_inline)) void add(const Eigen::Vector3f& p) {
     if (n_ == 0) ref_ = p;
     const Eigen::Vector3d q = (p - ref_).cast<double>();
     ++n_;
@@ -300,6 +301,11 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
   const double cos_tol = std::cos(c.up_tolerance_deg * M_PI / 180.0);
   const double t = c.ransac_distance_m;
   std::vector<std::uint32_t> remaining = sample;
+  // The remaining sample's points in double, contiguous: the hypothesis loop
+  // reads each of them once per hypothesis (the same values as
+  // ws.pts[remaining[i]].cast<double>(), without the index and the conversion).
+  std::vector<Eigen::Vector3d> remaining_pts(remaining.size());
+  for (std::size_t i = 0; i < remaining.size(); ++i) remaining_pts[i] = ws.pts[remaining[i]].cast<double>();
   std::vector<std::uint32_t> remaining_all = valid_idx;
   // Stop once what remains is a tenth of the sample: that is objects, not planes.
   const std::size_t min_remaining = std::max<std::size_t>(30, sample.size() / 10);
@@ -315,9 +321,9 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
     // ratio so far (at most ransac_iterations).
     int needed = c.ransac_iterations;
     for (int it = 0; it < std::min(needed, c.ransac_iterations); ++it) {
-      const Eigen::Vector3d a = ws.pts[remaining[pick(rng)]].cast<double>();
-      const Eigen::Vector3d b = ws.pts[remaining[pick(rng)]].cast<double>();
-      const Eigen::Vector3d d = ws.pts[remaining[pick(rng)]].cast<double>();
+      const Eigen::Vector3d a = remaining_pts[pick(rng)];
+      const Eigen::Vector3d b = remaining_pts[pick(rng)];
+      const Eigen::Vector3d d = remaining_pts[pick(rng)];
       Eigen::Vector3d nrm = (b - a).cross(d - a);
       const double len = nrm.norm();
       if (len < 1e-9) continue;
@@ -327,8 +333,8 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
       if (c.use_up_direction && pl.normal.dot(up) < cos_tol) continue;
       std::size_t count = 0;
       double score = 0;
-      for (std::uint32_t k : remaining) {
-        const double r = pl.distance(ws.pts[k].cast<double>());
+      for (const Eigen::Vector3d& q : remaining_pts) {
+        const double r = pl.distance(q);
         if (std::abs(r) <= t) ++count, score += 1.0 - (r * r) / (t * t);
       }
       if (best.size() < kRefitted || score > best.back().score) {
@@ -394,8 +400,12 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
     out.push_back(pc);
     remaining_all.swap(rest);
     rest.clear();
-    for (std::uint32_t k : remaining)
-      if (std::abs(n.dot(ws.pts[k]) + d) > tf) rest.push_back(k);
+    std::size_t kept_pts = 0;
+    for (std::size_t i = 0; i < remaining.size(); ++i) {
+      const std::uint32_t k = remaining[i];
+      if (std::abs(n.dot(ws.pts[k]) + d) > tf) rest.push_back(k), remaining_pts[kept_pts++] = remaining_pts[i];
+    }
+    remaining_pts.resize(kept_pts);
     remaining.swap(rest);
   }
   return out;

@@ -16,6 +16,7 @@
 #include <memory>
 #include <set>
 #include <sstream>
+#include <type_traits>
 #include <unordered_map>
 
 #include "internal.hpp"
@@ -191,86 +192,192 @@ struct PlaneCandidate {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of those inliers, CCS
 };
 
-double point_area(const WorkSet& ws, const Eigen::Vector3f& p, const Eigen::Vector3d& normal) {
-  if (!ws.organized()) return ws.area_per_point_scale;
-  const Eigen::Vector3d q = p.cast<double>();
-  const double r = q.norm();
-  if (r <= 0) return 0;
-  const double cos_off_axis = std::abs(q.z()) / r;
-  const double cos_incidence = std::max(0.1, std::abs(normal.dot(q) / r));
-  return q.z() * q.z() * ws.area_per_point_scale * cos_off_axis / cos_incidence;
+// Working points as three contiguous float columns (structure of arrays), for
+// the table passes: each reads every point once per plane, 4 points at a time
+// (Eigen's fixed-size packets), with no index list to follow. The columns are
+// padded with zeros to a multiple of 4; a pass masks the padding out.
+class Columns {
+ public:
+  Columns(const WorkSet& ws, const std::vector<std::uint32_t>& idx) : n_(idx.size()) {
+    const std::size_t padded = (n_ + 3) / 4 * 4;
+    x_.assign(padded, 0.0f), y_.assign(padded, 0.0f), z_.assign(padded, 0.0f);
+    for (std::size_t i = 0; i < n_; ++i) {
+      const Eigen::Vector3f& p = ws.pts[idx[i]];
+      x_[i] = p.x(), y_[i] = p.y(), z_[i] = p.z();
+    }
+  }
+  std::size_t size() const { return n_; }
+  Eigen::Vector3d point(std::size_t i) const { return Eigen::Vector3d(x_[i], y_[i], z_[i]); }
+  const float* x() const { return x_.data(); }
+  const float* y() const { return y_.data(); }
+  const float* z() const { return z_.data(); }
+  // In-place compaction: the pass writes the kept points to the front (never
+  // past the one it reads), then cuts the columns to them.
+  float* x() { return x_.data(); }
+  float* y() { return y_.data(); }
+  float* z() { return z_.data(); }
+  void cut(std::size_t n) {
+    n_ = n;
+    const std::size_t padded = (n_ + 3) / 4 * 4;
+    x_.resize(padded), y_.resize(padded), z_.resize(padded);
+    std::fill(x_.begin() + n_, x_.end(), 0.0f), std::fill(y_.begin() + n_, y_.end(), 0.0f);
+    std::fill(z_.begin() + n_, z_.end(), 0.0f);
+  }
+
+ private:
+  std::size_t n_;
+  std::vector<float> x_, y_, z_;
+};
+
+using Lane = Eigen::Array4f;
+
+// One plane against 4 points: r = n.p + d, and the MSAC weight
+// w = max(0, 1 - (r/t)^2) (Torr & Zisserman 2000: a point inside the band t
+// counts 1 - (r/t)^2, one outside it nothing; unlike a count it prefers the
+// plane the points scatter around to one tilted through the band that also
+// grazes other surfaces). w > 0 is THE band test of every table pass (scoring,
+// claiming, refitting), so a point is in a plane's band in all of them or none.
+struct LanePlane {
+  float nx, ny, nz, d, inv_t2;
+  LanePlane(const Plane& pl, double t)
+      : nx(static_cast<float>(pl.normal.x())), ny(static_cast<float>(pl.normal.y())),
+        nz(static_cast<float>(pl.normal.z())), d(static_cast<float>(pl.d)), inv_t2(static_cast<float>(1.0 / (t * t))) {}
+  Lane weight(const Lane& x, const Lane& y, const Lane& z) const {
+    const Lane r = x * nx + y * ny + z * nz + d;
+    return (1.0f - r.square() * inv_t2).max(0.0f);
+  }
+};
+// 1 where w > 0, else 0: w > 0 is at least 2^-24 (1 minus a float below 1), so
+// w * 1e30 is then far above 1.
+inline Lane in_band(const Lane& w) { return (w * 1e30f).min(1.0f); }
+inline Lane load(const float* p) { return Eigen::Map<const Lane>(p); }
+// The padding lanes of the group starting at i (n points in all): 0, others 1.
+inline Lane live(std::size_t i, std::size_t n) {
+  Lane m;
+  for (int j = 0; j < 4; ++j) m[j] = i + j < n ? 1.0f : 0.0f;
+  return m;
+}
+// Lane sums are flushed to double every kBlock points: float sums of at most
+// kBlock / 4 terms each, so their rounding stays far below what is compared.
+constexpr std::size_t kBlock = 256;
+
+struct BandScore {
+  double soft = 0;
+  std::size_t inliers = 0;
+  bool abandoned = false;  // stopped early: it cannot beat what it was given
+};
+
+// The plane's soft score and inlier count over the columns. After each block it
+// stops if even every point left counting 1 could not lift the soft score above
+// soft_to_beat AND the count above count_to_beat: the caller would ignore such a
+// plane, so stopping changes nothing but the cost.
+BandScore band_score(const Columns& cols, const LanePlane& lp, double soft_to_beat, double count_to_beat) {
+  BandScore out;
+  const std::size_t n = cols.size();
+  const float *x = cols.x(), *y = cols.y(), *z = cols.z();
+  for (std::size_t b = 0; b < n; b += kBlock) {
+    const std::size_t e = std::min(n, b + kBlock);
+    Lane soft = Lane::Zero(), count = Lane::Zero();
+    for (std::size_t i = b; i < e; i += 4) {
+      Lane w = lp.weight(load(x + i), load(y + i), load(z + i));
+      if (i + 4 > n) w *= live(i, n);
+      soft += w;
+      count += in_band(w);
+    }
+    out.soft += static_cast<double>(soft.sum());
+    out.inliers += static_cast<std::size_t>(count.sum());
+    const double left = static_cast<double>(n - e);
+    if (e < n && out.soft + left <= soft_to_beat && static_cast<double>(out.inliers) + left <= count_to_beat) {
+      out.abandoned = true;
+      break;
+    }
+  }
+  return out;
 }
 
-// Running least-squares plane of points (the moments about the first point
-// added, so no cancellation at ~1 m from the origin; the 3x3 eigen problem in
-// closed form).
-class PlaneMoments {
- public:
-  // Inlined (an out-of-line call per band point otherwise: ~80 000 per frame).
-  __attribute__((always_inline)) void add(const Eigen::Vector3f& p) {
-    if (n_ == 0) ref_ = p;
-    const Eigen::Vector3d q = (p - ref_).cast<double>();
-    ++n_;
-    s_ += q;
-    sxx_ += q.x() * q.x(), sxy_ += q.x() * q.y(), sxz_ += q.x() * q.z();
-    syy_ += q.y() * q.y(), syz_ += q.y() * q.z(), szz_ += q.z() * q.z();
-  }
-  std::size_t count() const { return n_; }
-  // The plane (oriented towards the camera); false for fewer than 3 points.
+// What one pass of a plane over columns gathers from its band: the count, the
+// least-squares moments (about a reference point, so no cancellation at ~1 m
+// from the origin), and (organized clouds) the band's area.
+struct BandSums {
+  std::size_t inliers = 0;
+  Eigen::Vector3d ref = Eigen::Vector3d::Zero();
+  Eigen::Vector3d s = Eigen::Vector3d::Zero();
+  double sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
+  double area_m2 = 0;
+  Eigen::Vector3d centroid() const { return inliers ? Eigen::Vector3d(ref + s / static_cast<double>(inliers)) : ref; }
+  // The least-squares plane (oriented towards the camera; the 3x3 eigen problem
+  // in closed form); false for fewer than 3 points.
   bool fit(Plane& plane) const {
-    if (n_ < 3) return false;
-    const double inv = 1.0 / static_cast<double>(n_);
-    const Eigen::Vector3d m = s_ * inv;
+    if (inliers < 3) return false;
+    const double inv = 1.0 / static_cast<double>(inliers);
+    const Eigen::Vector3d m = s * inv;
     Eigen::Matrix3d cov;
-    cov << sxx_ * inv - m.x() * m.x(), sxy_ * inv - m.x() * m.y(), sxz_ * inv - m.x() * m.z(),  //
-        0, syy_ * inv - m.y() * m.y(), syz_ * inv - m.y() * m.z(),                               //
-        0, 0, szz_ * inv - m.z() * m.z();
+    cov << sxx * inv - m.x() * m.x(), sxy * inv - m.x() * m.y(), sxz * inv - m.x() * m.z(),  //
+        0, syy * inv - m.y() * m.y(), syz * inv - m.y() * m.z(),                            //
+        0, 0, szz * inv - m.z() * m.z();
     cov.triangularView<Eigen::StrictlyLower>() = cov.triangularView<Eigen::StrictlyUpper>().transpose();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
     es.computeDirect(cov);
     if (es.info() != Eigen::Success) return false;
     plane.normal = es.eigenvectors().col(0).normalized();
     if (!plane.normal.allFinite()) return false;
-    plane.d = -plane.normal.dot(m + ref_.cast<double>());
+    plane.d = -plane.normal.dot(m + ref);
     detail::orient_towards_camera(plane);
     return true;
   }
-
- private:
-  Eigen::Vector3f ref_ = Eigen::Vector3f::Zero();
-  std::size_t n_ = 0;
-  Eigen::Vector3d s_ = Eigen::Vector3d::Zero();
-  double sxx_ = 0, sxy_ = 0, sxz_ = 0, syy_ = 0, syz_ = 0, szz_ = 0;
 };
 
-// One pass of a plane over working points: its soft inlier score (MSAC, Torr
-// & Zisserman 2000: a point at distance r inside the band t counts
-// 1 - (r/t)^2, a point outside it nothing; unlike a count it prefers the plane
-// the points scatter around to one tilted through the band that also grazes
-// other surfaces), its inlier count and (fit) the least-squares plane of its band.
-struct BandPass {
-  double soft = 0;
-  std::size_t inliers = 0;
-  bool fitted = false;
-  Plane fit;
-};
-
-BandPass band_pass(const WorkSet& ws, const std::vector<std::uint32_t>& idx, const Plane& pl, double t, bool fit) {
-  const Eigen::Vector3f n = pl.normal.cast<float>();
-  const float d = static_cast<float>(pl.d);
-  const float inv_t2 = static_cast<float>(1.0 / (t * t));
-  BandPass out;
-  PlaneMoments moments;
-  for (std::uint32_t k : idx) {
-    const Eigen::Vector3f& p = ws.pts[k];
-    const float r = n.dot(p) + d;
-    const float w = 1.0f - r * r * inv_t2;
-    if (w < 0) continue;
-    ++out.inliers;
-    out.soft += w;
-    if (fit) moments.add(p);
+// One pass of a plane over the columns: its band's sums. kArea: the band's area
+// (organized: each point's pixel footprint at its depth, z^2 * area_scale,
+// foreshortened by the off-axis angle and divided by the incidence angle's
+// cosine, at least 0.1: area_scale * |z|^3 / max(0.1 |p|, |n.p|)). kClaim: the
+// band is taken out of the columns (the points outside it are kept, in order).
+template <bool kArea, bool kClaim>
+BandSums band_sums(std::conditional_t<kClaim, Columns&, const Columns&> cols, const LanePlane& lp, double area_scale) {
+  BandSums out;
+  const std::size_t n = cols.size();
+  if (n == 0) return out;
+  const float *x = cols.x(), *y = cols.y(), *z = cols.z();
+  const float rx = x[0], ry = y[0], rz = z[0];
+  out.ref = Eigen::Vector3d(rx, ry, rz);
+  std::size_t kept = 0;
+  for (std::size_t b = 0; b < n; b += kBlock) {
+    const std::size_t e = std::min(n, b + kBlock);
+    Lane cnt = Lane::Zero(), sx = Lane::Zero(), sy = Lane::Zero(), sz = Lane::Zero();
+    Lane sxx = Lane::Zero(), sxy = Lane::Zero(), sxz = Lane::Zero(), syy = Lane::Zero(), syz = Lane::Zero(),
+         szz = Lane::Zero(), area = Lane::Zero();
+    for (std::size_t i = b; i < e; i += 4) {
+      const Lane px = load(x + i), py = load(y + i), pz = load(z + i);
+      Lane w = lp.weight(px, py, pz);
+      if (i + 4 > n) w *= live(i, n);
+      const Lane m = in_band(w);
+      const Lane qx = (px - rx) * m, qy = (py - ry) * m, qz = (pz - rz) * m;
+      cnt += m, sx += qx, sy += qy, sz += qz;
+      sxx += qx * qx, sxy += qx * qy, sxz += qx * qz, syy += qy * qy, syz += qy * qz, szz += qz * qz;
+      if constexpr (kArea) {
+        const Lane along_normal = (px * lp.nx + py * lp.ny + pz * lp.nz).abs();
+        const Lane off_axis = 0.1f * (px.square() + py.square() + pz.square()).sqrt();
+        area += m * (pz.abs() * pz.square()) / along_normal.max(off_axis).max(1e-12f);
+      }
+      if constexpr (kClaim) {
+        // Every lane written, the cursor advanced past the kept ones (the
+        // padding lanes count as kept: they are the last, taken off below).
+        float* cx = cols.x();
+        float* cy = cols.y();
+        float* cz = cols.z();
+        for (int j = 0; j < 4; ++j) {
+          cx[kept] = px[j], cy[kept] = py[j], cz[kept] = pz[j];
+          kept += m[j] == 0.0f;
+        }
+      }
+    }
+    out.inliers += static_cast<std::size_t>(cnt.sum());
+    out.s += Eigen::Vector3d(sx.sum(), sy.sum(), sz.sum());
+    out.sxx += sxx.sum(), out.sxy += sxy.sum(), out.sxz += sxz.sum();
+    out.syy += syy.sum(), out.syz += syz.sum(), out.szz += szz.sum();
+    if constexpr (kArea) out.area_m2 += area_scale * static_cast<double>(area.sum());
   }
-  out.fitted = fit && moments.fit(out.fit);
+  if constexpr (kClaim) cols.cut(kept - ((n + 3) / 4 * 4 - n));
   return out;
 }
 
@@ -278,37 +385,35 @@ BandPass band_pass(const WorkSet& ws, const std::vector<std::uint32_t>& idx, con
 // honouring the up constraint. Hypotheses come from a seeded random sample of
 // the working points (cheap), but which one wins and where it ends is decided
 // on every remaining working point: the few best hypotheses of the sample are
-// each refitted by least squares on their band at full working resolution and
-// scored there (soft inliers), so a new seed, or a sub-grid phase that changes
-// the sample the way a new seed would, no longer changes the plane chosen.
+// each refitted by least squares on their band in the sample, then scored on
+// every remaining working point (soft inliers), so a new seed, or a sub-grid
+// phase that changes the sample the way a new seed would, no longer changes
+// the plane chosen. all: every working point (valid_idx) as columns.
 std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vector<std::uint32_t>& valid_idx,
-                                             const SegmenterConfig& c) {
+                                             const Columns& all, const SegmenterConfig& c) {
   std::vector<PlaneCandidate> out;
   std::mt19937 rng(c.ransac_seed);
   const std::size_t kMaxSample = 2000;
   // Hypotheses of the sample refitted and scored on all points, per candidate.
   const std::size_t kRefitted = 4;
-  std::vector<std::uint32_t> sample = valid_idx;
-  if (sample.size() > kMaxSample) {
-    // Partial Fisher-Yates: only the first kMaxSample places are drawn.
+  std::vector<std::uint32_t> sample_idx = valid_idx;
+  if (sample_idx.size() > kMaxSample) {
+    // Partial Fisher-Yates: only the first kMaxSample places are drawn (in
+    // random order, which lets a hypothesis stop early in band_score).
     for (std::size_t i = 0; i < kMaxSample; ++i) {
-      std::uniform_int_distribution<std::size_t> pick_rest(i, sample.size() - 1);
-      std::swap(sample[i], sample[pick_rest(rng)]);
+      std::uniform_int_distribution<std::size_t> pick_rest(i, sample_idx.size() - 1);
+      std::swap(sample_idx[i], sample_idx[pick_rest(rng)]);
     }
-    sample.resize(kMaxSample);
+    sample_idx.resize(kMaxSample);
   }
   const Eigen::Vector3d up = c.up_direction_ccs.normalized();
   const double cos_tol = std::cos(c.up_tolerance_deg * M_PI / 180.0);
   const double t = c.ransac_distance_m;
-  std::vector<std::uint32_t> remaining = sample;
-  // The remaining sample's points in double, contiguous: the hypothesis loop
-  // reads each of them once per hypothesis (the same values as
-  // ws.pts[remaining[i]].cast<double>(), without the index and the conversion).
-  std::vector<Eigen::Vector3d> remaining_pts(remaining.size());
-  for (std::size_t i = 0; i < remaining.size(); ++i) remaining_pts[i] = ws.pts[remaining[i]].cast<double>();
-  std::vector<std::uint32_t> remaining_all = valid_idx;
+  const double area_scale = ws.organized() ? ws.area_per_point_scale : 0.0;
+  Columns remaining(ws, sample_idx);  // the sample's points no candidate has claimed
+  Columns remaining_all = all;        // every working point no candidate has claimed
   // Stop once what remains is a tenth of the sample: that is objects, not planes.
-  const std::size_t min_remaining = std::max<std::size_t>(30, sample.size() / 10);
+  const std::size_t min_remaining = std::max<std::size_t>(30, sample_idx.size() / 10);
   for (int cand = 0; cand < c.max_plane_candidates && remaining.size() >= min_remaining; ++cand) {
     std::uniform_int_distribution<std::size_t> pick(0, remaining.size() - 1);
     struct Hypothesis {
@@ -321,9 +426,9 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
     // ratio so far (at most ransac_iterations).
     int needed = c.ransac_iterations;
     for (int it = 0; it < std::min(needed, c.ransac_iterations); ++it) {
-      const Eigen::Vector3d a = remaining_pts[pick(rng)];
-      const Eigen::Vector3d b = remaining_pts[pick(rng)];
-      const Eigen::Vector3d d = remaining_pts[pick(rng)];
+      const Eigen::Vector3d a = remaining.point(pick(rng));
+      const Eigen::Vector3d b = remaining.point(pick(rng));
+      const Eigen::Vector3d d = remaining.point(pick(rng));
       Eigen::Vector3d nrm = (b - a).cross(d - a);
       const double len = nrm.norm();
       if (len < 1e-9) continue;
@@ -331,20 +436,20 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
       pl.d = -pl.normal.dot(a);
       detail::orient_towards_camera(pl);
       if (c.use_up_direction && pl.normal.dot(up) < cos_tol) continue;
-      std::size_t count = 0;
-      double score = 0;
-      for (const Eigen::Vector3d& q : remaining_pts) {
-        const double r = pl.distance(q);
-        if (std::abs(r) <= t) ++count, score += 1.0 - (r * r) / (t * t);
-      }
+      // A hypothesis that can enter neither the best list nor the inlier ratio
+      // stops early (what it would have changed: nothing).
+      const double soft_to_beat = best.size() < kRefitted ? -1.0 : best.back().score;
+      const BandScore r = band_score(remaining, LanePlane(pl, t), soft_to_beat, static_cast<double>(best_count));
+      if (r.abandoned) continue;
+      const double score = r.soft;
       if (best.size() < kRefitted || score > best.back().score) {
         if (best.size() == kRefitted) best.pop_back();
         auto at = std::find_if(best.begin(), best.end(), [&](const Hypothesis& h) { return score > h.score; });
         best.insert(at, Hypothesis{pl, score});
       }
-      if (count > best_count) {
-        best_count = count;
-        const double w = static_cast<double>(count) / remaining.size();
+      if (r.inliers > best_count) {
+        best_count = r.inliers;
+        const double w = static_cast<double>(r.inliers) / remaining.size();
         const double p_fail = 1.0 - w * w * w;
         if (p_fail <= 0) needed = 0;
         else if (p_fail < 1) needed = std::max(30, static_cast<int>(std::ceil(std::log(1e-3) / std::log(p_fail))));
@@ -353,8 +458,8 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
     if (best_count < std::max<std::size_t>(30, remaining.size() / 50)) break;
     // Each of the best: refitted by least squares on its band in the sample
     // (twice; cheap), then, unless it is a plane already seen, scored on every
-    // remaining working point and refitted there in the same pass. The best
-    // full-resolution score wins.
+    // remaining working point. The best full-resolution score wins (a
+    // hypothesis that cannot overtake the best so far stops early).
     const auto in_cone = [&](const Plane& pl) { return !c.use_up_direction || pl.normal.dot(up) >= cos_tol; };
     Plane chosen = best.front().plane;
     double chosen_score = -1;
@@ -362,51 +467,33 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
     for (const Hypothesis& h : best) {
       Plane pl = h.plane;
       for (int pass = 0; pass < 2; ++pass) {
-        const BandPass r = band_pass(ws, remaining, pl, t, true);
-        if (r.fitted && in_cone(r.fit)) pl = r.fit;
+        Plane fit;
+        if (band_sums<false, false>(remaining, LanePlane(pl, t), 0.0).fit(fit) && in_cone(fit)) pl = fit;
       }
       const bool duplicate = std::any_of(seen.begin(), seen.end(), [&](const Plane& q) {
         return q.normal.dot(pl.normal) > std::cos(0.5 * M_PI / 180.0) && std::abs(q.d - pl.d) < 0.25 * t;
       });
       if (duplicate) continue;
       seen.push_back(pl);
-      const double score = band_pass(ws, remaining_all, pl, t, false).soft;
-      if (score > chosen_score) chosen_score = score, chosen = pl;
+      const BandScore r = band_score(remaining_all, LanePlane(pl, t), chosen_score, HUGE_VAL);
+      if (!r.abandoned && r.soft > chosen_score) chosen_score = r.soft, chosen = pl;
     }
     // Its band at full resolution is claimed (inliers, area, centroid) and
     // gives the candidate its least-squares plane in the same pass.
     PlaneCandidate pc;
     pc.plane = chosen;
-    PlaneMoments moments;
-    const Eigen::Vector3f n = chosen.normal.cast<float>();
-    const float d = static_cast<float>(chosen.d);
-    const float tf = static_cast<float>(t);
-    std::vector<std::uint32_t> rest;
-    rest.reserve(remaining_all.size());
-    for (std::uint32_t k : remaining_all) {
-      const Eigen::Vector3f& p = ws.pts[k];
-      if (std::abs(n.dot(p) + d) <= tf) {
-        ++pc.inliers;
-        pc.centroid += p.cast<double>();
-        pc.area_m2 += point_area(ws, p, chosen.normal);
-        moments.add(p);
-      } else {
-        rest.push_back(k);
-      }
-    }
-    if (pc.inliers > 0) pc.centroid /= static_cast<double>(pc.inliers);
+    const LanePlane band(chosen, t);
+    // (After the last candidate nothing reads what is left unclaimed.)
+    const BandSums claimed = cand + 1 < c.max_plane_candidates ? band_sums<true, true>(remaining_all, band, area_scale)
+                                                               : band_sums<true, false>(remaining_all, band, area_scale);
+    pc.inliers = claimed.inliers;
+    pc.centroid = claimed.centroid();
+    pc.area_m2 = ws.organized() ? claimed.area_m2 : static_cast<double>(claimed.inliers) * ws.area_per_point_scale;
     Plane refined;
-    if (moments.fit(refined) && in_cone(refined)) pc.plane = refined;
+    if (claimed.fit(refined) && in_cone(refined)) pc.plane = refined;
     out.push_back(pc);
-    remaining_all.swap(rest);
-    rest.clear();
-    std::size_t kept_pts = 0;
-    for (std::size_t i = 0; i < remaining.size(); ++i) {
-      const std::uint32_t k = remaining[i];
-      if (std::abs(n.dot(ws.pts[k]) + d) > tf) rest.push_back(k), remaining_pts[kept_pts++] = remaining_pts[i];
-    }
-    remaining_pts.resize(kept_pts);
-    remaining.swap(rest);
+    if (cand + 1 == c.max_plane_candidates) break;  // what is left is not needed
+    band_sums<false, true>(remaining, band, 0.0);
   }
   return out;
 }
@@ -571,7 +658,8 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
   valid_idx.resize(valid_count);
 
   // Table: nearest large up-facing plane.
-  const std::vector<PlaneCandidate> cands = plane_candidates(ws, valid_idx, config);
+  const Columns all_columns(ws, valid_idx);
+  const std::vector<PlaneCandidate> cands = plane_candidates(ws, valid_idx, all_columns, config);
   // Large candidates, nearest first. Two candidates are compared by where one's
   // points lie relative to the other's plane (its inliers' centroid), not by
   // their normals: a RANSAC plane through a leaning box top is 10-20 deg off the
@@ -627,12 +715,16 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     t.table_ms = sw.lap_ms();
     return seg;
   }
-  // Refit on every working point inside its band: the candidate was fitted on
-  // what the larger candidates left (their bands may hold some table points).
+  // A candidate after the first was fitted on what the larger candidates left
+  // (their bands may hold some table points): it is refitted on every working
+  // point inside its band. The first candidate claimed its band from every
+  // working point and was fitted on it in that pass: that is its refit.
   Plane plane = table->plane;
-  {
-    const BandPass r = band_pass(ws, valid_idx, plane, config.ransac_distance_m, true);
-    if (r.fitted) plane = r.fit;
+  seg.table_inliers = table->inliers;
+  if (table != &cands.front()) {
+    const BandSums r = band_sums<false, false>(all_columns, LanePlane(plane, config.ransac_distance_m), 0.0);
+    Plane refit;
+    if (r.fit(refit)) plane = refit;
     seg.table_inliers = r.inliers;
   }
   seg.table_found = true;

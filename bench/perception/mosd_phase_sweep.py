@@ -4,7 +4,9 @@
 The organized path segments every step-th pixel (step 3 on the mOSD scenes), so
 where that sub-grid starts is an accident of the image's origin. A change to the
 perception is real only when it holds over every phase; this script runs the
-bench with --phase-shift X,Y for X, Y in 0..step-1 and prints, per category and
+bench with --phase-shift X,Y for X, Y in 0..step-1 (empty columns / rows before
+the image; for an unorganized cloud, before its re-grid: test56 and test58 are
+measured at every phase too, since session 10) and prints, per category and
 summed over the phases, found / false / origin-right / estimates (truth by
 object), then every scene whose counts differ between phases.
 

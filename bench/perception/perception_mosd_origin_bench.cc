@@ -31,6 +31,7 @@
 #include "mosd_score.hpp"
 #include "vacgrasp/perception/cloud_io.hpp"
 #include "vacgrasp/perception/perception.hpp"
+#include "vacgrasp/perception/regrid.hpp"
 
 namespace vp = vacgrasp::perception;
 
@@ -178,7 +179,8 @@ struct Tally {
 // left and Y empty rows on the top, labels and colour with it (a camera whose
 // image starts X, Y pixels earlier). Nothing of the scene changes; only where
 // the organized path's every-step-th-pixel sub-grid falls on it. Unorganized
-// clouds are returned as they are (they have no image to shift).
+// clouds are returned as they are: they are shifted after their re-grid
+// (regridded_shifted()).
 vp::Cloud shifted(const vp::Cloud& in, std::vector<int>& labels, int dx, int dy) {
   if (in.height <= 1 || (dx == 0 && dy == 0)) return in;
   vp::Cloud out;
@@ -201,6 +203,26 @@ vp::Cloud shifted(const vp::Cloud& in, std::vector<int>& labels, int dx, int dy)
     }
   labels.swap(out_labels);
   return out;
+}
+
+// --phase-shift X,Y on an unorganized cloud: the re-grid perceive() would give
+// it (regrid_unorganized with segment()'s options), with X empty columns on the
+// left and Y empty rows on the top (RegridOptions::pad_left_px / pad_top_px):
+// the analogue of shifted() for the grid the organized path works on.
+// `labels` comes back per grid pixel (0 for holes), for --explain; the caller
+// maps the estimate's indices back to the input's with `source`.
+vp::RegriddedCloud regridded_shifted(const vp::Cloud& in, const std::vector<int>& input_labels, const vp::SegmenterConfig& config,
+                                     int dx, int dy, std::vector<int>& labels) {
+  vp::RegridOptions options;
+  options.max_points = config.max_input_points;  // as segment() and perceive() pass it
+  options.pad_left_px = static_cast<std::uint32_t>(dx);
+  options.pad_top_px = static_cast<std::uint32_t>(dy);
+  vp::RegriddedCloud grid = vp::regrid_unorganized(in.view(), options);
+  labels.assign(grid.source.size(), 0);
+  for (std::size_t px = 0; px < grid.source.size(); ++px)
+    if (grid.source[px] != vp::RegriddedCloud::kHole && grid.source[px] < input_labels.size())
+      labels[px] = input_labels[grid.source[px]];
+  return grid;
 }
 
 }  // namespace
@@ -435,7 +457,8 @@ int main(int argc, char** argv) {
     else if (std::string(argv[a]) == "--mixed-pixel-filter") mixed_filter = true;  // before / after the filter
     else if (std::string(argv[a]) == "--no-mixed-pixel-filter") mixed_filter = false;
     else if (std::string(argv[a]) == "--phase-shift" && a + 1 < argc) {
-      // X,Y: empty columns / rows added on the left / top of organized clouds (shifted()).
+      // X,Y: empty columns / rows added on the left / top of organized clouds
+      // (shifted()) and of an unorganized cloud's re-grid (regridded_shifted()).
       if (std::sscanf(argv[++a], "%d,%d", &shift_x, &shift_y) != 2 || shift_x < 0 || shift_y < 0 || shift_x > 64 || shift_y > 64) {
         std::fprintf(stderr, "--phase-shift: expected X,Y with 0 <= X, Y <= 64, got %s\n", argv[a]);
         return 2;
@@ -491,12 +514,30 @@ int main(int argc, char** argv) {
       config.mixed_pixels.enabled = mixed_filter;
       // Time: the least thread CPU time of `repeat` runs (what one core spends,
       // nearly independent of what else the machine runs).
+      // An unorganized cloud at a phase shift: re-gridded here with the shift
+      // (regridded_shifted()), perceived as the organized grid, the indices
+      // mapped back to the input's as perceive() maps them. At 0,0 (and when the
+      // re-grid refuses) perceive() gets the input as it is.
+      std::vector<int> grid_labels;
+      vp::RegriddedCloud grid;
+      const double regrid_t0 = thread_cpu_ms();
+      const bool own_grid = (shift_x != 0 || shift_y != 0) && cloud.height <= 1 && config.segmenter.method == "organized" &&
+                            config.segmenter.regrid_unorganized &&
+                            (grid = regridded_shifted(cloud, labels, config.segmenter, shift_x, shift_y, grid_labels)).ok;
+      const double regrid_ms = own_grid ? thread_cpu_ms() - regrid_t0 : 0.0;  // in the time, as in perceive()
+      const vp::Cloud& perceived = own_grid ? grid.cloud : cloud;
       vp::SceneEstimate scene;
       double cpu_ms = 1e300;
       for (int r = 0; r < repeat; ++r) {
         const double t0 = thread_cpu_ms();
-        scene = vp::perceive(cloud.view(), config);
-        cpu_ms = std::min(cpu_ms, thread_cpu_ms() - t0);
+        scene = vp::perceive(perceived.view(), config);
+        cpu_ms = std::min(cpu_ms, thread_cpu_ms() - t0 + regrid_ms);
+      }
+      if (own_grid) {
+        for (vp::ObjectEstimate& o : scene.objects) {
+          for (std::uint32_t& i : o.indices) i = grid.source[i];
+          std::sort(o.indices.begin(), o.indices.end());
+        }
       }
       std::vector<std::vector<std::uint32_t>> clusters;
       for (const auto& o : scene.objects) clusters.push_back(o.indices);
@@ -536,7 +577,7 @@ int main(int argc, char** argv) {
                      count ? 1e3 * sum / static_cast<double>(count) : 0.0);
       }
       if (explain && m == 0) explain_false_clusters(name, labels, scene);
-      if (explain && m == 0) explain_joins(name, labels, cloud, config.segmenter);
+      if (explain && m == 0) explain_joins(name, own_grid ? grid_labels : labels, perceived, config.segmenter);
       if (origins && m == 0) explain_origins(name, cloud, labels, scene, object_tops, table);
       std::printf("| %d/%d | %d/%zu | %.1f%s ", object_found, object_false, object_right, scene.objects.size(),
                   cpu_ms, table_deg > 3.0 ? " (table off)" : "");

@@ -69,6 +69,10 @@ constexpr double kHiddenSlope = 10.0;
 // faces and the table in the objects' shadows, several % at least.
 constexpr double kMaxHiddenShare = 0.01;
 
+// Padding bound (RegridOptions::pad_left_px / pad_top_px): a phase needs fewer
+// lines than the organized path's step; the bound keeps the grid's size in range.
+constexpr std::uint32_t kMaxPadPx = 4096;
+
 // Nearest integer, halves away from zero (std::lround's rule), inline: std::round
 // and std::lround are library calls without SSE4.1, 20+ instructions per point.
 inline long round_to_long(double x) { return static_cast<long>(x + (x >= 0 ? 0.5 : -0.5)); }
@@ -123,6 +127,9 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
   RegriddedCloud out;
   out.stats.attempted = true;
   const std::size_t n_in = cloud.xyz ? cloud.size() : 0;
+  if (options.pad_left_px > kMaxPadPx || options.pad_top_px > kMaxPadPx)
+    return refuse(std::move(out), "pad_left_px / pad_top_px: expected <= " + std::to_string(kMaxPadPx) + ", got " +
+                                      std::to_string(options.pad_left_px) + " / " + std::to_string(options.pad_top_px));
   if (n_in > options.max_points)
     return refuse(std::move(out), std::to_string(n_in) + " points, more than max_input_points (" +
                                       std::to_string(options.max_points) + ")");
@@ -260,6 +267,9 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
     vmin -= 2 * top < full_row ? 1 : 0;
     vmax += 2 * bottom < full_row ? 1 : 0;
   }
+  // The grid as a camera whose image starts that many pixels earlier (RegridOptions).
+  umin -= static_cast<long>(options.pad_left_px);
+  vmin -= static_cast<long>(options.pad_top_px);
   const auto W = static_cast<std::size_t>(umax - umin + 1), H = static_cast<std::size_t>(vmax - vmin + 1);
   out.stats.width = static_cast<std::uint32_t>(W);
   out.stats.height = static_cast<std::uint32_t>(H);

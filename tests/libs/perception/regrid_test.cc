@@ -300,6 +300,60 @@ TEST(Regrid, EmptyAndDegenerateCloudsAreRefusedWithoutCrashing) {
   EXPECT_FALSE(vp::segment(null_view, {}).table_found);
 }
 
+TEST(Regrid, PaddedGridIsTheSameImageStartingThatManyPixelsEarlier) {
+  // RegridOptions::pad_left_px / pad_top_px (the bench's --phase-shift on an
+  // unorganized cloud): every point moves by the padding, the principal point
+  // with it, the new lines are holes; nothing else of the grid changes.
+  std::vector<std::uint32_t> order;
+  const vp::Cloud shuffled = shuffled_points(vg_test::render(vg_test::three_object_scene(0.0015)), order);
+  const vp::RegriddedCloud plain = vp::regrid_unorganized(shuffled.view());
+  vp::RegridOptions zero;
+  zero.pad_left_px = zero.pad_top_px = 0;
+  const vp::RegriddedCloud same = vp::regrid_unorganized(shuffled.view(), zero);
+  ASSERT_TRUE(plain.ok) << plain.refused;
+  EXPECT_EQ(same.source, plain.source);  // no padding: the grid as before, point for point
+  for (const auto& [dx, dy] : {std::pair<std::uint32_t, std::uint32_t>{1, 0}, {0, 2}, {2, 1}}) {
+    vp::RegridOptions options;
+    options.pad_left_px = dx;
+    options.pad_top_px = dy;
+    const vp::RegriddedCloud g = vp::regrid_unorganized(shuffled.view(), options);
+    ASSERT_TRUE(g.ok) << g.refused;
+    ASSERT_EQ(g.cloud.width, plain.cloud.width + dx);
+    ASSERT_EQ(g.cloud.height, plain.cloud.height + dy);
+    EXPECT_EQ(g.stats.width, g.cloud.width);
+    EXPECT_EQ(g.cloud.intrinsics.fx, plain.cloud.intrinsics.fx);
+    EXPECT_EQ(g.cloud.intrinsics.fy, plain.cloud.intrinsics.fy);
+    EXPECT_DOUBLE_EQ(g.cloud.intrinsics.cx, plain.cloud.intrinsics.cx + dx);
+    EXPECT_DOUBLE_EQ(g.cloud.intrinsics.cy, plain.cloud.intrinsics.cy + dy);
+    EXPECT_EQ(g.stats.placed, plain.stats.placed);
+    std::size_t points = 0;
+    for (std::uint32_t v = 0; v < g.cloud.height; ++v)
+      for (std::uint32_t u = 0; u < g.cloud.width; ++u) {
+        const std::size_t px = std::size_t{v} * g.cloud.width + u;
+        if (u < dx || v < dy) {
+          ASSERT_EQ(g.source[px], vp::RegriddedCloud::kHole) << u << "," << v;
+          ASSERT_FALSE(g.cloud.view().point(px).allFinite()) << u << "," << v;
+          continue;
+        }
+        const std::size_t was = std::size_t{v - dy} * plain.cloud.width + (u - dx);
+        ASSERT_EQ(g.source[px], plain.source[was]) << u << "," << v;
+        if (g.source[px] == vp::RegriddedCloud::kHole) continue;
+        ++points;
+        for (int k = 0; k < 3; ++k) ASSERT_EQ(g.cloud.xyz[3 * px + k], plain.cloud.xyz[3 * was + k]);
+      }
+    EXPECT_EQ(points, shuffled.width);
+    // The padded grid still segments into the scene's objects (the phase moves
+    // the working sub-grid; the three objects stay three).
+    EXPECT_EQ(vp::perceive(g.cloud.view(), {}).objects.size(), 3u) << dx << "," << dy;
+  }
+  // An absurd padding is refused with the values, not a huge allocation.
+  vp::RegridOptions huge;
+  huge.pad_left_px = 1u << 30;
+  const vp::RegriddedCloud r = vp::regrid_unorganized(shuffled.view(), huge);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.refused.find("pad_left_px"), std::string::npos) << r.refused;
+}
+
 TEST(Regrid, OffByConfigurationKeepsTheVoxelPath) {
   std::vector<std::uint32_t> order;
   const vp::Cloud cloud = shuffled_points(vg_test::render(vg_test::three_object_scene(0.0015)), order);

@@ -26,6 +26,15 @@ struct RegridOptions {
   std::size_t max_points = 2000000;
   // Work and memory bound: 4096 x 4096 pixels, more than any depth camera.
   std::size_t max_pixels = std::size_t{1} << 24;
+  // Empty columns / rows added before the grid's first (left / top), the
+  // principal point moved with them: the grid a camera whose image starts that
+  // many pixels earlier would give. Every point keeps its ray and its place
+  // relative to the others; only where the organized path's every-step-th-pixel
+  // sub-grid falls on the scene (its phase) changes. For measuring that
+  // sensitivity (perception_mosd_origin_bench --phase-shift); segment() and
+  // perceive() use 0, 0 (the grid starts at the points' first line).
+  std::uint32_t pad_left_px = 0;
+  std::uint32_t pad_top_px = 0;
 };
 
 struct RegriddedCloud {

@@ -267,6 +267,35 @@ void explain_joins(const std::string& scene, const std::vector<int>& labels, con
       std::fwrite(img.data(), 1, img.size(), f);
       std::fclose(f);
     }
+    // And 16-bit PGMs (big-endian, as the format says) for scripts: each
+    // pixel's cluster index + 1 (0: none), its label decade (the truth object,
+    // 1 table, 0 unlabelled) and its height.
+    auto write_pgm16 = [&](const std::string& path, const std::vector<std::uint16_t>& v) {
+      if (FILE* f = std::fopen(path.c_str(), "wb")) {
+        std::fprintf(f, "P5 %u %u 65535\n", cloud.width, cloud.height);
+        for (std::uint16_t x : v) std::fputc(x >> 8, f), std::fputc(x & 0xff, f);
+        std::fclose(f);
+      }
+    };
+    std::vector<std::uint16_t> cluster_of(cloud.width * cloud.height, 0), decade(cloud.width * cloud.height, 0);
+    for (std::size_t c = 0; c < seg.clusters.size(); ++c)
+      for (std::uint32_t i : seg.clusters[c].indices) cluster_of[i] = static_cast<std::uint16_t>(c + 1);
+    for (std::size_t i = 0; i < decade.size() && i < labels.size(); ++i) decade[i] = static_cast<std::uint16_t>(labels[i] >= 20 ? labels[i] / 10 : labels[i] >= 1 ? 1 : 0);
+    write_pgm16(std::string(dump) + "/" + scene + "_clusters.pgm", cluster_of);
+    write_pgm16(std::string(dump) + "/" + scene + "_labels.pgm", decade);
+    // Height above the segmentation's table, mm + 1000 (0: no point).
+    std::vector<std::uint16_t> height(cloud.width * cloud.height, 0);
+    for (std::size_t i = 0; i < height.size(); ++i) {
+      const Eigen::Vector3d q = cloud.view().point(i).cast<double>();
+      if (q.allFinite() && seg.table_found)
+        height[i] = static_cast<std::uint16_t>(std::clamp(1000.0 + 1000.0 * seg.table.distance(q), 1.0, 65535.0));
+    }
+    write_pgm16(std::string(dump) + "/" + scene + "_height.pgm", height);
+    // The points themselves (x y z float32 per pixel, NaN for none, the machine's byte order).
+    if (FILE* f = std::fopen((std::string(dump) + "/" + scene + "_xyz.f32").c_str(), "wb")) {
+      std::fwrite(cloud.xyz.data(), sizeof(float), cloud.xyz.size(), f);
+      std::fclose(f);
+    }
   }
   // Each false cluster of the segmentation (IoU < 0.5 against every object): the
   // cluster holding most of the rest of its majority object (the "host"), how far

@@ -280,7 +280,8 @@ void explain_joins(const std::string& scene, const std::vector<int>& labels, con
     std::vector<std::uint16_t> cluster_of(cloud.width * cloud.height, 0), decade(cloud.width * cloud.height, 0);
     for (std::size_t c = 0; c < seg.clusters.size(); ++c)
       for (std::uint32_t i : seg.clusters[c].indices) cluster_of[i] = static_cast<std::uint16_t>(c + 1);
-    for (std::size_t i = 0; i < decade.size() && i < labels.size(); ++i) decade[i] = static_cast<std::uint16_t>(labels[i] >= 20 ? labels[i] / 10 : labels[i] >= 1 ? 1 : 0);
+    for (std::size_t i = 0; i < decade.size() && i < labels.size(); ++i)
+      decade[i] = static_cast<std::uint16_t>(labels[i] >= 20 ? labels[i] / 10 : labels[i] >= 1 ? 1 : 0);
     write_pgm16(std::string(dump) + "/" + scene + "_clusters.pgm", cluster_of);
     write_pgm16(std::string(dump) + "/" + scene + "_labels.pgm", decade);
     // Height above the segmentation's table, mm + 1000 (0: no point).

@@ -22,6 +22,13 @@
 //  - enough lines: at least kMinLines such walks, and a clear majority
 //    (kMinConsistentFraction) of the walks that reach B across an occluder, so
 //    one lucky line of noise does not join.
+//  - NOT SEEN THROUGH: a convex object (a box, a can, a lying cylinder) holds
+//    the straight segment between any two of its points, so every pixel on the
+//    image line between them sees that object or something nearer. When most
+//    lines between the two pieces' pixels see a surface farther than that
+//    segment (the table between two boxes the occluder only partly hides), the
+//    pieces are two objects whatever their surfaces have in common (two boxes
+//    of one height and one print beside a taller one pass every test above).
 //  - where the cloud has colour: no clear colour difference. Chromaticity
 //    (r, g, b) / (r + g + b) ignores the light's intensity (the occluder's
 //    shadow darkens one piece); pieces whose mean chromaticities differ by more
@@ -37,6 +44,7 @@
 #include <map>
 #include <numeric>
 #include <sstream>
+#include <tuple>
 
 #include <Eigen/Eigenvalues>
 
@@ -115,6 +123,57 @@ bool cocylindrical(const Eigen::Vector3d& p, const Eigen::Vector3d& na, const Ei
 // table's normal need not point to the camera).
 bool parallel_to_table(const Eigen::Vector3d& na, const Eigen::Vector3d& nb, const Plane& table, double cos_normal) {
   return std::abs(na.dot(table.normal)) >= cos_normal && std::abs(nb.dot(table.normal)) >= cos_normal;
+}
+
+// Seen through (the fourth test above): pixel a and pixel b on one convex
+// object see no surface farther than the segment between their points on the
+// image line between them. A pixel whose point lies behind the segment by more
+// than margin_m (the depth step that separates clusters) proves them apart. The
+// segment's point on that pixel's ray: p + t (q - p) nearest the ray (the ray
+// lies in the plane of the camera centre, p and q, up to the pixel's rounding).
+// Pixels without a point (shadows, holes) say nothing.
+bool seen_through(const Grid& g, int ua, int va, int ub, int vb, double margin_m) {
+  const Eigen::Vector3d p = g.at(ua, va).cast<double>(), pq = g.at(ub, vb).cast<double>() - p;
+  const int n = std::max(std::abs(ub - ua), std::abs(vb - va));
+  for (int s = 1; s < n; ++s) {
+    const int x = ua + static_cast<int>(std::lround(static_cast<double>(s) * (ub - ua) / n));
+    const int y = va + static_cast<int>(std::lround(static_cast<double>(s) * (vb - va) / n));
+    if (!g.valid(x, y)) continue;
+    const Eigen::Vector3d seen = g.at(x, y).cast<double>();
+    const double range = seen.norm();
+    if (!(range > 0)) continue;
+    const Eigen::Vector3d ray = seen / range, across = pq.cross(ray);
+    if (!(across.squaredNorm() > 0)) continue;  // the segment along the ray: no point to compare
+    const double t = std::clamp(-p.cross(ray).dot(across) / across.squaredNorm(), 0.0, 1.0);
+    if (range > (p + t * pq).dot(ray) + margin_m) return true;
+  }
+  return false;
+}
+
+// Pixels of one convex object give no line that sees through, apart from a few
+// of noise or of a cluster that is not quite convex (a mixed edge pixel, a
+// notch): on the 31 mOSD scenes at 9 phases every right join had at most 41 %,
+// every join of two objects at least 61 %. Two pieces more than half of whose
+// lines see through are two objects. Up to kSeenThroughSamples pixels of each
+// piece (spread over it in scan order), every pair of them a line.
+constexpr double kMaxSeenThroughFraction = 0.5;
+constexpr std::size_t kSeenThroughSamples = 24;
+using Pixels = std::vector<std::pair<int, int>>;  // (u, v)
+double seen_through_fraction(const Grid& g, const Pixels& a, const Pixels& b, double margin_m) {
+  auto pick = [](const Pixels& all) {
+    Pixels some;
+    const std::size_t n = std::min(all.size(), kSeenThroughSamples);
+    for (std::size_t i = 0; i < n; ++i) some.push_back(all[(2 * i + 1) * all.size() / (2 * n)]);
+    return some;
+  };
+  const Pixels sa = pick(a), sb = pick(b);
+  int lines = 0, through = 0;
+  for (const auto& [ua, va] : sa)
+    for (const auto& [ub, vb] : sb) {
+      ++lines;
+      through += seen_through(g, ua, va, ub, vb, margin_m) ? 1 : 0;
+    }
+  return lines > 0 ? static_cast<double>(through) / lines : 0.0;
 }
 
 struct PairEvidence {
@@ -244,6 +303,7 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
       }
     }
 
+  std::vector<Pixels> pixels_of;  // each cluster's pixels, built for the first pair that passes the tests above
   std::function<int(int)> find = [&](int x) { return group[x] == x ? x : group[x] = find(group[x]); };
   for (const auto& [pair, e] : evidence) {
     if (e.consistent < kMinLines || e.consistent < kMinConsistentFraction * e.lines) continue;
@@ -253,12 +313,30 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
     if (chroma_m > kChromaSpreads * spread_m && chroma_m > 0) continue;  // two colours: two objects
     const int ra = find(ca), rb = find(cb);
     if (ra == rb) continue;
+    // Seen through: the groups as joined so far (a chain of joins must stay
+    // one convex object too), each group's pixels in scan order.
+    if (pixels_of.empty()) {
+      pixels_of.resize(static_cast<std::size_t>(clusters));
+      for (int v = 0; v < H; ++v)
+        for (int u = 0; u < W; ++u)
+          if (g.lab(u, v) >= 0 && g.valid(u, v)) pixels_of[g.lab(u, v)].emplace_back(u, v);
+    }
+    auto pixels_of_group = [&](int root) {
+      Pixels px;
+      for (int i = 0; i < clusters; ++i)
+        if (find(i) == root) px.insert(px.end(), pixels_of[i].begin(), pixels_of[i].end());
+      std::sort(px.begin(), px.end(), [](const auto& x, const auto& y) { return std::tie(x.second, x.first) < std::tie(y.second, y.first); });
+      return px;
+    };
+    const double through = seen_through_fraction(g, pixels_of_group(ra), pixels_of_group(rb), margin);
+    if (through > kMaxSeenThroughFraction) continue;  // two objects side by side
     group[std::max(ra, rb)] = std::min(ra, rb);
     if (reasons) {
       std::ostringstream why;
       why.precision(2);
       why << "pieces of one surface across an occluder (" << e.consistent << " of " << e.lines << " lines";
       if (colour) why << ", chromaticity difference " << chroma_m << " vs spread " << spread_m;
+      why << ", " << static_cast<int>(std::lround(100 * through)) << " % of lines between them seen through";
       why << "); ";
       (*reasons)[ca] += why.str();
     }

@@ -26,6 +26,12 @@ struct Scene : vg_test::GridScene {
         set(u, v, {0.005f * (u - 30), 0.005f * (v - 30), static_cast<float>(1.0 - h)}, l);
       }
   }
+  // The table (height 0, no cluster) on every pixel not set yet.
+  void table_around() {
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u)
+        if (!std::isfinite(pts[static_cast<std::size_t>(v) * W + u].x())) top(u, u + 1, v, v + 1, 0.0, -1);
+  }
   // Left piece 0 (columns 4-21), right piece 1 (38-55), rows 20-39; occluder 2
   // (columns 22-37, rows 10-49) 0.15 m tall: the gap is 16 pixels (8 cm).
   void occluder() { top(22, 38, 10, 50, 0.15, 2); }
@@ -76,4 +82,34 @@ TEST(OcclusionJoinGrid, TiltedFacesAtOneHeightAreNotComparedAboveTheTable) {
   sc.occluder();
   const std::vector<int> g = sc.groups(true);
   EXPECT_NE(g[0], g[1]);
+}
+
+TEST(OcclusionJoinGrid, PiecesWhoseWholeSpanTheOccluderHidesJoinWithTheTableAround) {
+  // The occluder hides every row of both pieces: each line between them crosses
+  // the occluder, none sees the table (one object behind it).
+  Scene sc;
+  sc.top(4, 22, 20, 40, 0.05, 0);
+  sc.top(38, 56, 20, 40, 0.05, 1);
+  sc.occluder();
+  sc.table_around();
+  const std::vector<int> g = sc.groups(true);
+  EXPECT_EQ(g[0], g[1]);
+  EXPECT_NE(g[0], g[2]);
+}
+
+TEST(OcclusionJoinGrid, TwoTopsOfOneHeightWithTheTableSeenBetweenThemStayApart) {
+  // Two boxes of one height (rows 20-49) beside a taller one (columns 22-37)
+  // that stands between them on rows 10-25 only: the rows 20-25 walk across it
+  // from top to top (one plane, so every one of those lines is consistent), but
+  // below row 25 the table is seen between them. One convex object would hide
+  // the table on every line between its pixels: most of these lines see it.
+  Scene sc;
+  sc.top(4, 22, 20, 50, 0.05, 0);
+  sc.top(38, 56, 20, 50, 0.05, 1);
+  sc.top(22, 38, 10, 26, 0.15, 2);
+  sc.table_around();
+  std::vector<std::string> reasons(3);
+  const std::vector<int> g = vd::join_occluded_parts(Scene::W, Scene::H, sc.pts, sc.label, 3, sc.rgb,
+                                                     vp::SegmenterConfig{}, &reasons, &sc.table);
+  EXPECT_NE(g[0], g[1]) << reasons[0];
 }

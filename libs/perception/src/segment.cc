@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
-#include <functional>
 #include <numeric>
 #include <map>
 #include <memory>
@@ -759,95 +758,17 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     if (join_grid.label.empty()) join_grid.label = grid_labels(ws, obj, kept);
     return join_grid;
   };
-  // EXPERIMENT (passorder, not for main; reverted in the next commit): the
-  // order of the joins from VACGRASP_JOIN_ORDER, letters run in turn:
-  // o occlusion, w side wall, f surface fragment; P fragment and occlusion
-  // joins both decided on the same labels (before either), their groups
-  // united; Q as P, but a cluster the fragment join rejoined is left out of
-  // the occlusion groups; S the touching analysis (split allowed) again on
-  // every occlusion-joined cluster. A trailing '*' repeats the whole
-  // sequence until the cluster count stops changing (at most 10 rounds).
-  {
-    const char* env = std::getenv("VACGRASP_JOIN_ORDER");
-    std::string seq = env ? env : "owf";
-    bool repeat = false;
-    if (!seq.empty() && seq.back() == '*') repeat = true, seq.pop_back();
-    for (int round = 0; round < 10; ++round) {
-      const std::size_t before = kept.size();
-      for (char pass : seq) {
-        if (pass == 'o' && config.join_occluded && ws.organized() && kept.size() > 1)
-          join_occluded_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint,
-                                 join_grid_for());
-        if (pass == 'w' && config.attach_side_walls && ws.organized() && kept.size() > 1)
-          attach_side_wall_clusters(ws, obj, plane, config, kept, suspected, merge_reason, footprint, join_grid_for());
-        if (pass == 'S') {
-          std::vector<std::vector<std::int32_t>> nk;
-          std::vector<bool> ns;
-          std::vector<std::string> nr;
-          std::vector<detail::MergeAnalysis> nf;
-          for (std::size_t c = 0; c < kept.size(); ++c) {
-            detail::MergeAnalysis m;
-            if (merge_reason[c].find("across an occluder") != std::string::npos) {
-              std::vector<Eigen::Vector3f> pts;
-              for (std::int32_t i : kept[c]) pts.push_back(ws.pts[obj[i]]);
-              m = detail::analyse_merge(pts, plane, config, true, !touches_border(kept[c]));
-            }
-            if (m.parts <= 1) {
-              nk.push_back(std::move(kept[c])), ns.push_back(suspected[c]), nr.push_back(merge_reason[c]), nf.push_back(footprint[c]);
-              continue;
-            }
-            std::vector<std::vector<std::int32_t>> parts(m.parts);
-            for (std::size_t j = 0; j < kept[c].size(); ++j) parts[m.part_of_point[j]].push_back(kept[c][j]);
-            for (auto& part : parts) {
-              nk.push_back(std::move(part)), ns.push_back(suspected[c]), nr.push_back(merge_reason[c] + "split again: " + m.reason), nf.push_back(footprint[c]);
-            }
-          }
-          kept.swap(nk), suspected.swap(ns), merge_reason.swap(nr), footprint.swap(nf);
-          if (!join_grid.label.empty()) relabel_members(obj, kept, join_grid.label);
-        }
-        if ((pass == 'P' || pass == 'Q') && ws.organized() && kept.size() > 1) {
-          JoinGrid& g = join_grid_for();
-          const int n = static_cast<int>(kept.size());
-          std::vector<std::string> rf(kept.size()), ro(kept.size());
-          const std::vector<int> gf = detail::join_surface_fragments(ws.grid_w, ws.grid_h, ws.pts, g.label, n,
-                                                                     g.colours(ws, cloud.rgb), plane, config, &rf);
-          std::vector<int> go = detail::join_occluded_parts(ws.grid_w, ws.grid_h, ws.pts, g.label, n,
-                                                            g.colours(ws, cloud.rgb), config, &ro, &plane);
-          std::vector<int> fsize(kept.size(), 0);
-          for (int c = 0; c < n; ++c) ++fsize[gf[c]];
-          // new index of each old cluster after the fragment regroup
-          std::vector<int> rank(kept.size(), -1), idx(kept.size());
-          int next = 0;
-          for (int c = 0; c < n; ++c) if (gf[c] == c) rank[c] = next++;
-          for (int c = 0; c < n; ++c) idx[c] = rank[gf[c]];
-          regroup_clusters(gf, rf, false, kept, suspected, merge_reason, footprint);
-          // occlusion components over the new clusters
-          std::vector<int> up(kept.size());
-          std::iota(up.begin(), up.end(), 0);
-          std::function<int(int)> find = [&](int x) { return up[x] == x ? x : up[x] = find(up[x]); };
-          std::vector<int> first_of_comp(static_cast<std::size_t>(n), -1);  // old root -> a new cluster in it
-          for (int c = 0; c < n; ++c) {
-            if (pass == 'Q' && fsize[gf[c]] > 1) continue;
-            const int r = go[c];
-            if (first_of_comp[r] < 0) first_of_comp[r] = idx[c];
-            const int a = find(first_of_comp[r]), b = find(idx[c]);
-            if (a != b) up[std::max(a, b)] = std::min(a, b);
-          }
-          std::vector<int> group(kept.size());
-          std::vector<std::string> reasons(kept.size());
-          for (std::size_t c = 0; c < kept.size(); ++c) group[c] = find(static_cast<int>(c));
-          for (int c = 0; c < n; ++c)
-            if (group[idx[c]] != idx[c]) reasons[idx[c]] += ro[c];
-          regroup_clusters(group, reasons, true, kept, suspected, merge_reason, footprint);
-          relabel_members(obj, kept, g.label);
-        }
-        if (pass == 'f' && config.join_surface_fragments && ws.organized() && kept.size() > 1)
-          join_surface_fragment_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint,
-                                         join_grid_for());
-      }
-      if (!repeat || kept.size() == before) break;
-    }
-  }
+  // Occluded objects seen in pieces (occlusion_join.cc): join them.
+  if (config.join_occluded && ws.organized() && kept.size() > 1)
+    join_occluded_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint,
+                           join_grid_for());
+  // Side-wall fragments (side_wall.cc): join the object whose top they hang from.
+  if (config.attach_side_walls && ws.organized() && kept.size() > 1)
+    attach_side_wall_clusters(ws, obj, plane, config, kept, suspected, merge_reason, footprint, join_grid_for());
+  // Fragments of one surface (surface_fragment.cc): join the rest of that surface.
+  if (config.join_surface_fragments && ws.organized() && kept.size() > 1)
+    join_surface_fragment_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint,
+                                   join_grid_for());
   // Deterministic order: left to right in the image (by mean CCS x).
   std::vector<double> mean_x(kept.size(), 0);
   for (std::size_t c = 0; c < kept.size(); ++c) {

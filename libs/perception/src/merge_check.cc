@@ -22,10 +22,27 @@
 #include <numeric>
 #include <sstream>
 
+#include <Eigen/Cholesky>
+
 #include "geometry2d.hpp"
 #include "internal.hpp"
+#include "merge_check.hpp"
 
 namespace vacgrasp::perception::detail {
+
+Eigen::Vector2d cell_plane_slope(const Eigen::Matrix3d& A, const Eigen::Vector3d& rhs) {
+  const double tiny = std::numeric_limits<double>::min();
+  if (A(1, 0) == 0 && A(2, 0) == 0 && A(2, 1) == 0 && A(0, 1) == 0 && A(0, 2) == 0 && A(1, 2) == 0 &&
+      std::abs(A(0, 0)) > tiny && std::abs(A(1, 1)) > tiny && std::abs(A(2, 2)) > tiny) {
+    const double c0 = rhs(0) / A(0, 0), c1 = rhs(1) / A(1, 1), c2 = rhs(2) / A(2, 2);
+    // The LDLT's triangular solves add 0 x (each other row): exact only for finite rows.
+    if (std::isfinite(rhs(0)) && std::isfinite(rhs(1)) && std::isfinite(rhs(2)) && std::isfinite(c0) &&
+        std::isfinite(c1) && std::isfinite(c2))
+      return {c1, c2};
+  }
+  const Eigen::Vector3d c = A.ldlt().solve(rhs);
+  return {c(1), c(2)};
+}
 
 namespace {
 
@@ -157,8 +174,8 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad) {
       Eigen::Matrix3d A;
       A << s, sx, sy, sx, sxx, sxy, sy, sxy, syy;
       if (std::abs(A.determinant()) < 1e-18) continue;
-      const Eigen::Vector3d c = A.ldlt().solve(Eigen::Vector3d(sh, sxh, syh));
-      if (std::hypot(c(1), c(2)) <= tan_max) flat[static_cast<std::size_t>(b) * nx + a] = 1;
+      const Eigen::Vector2d slope = cell_plane_slope(A, Eigen::Vector3d(sh, sxh, syh));
+      if (std::hypot(slope(0), slope(1)) <= tan_max) flat[static_cast<std::size_t>(b) * nx + a] = 1;
     }
 
   // Connected flat cells with continuous heights.

@@ -32,6 +32,7 @@ struct PaddedGrid {
   const std::vector<std::uint32_t>* obj = nullptr;
   std::vector<std::int32_t> valid;          // grid index of a finite point, else -1
   std::vector<std::int32_t> cand;           // object-point index, else -1
+  std::vector<std::int32_t> table;          // grid index of a finite point that is not an object point, else -1
   std::vector<std::int32_t> pos;            // padded position of each object point
   const Eigen::Vector3f& point(std::int32_t i) const { return (*pts)[(*obj)[i]]; }
   std::int32_t offset(int du, int dv) const { return dv * WP + du; }
@@ -49,12 +50,16 @@ struct PaddedGrid {
   const std::size_t n = static_cast<std::size_t>(g.WP) * (H + 2 * kPad);
   g.valid.assign(n, -1);
   g.cand.assign(n, -1);
+  g.table.assign(n, -1);
   for (int v = 0; v < H; ++v) {
     const std::size_t row = static_cast<std::size_t>(v) * W;
     const std::size_t prow = static_cast<std::size_t>(v + kPad) * g.WP + kPad;
     for (int u = 0; u < W; ++u) {
       const std::size_t k = row + u;
-      if (std::isfinite(pts[k].x())) g.valid[prow + u] = static_cast<std::int32_t>(k);
+      if (std::isfinite(pts[k].x())) {
+        g.valid[prow + u] = static_cast<std::int32_t>(k);
+        if (candidate[k] < 0) g.table[prow + u] = static_cast<std::int32_t>(k);
+      }
       g.cand[prow + u] = candidate[k];
     }
   }
@@ -68,12 +73,29 @@ struct PaddedGrid {
 // Normals from image neighbours (central differences) among the points of
 // `plane` (padded: grid index, else -1), oriented to the camera; when `veil` is
 // given, the veil (mixed) pixels at depth edges: surface almost parallel to the ray.
+// When `same_as` is given (normals of the same points from g.valid, and `plane`
+// equal to g.valid but for the table pixels, which it leaves out), a point whose
+// window (3 pixels out along each axis) holds no table pixel sees the same
+// points in both planes, so its normal is copied instead of computed again.
 [[gnu::noinline]] void normals_and_veil(const PaddedGrid& g, const std::vector<std::int32_t>& plane, double tol2,
-                                        std::vector<Eigen::Vector3f>& normals, std::vector<unsigned char>* veil) {
+                                        std::vector<Eigen::Vector3f>& normals, std::vector<unsigned char>* veil,
+                                        const std::vector<Eigen::Vector3f>* same_as = nullptr) {
   const double cos_veil = std::cos(84.0 * M_PI / 180.0);
   const std::vector<Eigen::Vector3f>& pts = *g.pts;
+  const std::int32_t* table = g.table.data();
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     const std::int32_t pp = g.pos[i];
+    if (same_as) {
+      const std::int32_t* row = table + pp;
+      const std::int32_t wp = g.WP;
+      // -1 everywhere (no table pixel) iff the AND of the twelve is negative.
+      const std::int32_t none = row[-3] & row[-2] & row[-1] & row[1] & row[2] & row[3] & row[-3 * wp] &
+                                row[-2 * wp] & row[-wp] & row[wp] & row[2 * wp] & row[3 * wp];
+      if (none < 0) {
+        normals[i] = (*same_as)[i];
+        continue;
+      }
+    }
     const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
     auto at = [&](std::int32_t off) -> const Eigen::Vector3f* {
       const std::int32_t k = plane[pp + off];
@@ -135,13 +157,20 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   // Whether the normal window of object point k reaches, along the edge
   // direction `step`, a point that is not the object's (the table) within the
   // reach of the normals' differences (k pixels, k * tolerance).
+  // The six pixels are loaded first and tested together: almost every object
+  // point has no table pixel among them (`table` is -1 wherever a pixel is an
+  // object point, invalid or padding, so the AND of six -1 is negative).
+  const std::vector<Eigen::Vector3f>& pts = *g.pts;
   auto table_along = [&](std::int32_t k, std::int32_t step) {
     const std::int32_t pp = g.pos[k];
+    const std::int32_t t[6] = {g.table[pp - step],     g.table[pp + step],     g.table[pp - 2 * step],
+                               g.table[pp + 2 * step], g.table[pp - 3 * step], g.table[pp + 3 * step]};
+    if ((t[0] & t[1] & t[2] & t[3] & t[4] & t[5]) < 0) return false;
+    const Eigen::Vector3f& p = g.point(k);
     for (int r = 1; r <= 3; ++r)
-      for (int sgn : {-1, 1}) {
-        const std::int32_t q = pp + sgn * r * step;
-        const std::int32_t v = g.valid[q];
-        if (v >= 0 && g.cand[q] < 0 && ((*g.pts)[v] - g.point(k)).squaredNorm() <= r * r * tol2) return true;
+      for (int s = 0; s < 2; ++s) {
+        const std::int32_t v = t[2 * (r - 1) + s];
+        if (v >= 0 && (pts[v] - p).squaredNorm() <= r * r * tol2) return true;
       }
     return false;
   };
@@ -367,7 +396,7 @@ void cluster_organized(int W, int H, const std::vector<Eigen::Vector3f>& pts, co
     std::vector<std::int32_t> object_plane(g.valid.size(), -1);
     for (std::size_t i = 0; i < obj.size(); ++i) object_plane[g.pos[i]] = static_cast<std::int32_t>(obj[i]);
     std::vector<Eigen::Vector3f> object_normals(obj.size(), Eigen::Vector3f::Zero());
-    normals_and_veil(g, object_plane, tol2, object_normals, nullptr);
+    normals_and_veil(g, object_plane, tol2, object_normals, nullptr, &normals);
     crease_barrier(g, object_normals, veil, config, tol2, crease);
   }
   union_neighbours(g, veil, crease, tol2, sets);

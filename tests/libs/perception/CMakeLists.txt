@@ -13,6 +13,7 @@ add_executable(vacgrasp_perception_tests
   regrid_test.cc
   occlusion_join_grid_test.cc
   organized_clusters_test.cc
+  merge_check_test.cc
   table_plane_test.cc)
 target_link_libraries(vacgrasp_perception_tests PRIVATE vacgrasp_perception vacgrasp_perception_io
   nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs GTest::gtest_main)

@@ -174,26 +174,47 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
       }
     return false;
   };
-  auto usable = [&](std::int32_t k, std::int32_t step) {
-    return normals[k].squaredNorm() > 0 && !table_along(k, step);
-  };
-  auto normal_at = [&](std::int32_t padded, std::size_t fallback, std::int32_t step) -> const Eigen::Vector3f& {
+  // Per object point, computed once (normal_at asks for each point about
+  // eight times per direction): bit d (0..3, kDirs) = it has a normal and its
+  // window does not reach the table along direction d; bit 4 = it has a normal.
+  // A point with no table pixel among all 24 pixels of the four directions (the
+  // AND of their `table` entries negative) is usable in all four.
+  const std::size_t n = g.obj->size();
+  std::int32_t steps[4];
+  for (int d = 0; d < 4; ++d) steps[d] = g.offset(kDirs[d][0], kDirs[d][1]);
+  constexpr unsigned char kHasNormal = 1u << 4;
+  std::vector<unsigned char> usable(n, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(normals[k].squaredNorm() > 0)) continue;
+    const std::int32_t* t = g.table.data() + g.pos[k];
+    std::int32_t none = -1;
+    for (const std::int32_t step : steps)
+      none &= t[-step] & t[step] & t[-2 * step] & t[2 * step] & t[-3 * step] & t[3 * step];
+    unsigned char bits = kHasNormal;
+    if (none < 0) {
+      bits |= 0xF;
+    } else {
+      for (int d = 0; d < 4; ++d)
+        if (!table_along(static_cast<std::int32_t>(k), steps[d])) bits |= static_cast<unsigned char>(1u << d);
+    }
+    usable[k] = bits;
+  }
+  auto normal_at = [&](std::int32_t padded, std::size_t fallback, int d) -> const Eigen::Vector3f& {
     const std::int32_t k = g.cand[padded];
-    if (k >= 0 && usable(k, step)) return normals[k];
-    if (usable(static_cast<std::int32_t>(fallback), step)) return normals[fallback];
+    if (k >= 0 && (usable[k] >> d & 1u)) return normals[k];
+    if (usable[fallback] >> d & 1u) return normals[fallback];
     return kNone;
   };
   // A surface beyond an end: an object point with a normal there.
   auto surface_at = [&](std::int32_t padded) {
     const std::int32_t k = g.cand[padded];
-    return k >= 0 && normals[k].squaredNorm() > 0;
+    return k >= 0 && (usable[k] & kHasNormal);
   };
-  const std::size_t n = g.obj->size();
   for (std::size_t i = 0; i < n; ++i) {
     if (veil[i]) continue;
     const std::int32_t ii = static_cast<std::int32_t>(i);
-    for (const auto& d : kDirs) {
-      const std::int32_t step = g.offset(d[0], d[1]);
+    for (int d = 0; d < 4; ++d) {
+      const std::int32_t step = steps[d];
       const std::int32_t j = neighbour(g, veil, tol2, ii, step);
       if (j < 0) continue;
       // A seam lies between two surfaces: at least one of them must be seen
@@ -204,8 +225,8 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
       // cut such an object across, the barrier spanning its whole width.
       if (!surface_at(g.pos[i] - 2 * step) && !surface_at(g.pos[i] + 3 * step)) continue;
       // Normals two pixels beyond each end, so neither window straddles the crease.
-      const Eigen::Vector3f& np = normal_at(g.pos[i] - 2 * step, i, step);
-      const Eigen::Vector3f& nq = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j), step);
+      const Eigen::Vector3f& np = normal_at(g.pos[i] - 2 * step, i, d);
+      const Eigen::Vector3f& nq = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j), d);
       // The edge direction only where the normals differ (the last test).
       if (np.squaredNorm() > 0 && nq.squaredNorm() > 0 && np.dot(nq) < cos_split &&
           (np - nq).dot((g.point(ii) - g.point(j)).normalized()) < -0.35f) {

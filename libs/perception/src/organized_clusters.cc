@@ -56,17 +56,17 @@ struct PaddedGrid {
     const std::size_t prow = static_cast<std::size_t>(v + kPad) * g.WP + kPad;
     for (int u = 0; u < W; ++u) {
       const std::size_t k = row + u;
-      if (std::isfinite(pts[k].x())) {
-        g.valid[prow + u] = static_cast<std::int32_t>(k);
-        if (candidate[k] < 0) g.table[prow + u] = static_cast<std::int32_t>(k);
-      }
-      g.cand[prow + u] = candidate[k];
+      if (std::isfinite(pts[k].x())) g.valid[prow + u] = g.table[prow + u] = static_cast<std::int32_t>(k);
     }
   }
+  // The object points are the candidates (candidate[obj[i]] = i, -1 elsewhere)
+  // and finite: scattered, they fill `cand` and clear their pixels of `table`.
   g.pos.resize(obj.size());
   for (std::size_t i = 0; i < obj.size(); ++i) {
     const int u = static_cast<int>(obj[i] % W), v = static_cast<int>(obj[i] / W);
     g.pos[i] = (v + kPad) * g.WP + u + kPad;
+    g.cand[g.pos[i]] = candidate[obj[i]];
+    g.table[g.pos[i]] = -1;
   }
 }
 
@@ -210,13 +210,23 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     const std::int32_t k = g.cand[padded];
     return k >= 0 && (usable[k] & kHasNormal);
   };
+  // The conditions of a crease edge are pure and joined by AND, so they are
+  // tested cheapest and most selective first: the normals beyond the ends
+  // (looked up) differing by more than the split angle is rare on a surface;
+  // the 3-D neighbour test and the surfaces beyond the ends follow.
   for (std::size_t i = 0; i < n; ++i) {
     if (veil[i]) continue;
     const std::int32_t ii = static_cast<std::int32_t>(i);
     for (int d = 0; d < 4; ++d) {
       const std::int32_t step = steps[d];
-      const std::int32_t j = neighbour(g, veil, tol2, ii, step);
-      if (j < 0) continue;
+      // j = neighbour(g, veil, tol2, ii, step), its 3-D test below.
+      const std::int32_t j = g.cand[g.pos[i] + step];
+      if (j < 0 || veil[j]) continue;
+      // Normals two pixels beyond each end, so neither window straddles the crease.
+      const Eigen::Vector3f& np = normal_at(g.pos[i] - 2 * step, i, d);
+      const Eigen::Vector3f& nq = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j), d);
+      if (!(np.squaredNorm() > 0 && nq.squaredNorm() > 0 && np.dot(nq) < cos_split)) continue;
+      if ((g.point(ii) - g.point(j)).squaredNorm() > tol2) continue;
       // A seam lies between two surfaces: at least one of them must be seen
       // beyond its end. An object narrower than the window (a 2 cm stick at
       // 0.9 m is 3-4 working pixels across) has no point there on either side,
@@ -224,12 +234,8 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
       // differences, the table within reach) are no evidence of a crease; they
       // cut such an object across, the barrier spanning its whole width.
       if (!surface_at(g.pos[i] - 2 * step) && !surface_at(g.pos[i] + 3 * step)) continue;
-      // Normals two pixels beyond each end, so neither window straddles the crease.
-      const Eigen::Vector3f& np = normal_at(g.pos[i] - 2 * step, i, d);
-      const Eigen::Vector3f& nq = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j), d);
       // The edge direction only where the normals differ (the last test).
-      if (np.squaredNorm() > 0 && nq.squaredNorm() > 0 && np.dot(nq) < cos_split &&
-          (np - nq).dot((g.point(ii) - g.point(j)).normalized()) < -0.35f) {
+      if ((np - nq).dot((g.point(ii) - g.point(j)).normalized()) < -0.35f) {
         crease[i] = 1;
         crease[j] = 1;
       }
@@ -347,17 +353,23 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
       if (std::abs(du) <= 1 && dv <= 1) continue;  // immediate neighbours: done by the union
       window.push_back(g.offset(du, dv));
     }
+  // Each pixel's first root, padded (-1: no object point, or one without a
+  // first root): a point without one is veil or was barrier when the roots were
+  // taken, and every point veiled since was barrier then, so this one lookup is
+  // the plain loop's tests of `cand`, `veil` and `first_root`.
+  std::vector<std::int32_t> root_plane(g.cand.size(), -1);
+  for (std::size_t i = 0; i < g.obj->size(); ++i) root_plane[g.pos[i]] = first_root[i];
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     if (veil[i]) continue;
     const std::int32_t ri0 = first_root[i];
     if (ri0 < 0) continue;
     const std::int32_t ii = static_cast<std::int32_t>(i);
     const Eigen::Vector3f& p = g.point(ii);
+    const std::int32_t* roots = root_plane.data() + g.pos[i];
     for (const std::int32_t off : window) {
-      const std::int32_t j = g.cand[g.pos[i] + off];
-      if (j < 0 || veil[j]) continue;
-      const std::int32_t rj0 = first_root[j];
+      const std::int32_t rj0 = roots[off];
       if (rj0 < 0 || rj0 == ri0) continue;  // one first segment: in one set already
+      const std::int32_t j = g.cand[g.pos[i] + off];
       if ((p - g.point(j)).squaredNorm() > tol2) continue;
       if (sets.find(ii) == sets.find(j)) continue;
       if (split_pairs.count({std::min(ri0, rj0), std::max(ri0, rj0)})) continue;

@@ -34,6 +34,7 @@ struct PaddedGrid {
   std::vector<std::int32_t> cand;           // object-point index, else -1
   std::vector<std::int32_t> table;          // grid index of a finite point that is not an object point, else -1
   std::vector<std::int32_t> pos;            // padded position of each object point
+  bool objects_valid = true;                // every object point has its pixel in `valid` (finite x)
   const Eigen::Vector3f& point(std::int32_t i) const { return (*pts)[(*obj)[i]]; }
   std::int32_t offset(int du, int dv) const { return dv * WP + du; }
 };
@@ -67,6 +68,7 @@ struct PaddedGrid {
     g.pos[i] = (v + kPad) * g.WP + u + kPad;
     g.cand[g.pos[i]] = candidate[obj[i]];
     g.table[g.pos[i]] = -1;
+    g.objects_valid &= g.valid[g.pos[i]] >= 0;
   }
 }
 
@@ -76,7 +78,9 @@ struct PaddedGrid {
 // When `same_as` is given (normals of the same points from g.valid, and `plane`
 // equal to g.valid but for the table pixels, which it leaves out), a point whose
 // window (3 pixels out along each axis) holds no table pixel sees the same
-// points in both planes, so its normal is copied instead of computed again.
+// points in both planes, so its normal is copied instead of computed again
+// (segment()'s object points are finite, so `valid` holds their pixels; were
+// one not, the planes would differ there too, and nothing is copied).
 [[gnu::noinline]] void normals_and_veil(const PaddedGrid& g, const std::vector<std::int32_t>& plane, double tol2,
                                         std::vector<Eigen::Vector3f>& normals, std::vector<unsigned char>* veil,
                                         const std::vector<Eigen::Vector3f>* same_as = nullptr) {
@@ -85,7 +89,7 @@ struct PaddedGrid {
   const std::int32_t* table = g.table.data();
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     const std::int32_t pp = g.pos[i];
-    if (same_as) {
+    if (same_as && g.objects_valid) {
       const std::int32_t* row = table + pp;
       const std::int32_t wp = g.WP;
       // -1 everywhere (no table pixel) iff the AND of the twelve is negative.

@@ -311,32 +311,42 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
 [[gnu::noinline]] void absorb_barrier(const PaddedGrid& g, std::vector<unsigned char>& veil,
                                       std::vector<unsigned char>& crease, double tol2, DisjointSets& sets) {
   const std::size_t n = g.obj->size();
+  // The barrier pixels in increasing order (each ring visits only those left,
+  // in the order of the plain scan over every point).
+  std::vector<std::int32_t> barrier;
+  for (std::size_t i = 0; i < n; ++i)
+    if (crease[i]) barrier.push_back(static_cast<std::int32_t>(i));
+  std::int32_t window[9];
+  for (int dv = -1, w = 0; dv <= 1; ++dv)
+    for (int du = -1; du <= 1; ++du) window[w++] = g.offset(du, dv);
+  std::vector<std::pair<std::int32_t, std::int32_t>> joins;
   for (int ring = 0; ring < 4; ++ring) {
-    bool changed = false;
-    std::vector<std::pair<std::size_t, std::int32_t>> joins;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!crease[i]) continue;
-      const std::int32_t ii = static_cast<std::int32_t>(i);
+    joins.clear();
+    for (const std::int32_t i : barrier) {
+      const Eigen::Vector3f& p = g.point(i);
+      const std::int32_t* cand = g.cand.data() + g.pos[i];
       float best = 1e30f;
       std::int32_t best_j = -1;
-      for (int dv = -1; dv <= 1; ++dv)
-        for (int du = -1; du <= 1; ++du) {
-          const std::int32_t j = neighbour(g, veil, tol2, ii, g.offset(du, dv));
-          if (j < 0 || crease[j]) continue;
-          const float d2 = (g.point(ii) - g.point(j)).squaredNorm();
-          if (d2 < best) { best = d2; best_j = j; }
-        }
+      for (const std::int32_t off : window) {
+        // neighbour()'s tests (the centre is barrier: skipped), its squared
+        // distance computed once for the test and the nearest.
+        const std::int32_t j = cand[off];
+        if (j < 0 || veil[j] || crease[j]) continue;
+        const float d2 = (p - g.point(j)).squaredNorm();
+        if (d2 > tol2) continue;
+        if (d2 < best) { best = d2; best_j = j; }
+      }
       if (best_j >= 0) joins.emplace_back(i, best_j);
     }
+    if (joins.empty()) break;
     for (const auto& [i, j] : joins) {
       sets.parent[i] = sets.find(j);
       crease[i] = 0;
-      changed = true;
     }
-    if (!changed) break;
+    barrier.erase(std::remove_if(barrier.begin(), barrier.end(), [&](std::int32_t i) { return !crease[i]; }),
+                  barrier.end());
   }
-  for (std::size_t i = 0; i < n; ++i)
-    if (crease[i]) veil[i] = 1;
+  for (const std::int32_t i : barrier) veil[i] = 1;
 }
 
 // Pass 4: true Euclidean closure. Image neighbours miss points that are close in

@@ -279,17 +279,23 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     DisjointSets& sets, std::vector<std::int32_t>& first_root) {
   const std::size_t n = g.obj->size();
   std::map<std::pair<std::int32_t, std::int32_t>, int> seam_pixels;
+  std::int32_t window[25];
+  for (int dv = -2, w = 0; dv <= 2; ++dv)
+    for (int du = -2; du <= 2; ++du) window[w++] = g.offset(du, dv);
   for (std::size_t i = 0; i < n; ++i) {
     if (!crease[i]) continue;
     std::int32_t roots[25];
     int nroots = 0;
-    for (int dv = -2; dv <= 2; ++dv)
-      for (int du = -2; du <= 2; ++du) {
-        const std::int32_t j = neighbour(g, veil, tol2, static_cast<std::int32_t>(i), g.offset(du, dv));
-        if (j < 0 || crease[j]) continue;
-        const std::int32_t r = sets.find(j);
-        if (std::find(roots, roots + nroots, r) == roots + nroots) roots[nroots++] = r;
-      }
+    const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
+    const std::int32_t* cand = g.cand.data() + g.pos[i];
+    for (const std::int32_t off : window) {
+      // neighbour()'s tests, the barrier test (no arithmetic) before the 3-D one.
+      const std::int32_t j = cand[off];
+      if (j < 0 || veil[j] || crease[j]) continue;
+      if ((p - g.point(j)).squaredNorm() > tol2) continue;
+      const std::int32_t r = sets.find(j);
+      if (std::find(roots, roots + nroots, r) == roots + nroots) roots[nroots++] = r;
+    }
     for (int a = 0; a < nroots; ++a)
       for (int b = a + 1; b < nroots; ++b) ++seam_pixels[{std::min(roots[a], roots[b]), std::max(roots[a], roots[b])}];
   }

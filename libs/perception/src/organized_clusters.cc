@@ -264,9 +264,15 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   for (int d = 0; d < 4; ++d) steps[d] = g.offset(kDirs[d][0], kDirs[d][1]);
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     if (veil[i] || crease[i]) continue;
+    const std::int32_t ii = static_cast<std::int32_t>(i);
+    const Eigen::Vector3f& p = g.point(ii);
+    const std::int32_t* cand = g.cand.data() + g.pos[i];
     for (const std::int32_t step : steps) {
-      const std::int32_t j = neighbour(g, veil, tol2, static_cast<std::int32_t>(i), step);
-      if (j >= 0 && !crease[j]) sets.unite(static_cast<std::int32_t>(i), j);
+      // neighbour()'s tests, the barrier test (no arithmetic) before the 3-D one.
+      const std::int32_t j = cand[step];
+      if (j < 0 || veil[j] || crease[j]) continue;
+      if ((p - g.point(j)).squaredNorm() > tol2) continue;
+      sets.unite(ii, j);
     }
   }
 }

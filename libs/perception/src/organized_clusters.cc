@@ -6,9 +6,12 @@
 // grid index into (u, v), and the pixel offsets of every window are computed
 // once. Each pass is its own function (not inlined) so that a profile
 // (valgrind --tool=callgrind) gives the cost of each pass; the stage functions
-// run once per frame, so the calls cost nothing. Every test, its order and
-// every floating-point expression are those of the plain loops: the segments
-// (and their roots) are the same bit for bit.
+// run once per frame, so the calls cost nothing. Every test and every
+// floating-point expression are those of the plain loops, and so is the order
+// of every union; tests joined by AND, which have no side effects, are at places
+// made cheapest or most selective first, and lookups that do not change within a
+// pass are made once (per-point flags, padded planes): the segments (and their
+// roots) are the same bit for bit.
 #include "organized_clusters.hpp"
 
 #include <algorithm>

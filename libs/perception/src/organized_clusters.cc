@@ -6,9 +6,12 @@
 // grid index into (u, v), and the pixel offsets of every window are computed
 // once. Each pass is its own function (not inlined) so that a profile
 // (valgrind --tool=callgrind) gives the cost of each pass; the stage functions
-// run once per frame, so the calls cost nothing. Every test, its order and
-// every floating-point expression are those of the plain loops: the segments
-// (and their roots) are the same bit for bit.
+// run once per frame, so the calls cost nothing. Every test and every
+// floating-point expression are those of the plain loops, and so is the order
+// of every union; tests joined by AND, which have no side effects, are at places
+// made cheapest or most selective first, and lookups that do not change within a
+// pass are made once (per-point flags, padded planes): the segments (and their
+// roots) are the same bit for bit.
 #include "organized_clusters.hpp"
 
 #include <algorithm>
@@ -32,7 +35,9 @@ struct PaddedGrid {
   const std::vector<std::uint32_t>* obj = nullptr;
   std::vector<std::int32_t> valid;          // grid index of a finite point, else -1
   std::vector<std::int32_t> cand;           // object-point index, else -1
+  std::vector<std::int32_t> table;          // grid index of a finite point that is not an object point, else -1
   std::vector<std::int32_t> pos;            // padded position of each object point
+  bool objects_valid = true;                // every object point has its pixel in `valid` (finite x)
   const Eigen::Vector3f& point(std::int32_t i) const { return (*pts)[(*obj)[i]]; }
   std::int32_t offset(int du, int dv) const { return dv * WP + du; }
 };
@@ -49,31 +54,55 @@ struct PaddedGrid {
   const std::size_t n = static_cast<std::size_t>(g.WP) * (H + 2 * kPad);
   g.valid.assign(n, -1);
   g.cand.assign(n, -1);
+  g.table.assign(n, -1);
   for (int v = 0; v < H; ++v) {
     const std::size_t row = static_cast<std::size_t>(v) * W;
     const std::size_t prow = static_cast<std::size_t>(v + kPad) * g.WP + kPad;
     for (int u = 0; u < W; ++u) {
       const std::size_t k = row + u;
-      if (std::isfinite(pts[k].x())) g.valid[prow + u] = static_cast<std::int32_t>(k);
-      g.cand[prow + u] = candidate[k];
+      if (std::isfinite(pts[k].x())) g.valid[prow + u] = g.table[prow + u] = static_cast<std::int32_t>(k);
     }
   }
+  // The object points are the candidates (candidate[obj[i]] = i, -1 elsewhere)
+  // and finite: scattered, they fill `cand` and clear their pixels of `table`.
   g.pos.resize(obj.size());
   for (std::size_t i = 0; i < obj.size(); ++i) {
     const int u = static_cast<int>(obj[i] % W), v = static_cast<int>(obj[i] / W);
     g.pos[i] = (v + kPad) * g.WP + u + kPad;
+    g.cand[g.pos[i]] = candidate[obj[i]];
+    g.table[g.pos[i]] = -1;
+    g.objects_valid &= g.valid[g.pos[i]] >= 0;
   }
 }
 
 // Normals from image neighbours (central differences) among the points of
 // `plane` (padded: grid index, else -1), oriented to the camera; when `veil` is
 // given, the veil (mixed) pixels at depth edges: surface almost parallel to the ray.
+// When `same_as` is given (normals of the same points from g.valid, and `plane`
+// equal to g.valid but for the table pixels, which it leaves out), a point whose
+// window (3 pixels out along each axis) holds no table pixel sees the same
+// points in both planes, so its normal is copied instead of computed again
+// (segment()'s object points are finite, so `valid` holds their pixels; were
+// one not, the planes would differ there too, and nothing is copied).
 [[gnu::noinline]] void normals_and_veil(const PaddedGrid& g, const std::vector<std::int32_t>& plane, double tol2,
-                                        std::vector<Eigen::Vector3f>& normals, std::vector<unsigned char>* veil) {
+                                        std::vector<Eigen::Vector3f>& normals, std::vector<unsigned char>* veil,
+                                        const std::vector<Eigen::Vector3f>* same_as = nullptr) {
   const double cos_veil = std::cos(84.0 * M_PI / 180.0);
   const std::vector<Eigen::Vector3f>& pts = *g.pts;
+  const std::int32_t* table = g.table.data();
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     const std::int32_t pp = g.pos[i];
+    if (same_as && g.objects_valid) {
+      const std::int32_t* row = table + pp;
+      const std::int32_t wp = g.WP;
+      // -1 everywhere (no table pixel) iff the AND of the twelve is negative.
+      const std::int32_t none = row[-3] & row[-2] & row[-1] & row[1] & row[2] & row[3] & row[-3 * wp] &
+                                row[-2 * wp] & row[-wp] & row[wp] & row[2 * wp] & row[3 * wp];
+      if (none < 0) {
+        normals[i] = (*same_as)[i];
+        continue;
+      }
+    }
     const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
     auto at = [&](std::int32_t off) -> const Eigen::Vector3f* {
       const std::int32_t k = plane[pp + off];
@@ -135,38 +164,76 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   // Whether the normal window of object point k reaches, along the edge
   // direction `step`, a point that is not the object's (the table) within the
   // reach of the normals' differences (k pixels, k * tolerance).
+  // The six pixels are loaded first and tested together: almost every object
+  // point has no table pixel among them (`table` is -1 wherever a pixel is an
+  // object point, invalid or padding, so the AND of six -1 is negative).
+  const std::vector<Eigen::Vector3f>& pts = *g.pts;
   auto table_along = [&](std::int32_t k, std::int32_t step) {
     const std::int32_t pp = g.pos[k];
+    const std::int32_t t[6] = {g.table[pp - step],     g.table[pp + step],     g.table[pp - 2 * step],
+                               g.table[pp + 2 * step], g.table[pp - 3 * step], g.table[pp + 3 * step]};
+    if ((t[0] & t[1] & t[2] & t[3] & t[4] & t[5]) < 0) return false;
+    const Eigen::Vector3f& p = g.point(k);
     for (int r = 1; r <= 3; ++r)
-      for (int sgn : {-1, 1}) {
-        const std::int32_t q = pp + sgn * r * step;
-        const std::int32_t v = g.valid[q];
-        if (v >= 0 && g.cand[q] < 0 && ((*g.pts)[v] - g.point(k)).squaredNorm() <= r * r * tol2) return true;
+      for (int s = 0; s < 2; ++s) {
+        const std::int32_t v = t[2 * (r - 1) + s];
+        if (v >= 0 && (pts[v] - p).squaredNorm() <= r * r * tol2) return true;
       }
     return false;
   };
-  auto usable = [&](std::int32_t k, std::int32_t step) {
-    return normals[k].squaredNorm() > 0 && !table_along(k, step);
-  };
-  auto normal_at = [&](std::int32_t padded, std::size_t fallback, std::int32_t step) -> const Eigen::Vector3f& {
+  // Per object point, computed once (normal_at asks for each point about
+  // eight times per direction): bit d (0..3, kDirs) = it has a normal and its
+  // window does not reach the table along direction d; bit 4 = it has a normal.
+  // A point with no table pixel among all 24 pixels of the four directions (the
+  // AND of their `table` entries negative) is usable in all four.
+  const std::size_t n = g.obj->size();
+  std::int32_t steps[4];
+  for (int d = 0; d < 4; ++d) steps[d] = g.offset(kDirs[d][0], kDirs[d][1]);
+  constexpr unsigned char kHasNormal = 1u << 4;
+  std::vector<unsigned char> usable(n, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(normals[k].squaredNorm() > 0)) continue;
+    const std::int32_t* t = g.table.data() + g.pos[k];
+    std::int32_t none = -1;
+    for (const std::int32_t step : steps)
+      none &= t[-step] & t[step] & t[-2 * step] & t[2 * step] & t[-3 * step] & t[3 * step];
+    unsigned char bits = kHasNormal;
+    if (none < 0) {
+      bits |= 0xF;
+    } else {
+      for (int d = 0; d < 4; ++d)
+        if (!table_along(static_cast<std::int32_t>(k), steps[d])) bits |= static_cast<unsigned char>(1u << d);
+    }
+    usable[k] = bits;
+  }
+  auto normal_at = [&](std::int32_t padded, std::size_t fallback, int d) -> const Eigen::Vector3f& {
     const std::int32_t k = g.cand[padded];
-    if (k >= 0 && usable(k, step)) return normals[k];
-    if (usable(static_cast<std::int32_t>(fallback), step)) return normals[fallback];
+    if (k >= 0 && (usable[k] >> d & 1u)) return normals[k];
+    if (usable[fallback] >> d & 1u) return normals[fallback];
     return kNone;
   };
   // A surface beyond an end: an object point with a normal there.
   auto surface_at = [&](std::int32_t padded) {
     const std::int32_t k = g.cand[padded];
-    return k >= 0 && normals[k].squaredNorm() > 0;
+    return k >= 0 && (usable[k] & kHasNormal);
   };
-  const std::size_t n = g.obj->size();
+  // The conditions of a crease edge are pure and joined by AND, so they are
+  // tested cheapest and most selective first: the normals beyond the ends
+  // (looked up) differing by more than the split angle is rare on a surface;
+  // the 3-D neighbour test and the surfaces beyond the ends follow.
   for (std::size_t i = 0; i < n; ++i) {
     if (veil[i]) continue;
     const std::int32_t ii = static_cast<std::int32_t>(i);
-    for (const auto& d : kDirs) {
-      const std::int32_t step = g.offset(d[0], d[1]);
-      const std::int32_t j = neighbour(g, veil, tol2, ii, step);
-      if (j < 0) continue;
+    for (int d = 0; d < 4; ++d) {
+      const std::int32_t step = steps[d];
+      // j = neighbour(g, veil, tol2, ii, step), its 3-D test below.
+      const std::int32_t j = g.cand[g.pos[i] + step];
+      if (j < 0 || veil[j]) continue;
+      // Normals two pixels beyond each end, so neither window straddles the crease.
+      const Eigen::Vector3f& np = normal_at(g.pos[i] - 2 * step, i, d);
+      const Eigen::Vector3f& nq = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j), d);
+      if (!(np.squaredNorm() > 0 && nq.squaredNorm() > 0 && np.dot(nq) < cos_split)) continue;
+      if ((g.point(ii) - g.point(j)).squaredNorm() > tol2) continue;
       // A seam lies between two surfaces: at least one of them must be seen
       // beyond its end. An object narrower than the window (a 2 cm stick at
       // 0.9 m is 3-4 working pixels across) has no point there on either side,
@@ -174,12 +241,8 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
       // differences, the table within reach) are no evidence of a crease; they
       // cut such an object across, the barrier spanning its whole width.
       if (!surface_at(g.pos[i] - 2 * step) && !surface_at(g.pos[i] + 3 * step)) continue;
-      // Normals two pixels beyond each end, so neither window straddles the crease.
-      const Eigen::Vector3f& np = normal_at(g.pos[i] - 2 * step, i, step);
-      const Eigen::Vector3f& nq = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j), step);
       // The edge direction only where the normals differ (the last test).
-      if (np.squaredNorm() > 0 && nq.squaredNorm() > 0 && np.dot(nq) < cos_split &&
-          (np - nq).dot((g.point(ii) - g.point(j)).normalized()) < -0.35f) {
+      if ((np - nq).dot((g.point(ii) - g.point(j)).normalized()) < -0.35f) {
         crease[i] = 1;
         crease[j] = 1;
       }
@@ -204,9 +267,15 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   for (int d = 0; d < 4; ++d) steps[d] = g.offset(kDirs[d][0], kDirs[d][1]);
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     if (veil[i] || crease[i]) continue;
+    const std::int32_t ii = static_cast<std::int32_t>(i);
+    const Eigen::Vector3f& p = g.point(ii);
+    const std::int32_t* cand = g.cand.data() + g.pos[i];
     for (const std::int32_t step : steps) {
-      const std::int32_t j = neighbour(g, veil, tol2, static_cast<std::int32_t>(i), step);
-      if (j >= 0 && !crease[j]) sets.unite(static_cast<std::int32_t>(i), j);
+      // neighbour()'s tests, the barrier test (no arithmetic) before the 3-D one.
+      const std::int32_t j = cand[step];
+      if (j < 0 || veil[j] || crease[j]) continue;
+      if ((p - g.point(j)).squaredNorm() > tol2) continue;
+      sets.unite(ii, j);
     }
   }
 }
@@ -219,17 +288,23 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     DisjointSets& sets, std::vector<std::int32_t>& first_root) {
   const std::size_t n = g.obj->size();
   std::map<std::pair<std::int32_t, std::int32_t>, int> seam_pixels;
+  std::int32_t window[25];
+  for (int dv = -2, w = 0; dv <= 2; ++dv)
+    for (int du = -2; du <= 2; ++du) window[w++] = g.offset(du, dv);
   for (std::size_t i = 0; i < n; ++i) {
     if (!crease[i]) continue;
     std::int32_t roots[25];
     int nroots = 0;
-    for (int dv = -2; dv <= 2; ++dv)
-      for (int du = -2; du <= 2; ++du) {
-        const std::int32_t j = neighbour(g, veil, tol2, static_cast<std::int32_t>(i), g.offset(du, dv));
-        if (j < 0 || crease[j]) continue;
-        const std::int32_t r = sets.find(j);
-        if (std::find(roots, roots + nroots, r) == roots + nroots) roots[nroots++] = r;
-      }
+    const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
+    const std::int32_t* cand = g.cand.data() + g.pos[i];
+    for (const std::int32_t off : window) {
+      // neighbour()'s tests, the barrier test (no arithmetic) before the 3-D one.
+      const std::int32_t j = cand[off];
+      if (j < 0 || veil[j] || crease[j]) continue;
+      if ((p - g.point(j)).squaredNorm() > tol2) continue;
+      const std::int32_t r = sets.find(j);
+      if (std::find(roots, roots + nroots, r) == roots + nroots) roots[nroots++] = r;
+    }
     for (int a = 0; a < nroots; ++a)
       for (int b = a + 1; b < nroots; ++b) ++seam_pixels[{std::min(roots[a], roots[b]), std::max(roots[a], roots[b])}];
   }
@@ -251,32 +326,42 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
 [[gnu::noinline]] void absorb_barrier(const PaddedGrid& g, std::vector<unsigned char>& veil,
                                       std::vector<unsigned char>& crease, double tol2, DisjointSets& sets) {
   const std::size_t n = g.obj->size();
+  // The barrier pixels in increasing order (each ring visits only those left,
+  // in the order of the plain scan over every point).
+  std::vector<std::int32_t> barrier;
+  for (std::size_t i = 0; i < n; ++i)
+    if (crease[i]) barrier.push_back(static_cast<std::int32_t>(i));
+  std::int32_t window[9];
+  for (int dv = -1, w = 0; dv <= 1; ++dv)
+    for (int du = -1; du <= 1; ++du) window[w++] = g.offset(du, dv);
+  std::vector<std::pair<std::int32_t, std::int32_t>> joins;
   for (int ring = 0; ring < 4; ++ring) {
-    bool changed = false;
-    std::vector<std::pair<std::size_t, std::int32_t>> joins;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!crease[i]) continue;
-      const std::int32_t ii = static_cast<std::int32_t>(i);
+    joins.clear();
+    for (const std::int32_t i : barrier) {
+      const Eigen::Vector3f& p = g.point(i);
+      const std::int32_t* cand = g.cand.data() + g.pos[i];
       float best = 1e30f;
       std::int32_t best_j = -1;
-      for (int dv = -1; dv <= 1; ++dv)
-        for (int du = -1; du <= 1; ++du) {
-          const std::int32_t j = neighbour(g, veil, tol2, ii, g.offset(du, dv));
-          if (j < 0 || crease[j]) continue;
-          const float d2 = (g.point(ii) - g.point(j)).squaredNorm();
-          if (d2 < best) { best = d2; best_j = j; }
-        }
+      for (const std::int32_t off : window) {
+        // neighbour()'s tests (the centre is barrier: skipped), its squared
+        // distance computed once for the test and the nearest.
+        const std::int32_t j = cand[off];
+        if (j < 0 || veil[j] || crease[j]) continue;
+        const float d2 = (p - g.point(j)).squaredNorm();
+        if (d2 > tol2) continue;
+        if (d2 < best) { best = d2; best_j = j; }
+      }
       if (best_j >= 0) joins.emplace_back(i, best_j);
     }
+    if (joins.empty()) break;
     for (const auto& [i, j] : joins) {
       sets.parent[i] = sets.find(j);
       crease[i] = 0;
-      changed = true;
     }
-    if (!changed) break;
+    barrier.erase(std::remove_if(barrier.begin(), barrier.end(), [&](std::int32_t i) { return !crease[i]; }),
+                  barrier.end());
   }
-  for (std::size_t i = 0; i < n; ++i)
-    if (crease[i]) veil[i] = 1;
+  for (const std::int32_t i : barrier) veil[i] = 1;
 }
 
 // Pass 4: true Euclidean closure. Image neighbours miss points that are close in
@@ -297,17 +382,23 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
       if (std::abs(du) <= 1 && dv <= 1) continue;  // immediate neighbours: done by the union
       window.push_back(g.offset(du, dv));
     }
+  // Each pixel's first root, padded (-1: no object point, or one without a
+  // first root): a point without one is veil or was barrier when the roots were
+  // taken, and every point veiled since was barrier then, so this one lookup is
+  // the plain loop's tests of `cand`, `veil` and `first_root`.
+  std::vector<std::int32_t> root_plane(g.cand.size(), -1);
+  for (std::size_t i = 0; i < g.obj->size(); ++i) root_plane[g.pos[i]] = first_root[i];
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     if (veil[i]) continue;
     const std::int32_t ri0 = first_root[i];
     if (ri0 < 0) continue;
     const std::int32_t ii = static_cast<std::int32_t>(i);
     const Eigen::Vector3f& p = g.point(ii);
+    const std::int32_t* roots = root_plane.data() + g.pos[i];
     for (const std::int32_t off : window) {
-      const std::int32_t j = g.cand[g.pos[i] + off];
-      if (j < 0 || veil[j]) continue;
-      const std::int32_t rj0 = first_root[j];
+      const std::int32_t rj0 = roots[off];
       if (rj0 < 0 || rj0 == ri0) continue;  // one first segment: in one set already
+      const std::int32_t j = g.cand[g.pos[i] + off];
       if ((p - g.point(j)).squaredNorm() > tol2) continue;
       if (sets.find(ii) == sets.find(j)) continue;
       if (split_pairs.count({std::min(ri0, rj0), std::max(ri0, rj0)})) continue;
@@ -367,7 +458,7 @@ void cluster_organized(int W, int H, const std::vector<Eigen::Vector3f>& pts, co
     std::vector<std::int32_t> object_plane(g.valid.size(), -1);
     for (std::size_t i = 0; i < obj.size(); ++i) object_plane[g.pos[i]] = static_cast<std::int32_t>(obj[i]);
     std::vector<Eigen::Vector3f> object_normals(obj.size(), Eigen::Vector3f::Zero());
-    normals_and_veil(g, object_plane, tol2, object_normals, nullptr);
+    normals_and_veil(g, object_plane, tol2, object_normals, nullptr, &normals);
     crease_barrier(g, object_normals, veil, config, tol2, crease);
   }
   union_neighbours(g, veil, crease, tol2, sets);

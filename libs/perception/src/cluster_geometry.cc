@@ -207,6 +207,76 @@ AxisExtent dense_axis_extent(const std::vector<double>& x, double x0, double x1,
   return out;
 }
 
+namespace {
+// Least-squares h = a + b x + c y over pts, skipping block `skip` (-1: none).
+bool slope_fit(const std::vector<Eigen::Vector3d>& pts, const std::vector<int>& block, int skip, Eigen::Vector2d& slope) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d r = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (block[i] == skip) continue;
+    const Eigen::Vector3d row(1.0, pts[i].x(), pts[i].y());
+    A += row * row.transpose();
+    r += row * pts[i].z();
+  }
+  if (!(A(0, 0) >= 3) || std::abs(A.determinant()) < 1e-24 * std::max(1.0, A(0, 0) * A(0, 0) * A(0, 0))) return false;
+  const Eigen::Vector3d coef = A.ldlt().solve(r);
+  if (!coef.allFinite()) return false;
+  slope = coef.tail<2>();
+  return true;
+}
+}  // namespace
+
+TopTilt top_tilt(const std::vector<Eigen::Vector3d>& xyh) {
+  TopTilt out;
+  if (xyh.size() < 2 * kMinFitPoints) return out;
+  // Centred coordinates: the normal matrix stays well conditioned far from the table origin.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : xyh) mean += p;
+  mean /= static_cast<double>(xyh.size());
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(xyh.size());
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (const Eigen::Vector3d& p : xyh) {
+    pts.push_back(p - mean);
+    x0 = std::min(x0, pts.back().x());
+    x1 = std::max(x1, pts.back().x());
+    y0 = std::min(y0, pts.back().y());
+    y1 = std::max(y1, pts.back().y());
+  }
+  const double wx = std::max(1e-9, (x1 - x0) / kTiltBlocks), wy = std::max(1e-9, (y1 - y0) / kTiltBlocks);
+  std::vector<int> block(pts.size());
+  std::vector<int> count(static_cast<std::size_t>(kTiltBlocks * kTiltBlocks), 0);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const int bx = std::clamp(static_cast<int>((pts[i].x() - x0) / wx), 0, kTiltBlocks - 1);
+    const int by = std::clamp(static_cast<int>((pts[i].y() - y0) / wy), 0, kTiltBlocks - 1);
+    block[i] = by * kTiltBlocks + bx;
+    ++count[static_cast<std::size_t>(block[i])];
+  }
+  if (!slope_fit(pts, block, -1, out.slope)) return out;
+  std::vector<Eigen::Vector2d> loo;
+  for (int b = 0; b < kTiltBlocks * kTiltBlocks; ++b) {
+    if (count[static_cast<std::size_t>(b)] == 0) continue;
+    Eigen::Vector2d s;
+    if (!slope_fit(pts, block, b, s)) return out;  // one block holds what fixes the plane: no judgement
+    loo.push_back(s);
+  }
+  out.blocks = static_cast<int>(loo.size());
+  out.tilt_rad = std::atan(out.slope.norm());
+  if (out.blocks < kTiltBlocksMin) return out;
+  Eigen::Vector2d loo_mean = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& s : loo) loo_mean += s;
+  loo_mean /= static_cast<double>(loo.size());
+  // The spread along the tilt's own direction (any direction when there is no tilt).
+  const Eigen::Vector2d dir = out.slope.norm() > 0 ? Eigen::Vector2d(out.slope.normalized()) : Eigen::Vector2d(1.0, 0.0);
+  double var = 0;
+  for (const Eigen::Vector2d& s : loo) var += std::pow((s - loo_mean).dot(dir), 2);
+  var *= static_cast<double>(loo.size() - 1) / static_cast<double>(loo.size());
+  out.se_rad = std::atan(std::sqrt(var));
+  out.ok = true;
+  out.resolved = out.tilt_rad > kTiltSigmas * out.se_rad;
+  return out;
+}
+
 double halton_unit(unsigned i, unsigned base, double shift_unit) {
   double f = 1.0 / base, r = 0;
   for (; i > 0; i /= base, f /= base) r += f * (i % base);

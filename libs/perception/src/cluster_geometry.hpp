@@ -68,6 +68,37 @@ double table_circle_rms(const std::vector<Eigen::Vector2d>& pts, double c, doubl
 // on the 4-5 cm cylinders. Between the two: 0.8.
 constexpr double kSquareOverRoundRms = 0.8;
 
+// ---- A top's tilt from the table: resolved or noise.
+
+// The tilt of a top's plane from the table, with its standard error from the
+// top's own points: h = a + b x + c y fitted by least squares to points (x, y,
+// h) in the table frame (h up), the tilt the slope vector (b, c); its standard
+// error by a delete-one-block jackknife over a kTiltBlocks x kTiltBlocks grid
+// of the points' extent (blocks holding no point are skipped). Why blocks and
+// not the points' own scatter: depth noise is correlated over the sensor's
+// matching or filtering window (an active stereo camera's disparity is one
+// value per correlation window, a ToF camera's per lens footprint), so a top
+// of 200 points at 1 m may hold 20 independent samples, and the usual
+// standard error from 200 residuals is too small by sqrt(10). A block larger
+// than that window carries its whole error; the jackknife's spread over the
+// blocks is then the tilt's true uncertainty, whatever the window's size up to
+// a block. resolved: the tilt exceeds kTiltSigmas standard errors and at least
+// kTiltBlocksMin blocks held points; otherwise the top is parallel to the
+// table within what its points can tell (then the table's normal, fitted to
+// thousands of points, is the better estimate of its direction).
+struct TopTilt {
+  bool ok = false;        // enough points and blocks to judge
+  Eigen::Vector2d slope = Eigen::Vector2d::Zero();  // (dh/dx, dh/dy)
+  double tilt_rad = 0;    // atan |slope|
+  double se_rad = 0;      // jackknife standard error of the slope along its direction, as an angle
+  int blocks = 0;         // non-empty blocks
+  bool resolved = false;  // tilt_rad > kTiltSigmas * se_rad
+};
+constexpr int kTiltBlocks = 3;
+constexpr int kTiltBlocksMin = 4;
+constexpr double kTiltSigmas = 3.0;
+TopTilt top_tilt(const std::vector<Eigen::Vector3d>& xyh);
+
 // ---- The fill test's points (eq. 3).
 
 // The i-th point (i >= 1) of the Halton sequence in base `base` (2, 3, 5 for

@@ -461,9 +461,24 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       std::vector<Eigen::Vector3f> kept;
       for (const auto& p : top_pts) if (std::abs(fitted.distance(p.cast<double>())) <= lim) kept.push_back(p);
       Plane refit;
-      if (kept.size() >= 6 && detail::fit_plane(kept, refit)) fitted = refit;
+      const bool trimmed = kept.size() >= 6 && detail::fit_plane(kept, refit);
+      if (trimmed) fitted = refit;
       if (fitted.normal.dot(Z) < 0) { fitted.normal = -fitted.normal; fitted.d = -fitted.d; }
-      if (!cylinder) { sz = fitted.normal; top_plane = fitted; }
+      // A top whose tilt from the table its points do not resolve (within
+      // detail::kTiltSigmas jackknife standard errors over blocks of the top,
+      // which count the sensor's correlated noise) is parallel to the table:
+      // the table's normal, from thousands of points, then beats the top's.
+      bool flat_top = false;
+      if (!cylinder) {
+        std::vector<Eigen::Vector3d> xyh;
+        for (const auto& p : trimmed ? kept : top_pts) {
+          const Eigen::Vector3d q = p.cast<double>() - p0;
+          xyh.emplace_back(q.dot(X), q.dot(Y), q.dot(Z));
+        }
+        const detail::TopTilt tilt = detail::top_tilt(xyh);
+        flat_top = tilt.ok && !tilt.resolved;
+      }
+      if (!cylinder && !flat_top) { sz = fitted.normal; top_plane = fitted; }
       else { top_plane.d = 0; Eigen::Vector3d m = Eigen::Vector3d::Zero(); for (auto& p : top_pts) m += p.cast<double>(); m /= top_pts.size(); top_plane.d = -Z.dot(m); }
     }
     if (std::acos(std::clamp(sz.dot(Z), -1.0, 1.0)) > config.max_top_tilt_deg * M_PI / 180.0) est.quality_flags |= kTiltedTop;

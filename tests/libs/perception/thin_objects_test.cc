@@ -32,6 +32,7 @@ struct Measured {
   double mass_err = 0;     // (estimated - true) / true mass
   double fill_rate = 0;    // the estimate's filling rate
   Eigen::Vector3d scs_err = Eigen::Vector3d::Zero();  // SCS origin error along the true SCS axes
+  double normal_err_deg = 0;  // angle between the estimated and the true SCS z (the top's normal)
 };
 
 // The scene's object seen from `distance_m` (elevation 50 deg, as Table I), one seed.
@@ -62,6 +63,8 @@ Measured measure(const std::string& scene_file, const std::string& noise, double
     m.mass_err = (o.mass_kg - t.mass_kg) / t.mass_kg;
     m.fill_rate = o.fill_rate;
     m.scs_err = t.T_ccs_scs.linear().transpose() * (o.scs_in_ccs.position - t.scs_origin_ccs);
+    const double cos_n = std::clamp(o.scs_in_ccs.rotation.col(2).dot(t.T_ccs_scs.linear().col(2)), -1.0, 1.0);
+    m.normal_err_deg = std::acos(cos_n) * 180.0 / M_PI;
   }
   return m;
 }
@@ -293,4 +296,47 @@ TEST(ThinObjects, HollowLyingCylinderIsAnOpenPipe) {
   const Measured m = measure("pvc_pipe_0deg.yaml", "kinect", 0.8, 1, config);
   ASSERT_TRUE(m.found);
   EXPECT_LE(std::abs(m.mass_err), 0.05) << "mass error " << 100 * m.mass_err << " %";
+}
+
+// A flat top whose depth noise is one offset per correlation window (an active
+// stereo camera's matching window): 16 windows of 2 x 2 cm over an 8 x 8 cm
+// top, 25 points each. Its least-squares plane tilts by the windows' offsets,
+// 1-2 deg (200 points but 16 samples); the blocks' jackknife sees that spread
+// and does not resolve the tilt. The same top tilted by 4 deg is resolved.
+TEST(ThinObjects, TopTiltWithinItsWindowCorrelatedNoiseIsNotResolved) {
+  namespace d = vacgrasp::perception::detail;
+  const double offsets_m[16] = {+0.0012, -0.0010, +0.0003, -0.0014, +0.0009, +0.0015, -0.0006, -0.0011,
+                                -0.0013, +0.0004, +0.0011, -0.0002, +0.0016, -0.0008, -0.0015, +0.0007};
+  auto top = [&](double tilt_deg) {
+    std::vector<Eigen::Vector3d> pts;
+    for (int i = 0; i < 20; ++i)
+      for (int j = 0; j < 20; ++j) {
+        const double x = -0.04 + 0.004 * i + 0.002, y = -0.04 + 0.004 * j + 0.002;
+        const double noise = offsets_m[(i / 5) * 4 + j / 5] + ((i + j) % 2 ? 0.0002 : -0.0002);
+        pts.emplace_back(x, y, 0.10 + std::tan(tilt_deg * M_PI / 180.0) * x + noise);
+      }
+    return pts;
+  };
+  const d::TopTilt flat = d::top_tilt(top(0.0));
+  ASSERT_TRUE(flat.ok);
+  EXPECT_GT(flat.tilt_rad * 180.0 / M_PI, 0.5);  // what the top's plane alone says
+  EXPECT_FALSE(flat.resolved) << "tilt " << flat.tilt_rad * 180 / M_PI << " deg, se " << flat.se_rad * 180 / M_PI;
+  const d::TopTilt tilted = d::top_tilt(top(4.0));
+  ASSERT_TRUE(tilted.ok);
+  EXPECT_TRUE(tilted.resolved) << "tilt " << tilted.tilt_rad * 180 / M_PI << " deg, se " << tilted.se_rad * 180 / M_PI;
+  EXPECT_NEAR(tilted.tilt_rad * 180.0 / M_PI, 4.0, 1.5);
+}
+
+// The plastic bottle's 8 cm top on the active stereo model at 1 m: the
+// disparity noise is correlated over the matching window, and the top's own
+// plane was 1.1-2.5 deg off the true (upright) normal on these frames. Its
+// tilt is within the noise: the table's normal.
+TEST(ThinObjects, UprightBottlesTopNormalOnTheActiveStereoModelIsTheTables) {
+  std::vector<double> err;
+  for (int seed = 1; seed <= 5; ++seed) {
+    const Measured m = measure("plastic_bottle_0deg.yaml", "active_stereo", 1.0, seed);
+    ASSERT_TRUE(m.found) << "seed " << seed;
+    err.push_back(m.normal_err_deg);
+  }
+  EXPECT_LE(median(err), 1.0) << "median normal error " << median(err) << " deg";
 }

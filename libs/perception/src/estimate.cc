@@ -479,7 +479,14 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
         flat_top = tilt.ok && !tilt.resolved;
       }
       if (!cylinder && !flat_top) { sz = fitted.normal; top_plane = fitted; }
-      else { top_plane.d = 0; Eigen::Vector3d m = Eigen::Vector3d::Zero(); for (auto& p : top_pts) m += p.cast<double>(); m /= top_pts.size(); top_plane.d = -Z.dot(m); }
+      else {
+        // Through the points the tilt was judged on (the trimmed ones for a flat top).
+        const std::vector<Eigen::Vector3f>& through = flat_top && trimmed ? kept : top_pts;
+        Eigen::Vector3d m = Eigen::Vector3d::Zero();
+        for (const auto& p : through) m += p.cast<double>();
+        m /= static_cast<double>(through.size());
+        top_plane.d = -Z.dot(m);
+      }
     }
     if (std::acos(std::clamp(sz.dot(Z), -1.0, 1.0)) > config.max_top_tilt_deg * M_PI / 180.0) est.quality_flags |= kTiltedTop;
   } else {

@@ -208,18 +208,14 @@ AxisExtent dense_axis_extent(const std::vector<double>& x, double x0, double x1,
 }
 
 namespace {
-// Least-squares h = a + b x + c y over pts, skipping block `skip` (-1: none).
-bool slope_fit(const std::vector<Eigen::Vector3d>& pts, const std::vector<int>& block, int skip, Eigen::Vector2d& slope) {
+// The normal equations of h = a + b x + c y: sum of (1, x, y)(1, x, y)^T and of (1, x, y) h.
+struct SlopeMoments {
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
   Eigen::Vector3d r = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    if (block[i] == skip) continue;
-    const Eigen::Vector3d row(1.0, pts[i].x(), pts[i].y());
-    A += row * row.transpose();
-    r += row * pts[i].z();
-  }
-  if (!(A(0, 0) >= 3) || std::abs(A.determinant()) < 1e-24 * std::max(1.0, A(0, 0) * A(0, 0) * A(0, 0))) return false;
-  const Eigen::Vector3d coef = A.ldlt().solve(r);
+};
+bool solve_slope(const SlopeMoments& m, Eigen::Vector2d& slope) {
+  if (!(m.A(0, 0) >= 3) || std::abs(m.A.determinant()) < 1e-24 * std::max(1.0, m.A(0, 0) * m.A(0, 0) * m.A(0, 0))) return false;
+  const Eigen::Vector3d coef = m.A.ldlt().solve(m.r);
   if (!coef.allFinite()) return false;
   slope = coef.tail<2>();
   return true;
@@ -231,33 +227,41 @@ TopTilt top_tilt(const std::vector<Eigen::Vector3d>& xyh) {
   if (xyh.size() < 2 * kMinFitPoints) return out;
   // Centred coordinates: the normal matrix stays well conditioned far from the table origin.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& p : xyh) mean += p;
-  mean /= static_cast<double>(xyh.size());
-  std::vector<Eigen::Vector3d> pts;
-  pts.reserve(xyh.size());
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (const Eigen::Vector3d& p : xyh) {
-    pts.push_back(p - mean);
-    x0 = std::min(x0, pts.back().x());
-    x1 = std::max(x1, pts.back().x());
-    y0 = std::min(y0, pts.back().y());
-    y1 = std::max(y1, pts.back().y());
+    mean += p;
+    x0 = std::min(x0, p.x());
+    x1 = std::max(x1, p.x());
+    y0 = std::min(y0, p.y());
+    y1 = std::max(y1, p.y());
   }
+  mean /= static_cast<double>(xyh.size());
   const double wx = std::max(1e-9, (x1 - x0) / kTiltBlocks), wy = std::max(1e-9, (y1 - y0) / kTiltBlocks);
-  std::vector<int> block(pts.size());
-  std::vector<int> count(static_cast<std::size_t>(kTiltBlocks * kTiltBlocks), 0);
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const int bx = std::clamp(static_cast<int>((pts[i].x() - x0) / wx), 0, kTiltBlocks - 1);
-    const int by = std::clamp(static_cast<int>((pts[i].y() - y0) / wy), 0, kTiltBlocks - 1);
-    block[i] = by * kTiltBlocks + bx;
-    ++count[static_cast<std::size_t>(block[i])];
+  // Each block's moments once; a block left out is the total minus its own.
+  std::vector<SlopeMoments> block(static_cast<std::size_t>(kTiltBlocks * kTiltBlocks));
+  SlopeMoments total;
+  for (const Eigen::Vector3d& p : xyh) {
+    const int bx = std::clamp(static_cast<int>((p.x() - x0) / wx), 0, kTiltBlocks - 1);
+    const int by = std::clamp(static_cast<int>((p.y() - y0) / wy), 0, kTiltBlocks - 1);
+    const Eigen::Vector3d q = p - mean;
+    const Eigen::Vector3d row(1.0, q.x(), q.y());
+    SlopeMoments& m = block[static_cast<std::size_t>(by * kTiltBlocks + bx)];
+    m.A += row * row.transpose();
+    m.r += row * q.z();
   }
-  if (!slope_fit(pts, block, -1, out.slope)) return out;
+  for (const SlopeMoments& m : block) {
+    total.A += m.A;
+    total.r += m.r;
+  }
+  if (!solve_slope(total, out.slope)) return out;
   std::vector<Eigen::Vector2d> loo;
-  for (int b = 0; b < kTiltBlocks * kTiltBlocks; ++b) {
-    if (count[static_cast<std::size_t>(b)] == 0) continue;
+  for (const SlopeMoments& m : block) {
+    if (m.A(0, 0) == 0) continue;  // no point in the block
+    SlopeMoments rest;
+    rest.A = total.A - m.A;
+    rest.r = total.r - m.r;
     Eigen::Vector2d s;
-    if (!slope_fit(pts, block, b, s)) return out;  // one block holds what fixes the plane: no judgement
+    if (!solve_slope(rest, s)) return out;  // one block holds what fixes the plane: no judgement
     loo.push_back(s);
   }
   out.blocks = static_cast<int>(loo.size());

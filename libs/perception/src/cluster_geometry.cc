@@ -207,6 +207,80 @@ AxisExtent dense_axis_extent(const std::vector<double>& x, double x0, double x1,
   return out;
 }
 
+namespace {
+// The normal equations of h = a + b x + c y: sum of (1, x, y)(1, x, y)^T and of (1, x, y) h.
+struct SlopeMoments {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d r = Eigen::Vector3d::Zero();
+};
+bool solve_slope(const SlopeMoments& m, Eigen::Vector2d& slope) {
+  if (!(m.A(0, 0) >= 3) || std::abs(m.A.determinant()) < 1e-24 * std::max(1.0, m.A(0, 0) * m.A(0, 0) * m.A(0, 0))) return false;
+  const Eigen::Vector3d coef = m.A.ldlt().solve(m.r);
+  if (!coef.allFinite()) return false;
+  slope = coef.tail<2>();
+  return true;
+}
+}  // namespace
+
+TopTilt top_tilt(const std::vector<Eigen::Vector3d>& xyh) {
+  TopTilt out;
+  if (xyh.size() < 2 * kMinFitPoints) return out;
+  // Centred coordinates: the normal matrix stays well conditioned far from the table origin.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (const Eigen::Vector3d& p : xyh) {
+    mean += p;
+    x0 = std::min(x0, p.x());
+    x1 = std::max(x1, p.x());
+    y0 = std::min(y0, p.y());
+    y1 = std::max(y1, p.y());
+  }
+  mean /= static_cast<double>(xyh.size());
+  const double wx = std::max(1e-9, (x1 - x0) / kTiltBlocks), wy = std::max(1e-9, (y1 - y0) / kTiltBlocks);
+  // Each block's moments once; a block left out is the total minus its own.
+  std::vector<SlopeMoments> block(static_cast<std::size_t>(kTiltBlocks * kTiltBlocks));
+  SlopeMoments total;
+  for (const Eigen::Vector3d& p : xyh) {
+    const int bx = std::clamp(static_cast<int>((p.x() - x0) / wx), 0, kTiltBlocks - 1);
+    const int by = std::clamp(static_cast<int>((p.y() - y0) / wy), 0, kTiltBlocks - 1);
+    const Eigen::Vector3d q = p - mean;
+    const Eigen::Vector3d row(1.0, q.x(), q.y());
+    SlopeMoments& m = block[static_cast<std::size_t>(by * kTiltBlocks + bx)];
+    m.A += row * row.transpose();
+    m.r += row * q.z();
+  }
+  for (const SlopeMoments& m : block) {
+    total.A += m.A;
+    total.r += m.r;
+  }
+  if (!solve_slope(total, out.slope)) return out;
+  std::vector<Eigen::Vector2d> loo;
+  for (const SlopeMoments& m : block) {
+    if (m.A(0, 0) == 0) continue;  // no point in the block
+    SlopeMoments rest;
+    rest.A = total.A - m.A;
+    rest.r = total.r - m.r;
+    Eigen::Vector2d s;
+    if (!solve_slope(rest, s)) return out;  // one block holds what fixes the plane: no judgement
+    loo.push_back(s);
+  }
+  out.blocks = static_cast<int>(loo.size());
+  out.tilt_rad = std::atan(out.slope.norm());
+  if (out.blocks < kTiltBlocksMin) return out;
+  Eigen::Vector2d loo_mean = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& s : loo) loo_mean += s;
+  loo_mean /= static_cast<double>(loo.size());
+  // The spread along the tilt's own direction (any direction when there is no tilt).
+  const Eigen::Vector2d dir = out.slope.norm() > 0 ? Eigen::Vector2d(out.slope.normalized()) : Eigen::Vector2d(1.0, 0.0);
+  double var = 0;
+  for (const Eigen::Vector2d& s : loo) var += std::pow((s - loo_mean).dot(dir), 2);
+  var *= static_cast<double>(loo.size() - 1) / static_cast<double>(loo.size());
+  out.se_rad = std::atan(std::sqrt(var));
+  out.ok = true;
+  out.resolved = out.tilt_rad > kTiltSigmas * out.se_rad;
+  return out;
+}
+
 double halton_unit(unsigned i, unsigned base, double shift_unit) {
   double f = 1.0 / base, r = 0;
   for (; i > 0; i /= base, f /= base) r += f * (i % base);

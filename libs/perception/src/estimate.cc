@@ -39,6 +39,31 @@ double kth_largest(std::vector<double> v, std::size_t k) {
   return v[k];
 }
 
+using detail::AxisExtent;
+
+// The along-axis extent of a lying cylinder's crest: its points at or above
+// crest_floor_m (the top band), their dense run along the axis
+// (detail::dense_axis_extent, so that a few mixed pixels do not stretch it),
+// within the body's [x0, x1]. Why: the grasp origin belongs on the top where a
+// cup seals, and a lying bottle's neck and cap, narrower than its body, lie
+// below the crest band: the middle of the body's length is then on the
+// shoulder side of the crest's middle (31 mm on mOSD test62's bottle). For a
+// cylinder of one diameter the crest spans the body and nothing moves.
+// Returns {x0, x1} when the crest has too few points to say (fewer than 10).
+AxisExtent crest_extent(const std::vector<Vec2>& oxy, const std::vector<double>& h, double crest_floor_m, double x0,
+                        double x1, double bin_m) {
+  std::vector<double> along;
+  double lo = 1e300, hi = -1e300;
+  for (std::size_t i = 0; i < oxy.size(); ++i) {
+    if (h[i] < crest_floor_m || oxy[i].x() < x0 || oxy[i].x() > x1) continue;
+    along.push_back(oxy[i].x());
+    lo = std::min(lo, oxy[i].x());
+    hi = std::max(hi, oxy[i].x());
+  }
+  if (along.size() < 10) return {x0, x1};
+  return detail::dense_axis_extent(along, lo, hi, bin_m);
+}
+
 // Circle through 2-D points (Kasa algebraic fit). Returns rms residual.
 bool fit_circle(const std::vector<Vec2>& pts, Vec2& center, double& radius, double& rms) {
   if (pts.size() < 10) return false;
@@ -492,8 +517,10 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   origin -= sz * (top_plane.distance(origin) / std::max(1e-6, sz.dot(top_plane.normal)));  // onto the top plane
   if (cylinder) {
     // The crest line of the fitted cylinder: y at the circle centre, z at the
-    // diameter, x at the middle of its length (the crest strip fades near the caps).
-    origin = to_ccs(0.5 * (x0 + x1), cyl_c.x(), top_level);
+    // diameter, x at the middle of the crest's length (crest_extent): a lying
+    // bottle's neck and cap are part of the body's length but not of its top.
+    const AxisExtent crest = crest_extent(oxy, h, top_level - config.top_surface_tolerance_m, x0, x1, cell);
+    origin = to_ccs(0.5 * (crest.lo + crest.hi), cyl_c.x(), top_level);
     mid = Vec2((origin - ref).dot(sx), (origin - ref).dot(sy));
   }
   est.scs_in_ccs.position = origin;

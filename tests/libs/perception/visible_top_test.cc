@@ -188,3 +188,29 @@ TEST(VisibleTop, SortedCellsGiveWhatTheSetsAndTheCellMapGave) {
     }
   }
 }
+
+// A lying bottle seen from straight above: a body 6.3 cm across and 16 cm
+// long (x in [-8, 8] cm) and, on its axis, a neck and cap 4.4 cm across and
+// 2.5 cm long (x in [8, 10.5] cm), whose crest is 9.5 mm below the body's
+// (below the 8 mm top band) and dense enough to count in the length. The top a
+// cup seals on is the body's crest: the origin goes to its middle (x = 0) at
+// the body's crest height, not to the middle of the whole length (x = 1.25 cm,
+// towards the neck).
+TEST(VisibleTop, ALyingBottlesOriginIsTheMiddleOfItsBodysCrestNotOfItsLength) {
+  constexpr double kBodyR = 0.0315, kNeckR = 0.022, kY = 0.01;
+  vp::Cluster c;
+  auto add_section = [&](double x0, double x1, double r) {
+    for (double x = x0; x <= x1 + 1e-9; x += kSpacing)
+      for (double a = -M_PI / 2; a <= M_PI / 2 + 1e-9; a += kSpacing / r)  // the upper half, the part seen from above
+        c.points.emplace_back(static_cast<float>(x), static_cast<float>(kY + r * std::sin(a)),
+                              static_cast<float>(kTableZ - (kBodyR + r * std::cos(a))));
+  };
+  add_section(-0.08, 0.08, kBodyR);
+  add_section(0.08 + kSpacing, 0.105, kNeckR);
+  const vp::ObjectEstimate o = vp::estimate_object(c, kTable, {});
+  EXPECT_NEAR(o.dimensions_m.z(), 2 * kBodyR, 0.002) << "the body's diameter: a lying cylinder";
+  const Eigen::Vector3d p = o.scs_in_ccs.position;
+  EXPECT_NEAR(p.x(), 0.0, 0.004);
+  EXPECT_NEAR(p.y(), kY, 0.002);
+  EXPECT_NEAR(p.z(), kTableZ - 2 * kBodyR, 0.002);
+}

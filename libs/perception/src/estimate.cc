@@ -579,7 +579,15 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     }
     // A piece needs as many cells as the eroded core the top plane is fitted on.
     constexpr std::size_t kMinPieceCells = 4;
-    const detail::VisibleTop visible = detail::visible_top(band, regions, best_region, kMinPieceCells, !cluster.merged_suspected);
+    detail::VisibleTop visible = detail::visible_top(band, regions, best_region, kMinPieceCells, !cluster.merged_suspected);
+    if (cluster.merged_suspected) {
+      // A cluster that may hold several objects keeps its largest flat region
+      // as its top, unless the flat regions together hold less than half the
+      // top band: then no region is a plate (a rim, or a top whose slope test
+      // passes only in specks), the largest is a speck, and the band is the top.
+      detail::VisibleTop joined = detail::visible_top(band, regions, best_region, kMinPieceCells, true);
+      if (joined.rim) visible = std::move(joined);
+    }
     if (visible.cells > 0 && (visible.pieces > 1 || visible.rim)) {
       if (visible.rim) {
         // A rim's plane is the table's (a container stands on its base); a

@@ -30,6 +30,23 @@ void add_top(vp::Cluster& c, double x0, double x1, double y0, double y1, double 
       if (keep(x, y)) c.points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(kTableZ - h));
 }
 
+// A bowl centred at (cx, cy): a 5 mm rim at radius 7 cm, 9 cm high, its inner
+// wall falling away below the rim and its bottom far below; with lip_m > 0 a
+// flat lip lip_m square at the rim's height on its +x side (a handle's root).
+vp::Cluster bowl(double cx, double cy, double lip_m = 0) {
+  vp::Cluster c;
+  for (double x = -0.09; x <= 0.09; x += kSpacing)
+    for (double y = -0.09; y <= 0.09; y += kSpacing) {
+      const double r = std::hypot(x, y);
+      double h = -1;
+      if ((r >= 0.070 && r <= 0.075) || (std::abs(x - 0.075) <= 0.5 * lip_m && std::abs(y) <= 0.5 * lip_m)) h = 0.09;  // the rim, the lip
+      else if (r >= 0.055 && r < 0.070) h = 0.09 - 3.0 * (0.070 - r);  // the inner wall, steep
+      else if (r < 0.055) h = 0.01;                                // the bottom inside
+      if (h > 0) c.points.emplace_back(static_cast<float>(cx + x), static_cast<float>(cy + y), static_cast<float>(kTableZ - h));
+    }
+  return c;
+}
+
 double angle_to_up_deg(const vp::ObjectEstimate& o) {
   return std::acos(std::min(1.0, o.scs_in_ccs.rotation.col(2).dot(Eigen::Vector3d(0, 0, -1)))) * 180 / M_PI;
 }
@@ -78,18 +95,8 @@ TEST(VisibleTop, ABorderCutTopGetsItsOriginOnItsVisiblePartAndTheFlag) {
 // the rim's centre at the rim's height, the normal the table's, not a plane
 // fitted to a few flat cells of the rim, and the top is not flagged tilted.
 TEST(VisibleTop, AContainersRimGetsItsOriginAtTheRimCentreWithTheTableNormal) {
-  vp::Cluster c;
   const double cx = 0.02, cy = -0.01;
-  for (double x = -0.09; x <= 0.09; x += kSpacing)
-    for (double y = -0.09; y <= 0.09; y += kSpacing) {
-      const double r = std::hypot(x, y);
-      double h = -1;
-      if (r >= 0.070 && r <= 0.075) h = 0.09;                      // the rim
-      else if (r >= 0.055 && r < 0.070) h = 0.09 - 3.0 * (0.070 - r);  // the inner wall, steep
-      else if (r < 0.055) h = 0.01;                                // the bottom inside
-      if (h > 0) c.points.emplace_back(static_cast<float>(cx + x), static_cast<float>(cy + y), static_cast<float>(kTableZ - h));
-    }
-  const vp::ObjectEstimate o = vp::estimate_object(c, kTable, {});
+  const vp::ObjectEstimate o = vp::estimate_object(bowl(cx, cy), kTable, {});
   const Eigen::Vector3d p = o.scs_in_ccs.position;
   EXPECT_NEAR(p.x(), cx, 0.003);
   EXPECT_NEAR(p.y(), cy, 0.003);
@@ -213,4 +220,21 @@ TEST(VisibleTop, ALyingBottlesOriginIsTheMiddleOfItsBodysCrestNotOfItsLength) {
   EXPECT_NEAR(p.x(), 0.0, 0.004);
   EXPECT_NEAR(p.y(), kY, 0.002);
   EXPECT_NEAR(p.z(), kTableZ - 2 * kBodyR, 0.002);
+}
+
+// A bowl with a 2 cm flat lip on its rim, in a cluster flagged
+// MERGED_SUSPECTED (the segmenter could not rule out a second object in it). A
+// merged cluster keeps its largest flat region as its top only when that
+// region is a plate; here the flat region is the lip, far less than half the
+// top band, so the top is the band: the origin is near the rim's centre (the
+// lip's area pulls it 1 cm its way), not on the lip 7.5 cm away.
+TEST(VisibleTop, AMergedClustersTopWithoutAPlateIsItsWholeBandNotItsLargestSpeck) {
+  const double cx = 0.02, cy = -0.01;
+  vp::Cluster c = bowl(cx, cy, 0.02);
+  c.merged_suspected = true;
+  const vp::ObjectEstimate o = vp::estimate_object(c, kTable, {});
+  EXPECT_TRUE(o.quality_flags & vp::kMergedSuspected);
+  const Eigen::Vector3d p = o.scs_in_ccs.position;
+  EXPECT_LT(std::hypot(p.x() - cx, p.y() - cy), 0.015) << "origin at " << p.transpose();
+  EXPECT_NEAR(p.z(), kTableZ - 0.09, 0.002);
 }

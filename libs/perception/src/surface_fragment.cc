@@ -29,12 +29,6 @@
 //    the lower box's) and no merged_suspected criterion the two pieces did not
 //    already raise on their own (two tops at one height with a groove between:
 //    two boxes side by side);
-//  - their HEIGHT RANGES MEET: neither piece's 2nd-percentile height above the
-//    table lies more than cluster_tolerance_m above the other's 98th. Across a
-//    seam one surface continues, so the rows next to the contact hold a share of
-//    each piece at the seam's height; a piece that touches the other only with a
-//    fringe of its lowest points (a box resting on another's top, its lower
-//    edge's few pixels within the tolerance of that top) lies on it: two objects;
 //  - where the cloud has colour, their mean chromaticities do not differ by
 //    more than kChromaSpreads times their own spread (the occlusion join's
 //    colour test): two plain objects of different colours stay apart.
@@ -75,19 +69,6 @@ constexpr int kMinContactLines = same_surface::kMinLines;
 // A clear edge, as the crease split's: (n_p - n_q) . unit(p - q) beyond 0.35, so
 // the terraces of disparity quantisation on a curved surface do not count.
 constexpr double kClearEdge = 0.35;
-
-// The share of a piece's points below its low height and above its high one:
-// the fringe (mixed pixels, an edge's last rows) that may touch another piece.
-constexpr double kHeightTail = 0.02;
-
-// The q-quantile (0..1) of the heights above the table of `p` (not empty).
-double height_quantile(const std::vector<Eigen::Vector3f>& p, const Plane& table, double q) {
-  std::vector<double> h(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) h[i] = table.distance(p[i].cast<double>());
-  const auto k = h.begin() + static_cast<std::ptrdiff_t>(q * static_cast<double>(h.size() - 1));
-  std::nth_element(h.begin(), k, h.end());
-  return *k;
-}
 
 struct Contact {
   int lines = 0;       // contact pixels with a normal on both sides
@@ -217,12 +198,6 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
     const double chroma_m = colour && chroma_n[ca] > 0 && chroma_n[cb] > 0 ? (chroma_of[ca] - chroma_of[cb]).norm() : 0.0;
     const double spread_m = std::max(spread[ca], spread[cb]);
     if (chroma_m > 0 && chroma_m > kChromaSpreads * spread_m) continue;  // two colours: two objects
-    // One piece wholly above the other, touching it with a fringe: it lies on it.
-    const double low_a = height_quantile(points[ra], table, kHeightTail);
-    const double low_b = height_quantile(points[rb], table, kHeightTail);
-    if (low_a > height_quantile(points[rb], table, 1 - kHeightTail) + c.cluster_tolerance_m ||
-        low_b > height_quantile(points[ra], table, 1 - kHeightTail) + c.cluster_tolerance_m)
-      continue;
     std::vector<Eigen::Vector3f> both = points[ra];
     both.insert(both.end(), points[rb].begin(), points[rb].end());
     const auto [single, suspected] = one_object(both);

@@ -100,30 +100,6 @@ TEST(SurfaceFragment, BoxesOfTwoHeightsWithFlushFrontFacesStayApart) {
   EXPECT_EQ(s.groups(2)[1], 1) << "the flat tops at 10 and 6 cm are two objects";
 }
 
-// A box lying on another's top touches it only with a fringe of its lowest
-// pixels (its lower edge's last rows, within the tolerance of that top and on
-// its plane): the fringe is coplanar with the lower top, and the union has one
-// flat top of cup size (the lower top here is a strip too narrow for one), so
-// contact and analysis alone would join them. But 98 % of the upper piece lies
-// 4 cm above the lower one: two objects, they stay apart. A box's front face
-// cut by a horizontal seam is the contrast: its two bands' height ranges meet
-// at the seam, so they rejoin.
-TEST(SurfaceFragment, APieceTouchingALowerTopOnlyWithAFringeOfItsPointsStaysApart) {
-  {
-    Scene s;
-    s.top(2, 58, 2, 36, 0.10, 1);   // the upper box's top: 1904 pixels at 10 cm
-    s.top(20, 35, 42, 44, 0.06, 1); // its fringe: 30 pixels (1.6 %) at 6 cm, next to the lower top
-    s.top(10, 50, 44, 47, 0.06, 0); // the lower box's visible top: a 15 mm strip at 6 cm
-    EXPECT_EQ(s.groups(2)[1], 1) << "the upper piece lies on the lower top: two objects";
-  }
-  {
-    Scene s;
-    s.wall(10, 50, 30, 10, -0.005, 0.10, 0);  // a front face's upper band, 10 .. 5.5 cm
-    s.wall(10, 50, 40, 10, -0.005, 0.05, 1);  // its lower band below a seam, 5 .. 0.5 cm
-    EXPECT_EQ(s.groups(2)[1], 0) << "the bands meet at the seam: one face";
-  }
-}
-
 // Colour: two plain objects of clearly different colours stay apart even on
 // one plane; one printed colour (spread) on both pieces does not keep them apart.
 TEST(SurfaceFragment, AClearColourDifferenceKeepsCoplanarPiecesApart) {

@@ -400,13 +400,22 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       // Every silhouette cell, with or without its own points: an exact sensor
       // samples a plane in rows that can leave whole rows of cells empty.
       if (!top.at(a, b)) continue;
+      // The window clipped to the raster by its loop bounds (the cells the old
+      // per-cell inside() test kept, in the same order), and cells without a
+      // band point skipped: their moments are all +0.0, and s + (+0.0) == s for
+      // every s the sum can hold (it starts at +0.0, so never -0.0). The same
+      // sums, bit for bit, in a fraction of the instructions.
       Moments s;
-      for (int db = -w; db <= w; ++db)
-        for (int da = -w; da <= w; ++da) {
-          if (!top.inside(a + da, b + db)) continue;
-          const Moments& m = mom[static_cast<std::size_t>(b + db) * top.nx + a + da];
+      const int b_lo = std::max(-w, -b), b_hi = std::min(w, top.ny - 1 - b);
+      const int a_lo = std::max(-w, -a), a_hi = std::min(w, top.nx - 1 - a);
+      for (int db = b_lo; db <= b_hi; ++db) {
+        const Moments* row = mom.data() + static_cast<std::size_t>(b + db) * top.nx + a;
+        for (int da = a_lo; da <= a_hi; ++da) {
+          const Moments& m = row[da];
+          if (m.n == 0) continue;
           s.n += m.n; s.x += m.x; s.y += m.y; s.h += m.h; s.xx += m.xx; s.xy += m.xy; s.yy += m.yy; s.xh += m.xh; s.yh += m.yh;
         }
+      }
       if (s.n < 4) continue;
       Eigen::Matrix3d A;
       A << s.n, s.x, s.y, s.x, s.xx, s.xy, s.y, s.xy, s.yy;

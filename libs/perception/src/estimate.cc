@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
 #include <cstdio>
 #include <cstdlib>
 #include <cstdio>
@@ -196,8 +197,11 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     for (std::size_t i = 0; i < n; ++i)
       if (h[i] >= top_level - config.top_surface_tolerance_m) band.push_back(xy[i]);
     if (band.size() >= 10) {
-      const double band_area = detail::polygon_area(detail::convex_hull(band));
-      spacing = std::max(spacing, std::sqrt(std::max(0.0, band_area) / static_cast<double>(band.size())));
+      // The point vectors go into convex_hull (which sorts its own copy) by
+      // move here and below: no copy and no allocation per hull.
+      const std::size_t band_n = band.size();
+      const double band_area = detail::polygon_area(detail::convex_hull(std::move(band)));
+      spacing = std::max(spacing, std::sqrt(std::max(0.0, band_area) / static_cast<double>(band_n)));
     }
   }
   const double cell = std::max(config.raster_cell_m, 1.2 * spacing);
@@ -268,7 +272,7 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
         side_pts.emplace_back(u, 0.0);  // closed down to the table
       }
     }
-    side_hull = detail::convex_hull(side_pts);
+    side_hull = detail::convex_hull(std::move(side_pts));
     // Closed down to the table: every column filled from the table to its highest point.
     for (int a = 0; a < side.nx; ++a)
       for (int b = 0; b < side.ny; ++b)
@@ -540,7 +544,7 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     const Eigen::Vector3d q = p.cast<double>() - ref;
     poly_pts.emplace_back(q.dot(sx), q.dot(sy));
   }
-  std::vector<Vec2> poly = detail::convex_hull(poly_pts);
+  std::vector<Vec2> poly = detail::convex_hull(std::move(poly_pts));
   Vec2 mid = Vec2::Zero();
   if (poly.size() >= 3) detail::polygon_area(poly, &mid);
   else if (!poly.empty()) { for (auto& p : poly) mid += p; mid /= static_cast<double>(poly.size()); }
@@ -571,7 +575,7 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       if (std::abs(top_plane.distance(q)) > 0.5 * config.top_surface_tolerance_m) continue;
       full.emplace_back((q - ref).dot(sx), (q - ref).dot(sy));
     }
-    std::vector<Vec2> full_hull = detail::convex_hull(full);
+    std::vector<Vec2> full_hull = detail::convex_hull(std::move(full));
     if (full_hull.size() >= 3) {
       // Its area centroid is the midpoint: the wall points kept by the band lie
       // on the rim, so they do not bias it (they would bias a point mean).
@@ -642,7 +646,7 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       }
       if (visible.rim) top_pts.swap(visible_pts);
       else top_pts.insert(top_pts.end(), visible_pts.begin(), visible_pts.end());
-      std::vector<Vec2> visible_hull = detail::convex_hull(visible_xy);
+      std::vector<Vec2> visible_hull = detail::convex_hull(std::move(visible_xy));
       if (visible_hull.size() >= 3) poly.swap(visible_hull);
       // The centroid seen from above, onto the top plane along the table normal.
       const Eigen::Vector3d o = ref + visible.centroid.x() * X + visible.centroid.y() * Y;

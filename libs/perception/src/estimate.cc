@@ -7,6 +7,7 @@
 // Point-in-silhouette for the K_T samples is then one lookup.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <random>
 #include <utility>
 #include <cstdio>
@@ -212,9 +213,14 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   Raster top;
   top.init(x0, y0, x1, y1, cell, margin);
   std::vector<float> hmax(top.on.size(), -1e9f);
+  // Each point's top-view cell (-1: outside the raster), once: the raster's
+  // window and the points' oxy do not change below, and five loops over the
+  // points need the cell (the same ix/iy/inside each time).
+  std::vector<std::ptrdiff_t> top_cell(n, -1);
   for (std::size_t i = 0; i < n; ++i) {
     const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
     if (!top.inside(a, b)) continue;
+    top_cell[i] = static_cast<std::ptrdiff_t>(b) * top.nx + a;
     top.at(a, b) = 1;
     float& m = hmax[static_cast<std::size_t>(b) * top.nx + a];
     m = std::max(m, static_cast<float>(h[i]));
@@ -393,9 +399,8 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   std::vector<Moments> mom(top.on.size());
   for (std::size_t i = 0; i < n; ++i) {
     if (h[i] < top_level - config.top_surface_tolerance_m) continue;
-    const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
-    if (!top.inside(a, b)) continue;
-    Moments& m = mom[static_cast<std::size_t>(b) * top.nx + a];
+    if (top_cell[i] < 0) continue;
+    Moments& m = mom[static_cast<std::size_t>(top_cell[i])];
     const double x = oxy[i].x() - x0, y = oxy[i].y() - y0, z = h[i];
     m.n += 1; m.x += x; m.y += y; m.h += z; m.xx += x * x; m.xy += x * y; m.yy += y * y; m.xh += x * z; m.yh += y * z;
   }
@@ -479,9 +484,8 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   std::vector<Eigen::Vector3f> top_pts;
   for (std::size_t i = 0; i < n; ++i) {
     if (h[i] < top_level - config.top_surface_tolerance_m) continue;
-    const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
-    if (!top.inside(a, b)) continue;
-    const std::size_t k = static_cast<std::size_t>(b) * top.nx + a;
+    if (top_cell[i] < 0) continue;
+    const std::size_t k = static_cast<std::size_t>(top_cell[i]);
     if (use_inner ? !inner[k] : region[k] != best_region) continue;
     top_pts.push_back(cluster.points[i]);
   }
@@ -569,8 +573,7 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     std::vector<Vec2> full;
     for (std::size_t i = 0; i < n; ++i) {
       if (h[i] < top_level - config.top_surface_tolerance_m) continue;
-      const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
-      if (!top.inside(a, b) || region[static_cast<std::size_t>(b) * top.nx + a] != best_region) continue;
+      if (top_cell[i] < 0 || region[static_cast<std::size_t>(top_cell[i])] != best_region) continue;
       const Eigen::Vector3d q = cluster.points[i].cast<double>();
       if (std::abs(top_plane.distance(q)) > 0.5 * config.top_surface_tolerance_m) continue;
       full.emplace_back((q - ref).dot(sx), (q - ref).dot(sy));
@@ -604,9 +607,8 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     std::vector<std::size_t> band_point;
     for (std::size_t i = 0; i < n; ++i) {
       if (h[i] < top_level - config.top_surface_tolerance_m) continue;
-      const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
-      if (!top.inside(a, b)) continue;
-      const std::size_t k = static_cast<std::size_t>(b) * top.nx + a;
+      if (top_cell[i] < 0) continue;
+      const std::size_t k = static_cast<std::size_t>(top_cell[i]);
       const Eigen::Vector3d q = cluster.points[i].cast<double>();
       // In the table plane's axes: the top-view centroid, whatever the top plane's tilt.
       band.push_back({region[k], static_cast<int>(k), Vec2((q - ref).dot(X), (q - ref).dot(Y))});

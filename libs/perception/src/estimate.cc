@@ -252,10 +252,6 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   side.init(u0, 0.0, u1, top_level, cell, margin);
   {
     std::vector<float> col_max(side.nx, -1.0f);
-    for (std::size_t i = 0; i < n; ++i) {
-      const int a = side.ix(n_is_major ? oxy[i].y() : oxy[i].x());
-      if (a >= 0 && a < side.nx) col_max[a] = std::max(col_max[a], static_cast<float>(std::min(h[i], top_level)));
-    }
     // The silhouette rasters over-cover by up to a cell at their border; the
     // convex hulls below trim that (exact for convex shapes, the raster keeps
     // the concavities).
@@ -266,6 +262,8 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       const double u = n_is_major ? oxy[i].y() : oxy[i].x();
       const int a = side.ix(u);
       if (a < 0 || a >= side.nx) continue;
+      // One pass for both: the column's highest point as float, for the raster.
+      col_max[a] = std::max(col_max[a], static_cast<float>(std::min(h[i], top_level)));
       cu0[a] = std::min(cu0[a], u);
       cu1[a] = std::max(cu1[a], u);
       ch[a] = std::max(ch[a], std::min(h[i], top_level));

@@ -74,6 +74,39 @@ inline bool in_convex(const std::vector<Vec2>& poly, const Vec2& p) {
   return !(cross2(poly[n - 1], poly[0], p) < 0);  // not `>= 0`: a NaN passes, as before
 }
 
+// A counter-clockwise convex polygon prepared for many in_convex tests: per
+// edge its start o and its vector a - o, computed once (the same doubles
+// cross2 computes per call), so a test costs two subtractions fewer per edge.
+// contains(p) == in_convex(poly, p) for every p, bit for bit: the same
+// products and differences, the same `< 0` tests (the order of an AND of pure
+// tests does not change it). The filling-rate samples of a silhouette's border
+// cells test every edge of the hull (tens of thousands of tests per frame).
+class ConvexEdges {
+ public:
+  explicit ConvexEdges(const std::vector<Vec2>& poly) {
+    const std::size_t n = poly.size();
+    if (n < 3) return;
+    edges_.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2& o = poly[i];
+      const Vec2& a = i + 1 < n ? poly[i + 1] : poly[0];
+      edges_.push_back({o.x(), o.y(), a.x() - o.x(), a.y() - o.y()});
+    }
+  }
+  bool contains(const Vec2& p) const {
+    if (edges_.empty()) return false;
+    for (const Edge& e : edges_)
+      if (e.dx * (p.y() - e.oy) - e.dy * (p.x() - e.ox) < 0) return false;
+    return true;
+  }
+
+ private:
+  struct Edge {
+    double ox, oy, dx, dy;
+  };
+  std::vector<Edge> edges_;
+};
+
 struct Rect2 {
   Vec2 axis_major = Vec2::UnitX();  // unit direction of the longer side
   Vec2 axis_minor = Vec2::UnitY();

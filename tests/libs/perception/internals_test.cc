@@ -129,6 +129,39 @@ TEST(Internals, InConvexTestsEveryEdgeTheClosingOneToo) {
   EXPECT_TRUE(vacgrasp::perception::detail::in_convex(square, Vec2(1.0, 1.0)));  // a vertex
 }
 
+// ConvexEdges (geometry2d.hpp), the filling-rate loop's hull test, answers as
+// in_convex for every point: random hulls, points near their edges and
+// vertices (where rounding decides), on them, far out, and a NaN (in, as before).
+TEST(Internals, ConvexEdgesContainsIsInConvexForEveryPoint) {
+  using vacgrasp::perception::detail::Vec2;
+  namespace d = vacgrasp::perception::detail;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.3, 0.3), jitter(-1e-12, 1e-12);
+  int in = 0, out = 0;
+  for (int shape = 0; shape < 200; ++shape) {
+    std::vector<Vec2> pts(3 + shape % 60);
+    for (Vec2& p : pts) p = Vec2(u(rng), 0.2 * u(rng)) + Vec2(1.5, -0.7);
+    const std::vector<Vec2> hull = d::convex_hull(pts);
+    const d::ConvexEdges edges(hull);
+    std::vector<Vec2> probes = {Vec2(std::nan(""), 0.0), Vec2(10, 10)};
+    for (int k = 0; k < 200; ++k) probes.push_back(Vec2(u(rng), 0.2 * u(rng)) + Vec2(1.5, -0.7));
+    for (std::size_t i = 0; i < hull.size(); ++i) {
+      const Vec2& a = hull[i];
+      const Vec2& b = hull[(i + 1) % hull.size()];
+      probes.push_back(a);
+      for (int k = 0; k < 5; ++k) probes.push_back(a + (b - a) * (0.25 * k) + Vec2(jitter(rng), jitter(rng)));
+    }
+    for (const Vec2& p : probes) {
+      const bool expected = d::in_convex(hull, p);
+      ASSERT_EQ(edges.contains(p), expected) << "shape " << shape << " point " << p.x() << ", " << p.y();
+      (expected ? in : out) += 1;
+    }
+  }
+  EXPECT_GT(in, 1000);  // both answers exercised
+  EXPECT_GT(out, 1000);
+  EXPECT_FALSE(d::ConvexEdges(std::vector<Vec2>{{0, 0}, {1, 0}}).contains(Vec2(0.5, 0)));  // under 3 vertices: none
+}
+
 // on_grid_border (segment.cc): for ascending cells, the outer-ring test of
 // u = k % width, v = k / width, on grids of one row, one column and more, with
 // empty rows between cells and the last cell of the grid.

@@ -7,7 +7,9 @@
 // Point-in-silhouette for the K_T samples is then one lookup.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <random>
+#include <utility>
 #include <cstdio>
 #include <cstdlib>
 #include <cstdio>
@@ -196,8 +198,11 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     for (std::size_t i = 0; i < n; ++i)
       if (h[i] >= top_level - config.top_surface_tolerance_m) band.push_back(xy[i]);
     if (band.size() >= 10) {
-      const double band_area = detail::polygon_area(detail::convex_hull(band));
-      spacing = std::max(spacing, std::sqrt(std::max(0.0, band_area) / static_cast<double>(band.size())));
+      // The point vectors go into convex_hull (which sorts its own copy) by
+      // move here and below: no copy and no allocation per hull.
+      const std::size_t band_n = band.size();
+      const double band_area = detail::polygon_area(detail::convex_hull(std::move(band)));
+      spacing = std::max(spacing, std::sqrt(std::max(0.0, band_area) / static_cast<double>(band_n)));
     }
   }
   const double cell = std::max(config.raster_cell_m, 1.2 * spacing);
@@ -208,9 +213,14 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   Raster top;
   top.init(x0, y0, x1, y1, cell, margin);
   std::vector<float> hmax(top.on.size(), -1e9f);
+  // Each point's top-view cell (-1: outside the raster), once: the raster's
+  // window and the points' oxy do not change below, and five loops over the
+  // points need the cell (the same ix/iy/inside each time).
+  std::vector<std::ptrdiff_t> top_cell(n, -1);
   for (std::size_t i = 0; i < n; ++i) {
     const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
     if (!top.inside(a, b)) continue;
+    top_cell[i] = static_cast<std::ptrdiff_t>(b) * top.nx + a;
     top.at(a, b) = 1;
     float& m = hmax[static_cast<std::size_t>(b) * top.nx + a];
     m = std::max(m, static_cast<float>(h[i]));
@@ -242,10 +252,6 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   side.init(u0, 0.0, u1, top_level, cell, margin);
   {
     std::vector<float> col_max(side.nx, -1.0f);
-    for (std::size_t i = 0; i < n; ++i) {
-      const int a = side.ix(n_is_major ? oxy[i].y() : oxy[i].x());
-      if (a >= 0 && a < side.nx) col_max[a] = std::max(col_max[a], static_cast<float>(std::min(h[i], top_level)));
-    }
     // The silhouette rasters over-cover by up to a cell at their border; the
     // convex hulls below trim that (exact for convex shapes, the raster keeps
     // the concavities).
@@ -256,6 +262,8 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       const double u = n_is_major ? oxy[i].y() : oxy[i].x();
       const int a = side.ix(u);
       if (a < 0 || a >= side.nx) continue;
+      // One pass for both: the column's highest point as float, for the raster.
+      col_max[a] = std::max(col_max[a], static_cast<float>(std::min(h[i], top_level)));
       cu0[a] = std::min(cu0[a], u);
       cu1[a] = std::max(cu1[a], u);
       ch[a] = std::max(ch[a], std::min(h[i], top_level));
@@ -268,7 +276,7 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
         side_pts.emplace_back(u, 0.0);  // closed down to the table
       }
     }
-    side_hull = detail::convex_hull(side_pts);
+    side_hull = detail::convex_hull(std::move(side_pts));
     // Closed down to the table: every column filled from the table to its highest point.
     for (int a = 0; a < side.nx; ++a)
       for (int b = 0; b < side.ny; ++b)
@@ -389,9 +397,8 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   std::vector<Moments> mom(top.on.size());
   for (std::size_t i = 0; i < n; ++i) {
     if (h[i] < top_level - config.top_surface_tolerance_m) continue;
-    const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
-    if (!top.inside(a, b)) continue;
-    Moments& m = mom[static_cast<std::size_t>(b) * top.nx + a];
+    if (top_cell[i] < 0) continue;
+    Moments& m = mom[static_cast<std::size_t>(top_cell[i])];
     const double x = oxy[i].x() - x0, y = oxy[i].y() - y0, z = h[i];
     m.n += 1; m.x += x; m.y += y; m.h += z; m.xx += x * x; m.xy += x * y; m.yy += y * y; m.xh += x * z; m.yh += y * z;
   }
@@ -400,13 +407,22 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       // Every silhouette cell, with or without its own points: an exact sensor
       // samples a plane in rows that can leave whole rows of cells empty.
       if (!top.at(a, b)) continue;
+      // The window clipped to the raster by its loop bounds (the cells the old
+      // per-cell inside() test kept, in the same order), and cells without a
+      // band point skipped: their moments are all +0.0, and s + (+0.0) == s for
+      // every s the sum can hold (it starts at +0.0, so never -0.0). The same
+      // sums, bit for bit, in a fraction of the instructions.
       Moments s;
-      for (int db = -w; db <= w; ++db)
-        for (int da = -w; da <= w; ++da) {
-          if (!top.inside(a + da, b + db)) continue;
-          const Moments& m = mom[static_cast<std::size_t>(b + db) * top.nx + a + da];
+      const int b_lo = std::max(-w, -b), b_hi = std::min(w, top.ny - 1 - b);
+      const int a_lo = std::max(-w, -a), a_hi = std::min(w, top.nx - 1 - a);
+      for (int db = b_lo; db <= b_hi; ++db) {
+        const Moments* row = mom.data() + static_cast<std::size_t>(b + db) * top.nx + a;
+        for (int da = a_lo; da <= a_hi; ++da) {
+          const Moments& m = row[da];
+          if (m.n == 0) continue;
           s.n += m.n; s.x += m.x; s.y += m.y; s.h += m.h; s.xx += m.xx; s.xy += m.xy; s.yy += m.yy; s.xh += m.xh; s.yh += m.yh;
         }
+      }
       if (s.n < 4) continue;
       Eigen::Matrix3d A;
       A << s.n, s.x, s.y, s.x, s.xx, s.xy, s.y, s.xy, s.yy;
@@ -466,9 +482,8 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   std::vector<Eigen::Vector3f> top_pts;
   for (std::size_t i = 0; i < n; ++i) {
     if (h[i] < top_level - config.top_surface_tolerance_m) continue;
-    const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
-    if (!top.inside(a, b)) continue;
-    const std::size_t k = static_cast<std::size_t>(b) * top.nx + a;
+    if (top_cell[i] < 0) continue;
+    const std::size_t k = static_cast<std::size_t>(top_cell[i]);
     if (use_inner ? !inner[k] : region[k] != best_region) continue;
     top_pts.push_back(cluster.points[i]);
   }
@@ -531,7 +546,7 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     const Eigen::Vector3d q = p.cast<double>() - ref;
     poly_pts.emplace_back(q.dot(sx), q.dot(sy));
   }
-  std::vector<Vec2> poly = detail::convex_hull(poly_pts);
+  std::vector<Vec2> poly = detail::convex_hull(std::move(poly_pts));
   Vec2 mid = Vec2::Zero();
   if (poly.size() >= 3) detail::polygon_area(poly, &mid);
   else if (!poly.empty()) { for (auto& p : poly) mid += p; mid /= static_cast<double>(poly.size()); }
@@ -556,13 +571,12 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     std::vector<Vec2> full;
     for (std::size_t i = 0; i < n; ++i) {
       if (h[i] < top_level - config.top_surface_tolerance_m) continue;
-      const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
-      if (!top.inside(a, b) || region[static_cast<std::size_t>(b) * top.nx + a] != best_region) continue;
+      if (top_cell[i] < 0 || region[static_cast<std::size_t>(top_cell[i])] != best_region) continue;
       const Eigen::Vector3d q = cluster.points[i].cast<double>();
       if (std::abs(top_plane.distance(q)) > 0.5 * config.top_surface_tolerance_m) continue;
       full.emplace_back((q - ref).dot(sx), (q - ref).dot(sy));
     }
-    std::vector<Vec2> full_hull = detail::convex_hull(full);
+    std::vector<Vec2> full_hull = detail::convex_hull(std::move(full));
     if (full_hull.size() >= 3) {
       // Its area centroid is the midpoint: the wall points kept by the band lie
       // on the rim, so they do not bias it (they would bias a point mean).
@@ -591,9 +605,8 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     std::vector<std::size_t> band_point;
     for (std::size_t i = 0; i < n; ++i) {
       if (h[i] < top_level - config.top_surface_tolerance_m) continue;
-      const int a = top.ix(oxy[i].x()), b = top.iy(oxy[i].y());
-      if (!top.inside(a, b)) continue;
-      const std::size_t k = static_cast<std::size_t>(b) * top.nx + a;
+      if (top_cell[i] < 0) continue;
+      const std::size_t k = static_cast<std::size_t>(top_cell[i]);
       const Eigen::Vector3d q = cluster.points[i].cast<double>();
       // In the table plane's axes: the top-view centroid, whatever the top plane's tilt.
       band.push_back({region[k], static_cast<int>(k), Vec2((q - ref).dot(X), (q - ref).dot(Y))});
@@ -633,7 +646,7 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       }
       if (visible.rim) top_pts.swap(visible_pts);
       else top_pts.insert(top_pts.end(), visible_pts.begin(), visible_pts.end());
-      std::vector<Vec2> visible_hull = detail::convex_hull(visible_xy);
+      std::vector<Vec2> visible_hull = detail::convex_hull(std::move(visible_xy));
       if (visible_hull.size() >= 3) poly.swap(visible_hull);
       // The centroid seen from above, onto the top plane along the table normal.
       const Eigen::Vector3d o = ref + visible.centroid.x() * X + visible.centroid.y() * Y;
@@ -673,6 +686,8 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   const std::vector<unsigned char> top_core = core_of(top), side_core = core_of(side);
   int matched = 0;
   const int K = std::min(config.fill_samples, fill_points.size());
+  // The hulls' edges once per object, not per sample (detail::ConvexEdges).
+  const detail::ConvexEdges top_edges(top_hull), side_edges(side_hull);
   // A lying cylinder: its fill rate in closed form, the section's share of its
   // box (a disc in its square: pi/4; a square section: 1) times the share of the
   // length its body covers (detail::cylinder_length_fraction). The K_T draws
@@ -703,8 +718,8 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     const Vec2 side_p(n_is_major ? sy_ : sx_, sz_);
     const int sa = side.ix(side_p.x()), sb = side.iy(side_p.y());
     if (!side.inside(sa, sb) || !side.at(sa, sb)) continue;
-    if (!top_core[static_cast<std::size_t>(tb) * top.nx + ta] && !detail::in_convex(top_hull, Vec2(sx_, sy_))) continue;
-    if (!side_core[static_cast<std::size_t>(sb) * side.nx + sa] && !detail::in_convex(side_hull, side_p)) continue;
+    if (!top_core[static_cast<std::size_t>(tb) * top.nx + ta] && !top_edges.contains(Vec2(sx_, sy_))) continue;
+    if (!side_core[static_cast<std::size_t>(sb) * side.nx + sa] && !side_edges.contains(side_p)) continue;
     ++matched;
   }
   est.fill_rate = cylinder ? cylinder_fill : K > 0 ? static_cast<double>(matched) / K : 0.0;

@@ -457,6 +457,38 @@ MergeAnalysis analyse_merge(const std::vector<Eigen::Vector3f>& points, const Pl
       dist.push_back(distance_from(seeds, nx, ny));
       level_top.push_back(top);
     }
+    // A level whose top lies on a lower level's top stands on it (a stack): at
+    // least half of its top's cells inside the minimum-area rectangle of the
+    // lower level's flat tops (a box's top is a rectangle, seen around the
+    // upper box in a U or an L, also where the upper box hides a strip of it
+    // from the camera or cuts it in two; the split already takes the tops of
+    // one level for one object). A tall box beside a low one, fronts flush,
+    // has the low top on one side only, outside that rectangle. A stacked
+    // object's walls end at the top it stands on, so a point at or below that
+    // top is not the upper object's: in a flush stack the lower box's front
+    // face lies under the upper box's front edge (nearest to the upper top in
+    // the top view) and is the lower box's.
+    std::vector<Rect2> level_rect;
+    for (const auto& lv : levels) {
+      std::vector<Vec2> cells;
+      for (int i : lv)
+        for (int k : patches[i].cells) cells.emplace_back(k % nx, k / nx);
+      level_rect.push_back(min_area_rect(convex_hull(cells)));
+    }
+    std::vector<int> stands_on(levels.size(), -1);
+    for (std::size_t u = 1; u < levels.size(); ++u)
+      for (std::size_t l = u; l-- > 0 && stands_on[u] < 0;) {
+        const Rect2& r = level_rect[l];
+        std::size_t cells = 0, inside = 0;
+        for (int i : levels[u])
+          for (int k : patches[i].cells) {  // cell centres: the rectangle's cells reach half a cell beyond
+            const Vec2 q(k % nx, k / nx);
+            const double x = q.dot(r.axis_major), y = q.dot(r.axis_minor);
+            ++cells;
+            inside += x >= r.min_major - 0.5 && x <= r.max_major + 0.5 && y >= r.min_minor - 0.5 && y <= r.max_minor + 0.5;
+          }
+        if (2 * inside >= cells) stands_on[u] = static_cast<int>(l);
+      }
     const double tol = std::max(0.5 * c.min_object_height_m, 3.0 * patches.back().sigma_m);
     std::vector<int> count(levels.size(), 0);
     std::size_t unexplained = 0;
@@ -466,6 +498,7 @@ MergeAnalysis analyse_merge(const std::vector<Eigen::Vector3f>& points, const Pl
       float best_d = 1e30f;
       for (std::size_t l = 0; l < levels.size(); ++l) {
         if (tv.h[i] > level_top[l] + tol) continue;  // a point cannot be above its object's top
+        if (stands_on[l] >= 0 && tv.h[i] <= level_top[stands_on[l]]) continue;  // nor below what it stands on
         const float d = k >= 0 ? dist[l][k] : 1e9f;
         if (d < best_d) { best_d = d; best = static_cast<int>(l); }
       }

@@ -158,6 +158,49 @@ TEST(TouchingObjects, FlushBoxesWithAStepSplitAtEveryDistanceOnBothPaths) {
           std::to_string(distance) + " m, azimuth " + std::to_string(azimuth) + " deg");
 }
 
+// A flush stack: a box resting on a larger one with their front faces in one
+// plane. Seen from the front, the lower box's front face lies under the upper
+// box's front edge (in the top view, nearest to the upper top), but the upper
+// box stands on the lower one's top (seen around it), so its walls end there:
+// the face is the lower box's. Each box's cluster is >= 95 % that box (on
+// ce4d6eb the upper cluster was 80-83 % upper). The upper box centred on the
+// lower top at 0.7 and 1.0 m (at 1.0 m the upper box cuts the lower top in two
+// arms on the organized path), and flush at the lower box's side too (an L
+// of lower top around it) on the voxel path: on the organized path that L's
+// side arm is another cluster when the split runs (joined across the occluder
+// later), and the rest of the lower top, a strip behind the upper box, does
+// not tell a stack from a tall box in front of a low one.
+TEST(TouchingObjects, TheLowerBoxsFrontFaceInAFlushStackGoesToTheLowerBox) {
+  struct Case {
+    double distance_m, upper_x_m;
+    bool organized;
+  };
+  for (const Case& k : {Case{0.7, 0.0, true}, Case{0.7, 0.0, false}, Case{1.0, 0.0, true}, Case{1.0, 0.0, false},
+                        Case{0.7, 0.06, false}, Case{1.0, 0.06, false}}) {
+    vs::SceneObject upper = box("upper", 0.12, 0.08, 0.06, k.upper_x_m, -0.04);  // front at y = -0.08, as the lower's
+    upper.base_z_m = 0.06;
+    const vs::Scene sc = scene_of({box("lower", 0.24, 0.16, 0.06, 0.0, 0.0), upper}, k.distance_m);
+    const vs::Frame f = vs::render(sc, 1);
+    const std::string where = std::to_string(k.distance_m) + " m, upper at x " + std::to_string(k.upper_x_m) +
+                              (k.organized ? ", organized: " : ", voxel: ");
+    const vp::Segmentation seg = vp::segment(to_cloud(f, k.organized).view(), path_config(k.organized));
+    ASSERT_TRUE(seg.table_found) << where << seg.status;
+    const Overlap o = overlap(seg, labels_of(f, k.organized));
+    for (int label : {0, 1}) {
+      std::size_t best = 0, best_n = 0;  // the cluster holding most of the box
+      for (std::size_t c = 0; c < seg.clusters.size(); ++c) {
+        const auto it = o.per_cluster[c].find(label);
+        if (it != o.per_cluster[c].end() && it->second > best_n) { best = c; best_n = it->second; }
+      }
+      ASSERT_GT(best_n, 0u) << where << describe(seg);
+      EXPECT_GE(static_cast<double>(best_n) / seg.clusters[best].indices.size(), 0.95)
+          << where << sc.objects[label].name << "'s cluster holds the other box's face; " << describe(seg);
+      EXPECT_GE(static_cast<double>(best_n) / o.object_pixels.at(label), 0.7)
+          << where << sc.objects[label].name << " is not one cluster; " << describe(seg);
+    }
+  }
+}
+
 TEST(TouchingObjects, StackedBoxesSplitOnTheVoxelPathToo) {
   // config/scenes/stacked_boxes.yaml: a small box on a big one, a rolling pin beside.
   for (std::uint64_t seed : {1u, 2u, 3u})

@@ -148,6 +148,12 @@ struct MergeAnalysis {
   bool footprint_suspected = false;
   std::vector<Eigen::Vector3f> notch_ccs;  // centres of the uncovered squares, CCS, at the cluster's top
   double cell_m = 0;                       // the top-view raster cell
+  // Disjoint flat tops at one height apart: the gap between them may be a part
+  // of one top hidden by another cluster (an object lying across it; the caller
+  // checks). tops_only: no other criterion raised merged_suspected.
+  bool tops_only = false;
+  std::vector<Eigen::Vector3f> tops_gap_ccs;  // empty cells between the tops, CCS, at the tops' height
+  std::size_t tops_gap_seen_cells = 0;        // cells between the tops seen lower than them (a valley)
 };
 // Share of the notch points hidden from the camera (at the CCS origin) by a point
 // of `others`: a point nearer to the camera within the angle a cell subtends.

@@ -388,6 +388,55 @@ bool non_convex_footprint(const TopView& tv, double notch_height_m, std::string*
 
 }  // namespace
 
+namespace {
+// The cells between disjoint flat tops at one height (the cells of the convex
+// hull of their cells that are in none of them), for the caller's occlusion
+// test: an empty cell there is either seen through (the table between two
+// objects) or hidden by a nearer object (one top with an object lying across
+// it); a cell seen well below the tops is a valley between two objects; a cell
+// at their height that is not flat says neither.
+void tops_gap(const TopView& tv, const std::vector<Patch>& patches, const std::vector<int>& level, double step_m,
+              MergeAnalysis& out) {
+  const Raster& occ = tv.occ;
+  std::vector<unsigned char> in_top(occ.on.size(), 0);
+  std::vector<Vec2> centres;
+  double height = 0;
+  std::size_t cells = 0;
+  for (int i : level) {
+    for (int k : patches[i].cells) {
+      in_top[static_cast<std::size_t>(k)] = 1;
+      centres.emplace_back(occ.cell_center_x(k % occ.nx), occ.cell_center_y(k / occ.nx));
+    }
+    height += patches[i].height_m * static_cast<double>(patches[i].cells.size());
+    cells += patches[i].cells.size();
+  }
+  if (cells == 0) return;
+  height /= static_cast<double>(cells);
+  const std::vector<Vec2> hull = convex_hull(std::move(centres));
+  if (hull.size() < 3) return;
+  for (int b = 0; b < occ.ny; ++b) {
+    // The hull's span on this row of cell centres (a convex polygon: one interval).
+    const double y = occ.cell_center_y(b);
+    double x_lo = 1e300, x_hi = -1e300;
+    for (std::size_t e = 0; e < hull.size(); ++e) {
+      const Vec2& p = hull[e];
+      const Vec2& q = hull[(e + 1) % hull.size()];
+      if ((p.y() - y) * (q.y() - y) > 0 || p.y() == q.y()) continue;
+      const double x = p.x() + (y - p.y()) / (q.y() - p.y()) * (q.x() - p.x());
+      x_lo = std::min(x_lo, x);
+      x_hi = std::max(x_hi, x);
+    }
+    for (int a = 0; a < occ.nx; ++a) {
+      const double x = occ.cell_center_x(a);
+      const std::size_t k = static_cast<std::size_t>(b) * occ.nx + a;
+      if (x < x_lo || x > x_hi || in_top[k]) continue;
+      if (!occ.on[k]) out.tops_gap_ccs.push_back(tv.to_ccs(x, y, height));
+      else if (tv.hmax[k] < height - step_m) ++out.tops_gap_seen_cells;
+    }
+  }
+}
+}  // namespace
+
 MergeAnalysis analyse_merge(const std::vector<Eigen::Vector3f>& points, const Plane& table, const SegmenterConfig& c,
                             bool allow_split, bool footprint_reliable) {
   MergeAnalysis out;
@@ -415,7 +464,9 @@ MergeAnalysis analyse_merge(const std::vector<Eigen::Vector3f>& points, const Pl
     if (lv.size() > 1) {
       out.merged_suspected = true;
       why << lv.size() << " disjoint flat tops at " << static_cast<int>(patches[lv[0]].height_m * 1000 + 0.5) << " mm; ";
+      tops_gap(tv, patches, lv, step_of(patches[lv[0]], patches[lv[0]]), out);
     }
+  out.tops_only = out.merged_suspected;
   // Points well above the highest flat top, over a top-sized area: an object
   // without a flat top (a bottle, a lying cylinder) against one with.
   if (!patches.empty()) {
@@ -430,6 +481,7 @@ MergeAnalysis analyse_merge(const std::vector<Eigen::Vector3f>& points, const Pl
       }
     if (cells >= kPatchCoreCells * kPatchCoreCells) {
       out.merged_suspected = true;
+      out.tops_only = false;
       why << cells << " cells higher than the highest flat top; ";
     }
   }
@@ -483,6 +535,7 @@ MergeAnalysis analyse_merge(const std::vector<Eigen::Vector3f>& points, const Pl
     } else {
       std::fill(out.part_of_point.begin(), out.part_of_point.end(), 0);
       out.merged_suspected = true;
+      out.tops_only = false;
       why << "flat tops at " << levels.size() << " heights, not split (" << unexplained << " points above every top); ";
     }
   }

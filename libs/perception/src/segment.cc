@@ -520,6 +520,8 @@ void regroup_clusters(const std::vector<int>& group, const std::vector<std::stri
       joined_footprint.push_back(footprint[group[c]]);
     }
     if (static_cast<int>(c) != group[c] && clear_notch) joined_footprint[s].footprint_suspected = false;
+    // A joined part's own flag is not the representative's tops alone.
+    if (static_cast<int>(c) != group[c] && suspected[c]) joined_footprint[s].tops_only = false;
     joined[s].insert(joined[s].end(), kept[c].begin(), kept[c].end());
     joined_suspected[s] = joined_suspected[s] || suspected[c];
     joined_reason[s] += merge_reason[c] + reasons[c];
@@ -958,20 +960,36 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     std::unique_ptr<detail::OccluderIndex> occluders;
     std::size_t cluster_points = 0;
     for (const Cluster& c : seg.clusters) cluster_points += c.points.size();
-    for (std::size_t oc = 0; oc < order.size(); ++oc) {
-      const detail::MergeAnalysis& m = footprint[order[oc]];
-      if (!m.footprint_suspected) continue;
-      double hidden = 0;
-      if (!occluders && m.notch_ccs.size() < 64) {
+    auto hidden_fraction = [&](const std::vector<Eigen::Vector3f>& pts, std::size_t oc, double cell_m) {
+      if (!occluders && pts.size() < 64) {
         std::vector<const Cluster*> others;
         for (std::size_t j = 0; j < seg.clusters.size(); ++j)
           if (j != oc) others.push_back(&seg.clusters[j]);
-        hidden = detail::occluded_fraction(m.notch_ccs, others, m.cell_m);
-      } else {
-        if (!occluders) occluders = std::make_unique<detail::OccluderIndex>(seg.clusters);
-        hidden = occluders->occluded_fraction(m.notch_ccs, oc, m.cell_m);
+        return detail::occluded_fraction(pts, others, cell_m);
       }
+      if (!occluders) occluders = std::make_unique<detail::OccluderIndex>(seg.clusters);
+      return occluders->occluded_fraction(pts, oc, cell_m);
+    };
+    for (std::size_t oc = 0; oc < order.size(); ++oc) {
+      const detail::MergeAnalysis& m = footprint[order[oc]];
       Cluster& cl = seg.clusters[oc];
+      // Disjoint flat tops at one height, the only evidence: when most of the
+      // gap between them (its empty cells and the cells seen below them) is
+      // hidden by another cluster, they are the pieces of one top with an
+      // object lying across it, as a notch hidden by another object is
+      // occlusion, not shape.
+      if (cl.merged_suspected && m.tops_only && !m.tops_gap_ccs.empty()) {
+        const double empty_hidden = hidden_fraction(m.tops_gap_ccs, oc, m.cell_m);
+        const double gap = static_cast<double>(m.tops_gap_ccs.size() + m.tops_gap_seen_cells);
+        const double hidden = empty_hidden * static_cast<double>(m.tops_gap_ccs.size()) / gap;
+        if (hidden >= 0.5) {
+          cl.merged_suspected = false;
+          cl.merge_reason += "(gap between the tops " + std::to_string(static_cast<int>(100 * hidden + 0.5)) +
+                             " % hidden by another object: not counted); ";
+        }
+      }
+      if (!m.footprint_suspected) continue;
+      const double hidden = hidden_fraction(m.notch_ccs, oc, m.cell_m);
       if (hidden < 0.5) {
         cl.merged_suspected = true;
       } else {

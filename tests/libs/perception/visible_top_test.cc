@@ -238,3 +238,44 @@ TEST(VisibleTop, AMergedClustersTopWithoutAPlateIsItsWholeBandNotItsLargestSpeck
   EXPECT_LT(std::hypot(p.x() - cx, p.y() - cy), 0.015) << "origin at " << p.transpose();
   EXPECT_NEAR(p.z(), kTableZ - 0.09, 0.002);
 }
+
+// A box top (30 x 20 cm, 6 cm high) with a bar (6 x 22 x 4 cm) lying across its
+// middle, seen obliquely by the test scene's camera: the top shows as two
+// pieces at one height, joined in the image by the box's front wall. Two
+// disjoint tops at one height are evidence of two objects, but here the gap
+// between them is hidden by the bar, a nearer object: one top, not flagged
+// merged, its origin at the visible pieces' centroid (the box's middle across
+// the bar), not in the middle of one piece (7.5 cm to the side).
+TEST(VisibleTop, ATopCutInTwoByAnObjectLyingAcrossItIsOneTopNotAMerge) {
+  vg_test::Shape box;
+  box.size = {0.30, 0.20, 0.06};
+  box.center_xy = {0.0, 0.02};
+  vg_test::Shape bar;
+  bar.size = {0.06, 0.22, 0.04};
+  bar.center_xy = {0.0, 0.02};
+  bar.base_z = 0.06;
+  vg_test::Scene scene;
+  scene.shapes = {box, bar};
+  scene.noise_sigma_at_1m = 0.0015;
+  const vp::Cloud cloud = vg_test::render(scene);
+  const vp::Segmentation seg = vp::segment(cloud.view(), {});
+  ASSERT_TRUE(seg.table_found) << seg.status;
+  const std::vector<vp::ObjectEstimate> objects = vp::estimate_objects(seg, cloud.view(), {});
+  const Eigen::Vector3d top = scene.to_ccs(box.top_center_world());
+  int boxes = 0;
+  for (std::size_t c = 0; c < objects.size(); ++c) {
+    const vp::ObjectEstimate& o = objects[c];
+    if (o.dimensions_m.x() < 0.25) continue;  // the bar
+    ++boxes;
+    EXPECT_FALSE(seg.clusters[c].merged_suspected) << seg.clusters[c].merge_reason;
+    EXPECT_EQ(o.quality_flags & vp::kMergedSuspected, 0u);
+    EXPECT_LT(1000 * (o.scs_in_ccs.position - top).norm(), 10.0) << "the origin between the pieces, on the top";
+    bool left = false, right = false;
+    for (const auto& q : o.top_surface_points_scs) {
+      const Eigen::Vector3d w = scene.T_world_ccs() * (o.scs_in_ccs.position + o.scs_in_ccs.rotation * q.cast<double>());
+      left |= w.x() < -0.06, right |= w.x() > 0.06;
+    }
+    EXPECT_TRUE(left && right) << "both pieces are on the published surface";
+  }
+  EXPECT_EQ(boxes, 1) << "the box is one cluster";
+}

@@ -293,6 +293,20 @@ std::vector<float> distance_from(const std::vector<int>& seeds, int nx, int ny) 
   return d;
 }
 
+// The span [x_lo, x_hi] of a convex polygon on the line at y (one interval;
+// empty, x_lo > x_hi, when the line misses it).
+void hull_span(const std::vector<Vec2>& hull, double y, double& x_lo, double& x_hi) {
+  x_lo = 1e300, x_hi = -1e300;
+  for (std::size_t e = 0; e < hull.size(); ++e) {
+    const Vec2& p = hull[e];
+    const Vec2& q = hull[(e + 1) % hull.size()];
+    if ((p.y() - y) * (q.y() - y) > 0 || p.y() == q.y()) continue;
+    const double x = p.x() + (y - p.y()) / (q.y() - p.y()) * (q.x() - p.x());
+    x_lo = std::min(x_lo, x);
+    x_hi = std::max(x_hi, x);
+  }
+}
+
 // Strongly non-convex footprint (L, T, U shapes): see kNotchMinFraction.
 // notch_height_m: where the notch points are placed for the occlusion test
 // (the cluster's top level: a part hidden by an occluder is hidden there).
@@ -341,17 +355,9 @@ bool non_convex_footprint(const TopView& tv, double notch_height_m, std::string*
   std::vector<unsigned char> missing(occ.on.size(), 0);
   int hull_cells = 0, missing_cells = 0;
   for (int b = 0; b < ny; ++b) {
-    // The hull's span on this row of cell centres (a convex polygon: one interval).
     const double y = occ.cell_center_y(b);
-    double x_lo = 1e300, x_hi = -1e300;
-    for (std::size_t e = 0; e < hull.size(); ++e) {
-      const Vec2& p = hull[e];
-      const Vec2& q = hull[(e + 1) % hull.size()];
-      if ((p.y() - y) * (q.y() - y) > 0 || p.y() == q.y()) continue;
-      const double x = p.x() + (y - p.y()) / (q.y() - p.y()) * (q.x() - p.x());
-      x_lo = std::min(x_lo, x);
-      x_hi = std::max(x_hi, x);
-    }
+    double x_lo, x_hi;
+    hull_span(hull, y, x_lo, x_hi);
     for (int a = 0; a < nx; ++a) {
       const double x = occ.cell_center_x(a);
       if (x < x_lo || x > x_hi) continue;
@@ -415,17 +421,9 @@ void tops_gap(const TopView& tv, const std::vector<Patch>& patches, const std::v
   const std::vector<Vec2> hull = convex_hull(std::move(centres));
   if (hull.size() < 3) return;
   for (int b = 0; b < occ.ny; ++b) {
-    // The hull's span on this row of cell centres (a convex polygon: one interval).
     const double y = occ.cell_center_y(b);
-    double x_lo = 1e300, x_hi = -1e300;
-    for (std::size_t e = 0; e < hull.size(); ++e) {
-      const Vec2& p = hull[e];
-      const Vec2& q = hull[(e + 1) % hull.size()];
-      if ((p.y() - y) * (q.y() - y) > 0 || p.y() == q.y()) continue;
-      const double x = p.x() + (y - p.y()) / (q.y() - p.y()) * (q.x() - p.x());
-      x_lo = std::min(x_lo, x);
-      x_hi = std::max(x_hi, x);
-    }
+    double x_lo, x_hi;
+    hull_span(hull, y, x_lo, x_hi);
     for (int a = 0; a < occ.nx; ++a) {
       const double x = occ.cell_center_x(a);
       const std::size_t k = static_cast<std::size_t>(b) * occ.nx + a;

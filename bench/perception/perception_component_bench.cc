@@ -197,6 +197,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s: cannot write\n", dump.c_str());
       return 2;
     }
+    // One workspace over every frame, as the component keeps it (its results are
+    // those without one: a dump of a build before it matches).
+    vp::PerceptionWorkspace workspace;
     for (const Frame& fr : frames)
       for (const char* method : {"organized", "pcl_classic"}) {
         if (!classic && std::string(method) == "pcl_classic") continue;
@@ -211,7 +214,7 @@ int main(int argc, char** argv) {
         const vp::CloudView view = filtered.view();
         const vp::Segmentation seg = vp::segment(view, cfg.segmenter, nullptr, &pool);
         vp::SceneEstimate s;
-        s.objects = vp::estimate_objects(seg, view, cfg.estimator, &pool);
+        s.objects = vp::estimate_objects(seg, view, cfg.estimator, &pool, &workspace);
         s.table_found = seg.table_found;
         s.table = seg.table;
         s.status = seg.status;

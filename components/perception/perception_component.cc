@@ -65,7 +65,7 @@ class Perception : public vacgrasp::Component {
               {cloud.intrinsics().fx(), cloud.intrinsics().fy(), cloud.intrinsics().cx(), cloud.intrinsics().cy()},
               // colour only when it covers every point (3 bytes each); else depth alone
               cloud.rgb().size() == 3 * n && n > 0 ? cloud.rgb().data() : nullptr};
-    const vp::SceneEstimate scene = problem.empty() ? vp::perceive(view, config_, &pool_) : vp::SceneEstimate{};
+    const vp::SceneEstimate scene = problem.empty() ? vp::perceive(view, config_, &pool_, &workspace_) : vp::SceneEstimate{};
 
     auto& h = msg_.header();
     h.stamp(ctx_.now());
@@ -87,6 +87,9 @@ class Perception : public vacgrasp::Component {
   vacgrasp::Context& ctx_;
   vp::WorkerPool pool_;  // threads - 1 workers; joined when the component is destroyed
   vp::PerceptionConfig config_;
+  // Kept across frames: the filling-rate points are made once for the
+  // configuration, not per frame (the same every frame).
+  vp::PerceptionWorkspace workspace_;
   vacgrasp::Output<vg::ObjectEstimate>& out_;
   vg::ObjectEstimate msg_;
   std::uint64_t seq_ = 0;

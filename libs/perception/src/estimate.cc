@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <memory>
 #include <random>
 #include <utility>
 #include <cstdio>
@@ -428,8 +429,10 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       A << s.n, s.x, s.y, s.x, s.xx, s.xy, s.y, s.xy, s.yy;
       const Eigen::Vector3d r(s.h, s.xh, s.yh);
       if (std::abs(A.determinant()) < 1e-18) continue;
-      const Eigen::Vector3d coef = A.ldlt().solve(r);
-      if (std::hypot(coef(1), coef(2)) <= tan_max) flat[static_cast<std::size_t>(b) * top.nx + a] = 1;
+      // A.ldlt().solve(r) and std::hypot(...) <= tan_max, bit for bit, at a
+      // fraction of their instructions (detail::ldlt_solve3, hypot_at_most).
+      const Eigen::Vector3d coef = detail::ldlt_solve3(A, r);
+      if (detail::hypot_at_most(coef(1), coef(2), tan_max)) flat[static_cast<std::size_t>(b) * top.nx + a] = 1;
     }
   // Largest 8-connected flat region.
   std::vector<int> region(flat.size(), -1);
@@ -764,13 +767,31 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   return est;
 }
 
+PerceptionWorkspace::PerceptionWorkspace() = default;
+PerceptionWorkspace::~PerceptionWorkspace() = default;
+PerceptionWorkspace::PerceptionWorkspace(PerceptionWorkspace&&) noexcept = default;
+PerceptionWorkspace& PerceptionWorkspace::operator=(PerceptionWorkspace&&) noexcept = default;
+
+const detail::FillPoints& PerceptionWorkspace::fill_points(std::uint32_t seed, int count) {
+  if (!fill_points_ || seed != seed_ || count != count_) {
+    fill_points_ = std::make_unique<detail::FillPoints>(seed, count);
+    seed_ = seed;
+    count_ = count;
+  }
+  return *fill_points_;
+}
+
 std::vector<ObjectEstimate> estimate_objects(const Segmentation& segmentation, const CloudView& /*cloud*/,
-                                             const EstimatorConfig& config, WorkerPool* pool) {
+                                             const EstimatorConfig& config, WorkerPool* pool,
+                                             PerceptionWorkspace* workspace) {
   validate(config);
   std::vector<ObjectEstimate> out;
   if (!segmentation.table_found) return out;
-  // One set of filling-rate points for the frame (every object uses the same).
-  const detail::FillPoints fill_points(config.fill_seed, config.fill_samples);
+  // One set of filling-rate points for the frame (every object uses the same),
+  // or for every frame of this configuration when the caller keeps a workspace.
+  std::unique_ptr<detail::FillPoints> own;
+  if (!workspace) own = std::make_unique<detail::FillPoints>(config.fill_seed, config.fill_samples);
+  const detail::FillPoints& fill_points = workspace ? workspace->fill_points(config.fill_seed, config.fill_samples) : *own;
   // Clusters are independent: each estimate goes to its own slot, so the order
   // (and every value) is the sequential one whatever the thread count.
   out.resize(segmentation.clusters.size());
@@ -780,7 +801,8 @@ std::vector<ObjectEstimate> estimate_objects(const Segmentation& segmentation, c
   return out;
 }
 
-SceneEstimate perceive(const CloudView& input, const PerceptionConfig& config, WorkerPool* pool) {
+SceneEstimate perceive(const CloudView& input, const PerceptionConfig& config, WorkerPool* pool,
+                       PerceptionWorkspace* workspace) {
   SceneEstimate scene;
   detail::Stopwatch total;
   // Mixed pixels out first (a copy of the cloud only when there are any); the
@@ -816,7 +838,7 @@ SceneEstimate perceive(const CloudView& input, const PerceptionConfig& config, W
   }
   if (regrid) scene.timing.crop_ms += regrid_ms;  // the pass is part of reading the input
   detail::Stopwatch sw;
-  scene.objects = estimate_objects(seg, cloud, config.estimator, pool);
+  scene.objects = estimate_objects(seg, cloud, config.estimator, pool, workspace);
   scene.timing.estimate_ms = sw.lap_ms();
   scene.timing.total_ms = total.lap_ms();
   scene.table_found = seg.table_found;

@@ -264,4 +264,86 @@ inline void close_and_fill(Raster& r, int radius) {
   for (std::size_t k = 0; k < r.on.size(); ++k) r.on[k] = outside[k] ? 0 : 1;
 }
 
+// x = A.ldlt().solve(r) for a symmetric 3x3 A, bit for bit as Eigen 3.4
+// computes it (Cholesky/LDLT.h: ldlt_inplace<Lower>::unblocked, then
+// _solve_impl_transposed with the completely unrolled triangular solves of a
+// fixed-size vector): the same pivots, the same products, sums and divisions
+// in the same order (no FMA: the build targets baseline x86-64, and every sum
+// here has at most two terms, so no reordering question arises). Only the
+// lower triangle of A is read, as Eigen's. Why: the top-flat test solves one
+// 3x3 system per silhouette cell (~5 M instructions of a 20-object frame
+// through the generic LDLT: the l1 norm it keeps for rcond(), the sign
+// bookkeeping, dynamic-size blocks), and the slope decides a flat cell at a
+// threshold, so the answer must not move by one bit. Test
+// Internals.LdltSolve3IsEigensLdltBitForBit.
+inline Eigen::Vector3d ldlt_solve3(const Eigen::Matrix3d& A, const Eigen::Vector3d& r) {
+  double m[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j <= i; ++j) m[i][j] = A(i, j);
+  int t[3] = {0, 1, 2};
+  for (int k = 0; k < 3; ++k) {
+    // The largest |diagonal| of the trailing corner, the first on a tie (a NaN never wins).
+    int big = k;
+    double best = std::abs(m[k][k]);
+    for (int i = k + 1; i < 3; ++i)
+      if (std::abs(m[i][i]) > best) { best = std::abs(m[i][i]); big = i; }
+    t[k] = big;
+    if (big != k) {
+      for (int j = 0; j < k; ++j) std::swap(m[k][j], m[big][j]);
+      for (int i = big + 1; i < 3; ++i) std::swap(m[i][k], m[i][big]);
+      std::swap(m[k][k], m[big][big]);
+      for (int i = k + 1; i < big; ++i) {
+        const double tmp = m[i][k];
+        m[i][k] = m[big][i];
+        m[big][i] = tmp;
+      }
+    }
+    const int rs = 3 - k - 1;
+    if (k > 0) {
+      double temp[2];
+      for (int j = 0; j < k; ++j) temp[j] = m[j][j] * m[k][j];
+      m[k][k] -= k == 1 ? m[k][0] * temp[0] : m[k][0] * temp[0] + m[k][1] * temp[1];
+      if (rs > 0) m[2][1] -= m[2][0] * temp[0];  // k == 1: A21 -= A20 * temp
+    }
+    const double akk = m[k][k];
+    const bool pivot_is_valid = std::abs(akk) > 0.0;
+    if (k == 0 && !pivot_is_valid) {
+      t[0] = 0; t[1] = 1; t[2] = 2;  // Eigen stops here with no transposition
+      break;
+    }
+    if (rs > 0 && pivot_is_valid)
+      for (int i = k + 1; i < 3; ++i) m[i][k] /= akk;
+  }
+  double x[3] = {r(0), r(1), r(2)};
+  for (int k = 0; k < 3; ++k) std::swap(x[k], x[t[k]]);
+  // L (unit lower), row by row.
+  x[1] -= m[1][0] * x[0];
+  x[2] -= m[2][0] * x[0] + m[2][1] * x[1];
+  // D's pseudo-inverse.
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(m[i][i]) > std::numeric_limits<double>::min()) x[i] /= m[i][i];
+    else x[i] = 0.0;
+  }
+  // L^T (unit upper), from the last row.
+  x[1] -= m[2][1] * x[2];
+  x[0] -= m[1][0] * x[1] + m[2][0] * x[2];
+  for (int k = 2; k >= 0; --k) std::swap(x[k], x[t[k]]);
+  return Eigen::Vector3d(x[0], x[1], x[2]);
+}
+
+// std::hypot(a, b) <= limit, with hypot called only where a cheaper test
+// cannot be sure. For a limit in [1e-100, 1e100], a * a + b * b is within a
+// few units in the last place of the true sum of squares (or overflows to
+// inf: then hypot > 1e154 > limit; or is subnormal: then hypot < 1e-153 <
+// limit), and hypot is within one, so a sum of squares below limit^2
+// (1 - 1e-9) or above limit^2 (1 + 1e-9) gives hypot's answer; NaN, the band
+// between and any other limit go to hypot. Test Internals.HypotAtMostIsHypotsAnswer.
+inline bool hypot_at_most(double a, double b, double limit) {
+  if (!(limit >= 1e-100 && limit <= 1e100)) return std::hypot(a, b) <= limit;
+  const double s = a * a + b * b, l2 = limit * limit;
+  if (s < l2 * (1.0 - 1e-9)) return true;
+  if (s > l2 * (1.0 + 1e-9)) return false;
+  return std::hypot(a, b) <= limit;
+}
+
 }  // namespace vacgrasp::perception::detail

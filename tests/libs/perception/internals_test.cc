@@ -3,8 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
+
+#include <Eigen/Cholesky>
 
 #include "geometry2d.hpp"
 #include "cluster_geometry.hpp"
@@ -160,6 +164,104 @@ TEST(Internals, ConvexEdgesContainsIsInConvexForEveryPoint) {
   EXPECT_GT(in, 1000);  // both answers exercised
   EXPECT_GT(out, 1000);
   EXPECT_FALSE(d::ConvexEdges(std::vector<Vec2>{{0, 0}, {1, 0}}).contains(Vec2(0.5, 0)));  // under 3 vertices: none
+}
+
+namespace {
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+}  // namespace
+
+// The top-flat test's 3x3 solve (estimate.cc): detail::ldlt_solve3 gives
+// A.ldlt().solve(r) bit for bit (NaN for NaN), on the moment matrices the test
+// builds (random points of a few cells' tilted tops, some on a line or one
+// spot, so singular), on random symmetric matrices of either sign (every pivot
+// order), and on matrices with zero, tiny, NaN and infinite entries.
+TEST(Internals, LdltSolve3IsEigensLdltBitForBit) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int checked = 0, pivoted = 0;
+  auto check = [&](const Eigen::Matrix3d& A, const Eigen::Vector3d& r, int where) {
+    const Eigen::Vector3d expected = A.ldlt().solve(r);
+    const Eigen::Vector3d got = vd::ldlt_solve3(A, r);
+    for (int i = 0; i < 3; ++i)
+      ASSERT_TRUE(same_bits(expected(i), got(i)) || (std::isnan(expected(i)) && std::isnan(got(i))))
+          << "case " << where << " coefficient " << i << ": Eigen " << expected(i) << ", got " << got(i) << "\nA =\n"
+          << A << "\nr = " << r.transpose();
+    ++checked;
+  };
+  for (int c = 0; c < 200000; ++c) {
+    Eigen::Matrix3d A;
+    Eigen::Vector3d r;
+    if (c % 2 == 0) {
+      // Moments of 1-40 points (x, y in a window of a few mm, h a tilted plane plus noise).
+      const int n = 1 + c % 40;
+      const double gx = 0.004 * u(rng), gy = 0.004 * u(rng), h0 = 0.1 + 0.05 * u(rng);
+      const int kind = (c / 2) % 5;  // 0-2: spread points, 3: on a line, 4: one spot
+      double sn = 0, sx = 0, sy = 0, sh = 0, sxx = 0, sxy = 0, syy = 0, sxh = 0, syh = 0;
+      for (int k = 0; k < n; ++k) {
+        double x = 0.012 * (0.5 + 0.5 * u(rng)), y = 0.012 * (0.5 + 0.5 * u(rng));
+        if (kind == 3) y = 0.5 * x;
+        if (kind == 4) { x = 0.003; y = 0.004; }
+        const double z = h0 + gx * x / 0.012 + gy * y / 0.012 + 1e-4 * u(rng);
+        sn += 1; sx += x; sy += y; sh += z; sxx += x * x; sxy += x * y; syy += y * y; sxh += x * z; syh += y * z;
+      }
+      A << sn, sx, sy, sx, sxx, sxy, sy, sxy, syy;
+      r << sh, sxh, syh;
+    } else {
+      const double scale = std::pow(10.0, static_cast<int>(c % 13) - 6);
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j <= i; ++j) A(i, j) = A(j, i) = scale * u(rng);
+      r << u(rng), u(rng), u(rng);
+    }
+    const int big = A(1, 1) * A(1, 1) > A(0, 0) * A(0, 0) || A(2, 2) * A(2, 2) > A(0, 0) * A(0, 0);
+    pivoted += big;
+    check(A, r, c);
+  }
+  // Special entries: zero and subnormal diagonals, zero matrices, NaN and inf.
+  const double specials[] = {0.0, -0.0, 1.0, -2.0, 1e-310, 1e300, std::numeric_limits<double>::quiet_NaN(),
+                             std::numeric_limits<double>::infinity()};
+  std::uniform_int_distribution<int> pick(0, 7);
+  for (int c = 0; c < 20000; ++c) {
+    Eigen::Matrix3d A;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j <= i; ++j) A(i, j) = A(j, i) = (c + i + j) % 3 == 0 ? specials[pick(rng)] : u(rng);
+    const Eigen::Vector3d r(u(rng), specials[pick(rng)], u(rng));
+    check(A, r, -c);
+  }
+  check(Eigen::Matrix3d::Zero(), Eigen::Vector3d(1, 2, 3), 0);
+  EXPECT_EQ(checked, 220001);
+  EXPECT_GT(pivoted, 10000);  // the pivoting branches exercised
+}
+
+// The slope threshold (estimate.cc): detail::hypot_at_most(a, b, limit) is
+// std::hypot(a, b) <= limit for every pair, near the limit (within a few ulps
+// either side), far from it, and at 0, subnormals, huge values, inf and NaN,
+// for the slope limits a configuration can give and the limits outside the
+// shortcut's range.
+TEST(Internals, HypotAtMostIsHypotsAnswer) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> angle(0.0, 2.0 * M_PI), u(-1.0, 1.0);
+  int yes = 0, no = 0;
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (double limit : {std::tan(5.0 * M_PI / 180.0), std::tan(15.0 * M_PI / 180.0), std::tan(1e-3 * M_PI / 180.0), 1.0,
+                       std::tan(89.0 * M_PI / 180.0), 1e-100, 1e100, 1e-200, 1e200, 0.0}) {
+    for (int k = 0; k < 100000; ++k) {
+      const double t = angle(rng);
+      // A radius at the limit nudged by up to ~40 ulps, or anywhere in [0, 3 limit].
+      double rad = limit * (k % 2 ? 1.0 + 1e-16 * 40 * u(rng) : 1.5 + 1.5 * u(rng));
+      if (k % 7 == 0) rad = std::nextafter(limit, k % 14 ? inf : 0.0);
+      const double a = rad * std::cos(t), b = rad * std::sin(t);
+      const bool expected = std::hypot(a, b) <= limit;
+      ASSERT_EQ(vd::hypot_at_most(a, b, limit), expected) << a << ", " << b << " limit " << limit;
+      (expected ? yes : no) += 1;
+    }
+    for (double a : {0.0, -0.0, 1e-320, -1e-160, 1e-154, 1e154, -1e200, 1e308, inf, -inf, nan})
+      for (double b : {0.0, 1e-320, 3e-155, -1e155, 1e308, inf, nan}) {
+        ASSERT_EQ(vd::hypot_at_most(a, b, limit), std::hypot(a, b) <= limit) << a << ", " << b << " limit " << limit;
+        ASSERT_EQ(vd::hypot_at_most(b, a, limit), std::hypot(b, a) <= limit) << b << ", " << a << " limit " << limit;
+      }
+  }
+  EXPECT_GT(yes, 100000);
+  EXPECT_GT(no, 100000);
 }
 
 // on_grid_border (segment.cc): for ascending cells, the outer-ring test of

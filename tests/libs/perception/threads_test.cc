@@ -1,10 +1,12 @@
 // The perception's threads (WorkerPool, the `threads` parameter of the
 // perception component): a parallel run gives exactly the sequential output,
 // on synthetic scenes and on the real mOSD scans (skipped without them), and
-// the pool itself runs every index once and reports errors like a loop.
+// the pool itself runs every index once and reports errors like a loop. A
+// PerceptionWorkspace kept across frames (the component's) changes nothing either.
 #include <atomic>
 #include <cstdlib>
 #include <filesystem>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -144,4 +146,36 @@ TEST(WorkerPool, FewerThanOneThreadIsRejectedWithTheValue) {
     EXPECT_STREQ(e.what(), "threads: expected >= 1, got 0");
   }
   EXPECT_THROW(vp::WorkerPool(-3), std::invalid_argument);
+}
+
+// One workspace over frame after frame, as the component keeps it: every
+// frame's estimates are those made without one, bit for bit, also when the
+// configuration's fill_seed or fill_samples changes between frames (the points
+// are then made anew) and back, sequential and on a pool; and the points are
+// made once per configuration, not per call.
+TEST(PerceptionWorkspace, FramesAfterFramesGiveWhatNoWorkspaceGives) {
+  const vp::Cloud a = render("e2e_20_objects.yaml", 1), b = render("touching_objects.yaml", 2);
+  vp::PerceptionWorkspace workspace;
+  vp::WorkerPool pool(2);
+  struct Step { const vp::Cloud* cloud; std::uint32_t seed; int samples; vp::WorkerPool* pool; };
+  const Step steps[] = {{&a, 7, 4000, nullptr}, {&b, 7, 4000, nullptr}, {&a, 7, 4000, &pool}, {&a, 3, 4000, nullptr},
+                        {&b, 3, 1500, &pool},   {&a, 7, 4000, nullptr}, {&b, 7, 1, nullptr}};
+  for (std::size_t k = 0; k < std::size(steps); ++k) {
+    vp::PerceptionConfig cfg;
+    cfg.estimator.fill_seed = steps[k].seed;
+    cfg.estimator.fill_samples = steps[k].samples;
+    const vp::SceneEstimate with = vp::perceive(steps[k].cloud->view(), cfg, steps[k].pool, &workspace);
+    const vp::SceneEstimate without = vp::perceive(steps[k].cloud->view(), cfg);
+    ASSERT_GE(without.objects.size(), 2u) << "step " << k;
+    vp::Segmentation none;
+    EXPECT_EQ(vg_test::dump_scene("s", none, with), vg_test::dump_scene("s", none, without)) << "step " << k;
+    const vp::Segmentation seg = vp::segment(steps[k].cloud->view(), cfg.segmenter);
+    vp::SceneEstimate direct;
+    direct.objects = vp::estimate_objects(seg, steps[k].cloud->view(), cfg.estimator, nullptr, &workspace);
+    vp::SceneEstimate plain;
+    plain.objects = vp::estimate_objects(seg, steps[k].cloud->view(), cfg.estimator);
+    EXPECT_EQ(vg_test::dump_scene("e", seg, direct), vg_test::dump_scene("e", seg, plain)) << "step " << k;
+  }
+  const auto* first = &workspace.fill_points(11, 300);
+  EXPECT_EQ(&workspace.fill_points(11, 300), first);  // kept, not made again
 }

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +25,9 @@ class Params;
 namespace vacgrasp::perception {
 
 class WorkerPool;  // worker_pool.hpp
+namespace detail {
+class FillPoints;  // internal.hpp
+}
 
 // ---------------------------------------------------------------- input
 
@@ -331,6 +335,33 @@ struct SceneEstimate {
   RegridStats regrid;                     // as Segmentation::regrid
 };
 
+// What one perception instance keeps from frame to frame (RAII, owned by its
+// user: the perception component holds one; no global): the filling rate's
+// K_T points, made once per (fill_seed, fill_samples) instead of once per
+// frame. They are the same points every frame of one configuration, and
+// making them (three radical inverses per point) was 1.45 M of a 20-object
+// 640x480 frame's ~108 M instructions. Every result is the same with or
+// without a workspace, bit for bit (test PerceptionWorkspace.*). One frame at
+// a time per workspace: it is not shared by threads calling perceive() at once
+// (a WorkerPool's threads only read it).
+class PerceptionWorkspace {
+ public:
+  PerceptionWorkspace();
+  ~PerceptionWorkspace();
+  PerceptionWorkspace(PerceptionWorkspace&&) noexcept;
+  PerceptionWorkspace& operator=(PerceptionWorkspace&&) noexcept;
+  PerceptionWorkspace(const PerceptionWorkspace&) = delete;
+  PerceptionWorkspace& operator=(const PerceptionWorkspace&) = delete;
+
+  // The points for (seed, count): those of the previous call when both match, else new ones.
+  const detail::FillPoints& fill_points(std::uint32_t seed, int count);
+
+ private:
+  std::uint32_t seed_ = 0;
+  int count_ = 0;
+  std::unique_ptr<detail::FillPoints> fill_points_;
+};
+
 // ---------------------------------------------------------------- functions
 
 // Throws std::invalid_argument naming the field when a value is out of range.
@@ -347,14 +378,20 @@ Segmentation segment(const CloudView& cloud, const SegmenterConfig& config, Stag
 // Stage 5 for every cluster (independent of how the clusters were found).
 // pool: when given, the clusters are estimated on it, each result in its
 // cluster's slot: the same objects in the same order as without.
+// workspace: when given, the filling-rate points come from it (made once per
+// configuration); the result is the same as without.
 std::vector<ObjectEstimate> estimate_objects(const Segmentation& segmentation, const CloudView& cloud,
-                                             const EstimatorConfig& config, WorkerPool* pool = nullptr);
+                                             const EstimatorConfig& config, WorkerPool* pool = nullptr,
+                                             PerceptionWorkspace* workspace = nullptr);
 ObjectEstimate estimate_object(const Cluster& cluster, const Plane& table, const EstimatorConfig& config,
                                std::uint32_t id = 0);
 
 // Everything, with per-stage timing.
 // pool: see segment() and estimate_objects(); null = everything on the caller's thread.
-SceneEstimate perceive(const CloudView& cloud, const PerceptionConfig& config, WorkerPool* pool = nullptr);
+// workspace: see estimate_objects(); a caller that perceives frame after frame
+// (the component) keeps one.
+SceneEstimate perceive(const CloudView& cloud, const PerceptionConfig& config, WorkerPool* pool = nullptr,
+                       PerceptionWorkspace* workspace = nullptr);
 
 // The mixed-pixel test of MixedPixelFilterConfig: the pixel indices of an organized
 // cloud that it rejects, ascending (empty for an unorganized cloud).

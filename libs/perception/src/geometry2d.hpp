@@ -269,66 +269,68 @@ inline void close_and_fill(Raster& r, int radius) {
 // _solve_impl_transposed with the completely unrolled triangular solves of a
 // fixed-size vector): the same pivots, the same products, sums and divisions
 // in the same order (no FMA: the build targets baseline x86-64, and every sum
-// here has at most two terms, so no reordering question arises). Only the
-// lower triangle of A is read, as Eigen's. Why: the top-flat test solves one
-// 3x3 system per silhouette cell (~5 M instructions of a 20-object frame
-// through the generic LDLT: the l1 norm it keeps for rcond(), the sign
-// bookkeeping, dynamic-size blocks), and the slope decides a flat cell at a
-// threshold, so the answer must not move by one bit. Test
+// here has at most two terms, so no reordering question arises), on the
+// permuted entries instead of swapped storage. A must be symmetric, both
+// triangles equal (the moment matrix is): Eigen reads the lower one, this the
+// one the permutation names. Why: the top-flat test solves one 3x3 system per
+// silhouette cell (~4000 per 20-object frame; the generic LDLT path cost ~600
+// instructions each: the l1 norm it keeps for rcond(), the sign bookkeeping,
+// dynamic-size blocks, swaps in memory), and the slope decides a flat cell at
+// a threshold, so the answer must not move by one bit. Test
 // Internals.LdltSolve3IsEigensLdltBitForBit.
 inline Eigen::Vector3d ldlt_solve3(const Eigen::Matrix3d& A, const Eigen::Vector3d& r) {
-  double m[3][3];
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j <= i; ++j) m[i][j] = A(i, j);
-  int t[3] = {0, 1, 2};
-  for (int k = 0; k < 3; ++k) {
-    // The largest |diagonal| of the trailing corner, the first on a tie (a NaN never wins).
-    int big = k;
-    double best = std::abs(m[k][k]);
-    for (int i = k + 1; i < 3; ++i)
-      if (std::abs(m[i][i]) > best) { best = std::abs(m[i][i]); big = i; }
-    t[k] = big;
-    if (big != k) {
-      for (int j = 0; j < k; ++j) std::swap(m[k][j], m[big][j]);
-      for (int i = big + 1; i < 3; ++i) std::swap(m[i][k], m[i][big]);
-      std::swap(m[k][k], m[big][big]);
-      for (int i = k + 1; i < big; ++i) {
-        const double tmp = m[i][k];
-        m[i][k] = m[big][i];
-        m[big][i] = tmp;
-      }
-    }
-    const int rs = 3 - k - 1;
-    if (k > 0) {
-      double temp[2];
-      for (int j = 0; j < k; ++j) temp[j] = m[j][j] * m[k][j];
-      m[k][k] -= k == 1 ? m[k][0] * temp[0] : m[k][0] * temp[0] + m[k][1] * temp[1];
-      if (rs > 0) m[2][1] -= m[2][0] * temp[0];  // k == 1: A21 -= A20 * temp
-    }
-    const double akk = m[k][k];
-    const bool pivot_is_valid = std::abs(akk) > 0.0;
-    if (k == 0 && !pivot_is_valid) {
-      t[0] = 0; t[1] = 1; t[2] = 2;  // Eigen stops here with no transposition
-      break;
-    }
-    if (rs > 0 && pivot_is_valid)
-      for (int i = k + 1; i < 3; ++i) m[i][k] /= akk;
+  // Eigen's pivot search compares the trailing corner's diagonal before that
+  // step's update, i.e. the original diagonal entries: the symmetric
+  // permutation q (position -> row of A) is known before any arithmetic, and
+  // B = A[q][q] (symmetric: B(i, j) = A(q_i, q_j)) is what Eigen's swaps leave
+  // in place. The first on a tie, a NaN never wins (Eigen's maxCoeff: `>`).
+  int q[3] = {0, 1, 2};
+  {
+    int big = 0;
+    if (std::abs(A(1, 1)) > std::abs(A(0, 0))) big = 1;
+    if (std::abs(A(2, 2)) > std::abs(A(big, big))) big = 2;
+    std::swap(q[0], q[big]);
+    if (std::abs(A(q[2], q[2])) > std::abs(A(q[1], q[1]))) std::swap(q[1], q[2]);
   }
-  double x[3] = {r(0), r(1), r(2)};
-  for (int k = 0; k < 3; ++k) std::swap(x[k], x[t[k]]);
-  // L (unit lower), row by row.
-  x[1] -= m[1][0] * x[0];
-  x[2] -= m[2][0] * x[0] + m[2][1] * x[1];
-  // D's pseudo-inverse.
-  for (int i = 0; i < 3; ++i) {
-    if (std::abs(m[i][i]) > std::numeric_limits<double>::min()) x[i] /= m[i][i];
-    else x[i] = 0.0;
+  double d0 = A(q[0], q[0]), d1 = A(q[1], q[1]), d2 = A(q[2], q[2]);
+  double l10 = A(q[1], q[0]), l20 = A(q[2], q[0]), l21 = A(q[2], q[1]);
+  if (!(std::abs(d0) > 0.0)) {
+    // A zero (or NaN) first pivot: then no swap was made (any other diagonal
+    // would have won), and Eigen stops with the matrix as it is.
+    // (the second step's swap above not made either).
+    q[0] = 0; q[1] = 1; q[2] = 2;
+    d1 = A(1, 1);
+    d2 = A(2, 2);
+    l10 = A(1, 0);
+    l20 = A(2, 0);
+    l21 = A(2, 1);
+  } else {
+    l10 /= d0;
+    l20 /= d0;
+    // Step 1: temp = d0 * l10; d1 -= l10 * temp; A21 -= A20 * temp; A21 /= d1.
+    const double t10 = d0 * l10;
+    d1 -= l10 * t10;
+    l21 -= l20 * t10;
+    if (std::abs(d1) > 0.0) l21 /= d1;
+    // Step 2: temp = (d0 * l20, d1 * l21); d2 -= l20 * temp0 + l21 * temp1.
+    const double t20 = d0 * l20, t21 = d1 * l21;
+    d2 -= l20 * t20 + l21 * t21;
   }
-  // L^T (unit upper), from the last row.
-  x[1] -= m[2][1] * x[2];
-  x[0] -= m[1][0] * x[1] + m[2][0] * x[2];
-  for (int k = 2; k >= 0; --k) std::swap(x[k], x[t[k]]);
-  return Eigen::Vector3d(x[0], x[1], x[2]);
+  // x = P r; L (unit lower) row by row; D's pseudo-inverse; L^T from the last row; P^T.
+  const double x0 = r(q[0]);
+  const double x1 = r(q[1]) - l10 * x0;
+  const double x2 = r(q[2]) - (l20 * x0 + l21 * x1);
+  constexpr double tiny = std::numeric_limits<double>::min();
+  const double z0 = std::abs(d0) > tiny ? x0 / d0 : 0.0;
+  const double z1 = std::abs(d1) > tiny ? x1 / d1 : 0.0;
+  const double z2 = std::abs(d2) > tiny ? x2 / d2 : 0.0;
+  const double w1 = z1 - l21 * z2;
+  const double w0 = z0 - (l10 * w1 + l20 * z2);
+  Eigen::Vector3d out;
+  out(q[0]) = w0;
+  out(q[1]) = w1;
+  out(q[2]) = z2;
+  return out;
 }
 
 // std::hypot(a, b) <= limit, with hypot called only where a cheaper test

@@ -264,4 +264,88 @@ inline void close_and_fill(Raster& r, int radius) {
   for (std::size_t k = 0; k < r.on.size(); ++k) r.on[k] = outside[k] ? 0 : 1;
 }
 
+// x = A.ldlt().solve(r) for a symmetric 3x3 A, bit for bit as Eigen 3.4
+// computes it (Cholesky/LDLT.h: ldlt_inplace<Lower>::unblocked, then
+// _solve_impl_transposed with the completely unrolled triangular solves of a
+// fixed-size vector): the same pivots, the same products, sums and divisions
+// in the same order (no FMA: the build targets baseline x86-64, and every sum
+// here has at most two terms, so no reordering question arises), on the
+// permuted entries instead of swapped storage. A must be symmetric, both
+// triangles equal (the moment matrix is): Eigen reads the lower one, this the
+// one the permutation names. Why: the top-flat test solves one 3x3 system per
+// silhouette cell (~4000 per 20-object frame; the generic LDLT path cost ~600
+// instructions each: the l1 norm it keeps for rcond(), the sign bookkeeping,
+// dynamic-size blocks, swaps in memory), and the slope decides a flat cell at
+// a threshold, so the answer must not move by one bit. Test
+// Internals.LdltSolve3IsEigensLdltBitForBit.
+inline Eigen::Vector3d ldlt_solve3(const Eigen::Matrix3d& A, const Eigen::Vector3d& r) {
+  // Eigen's pivot search compares the trailing corner's diagonal before that
+  // step's update, i.e. the original diagonal entries: the symmetric
+  // permutation q (position -> row of A) is known before any arithmetic, and
+  // B = A[q][q] (symmetric: B(i, j) = A(q_i, q_j)) is what Eigen's swaps leave
+  // in place. The first on a tie, a NaN never wins (Eigen's maxCoeff: `>`).
+  int q[3] = {0, 1, 2};
+  {
+    int big = 0;
+    if (std::abs(A(1, 1)) > std::abs(A(0, 0))) big = 1;
+    if (std::abs(A(2, 2)) > std::abs(A(big, big))) big = 2;
+    std::swap(q[0], q[big]);
+    if (std::abs(A(q[2], q[2])) > std::abs(A(q[1], q[1]))) std::swap(q[1], q[2]);
+  }
+  double d0 = A(q[0], q[0]), d1 = A(q[1], q[1]), d2 = A(q[2], q[2]);
+  double l10 = A(q[1], q[0]), l20 = A(q[2], q[0]), l21 = A(q[2], q[1]);
+  if (!(std::abs(d0) > 0.0)) {
+    // A zero (or NaN) first pivot: then no swap was made (any other diagonal
+    // would have won), and Eigen stops with the matrix as it is.
+    // (the second step's swap above not made either).
+    q[0] = 0; q[1] = 1; q[2] = 2;
+    d1 = A(1, 1);
+    d2 = A(2, 2);
+    l10 = A(1, 0);
+    l20 = A(2, 0);
+    l21 = A(2, 1);
+  } else {
+    l10 /= d0;
+    l20 /= d0;
+    // Step 1: temp = d0 * l10; d1 -= l10 * temp; A21 -= A20 * temp; A21 /= d1.
+    const double t10 = d0 * l10;
+    d1 -= l10 * t10;
+    l21 -= l20 * t10;
+    if (std::abs(d1) > 0.0) l21 /= d1;
+    // Step 2: temp = (d0 * l20, d1 * l21); d2 -= l20 * temp0 + l21 * temp1.
+    const double t20 = d0 * l20, t21 = d1 * l21;
+    d2 -= l20 * t20 + l21 * t21;
+  }
+  // x = P r; L (unit lower) row by row; D's pseudo-inverse; L^T from the last row; P^T.
+  const double x0 = r(q[0]);
+  const double x1 = r(q[1]) - l10 * x0;
+  const double x2 = r(q[2]) - (l20 * x0 + l21 * x1);
+  constexpr double tiny = std::numeric_limits<double>::min();
+  const double z0 = std::abs(d0) > tiny ? x0 / d0 : 0.0;
+  const double z1 = std::abs(d1) > tiny ? x1 / d1 : 0.0;
+  const double z2 = std::abs(d2) > tiny ? x2 / d2 : 0.0;
+  const double w1 = z1 - l21 * z2;
+  const double w0 = z0 - (l10 * w1 + l20 * z2);
+  Eigen::Vector3d out;
+  out(q[0]) = w0;
+  out(q[1]) = w1;
+  out(q[2]) = z2;
+  return out;
+}
+
+// std::hypot(a, b) <= limit, with hypot called only where a cheaper test
+// cannot be sure. For a limit in [1e-100, 1e100], a * a + b * b is within a
+// few units in the last place of the true sum of squares (or overflows to
+// inf: then hypot > 1e154 > limit; or is subnormal: then hypot < 1e-153 <
+// limit), and hypot is within one, so a sum of squares below limit^2
+// (1 - 1e-9) or above limit^2 (1 + 1e-9) gives hypot's answer; NaN, the band
+// between and any other limit go to hypot. Test Internals.HypotAtMostIsHypotsAnswer.
+inline bool hypot_at_most(double a, double b, double limit) {
+  if (!(limit >= 1e-100 && limit <= 1e100)) return std::hypot(a, b) <= limit;
+  const double s = a * a + b * b, l2 = limit * limit;
+  if (s < l2 * (1.0 - 1e-9)) return true;
+  if (s > l2 * (1.0 + 1e-9)) return false;
+  return std::hypot(a, b) <= limit;
+}
+
 }  // namespace vacgrasp::perception::detail

@@ -7,6 +7,7 @@ add_library(vacgrasp_perception STATIC
   src/occlusion_join.cc
   src/side_wall.cc
   src/surface_fragment.cc
+  src/resting_join.cc
   src/segment_pcl.cc
   src/estimate.cc
   src/cluster_geometry.cc

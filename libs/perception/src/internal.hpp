@@ -218,6 +218,17 @@ void cluster_chromaticity(const std::vector<std::int32_t>& label, int clusters, 
 bool grid_patch_normal(int W, int H, const std::vector<Eigen::Vector3f>& pts, const std::vector<std::int32_t>& label,
                        int u, int v, std::int32_t l, Eigen::Vector3d& n);
 
+// Tops split by an object resting on them (resting_join.cc): clusters of the
+// organized working grid (as join_occluded_parts) that are pieces of one flat
+// top parallel to the table with an object resting on that top between them
+// (none of it below the top), no line between them seeing past the top, colour
+// and the touching-objects analysis agreeing. Returns the group of each
+// cluster; reasons[c] says why c was joined.
+std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::Vector3f>& pts,
+                                         const std::vector<std::int32_t>& label, int clusters,
+                                         const std::vector<std::uint8_t>& rgb, const Plane& table,
+                                         const SegmenterConfig& c, std::vector<std::string>* reasons);
+
 // Surface fragments (surface_fragment.cc): clusters of the organized working
 // grid (as join_occluded_parts) that touch another within cluster_tolerance_m
 // on the same surface (coplanar across the contact), a seam of noise having cut

@@ -612,6 +612,20 @@ void join_surface_fragment_clusters(const WorkSet& ws, const std::vector<std::ui
   relabel_members(obj, kept, grid.label);
 }
 
+// Pieces of one top split by an object resting on it rejoin (resting_join.cc).
+void join_resting_split_top_clusters(const WorkSet& ws, const std::vector<std::uint32_t>& obj, const std::uint8_t* rgb,
+                                     const Plane& table, const SegmenterConfig& config,
+                                     std::vector<std::vector<std::int32_t>>& kept, std::vector<bool>& suspected,
+                                     std::vector<std::string>& merge_reason, std::vector<detail::MergeAnalysis>& footprint,
+                                     JoinGrid& grid) {
+  std::vector<std::string> reasons(kept.size());
+  const std::vector<int> group = detail::join_resting_split_tops(ws.grid_w, ws.grid_h, ws.pts, grid.label,
+                                                                 static_cast<int>(kept.size()), grid.colours(ws, rgb),
+                                                                 table, config, &reasons);
+  regroup_clusters(group, reasons, true, kept, suspected, merge_reason, footprint);
+  relabel_members(obj, kept, grid.label);
+}
+
 Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config, StageTiming* timing, WorkerPool* pool) {
   if (config.method == "pcl_classic") {
     Segmentation seg = detail::segment_pcl_classic(cloud, config, timing);
@@ -871,6 +885,11 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
   if (config.join_surface_fragments && ws.organized() && kept.size() > 1)
     join_surface_fragment_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint,
                                    join_grid_for());
+  // Pieces of one top with an object resting on it between them (resting_join.cc):
+  // one object; the occlusion join's walk finds no depth step where it rests.
+  if (config.join_occluded && ws.organized() && kept.size() > 2)
+    join_resting_split_top_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint,
+                                    join_grid_for());
   // Deterministic order: left to right in the image (by mean CCS x).
   std::vector<double> mean_x(kept.size(), 0);
   for (std::size_t c = 0; c < kept.size(); ++c) {

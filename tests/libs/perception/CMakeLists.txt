@@ -9,6 +9,7 @@ add_executable(vacgrasp_perception_tests
   internals_test.cc
   side_wall_test.cc
   surface_fragment_test.cc
+  resting_join_test.cc
   visible_top_test.cc
   regrid_test.cc
   occlusion_join_grid_test.cc

@@ -1,0 +1,245 @@
+// Tops split by an object resting on them (docs/perception.md, "Tops split by
+// a resting object").
+//
+// A can lying across a flat box, a bowl standing on it: the object resting on
+// the top hides a strip of it, and the clustering sees the rest of the top as
+// two (or more) pieces with the resting object between them. The occlusion
+// join (occlusion_join.cc) cannot join them: where the resting object touches
+// the top there is no depth step (its underside is ON the top), so no walk
+// starts from that edge, and a walk from the far piece meets the resting
+// object's contact at the top's own depth, which fails its "every gap pixel in
+// front of the hidden surface" test. The evidence that pieces A and B are one
+// top, and not two objects:
+//  - ONE TOP: both have a flat top parallel to the table (the PCA normal of
+//    their top points, the points within ransac_distance_m of their
+//    98th-percentile height, within kMaxNormalAngleDeg of the table's), at one
+//    height (the two top heights within ransac_distance_m, the sensor's height
+//    noise: two ends parallel to the table are compared by their heights, as
+//    the occlusion join does);
+//  - RESTING between them: the image lines between A's and B's top pixels
+//    cross a cluster that rests at that height (its 2nd-percentile height at
+//    least the top height minus ransac_distance_m: none of it reaches below the
+//    top, so it stands on the top, not on the table in front of the pieces or
+//    between two boxes), or pixels without a point (its shadow), and nothing
+//    else that is not A or B: no other object in front (the occlusion join's
+//    case) and no open surface (A and B touch: the surface-fragment pass's
+//    case). A clear majority (kMinConsistentFraction, at least kMinLines) of
+//    the lines must do so;
+//  - NOT SEEN THROUGH: one convex top holds the straight segment between any
+//    two of its points, so a pixel on the image line between them sees the top
+//    or something nearer. A pixel farther than that segment by more than
+//    cluster_tolerance_m (the table between two boxes of one height that the
+//    resting object covers only partly) proves them apart; more than
+//    kMaxSeenThroughFraction of the lines with one refuse the pair;
+//  - where the cloud has colour, no clear colour difference (the shared
+//    same-surface test), and the union is one object for the touching-objects
+//    analysis (no flat tops at two heights it would split).
+// Every length is the segmenter's own tolerance or the sensor's noise band,
+// every angle a normal's noise, so the rule holds for any depth camera and range.
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+
+#include "internal.hpp"
+
+namespace vacgrasp::perception::detail {
+
+namespace {
+
+using same_surface::kChromaSpreads;
+using same_surface::kMaxNormalAngleDeg;
+using same_surface::kMinConsistentFraction;
+using same_surface::kMinLines;
+// Lines between two pieces of one convex top see nothing past it: the top
+// hides what is below it on every line, so any line that sees farther is
+// evidence of two objects; 2 % (5 of 256 lines) allows for a mixed pixel of
+// noise at the resting object's edge.
+constexpr double kMaxSeenThroughFraction = 0.02;
+// Pixels sampled from each piece's top (spread over it in scan order), every
+// pair of them a line: 16 x 16 = 256 lines per candidate pair.
+constexpr std::size_t kSamples = 16;
+// A flat top needs a normal: at least this many top points (the 7 x 7 patch of
+// the other passes holds 12 of 49).
+constexpr std::size_t kMinTopPoints = 12;
+// Image neighbourhood (working-grid pixels) in which a piece and the resting
+// object are next to each other: the crease pixels the clustering dilates by
+// one and may drop on each side.
+constexpr int kNextToPx = 2;
+
+using Pixels = std::vector<std::pair<int, int>>;  // (u, v)
+
+struct Piece {
+  double top_m = 0, bottom_m = 0;  // 98th- and 2nd-percentile heights above the table
+  bool flat_top = false;           // a top parallel to the table
+  Pixels top;                      // its top pixels, scan order
+};
+
+}  // namespace
+
+std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::Vector3f>& pts,
+                                         const std::vector<std::int32_t>& label, int clusters,
+                                         const std::vector<std::uint8_t>& rgb, const Plane& table,
+                                         const SegmenterConfig& c, std::vector<std::string>* reasons) {
+  std::vector<int> group(static_cast<std::size_t>(clusters));
+  std::iota(group.begin(), group.end(), 0);
+  if (clusters < 3 || W <= 0 || H <= 0) return group;  // two pieces and what rests on them
+  const double band = c.ransac_distance_m, margin = c.cluster_tolerance_m;
+  const double cos_normal = std::cos(kMaxNormalAngleDeg * M_PI / 180.0);
+  auto at = [&](int u, int v) -> const Eigen::Vector3f& { return pts[static_cast<std::size_t>(v) * W + u]; };
+  auto lab = [&](int u, int v) { return label[static_cast<std::size_t>(v) * W + u]; };
+
+  // Each cluster's heights, top and bottom.
+  std::vector<std::vector<double>> heights(static_cast<std::size_t>(clusters));
+  for (std::size_t k = 0; k < label.size(); ++k)
+    if (label[k] >= 0) heights[label[k]].push_back(table.distance(pts[k].cast<double>()));
+  std::vector<Piece> piece(static_cast<std::size_t>(clusters));
+  for (int l = 0; l < clusters; ++l) {
+    std::vector<double> h = heights[l];
+    if (h.empty()) continue;
+    std::sort(h.begin(), h.end());
+    piece[l].top_m = h[static_cast<std::size_t>(0.98 * (h.size() - 1))];
+    piece[l].bottom_m = h[static_cast<std::size_t>(0.02 * (h.size() - 1))];
+  }
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const std::int32_t l = lab(u, v);
+      if (l >= 0 && table.distance(at(u, v).cast<double>()) >= piece[l].top_m - band) piece[l].top.emplace_back(u, v);
+    }
+  for (Piece& p : piece) {
+    if (p.top.size() < kMinTopPoints) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& [u, v] : p.top) mean += at(u, v).cast<double>();
+    mean /= static_cast<double>(p.top.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& [u, v] : p.top) {
+      const Eigen::Vector3d d = at(u, v).cast<double>() - mean;
+      cov += d * d.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    p.flat_top = es.info() == Eigen::Success && std::abs(es.eigenvectors().col(0).dot(table.normal)) >= cos_normal;
+  }
+  // A cluster rests on a top at height h when none of it reaches below h and it
+  // rises above h (by the band): an object standing or lying on that top, not a
+  // piece of the top itself nor an object standing on the table.
+  auto rests_at = [&](std::int32_t l, double h) {
+    return l >= 0 && piece[l].bottom_m >= h - band && piece[l].top_m >= h + band;
+  };
+
+  // Which clusters each flat-topped cluster is next to in the image: a pair is a
+  // candidate only when both are next to one cluster resting at their height.
+  std::vector<std::vector<int>> next_to(static_cast<std::size_t>(clusters));
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const std::int32_t a = lab(u, v);
+      if (a < 0 || !piece[a].flat_top) continue;
+      for (int y = std::max(0, v - kNextToPx); y <= std::min(H - 1, v + kNextToPx); ++y)
+        for (int x = std::max(0, u - kNextToPx); x <= std::min(W - 1, u + kNextToPx); ++x) {
+          const std::int32_t b = lab(x, y);
+          if (b < 0 || b == a || !rests_at(b, piece[a].top_m)) continue;
+          if (std::find(next_to[a].begin(), next_to[a].end(), b) == next_to[a].end()) next_to[a].push_back(b);
+        }
+    }
+
+  // One image line from a top pixel of A to one of B: 0 resting between them
+  // only, 1 something else between them, 2 seen through.
+  auto line_kind = [&](int ua, int va, int ub, int vb, std::int32_t a, std::int32_t b, double top_m) {
+    const Eigen::Vector3d p = at(ua, va).cast<double>(), pq = at(ub, vb).cast<double>() - p;
+    const int n = std::max(std::abs(ub - ua), std::abs(vb - va));
+    bool rest = false, other = false;
+    for (int s = 1; s < n; ++s) {
+      const int x = ua + static_cast<int>(std::lround(static_cast<double>(s) * (ub - ua) / n));
+      const int y = va + static_cast<int>(std::lround(static_cast<double>(s) * (vb - va) / n));
+      const Eigen::Vector3f& q = at(x, y);
+      if (!std::isfinite(q.x())) continue;  // a shadow or a hole says nothing
+      const std::int32_t l = lab(x, y);
+      if (l == a || l == b) continue;
+      // The segment's point on this pixel's ray (seen_through in occlusion_join.cc).
+      const Eigen::Vector3d seen = q.cast<double>();
+      const double range = seen.norm();
+      if (!(range > 0)) continue;
+      const Eigen::Vector3d ray = seen / range, across = pq.cross(ray);
+      if (across.squaredNorm() > 0) {
+        const double t = std::clamp(-p.cross(ray).dot(across) / across.squaredNorm(), 0.0, 1.0);
+        if (range > (p + t * pq).dot(ray) + margin) return 2;
+      }
+      // A point of no cluster at the top's height (within the band) is the top
+      // itself: the pixels the clustering dropped along the resting object's
+      // contact (a concave seam to the crease split).
+      if (l < 0 && std::abs(table.distance(seen) - top_m) <= band) continue;
+      if (rests_at(l, top_m)) rest = true;
+      else other = true;
+    }
+    return rest && !other ? 0 : 1;
+  };
+  auto pick = [](const Pixels& all) {
+    Pixels some;
+    const std::size_t n = std::min(all.size(), kSamples);
+    for (std::size_t i = 0; i < n; ++i) some.push_back(all[(2 * i + 1) * all.size() / (2 * n)]);
+    return some;
+  };
+
+  std::vector<Eigen::Vector3d> chroma_of;
+  std::vector<int> chroma_n;
+  std::vector<double> spread;
+  cluster_chromaticity(label, clusters, rgb, chroma_of, chroma_n, spread);
+  const bool colour = rgb.size() == 3 * pts.size();
+  std::vector<std::vector<Eigen::Vector3f>> points;  // built for the first pair that passes the line test
+  std::function<int(int)> find = [&](int x) { return group[x] == x ? x : group[x] = find(group[x]); };
+  for (int a = 0; a < clusters; ++a) {
+    if (!piece[a].flat_top) continue;
+    for (int b = a + 1; b < clusters; ++b) {
+      if (!piece[b].flat_top || std::abs(piece[a].top_m - piece[b].top_m) > band) continue;
+      const double top_m = 0.5 * (piece[a].top_m + piece[b].top_m);
+      bool common = false;
+      for (int r : next_to[a])
+        if (rests_at(r, top_m) && std::find(next_to[b].begin(), next_to[b].end(), r) != next_to[b].end()) common = true;
+      if (!common) continue;
+      const int ra = find(a), rb = find(b);
+      if (ra == rb) continue;
+      const double chroma_m = colour && chroma_n[a] > 0 && chroma_n[b] > 0 ? (chroma_of[a] - chroma_of[b]).norm() : 0.0;
+      const double spread_m = std::max(spread[a], spread[b]);
+      if (chroma_m > 0 && chroma_m > kChromaSpreads * spread_m) continue;  // two colours: two objects
+      int lines = 0, resting = 0, through = 0;
+      for (const auto& [ua, va] : pick(piece[a].top))
+        for (const auto& [ub, vb] : pick(piece[b].top)) {
+          const int kind = line_kind(ua, va, ub, vb, a, b, top_m);
+          ++lines;
+          resting += kind == 0 ? 1 : 0;
+          through += kind == 2 ? 1 : 0;
+        }
+      if (resting < kMinLines || resting < kMinConsistentFraction * lines) continue;
+      if (through > kMaxSeenThroughFraction * lines) continue;
+      // The union must be one object for the touching-objects analysis.
+      if (points.empty()) {
+        points.resize(static_cast<std::size_t>(clusters));
+        for (std::size_t k = 0; k < label.size(); ++k)
+          if (label[k] >= 0) points[label[k]].push_back(pts[k]);
+      }
+      std::vector<Eigen::Vector3f> both = points[ra];
+      both.insert(both.end(), points[rb].begin(), points[rb].end());
+      if (analyse_merge(both, table, c, true, false).parts > 1) continue;
+      const int root = std::min(ra, rb), other = std::max(ra, rb);
+      group[other] = root;
+      points[root].swap(both);
+      points[other].clear();
+      if (reasons) {
+        std::ostringstream why;
+        why.precision(2);
+        why << "pieces of one top split by an object resting on it (" << resting << " of " << lines
+            << " lines across it, " << through << " seen through";
+        if (colour) why << ", chromaticity difference " << chroma_m << " vs spread " << spread_m;
+        why << "); ";
+        (*reasons)[b] += why.str();
+      }
+    }
+  }
+  for (int i = 0; i < clusters; ++i) group[i] = find(i);
+  return group;
+}
+
+}  // namespace vacgrasp::perception::detail

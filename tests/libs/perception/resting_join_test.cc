@@ -1,0 +1,132 @@
+// Tops split by an object resting on them (libs/perception/src/resting_join.cc,
+// docs/perception.md "Tops split by a resting object"): a flat box with a can
+// lying across its top is seen as two top pieces with the can between them.
+// Where the can rests on the top there is no depth step (its underside touches
+// the top), so the occlusion join's walk neither starts there nor passes its
+// in-front test; the two pieces are one top when they lie in one plane parallel
+// to the table, the object between them rests on that plane (none of it below
+// it), and no line between them sees past that plane.
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "internal.hpp"
+#include "test_scene.hpp"
+#include "vacgrasp/perception/perception.hpp"
+
+namespace vp = vacgrasp::perception;
+namespace vd = vacgrasp::perception::detail;
+
+namespace {
+
+// The organized grid of test_scene.hpp (camera 1 m above the table, looking
+// straight down, 5 mm per pixel): clusters 0 and 1 are the two top pieces.
+struct Scene : vg_test::GridScene {
+  // A lying can of radius r_m resting on the top at base_m over columns
+  // [u0, u1) and rows [v0, v1), its axis along v: its visible surface is the
+  // upper half-cylinder (the camera looks straight down).
+  void lying_can(int u0, int u1, int v0, int v1, double base_m, int l) {
+    const double r = 0.0025 * (u1 - u0), uc = 0.5 * (u0 + u1 - 1);
+    for (int v = v0; v < v1; ++v)
+      for (int u = u0; u < u1; ++u) {
+        const double x = 0.005 * (u - uc);
+        const double h = base_m + r + std::sqrt(std::max(0.0, r * r - x * x));
+        set(u, v, {0.005f * (u - 30), 0.005f * (v - 30), static_cast<float>(1.0 - h)}, l);
+      }
+  }
+  void table_around() {
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u)
+        if (!std::isfinite(pts[static_cast<std::size_t>(v) * W + u].x())) top(u, u + 1, v, v + 1, 0.0, -1);
+  }
+  std::vector<int> groups(int clusters, std::vector<std::string>* reasons = nullptr) const {
+    std::vector<std::string> own(static_cast<std::size_t>(clusters));
+    return vd::join_resting_split_tops(W, H, pts, label, clusters, rgb, table, vp::SegmenterConfig{},
+                                       reasons ? reasons : &own);
+  }
+};
+
+}  // namespace
+
+TEST(RestingJoin, TwoPiecesOfATopWithACanLyingAcrossThemAreOneObject) {
+  // A 5 cm high box top over columns 10-49, rows 15-44; a can (radius 4 cm)
+  // lying on it across rows 10-49, columns 24-39, splits it into two pieces.
+  Scene s;
+  s.top(10, 24, 15, 45, 0.05, 0);
+  s.top(40, 50, 15, 45, 0.05, 1);
+  s.lying_can(24, 40, 10, 50, 0.05, 2);
+  s.table_around();
+  std::vector<std::string> reasons(3);
+  const std::vector<int> g = s.groups(3, &reasons);
+  EXPECT_EQ(g[0], g[1]) << "the two pieces of the top rejoin";
+  EXPECT_NE(g[0], g[2]) << "the can stays an object of its own";
+  EXPECT_NE(reasons[0] + reasons[1], "");
+}
+
+TEST(RestingJoin, TwoBoxesOfOneHeightWithACanStandingOnTheTableBetweenThemStayApart) {
+  // The same layout, but the object between them stands on the table (its
+  // side is seen down to the table on the rows outside the boxes): not resting
+  // on the tops, so the pieces are two boxes.
+  Scene s;
+  s.top(10, 24, 15, 45, 0.05, 0);
+  s.top(40, 50, 15, 45, 0.05, 1);
+  s.lying_can(24, 40, 10, 50, 0.05, 2);
+  for (int u = 24; u < 40; ++u) s.wall(u, u + 1, 50, 10, 0.1, 0.05, 2);  // its side down to the table
+  s.table_around();
+  const std::vector<int> g = s.groups(3);
+  EXPECT_NE(g[0], g[1]);
+}
+
+TEST(RestingJoin, TwoBoxesOfOneHeightWithTheTableSeenBetweenThemStayApart) {
+  // The can covers the gap between two boxes on rows 15-29 only: below it the
+  // table is seen between them, which one top would hide.
+  Scene s;
+  s.top(10, 24, 15, 45, 0.05, 0);
+  s.top(40, 50, 15, 45, 0.05, 1);
+  s.lying_can(24, 40, 10, 30, 0.05, 2);
+  s.table_around();
+  const std::vector<int> g = s.groups(3);
+  EXPECT_NE(g[0], g[1]);
+}
+
+TEST(RestingJoin, PiecesAtTwoHeightsStayApart) {
+  // Tops 2 cm apart in height: two objects, whatever rests between them.
+  Scene s;
+  s.top(10, 24, 15, 45, 0.05, 0);
+  s.top(40, 50, 15, 45, 0.07, 1);
+  s.lying_can(24, 40, 10, 50, 0.07, 2);
+  s.table_around();
+  const std::vector<int> g = s.groups(3);
+  EXPECT_NE(g[0], g[1]);
+}
+
+TEST(RestingJoin, AFlatBoxWithACanLyingAcrossItsTopIsOneClusterEndToEnd) {
+  // The ray-caster's Kinect-like view (0.9 m, 50 deg elevation) of a flat box
+  // (25 x 20 x 5 cm) with a can (12 cm long, 6 cm across) lying across its
+  // middle: segment() gives the box one cluster and the can another.
+  vg_test::Scene sc;
+  vg_test::Shape box;
+  box.size = {0.25, 0.20, 0.05};
+  vg_test::Shape can;
+  can.kind = vg_test::Shape::kLyingCylinder;
+  can.size = {0.26, 0.06, 0.06};
+  can.yaw_rad = M_PI / 2;  // its axis along y: across the box's length
+  can.base_z = 0.05;
+  sc.shapes = {box, can};
+  sc.noise_sigma_at_1m = 0.0015;
+  const vp::Cloud cloud = vg_test::render(sc);
+  const vp::Segmentation seg = vp::segment(cloud.view(), vp::SegmenterConfig{});
+  ASSERT_TRUE(seg.table_found);
+  // Each cluster's share of the box's points (below the can's base + 1 cm, world).
+  const Eigen::Isometry3d T = sc.T_world_ccs();
+  int box_clusters = 0;
+  for (const vp::Cluster& c : seg.clusters) {
+    std::size_t low = 0;
+    for (const auto& p : c.points) low += (T * p.cast<double>()).z() < 0.06 ? 1 : 0;
+    if (low * 2 > c.points.size()) ++box_clusters;
+  }
+  EXPECT_EQ(box_clusters, 1) << seg.clusters.size() << " clusters";
+  EXPECT_EQ(seg.clusters.size(), 2u);
+  for (const vp::Cluster& c : seg.clusters) std::printf("cluster %zu pts: %s\n", c.points.size(), c.merge_reason.c_str());
+}

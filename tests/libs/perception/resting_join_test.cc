@@ -51,12 +51,26 @@ struct Scene : vg_test::GridScene {
 
 TEST(RestingJoin, TwoPiecesOfATopWithACanLyingAcrossThemAreOneObject) {
   // A 5 cm high box top over columns 10-49, rows 15-44; a can (radius 4 cm)
-  // lying on it across rows 10-49, columns 24-39, splits it into two pieces.
+  // lying on it across rows 10-49, columns 25-38, splits it into two pieces.
+  // Along the can's contact (columns 24 and 39) the clustering dropped
+  // the top's own pixels (the concave seam between the can and the top, as on
+  // the mOSD scans test53 and test62): points of no cluster at the top's height.
   Scene s;
   s.top(10, 24, 15, 45, 0.05, 0);
   s.top(40, 50, 15, 45, 0.05, 1);
-  s.lying_can(24, 40, 10, 50, 0.05, 2);
+  s.top(24, 25, 15, 45, 0.05, -1);
+  s.top(39, 40, 15, 45, 0.05, -1);
+  s.lying_can(25, 39, 10, 50, 0.05, 2);
   s.table_around();
+  // Premise (the code before this pass): no depth step where the can rests, so
+  // the occlusion join finds no walk across it, and the pieces do not touch.
+  std::vector<std::string> before(3);
+  const std::vector<int> occ = vd::join_occluded_parts(Scene::W, Scene::H, s.pts, s.label, 3, s.rgb,
+                                                       vp::SegmenterConfig{}, &before, &s.table);
+  EXPECT_NE(occ[0], occ[1]) << "premise: the occlusion join leaves the pieces apart";
+  const std::vector<int> frag = vd::join_surface_fragments(Scene::W, Scene::H, s.pts, s.label, 3, s.rgb, s.table,
+                                                           vp::SegmenterConfig{}, &before);
+  EXPECT_NE(frag[0], frag[1]) << "premise: the surface-fragment pass leaves the pieces apart";
   std::vector<std::string> reasons(3);
   const std::vector<int> g = s.groups(3, &reasons);
   EXPECT_EQ(g[0], g[1]) << "the two pieces of the top rejoin";
@@ -101,10 +115,12 @@ TEST(RestingJoin, PiecesAtTwoHeightsStayApart) {
   EXPECT_NE(g[0], g[1]);
 }
 
-TEST(RestingJoin, AFlatBoxWithACanLyingAcrossItsTopIsOneClusterEndToEnd) {
-  // The ray-caster's Kinect-like view (0.9 m, 50 deg elevation) of a flat box
-  // (25 x 20 x 5 cm) with a can (12 cm long, 6 cm across) lying across its
-  // middle: segment() gives the box one cluster and the can another.
+TEST(RestingJoin, AFlatBoxWithACanLyingAcrossItsTopStaysOneClusterEndToEnd) {
+  // The ray-caster's view (0.9 m, 50 deg elevation, no mixed pixels) of a flat
+  // box (25 x 20 x 5 cm) with a can (6 cm across) lying across its middle: the
+  // occlusion join already joins this noise-free case (the can's bulge makes a
+  // depth step at its near edge); with the resting join after it, segment()
+  // still gives the box one cluster and the can another.
   vg_test::Scene sc;
   vg_test::Shape box;
   box.size = {0.25, 0.20, 0.05};
@@ -128,5 +144,4 @@ TEST(RestingJoin, AFlatBoxWithACanLyingAcrossItsTopIsOneClusterEndToEnd) {
   }
   EXPECT_EQ(box_clusters, 1) << seg.clusters.size() << " clusters";
   EXPECT_EQ(seg.clusters.size(), 2u);
-  for (const vp::Cluster& c : seg.clusters) std::printf("cluster %zu pts: %s\n", c.points.size(), c.merge_reason.c_str());
 }

@@ -137,6 +137,14 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
     for (int u = 0; u < W; ++u) {
       const std::int32_t a = lab(u, v);
       if (a < 0 || !piece[a].flat_top) continue;
+      // Only a boundary pixel of a (another label or none among its 8
+      // neighbours) needs the window: a pixel of b within kNextToPx of an inner
+      // pixel of a is as near to a boundary pixel between them. Exact, cheaper.
+      bool boundary = false;
+      for (int y = std::max(0, v - 1); y <= std::min(H - 1, v + 1) && !boundary; ++y)
+        for (int x = std::max(0, u - 1); x <= std::min(W - 1, u + 1); ++x)
+          if (lab(x, y) != a) boundary = true;
+      if (!boundary) continue;
       for (int y = std::max(0, v - kNextToPx); y <= std::min(H - 1, v + kNextToPx); ++y)
         for (int x = std::max(0, u - kNextToPx); x <= std::min(W - 1, u + kNextToPx); ++x) {
           const std::int32_t b = lab(x, y);

@@ -135,6 +135,9 @@ struct SegmenterConfig {
   // ONE surface cut by a nearer object in front of it (an occlusion gap, not a
   // depth gap; coplanar ends; the same colour where the cloud has colour) are
   // joined into one cluster. Criteria: docs/perception.md, "Occluded objects".
+  // It also switches the pieces of one top split by an object resting on it
+  // (a can lying across a box) to one cluster: docs/perception.md, "Tops split
+  // by a resting object".
   bool join_occluded = true;              // default true
   // Beyond the paper, organized clouds: a steep cluster without a flat top (a
   // side wall or end face split off by grazing-angle pixel spacing) joins the

@@ -11,6 +11,15 @@
 //    the depth step that separates clusters) or invalid (the occluder's shadow),
 //    and at least one of them is a real nearer point (the occluder itself). A
 //    table pixel or a farther surface between them means they are apart.
+//    "Farther" is measured against A's range on the walk's pixel or, where
+//    A's end is a top (its normal within kMaxNormalAngleDeg of the table's),
+//    against the plane through A's edge parallel to the table: a top seen
+//    obliquely recedes from the camera, so a walk across a tall occluder onto
+//    the same top meets pixels beyond A's range (the occluder's own far top,
+//    the top's hidden rest) that are no depth gap. Such lines admit B on or
+//    behind that plane, which a separate object beyond A's hidden far edge is
+//    too; a join that only they support must pass the see-through test with
+//    the noise of one object (kMaxSeenThroughFractionTopPlane), not a majority.
 //  - the SAME SURFACE on both ends, a few pixels in from the occlusion edge
 //    (7 x 7 pixels of their own cluster): one plane (normals within
 //    kMaxNormalAngleDeg, the ends on their mean plane within the table's inlier
@@ -157,6 +166,17 @@ bool seen_through(const Grid& g, int ua, int va, int ub, int vb, double margin_m
 // lines see through are two objects. Up to kSeenThroughSamples pixels of each
 // piece (spread over it in scan order), every pair of them a line.
 constexpr double kMaxSeenThroughFraction = 0.5;
+// A join whose lines only the top-plane reference admits (B lower than A's
+// edge or beyond A's range: where a separate object standing past A's hidden
+// far edge is seen, as well as the receding rest of A's top) has no depth
+// evidence that the surface continues across the occluder; it rests on
+// convexity alone, so the hull between the pieces must be hidden up to noise.
+// The noise of right joins of the range walk on the 31 mOSD scenes x 9 phases
+// was at most 0.141 (learn38's table-range row aside); top-plane-only joins
+// measured 0.000-0.047 (right: test46, test59, test61) and 0.201-0.976
+// (refused: test56's boxes beyond the leaning carton's far edge among them);
+// every limit between 0.047 and 0.201 gives the same output there.
+constexpr double kMaxSeenThroughFractionTopPlane = 0.15;
 constexpr std::size_t kSeenThroughSamples = 24;
 using Pixels = std::vector<std::pair<int, int>>;  // (u, v)
 double seen_through_fraction(const Grid& g, const Pixels& a, const Pixels& b, double margin_m) {
@@ -179,6 +199,7 @@ double seen_through_fraction(const Grid& g, const Pixels& a, const Pixels& b, do
 struct PairEvidence {
   int lines = 0;       // walks from A that reached B across an occluder
   int consistent = 0;  // of those, with the same surface on both ends
+  int lines_top = 0, consistent_top = 0;  // the same with the top-plane reference where A is a top
 };
 
 }  // namespace
@@ -236,6 +257,64 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
   cluster_chromaticity(label, clusters, rgb, chroma_of, chroma_n, spread);
   std::map<std::pair<int, int>, PairEvidence> evidence;
   const int dirs[8][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}, {-1, 0}, {0, -1}, {-1, -1}, {1, -1}};
+  // One walk from A's boundary pixel (u, v) along d; `hidden_range` is the
+  // range the hidden surface has on a pixel's ray. Returns B's label (or -1)
+  // and whether the ends are the same surface.
+  auto walk = [&](int u, int v, const int* d, std::int32_t a, double rp, const std::function<double(int, int)>& hidden_range,
+                  bool& same) -> std::int32_t {
+    same = false;
+    const int u1 = u + d[0], v1 = v + d[1];
+    if (g.valid(u1, v1) && range(u1, v1) > hidden_range(u1, v1) - margin) return -1;  // not an occluder: a depth gap or a neighbour
+    // Angle of one pixel step: the gap in metres on A's surface is about steps x rp x angle.
+    const double step_rad =
+        std::acos(std::clamp(static_cast<double>(g.at(u, v).normalized().dot(g.at(u - d[0], v - d[1]).normalized())), -1.0, 1.0));
+    if (!(step_rad > 0)) return -1;
+    const int max_steps = static_cast<int>(kMaxGapM / (rp * step_rad));
+    std::vector<std::pair<int, double>> nearer;  // gap pixels with a point: (step, range)
+    int hit_u = -1, hit_v = -1, hit_step = 0;
+    for (int s = 1; s <= max_steps; ++s) {
+      const int x = u + s * d[0], y = v + s * d[1];
+      if (x < 0 || y < 0 || x >= W || y >= H) break;
+      if (!g.valid(x, y)) continue;  // shadow or hole: part of the gap
+      const std::int32_t l = g.lab(x, y);
+      const double rq = range(x, y), rh = hidden_range(x, y);
+      if (l >= 0 && l != a && rq > rh - margin) {
+        hit_u = x, hit_v = y, hit_step = s;
+        break;
+      }
+      if (rq > rh - margin) break;  // a surface as far as A's that is no cluster: a depth gap
+      if (l == a) break;            // back on A: a hole in A, not a gap between pieces
+      nearer.emplace_back(s, rq);
+    }
+    if (hit_u < 0 || nearer.empty()) return -1;
+    const std::int32_t b = g.lab(hit_u, hit_v);
+    // The hit pixel must be inside B (its next pixel along d is B too), not B's edge grazing.
+    if (!g.valid(hit_u + d[0], hit_v + d[1]) || g.lab(hit_u + d[0], hit_v + d[1]) != b) return -1;
+    const double rb = range(hit_u, hit_v);
+    // Every point in the gap is in front of the line from p to b (the hidden surface).
+    for (const auto& [s, rq] : nearer) {
+      const double t = static_cast<double>(s) / hit_step;
+      if (rq > (1 - t) * rp + t * rb - margin) return -1;
+    }
+    Eigen::Vector3d na, nb;
+    const int pu = u - kEdgeInset * d[0], pv = v - kEdgeInset * d[1];
+    const int qu = hit_u + kEdgeInset * d[0], qv = hit_v + kEdgeInset * d[1];
+    if (!g.valid(pu, pv) || g.lab(pu, pv) != a || !g.valid(qu, qv) || g.lab(qu, qv) != b) return b;
+    if (!local_normal(g, pu, pv, a, na) || !local_normal(g, qu, qv, b, nb)) return b;
+    const Eigen::Vector3d p = g.at(pu, pv).cast<double>(), q = g.at(qu, qv).cast<double>();
+    const Eigen::Vector3d nm = (na + nb).normalized();
+    const double len = (q - p).norm();
+    const double tol = c.ransac_distance_m + slope * len;
+    bool coplanar = na.dot(nb) >= cos_normal && std::abs(nm.dot(q - p)) <= tol;
+    // Two ends parallel to the table (a top): their offset is their height
+    // difference above it. The table is a plane of thousands of points; the
+    // mean of two 7 x 7 patch normals is a few degrees off on real sensor
+    // noise, which over a 0.1-0.2 m gap tilts the offset by 10-30 mm.
+    if (!coplanar && table && na.dot(nb) >= cos_normal && parallel_to_table(na, nb, *table, cos_normal))
+      coplanar = std::abs(table->distance(q) - table->distance(p)) <= c.ransac_distance_m;
+    same = coplanar || cocylindrical(p, na, q, nb, tol);
+    return b;
+  };
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const std::int32_t a = g.lab(u, v);
@@ -246,67 +325,47 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
         if (u1 < 0 || v1 < 0 || u1 >= W || v1 >= H || g.lab(u1, v1) == a) continue;
         if (!g.valid(u - d[0], v - d[1]) || g.lab(u - d[0], v - d[1]) != a) continue;  // A continues behind p
         const double rp = range(u, v);
-        if (g.valid(u1, v1) && range(u1, v1) > rp - margin) continue;  // not an occluder: a depth gap or a neighbour
-        // Angle of one pixel step: the gap in metres on A's surface is about steps x rp x angle.
-        const double step_rad =
-            std::acos(std::clamp(static_cast<double>(g.at(u, v).normalized().dot(g.at(u - d[0], v - d[1]).normalized())), -1.0, 1.0));
-        if (!(step_rad > 0)) continue;
-        const int max_steps = static_cast<int>(kMaxGapM / (rp * step_rad));
-        std::vector<std::pair<int, double>> nearer;  // gap pixels with a point: (step, range)
-        int hit_u = -1, hit_v = -1, hit_step = 0;
-        for (int s = 1; s <= max_steps; ++s) {
-          const int x = u + s * d[0], y = v + s * d[1];
-          if (x < 0 || y < 0 || x >= W || y >= H) break;
-          if (!g.valid(x, y)) continue;  // shadow or hole: part of the gap
-          const std::int32_t l = g.lab(x, y);
-          const double rq = range(x, y);
-          if (l >= 0 && l != a && rq > rp - margin) {
-            hit_u = x, hit_v = y, hit_step = s;
-            break;
+        bool same = false;
+        const std::int32_t b = walk(u, v, d, a, rp, [rp](int, int) { return rp; }, same);
+        if (b >= 0) {
+          PairEvidence& e = evidence[{std::min(a, b), std::max(a, b)}];
+          ++e.lines;
+          e.consistent += same ? 1 : 0;
+        }
+        // Where A is a top (its patch within the normal angle of the table),
+        // the hidden surface is the plane through p parallel to the table.
+        Eigen::Vector3d na_walk;
+        const int iu = u - kEdgeInset * d[0], iv = v - kEdgeInset * d[1];
+        const bool top = table && g.valid(iu, iv) && g.lab(iu, iv) == a && local_normal(g, iu, iv, a, na_walk) &&
+                         std::abs(na_walk.dot(table->normal)) >= cos_normal;
+        if (!top) {
+          if (b >= 0) {
+            PairEvidence& e = evidence[{std::min(a, b), std::max(a, b)}];
+            ++e.lines_top;
+            e.consistent_top += same ? 1 : 0;
           }
-          if (rq > rp - margin) break;  // a surface as far as A's that is no cluster: a depth gap
-          if (l == a) break;            // back on A: a hole in A, not a gap between pieces
-          nearer.emplace_back(s, rq);
+          continue;
         }
-        if (hit_u < 0 || nearer.empty()) continue;
-        const std::int32_t b = g.lab(hit_u, hit_v);
-        // The hit pixel must be inside B (its next pixel along d is B too), not B's edge grazing.
-        if (!g.valid(hit_u + d[0], hit_v + d[1]) || g.lab(hit_u + d[0], hit_v + d[1]) != b) continue;
-        const double rb = range(hit_u, hit_v);
-        // Every point in the gap is in front of the line from p to b (the hidden surface).
-        bool in_front = true;
-        for (const auto& [s, rq] : nearer) {
-          const double t = static_cast<double>(s) / hit_step;
-          if (rq > (1 - t) * rp + t * rb - margin) in_front = false;
+        const double plane_dot = table->normal.dot(g.at(u, v).cast<double>());
+        const std::int32_t bt = walk(u, v, d, a, rp, [&](int x, int y) {
+          const double along = table->normal.dot(g.at(x, y).cast<double>().normalized());
+          const double t = plane_dot / along;  // the ray meets the plane at range t
+          return std::abs(along) > 0.1 && t > 0 ? t : rp;  // grazing: A's range
+        }, same);
+        if (bt >= 0) {
+          PairEvidence& e = evidence[{std::min(a, bt), std::max(a, bt)}];
+          ++e.lines_top;
+          e.consistent_top += same ? 1 : 0;
         }
-        if (!in_front) continue;
-        PairEvidence& e = evidence[{std::min(a, b), std::max(a, b)}];
-        ++e.lines;
-        Eigen::Vector3d na, nb;
-        const int pu = u - kEdgeInset * d[0], pv = v - kEdgeInset * d[1];
-        const int qu = hit_u + kEdgeInset * d[0], qv = hit_v + kEdgeInset * d[1];
-        if (!g.valid(pu, pv) || g.lab(pu, pv) != a || !g.valid(qu, qv) || g.lab(qu, qv) != b) continue;
-        if (!local_normal(g, pu, pv, a, na) || !local_normal(g, qu, qv, b, nb)) continue;
-        const Eigen::Vector3d p = g.at(pu, pv).cast<double>(), q = g.at(qu, qv).cast<double>();
-        const Eigen::Vector3d nm = (na + nb).normalized();
-        const double len = (q - p).norm();
-        const double tol = c.ransac_distance_m + slope * len;
-        bool coplanar = na.dot(nb) >= cos_normal && std::abs(nm.dot(q - p)) <= tol;
-        // Two ends parallel to the table (a top): their offset is their height
-        // difference above it. The table is a plane of thousands of points; the
-        // mean of two 7 x 7 patch normals is a few degrees off on real sensor
-        // noise, which over a 0.1-0.2 m gap tilts the offset by 10-30 mm.
-        if (!coplanar && table && na.dot(nb) >= cos_normal && parallel_to_table(na, nb, *table, cos_normal))
-          coplanar = std::abs(table->distance(q) - table->distance(p)) <= c.ransac_distance_m;
-        if (!coplanar && !cocylindrical(p, na, q, nb, tol)) continue;
-        ++e.consistent;
       }
     }
 
   std::vector<Pixels> pixels_of;  // each cluster's pixels, built for the first pair that passes the tests above
   std::function<int(int)> find = [&](int x) { return group[x] == x ? x : group[x] = find(group[x]); };
   for (const auto& [pair, e] : evidence) {
-    if (e.consistent < kMinLines || e.consistent < kMinConsistentFraction * e.lines) continue;
+    const bool by_range = e.consistent >= kMinLines && e.consistent >= kMinConsistentFraction * e.lines;
+    const bool by_top = e.consistent_top >= kMinLines && e.consistent_top >= kMinConsistentFraction * e.lines_top;
+    if (!by_range && !by_top) continue;
     const int ca = pair.first, cb = pair.second;
     const double chroma_m = colour && chroma_n[ca] > 0 && chroma_n[cb] > 0 ? (chroma_of[ca] - chroma_of[cb]).norm() : 0.0;
     const double spread_m = std::max(spread[ca], spread[cb]);
@@ -329,7 +388,7 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
       return px;
     };
     const double through = seen_through_fraction(g, pixels_of_group(ra), pixels_of_group(rb), margin);
-    if (through > kMaxSeenThroughFraction) continue;  // two objects side by side
+    if (through > (by_range ? kMaxSeenThroughFraction : kMaxSeenThroughFractionTopPlane)) continue;  // two objects side by side
     group[std::max(ra, rb)] = std::min(ra, rb);
     if (reasons) {
       std::ostringstream why;

@@ -393,7 +393,9 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
     if (reasons) {
       std::ostringstream why;
       why.precision(2);
-      why << "pieces of one surface across an occluder (" << e.consistent << " of " << e.lines << " lines";
+      why << "pieces of one surface across an occluder (";
+      if (by_range) why << e.consistent << " of " << e.lines << " lines";
+      else why << e.consistent_top << " of " << e.lines_top << " lines against the top's plane";
       if (colour) why << ", chromaticity difference " << chroma_m << " vs spread " << spread_m;
       why << ", " << static_cast<int>(std::lround(100 * through)) << " % of lines between them seen through";
       why << "); ";

@@ -113,3 +113,74 @@ TEST(OcclusionJoinGrid, TwoTopsOfOneHeightWithTheTableSeenBetweenThemStayApart) 
                                                      vp::SegmenterConfig{}, &reasons, &sc.table);
   EXPECT_NE(g[0], g[1]) << reasons[0];
 }
+
+namespace {
+
+// The camera looking at the table 50 deg off its normal (a cell camera's
+// oblique view): the table through the centre pixel's ray at 1 m, its normal
+// tilted about the image's x axis, so a top recedes from the camera up the
+// image. Each pixel's point is where its ray (5 mm per pixel at 1 m) meets the
+// plane parallel to the table at the given height.
+struct ObliqueScene : vg_test::GridScene {
+  static constexpr double kTiltDeg = 50.0;
+  ObliqueScene() {
+    const double t = kTiltDeg * M_PI / 180.0;
+    table.normal = Eigen::Vector3d(0, -std::sin(t), -std::cos(t));
+    table.d = std::cos(t);
+  }
+  void top_at(int u0, int u1, int v0, int v1, double height_m, int l) {
+    for (int v = v0; v < v1; ++v)
+      for (int u = u0; u < u1; ++u) {
+        const Eigen::Vector3d ray(0.005 * (u - 30), 0.005 * (v - 30), 1.0);
+        const double range_along = (height_m - table.d) / table.normal.dot(ray);
+        set(u, v, (range_along * ray).cast<float>(), l);
+      }
+  }
+  void table_around() {
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u)
+        if (!std::isfinite(pts[static_cast<std::size_t>(v) * W + u].x())) top_at(u, u + 1, v, v + 1, 0.0, -1);
+  }
+  std::vector<int> groups() const {
+    std::vector<std::string> reasons(3);
+    return vd::join_occluded_parts(W, H, pts, label, 3, rgb, vp::SegmenterConfig{}, &reasons, &table);
+  }
+};
+
+}  // namespace
+
+TEST(OcclusionJoinGrid, ObliqueTopAcrossATallerOccluderWhoseFarTopIsBeyondItsRangeJoins) {
+  // One top 5 cm high seen in two pieces, near (rows 40-55) and far (rows 3-14),
+  // a box 10 cm high in front of its middle (rows 15-39) over the pieces' whole
+  // width. Seen 50 deg off the table's normal, the occluder's top recedes: its
+  // rows above ~27 are farther from the camera than the near piece's edge, so
+  // a walk measured against that edge's range stops on them. Against the plane
+  // of the near piece's top they are nearer (an occluder) and the walk reaches
+  // the far piece at the same height; no line between the pieces sees the table.
+  ObliqueScene sc;
+  sc.top_at(10, 50, 40, 56, 0.05, 0);
+  sc.top_at(10, 50, 3, 15, 0.05, 1);
+  sc.top_at(10, 50, 15, 40, 0.10, 2);
+  sc.table_around();
+  const std::vector<int> g = sc.groups();
+  EXPECT_EQ(g[0], g[1]);
+  EXPECT_NE(g[0], g[2]);  // not the occluder
+}
+
+TEST(OcclusionJoinGrid, ObliqueBoxStandingBeyondTheOccluderWithTheTableBesideItStaysApart) {
+  // The same view, but the far top is another box of the same height standing
+  // past the near box's hidden far edge (the test56 case): it reaches right of
+  // the occluder (columns 44-53), where the table is seen between it and the
+  // near box (columns 10-43). About 30 % of the lines between the pieces see
+  // that table, the rest cross the occluder only: under the majority that
+  // refuses two boxes beside each other, but one object would show its own top
+  // there, and a join only the top-plane walk supports must not see through.
+  ObliqueScene sc;
+  sc.top_at(10, 44, 40, 56, 0.05, 0);
+  sc.top_at(30, 54, 3, 15, 0.05, 1);
+  sc.top_at(10, 44, 15, 40, 0.10, 2);
+  sc.table_around();
+  const std::vector<int> g = sc.groups();
+  EXPECT_NE(g[0], g[1]);
+  EXPECT_NE(g[0], g[2]);
+}

@@ -260,8 +260,7 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
   // One walk from A's boundary pixel (u, v) along d; `hidden_range` is the
   // range the hidden surface has on a pixel's ray. Returns B's label (or -1)
   // and whether the ends are the same surface.
-  auto walk = [&](int u, int v, const int* d, std::int32_t a, double rp, const std::function<double(int, int)>& hidden_range,
-                  bool& same) -> std::int32_t {
+  auto walk = [&](int u, int v, const int* d, std::int32_t a, double rp, const auto& hidden_range, bool& same) -> std::int32_t {
     same = false;
     const int u1 = u + d[0], v1 = v + d[1];
     if (g.valid(u1, v1) && range(u1, v1) > hidden_range(u1, v1) - margin) return -1;  // not an occluder: a depth gap or a neighbour
@@ -315,6 +314,7 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
     same = coplanar || cocylindrical(p, na, q, nb, tol);
     return b;
   };
+  std::vector<std::uint8_t> top_state(table ? pts.size() : 0, 0);  // per patch centre: is its patch a top
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const std::int32_t a = g.lab(u, v);
@@ -325,8 +325,9 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
         if (u1 < 0 || v1 < 0 || u1 >= W || v1 >= H || g.lab(u1, v1) == a) continue;
         if (!g.valid(u - d[0], v - d[1]) || g.lab(u - d[0], v - d[1]) != a) continue;  // A continues behind p
         const double rp = range(u, v);
+        auto constant_range = [rp](int, int) { return rp; };
         bool same = false;
-        const std::int32_t b = walk(u, v, d, a, rp, [rp](int, int) { return rp; }, same);
+        const std::int32_t b = walk(u, v, d, a, rp, constant_range, same);
         if (b >= 0) {
           PairEvidence& e = evidence[{std::min(a, b), std::max(a, b)}];
           ++e.lines;
@@ -334,10 +335,26 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
         }
         // Where A is a top (its patch within the normal angle of the table),
         // the hidden surface is the plane through p parallel to the table.
-        Eigen::Vector3d na_walk;
+        if (!table) continue;
+        const double plane_dot = table->normal.dot(g.at(u, v).cast<double>());
+        auto plane_range = [&](int x, int y) {
+          const double along = table->normal.dot(g.at(x, y).cast<double>().normalized());
+          const double t = plane_dot / along;  // the ray meets the plane at range t
+          return std::abs(along) > 0.1 && t > 0 ? t : rp;  // grazing: A's range
+        };
+        // The walk against the plane starts only where the next pixel is nearer
+        // than it (or has no point): when it does not and the range walk found
+        // nothing, there is nothing to count whether A is a top or not.
+        if (b < 0 && g.valid(u1, v1) && range(u1, v1) > plane_range(u1, v1) - margin) continue;
         const int iu = u - kEdgeInset * d[0], iv = v - kEdgeInset * d[1];
-        const bool top = table && g.valid(iu, iv) && g.lab(iu, iv) == a && local_normal(g, iu, iv, a, na_walk) &&
-                         std::abs(na_walk.dot(table->normal)) >= cos_normal;
+        bool top = false;
+        if (g.valid(iu, iv) && g.lab(iu, iv) == a) {
+          std::uint8_t& state = top_state[static_cast<std::size_t>(iv) * W + iu];  // 0 not known, 1 top, 2 not
+          Eigen::Vector3d na_walk;
+          if (state == 0)
+            state = local_normal(g, iu, iv, a, na_walk) && std::abs(na_walk.dot(table->normal)) >= cos_normal ? 1 : 2;
+          top = state == 1;
+        }
         if (!top) {
           if (b >= 0) {
             PairEvidence& e = evidence[{std::min(a, b), std::max(a, b)}];
@@ -346,12 +363,7 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
           }
           continue;
         }
-        const double plane_dot = table->normal.dot(g.at(u, v).cast<double>());
-        const std::int32_t bt = walk(u, v, d, a, rp, [&](int x, int y) {
-          const double along = table->normal.dot(g.at(x, y).cast<double>().normalized());
-          const double t = plane_dot / along;  // the ray meets the plane at range t
-          return std::abs(along) > 0.1 && t > 0 ? t : rp;  // grazing: A's range
-        }, same);
+        const std::int32_t bt = walk(u, v, d, a, rp, plane_range, same);
         if (bt >= 0) {
           PairEvidence& e = evidence[{std::min(a, bt), std::max(a, bt)}];
           ++e.lines_top;

@@ -260,8 +260,30 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
   // One walk from A's boundary pixel (u, v) along d; `hidden_range` is the
   // range the hidden surface has on a pixel's ray. Returns B's label (or -1)
   // and whether the ends are the same surface.
-  auto walk = [&](int u, int v, const int* d, std::int32_t a, double rp, const auto& hidden_range, bool& same) -> std::int32_t {
-    same = false;
+  std::vector<std::pair<int, double>> nearer;  // a walk's gap pixels with a point: (step, range)
+  // The same surface on both ends of a line from A's (u, v) along d to B's hit pixel.
+  auto same_surface = [&](int u, int v, const int* d, std::int32_t a, std::int32_t b, int hit_u, int hit_v) {
+    Eigen::Vector3d na, nb;
+    const int pu = u - kEdgeInset * d[0], pv = v - kEdgeInset * d[1];
+    const int qu = hit_u + kEdgeInset * d[0], qv = hit_v + kEdgeInset * d[1];
+    if (!g.valid(pu, pv) || g.lab(pu, pv) != a || !g.valid(qu, qv) || g.lab(qu, qv) != b) return false;
+    if (!local_normal(g, pu, pv, a, na) || !local_normal(g, qu, qv, b, nb)) return false;
+    const Eigen::Vector3d p = g.at(pu, pv).cast<double>(), q = g.at(qu, qv).cast<double>();
+    const Eigen::Vector3d nm = (na + nb).normalized();
+    const double len = (q - p).norm();
+    const double tol = c.ransac_distance_m + slope * len;
+    bool coplanar = na.dot(nb) >= cos_normal && std::abs(nm.dot(q - p)) <= tol;
+    // Two ends parallel to the table (a top): their offset is their height
+    // difference above it. The table is a plane of thousands of points; the
+    // mean of two 7 x 7 patch normals is a few degrees off on real sensor
+    // noise, which over a 0.1-0.2 m gap tilts the offset by 10-30 mm.
+    if (!coplanar && table && na.dot(nb) >= cos_normal && parallel_to_table(na, nb, *table, cos_normal))
+      coplanar = std::abs(table->distance(q) - table->distance(p)) <= c.ransac_distance_m;
+    return coplanar || cocylindrical(p, na, q, nb, tol);
+  };
+  // Returns B's label (or -1) and its hit pixel.
+  auto walk = [&](int u, int v, const int* d, std::int32_t a, double rp, const auto& hidden_range, int& hit_u,
+                  int& hit_v) -> std::int32_t {
     const int u1 = u + d[0], v1 = v + d[1];
     if (g.valid(u1, v1) && range(u1, v1) > hidden_range(u1, v1) - margin) return -1;  // not an occluder: a depth gap or a neighbour
     // Angle of one pixel step: the gap in metres on A's surface is about steps x rp x angle.
@@ -269,8 +291,9 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
         std::acos(std::clamp(static_cast<double>(g.at(u, v).normalized().dot(g.at(u - d[0], v - d[1]).normalized())), -1.0, 1.0));
     if (!(step_rad > 0)) return -1;
     const int max_steps = static_cast<int>(kMaxGapM / (rp * step_rad));
-    std::vector<std::pair<int, double>> nearer;  // gap pixels with a point: (step, range)
-    int hit_u = -1, hit_v = -1, hit_step = 0;
+    nearer.clear();
+    hit_u = -1, hit_v = -1;
+    int hit_step = 0;
     for (int s = 1; s <= max_steps; ++s) {
       const int x = u + s * d[0], y = v + s * d[1];
       if (x < 0 || y < 0 || x >= W || y >= H) break;
@@ -295,23 +318,6 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
       const double t = static_cast<double>(s) / hit_step;
       if (rq > (1 - t) * rp + t * rb - margin) return -1;
     }
-    Eigen::Vector3d na, nb;
-    const int pu = u - kEdgeInset * d[0], pv = v - kEdgeInset * d[1];
-    const int qu = hit_u + kEdgeInset * d[0], qv = hit_v + kEdgeInset * d[1];
-    if (!g.valid(pu, pv) || g.lab(pu, pv) != a || !g.valid(qu, qv) || g.lab(qu, qv) != b) return b;
-    if (!local_normal(g, pu, pv, a, na) || !local_normal(g, qu, qv, b, nb)) return b;
-    const Eigen::Vector3d p = g.at(pu, pv).cast<double>(), q = g.at(qu, qv).cast<double>();
-    const Eigen::Vector3d nm = (na + nb).normalized();
-    const double len = (q - p).norm();
-    const double tol = c.ransac_distance_m + slope * len;
-    bool coplanar = na.dot(nb) >= cos_normal && std::abs(nm.dot(q - p)) <= tol;
-    // Two ends parallel to the table (a top): their offset is their height
-    // difference above it. The table is a plane of thousands of points; the
-    // mean of two 7 x 7 patch normals is a few degrees off on real sensor
-    // noise, which over a 0.1-0.2 m gap tilts the offset by 10-30 mm.
-    if (!coplanar && table && na.dot(nb) >= cos_normal && parallel_to_table(na, nb, *table, cos_normal))
-      coplanar = std::abs(table->distance(q) - table->distance(p)) <= c.ransac_distance_m;
-    same = coplanar || cocylindrical(p, na, q, nb, tol);
     return b;
   };
   std::vector<std::uint8_t> top_state(table ? pts.size() : 0, 0);  // per patch centre: is its patch a top
@@ -326,8 +332,9 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
         if (!g.valid(u - d[0], v - d[1]) || g.lab(u - d[0], v - d[1]) != a) continue;  // A continues behind p
         const double rp = range(u, v);
         auto constant_range = [rp](int, int) { return rp; };
-        bool same = false;
-        const std::int32_t b = walk(u, v, d, a, rp, constant_range, same);
+        int hit_u = -1, hit_v = -1;
+        const std::int32_t b = walk(u, v, d, a, rp, constant_range, hit_u, hit_v);
+        const bool same = b >= 0 && same_surface(u, v, d, a, b, hit_u, hit_v);
         if (b >= 0) {
           PairEvidence& e = evidence[{std::min(a, b), std::max(a, b)}];
           ++e.lines;
@@ -363,11 +370,14 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
           }
           continue;
         }
-        const std::int32_t bt = walk(u, v, d, a, rp, plane_range, same);
+        int top_u = -1, top_v = -1;
+        const std::int32_t bt = walk(u, v, d, a, rp, plane_range, top_u, top_v);
         if (bt >= 0) {
+          // The same hit pixel as the range walk's: the same ends, the same answer.
+          const bool same_top = top_u == hit_u && top_v == hit_v ? same : same_surface(u, v, d, a, bt, top_u, top_v);
           PairEvidence& e = evidence[{std::min(a, bt), std::max(a, bt)}];
           ++e.lines_top;
-          e.consistent_top += same ? 1 : 0;
+          e.consistent_top += same_top ? 1 : 0;
         }
       }
     }

@@ -228,6 +228,13 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
                                         const std::vector<std::int32_t>& label, int clusters,
                                         const std::vector<std::uint8_t>& rgb, const Plane& table,
                                         const SegmenterConfig& c, std::vector<std::string>* reasons);
+// The row pass of its contact filter: for each pixel (u, v) of a W x H label
+// grid (-1 none), the least and the greatest label >= 0 among the pixels
+// u - half .. u + half of its row (clipped to the grid), or INT32_MAX and -1
+// when there is none. What the direct scan of the 2 half + 1 pixels gives; the
+// scan runs only within `half` pixels of a change of value along the row (a
+// pixel deeper inside a run of one value sees that run alone).
+void row_label_range(int W, int H, const std::int32_t* label, int half, std::int32_t* lo, std::int32_t* hi);
 
 // Side-wall fragments (side_wall.cc): clusters of the organized working grid
 // (as join_occluded_parts) that are steep pieces of another cluster's side,

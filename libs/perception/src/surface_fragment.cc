@@ -41,6 +41,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <numeric>
 #include <sstream>
 
@@ -77,6 +78,42 @@ struct Contact {
 
 }  // namespace
 
+void row_label_range(int W, int H, const std::int32_t* label, int half, std::int32_t* lo, std::int32_t* hi) {
+  constexpr std::int32_t kNone = std::numeric_limits<std::int32_t>::max();
+  if (W <= 0 || H <= 0) return;
+  half = std::max(half, 0);
+  // A row is runs of one value (a label, or none). A pixel at least `half`
+  // pixels inside its run sees that run alone, so its range is the run's
+  // label (or none): no scan. The direct scan runs only within `half` pixels of
+  // a change of value, the few pixels near an object's edge.
+  for (int v = 0; v < H; ++v) {
+    const std::int32_t* row = label + static_cast<std::size_t>(v) * W;
+    std::int32_t* out_lo = lo + static_cast<std::size_t>(v) * W;
+    std::int32_t* out_hi = hi + static_cast<std::size_t>(v) * W;
+    auto scan = [&](int u) {
+      std::int32_t l_lo = kNone, l_hi = -1;
+      for (int x = std::max(0, u - half); x <= std::min(W - 1, u + half); ++x) {
+        const std::int32_t l = row[x];
+        if (l < 0) continue;
+        l_lo = std::min(l_lo, l), l_hi = std::max(l_hi, l);
+      }
+      out_lo[u] = l_lo, out_hi[u] = l_hi;
+    };
+    for (int s = 0; s < W;) {
+      const std::int32_t l = row[s] < 0 ? -1 : row[s];
+      int e = s + 1;
+      while (e < W && (row[e] < 0 ? -1 : row[e]) == l) ++e;
+      // Run [s, e): its pixels u with s <= u - half and u + half < e, or with
+      // the window clipped by the row's end instead, see it alone.
+      const int in_s = s == 0 ? 0 : s + half, in_e = e == W ? W : e - half;
+      for (int u = s; u < std::min(in_s, e); ++u) scan(u);
+      for (int u = in_s; u < in_e; ++u) out_lo[u] = l < 0 ? kNone : l, out_hi[u] = l;
+      for (int u = std::max(in_s, in_e); u < e; ++u) scan(u);
+      s = e;
+    }
+  }
+}
+
 std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::Vector3f>& pts,
                                         const std::vector<std::int32_t>& label, int clusters,
                                         const std::vector<std::uint8_t>& rgb, const Plane& table,
@@ -90,17 +127,9 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
   // labels over the window (rows, then columns), so the full window scan below
   // runs only near contacts (a few % of the pixels), not over every cluster pixel.
   constexpr std::int32_t kNone = std::numeric_limits<std::int32_t>::max();
-  std::vector<std::int32_t> row_min(label.size(), kNone), row_max(label.size(), -1);
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      std::int32_t lo = kNone, hi = -1;
-      for (int x = std::max(0, u - kWindowPx); x <= std::min(W - 1, u + kWindowPx); ++x) {
-        const std::int32_t l = label[static_cast<std::size_t>(v) * W + x];
-        if (l < 0) continue;
-        lo = std::min(lo, l), hi = std::max(hi, l);
-      }
-      row_min[static_cast<std::size_t>(v) * W + u] = lo, row_max[static_cast<std::size_t>(v) * W + u] = hi;
-    }
+  // (Every entry is written by row_label_range: no fill first.)
+  const std::unique_ptr<std::int32_t[]> row_min(new std::int32_t[label.size()]), row_max(new std::int32_t[label.size()]);
+  row_label_range(W, H, label.data(), kWindowPx, row_min.get(), row_max.get());
   auto near_contact = [&](int u, int v) {
     std::int32_t lo = kNone, hi = -1;
     for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y) {

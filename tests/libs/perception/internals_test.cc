@@ -2,7 +2,9 @@
 // that exist for speed: each must give exactly what the code it replaced gave.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -186,4 +188,35 @@ TEST(Internals, OnGridBorderIsTheOuterRingOfTheDividedIndex) {
   EXPECT_TRUE(vd::on_grid_border({}, 5, 5).empty());
   // A cell inside a 5x5 grid after an empty row: (2, 2) is not on the ring, (4, 2) is.
   EXPECT_EQ(vd::on_grid_border({12, 14}, 5, 5), (std::vector<unsigned char>{0, 1}));
+}
+
+// row_label_range (surface_fragment.cc): the least and greatest label >= 0 in
+// each pixel's row window, against the direct scan of the window, on grids
+// narrower and wider than the window, sparse and dense labels, rows without any.
+TEST(Internals, RowLabelRangeIsTheDirectScanOfEachWindow) {
+  std::mt19937 rng(13);
+  constexpr std::int32_t kNone = std::numeric_limits<std::int32_t>::max();
+  for (const auto& [w, h] : std::vector<std::pair<int, int>>{{1, 1}, {3, 2}, {8, 3}, {9, 4}, {10, 5}, {37, 6}, {320, 9}})
+    for (int half : {0, 1, 4, 6})
+      for (double keep : {1.0, 0.3, 0.02, 0.0}) {
+        std::bernoulli_distribution take(keep);
+        std::uniform_int_distribution<std::int32_t> pick(0, 5);
+        std::vector<std::int32_t> label(static_cast<std::size_t>(w * h), -1);
+        for (auto& l : label)
+          if (take(rng)) l = pick(rng);
+        std::vector<std::int32_t> lo(label.size(), 7), hi(label.size(), 7);
+        vd::row_label_range(w, h, label.data(), half, lo.data(), hi.data());
+        for (int v = 0; v < h; ++v)
+          for (int u = 0; u < w; ++u) {
+            std::int32_t want_lo = kNone, want_hi = -1;
+            for (int x = std::max(0, u - half); x <= std::min(w - 1, u + half); ++x) {
+              const std::int32_t l = label[static_cast<std::size_t>(v) * w + x];
+              if (l < 0) continue;
+              want_lo = std::min(want_lo, l), want_hi = std::max(want_hi, l);
+            }
+            const std::size_t k = static_cast<std::size_t>(v) * w + u;
+            ASSERT_EQ(lo[k], want_lo) << w << "x" << h << " half " << half << " at " << u << "," << v;
+            ASSERT_EQ(hi[k], want_hi) << w << "x" << h << " half " << half << " at " << u << "," << v;
+          }
+      }
 }

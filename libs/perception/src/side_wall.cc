@@ -197,14 +197,11 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
     if (label[k] >= 0) ++cluster_points[label[k]];
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
-      const std::int32_t l = lab(u, v);
+      const std::int32_t l = label[static_cast<std::size_t>(v) * W + u];  // (u, v) is on the grid
       if (l < 0) continue;
       const Eigen::Vector3d p = pts[static_cast<std::size_t>(v) * W + u].cast<double>();
       Stats& st = s[l];
       ++st.points;
-      heights[l].push_back(table.distance(p));
-      st.height.push_back(heights[l].back());
-      st.top_view.emplace_back((p - f.p0).dot(f.e1), (p - f.p0).dot(f.e2));
       if (st.flat > kMaxFlatFraction * cluster_points[l]) continue;  // not a wall already
       // Local surface: PCA of the 5 x 5 pixels of the same cluster within the tolerance.
       std::array<Eigen::Vector3d, 25> q;
@@ -225,6 +222,21 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
       if (es.info() != Eigen::Success) continue;
       if (std::abs(es.eigenvectors().col(0).dot(f.Z)) >= cos_flat) ++st.flat;
+    }
+  // Every join below is of a wall (touches[l] is filled for walls only): with
+  // none, every cluster is its own group, and the heights, top views and hulls
+  // (most of this function's cost when no cluster is steep) are not needed.
+  if (std::none_of(s.begin(), s.end(), [](const Stats& st) { return st.wall(); })) return group;
+  // The heights and top views in the grid order, as the clusters' points.
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const std::int32_t l = label[static_cast<std::size_t>(v) * W + u];
+      if (l < 0) continue;
+      const Eigen::Vector3d p = pts[static_cast<std::size_t>(v) * W + u].cast<double>();
+      Stats& st = s[l];
+      heights[l].push_back(table.distance(p));
+      st.height.push_back(heights[l].back());
+      st.top_view.emplace_back((p - f.p0).dot(f.e1), (p - f.p0).dot(f.e2));
     }
   for (int l = 0; l < clusters; ++l) {
     std::vector<double>& h = heights[l];

@@ -257,14 +257,15 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
     if (s[l].wall()) touches[l].assign(static_cast<std::size_t>(clusters), 0);
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
-      const std::int32_t l = lab(u, v);
+      const std::int32_t l = label[static_cast<std::size_t>(v) * W + u];
       if (l < 0 || touches[l].empty()) continue;
       const Eigen::Vector3f& p = pts[static_cast<std::size_t>(v) * W + u];
-      for (int dv = -kWindowPx; dv <= kWindowPx; ++dv)
-        for (int du = -kWindowPx; du <= kWindowPx; ++du) {
-          const std::int32_t t = lab(u + du, v + dv);
+      // The window clipped to the grid by its bounds (lab() gave -1 outside it).
+      for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y)
+        for (int x = std::max(0, u - kWindowPx); x <= std::min(W - 1, u + kWindowPx); ++x) {
+          const std::int32_t t = label[static_cast<std::size_t>(y) * W + x];
           if (t < 0 || t == l || touches[l][t] == 2) continue;
-          touches[l][t] = (pts[static_cast<std::size_t>(v + dv) * W + u + du] - p).squaredNorm() <= gap2 ? 2 : 1;
+          touches[l][t] = (pts[static_cast<std::size_t>(y) * W + x] - p).squaredNorm() <= gap2 ? 2 : 1;
         }
     }
   // The last fallback: a wall under a HIDDEN part of its host's top. An object
@@ -290,10 +291,10 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
     a.assign(static_cast<std::size_t>(clusters), 0);
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u) {
-        if (lab(u, v) != o) continue;
-        for (int dv = -kWindowPx; dv <= kWindowPx; ++dv)
-          for (int du = -kWindowPx; du <= kWindowPx; ++du) {
-            const std::int32_t t = lab(u + du, v + dv);
+        if (label[static_cast<std::size_t>(v) * W + u] != o) continue;
+        for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y)
+          for (int x = std::max(0, u - kWindowPx); x <= std::min(W - 1, u + kWindowPx); ++x) {
+            const std::int32_t t = label[static_cast<std::size_t>(y) * W + x];
             if (t >= 0 && t != o) a[t] = 1;
           }
       }
@@ -306,7 +307,7 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
     if (!(camera_height_m > height_m)) return out;  // the camera must look down on the plane
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u) {
-        if (lab(u, v) != o) continue;
+        if (label[static_cast<std::size_t>(v) * W + u] != o) continue;
         const Eigen::Vector3d p = pts[static_cast<std::size_t>(v) * W + u].cast<double>();
         const double h = table.distance(p);
         // On the ray x = t p the height is camera_height + t (h - camera_height):

@@ -45,6 +45,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -75,6 +76,8 @@ struct Stats {
   std::vector<Vec2> top_view;       // points in the table plane
   std::vector<double> height;       // of each point above the table
   std::vector<Vec2> hull;
+  int u0 = std::numeric_limits<int>::max(), u1 = -1;  // the image box of its pixels (empty: u0 > u1)
+  int v0 = std::numeric_limits<int>::max(), v1 = -1;
   bool wall() const { return points > 0 && flat <= kMaxFlatFraction * points; }
 };
 
@@ -202,6 +205,7 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
       const Eigen::Vector3d p = pts[static_cast<std::size_t>(v) * W + u].cast<double>();
       Stats& st = s[l];
       ++st.points;
+      st.u0 = std::min(st.u0, u), st.u1 = std::max(st.u1, u), st.v0 = std::min(st.v0, v), st.v1 = std::max(st.v1, v);
       if (st.flat > kMaxFlatFraction * cluster_points[l]) continue;  // not a wall already
       // Local surface: PCA of the 5 x 5 pixels of the same cluster within the tolerance.
       std::array<Eigen::Vector3d, 25> q;
@@ -289,8 +293,9 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
     std::vector<char>& a = image_adjacent[o];
     if (!a.empty()) return a;
     a.assign(static_cast<std::size_t>(clusters), 0);
-    for (int v = 0; v < H; ++v)
-      for (int u = 0; u < W; ++u) {
+    // O's pixels lie in its image box: the box's rows in order visit them as the whole grid's did.
+    for (int v = s[o].v0; v <= s[o].v1; ++v)
+      for (int u = s[o].u0; u <= s[o].u1; ++u) {
         if (label[static_cast<std::size_t>(v) * W + u] != o) continue;
         for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y)
           for (int x = std::max(0, u - kWindowPx); x <= std::min(W - 1, u + kWindowPx); ++x) {
@@ -305,8 +310,8 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
   auto hidden_plane_points = [&](int o, double height_m) {
     std::vector<Vec2> out;
     if (!(camera_height_m > height_m)) return out;  // the camera must look down on the plane
-    for (int v = 0; v < H; ++v)
-      for (int u = 0; u < W; ++u) {
+    for (int v = s[o].v0; v <= s[o].v1; ++v)  // O's image box, in the grid's order
+      for (int u = s[o].u0; u <= s[o].u1; ++u) {
         if (label[static_cast<std::size_t>(v) * W + u] != o) continue;
         const Eigen::Vector3d p = pts[static_cast<std::size_t>(v) * W + u].cast<double>();
         const double h = table.distance(p);

@@ -205,7 +205,6 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
       const Eigen::Vector3d p = pts[static_cast<std::size_t>(v) * W + u].cast<double>();
       Stats& st = s[l];
       ++st.points;
-      st.u0 = std::min(st.u0, u), st.u1 = std::max(st.u1, u), st.v0 = std::min(st.v0, v), st.v1 = std::max(st.v1, v);
       if (st.flat > kMaxFlatFraction * cluster_points[l]) continue;  // not a wall already
       // Local surface: PCA of the 5 x 5 pixels of the same cluster within the tolerance.
       std::array<Eigen::Vector3d, 25> q;
@@ -231,7 +230,7 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
   // none, every cluster is its own group, and the heights, top views and hulls
   // (most of this function's cost when no cluster is steep) are not needed.
   if (std::none_of(s.begin(), s.end(), [](const Stats& st) { return st.wall(); })) return group;
-  // The heights and top views in the grid order, as the clusters' points.
+  // The heights, top views and image boxes, in the grid order (as the clusters' points).
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const std::int32_t l = label[static_cast<std::size_t>(v) * W + u];
@@ -241,6 +240,7 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
       heights[l].push_back(table.distance(p));
       st.height.push_back(heights[l].back());
       st.top_view.emplace_back((p - f.p0).dot(f.e1), (p - f.p0).dot(f.e2));
+      st.u0 = std::min(st.u0, u), st.u1 = std::max(st.u1, u), st.v0 = std::min(st.v0, v), st.v1 = std::max(st.v1, v);
     }
   for (int l = 0; l < clusters; ++l) {
     std::vector<double>& h = heights[l];

@@ -45,6 +45,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -75,6 +76,8 @@ struct Stats {
   std::vector<Vec2> top_view;       // points in the table plane
   std::vector<double> height;       // of each point above the table
   std::vector<Vec2> hull;
+  int u0 = std::numeric_limits<int>::max(), u1 = -1;  // the image box of its pixels (empty: u0 > u1)
+  int v0 = std::numeric_limits<int>::max(), v1 = -1;
   bool wall() const { return points > 0 && flat <= kMaxFlatFraction * points; }
 };
 
@@ -197,14 +200,11 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
     if (label[k] >= 0) ++cluster_points[label[k]];
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
-      const std::int32_t l = lab(u, v);
+      const std::int32_t l = label[static_cast<std::size_t>(v) * W + u];  // (u, v) is on the grid
       if (l < 0) continue;
       const Eigen::Vector3d p = pts[static_cast<std::size_t>(v) * W + u].cast<double>();
       Stats& st = s[l];
       ++st.points;
-      heights[l].push_back(table.distance(p));
-      st.height.push_back(heights[l].back());
-      st.top_view.emplace_back((p - f.p0).dot(f.e1), (p - f.p0).dot(f.e2));
       if (st.flat > kMaxFlatFraction * cluster_points[l]) continue;  // not a wall already
       // Local surface: PCA of the 5 x 5 pixels of the same cluster within the tolerance.
       std::array<Eigen::Vector3d, 25> q;
@@ -226,6 +226,22 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
       if (es.info() != Eigen::Success) continue;
       if (std::abs(es.eigenvectors().col(0).dot(f.Z)) >= cos_flat) ++st.flat;
     }
+  // Every join below is of a wall (touches[l] is filled for walls only): with
+  // none, every cluster is its own group, and the heights, top views and hulls
+  // (most of this function's cost when no cluster is steep) are not needed.
+  if (std::none_of(s.begin(), s.end(), [](const Stats& st) { return st.wall(); })) return group;
+  // The heights, top views and image boxes, in the grid order (as the clusters' points).
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const std::int32_t l = label[static_cast<std::size_t>(v) * W + u];
+      if (l < 0) continue;
+      const Eigen::Vector3d p = pts[static_cast<std::size_t>(v) * W + u].cast<double>();
+      Stats& st = s[l];
+      heights[l].push_back(table.distance(p));
+      st.height.push_back(heights[l].back());
+      st.top_view.emplace_back((p - f.p0).dot(f.e1), (p - f.p0).dot(f.e2));
+      st.u0 = std::min(st.u0, u), st.u1 = std::max(st.u1, u), st.v0 = std::min(st.v0, v), st.v1 = std::max(st.v1, v);
+    }
   for (int l = 0; l < clusters; ++l) {
     std::vector<double>& h = heights[l];
     if (h.empty()) continue;
@@ -245,14 +261,15 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
     if (s[l].wall()) touches[l].assign(static_cast<std::size_t>(clusters), 0);
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
-      const std::int32_t l = lab(u, v);
+      const std::int32_t l = label[static_cast<std::size_t>(v) * W + u];
       if (l < 0 || touches[l].empty()) continue;
       const Eigen::Vector3f& p = pts[static_cast<std::size_t>(v) * W + u];
-      for (int dv = -kWindowPx; dv <= kWindowPx; ++dv)
-        for (int du = -kWindowPx; du <= kWindowPx; ++du) {
-          const std::int32_t t = lab(u + du, v + dv);
+      // The window clipped to the grid by its bounds (lab() gave -1 outside it).
+      for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y)
+        for (int x = std::max(0, u - kWindowPx); x <= std::min(W - 1, u + kWindowPx); ++x) {
+          const std::int32_t t = label[static_cast<std::size_t>(y) * W + x];
           if (t < 0 || t == l || touches[l][t] == 2) continue;
-          touches[l][t] = (pts[static_cast<std::size_t>(v + dv) * W + u + du] - p).squaredNorm() <= gap2 ? 2 : 1;
+          touches[l][t] = (pts[static_cast<std::size_t>(y) * W + x] - p).squaredNorm() <= gap2 ? 2 : 1;
         }
     }
   // The last fallback: a wall under a HIDDEN part of its host's top. An object
@@ -276,12 +293,13 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
     std::vector<char>& a = image_adjacent[o];
     if (!a.empty()) return a;
     a.assign(static_cast<std::size_t>(clusters), 0);
-    for (int v = 0; v < H; ++v)
-      for (int u = 0; u < W; ++u) {
-        if (lab(u, v) != o) continue;
-        for (int dv = -kWindowPx; dv <= kWindowPx; ++dv)
-          for (int du = -kWindowPx; du <= kWindowPx; ++du) {
-            const std::int32_t t = lab(u + du, v + dv);
+    // O's pixels lie in its image box: the box's rows in order visit them as the whole grid's did.
+    for (int v = s[o].v0; v <= s[o].v1; ++v)
+      for (int u = s[o].u0; u <= s[o].u1; ++u) {
+        if (label[static_cast<std::size_t>(v) * W + u] != o) continue;
+        for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y)
+          for (int x = std::max(0, u - kWindowPx); x <= std::min(W - 1, u + kWindowPx); ++x) {
+            const std::int32_t t = label[static_cast<std::size_t>(y) * W + x];
             if (t >= 0 && t != o) a[t] = 1;
           }
       }
@@ -292,9 +310,9 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
   auto hidden_plane_points = [&](int o, double height_m) {
     std::vector<Vec2> out;
     if (!(camera_height_m > height_m)) return out;  // the camera must look down on the plane
-    for (int v = 0; v < H; ++v)
-      for (int u = 0; u < W; ++u) {
-        if (lab(u, v) != o) continue;
+    for (int v = s[o].v0; v <= s[o].v1; ++v)  // O's image box, in the grid's order
+      for (int u = s[o].u0; u <= s[o].u1; ++u) {
+        if (label[static_cast<std::size_t>(v) * W + u] != o) continue;
         const Eigen::Vector3d p = pts[static_cast<std::size_t>(v) * W + u].cast<double>();
         const double h = table.distance(p);
         // On the ray x = t p the height is camera_height + t (h - camera_height):

@@ -109,8 +109,35 @@ struct TruthTop {
   bool cut;
 };
 
+// Where each point of the scene's cloud sits in the camera's image, for the
+// border test: the pixel itself for an organized cloud; for an unorganized one
+// (test56, test58: one row of points) its pixel in the re-grid perceive() makes
+// (regrid_unorganized, without padding), or -1 when it has none. Without this an
+// unorganized cloud's every point is in "row 0" and every top counts as cut.
+struct ImagePlace {
+  std::vector<std::int32_t> col, row;  // per point; empty: organized (index % width, index / width)
+  long width = 0, height = 0;
+};
+
+ImagePlace image_place(const vp::Cloud& cloud, const vp::SegmenterConfig& config) {
+  ImagePlace place;
+  if (cloud.height > 1) return place;
+  vp::RegridOptions options;
+  options.max_points = config.max_input_points;
+  const vp::RegriddedCloud grid = vp::regrid_unorganized(cloud.view(), options);
+  if (!grid.ok) return place;
+  place.width = grid.cloud.width, place.height = grid.cloud.height;
+  place.col.assign(cloud.xyz.size() / 3, -1), place.row.assign(cloud.xyz.size() / 3, -1);
+  for (std::size_t px = 0; px < grid.source.size(); ++px)
+    if (grid.source[px] != vp::RegriddedCloud::kHole && grid.source[px] < place.col.size()) {
+      place.col[grid.source[px]] = static_cast<std::int32_t>(px % grid.cloud.width);
+      place.row[grid.source[px]] = static_cast<std::int32_t>(px / grid.cloud.width);
+    }
+  return place;
+}
+
 std::vector<TruthTop> truth_tops(const vp::Cloud& cloud, const std::vector<int>& labels, const vg_test::LabelledTable& table,
-                                 vg_test::Grouping grouping, int shift_x = 0, int shift_y = 0) {
+                                 vg_test::Grouping grouping, int shift_x = 0, int shift_y = 0, const ImagePlace& place = {}) {
   std::map<int, std::vector<std::size_t>> objects;
   for (std::size_t i = 0; i < labels.size(); ++i)
     if (labels[i] >= 20 && cloud.view().point(i).allFinite()) objects[vg_test::truth_segment(labels[i], grouping)].push_back(i);
@@ -130,6 +157,12 @@ std::vector<TruthTop> truth_tops(const vp::Cloud& cloud, const std::vector<int>&
       region.push_back(q);
       centroid += q;
       // The border of the camera's image (without the --phase-shift padding).
+      if (!place.col.empty()) {
+        const long col = place.col[idx[k]], row = place.row[idx[k]];
+        if (col >= 0 && (col < kBorderPx || row < kBorderPx || col >= place.width - kBorderPx || row >= place.height - kBorderPx))
+          cut = true;
+        continue;
+      }
       const long col = static_cast<long>(idx[k] % cloud.width) - shift_x, row = static_cast<long>(idx[k] / cloud.width) - shift_y;
       if (col < kBorderPx || row < kBorderPx || col >= long(cloud.width) - shift_x - kBorderPx ||
           row >= long(cloud.height) - shift_y - kBorderPx)
@@ -531,7 +564,8 @@ int main(int argc, char** argv) {
                    z.empty() ? 0 : std::max(1, static_cast<int>(std::floor(vp::SegmenterConfig{}.leaf_size_m * fx / z[z.size() / 2]))),
                    z.empty() ? 0.0 : z[z.size() / 2]);
     }
-    const std::vector<TruthTop> object_tops = truth_tops(cloud, labels, table, vg_test::Grouping::kObject, sx, sy);
+    const ImagePlace place = image_place(cloud, vp::SegmenterConfig{});
+    const std::vector<TruthTop> object_tops = truth_tops(cloud, labels, table, vg_test::Grouping::kObject, sx, sy, place);
     std::printf("| %s | %s | %zu ", name.c_str(), category.c_str(), object_tops.size());
     for (int m = 0; m < (pcl ? 2 : 1); ++m) {
       vp::PerceptionConfig config;
@@ -574,7 +608,7 @@ int main(int argc, char** argv) {
       int object_found = 0, object_false = 0, object_right = 0;
       for (int g = 0; g < 2; ++g) {
         const auto grouping = g == 0 ? vg_test::Grouping::kObject : vg_test::Grouping::kPart;
-        const std::vector<TruthTop> tops = g == 0 ? object_tops : truth_tops(cloud, labels, table, grouping, sx, sy);
+        const std::vector<TruthTop> tops = g == 0 ? object_tops : truth_tops(cloud, labels, table, grouping, sx, sy, place);
         const vg_test::SegmentationScore seg = vg_test::score_segmentation(labels, clusters, grouping);
         const int right = origins_right(scene, tops, table);
         // Per category, and per category of the data set's learn and test halves

@@ -179,7 +179,9 @@ constexpr double kMaxSeenThroughFraction = 0.5;
 constexpr double kMaxSeenThroughFractionTopPlane = 0.15;
 constexpr std::size_t kSeenThroughSamples = 24;
 using Pixels = std::vector<std::pair<int, int>>;  // (u, v)
-double seen_through_fraction(const Grid& g, const Pixels& a, const Pixels& b, double margin_m) {
+// Stops once more than `limit` of all its lines have seen through: the pair is
+// refused then whatever the rest show (the value returned is above limit).
+double seen_through_fraction(const Grid& g, const Pixels& a, const Pixels& b, double margin_m, double limit) {
   auto pick = [](const Pixels& all) {
     Pixels some;
     const std::size_t n = std::min(all.size(), kSeenThroughSamples);
@@ -187,11 +189,13 @@ double seen_through_fraction(const Grid& g, const Pixels& a, const Pixels& b, do
     return some;
   };
   const Pixels sa = pick(a), sb = pick(b);
+  const int all_lines = static_cast<int>(sa.size() * sb.size());
   int lines = 0, through = 0;
   for (const auto& [ua, va] : sa)
     for (const auto& [ub, vb] : sb) {
       ++lines;
-      through += seen_through(g, ua, va, ub, vb, margin_m) ? 1 : 0;
+      if (!seen_through(g, ua, va, ub, vb, margin_m)) continue;
+      if (static_cast<double>(++through) / all_lines > limit) return static_cast<double>(through) / all_lines;
     }
   return lines > 0 ? static_cast<double>(through) / lines : 0.0;
 }
@@ -256,6 +260,18 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
   std::vector<double> spread;
   cluster_chromaticity(label, clusters, rgb, chroma_of, chroma_n, spread);
   std::map<std::pair<int, int>, PairEvidence> evidence;
+  // Each pixel's patch normal (of its own cluster's pixels), computed the first
+  // time a walk needs it: the top test and the same-surface test of many walks
+  // ask for the same inset pixels. 0 not known, 1 a normal, 2 none.
+  std::vector<std::uint8_t> normal_state(pts.size(), 0);
+  std::vector<Eigen::Vector3d> normal_of(pts.size());
+  auto pixel_normal = [&](int u, int v, Eigen::Vector3d& n) {
+    const std::size_t k = static_cast<std::size_t>(v) * W + u;
+    if (normal_state[k] == 0) normal_state[k] = local_normal(g, u, v, g.lab(u, v), normal_of[k]) ? 1 : 2;
+    if (normal_state[k] != 1) return false;
+    n = normal_of[k];
+    return true;
+  };
   const int dirs[8][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}, {-1, 0}, {0, -1}, {-1, -1}, {1, -1}};
   // One walk from A's boundary pixel (u, v) along d; `hidden_range` is the
   // range the hidden surface has on a pixel's ray. Returns B's label (or -1)
@@ -267,7 +283,7 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
     const int pu = u - kEdgeInset * d[0], pv = v - kEdgeInset * d[1];
     const int qu = hit_u + kEdgeInset * d[0], qv = hit_v + kEdgeInset * d[1];
     if (!g.valid(pu, pv) || g.lab(pu, pv) != a || !g.valid(qu, qv) || g.lab(qu, qv) != b) return false;
-    if (!local_normal(g, pu, pv, a, na) || !local_normal(g, qu, qv, b, nb)) return false;
+    if (!pixel_normal(pu, pv, na) || !pixel_normal(qu, qv, nb)) return false;
     const Eigen::Vector3d p = g.at(pu, pv).cast<double>(), q = g.at(qu, qv).cast<double>();
     const Eigen::Vector3d nm = (na + nb).normalized();
     const double len = (q - p).norm();
@@ -320,7 +336,6 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
     }
     return b;
   };
-  std::vector<std::uint8_t> top_state(table ? pts.size() : 0, 0);  // per patch centre: is its patch a top
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const std::int32_t a = g.lab(u, v);
@@ -355,13 +370,9 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
         if (b < 0 && g.valid(u1, v1) && range(u1, v1) > plane_range(u1, v1) - margin) continue;
         const int iu = u - kEdgeInset * d[0], iv = v - kEdgeInset * d[1];
         bool top = false;
-        if (g.valid(iu, iv) && g.lab(iu, iv) == a) {
-          std::uint8_t& state = top_state[static_cast<std::size_t>(iv) * W + iu];  // 0 not known, 1 top, 2 not
-          Eigen::Vector3d na_walk;
-          if (state == 0)
-            state = local_normal(g, iu, iv, a, na_walk) && std::abs(na_walk.dot(table->normal)) >= cos_normal ? 1 : 2;
-          top = state == 1;
-        }
+        Eigen::Vector3d na_walk;
+        if (g.valid(iu, iv) && g.lab(iu, iv) == a)
+          top = pixel_normal(iu, iv, na_walk) && std::abs(na_walk.dot(table->normal)) >= cos_normal;
         if (!top) {
           if (b >= 0) {
             PairEvidence& e = evidence[{std::min(a, b), std::max(a, b)}];
@@ -409,8 +420,9 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
       std::sort(px.begin(), px.end(), [](const auto& x, const auto& y) { return std::tie(x.second, x.first) < std::tie(y.second, y.first); });
       return px;
     };
-    const double through = seen_through_fraction(g, pixels_of_group(ra), pixels_of_group(rb), margin);
-    if (through > (by_range ? kMaxSeenThroughFraction : kMaxSeenThroughFractionTopPlane)) continue;  // two objects side by side
+    const double limit = by_range ? kMaxSeenThroughFraction : kMaxSeenThroughFractionTopPlane;
+    const double through = seen_through_fraction(g, pixels_of_group(ra), pixels_of_group(rb), margin, limit);
+    if (through > limit) continue;  // two objects side by side
     group[std::max(ra, rb)] = std::min(ra, rb);
     if (reasons) {
       std::ostringstream why;

@@ -93,22 +93,28 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
   auto at = [&](int u, int v) -> const Eigen::Vector3f& { return pts[static_cast<std::size_t>(v) * W + u]; };
   auto lab = [&](int u, int v) { return label[static_cast<std::size_t>(v) * W + u]; };
 
-  // Each cluster's heights, top and bottom.
+  // Each cluster's heights, top and bottom. Every labelled pixel's height is
+  // kept for the top pixels' pass below (computed once); the two percentiles
+  // are the values a full sort puts at their ranks, which nth_element gives.
+  std::vector<double> height_of(label.size());
   std::vector<std::vector<double>> heights(static_cast<std::size_t>(clusters));
   for (std::size_t k = 0; k < label.size(); ++k)
-    if (label[k] >= 0) heights[label[k]].push_back(table.distance(pts[k].cast<double>()));
+    if (label[k] >= 0) heights[label[k]].push_back(height_of[k] = table.distance(pts[k].cast<double>()));
   std::vector<Piece> piece(static_cast<std::size_t>(clusters));
   for (int l = 0; l < clusters; ++l) {
-    std::vector<double> h = heights[l];
+    std::vector<double>& h = heights[l];
     if (h.empty()) continue;
-    std::sort(h.begin(), h.end());
-    piece[l].top_m = h[static_cast<std::size_t>(0.98 * (h.size() - 1))];
-    piece[l].bottom_m = h[static_cast<std::size_t>(0.02 * (h.size() - 1))];
+    const auto top_rank = h.begin() + static_cast<std::ptrdiff_t>(0.98 * (h.size() - 1));
+    const auto bottom_rank = h.begin() + static_cast<std::ptrdiff_t>(0.02 * (h.size() - 1));
+    std::nth_element(h.begin(), top_rank, h.end());
+    piece[l].top_m = *top_rank;
+    std::nth_element(h.begin(), bottom_rank, top_rank);  // bottom_rank <= top_rank
+    piece[l].bottom_m = *bottom_rank;
   }
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const std::int32_t l = lab(u, v);
-      if (l >= 0 && table.distance(at(u, v).cast<double>()) >= piece[l].top_m - band) piece[l].top.emplace_back(u, v);
+      if (l >= 0 && height_of[static_cast<std::size_t>(v) * W + u] >= piece[l].top_m - band) piece[l].top.emplace_back(u, v);
     }
   for (Piece& p : piece) {
     if (p.top.size() < kMinTopPoints) continue;
@@ -133,10 +139,15 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
   // Which clusters each flat-topped cluster is next to in the image: a pair is a
   // candidate only when both are next to one cluster resting at their height.
   std::vector<std::vector<int>> next_to(static_cast<std::size_t>(clusters));
+  // A flat top at whose height no cluster rests has no pixel to scan for.
+  std::vector<char> any_resting(static_cast<std::size_t>(clusters), 0);
+  for (int a = 0; a < clusters; ++a)
+    for (int b = 0; b < clusters && piece[a].flat_top && !any_resting[a]; ++b)
+      any_resting[a] = b != a && rests_at(b, piece[a].top_m);
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const std::int32_t a = lab(u, v);
-      if (a < 0 || !piece[a].flat_top) continue;
+      if (a < 0 || !any_resting[a]) continue;
       // Only a boundary pixel of a (another label or none among its 8
       // neighbours) needs the window: a pixel of b within kNextToPx of an inner
       // pixel of a is as near to a boundary pixel between them. Exact, cheaper.

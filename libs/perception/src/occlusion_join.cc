@@ -94,12 +94,26 @@ bool local_normal(const Grid& g, int u, int v, std::int32_t l, Eigen::Vector3d& 
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   std::array<Eigen::Vector3d, 49> q;
   int k = 0;
-  for (int dv = -kHalfWindow; dv <= kHalfWindow; ++dv)
-    for (int du = -kHalfWindow; du <= kHalfWindow; ++du)
-      if (g.valid(u + du, v + dv) && g.lab(u + du, v + dv) == l) {
-        q[k] = g.at(u + du, v + dv).cast<double>();
-        mean += q[k++];
+  if (u >= kHalfWindow && v >= kHalfWindow && u + kHalfWindow < g.W && v + kHalfWindow < g.H) {
+    // The patch inside the grid: the same pixels in the same order, without the bounds tests.
+    for (int dv = -kHalfWindow; dv <= kHalfWindow; ++dv) {
+      const std::size_t row = static_cast<std::size_t>(v + dv) * g.W + u;
+      for (int du = -kHalfWindow; du <= kHalfWindow; ++du) {
+        const Eigen::Vector3f& p = (*g.pts)[row + du];
+        if (std::isfinite(p.x()) && (*g.label)[row + du] == l) {
+          q[k] = p.cast<double>();
+          mean += q[k++];
+        }
       }
+    }
+  } else {
+    for (int dv = -kHalfWindow; dv <= kHalfWindow; ++dv)
+      for (int du = -kHalfWindow; du <= kHalfWindow; ++du)
+        if (g.valid(u + du, v + dv) && g.lab(u + du, v + dv) == l) {
+          q[k] = g.at(u + du, v + dv).cast<double>();
+          mean += q[k++];
+        }
+  }
   if (k < 12) return false;
   mean /= k;
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();

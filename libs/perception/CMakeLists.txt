@@ -8,6 +8,7 @@ add_library(vacgrasp_perception STATIC
   src/side_wall.cc
   src/surface_fragment.cc
   src/resting_join.cc
+  src/band_join.cc
   src/segment_pcl.cc
   src/estimate.cc
   src/cluster_geometry.cc

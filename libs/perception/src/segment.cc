@@ -19,6 +19,7 @@
 #include <type_traits>
 #include <unordered_map>
 
+#include "band_join.hpp"
 #include "internal.hpp"
 #include "organized_clusters.hpp"
 #include "vacgrasp/perception/regrid.hpp"
@@ -628,6 +629,33 @@ void join_resting_split_top_clusters(const WorkSet& ws, const std::vector<std::u
   relabel_members(obj, kept, grid.label);
 }
 
+// A band of one top in a leaning object's cluster goes back to the top's
+// pieces, which join (band_join.cc).
+void hand_back_top_band_clusters(const WorkSet& ws, const std::vector<std::uint32_t>& obj, const std::uint8_t* rgb,
+                                 const Plane& table, const SegmenterConfig& config,
+                                 std::vector<std::vector<std::int32_t>>& kept, std::vector<bool>& suspected,
+                                 std::vector<std::string>& merge_reason, std::vector<detail::MergeAnalysis>& footprint,
+                                 JoinGrid& grid) {
+  std::vector<std::string> reasons(kept.size());
+  std::vector<std::int32_t> moved = grid.label;
+  const std::vector<int> group = detail::hand_back_top_bands(ws.grid_w, ws.grid_h, ws.pts, moved,
+                                                             static_cast<int>(kept.size()), grid.colours(ws, rgb),
+                                                             table, config, &reasons);
+  // Members whose pixel changed cluster move there before the regrouping.
+  std::vector<std::vector<std::int32_t>> arriving(kept.size());
+  for (std::size_t c = 0; c < kept.size(); ++c) {
+    auto& members = kept[c];
+    const auto stays = std::stable_partition(members.begin(), members.end(), [&](std::int32_t i) {
+      return moved[obj[i]] == static_cast<std::int32_t>(c);
+    });
+    for (auto it = stays; it != members.end(); ++it) arriving[moved[obj[*it]]].push_back(*it);
+    members.erase(stays, members.end());
+  }
+  for (std::size_t c = 0; c < kept.size(); ++c) kept[c].insert(kept[c].end(), arriving[c].begin(), arriving[c].end());
+  regroup_clusters(group, reasons, true, kept, suspected, merge_reason, footprint);
+  relabel_members(obj, kept, grid.label);
+}
+
 Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config, StageTiming* timing, WorkerPool* pool) {
   if (config.method == "pcl_classic") {
     Segmentation seg = detail::segment_pcl_classic(cloud, config, timing);
@@ -892,6 +920,11 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
   if (config.join_occluded && ws.organized() && kept.size() > 2)
     join_resting_split_top_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint,
                                     join_grid_for());
+  // A band of one top that a leaning object's cluster took (band_join.cc): back
+  // to the top's pieces, which join.
+  if (config.join_occluded && ws.organized() && kept.size() > 2)
+    hand_back_top_band_clusters(ws, obj, cloud.rgb, plane, config, kept, suspected, merge_reason, footprint,
+                                join_grid_for());
   // Deterministic order: left to right in the image (by mean CCS x).
   std::vector<double> mean_x(kept.size(), 0);
   for (std::size_t c = 0; c < kept.size(); ++c) {

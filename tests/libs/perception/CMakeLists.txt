@@ -10,6 +10,7 @@ add_executable(vacgrasp_perception_tests
   side_wall_test.cc
   surface_fragment_test.cc
   resting_join_test.cc
+  band_join_test.cc
   visible_top_test.cc
   regrid_test.cc
   occlusion_join_grid_test.cc

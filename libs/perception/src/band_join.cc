@@ -1,0 +1,258 @@
+// A band of one top held by another cluster (docs/perception.md, "A band of a
+// top held by the object leaning on it").
+//
+// A box leaning on a flat object (its lower edge on the object's top, its foot
+// on the table) covers the middle of that top in the image; where the box's
+// lower face meets the top the clustering sees no depth step, so the box's
+// cluster takes the strip of the top along the contact and the top is left in
+// two pieces, the strip between them. No join sees them as one: they do not
+// touch (the surface-fragment pass), the leaning box stands on the table (the
+// resting join's object rests on the top), and the strip is at the top's own
+// depth (the occlusion join's gap pixels are in front of the hidden surface).
+// The evidence that the strip is the top's, and the pieces one object:
+//  - ONE TOP: pieces A and B both have a flat top parallel to the table (the
+//    resting join's test), at one height (within ransac_distance_m), colours
+//    not clearly different (the shared same-surface test), and they are not
+//    next to each other (kNextToPx): only the band separates them;
+//  - THE BAND LIES ON IT: the pixels of a third cluster R within
+//    ransac_distance_m of that height form a connected set (8-neighbour) next
+//    to both A and B (within kNextToPx, the crease pixels the clustering may
+//    drop on each side);
+//  - THE REST OF R DOES NOT: R's top rises above the plane by more than
+//    cluster_tolerance_m, the median distance of R's other pixels to the plane
+//    is more than cluster_tolerance_m, and the band is the smaller part of R. A
+//    leaning or resting object touches a top along a line (its edge or its
+//    underside's curve); it does not hold a plane strip of the top, so a strip
+//    of R on A's and B's plane between them is theirs;
+//  - where the cloud has colour, the band's chromaticity is the pieces' (the
+//    same-surface test), and the union is one object for the touching-objects
+//    analysis.
+// Then the band goes to the pieces and they join. Every length is the
+// segmenter's own tolerance or the sensor's noise band.
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <numeric>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+
+#include "band_join.hpp"
+
+namespace vacgrasp::perception::detail {
+
+namespace {
+
+using same_surface::kChromaSpreads;
+using same_surface::kMaxNormalAngleDeg;
+// A flat top needs a normal, and a band a size: at least this many points (the
+// 7 x 7 patch of the other passes holds 12 of 49).
+constexpr std::size_t kMinPoints = 12;
+// Image neighbourhood (working-grid pixels) in which two clusters are next to
+// each other: the crease pixels the clustering dilates by one and may drop on
+// each side (resting_join.cc).
+constexpr int kNextToPx = 2;
+
+// Mean chromaticity (r, g, b over their sum) of some grid pixels; false
+// without colour.
+bool chroma_of_pixels(const std::vector<std::uint8_t>& rgb, const std::vector<std::size_t>& pix, Eigen::Vector3d& out) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (std::size_t k : pix) {
+    const Eigen::Vector3d c(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]);
+    const double s = c.sum();
+    if (s <= 0) continue;
+    sum += c / s;
+    ++n;
+  }
+  if (n == 0) return false;
+  out = sum / n;
+  return true;
+}
+
+}  // namespace
+
+std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vector3f>& pts,
+                                     std::vector<std::int32_t>& label, int clusters,
+                                     const std::vector<std::uint8_t>& rgb, const Plane& table,
+                                     const SegmenterConfig& c, std::vector<std::string>* reasons) {
+  std::vector<int> group(static_cast<std::size_t>(clusters));
+  std::iota(group.begin(), group.end(), 0);
+  if (clusters < 3 || W <= 0 || H <= 0) return group;  // two pieces and the band's cluster
+  const double band = c.ransac_distance_m, margin = c.cluster_tolerance_m;
+  const double cos_normal = std::cos(kMaxNormalAngleDeg * M_PI / 180.0);
+  const std::size_t n_px = static_cast<std::size_t>(W) * H;
+  std::vector<double> height(n_px, NAN);
+  std::vector<std::vector<std::size_t>> pix(static_cast<std::size_t>(clusters));
+  for (std::size_t k = 0; k < n_px; ++k)
+    if (label[k] >= 0) {
+      height[k] = table.distance(pts[k].cast<double>());
+      pix[label[k]].push_back(k);
+    }
+  std::vector<double> top_m(static_cast<std::size_t>(clusters), 0.0);
+  std::vector<bool> flat(static_cast<std::size_t>(clusters), false);
+  for (int l = 0; l < clusters; ++l) {
+    if (pix[l].empty()) continue;
+    std::vector<double> h;
+    h.reserve(pix[l].size());
+    for (std::size_t k : pix[l]) h.push_back(height[k]);
+    std::sort(h.begin(), h.end());
+    top_m[l] = h[static_cast<std::size_t>(0.98 * (h.size() - 1))];
+    std::vector<std::size_t> top;
+    for (std::size_t k : pix[l])
+      if (height[k] >= top_m[l] - band) top.push_back(k);
+    if (top.size() < kMinPoints) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (std::size_t k : top) mean += pts[k].cast<double>();
+    mean /= static_cast<double>(top.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::size_t k : top) {
+      const Eigen::Vector3d d = pts[k].cast<double>() - mean;
+      cov += d * d.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    flat[l] = es.info() == Eigen::Success && std::abs(es.eigenvectors().col(0).dot(table.normal)) >= cos_normal;
+  }
+  // Which clusters are next to which in the image (boundary pixels only).
+  std::vector<std::vector<int>> next_to(static_cast<std::size_t>(clusters));
+  auto near_label = [&](std::size_t k, std::int32_t want) {
+    const int u = static_cast<int>(k % W), v = static_cast<int>(k / W);
+    for (int y = std::max(0, v - kNextToPx); y <= std::min(H - 1, v + kNextToPx); ++y)
+      for (int x = std::max(0, u - kNextToPx); x <= std::min(W - 1, u + kNextToPx); ++x)
+        if (label[static_cast<std::size_t>(y) * W + x] == want) return true;
+    return false;
+  };
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const std::int32_t a = label[static_cast<std::size_t>(v) * W + u];
+      if (a < 0) continue;
+      bool boundary = false;
+      for (int y = std::max(0, v - 1); y <= std::min(H - 1, v + 1) && !boundary; ++y)
+        for (int x = std::max(0, u - 1); x <= std::min(W - 1, u + 1); ++x)
+          if (label[static_cast<std::size_t>(y) * W + x] != a) boundary = true;
+      if (!boundary) continue;
+      for (int y = std::max(0, v - kNextToPx); y <= std::min(H - 1, v + kNextToPx); ++y)
+        for (int x = std::max(0, u - kNextToPx); x <= std::min(W - 1, u + kNextToPx); ++x) {
+          const std::int32_t b = label[static_cast<std::size_t>(y) * W + x];
+          if (b < 0 || b == a) continue;
+          if (std::find(next_to[a].begin(), next_to[a].end(), b) == next_to[a].end()) next_to[a].push_back(b);
+        }
+    }
+
+  std::vector<Eigen::Vector3d> chroma_of;
+  std::vector<int> chroma_n;
+  std::vector<double> spread;
+  cluster_chromaticity(label, clusters, rgb, chroma_of, chroma_n, spread);
+  const bool colour = rgb.size() == 3 * pts.size();
+  std::vector<std::vector<Eigen::Vector3f>> points;  // built for the first pair that holds a band
+  std::function<int(int)> find = [&](int x) { return group[x] == x ? x : group[x] = find(group[x]); };
+  std::vector<std::uint8_t> seen(n_px, 0);
+  for (int a = 0; a < clusters; ++a) {
+    if (!flat[a]) continue;
+    for (int b = a + 1; b < clusters; ++b) {
+      if (!flat[b] || std::abs(top_m[a] - top_m[b]) > band) continue;
+      if (find(a) == find(b)) continue;
+      // Separated only by the band: pieces that touch each other have a seam
+      // of their own between them (the fragment pass's case, or two objects).
+      if (std::find(next_to[a].begin(), next_to[a].end(), b) != next_to[a].end()) continue;
+      const double h = 0.5 * (top_m[a] + top_m[b]);
+      const double chroma_m = colour && chroma_n[a] > 0 && chroma_n[b] > 0 ? (chroma_of[a] - chroma_of[b]).norm() : 0.0;
+      const double spread_m = std::max(spread[a], spread[b]);
+      if (chroma_m > 0 && chroma_m > kChromaSpreads * spread_m) continue;  // two colours: two objects
+      for (int r : next_to[a]) {
+        if (r == b || std::find(next_to[b].begin(), next_to[b].end(), r) == next_to[b].end()) continue;
+        if (find(r) == find(a) || find(r) == find(b)) continue;
+        if (top_m[r] <= h + margin) continue;  // R does not rise off the plane: not a leaning object
+        // R's pixels on the plane, in connected sets; a set next to both A and B is the band.
+        std::vector<std::size_t> on_plane, band_px;
+        for (std::size_t k : pix[r])
+          if (std::abs(height[k] - h) <= band) on_plane.push_back(k);
+        if (on_plane.size() < kMinPoints) continue;
+        for (std::size_t k : on_plane) seen[k] = 1;  // 1: on the plane, not yet visited
+        for (std::size_t start : on_plane) {
+          if (seen[start] != 1) continue;
+          std::vector<std::size_t> comp{start};
+          seen[start] = 2;
+          for (std::size_t i = 0; i < comp.size(); ++i) {
+            const int u = static_cast<int>(comp[i] % W), v = static_cast<int>(comp[i] / W);
+            for (int y = std::max(0, v - 1); y <= std::min(H - 1, v + 1); ++y)
+              for (int x = std::max(0, u - 1); x <= std::min(W - 1, u + 1); ++x) {
+                const std::size_t q = static_cast<std::size_t>(y) * W + x;
+                if (seen[q] == 1) {
+                  seen[q] = 2;
+                  comp.push_back(q);
+                }
+              }
+          }
+          bool by_a = false, by_b = false;
+          for (std::size_t k : comp) {
+            by_a = by_a || near_label(k, a);
+            by_b = by_b || near_label(k, b);
+            if (by_a && by_b) break;
+          }
+          if (by_a && by_b) band_px.insert(band_px.end(), comp.begin(), comp.end());
+        }
+        for (std::size_t k : on_plane) seen[k] = 0;
+        if (band_px.size() < kMinPoints || 2 * band_px.size() >= pix[r].size()) continue;
+        // The rest of R is off the plane.
+        std::sort(band_px.begin(), band_px.end());
+        std::vector<double> rest;
+        for (std::size_t k : pix[r])
+          if (!std::binary_search(band_px.begin(), band_px.end(), k)) rest.push_back(std::abs(height[k] - h));
+        std::nth_element(rest.begin(), rest.begin() + rest.size() / 2, rest.end());
+        const double rest_median_m = rest[rest.size() / 2];
+        if (rest_median_m <= margin) continue;
+        // The band's colour is the pieces'.
+        Eigen::Vector3d band_chroma;
+        double band_chroma_m = 0;
+        if (colour && chroma_n[a] > 0 && chroma_n[b] > 0 && chroma_of_pixels(rgb, band_px, band_chroma)) {
+          const Eigen::Vector3d pieces = (chroma_n[a] * chroma_of[a] + chroma_n[b] * chroma_of[b]) / (chroma_n[a] + chroma_n[b]);
+          band_chroma_m = (band_chroma - pieces).norm();
+          if (band_chroma_m > kChromaSpreads * spread_m) continue;
+        }
+        // The union must be one object for the touching-objects analysis.
+        const int ra = find(a), rb = find(b);
+        if (points.empty()) {
+          points.resize(static_cast<std::size_t>(clusters));
+          for (std::size_t k = 0; k < n_px; ++k)
+            if (label[k] >= 0) points[find(label[k])].push_back(pts[k]);
+        }
+        std::vector<Eigen::Vector3f> both = points[ra];
+        both.insert(both.end(), points[rb].begin(), points[rb].end());
+        for (std::size_t k : band_px) both.push_back(pts[k]);
+        if (analyse_merge(both, table, c, true, false).parts > 1) continue;
+        const int root = std::min(ra, rb), other = std::max(ra, rb);
+        group[other] = root;
+        points[root].swap(both);
+        points[other].clear();
+        // The band leaves R's points (rebuilt without it) and pixel list.
+        for (std::size_t k : band_px) label[k] = a;
+        std::vector<std::size_t> kept_r;
+        for (std::size_t k : pix[r])
+          if (!std::binary_search(band_px.begin(), band_px.end(), k)) kept_r.push_back(k);
+        pix[r].swap(kept_r);
+        pix[a].insert(pix[a].end(), band_px.begin(), band_px.end());
+        const int rr = find(r);
+        points[rr].clear();
+        for (int l = 0; l < clusters; ++l)
+          if (find(l) == rr)
+            for (std::size_t k : pix[l]) points[rr].push_back(pts[k]);
+        if (reasons) {
+          std::ostringstream why;
+          why.precision(2);
+          why << "pieces of one top with a band of it (" << band_px.size()
+              << " px on their plane) in a leaning object's cluster, the rest of that cluster " << rest_median_m
+              << " m off it";
+          if (colour) why << ", chromaticity difference " << chroma_m << " / band " << band_chroma_m << " vs spread " << spread_m;
+          why << "; ";
+          (*reasons)[b] += why.str();
+        }
+        break;
+      }
+    }
+  }
+  for (int i = 0; i < clusters; ++i) group[i] = find(i);
+  return group;
+}
+
+}  // namespace vacgrasp::perception::detail

@@ -4,6 +4,7 @@
 // strip of the top, leaving two pieces of it with that strip between them. The
 // strip lies on the pieces' plane while the rest of the box does not: it goes
 // back to the pieces, which join.
+#include <algorithm>
 #include <cmath>
 #include <string>
 

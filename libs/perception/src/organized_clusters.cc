@@ -16,7 +16,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <map>
 #include <set>
 #include <utility>
@@ -218,19 +217,6 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     const std::int32_t k = g.cand[padded];
     return k >= 0 && (usable[k] & kHasNormal);
   };
-  const char* env_mode = std::getenv("VG_CREASE5");
-  const int mode = env_mode ? std::atoi(env_mode) : 0;
-  // Whether the points one and two pixels beyond end e along `out` are object
-  // points, each within the tolerance of the one before.
-  auto continuous_beyond = [&](std::int32_t e, std::int32_t out) {
-    const std::int32_t a = g.cand[g.pos[e] + out];
-    if (a < 0 || (g.point(e) - g.point(a)).squaredNorm() > tol2) return false;
-    const std::int32_t b = g.cand[g.pos[e] + 2 * out];
-    return b >= 0 && (g.point(a) - g.point(b)).squaredNorm() <= tol2;
-  };
-  auto own_normal = [&](std::size_t e, int d) -> const Eigen::Vector3f& {
-    return (usable[e] >> d & 1u) ? normals[e] : kNone;
-  };
   // The conditions of a crease edge are pure and joined by AND, so they are
   // tested cheapest and most selective first: the normals beyond the ends
   // (looked up) differing by more than the split angle is rare on a surface;
@@ -244,14 +230,9 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
       const std::int32_t j = g.cand[g.pos[i] + step];
       if (j < 0 || veil[j]) continue;
       // Normals two pixels beyond each end, so neither window straddles the crease.
-      const Eigen::Vector3f* np = &normal_at(g.pos[i] - 2 * step, i, d);
-      const Eigen::Vector3f* nq = &normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j), d);
-      if (!(np->squaredNorm() > 0 && nq->squaredNorm() > 0 && np->dot(*nq) < cos_split)) continue;
-      if (mode >= 2) {
-        if (!continuous_beyond(ii, -step)) np = &own_normal(i, d);
-        if (!continuous_beyond(j, step)) nq = &own_normal(static_cast<std::size_t>(j), d);
-        if (!(np->squaredNorm() > 0 && nq->squaredNorm() > 0 && np->dot(*nq) < cos_split)) continue;
-      }
+      const Eigen::Vector3f& np = normal_at(g.pos[i] - 2 * step, i, d);
+      const Eigen::Vector3f& nq = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j), d);
+      if (!(np.squaredNorm() > 0 && nq.squaredNorm() > 0 && np.dot(nq) < cos_split)) continue;
       if ((g.point(ii) - g.point(j)).squaredNorm() > tol2) continue;
       // A seam lies between two surfaces: at least one of them must be seen
       // beyond its end. An object narrower than the window (a 2 cm stick at
@@ -261,7 +242,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
       // cut such an object across, the barrier spanning its whole width.
       if (!surface_at(g.pos[i] - 2 * step) && !surface_at(g.pos[i] + 3 * step)) continue;
       // The edge direction only where the normals differ (the last test).
-      if ((*np - *nq).dot((g.point(ii) - g.point(j)).normalized()) < -0.35f) {
+      if ((np - nq).dot((g.point(ii) - g.point(j)).normalized()) < -0.35f) {
         crease[i] = 1;
         crease[j] = 1;
       }

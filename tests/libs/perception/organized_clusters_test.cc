@@ -23,9 +23,8 @@ namespace {
 struct Scene : vg_test::GridScene {
   std::vector<double> height_m = std::vector<double>(W * H, 0.0);
   void raise(int u, int v, double h) { height_m[static_cast<std::size_t>(v) * W + u] = h; }
-  // The segment of each pixel after cluster_organized() (its set root), -1 for
-  // a table pixel or a point dropped as veil.
-  std::vector<std::int32_t> segment_of_pixel() {
+  // Sizes of the segments (points not dropped as veil), largest first.
+  std::vector<int> segments() {
     const vp::SegmenterConfig config;
     std::vector<std::uint32_t> obj;
     std::vector<std::int32_t> candidate(W * H, -1);
@@ -42,19 +41,9 @@ struct Scene : vg_test::GridScene {
     vd::DisjointSets sets(obj.size());
     std::vector<unsigned char> veil(obj.size(), 0);
     vd::cluster_organized(W, H, pts, obj, candidate, config, sets, veil);
-    std::vector<std::int32_t> seg(W * H, -1);
-    for (std::size_t i = 0; i < obj.size(); ++i)
-      if (!veil[i]) seg[obj[i]] = sets.find(static_cast<std::int32_t>(i));
-    return seg;
-  }
-  std::int32_t at(const std::vector<std::int32_t>& seg, int u, int v) const {
-    return seg[static_cast<std::size_t>(v) * W + u];
-  }
-  // Sizes of the segments (points not dropped as veil), largest first.
-  std::vector<int> segments() {
     std::map<std::int32_t, int> size;
-    for (const std::int32_t root : segment_of_pixel())
-      if (root >= 0) ++size[root];
+    for (std::size_t i = 0; i < obj.size(); ++i)
+      if (!veil[i]) ++size[sets.find(static_cast<std::int32_t>(i))];
     std::vector<int> sizes;
     for (const auto& [root, n] : size) sizes.push_back(n);
     std::sort(sizes.rbegin(), sizes.rend());
@@ -142,35 +131,4 @@ TEST(OrganizedClusters, ANarrowSquareBattenWithKinectNoiseIsOneCluster) {
       if (seg.clusters.size() != 1u) ++split;
     }
   EXPECT_EQ(split, 0);
-}
-
-// A flat top (45 mm) with a box standing on it, the box's face rising at 60 deg
-// from a concave fold at row 21; 6 pixels (30 mm) in front of the fold a nearer
-// object hides the rest of the top, its face rising at 60 deg from 95 mm (a 50 mm
-// depth jump at row 27). The strip of top between them (rows 21-26) is the only
-// link between the top's two legs beside the box. Across the strip the crease
-// test's normal 2 pixels beyond an edge's end fell on the occluder's face, across
-// the depth jump: no surface of the strip's, yet compared with the strip's it
-// looked like a concave seam and made the whole strip barrier, the legs two
-// segments. A normal reached only across a discontinuity is the end's own now.
-TEST(OrganizedClusters, AFlatStripBetweenAFoldAndANearerOccluderFaceStaysOneSurface) {
-  Scene s;
-  const double slope = std::tan(60.0 * M_PI / 180.0);
-  for (int v = 5; v < 27; ++v)
-    for (int u = 10; u < 50; ++u) s.raise(u, v, 0.045);
-  for (int v = 5; v < 21; ++v)
-    for (int u = 20; u < 40; ++u) s.raise(u, v, 0.045 + slope * 0.005 * (21 - v));
-  for (int v = 27; v < 45; ++v)
-    for (int u = 10; u < 50; ++u) s.raise(u, v, 0.095 + slope * 0.005 * (v - 27));
-  const std::vector<std::int32_t> seg = s.segment_of_pixel();
-  const std::int32_t left = s.at(seg, 13, 10), right = s.at(seg, 46, 10);
-  const std::int32_t face = s.at(seg, 30, 12), occluder = s.at(seg, 30, 36);
-  ASSERT_GE(left, 0);
-  ASSERT_GE(right, 0);
-  ASSERT_GE(face, 0);
-  ASSERT_GE(occluder, 0);
-  EXPECT_EQ(left, right) << "the top's two legs, linked by the strip, are one surface";
-  EXPECT_EQ(left, s.at(seg, 30, 25)) << "the strip is the top's";
-  EXPECT_NE(left, face) << "the box standing on the top stays apart (the fold is a seam)";
-  EXPECT_NE(left, occluder) << "the nearer object stays apart (a depth jump)";
 }

@@ -63,6 +63,15 @@ constexpr double kStepSigmas = 6.0;
 // same way in both and a convex object's ratio stays near 1 at any point
 // spacing. An L of three equal squares misses 0.143 of its hull, a T 0.25.
 constexpr double kNotchMinFraction = 0.12;
+// A ledge: a flat patch too small for a top of its own (no kPatchCoreCells
+// core) that still holds a 3 x 3 square of its cells but for kLedgeMissing
+// (3 x 3 is the window of the flatness test itself, so nothing smaller is
+// known to be flat; two cells of it may be noise or a border cell, as the
+// full core allows 3 of 25). It counts only as the lower level under a full
+// top (see find_patches): what a taller object standing on a lower one leaves
+// visible of the lower top, a strip along each side or a corner beside it, is
+// narrower than a core when the upper object covers most of that top.
+constexpr int kLedgeMissing = 2;
 
 struct TopView {
   Raster occ;                      // cells holding points (before closing)
@@ -137,10 +146,13 @@ struct Patch {
   double sigma_m = 0;       // robust residual of the cell heights about the patch plane
   bool reaches_outside = false;
   double ring_higher_fraction = 0;  // of the occupied cells around it, those clearly higher
+  bool ledge = false;               // no kPatchCoreCells core, a 3 x 3 one (kLedgeMissing)
 };
 
-// Large patches of the height map parallel to the table.
-std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad) {
+// Large patches of the height map parallel to the table, and the ledges below
+// them (kLedgeMissing). min_step_m: the smallest height step between two
+// objects' tops (the segmenter's min_object_height_m).
+std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double min_step_m) {
   const int nx = tv.occ.nx, ny = tv.occ.ny;
   const double cell = tv.occ.cell;
   auto occupied = [&](int a, int b) { return tv.occ.inside(a, b) && tv.occ.at(a, b); };
@@ -213,8 +225,20 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad) {
   std::vector<Patch> kept;
   for (std::size_t id = 0; id < patches.size(); ++id) {
     Patch& p = patches[id];
-    if (static_cast<int>(p.cells.size()) < kPatchCoreCells * kPatchCoreCells - 3) continue;
+    if (p.cells.size() < 9) continue;
+    auto holds_square = [&](int half, int min_in) {
+      for (int k : p.cells) {
+        const int a = k % nx, b = k / nx;
+        int in = 0;
+        for (int db = -half; db <= half; ++db)
+          for (int da = -half; da <= half; ++da)
+            if (tv.occ.inside(a + da, b + db) && label[static_cast<std::size_t>(b + db) * nx + a + da] == static_cast<int>(id)) ++in;
+        if (in >= min_in) return true;
+      }
+      return false;
+    };
     bool core = false;
+    if (static_cast<int>(p.cells.size()) >= kPatchCoreCells * kPatchCoreCells - 3)
     for (int k : p.cells) {
       const int a = k % nx, b = k / nx;
       int in = 0;
@@ -223,7 +247,10 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad) {
           if (tv.occ.inside(a + da, b + db) && label[static_cast<std::size_t>(b + db) * nx + a + da] == static_cast<int>(id)) ++in;
       if (in >= kPatchCoreCells * kPatchCoreCells - 3) { core = true; break; }
     }
-    if (!core) continue;
+    if (!core) {
+      if (!holds_square(1, 9 - kLedgeMissing)) continue;
+      p.ledge = true;
+    }
     // Height and noise: plane through the cell heights, robust residual.
     std::vector<Eigen::Vector3f> q;
     std::vector<double> hs;
@@ -261,6 +288,22 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad) {
   // enclosed by higher cells (the rim): not the top of another object.
   kept.erase(std::remove_if(kept.begin(), kept.end(),
                             [](const Patch& p) { return !p.reaches_outside && p.ring_higher_fraction > 0.5; }),
+             kept.end());
+  // A ledge is kept only as the visible part of a lower object's top under a
+  // full top: below the highest full patch by the step of the levels
+  // (analyse_merge's step_of: more than the sensor blurs, at least the smallest
+  // object) and reaching the footprint's outside. Alone, or at a full top's
+  // height, a small flat piece is the crest of a lying cylinder, a cap, a rim
+  // or a bit of a top's edge: no evidence of a second object.
+  const Patch* highest = nullptr;
+  for (const Patch& p : kept)
+    if (!p.ledge && (!highest || p.height_m > highest->height_m)) highest = &p;
+  const double top_h = highest ? highest->height_m : 0.0, top_sigma = highest ? highest->sigma_m : 0.0;
+  kept.erase(std::remove_if(kept.begin(), kept.end(),
+                            [&](const Patch& p) {
+                              return p.ledge && (!highest || !p.reaches_outside ||
+                                                 p.height_m > top_h - std::max(min_step_m, kStepSigmas * std::max(p.sigma_m, top_sigma)));
+                            }),
              kept.end());
   return kept;
 }
@@ -443,7 +486,7 @@ MergeAnalysis analyse_merge(const std::vector<Eigen::Vector3f>& points, const Pl
   const TopView tv = make_top_view(points, table, c.leaf_size_m, 0.008);
   const int nx = tv.occ.nx, ny = tv.occ.ny;
   out.cell_m = tv.occ.cell;
-  std::vector<Patch> patches = find_patches(tv, 15.0 * M_PI / 180.0);
+  std::vector<Patch> patches = find_patches(tv, 15.0 * M_PI / 180.0, c.min_object_height_m);
   std::sort(patches.begin(), patches.end(), [](const Patch& a, const Patch& b) { return a.height_m < b.height_m; });
 
   std::ostringstream why;

@@ -7,9 +7,11 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
+#include "internal.hpp"
 #include "merge_check.hpp"
 
 namespace vd = vacgrasp::perception::detail;
+namespace vp = vacgrasp::perception;
 
 namespace {
 
@@ -55,4 +57,91 @@ TEST(MergeCheck, CellPlaneSlopeIsWhatTheLdltSolveGives) {
   }
   EXPECT_GT(tested, 10000);
   EXPECT_GE(symmetric, 40);  // the full window at least: the fast path was exercised
+}
+
+namespace {
+
+// Points of boxes seen from above and from the front (y = y_front), table z = 0,
+// sampled every `s` metres with a little depth noise: what analyse_merge gets of
+// one cluster. Each point's object in `owner`.
+struct StackPoints {
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<int> owner;
+  std::mt19937 rng{3};
+  std::normal_distribution<double> noise{0.0, 0.0007};
+  void add(double x, double y, double z, int o) {
+    pts.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z + noise(rng)));
+    owner.push_back(o);
+  }
+  // A flat top at height z over [x0, x1) x [y0, y1).
+  void top(double x0, double x1, double y0, double y1, double z, int o, double s) {
+    for (double y = y0 + 0.5 * s; y < y1; y += s)
+      for (double x = x0 + 0.5 * s; x < x1; x += s) add(x, y, z, o);
+  }
+  // A front wall in the plane y = y_front over [x0, x1), from z0 up to z1.
+  void wall(double x0, double x1, double y_front, double z0, double z1, int o, double s) {
+    for (double z = z0 + 0.5 * s; z < z1; z += s)
+      for (double x = x0 + 0.5 * s; x < x1; x += s) pts.emplace_back(static_cast<float>(x), static_cast<float>(y_front), static_cast<float>(z)), owner.push_back(o);
+  }
+};
+
+vp::Plane table_z0() {
+  vp::Plane t;
+  t.normal = Eigen::Vector3d(0, 0, 1);
+  t.d = 0;
+  return t;
+}
+
+}  // namespace
+
+// test61's objects 12 and 13 (docs/benchmarks.md, merge61): a box 40 mm tall
+// stands on a 52 mm box, their fronts flush, and covers the lower top but for a
+// 30 mm strip at each side: narrower than a top's 5 x 5 core at 5 mm sampling
+// (7.5 mm cells), so without the ledge rule the cluster has one flat top and
+// is neither split nor flagged. Each strip still holds a 3 x 3 flat square 40 mm
+// below the upper top: the lower level of a stack. The split gives the lower
+// box its strips and its front face (the upper box stands on the strips'
+// rectangle: flushsplit's rule).
+TEST(MergeCheck, ALowerBoxsTopLeftAsNarrowStripsBesideTheBoxOnItIsSplitOff) {
+  const double s = 0.005;
+  StackPoints sp;
+  sp.top(-0.05, 0.05, -0.05, 0.05, 0.092, 1, s);   // the upper box's top
+  sp.top(-0.08, -0.05, -0.05, 0.05, 0.052, 0, s);  // the lower top's strips
+  sp.top(0.05, 0.08, -0.05, 0.05, 0.052, 0, s);
+  sp.wall(-0.05, 0.05, -0.05, 0.052, 0.092, 1, s);  // the upper box's front face
+  sp.wall(-0.08, 0.08, -0.05, 0.0, 0.052, 0, s);    // the lower box's, flush below it
+  const vd::MergeAnalysis m = vd::analyse_merge(sp.pts, table_z0(), vp::SegmenterConfig{}, true, true);
+  ASSERT_EQ(m.parts, 2) << m.reason;
+  // Parts are numbered by level, lowest first.
+  std::size_t right = 0;
+  for (std::size_t i = 0; i < sp.pts.size(); ++i) right += m.part_of_point[i] == sp.owner[i];
+  EXPECT_GE(right, sp.pts.size() * 97 / 100) << right << " of " << sp.pts.size() << " points in their box's part; " << m.reason;
+}
+
+// The guard: one box whose top has a lip 10 mm wide, 40 mm below it, along its
+// sides (a tray's flange, a lid's rim): less than the 3 x 3 cells (22.5 mm) of
+// a ledge, so it is the box's own edge and the box stays one part, unflagged.
+TEST(MergeCheck, ABoxWithANarrowLipBelowItsTopStaysOneObject) {
+  const double s = 0.005;
+  StackPoints sp;
+  sp.top(-0.05, 0.05, -0.05, 0.05, 0.092, 0, s);
+  sp.top(-0.06, -0.05, -0.05, 0.05, 0.052, 0, s);
+  sp.top(0.05, 0.06, -0.05, 0.05, 0.052, 0, s);
+  sp.wall(-0.05, 0.05, -0.05, 0.052, 0.092, 0, s);
+  sp.wall(-0.06, 0.06, -0.05, 0.0, 0.052, 0, s);
+  const vd::MergeAnalysis m = vd::analyse_merge(sp.pts, table_z0(), vp::SegmenterConfig{}, true, true);
+  EXPECT_EQ(m.parts, 1) << m.reason;
+  EXPECT_FALSE(m.merged_suspected) << m.reason;
+}
+
+// The other guard: a flat piece of a ledge's size at a full top's own height
+// (a bit of the top's edge cut off by a crease) is not a lower level.
+TEST(MergeCheck, ALedgeAtTheTopsOwnHeightIsNotASecondObject) {
+  const double s = 0.005;
+  StackPoints sp;
+  sp.top(-0.05, 0.05, -0.05, 0.05, 0.092, 0, s);
+  sp.top(0.06, 0.09, -0.05, 0.05, 0.090, 0, s);  // 2 mm lower, beyond a 10 mm gap
+  sp.wall(-0.05, 0.05, -0.05, 0.0, 0.092, 0, s);
+  const vd::MergeAnalysis m = vd::analyse_merge(sp.pts, table_z0(), vp::SegmenterConfig{}, true, true);
+  EXPECT_EQ(m.parts, 1) << m.reason;
 }

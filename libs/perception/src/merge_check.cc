@@ -225,7 +225,7 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
   std::vector<Patch> kept;
   for (std::size_t id = 0; id < patches.size(); ++id) {
     Patch& p = patches[id];
-    if (p.cells.size() < 9) continue;
+    if (p.cells.size() < 9) continue;  // fewer cells than a 3 x 3 square: neither a top nor a ledge
     auto holds_square = [&](int half, int min_in) {
       for (int k : p.cells) {
         const int a = k % nx, b = k / nx;
@@ -237,16 +237,9 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
       }
       return false;
     };
-    bool core = false;
-    if (static_cast<int>(p.cells.size()) >= kPatchCoreCells * kPatchCoreCells - 3)
-    for (int k : p.cells) {
-      const int a = k % nx, b = k / nx;
-      int in = 0;
-      for (int db = -r; db <= r; ++db)
-        for (int da = -r; da <= r; ++da)
-          if (tv.occ.inside(a + da, b + db) && label[static_cast<std::size_t>(b + db) * nx + a + da] == static_cast<int>(id)) ++in;
-      if (in >= kPatchCoreCells * kPatchCoreCells - 3) { core = true; break; }
-    }
+    // The full core (all but 3 of a kPatchCoreCells square), else a ledge's.
+    const bool core = static_cast<int>(p.cells.size()) >= kPatchCoreCells * kPatchCoreCells - 3 &&
+                      holds_square(r, kPatchCoreCells * kPatchCoreCells - 3);
     if (!core) {
       if (!holds_square(1, 9 - kLedgeMissing)) continue;
       p.ledge = true;
@@ -295,13 +288,13 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
   // object) and reaching the footprint's outside. Alone, or at a full top's
   // height, a small flat piece is the crest of a lying cylinder, a cap, a rim
   // or a bit of a top's edge: no evidence of a second object.
-  const Patch* highest = nullptr;
+  bool full_top = false;
+  double top_h = 0.0, top_sigma = 0.0;
   for (const Patch& p : kept)
-    if (!p.ledge && (!highest || p.height_m > highest->height_m)) highest = &p;
-  const double top_h = highest ? highest->height_m : 0.0, top_sigma = highest ? highest->sigma_m : 0.0;
+    if (!p.ledge && (!full_top || p.height_m > top_h)) full_top = true, top_h = p.height_m, top_sigma = p.sigma_m;
   kept.erase(std::remove_if(kept.begin(), kept.end(),
                             [&](const Patch& p) {
-                              return p.ledge && (!highest || !p.reaches_outside ||
+                              return p.ledge && (!full_top || !p.reaches_outside ||
                                                  p.height_m > top_h - std::max(min_step_m, kStepSigmas * std::max(p.sigma_m, top_sigma)));
                             }),
              kept.end());

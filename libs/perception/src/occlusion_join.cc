@@ -116,8 +116,22 @@ bool local_normal(const Grid& g, int u, int v, std::int32_t l, Eigen::Vector3d& 
   }
   if (k < 12) return false;
   mean /= k;
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (int i = 0; i < k; ++i) cov += (q[i] - mean) * (q[i] - mean).transpose();
+  // The solver reads only the lower triangle (it takes
+  // matrix.triangularView<Lower>()), so only those six sums are accumulated:
+  // each the same products added in the same order as the full outer-product
+  // sum, so the same bits; the upper triangle mirrors them.
+  double c00 = 0, c10 = 0, c20 = 0, c11 = 0, c21 = 0, c22 = 0;
+  for (int i = 0; i < k; ++i) {
+    const Eigen::Vector3d d = q[i] - mean;
+    c00 += d.x() * d.x();
+    c10 += d.y() * d.x();
+    c20 += d.z() * d.x();
+    c11 += d.y() * d.y();
+    c21 += d.z() * d.y();
+    c22 += d.z() * d.z();
+  }
+  Eigen::Matrix3d cov;
+  cov << c00, c10, c20, c10, c11, c21, c20, c21, c22;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
   if (es.info() != Eigen::Success) return false;
   n = es.eigenvectors().col(0).normalized();

@@ -93,11 +93,28 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
   std::vector<bool> flat(static_cast<std::size_t>(clusters), false);
   for (int l = 0; l < clusters; ++l) {
     if (pix[l].empty()) continue;
+    // The 98th-percentile height: the value a full sort puts at that rank,
+    // which nth_element gives.
     std::vector<double> h;
     h.reserve(pix[l].size());
     for (std::size_t k : pix[l]) h.push_back(height[k]);
-    std::sort(h.begin(), h.end());
-    top_m[l] = h[static_cast<std::size_t>(0.98 * (h.size() - 1))];
+    const auto top_rank = h.begin() + static_cast<std::ptrdiff_t>(0.98 * (h.size() - 1));
+    std::nth_element(h.begin(), top_rank, h.end());
+    top_m[l] = *top_rank;
+  }
+  // A cluster's flatness matters only in a pair of tops at one height (the
+  // pair loop's first test), so the PCA runs only for a cluster with another
+  // at its height; and only a flat cluster with a flat partner at its height
+  // reads its next_to list below.
+  auto has_height_partner = [&](int l, const std::vector<bool>* need_flat) {
+    for (int m = 0; m < clusters; ++m)
+      if (m != l && !pix[m].empty() && (!need_flat || (*need_flat)[m]) &&
+          !(std::abs(top_m[l] - top_m[m]) > band))  // the pair loop's test, negated as written (NaN included)
+        return true;
+    return false;
+  };
+  for (int l = 0; l < clusters; ++l) {
+    if (pix[l].empty() || !has_height_partner(l, nullptr)) continue;
     std::vector<std::size_t> top;
     for (std::size_t k : pix[l])
       if (height[k] >= top_m[l] - band) top.push_back(k);
@@ -113,7 +130,15 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
     flat[l] = es.info() == Eigen::Success && std::abs(es.eigenvectors().col(0).dot(table.normal)) >= cos_normal;
   }
-  // Which clusters are next to which in the image (boundary pixels only).
+  std::vector<char> pairs(static_cast<std::size_t>(clusters), 0);
+  bool any_pair = false;
+  for (int l = 0; l < clusters; ++l) {
+    pairs[l] = flat[l] && has_height_partner(l, &flat);
+    any_pair = any_pair || pairs[l];
+  }
+  if (!any_pair) return group;  // no two flat tops at one height: nothing to join
+  // Which clusters are next to which in the image (boundary pixels only), for
+  // the clusters in a pair (no other list is read).
   std::vector<std::vector<int>> next_to(static_cast<std::size_t>(clusters));
   auto near_label = [&](std::size_t k, std::int32_t want) {
     const int u = static_cast<int>(k % W), v = static_cast<int>(k / W);
@@ -122,10 +147,15 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
         if (label[static_cast<std::size_t>(y) * W + x] == want) return true;
     return false;
   };
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      const std::int32_t a = label[static_cast<std::size_t>(v) * W + u];
-      if (a < 0) continue;
+  // Each such cluster's own pixels in scan order (pix[a] is ascending), so
+  // each list gets its entries in the order a scan of the whole grid gives.
+  // listed[b] == a: b is in next_to[a] already (each a's list is made in one
+  // go, so this is the std::find of the list, without the search).
+  std::vector<int> listed(static_cast<std::size_t>(clusters), -1);
+  for (int a = 0; a < clusters; ++a) {
+    if (!pairs[a]) continue;
+    for (std::size_t k : pix[a]) {
+      const int u = static_cast<int>(k % W), v = static_cast<int>(k / W);
       bool boundary = false;
       for (int y = std::max(0, v - 1); y <= std::min(H - 1, v + 1) && !boundary; ++y)
         for (int x = std::max(0, u - 1); x <= std::min(W - 1, u + 1); ++x)
@@ -134,10 +164,12 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
       for (int y = std::max(0, v - kNextToPx); y <= std::min(H - 1, v + kNextToPx); ++y)
         for (int x = std::max(0, u - kNextToPx); x <= std::min(W - 1, u + kNextToPx); ++x) {
           const std::int32_t b = label[static_cast<std::size_t>(y) * W + x];
-          if (b < 0 || b == a) continue;
-          if (std::find(next_to[a].begin(), next_to[a].end(), b) == next_to[a].end()) next_to[a].push_back(b);
+          if (b < 0 || b == a || listed[b] == a) continue;
+          listed[b] = a;
+          next_to[a].push_back(b);
         }
     }
+  }
 
   std::vector<Eigen::Vector3d> chroma_of;
   std::vector<int> chroma_n;

@@ -98,8 +98,14 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
   // are the values a full sort puts at their ranks, which nth_element gives.
   std::vector<double> height_of(label.size());
   std::vector<std::vector<double>> heights(static_cast<std::size_t>(clusters));
+  // Each cluster's pixels in scan order: the passes below visit one cluster's
+  // pixels in the order a scan of the whole grid visits them.
+  std::vector<std::vector<std::size_t>> pix(static_cast<std::size_t>(clusters));
   for (std::size_t k = 0; k < label.size(); ++k)
-    if (label[k] >= 0) heights[label[k]].push_back(height_of[k] = table.distance(pts[k].cast<double>()));
+    if (label[k] >= 0) {
+      heights[label[k]].push_back(height_of[k] = table.distance(pts[k].cast<double>()));
+      pix[label[k]].push_back(k);
+    }
   std::vector<Piece> piece(static_cast<std::size_t>(clusters));
   for (int l = 0; l < clusters; ++l) {
     std::vector<double>& h = heights[l];
@@ -111,11 +117,10 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
     std::nth_element(h.begin(), bottom_rank, top_rank);  // bottom_rank <= top_rank
     piece[l].bottom_m = *bottom_rank;
   }
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      const std::int32_t l = lab(u, v);
-      if (l >= 0 && height_of[static_cast<std::size_t>(v) * W + u] >= piece[l].top_m - band) piece[l].top.emplace_back(u, v);
-    }
+  for (int l = 0; l < clusters; ++l)
+    for (std::size_t k : pix[l])
+      if (height_of[k] >= piece[l].top_m - band)
+        piece[l].top.emplace_back(static_cast<int>(k % static_cast<std::size_t>(W)), static_cast<int>(k / static_cast<std::size_t>(W)));
   for (Piece& p : piece) {
     if (p.top.size() < kMinTopPoints) continue;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -144,10 +149,21 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
   for (int a = 0; a < clusters; ++a)
     for (int b = 0; b < clusters && piece[a].flat_top && !any_resting[a]; ++b)
       any_resting[a] = b != a && rests_at(b, piece[a].top_m);
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      const std::int32_t a = lab(u, v);
-      if (a < 0 || !any_resting[a]) continue;
+  // Nor one that has no flat top at its height to pair with: the pair loop
+  // reads a's list only for such a pair (its first test, negated as written).
+  for (int a = 0; a < clusters; ++a) {
+    bool partner = false;
+    for (int b = 0; b < clusters && any_resting[a] && !partner; ++b)
+      partner = b != a && piece[b].flat_top && !(std::abs(piece[a].top_m - piece[b].top_m) > band);
+    any_resting[a] = partner;
+  }
+  // listed[b] == a: b is in next_to[a] already (each a's list is made in one
+  // go, so this is the std::find of the list, without the search).
+  std::vector<int> listed(static_cast<std::size_t>(clusters), -1);
+  for (int a = 0; a < clusters; ++a) {
+    if (!any_resting[a]) continue;
+    for (std::size_t k : pix[a]) {
+      const int u = static_cast<int>(k % static_cast<std::size_t>(W)), v = static_cast<int>(k / static_cast<std::size_t>(W));
       // Only a boundary pixel of a (another label or none among its 8
       // neighbours) needs the window: a pixel of b within kNextToPx of an inner
       // pixel of a is as near to a boundary pixel between them. Exact, cheaper.
@@ -159,10 +175,12 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
       for (int y = std::max(0, v - kNextToPx); y <= std::min(H - 1, v + kNextToPx); ++y)
         for (int x = std::max(0, u - kNextToPx); x <= std::min(W - 1, u + kNextToPx); ++x) {
           const std::int32_t b = lab(x, y);
-          if (b < 0 || b == a || !rests_at(b, piece[a].top_m)) continue;
-          if (std::find(next_to[a].begin(), next_to[a].end(), b) == next_to[a].end()) next_to[a].push_back(b);
+          if (b < 0 || b == a || listed[b] == a || !rests_at(b, piece[a].top_m)) continue;
+          listed[b] = a;
+          next_to[a].push_back(b);
         }
     }
+  }
 
   // One image line from a top pixel of A to one of B: 0 resting between them
   // only, 1 something else between them, 2 seen through.

@@ -32,6 +32,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <numeric>
 #include <sstream>
 
@@ -82,7 +83,9 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
   const double band = c.ransac_distance_m, margin = c.cluster_tolerance_m;
   const double cos_normal = std::cos(kMaxNormalAngleDeg * M_PI / 180.0);
   const std::size_t n_px = static_cast<std::size_t>(W) * H;
-  std::vector<double> height(n_px, NAN);
+  // Heights of the labelled pixels, the only ones read (every index below
+  // comes from pix), so the array is not filled first.
+  const std::unique_ptr<double[]> height(new double[n_px]);
   std::vector<std::vector<std::size_t>> pix(static_cast<std::size_t>(clusters));
   for (std::size_t k = 0; k < n_px; ++k)
     if (label[k] >= 0) {

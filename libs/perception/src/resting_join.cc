@@ -40,6 +40,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <memory>
 #include <numeric>
 #include <sstream>
 
@@ -96,7 +97,8 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
   // Each cluster's heights, top and bottom. Every labelled pixel's height is
   // kept for the top pixels' pass below (computed once); the two percentiles
   // are the values a full sort puts at their ranks, which nth_element gives.
-  std::vector<double> height_of(label.size());
+  // Read for labelled pixels only (from pix below), so not filled first.
+  const std::unique_ptr<double[]> height_of(new double[label.size()]);
   std::vector<std::vector<double>> heights(static_cast<std::size_t>(clusters));
   // Each cluster's pixels in scan order: the passes below visit one cluster's
   // pixels in the order a scan of the whole grid visits them.

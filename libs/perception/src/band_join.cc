@@ -70,6 +70,81 @@ bool chroma_of_pixels(const std::vector<std::uint8_t>& rgb, const std::vector<st
   return true;
 }
 
+
+// --- Tilted tops (band56b) ---------------------------------------------------
+// A top "nearer the table's normal than a side face's": the plane's normal
+// within 45 deg of the table normal, half way between a top (0 deg) and a
+// side face (90 deg). A box lying tilted under another is tilted by far less
+// (a top is graspable from above up to about that tilt); a vertical front face
+// is 90 deg off and never passes.
+constexpr double kMaxTopTiltDeg = 45.0;
+// The fit of the plane and the pieces' residuals use at most this many pixels
+// of each piece, an even stride over its pixel list (deterministic): a plane
+// is fixed by a few hundred points to far below the sensor's noise, and the
+// pass must not cost the pieces' whole pixel count per candidate pair.
+constexpr std::size_t kMaxFitPixels = 400;
+// Trimming rounds of the plane fit (each refits to the points nearer the
+// plane than max(band, median)): a side face caught in a piece is outvoted in
+// two or three; five leave it out for any piece at least half top.
+constexpr int kFitRounds = 5;
+
+// Every stride-th pixel of a list, at most kMaxFitPixels of them.
+std::vector<std::size_t> sample_pixels(const std::vector<std::size_t>& pix) {
+  const std::size_t stride = std::max<std::size_t>(1, (pix.size() + kMaxFitPixels - 1) / kMaxFitPixels);
+  std::vector<std::size_t> out;
+  out.reserve(pix.size() / stride + 1);
+  for (std::size_t i = 0; i < pix.size(); i += stride) out.push_back(pix[i]);
+  return out;
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// One plane through two pieces' sampled pixels: least squares, refitted to the
+// points within max(band, the median residual) of it (trimmed least squares,
+// deterministic). False when too few points are left.
+bool fit_common_plane(const std::vector<Eigen::Vector3f>& pts, const std::vector<std::size_t>& sa,
+                      const std::vector<std::size_t>& sb, double band, Plane& plane) {
+  std::vector<Eigen::Vector3f> all;
+  all.reserve(sa.size() + sb.size());
+  for (std::size_t k : sa) all.push_back(pts[k]);
+  for (std::size_t k : sb) all.push_back(pts[k]);
+  std::vector<Eigen::Vector3f> set = all;
+  std::vector<double> r(all.size());
+  for (int round = 0; round < kFitRounds; ++round) {
+    if (set.size() < kMinPoints || !fit_plane(set, plane)) return false;
+    for (std::size_t i = 0; i < all.size(); ++i) r[i] = std::abs(plane.distance(all[i].cast<double>()));
+    const double keep = std::max(band, median_of(r));
+    set.clear();
+    for (std::size_t i = 0; i < all.size(); ++i)
+      if (r[i] <= keep) set.push_back(all[i]);
+  }
+  return set.size() >= kMinPoints && fit_plane(set, plane);
+}
+
+// A piece lies on the plane: its median distance to it within the band, and
+// the normal of its points on the plane (their own least-squares plane) the
+// plane's within kMaxNormalAngleDeg. The second test keeps two flat tops at
+// two heights apart: a tilted plane through both holds a strip of each, but
+// each strip is flat, its normal the table's, not the tilted plane's.
+bool piece_on_plane(const std::vector<Eigen::Vector3f>& pts, const std::vector<std::size_t>& sample, const Plane& plane,
+                    double band, double cos_normal, double& median_m) {
+  std::vector<double> r;
+  std::vector<Eigen::Vector3f> on;
+  r.reserve(sample.size());
+  for (std::size_t k : sample) {
+    const double d = std::abs(plane.distance(pts[k].cast<double>()));
+    r.push_back(d);
+    if (d <= band) on.push_back(pts[k]);
+  }
+  median_m = median_of(r);
+  if (!(median_m <= band)) return false;
+  Plane own;
+  return on.size() >= kMinPoints && fit_plane(on, own) && std::abs(own.normal.dot(plane.normal)) >= cos_normal;
+}
 }  // namespace
 
 std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vector3f>& pts,
@@ -242,6 +317,138 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
           why.precision(2);
           why << "pieces of one top with a band of it (" << band_px.size()
               << " px on their plane) in a leaning object's cluster, the rest of that cluster " << rest_median_m
+              << " m off it";
+          if (colour) why << ", chromaticity difference " << chroma_m << " / band " << band_chroma_m << " vs spread " << spread_m;
+          why << "; ";
+          (*reasons)[b] += why.str();
+        }
+        break;
+      }
+    }
+  }
+
+  // Tilted tops (band56b): an object lying tilted under another, its top in
+  // two pieces with the other's band between them. The pieces' 98th
+  // percentiles are not one height and their top bands not one horizontal
+  // plane, so the loop above never pairs them; the same evidence is asked of
+  // one plane fitted to both pieces together: each piece lies on it (median
+  // distance within ransac_distance_m, the sensor's noise band that every
+  // plane test of the segmenter uses), it is a top (kMaxTopTiltDeg), R rises
+  // above it by more than cluster_tolerance_m, R's pixels on it form a
+  // connected band next to both pieces, the smaller part of R, and R's rest is
+  // off it. Pairs the loop above judged (both flat at one height) are left to it.
+  const double cos_top = std::cos(kMaxTopTiltDeg * M_PI / 180.0);
+  for (int a = 0; a < clusters; ++a) {
+    if (pix[a].size() < kMinPoints) continue;
+    for (int b = a + 1; b < clusters; ++b) {
+      if (pix[b].size() < kMinPoints) continue;
+      if (flat[a] && flat[b] && std::abs(top_m[a] - top_m[b]) <= band) continue;  // the horizontal case, above
+      if (find(a) == find(b)) continue;
+      if (std::find(next_to[a].begin(), next_to[a].end(), b) != next_to[a].end()) continue;
+      bool any_r = false;
+      for (int r : next_to[a])
+        any_r = any_r || (r != b && std::find(next_to[b].begin(), next_to[b].end(), r) != next_to[b].end());
+      if (!any_r) continue;
+      const double chroma_m = colour && chroma_n[a] > 0 && chroma_n[b] > 0 ? (chroma_of[a] - chroma_of[b]).norm() : 0.0;
+      const double spread_m = std::max(spread[a], spread[b]);
+      if (chroma_m > 0 && chroma_m > kChromaSpreads * spread_m) continue;  // two colours: two objects
+      const std::vector<std::size_t> sa = sample_pixels(pix[a]), sb = sample_pixels(pix[b]);
+      Plane plane;
+      if (!fit_common_plane(pts, sa, sb, band, plane)) continue;
+      if (plane.normal.dot(table.normal) < 0) {  // its normal up, as the table's
+        plane.normal = -plane.normal;
+        plane.d = -plane.d;
+      }
+      if (plane.normal.dot(table.normal) < cos_top) continue;  // a side face, not a top
+      double med_a = 0, med_b = 0;
+      if (!piece_on_plane(pts, sa, plane, band, cos_normal, med_a) ||
+          !piece_on_plane(pts, sb, plane, band, cos_normal, med_b))
+        continue;
+      for (int r : next_to[a]) {
+        if (r == b || std::find(next_to[b].begin(), next_to[b].end(), r) == next_to[b].end()) continue;
+        if (find(r) == find(a) || find(r) == find(b) || pix[r].size() < kMinPoints) continue;
+        std::vector<double> up;
+        up.reserve(pix[r].size());
+        for (std::size_t k : pix[r]) up.push_back(plane.distance(pts[k].cast<double>()));
+        {
+          std::vector<double> sorted = up;
+          std::sort(sorted.begin(), sorted.end());
+          if (sorted[static_cast<std::size_t>(0.98 * (sorted.size() - 1))] <= margin) continue;  // R does not rise off it
+        }
+        std::vector<std::size_t> on_plane, band_px;
+        for (std::size_t i = 0; i < pix[r].size(); ++i)
+          if (std::abs(up[i]) <= band) on_plane.push_back(pix[r][i]);
+        if (on_plane.size() < kMinPoints) continue;
+        for (std::size_t k : on_plane) seen[k] = 1;
+        for (std::size_t start : on_plane) {
+          if (seen[start] != 1) continue;
+          std::vector<std::size_t> comp{start};
+          seen[start] = 2;
+          for (std::size_t i = 0; i < comp.size(); ++i) {
+            const int u = static_cast<int>(comp[i] % W), v = static_cast<int>(comp[i] / W);
+            for (int y = std::max(0, v - 1); y <= std::min(H - 1, v + 1); ++y)
+              for (int x = std::max(0, u - 1); x <= std::min(W - 1, u + 1); ++x) {
+                const std::size_t q = static_cast<std::size_t>(y) * W + x;
+                if (seen[q] == 1) {
+                  seen[q] = 2;
+                  comp.push_back(q);
+                }
+              }
+          }
+          bool by_a = false, by_b = false;
+          for (std::size_t k : comp) {
+            by_a = by_a || near_label(k, a);
+            by_b = by_b || near_label(k, b);
+            if (by_a && by_b) break;
+          }
+          if (by_a && by_b) band_px.insert(band_px.end(), comp.begin(), comp.end());
+        }
+        for (std::size_t k : on_plane) seen[k] = 0;
+        if (band_px.size() < kMinPoints || 2 * band_px.size() >= pix[r].size()) continue;
+        std::sort(band_px.begin(), band_px.end());
+        std::vector<double> rest;
+        for (std::size_t i = 0; i < pix[r].size(); ++i)
+          if (!std::binary_search(band_px.begin(), band_px.end(), pix[r][i])) rest.push_back(std::abs(up[i]));
+        const double rest_median_m = median_of(rest);
+        if (!(rest_median_m > margin)) continue;
+        Eigen::Vector3d band_chroma;
+        double band_chroma_m = 0;
+        if (colour && chroma_n[a] > 0 && chroma_n[b] > 0 && chroma_of_pixels(rgb, band_px, band_chroma)) {
+          const Eigen::Vector3d pieces = (chroma_n[a] * chroma_of[a] + chroma_n[b] * chroma_of[b]) / (chroma_n[a] + chroma_n[b]);
+          band_chroma_m = (band_chroma - pieces).norm();
+          if (band_chroma_m > kChromaSpreads * spread_m) continue;
+        }
+        const int ra = find(a), rb = find(b);
+        if (points.empty()) {
+          points.resize(static_cast<std::size_t>(clusters));
+          for (std::size_t k = 0; k < n_px; ++k)
+            if (label[k] >= 0) points[find(label[k])].push_back(pts[k]);
+        }
+        std::vector<Eigen::Vector3f> both = points[ra];
+        both.insert(both.end(), points[rb].begin(), points[rb].end());
+        for (std::size_t k : band_px) both.push_back(pts[k]);
+        if (analyse_merge(both, table, c, true, false).parts > 1) continue;
+        const int root = std::min(ra, rb), other = std::max(ra, rb);
+        group[other] = root;
+        points[root].swap(both);
+        points[other].clear();
+        for (std::size_t k : band_px) label[k] = a;
+        std::vector<std::size_t> kept_r;
+        for (std::size_t k : pix[r])
+          if (!std::binary_search(band_px.begin(), band_px.end(), k)) kept_r.push_back(k);
+        pix[r].swap(kept_r);
+        pix[a].insert(pix[a].end(), band_px.begin(), band_px.end());
+        const int rr = find(r);
+        points[rr].clear();
+        for (int l = 0; l < clusters; ++l)
+          if (find(l) == rr)
+            for (std::size_t k : pix[l]) points[rr].push_back(pts[k]);
+        if (reasons) {
+          std::ostringstream why;
+          why.precision(2);
+          why << "pieces of one tilted top (" << std::acos(std::min(1.0, plane.normal.dot(table.normal))) * 180.0 / M_PI
+              << " deg; pieces " << med_a << " / " << med_b << " m median off one plane) with a band of it ("
+              << band_px.size() << " px) in a leaning object's cluster, the rest of that cluster " << rest_median_m
               << " m off it";
           if (colour) why << ", chromaticity difference " << chroma_m << " / band " << band_chroma_m << " vs spread " << spread_m;
           why << "; ";

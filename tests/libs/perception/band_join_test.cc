@@ -39,6 +39,49 @@ struct Scene : vg_test::GridScene {
   int count(int l) const { return static_cast<int>(std::count(label.begin(), label.end(), l)); }
 };
 
+// A board lying tilted under a leaning box (band56b; mOSD test56's object 11
+// under box 12): the board's top rises along x at tilt_deg, height
+// 0.06 + tan(tilt) x, 1.3-10.7 cm at 25 deg. Clusters 0 and 1: its two pieces
+// (columns 10-23 and 40-49, rows 15-44). Cluster 2: the box over columns
+// 24-39, its face at 20 cm on rows 0-(strip_v0-1), the strip it took on rows
+// strip_v0-44 at strip_off_m above the board's plane (0: on it), its foot down
+// to the table on rows 50-59.
+struct TiltedScene : vg_test::GridScene {
+  double slope;
+  double board_m(int u) const { return 0.06 + slope * 0.005 * (u - 30); }
+  void board(int u0, int u1, int v0, int v1, double off_m, int l) {
+    for (int v = v0; v < v1; ++v)
+      for (int u = u0; u < u1; ++u) top(u, u + 1, v, v + 1, board_m(u) + off_m, l);
+  }
+  explicit TiltedScene(double tilt_deg, double strip_off_m = 0.0, int strip_v0 = 30)
+      : slope(std::tan(tilt_deg * M_PI / 180.0)) {
+    board(10, 24, 15, 45, 0.0, 0);
+    board(40, 50, 15, 45, 0.0, 1);
+    top(24, 40, 0, strip_v0, 0.20, 2);
+    board(24, 40, strip_v0, 45, strip_off_m, 2);
+    wall(24, 40, 50, 10, 0.2, 0.05, 2);
+  }
+  int count(int l) const { return static_cast<int>(std::count(label.begin(), label.end(), l)); }
+};
+
+// Two front faces of one vertical plane y = 0.1 (heights 17.5-3 cm down the
+// rows 15-44), columns 10-23 and 40-49, and a box between them whose cluster
+// holds a strip of that plane (rows 30-44) while its rest (rows 0-29) is 5 cm
+// nearer: the tilted case's geometry turned upright.
+struct FrontFaceScene : vg_test::GridScene {
+  void face(int u0, int u1, int v0, int v1, double y_m, int l) {
+    for (int v = v0; v < v1; ++v)
+      for (int u = u0; u < u1; ++u)
+        set(u, v, {0.005f * (u - 30), static_cast<float>(y_m), static_cast<float>(1.0 - (0.25 - 0.005 * v))}, l);
+  }
+  FrontFaceScene() {
+    face(10, 24, 15, 45, 0.1, 0);
+    face(40, 50, 15, 45, 0.1, 1);
+    face(24, 40, 0, 30, 0.05, 2);
+    face(24, 40, 30, 45, 0.1, 2);
+  }
+};
+
 }  // namespace
 
 TEST(BandJoin, AStripOfATopInALeaningBoxsClusterGoesBackAndThePiecesJoin) {
@@ -93,4 +136,63 @@ TEST(BandJoin, PiecesOfTwoColoursStayApart) {
   const std::vector<int> g = vd::hand_back_top_bands(Scene::W, Scene::H, s.pts, s.label, 3, s.rgb, s.table,
                                                      vp::SegmenterConfig{}, &reasons);
   EXPECT_NE(g[0], g[1]);
+}
+
+TEST(BandJoin, AStripOfATiltedTopInALeaningBoxsClusterGoesBackAndThePiecesJoin) {
+  // The strip is narrow (rows 40-44), as in test56 where box 12's cluster took
+  // a band of 12-80 working-grid pixels along its lower edge: the box's 7 x 7
+  // patches at the contact hold its face too, so the surface-fragment pass
+  // finds no coplanar contact (a wide strip it would take into the box).
+  TiltedScene s(25.0, 0.0, 40);
+  // Premise (the code before band56b): no other join puts the pieces together.
+  std::vector<std::string> before(3);
+  const std::vector<int> rest = vd::join_resting_split_tops(Scene::W, Scene::H, s.pts, s.label, 3, s.rgb, s.table,
+                                                            vp::SegmenterConfig{}, &before);
+  EXPECT_NE(rest[0], rest[1]) << "premise: the resting join leaves the pieces apart";
+  const std::vector<int> frag = vd::join_surface_fragments(Scene::W, Scene::H, s.pts, s.label, 3, s.rgb, s.table,
+                                                           vp::SegmenterConfig{}, &before);
+  EXPECT_NE(frag[0], frag[1]) << "premise: the pieces do not touch";
+  std::vector<std::string> reasons(3);
+  const int box_before = s.count(2);
+  const std::vector<int> g = vd::hand_back_top_bands(Scene::W, Scene::H, s.pts, s.label, 3, s.rgb, s.table,
+                                                     vp::SegmenterConfig{}, &reasons);
+  EXPECT_EQ(g[0], g[1]) << "the two pieces of the tilted top join";
+  EXPECT_NE(g[0], g[2]) << "the leaning box stays an object of its own";
+  EXPECT_EQ(s.count(2), box_before - 16 * 5) << "the strip (16 x 5 pixels) left the box's cluster";
+  EXPECT_EQ(s.label[static_cast<std::size_t>(42) * Scene::W + 30], 0) << "a strip pixel is the top's now";
+  EXPECT_EQ(s.label[static_cast<std::size_t>(10) * Scene::W + 30], 2) << "the box's face stays the box's";
+  EXPECT_NE(reasons[1].find("tilted"), std::string::npos) << reasons[1];
+}
+
+TEST(BandJoin, TwoCoplanarFrontFacesWithABoxBetweenThemStayApart) {
+  // A vertical plane is a side face, not a top (its normal 90 deg off the table's).
+  FrontFaceScene s;
+  const int box_before = static_cast<int>(std::count(s.label.begin(), s.label.end(), 2));
+  std::vector<std::string> reasons(3);
+  const std::vector<int> g = vd::hand_back_top_bands(Scene::W, Scene::H, s.pts, s.label, 3, s.rgb, s.table,
+                                                     vp::SegmenterConfig{}, &reasons);
+  EXPECT_NE(g[0], g[1]);
+  EXPECT_EQ(static_cast<int>(std::count(s.label.begin(), s.label.end(), 2)), box_before);
+}
+
+TEST(BandJoin, TwoTiltedBoardsOfOnePlaneWithAnObjectBetweenThemOffThePlaneStayApart) {
+  // The object between them holds no band of their plane (its lower part 3 cm above it).
+  TiltedScene s(25.0, 0.03);
+  const int box_before = s.count(2);
+  std::vector<std::string> reasons(3);
+  const std::vector<int> g = vd::hand_back_top_bands(Scene::W, Scene::H, s.pts, s.label, 3, s.rgb, s.table,
+                                                     vp::SegmenterConfig{}, &reasons);
+  EXPECT_NE(g[0], g[1]);
+  EXPECT_EQ(s.count(2), box_before);
+}
+
+TEST(BandJoin, AThirdTiltedBoardOfThePlaneBetweenThemIsNotABand) {
+  // Most of the middle cluster lies on the plane (rows 5-44): a third board, no strip of the others.
+  TiltedScene s(25.0, 0.0, 5);
+  const int box_before = s.count(2);
+  std::vector<std::string> reasons(3);
+  const std::vector<int> g = vd::hand_back_top_bands(Scene::W, Scene::H, s.pts, s.label, 3, s.rgb, s.table,
+                                                     vp::SegmenterConfig{}, &reasons);
+  EXPECT_NE(g[0], g[1]);
+  EXPECT_EQ(s.count(2), box_before);
 }

@@ -144,6 +144,20 @@ TEST(BandJoin, AStripOfATiltedTopInALeaningBoxsClusterGoesBackAndThePiecesJoin) 
   // patches at the contact hold its face too, so the surface-fragment pass
   // finds no coplanar contact (a wide strip it would take into the box).
   TiltedScene s(25.0, 0.0, 40);
+  // A wooden board under a blue box; the strip the box's cluster took is the
+  // board's colour, so the box's cluster is not the board's colour (the
+  // surface-fragment pass's colour test keeps it apart from the pieces; in
+  // a grey grid that pass takes the coplanar strip, the pieces with it, into
+  // the box's cluster, since no flat top of the tilted board shows
+  // analyse_merge two objects).
+  const Eigen::Vector3i board(170, 120, 70), box(40, 60, 190);
+  s.paint({{0, board}, {1, board}, {2, box}});
+  for (int v = 40; v < 45; ++v)
+    for (int u = 24; u < 40; ++u) {
+      const std::size_t k = static_cast<std::size_t>(v) * Scene::W + u;
+      const int wobble = static_cast<int>((k * 7919) % 41) - 20;
+      for (int ch = 0; ch < 3; ++ch) s.rgb[3 * k + ch] = static_cast<std::uint8_t>(board[ch] + wobble);
+    }
   // Premise (the code before band56b): no other join puts the pieces together.
   std::vector<std::string> before(3);
   const std::vector<int> rest = vd::join_resting_split_tops(Scene::W, Scene::H, s.pts, s.label, 3, s.rgb, s.table,

@@ -112,17 +112,24 @@ bool fit_common_plane(const std::vector<Eigen::Vector3f>& pts, const std::vector
   all.reserve(sa.size() + sb.size());
   for (std::size_t k : sa) all.push_back(pts[k]);
   for (std::size_t k : sb) all.push_back(pts[k]);
-  std::vector<Eigen::Vector3f> set = all;
+  std::vector<Eigen::Vector3f> set;
   std::vector<double> r(all.size());
-  for (int round = 0; round < kFitRounds; ++round) {
-    if (set.size() < kMinPoints || !fit_plane(set, plane)) return false;
-    for (std::size_t i = 0; i < all.size(); ++i) r[i] = std::abs(plane.distance(all[i].cast<double>()));
-    const double keep = std::max(band, median_of(r));
+  std::vector<char> in(all.size(), 1), next(all.size());
+  for (int round = 0; round <= kFitRounds; ++round) {
     set.clear();
     for (std::size_t i = 0; i < all.size(); ++i)
-      if (r[i] <= keep) set.push_back(all[i]);
+      if (in[i]) set.push_back(all[i]);
+    if (set.size() < kMinPoints || !fit_plane(set, plane)) return false;
+    if (round == kFitRounds) break;
+    for (std::size_t i = 0; i < all.size(); ++i) r[i] = std::abs(plane.distance(all[i].cast<double>()));
+    const double keep = std::max(band, median_of(r));
+    for (std::size_t i = 0; i < all.size(); ++i) next[i] = r[i] <= keep;
+    // Converged: the plane is already the fit to the points it keeps, and
+    // every later round would refit the same set to the same plane.
+    if (next == in) break;
+    in.swap(next);
   }
-  return set.size() >= kMinPoints && fit_plane(set, plane);
+  return true;
 }
 
 // A piece lies on the plane: its median distance to it within the band, and
@@ -371,9 +378,13 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
         up.reserve(pix[r].size());
         for (std::size_t k : pix[r]) up.push_back(plane.distance(pts[k].cast<double>()));
         {
-          std::vector<double> sorted = up;
-          std::sort(sorted.begin(), sorted.end());
-          if (sorted[static_cast<std::size_t>(0.98 * (sorted.size() - 1))] <= margin) continue;  // R does not rise off it
+          // R does not rise off it: its 98th percentile (the element at rank
+          // i98 of the sorted distances) within the margin, i.e. more than
+          // i98 of its pixels within it; counted, not sorted (R may be the
+          // largest cluster of the frame, and is met once per pair).
+          const std::size_t i98 = static_cast<std::size_t>(0.98 * (up.size() - 1));
+          const auto low = static_cast<std::size_t>(std::count_if(up.begin(), up.end(), [&](double d) { return d <= margin; }));
+          if (low > i98) continue;
         }
         std::vector<std::size_t> on_plane, band_px;
         for (std::size_t i = 0; i < pix[r].size(); ++i)

@@ -82,7 +82,7 @@ constexpr double kMaxTopTiltDeg = 45.0;
 // of each piece, an even stride over its pixel list (deterministic): a plane
 // is fixed by a few hundred points to far below the sensor's noise, and the
 // pass must not cost the pieces' whole pixel count per candidate pair.
-constexpr std::size_t kMaxFitPixels = 400;
+constexpr std::size_t kMaxFitPixels = 150;
 // Trimming rounds of the plane fit (each refits to the points nearer the
 // plane than max(band, median)): a side face caught in a piece is outvoted in
 // two or three; five leave it out for any piece at least half top.

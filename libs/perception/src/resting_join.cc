@@ -60,6 +60,9 @@ using same_surface::kMinLines;
 // evidence of two objects; 2 % (5 of 256 lines) allows for a mixed pixel of
 // noise at the resting object's edge.
 constexpr double kMaxSeenThroughFraction = 0.02;
+// Two pieces of one top: their median top heights within this many
+// ransac_distance_m (the per-point noise band) of each other; see the pair loop.
+constexpr double kMaxTopStepBands = 0.5;
 // Pixels sampled from each piece's top (spread over it in scan order), every
 // pair of them a line: 16 x 16 = 256 lines per candidate pair.
 constexpr std::size_t kSamples = 16;
@@ -70,11 +73,15 @@ constexpr std::size_t kMinTopPoints = 12;
 // object are next to each other: the crease pixels the clustering dilates by
 // one and may drop on each side.
 constexpr int kNextToPx = 2;
+// How far (working-grid pixels) an unclustered point's nearest clustered pixel
+// is looked for: twice kNextToPx, a dropped crease band on both sides.
+constexpr int kNearestPx = 2 * kNextToPx;
 
 using Pixels = std::vector<std::pair<int, int>>;  // (u, v)
 
 struct Piece {
   double top_m = 0, bottom_m = 0;  // 98th- and 2nd-percentile heights above the table
+  double top_median_m = 0;         // the median height of its top pixels
   bool flat_top = false;           // a top parallel to the table
   Pixels top;                      // its top pixels, scan order
 };
@@ -118,6 +125,11 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
     }
   for (Piece& p : piece) {
     if (p.top.size() < kMinTopPoints) continue;
+    std::vector<double> h;
+    h.reserve(p.top.size());
+    for (const auto& [u, v] : p.top) h.push_back(height_of[static_cast<std::size_t>(v) * W + u]);
+    std::nth_element(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(h.size() / 2), h.end());
+    p.top_median_m = h[h.size() / 2];
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const auto& [u, v] : p.top) mean += at(u, v).cast<double>();
     mean /= static_cast<double>(p.top.size());
@@ -164,6 +176,17 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
         }
     }
 
+  // The label of the clustered pixel nearest to (x, y) within kNearestPx
+  // (ring by ring, Chebyshev distance), or -1.
+  auto nearest_label = [&](int x, int y) -> std::int32_t {
+    for (int r = 1; r <= kNearestPx; ++r)
+      for (int yy = y - r; yy <= y + r; ++yy)
+        for (int xx = x - r; xx <= x + r; ++xx) {
+          if (std::max(std::abs(xx - x), std::abs(yy - y)) != r || xx < 0 || yy < 0 || xx >= W || yy >= H) continue;
+          if (lab(xx, yy) >= 0) return lab(xx, yy);
+        }
+    return -1;
+  };
   // One image line from a top pixel of A to one of B: 0 resting between them
   // only, 1 something else between them, 2 seen through.
   auto line_kind = [&](int ua, int va, int ub, int vb, std::int32_t a, std::int32_t b, double top_m) {
@@ -190,6 +213,16 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
       // itself: the pixels the clustering dropped along the resting object's
       // contact (a concave seam to the crease split).
       if (l < 0 && std::abs(table.distance(seen) - top_m) <= band) continue;
+      // A point of no cluster above the top whose nearest clustered pixel is
+      // a resting object's: that object's own point the clustering dropped (a
+      // crease band or a veil along its edge), so it rests there too.
+      if (l < 0 && table.distance(seen) > top_m + band) {
+        const std::int32_t near = nearest_label(x, y);
+        if (near >= 0 && rests_at(near, top_m)) {
+          rest = true;
+          continue;
+        }
+      }
       if (rests_at(l, top_m)) rest = true;
       else other = true;
     }
@@ -213,11 +246,22 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
     if (!piece[a].flat_top) continue;
     for (int b = a + 1; b < clusters; ++b) {
       if (!piece[b].flat_top || std::abs(piece[a].top_m - piece[b].top_m) > band) continue;
+      // A height step between the two tops: two boxes side by side under one
+      // resting across both (their top percentiles may still lie within the
+      // band of each other). The median of a top's points lies on its surface
+      // to a fraction of the per-point noise (12 points or more), so two
+      // pieces of one top have medians well within half the band of each
+      // other; a step of half the band or more is two tops.
+      if (std::abs(piece[a].top_median_m - piece[b].top_median_m) > kMaxTopStepBands * band) continue;
       const double top_m = 0.5 * (piece[a].top_m + piece[b].top_m);
-      bool common = false;
-      for (int r : next_to[a])
-        if (rests_at(r, top_m) && std::find(next_to[b].begin(), next_to[b].end(), r) != next_to[b].end()) common = true;
-      if (!common) continue;
+      // Each piece next to some cluster resting at their height: the objects
+      // resting on a top may be several side by side (two boxes lying across
+      // one flat box, each touching one piece only); the line test below
+      // requires that all between the pieces rests on the top.
+      auto next_to_resting = [&](int x) {
+        return std::any_of(next_to[x].begin(), next_to[x].end(), [&](int r) { return rests_at(r, top_m); });
+      };
+      if (!next_to_resting(a) || !next_to_resting(b)) continue;
       const int ra = find(a), rb = find(b);
       if (ra == rb) continue;
       const double chroma_m = colour && chroma_n[a] > 0 && chroma_n[b] > 0 ? (chroma_of[a] - chroma_of[b]).norm() : 0.0;

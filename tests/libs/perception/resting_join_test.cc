@@ -145,3 +145,54 @@ TEST(RestingJoin, AFlatBoxWithACanLyingAcrossItsTopStaysOneClusterEndToEnd) {
   EXPECT_EQ(box_clusters, 1) << seg.clusters.size() << " clusters";
   EXPECT_EQ(seg.clusters.size(), 2u);
 }
+
+TEST(RestingJoin, TwoBoxesLyingSideBySideAcrossAFlatBoxEachTouchingOnePieceJoinTheTop) {
+  // A flat box 3 cm high over columns 5-54, rows 15-44; two boxes lying side
+  // by side across it (columns 20-29 and 30-39, rows 10-49, tops at 7 and
+  // 6.5 cm) hide its middle. The left piece touches only the first box, the
+  // right piece only the second: no one resting cluster is next to both (the
+  // mOSD scan test61's object 5), yet every line between them crosses only
+  // what rests on the top.
+  Scene s;
+  s.top(5, 20, 15, 45, 0.03, 0);
+  s.top(40, 55, 15, 45, 0.03, 1);
+  s.top(20, 30, 10, 50, 0.07, 2);
+  s.top(30, 40, 10, 50, 0.065, 3);
+  s.table_around();
+  std::vector<std::string> reasons(4);
+  const std::vector<int> g = s.groups(4, &reasons);
+  EXPECT_EQ(g[0], g[1]) << "the two pieces of the flat box rejoin";
+  EXPECT_NE(g[0], g[2]);
+  EXPECT_NE(g[0], g[3]);
+  EXPECT_NE(g[2], g[3]) << "the two lying boxes stay two";
+}
+
+TEST(RestingJoin, TwoBoxesOfOneHeightEachWithItsOwnRestingBoxAndTheTableSeenBetweenThemStayApart) {
+  // Guard for the filter above: each box has a box resting on it (next to
+  // one piece only, as above), but between the two boxes the table is seen
+  // on every line: two objects.
+  Scene s;
+  s.top(5, 20, 15, 45, 0.03, 0);
+  s.top(40, 55, 15, 45, 0.03, 1);
+  s.top(10, 20, 10, 50, 0.07, 2);
+  s.top(40, 50, 10, 50, 0.065, 3);
+  s.table_around();
+  const std::vector<int> g = s.groups(4);
+  EXPECT_NE(g[0], g[1]);
+}
+
+TEST(RestingJoin, TwoBoxesWithAStepBetweenTheirTopsUnderABoxRestingAcrossBothStayApart) {
+  // Two boxes side by side (columns 10-29 at 5 cm, 30-49 at 5.8 cm: a step
+  // within the band of one height, as on the mOSD scan test56 at phase 2,0), a
+  // box resting across both hides their seam over their whole depth (columns
+  // 20-39, rows 10-49): every line between the visible parts crosses only the
+  // resting box, and no line sees past them; the step between the tops
+  // says two.
+  Scene s;
+  s.top(10, 20, 15, 45, 0.05, 0);
+  s.top(40, 50, 15, 45, 0.058, 1);
+  s.top(20, 40, 10, 50, 0.09, 2);
+  s.table_around();
+  const std::vector<int> g = s.groups(3);
+  EXPECT_NE(g[0], g[1]);
+}

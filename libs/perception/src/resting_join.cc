@@ -15,12 +15,18 @@
 //    98th-percentile height, within kMaxNormalAngleDeg of the table's), at one
 //    height (the two top heights within ransac_distance_m, the sensor's height
 //    noise: two ends parallel to the table are compared by their heights, as
-//    the occlusion join does);
+//    the occlusion join does), and no step between them (the medians of their
+//    top points within half that band: two boxes side by side under one box
+//    resting across both);
+//  - each piece next to some cluster resting at that height (several objects
+//    may rest side by side across the top, each touching one piece only);
 //  - RESTING between them: the image lines between A's and B's top pixels
 //    cross a cluster that rests at that height (its 2nd-percentile height at
 //    least the top height minus ransac_distance_m: none of it reaches below the
 //    top, so it stands on the top, not on the table in front of the pieces or
-//    between two boxes), or pixels without a point (its shadow), and nothing
+//    between two boxes), or pixels without a point (its shadow), or points of
+//    no cluster above the top whose nearest clustered pixel is a resting
+//    object's (its points the clustering dropped), and nothing
 //    else that is not A or B: no other object in front (the occlusion join's
 //    case) and no open surface (A and B touch: the surface-fragment pass's
 //    case). A clear majority (kMinConsistentFraction, at least kMinLines) of

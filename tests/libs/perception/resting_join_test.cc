@@ -196,3 +196,37 @@ TEST(RestingJoin, TwoBoxesWithAStepBetweenTheirTopsUnderABoxRestingAcrossBothSta
   const std::vector<int> g = s.groups(3);
   EXPECT_NE(g[0], g[1]);
 }
+
+TEST(RestingJoin, PointsOfARestingObjectTheClusteringDroppedCountAsResting) {
+  // A flat box 3 cm high (columns 5-54, rows 15-44) with a box lying across it
+  // (columns 20-39, rows 10-49, top at 7 cm). Along the lying box's middle
+  // (columns 28-31) the clustering dropped its points (a crease band or a
+  // veil, as s61 found on test61): points of no cluster, 4 cm above the top,
+  // whose nearest clustered pixels are the lying box's. They are the resting
+  // object's, not something else between the pieces.
+  Scene s;
+  s.top(5, 20, 15, 45, 0.03, 0);
+  s.top(40, 55, 15, 45, 0.03, 1);
+  s.top(20, 28, 10, 50, 0.07, 2);
+  s.top(28, 32, 10, 50, 0.07, -1);
+  s.top(32, 40, 10, 50, 0.07, 2);
+  s.table_around();
+  const std::vector<int> g = s.groups(3);
+  EXPECT_EQ(g[0], g[1]) << "the two pieces of the flat box rejoin";
+  EXPECT_NE(g[0], g[2]);
+}
+
+TEST(RestingJoin, PointsAboveTheTopOfNoObjectNearbyDoNotCountAsResting) {
+  // Guard: the same layout, but between the pieces a band of unclustered
+  // points above the top (columns 24-35) with no clustered pixel within 4
+  // pixels of its middle: nothing says they rest there.
+  Scene s;
+  s.top(5, 20, 15, 45, 0.03, 0);
+  s.top(40, 55, 15, 45, 0.03, 1);
+  s.top(20, 24, 10, 50, 0.07, 2);
+  s.top(24, 36, 10, 50, 0.07, -1);
+  s.top(36, 40, 10, 50, 0.07, 2);
+  s.table_around();
+  const std::vector<int> g = s.groups(3);
+  EXPECT_NE(g[0], g[1]);
+}

@@ -368,6 +368,18 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
     for (int u = 0; u < W; ++u) {
       const std::int32_t a = g.lab(u, v);
       if (a < 0 || !g.valid(u, v)) continue;
+      // A pixel inside the grid whose 8 neighbours are all A's is no boundary
+      // pixel along any direction (each direction's first test below skips it):
+      // the eight labels tested at once, without the bounds tests. Exact: the
+      // same pixels skipped, the same walks in the same order.
+      if (u > 0 && v > 0 && u + 1 < W && v + 1 < H) {
+        const std::int32_t* up = label.data() + static_cast<std::size_t>(v - 1) * W + u;
+        const std::int32_t* row = up + W;
+        const std::int32_t* dn = row + W;
+        if (((up[-1] == a) & (up[0] == a) & (up[1] == a) & (row[-1] == a) & (row[1] == a) & (dn[-1] == a) &
+             (dn[0] == a) & (dn[1] == a)))
+          continue;
+      }
       for (const auto& d : dirs) {
         // A boundary pixel of A whose next pixel along d is an occluder or invalid.
         const int u1 = u + d[0], v1 = v + d[1];

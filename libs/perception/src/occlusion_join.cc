@@ -367,11 +367,12 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const std::int32_t a = g.lab(u, v);
-      if (a < 0 || !g.valid(u, v)) continue;
+      if (a < 0) continue;
       // A pixel inside the grid whose 8 neighbours are all A's is no boundary
       // pixel along any direction (each direction's first test below skips it):
       // the eight labels tested at once, without the bounds tests. Exact: the
-      // same pixels skipped, the same walks in the same order.
+      // same pixels skipped, the same walks in the same order (the validity
+      // test after it: both only skip the pixel).
       if (u > 0 && v > 0 && u + 1 < W && v + 1 < H) {
         const std::int32_t* up = label.data() + static_cast<std::size_t>(v - 1) * W + u;
         const std::int32_t* row = up + W;
@@ -380,6 +381,7 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
              (dn[0] == a) & (dn[1] == a)))
           continue;
       }
+      if (!g.valid(u, v)) continue;
       for (const auto& d : dirs) {
         // A boundary pixel of A whose next pixel along d is an occluder or invalid.
         const int u1 = u + d[0], v1 = v + d[1];

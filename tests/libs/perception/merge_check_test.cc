@@ -145,3 +145,20 @@ TEST(MergeCheck, ALedgeAtTheTopsOwnHeightIsNotASecondObject) {
   const vd::MergeAnalysis m = vd::analyse_merge(sp.pts, table_z0(), vp::SegmenterConfig{}, true, true);
   EXPECT_EQ(m.parts, 1) << m.reason;
 }
+
+// The stepped-top guard (test62's object 2, docs/benchmarks.md, merge61b): one
+// box whose top steps down 14 mm along one side (a lid standing proud of its
+// base, a moulded step), the lower step 30 mm wide: a ledge (a 3 x 3 flat
+// square, no 5 x 5 core) below the full top by more than min_object_height_m.
+// A step that short is one object's shape, not a second object standing on a
+// first, so the box stays one part.
+TEST(MergeCheck, ABoxWithAShortStepInItsTopStaysOneObject) {
+  const double s = 0.005;
+  StackPoints sp;
+  sp.top(-0.05, 0.05, -0.05, 0.05, 0.063, 0, s);  // the top
+  sp.top(0.05, 0.08, -0.05, 0.05, 0.049, 0, s);   // the step, 14 mm lower
+  sp.wall(-0.05, 0.05, -0.05, 0.0, 0.063, 0, s);
+  sp.wall(0.05, 0.08, -0.05, 0.0, 0.049, 0, s);
+  const vd::MergeAnalysis m = vd::analyse_merge(sp.pts, table_z0(), vp::SegmenterConfig{}, true, true);
+  EXPECT_EQ(m.parts, 1) << m.reason;
+}

@@ -72,15 +72,6 @@ constexpr double kNotchMinFraction = 0.12;
 // visible of the lower top, a strip along each side or a corner beside it, is
 // narrower than a core when the upper object covers most of that top.
 constexpr int kLedgeMissing = 2;
-// A ledge's step below the full top, in multiples of the smallest object's
-// height (min_object_height_m). A full lower top is a second object at any step
-// beyond one object's height, but a ledge is also what one object's own stepped
-// top looks like: a lid standing proud of its base, a carton's flap, a moulded
-// step (10-20 mm). An object that stands on another and hides all of its top
-// but a strip is a second object only when it is taller than such a step: twice
-// the smallest object (24 mm at the default 12 mm), which the stacks of the
-// merge61 note (40-116 mm) clear and a 14 mm step does not.
-constexpr double kLedgeMinSteps = 2.0;
 
 struct TopView {
   Raster occ;                      // cells holding points (before closing)
@@ -292,9 +283,9 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
                             [](const Patch& p) { return !p.reaches_outside && p.ring_higher_fraction > 0.5; }),
              kept.end());
   // A ledge is kept only as the visible part of a lower object's top under a
-  // full top: below the highest full patch by more than the sensor blurs
-  // (analyse_merge's step_of) and by kLedgeMinSteps smallest objects (more than
-  // one object's stepped top), and reaching the footprint's outside. Alone, or at a full top's
+  // full top: below the highest full patch by the step of the levels
+  // (analyse_merge's step_of: more than the sensor blurs, at least the smallest
+  // object) and reaching the footprint's outside. Alone, or at a full top's
   // height, a small flat piece is the crest of a lying cylinder, a cap, a rim
   // or a bit of a top's edge: no evidence of a second object.
   bool full_top = false;
@@ -304,8 +295,7 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
   kept.erase(std::remove_if(kept.begin(), kept.end(),
                             [&](const Patch& p) {
                               return p.ledge && (!full_top || !p.reaches_outside ||
-                                                 p.height_m > top_h - std::max(kLedgeMinSteps * min_step_m,
-                                                                               kStepSigmas * std::max(p.sigma_m, top_sigma)));
+                                                 p.height_m > top_h - std::max(min_step_m, kStepSigmas * std::max(p.sigma_m, top_sigma)));
                             }),
              kept.end());
   return kept;

@@ -152,9 +152,10 @@ TEST(MergeCheck, ALedgeAtTheTopsOwnHeightIsNotASecondObject) {
 // square, no 5 x 5 core) below the full top by more than min_object_height_m.
 // A step that short is one object's shape, not a second object standing on a
 // first, so the box should stay one part. DISABLED: main splits it (49 / 63 mm),
-// and the one rule tried (a ledge 2 x min_object_height_m below the top) lost a
-// real 13 mm pair in test56 (docs/benchmarks.md, merge61b); kept as the guard
-// for the next attempt.
+// and both rules tried (a ledge 2 x min_object_height_m below the top, also
+// only where the top rises within 2 cells of it) lost a found object in test56
+// at a 12-13 mm step (docs/benchmarks.md, merge61b); kept as the guard for the
+// next attempt.
 TEST(MergeCheck, DISABLED_ABoxWithAShortStepInItsTopStaysOneObject) {
   const double s = 0.005;
   StackPoints sp;

@@ -72,6 +72,15 @@ constexpr double kNotchMinFraction = 0.12;
 // visible of the lower top, a strip along each side or a corner beside it, is
 // narrower than a core when the upper object covers most of that top.
 constexpr int kLedgeMissing = 2;
+// A ledge is kept only under an upper level's edge: the higher level rises
+// within kLedgeWallRings cells of it (the flatness test's 3 x 3 window makes
+// the ledge's last flat cell one short of the wall, whose cell holds the upper
+// top's edge: 2 rings). That is what an object standing on a lower one leaves
+// of the lower top. A small low top with the higher level further off is a low
+// object's corner beside a taller one, not under it: split off, it would be a
+// part holding only that corner (its walls go to the nearer tall level), so it
+// is no evidence to split on.
+constexpr int kLedgeWallRings = 2;
 
 struct TopView {
   Raster occ;                      // cells holding points (before closing)
@@ -285,17 +294,44 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
   // A ledge is kept only as the visible part of a lower object's top under a
   // full top: below the highest full patch by the step of the levels
   // (analyse_merge's step_of: more than the sensor blurs, at least the smallest
-  // object) and reaching the footprint's outside. Alone, or at a full top's
+  // object), reaching the footprint's outside and with the top rising beside
+  // it (kLedgeWallRings). Alone, or at a full top's
   // height, a small flat piece is the crest of a lying cylinder, a cap, a rim
   // or a bit of a top's edge: no evidence of a second object.
   bool full_top = false;
   double top_h = 0.0, top_sigma = 0.0;
   for (const Patch& p : kept)
     if (!p.ledge && (!full_top || p.height_m > top_h)) full_top = true, top_h = p.height_m, top_sigma = p.sigma_m;
+  // Whether a cell above half the ledge's step lies within kLedgeWallRings
+  // rings (8-neighbour, over occupied cells) of the ledge.
+  auto top_rises_beside = [&](const Patch& p) {
+    std::vector<unsigned char> seen(tv.occ.on.size(), 0);
+    std::vector<int> cur = p.cells, nxt;
+    for (int k : p.cells) seen[k] = 1;
+    for (int d = 0; d < kLedgeWallRings && !cur.empty(); ++d) {
+      nxt.clear();
+      for (int k : cur)
+        for (int db = -1; db <= 1; ++db)
+          for (int da = -1; da <= 1; ++da) {
+            const int aa = k % nx + da, bb = k / nx + db;
+            if (!tv.occ.inside(aa, bb)) continue;
+            const int kk = bb * nx + aa;
+            if (seen[kk] || !tv.occ.on[kk]) continue;
+            seen[kk] = 1;
+            if (tv.hmax[kk] > p.height_m + 0.5 * (top_h - p.height_m)) return true;
+            nxt.push_back(kk);
+          }
+      cur.swap(nxt);
+    }
+    return false;
+  };
   kept.erase(std::remove_if(kept.begin(), kept.end(),
                             [&](const Patch& p) {
-                              return p.ledge && (!full_top || !p.reaches_outside ||
-                                                 p.height_m > top_h - std::max(min_step_m, kStepSigmas * std::max(p.sigma_m, top_sigma)));
+                              if (!p.ledge) return false;
+                              if (!full_top || !p.reaches_outside) return true;
+                              const double step = std::max(min_step_m, kStepSigmas * std::max(p.sigma_m, top_sigma));
+                              if (p.height_m > top_h - step) return true;
+                              return !top_rises_beside(p);
                             }),
              kept.end());
   return kept;

@@ -166,3 +166,20 @@ TEST(MergeCheck, DISABLED_ABoxWithAShortStepInItsTopStaysOneObject) {
   const vd::MergeAnalysis m = vd::analyse_merge(sp.pts, table_z0(), vp::SegmenterConfig{}, true, true);
   EXPECT_EQ(m.parts, 1) << m.reason;
 }
+
+// test56's object 2 (docs/benchmarks.md, merge61b): a low box (35 mm) beside a
+// tall one (150 mm), apart from it by 35 mm of the low box's top that the tall
+// box hides from the camera but for the low box's far corner, a 20 mm square:
+// a ledge 115 mm below the tall top, but the tall top rises 5 cells from it,
+// not at its edge. It is no stack's lower level (a split gives the low box only
+// that corner, its walls going to the nearer tall level), so no split is made.
+TEST(MergeCheck, ALowTopsCornerApartFromATallTopIsNotSplitOff) {
+  const double s = 0.005;
+  StackPoints sp;
+  sp.top(-0.05, 0.05, -0.05, 0.05, 0.150, 1, s);    // the tall box's top
+  sp.wall(-0.05, 0.05, -0.05, 0.0, 0.150, 1, s);    // its front face
+  sp.top(0.085, 0.115, -0.05, -0.02, 0.035, 0, s);  // the low box's visible corner
+  sp.wall(0.05, 0.115, -0.05, 0.0, 0.035, 0, s);    // the low box's front face, from the tall box on
+  const vd::MergeAnalysis m = vd::analyse_merge(sp.pts, table_z0(), vp::SegmenterConfig{}, true, true);
+  EXPECT_EQ(m.parts, 1) << m.reason;
+}

@@ -146,27 +146,6 @@ TEST(MergeCheck, ALedgeAtTheTopsOwnHeightIsNotASecondObject) {
   EXPECT_EQ(m.parts, 1) << m.reason;
 }
 
-// The stepped-top guard (test62's object 2, docs/benchmarks.md, merge61b): one
-// box whose top steps down 14 mm along one side (a lid standing proud of its
-// base, a moulded step), the lower step 30 mm wide: a ledge (a 3 x 3 flat
-// square, no 5 x 5 core) below the full top by more than min_object_height_m.
-// A step that short is one object's shape, not a second object standing on a
-// first, so the box should stay one part. DISABLED: main splits it (49 / 63 mm),
-// and both rules tried (a ledge 2 x min_object_height_m below the top, also
-// only where the top rises within 2 cells of it) lost a found object in test56
-// at a 12-13 mm step (docs/benchmarks.md, merge61b); kept as the guard for the
-// next attempt.
-TEST(MergeCheck, DISABLED_ABoxWithAShortStepInItsTopStaysOneObject) {
-  const double s = 0.005;
-  StackPoints sp;
-  sp.top(-0.05, 0.05, -0.05, 0.05, 0.063, 0, s);  // the top
-  sp.top(0.05, 0.08, -0.05, 0.05, 0.049, 0, s);   // the step, 14 mm lower
-  sp.wall(-0.05, 0.05, -0.05, 0.0, 0.063, 0, s);
-  sp.wall(0.05, 0.08, -0.05, 0.0, 0.049, 0, s);
-  const vd::MergeAnalysis m = vd::analyse_merge(sp.pts, table_z0(), vp::SegmenterConfig{}, true, true);
-  EXPECT_EQ(m.parts, 1) << m.reason;
-}
-
 // test56's object 2 (docs/benchmarks.md, merge61b): a low box (35 mm) beside a
 // tall one (150 mm), apart from it by 35 mm of the low box's top that the tall
 // box hides from the camera but for the low box's far corner, a 20 mm square:

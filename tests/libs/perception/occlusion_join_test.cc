@@ -32,6 +32,18 @@ vg_test::Scene occluded_box_scene() {
   return sc;
 }
 
+// The box cut to 0.14 m, left of the pole, and a second one like it whose
+// centre is at second_xy.
+vg_test::Scene two_boxes_behind_pole(const Eigen::Vector2d& second_xy) {
+  vg_test::Scene sc = occluded_box_scene();
+  sc.shapes[0].size = {0.14, 0.08, 0.06};
+  sc.shapes[0].center_xy = {-0.08, 0.06};
+  vg_test::Shape second = sc.shapes[0];
+  second.center_xy = second_xy;
+  sc.shapes.push_back(second);
+  return sc;
+}
+
 vp::Segmentation segment_scene(const vg_test::Scene& sc, bool join) {
   vp::SegmenterConfig config;
   config.join_occluded = join;
@@ -71,13 +83,7 @@ TEST(OcclusionJoin, JoinedBoxGetsOneEstimateSpanningBothEnds) {
 TEST(OcclusionJoin, BoxesBehindAPoleWithADepthGapStayApart) {
   // The same box and a second one 0.15 m further back: the pieces left and right
   // of the pole are at different depths (not one surface).
-  vg_test::Scene sc = occluded_box_scene();
-  sc.shapes[0].size = {0.14, 0.08, 0.06};
-  sc.shapes[0].center_xy = {-0.08, 0.06};
-  vg_test::Shape far_box = sc.shapes[0];
-  far_box.center_xy = {0.08, 0.21};
-  sc.shapes.push_back(far_box);
-  const vp::Segmentation seg = segment_scene(sc, true);
+  const vp::Segmentation seg = segment_scene(two_boxes_behind_pole({0.08, 0.21}), true);
   EXPECT_EQ(seg.clusters.size(), 3u);
   EXPECT_EQ(joined_clusters(seg), 0);
 }
@@ -85,12 +91,7 @@ TEST(OcclusionJoin, BoxesBehindAPoleWithADepthGapStayApart) {
 TEST(OcclusionJoin, TwoColouredBoxesBehindAPoleStayApartWithColourOnly) {
   // Two equal boxes side by side, 2 cm apart, the pole hiding the gap: depth
   // alone sees one surface across the pole; their colours (red, blue) tell two.
-  vg_test::Scene sc = occluded_box_scene();
-  sc.shapes[0].size = {0.14, 0.08, 0.06};
-  sc.shapes[0].center_xy = {-0.08, 0.06};
-  vg_test::Shape right = sc.shapes[0];
-  right.center_xy = {0.08, 0.06};
-  sc.shapes.push_back(right);
+  vg_test::Scene sc = two_boxes_behind_pole({0.08, 0.06});
   const vp::Segmentation depth_only = segment_scene(sc, true);
   EXPECT_EQ(depth_only.clusters.size(), 2u);  // documented limit without colour
   sc.shapes[0].rgb = Eigen::Vector3i(200, 40, 30);

@@ -7,6 +7,8 @@
 // to the table, the object between them rests on that plane (none of it below
 // it), and no line between them sees past that plane.
 #include <cmath>
+#include <initializer_list>
+#include <optional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -20,9 +22,25 @@ namespace vd = vacgrasp::perception::detail;
 
 namespace {
 
+// The can of Scene::lying_can below, as cluster 2.
+struct LyingCan {
+  int u0, u1, v0, v1;
+  double base_m;
+};
+
 // The organized grid of test_scene.hpp (camera 1 m above the table, looking
 // straight down, 5 mm per pixel): clusters 0 and 1 are the two top pieces.
 struct Scene : vg_test::GridScene {
+  Scene() = default;
+  // The two pieces, what rests between them (flat tops, then a can as cluster
+  // 2), and the table on every pixel left.
+  Scene(const vg_test::SplitTop& pieces, std::initializer_list<vg_test::FlatTop> between,
+        std::optional<LyingCan> can = std::nullopt) {
+    stamp(pieces);
+    stamp(between);
+    if (can) lying_can(can->u0, can->u1, can->v0, can->v1, can->base_m, 2);
+    table_around();
+  }
   // A lying can of radius r_m resting on the top at base_m over columns
   // [u0, u1) and rows [v0, v1), its axis along v: its visible surface is the
   // upper half-cylinder (the camera looks straight down).
@@ -35,17 +53,18 @@ struct Scene : vg_test::GridScene {
         set(u, v, {0.005f * (u - 30), 0.005f * (v - 30), static_cast<float>(1.0 - h)}, l);
       }
   }
-  void table_around() {
-    for (int v = 0; v < H; ++v)
-      for (int u = 0; u < W; ++u)
-        if (!std::isfinite(pts[static_cast<std::size_t>(v) * W + u].x())) top(u, u + 1, v, v + 1, 0.0, -1);
-  }
   std::vector<int> groups(int clusters, std::vector<std::string>* reasons = nullptr) const {
     std::vector<std::string> own(static_cast<std::size_t>(clusters));
     return vd::join_resting_split_tops(W, H, pts, label, clusters, rgb, table, vp::SegmenterConfig{},
                                        reasons ? reasons : &own);
   }
 };
+
+// The flat box of the can tests (5 cm high, columns 10-49, rows 15-44) seen in
+// two pieces either side of columns 24-39, and that of the lying-box tests
+// (3 cm, columns 5-54) either side of columns 20-39.
+const vg_test::SplitTop kBoxUnderCan{10, 24, 40, 50, 15, 45, 0.05};
+const vg_test::SplitTop kFlatBox{5, 20, 40, 55, 15, 45, 0.03};
 
 }  // namespace
 
@@ -55,13 +74,7 @@ TEST(RestingJoin, TwoPiecesOfATopWithACanLyingAcrossThemAreOneObject) {
   // Along the can's contact (columns 24 and 39) the clustering dropped
   // the top's own pixels (the concave seam between the can and the top, as on
   // the mOSD scans test53 and test62): points of no cluster at the top's height.
-  Scene s;
-  s.top(10, 24, 15, 45, 0.05, 0);
-  s.top(40, 50, 15, 45, 0.05, 1);
-  s.top(24, 25, 15, 45, 0.05, -1);
-  s.top(39, 40, 15, 45, 0.05, -1);
-  s.lying_can(25, 39, 10, 50, 0.05, 2);
-  s.table_around();
+  Scene s(kBoxUnderCan, {{24, 25, 15, 45, 0.05, -1}, {39, 40, 15, 45, 0.05, -1}}, LyingCan{25, 39, 10, 50, 0.05});
   // Premise (the code before this pass): no depth step where the can rests, so
   // the occlusion join finds no walk across it, and the pieces do not touch.
   std::vector<std::string> before(3);
@@ -83,8 +96,7 @@ TEST(RestingJoin, TwoBoxesOfOneHeightWithACanStandingOnTheTableBetweenThemStayAp
   // side is seen down to the table on the rows outside the boxes): not resting
   // on the tops, so the pieces are two boxes.
   Scene s;
-  s.top(10, 24, 15, 45, 0.05, 0);
-  s.top(40, 50, 15, 45, 0.05, 1);
+  s.stamp(kBoxUnderCan);
   s.lying_can(24, 40, 10, 50, 0.05, 2);
   for (int u = 24; u < 40; ++u) s.wall(u, u + 1, 50, 10, 0.1, 0.05, 2);  // its side down to the table
   s.table_around();
@@ -95,23 +107,14 @@ TEST(RestingJoin, TwoBoxesOfOneHeightWithACanStandingOnTheTableBetweenThemStayAp
 TEST(RestingJoin, TwoBoxesOfOneHeightWithTheTableSeenBetweenThemStayApart) {
   // The can covers the gap between two boxes on rows 15-29 only: below it the
   // table is seen between them, which one top would hide.
-  Scene s;
-  s.top(10, 24, 15, 45, 0.05, 0);
-  s.top(40, 50, 15, 45, 0.05, 1);
-  s.lying_can(24, 40, 10, 30, 0.05, 2);
-  s.table_around();
-  const std::vector<int> g = s.groups(3);
+  const std::vector<int> g = Scene(kBoxUnderCan, {}, LyingCan{24, 40, 10, 30, 0.05}).groups(3);
   EXPECT_NE(g[0], g[1]);
 }
 
 TEST(RestingJoin, PiecesAtTwoHeightsStayApart) {
   // Tops 2 cm apart in height: two objects, whatever rests between them.
-  Scene s;
-  s.top(10, 24, 15, 45, 0.05, 0);
-  s.top(40, 50, 15, 45, 0.07, 1);
-  s.lying_can(24, 40, 10, 50, 0.07, 2);
-  s.table_around();
-  const std::vector<int> g = s.groups(3);
+  const vg_test::SplitTop pieces{10, 24, 40, 50, 15, 45, 0.05, 0.07};
+  const std::vector<int> g = Scene(pieces, {}, LyingCan{24, 40, 10, 50, 0.07}).groups(3);
   EXPECT_NE(g[0], g[1]);
 }
 
@@ -153,12 +156,7 @@ TEST(RestingJoin, TwoBoxesLyingSideBySideAcrossAFlatBoxEachTouchingOnePieceJoinT
   // right piece only the second: no one resting cluster is next to both (the
   // mOSD scan test61's object 5), yet every line between them crosses only
   // what rests on the top.
-  Scene s;
-  s.top(5, 20, 15, 45, 0.03, 0);
-  s.top(40, 55, 15, 45, 0.03, 1);
-  s.top(20, 30, 10, 50, 0.07, 2);
-  s.top(30, 40, 10, 50, 0.065, 3);
-  s.table_around();
+  const Scene s(kFlatBox, {{20, 30, 10, 50, 0.07, 2}, {30, 40, 10, 50, 0.065, 3}});
   std::vector<std::string> reasons(4);
   const std::vector<int> g = s.groups(4, &reasons);
   EXPECT_EQ(g[0], g[1]) << "the two pieces of the flat box rejoin";
@@ -171,13 +169,7 @@ TEST(RestingJoin, TwoBoxesOfOneHeightEachWithItsOwnRestingBoxAndTheTableSeenBetw
   // Guard for the filter above: each box has a box resting on it (next to
   // one piece only, as above), but between the two boxes the table is seen
   // on every line: two objects.
-  Scene s;
-  s.top(5, 20, 15, 45, 0.03, 0);
-  s.top(40, 55, 15, 45, 0.03, 1);
-  s.top(10, 20, 10, 50, 0.07, 2);
-  s.top(40, 50, 10, 50, 0.065, 3);
-  s.table_around();
-  const std::vector<int> g = s.groups(4);
+  const std::vector<int> g = Scene(kFlatBox, {{10, 20, 10, 50, 0.07, 2}, {40, 50, 10, 50, 0.065, 3}}).groups(4);
   EXPECT_NE(g[0], g[1]);
 }
 
@@ -188,12 +180,8 @@ TEST(RestingJoin, TwoBoxesWithAStepBetweenTheirTopsUnderABoxRestingAcrossBothSta
   // 20-39, rows 10-49): every line between the visible parts crosses only the
   // resting box, and no line sees past them; the step between the tops
   // says two.
-  Scene s;
-  s.top(10, 20, 15, 45, 0.05, 0);
-  s.top(40, 50, 15, 45, 0.058, 1);
-  s.top(20, 40, 10, 50, 0.09, 2);
-  s.table_around();
-  const std::vector<int> g = s.groups(3);
+  const vg_test::SplitTop pieces{10, 20, 40, 50, 15, 45, 0.05, 0.058};
+  const std::vector<int> g = Scene(pieces, {{20, 40, 10, 50, 0.09, 2}}).groups(3);
   EXPECT_NE(g[0], g[1]);
 }
 
@@ -204,13 +192,7 @@ TEST(RestingJoin, PointsOfARestingObjectTheClusteringDroppedCountAsResting) {
   // veil, as s61 found on test61): points of no cluster, 4 cm above the top,
   // whose nearest clustered pixels are the lying box's. They are the resting
   // object's, not something else between the pieces.
-  Scene s;
-  s.top(5, 20, 15, 45, 0.03, 0);
-  s.top(40, 55, 15, 45, 0.03, 1);
-  s.top(20, 28, 10, 50, 0.07, 2);
-  s.top(28, 32, 10, 50, 0.07, -1);
-  s.top(32, 40, 10, 50, 0.07, 2);
-  s.table_around();
+  const Scene s(kFlatBox, {{20, 28, 10, 50, 0.07, 2}, {28, 32, 10, 50, 0.07, -1}, {32, 40, 10, 50, 0.07, 2}});
   const std::vector<int> g = s.groups(3);
   EXPECT_EQ(g[0], g[1]) << "the two pieces of the flat box rejoin";
   EXPECT_NE(g[0], g[2]);
@@ -220,13 +202,7 @@ TEST(RestingJoin, PointsAboveTheTopOfNoObjectNearbyDoNotCountAsResting) {
   // Guard: the same layout, but between the pieces a band of unclustered
   // points above the top (columns 24-35) with no clustered pixel within 4
   // pixels of its middle: nothing says they rest there.
-  Scene s;
-  s.top(5, 20, 15, 45, 0.03, 0);
-  s.top(40, 55, 15, 45, 0.03, 1);
-  s.top(20, 24, 10, 50, 0.07, 2);
-  s.top(24, 36, 10, 50, 0.07, -1);
-  s.top(36, 40, 10, 50, 0.07, 2);
-  s.table_around();
-  const std::vector<int> g = s.groups(3);
+  const std::vector<int> g =
+      Scene(kFlatBox, {{20, 24, 10, 50, 0.07, 2}, {24, 36, 10, 50, 0.07, -1}, {36, 40, 10, 50, 0.07, 2}}).groups(3);
   EXPECT_NE(g[0], g[1]);
 }

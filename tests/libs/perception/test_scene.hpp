@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 #include <map>
 #include <optional>
@@ -200,6 +201,27 @@ inline Scene three_object_scene(double noise = 0.0015) {
   return sc;
 }
 
+// A flat top seen straight down on the GridScene below: the pixels
+// [u0, u1) x [v0, v1) at height_m above the table, cluster `label` (-1: points
+// the clustering left in no cluster).
+struct FlatTop {
+  int u0, u1, v0, v1;
+  double height_m;
+  int label;
+};
+
+// The join tests' layout on the GridScene: one flat top seen in two pieces with
+// something between them, cluster 0 over columns [left_u0, left_u1) and
+// cluster 1 over [right_u0, right_u1), both on rows [v0, v1), at height_m (the
+// right piece at right_height_m when given: two objects of two heights).
+struct SplitTop {
+  int left_u0, left_u1, right_u0, right_u1, v0, v1;
+  double height_m;
+  std::optional<double> right_height_m = std::nullopt;
+  FlatTop left() const { return {left_u0, left_u1, v0, v1, height_m, 0}; }
+  FlatTop right() const { return {right_u0, right_u1, v0, v1, right_height_m.value_or(height_m), 1}; }
+};
+
 // The organized working grid of the passes over clusters (side walls, surface
 // fragments): a camera looking straight down at a table 1 m below it, so
 // height = 1 - z; W x H pixels, 5 mm apart, filled by the test with labelled
@@ -222,6 +244,17 @@ struct GridScene {
   void top(int u0, int u1, int v0, int v1, double height_m, int l) {
     for (int v = v0; v < v1; ++v)
       for (int u = u0; u < u1; ++u) set(u, v, {0.005f * (u - 30), 0.005f * (v - 30), static_cast<float>(1.0 - height_m)}, l);
+  }
+  void stamp(const FlatTop& t) { top(t.u0, t.u1, t.v0, t.v1, t.height_m, t.label); }
+  void stamp(std::initializer_list<FlatTop> tops) {
+    for (const FlatTop& t : tops) stamp(t);
+  }
+  void stamp(const SplitTop& pieces) { stamp({pieces.left(), pieces.right()}); }
+  // The table (height 0, no cluster) on every pixel not set yet: stamp it last.
+  void table_around() {
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u)
+        if (!std::isfinite(pts[static_cast<std::size_t>(v) * W + u].x())) top(u, u + 1, v, v + 1, 0.0, -1);
   }
   // A vertical wall in the plane y = y_m, from height top_m down in rows v0.., 5 mm per row.
   void wall(int u0, int u1, int v0, int rows, double y_m, double top_m, int l) {

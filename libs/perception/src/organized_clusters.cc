@@ -16,9 +16,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 #include <utility>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace vacgrasp::perception::detail {
 
@@ -75,69 +80,124 @@ struct PaddedGrid {
   }
 }
 
-// Normals from image neighbours (central differences) among the points of
-// `plane` (padded: grid index, else -1), oriented to the camera; when `veil` is
-// given, the veil (mixed) pixels at depth edges: surface almost parallel to the ray.
-// When `same_as` is given (normals of the same points from g.valid, and `plane`
-// equal to g.valid but for the table pixels, which it leaves out), a point whose
-// window (3 pixels out along each axis) holds no table pixel sees the same
-// points in both planes, so its normal is copied instead of computed again
-// (segment()'s object points are finite, so `valid` holds their pixels; were
-// one not, the planes would differ there too, and nothing is copied).
-[[gnu::noinline]] void normals_and_veil(const PaddedGrid& g, const std::vector<std::int32_t>& plane, double tol2,
-                                        std::vector<Eigen::Vector3f>& normals, std::vector<unsigned char>* veil,
-                                        const std::vector<Eigen::Vector3f>* same_as = nullptr) {
-  const double cos_veil = std::cos(84.0 * M_PI / 180.0);
-  const std::vector<Eigen::Vector3f>& pts = *g.pts;
+// The largest float f with double(f) <= t: for a float s, double(s) <= t iff
+// s <= f (the conversion is monotonic), so a float compare replaces the
+// double one exactly.
+float float_at_most(double t) {
+  float f = static_cast<float>(t);
+  if (static_cast<double>(f) > t) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+
+// The smallest float f with double(f) >= t: for a float s, double(s) < t iff s < f.
+float float_at_least(double t) {
+  float f = static_cast<float>(t);
+  if (static_cast<double>(f) < t) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
+// The normal of one point p at padded position pp from image neighbours
+// (central differences) among the points `at` returns (padded offset -> point
+// or null), oriented to the camera. near2[k]: the squared reach of a k-pixel
+// baseline, k * k * tol2 (float_at_most, so the test is the double one's).
+// Baseline of three pixels where the surface continues (less noise, and
+// smooths the terraces of disparity quantisation), else fewer.
+template <class At>
+[[gnu::always_inline]] inline bool point_normal(const At& at, const Eigen::Vector3f& p, std::int32_t wp,
+                                                const float near2[4], Eigen::Vector3f& n) {
+  auto diff = [&](std::int32_t step, Eigen::Vector3f& d) {
+    for (int k = 3; k >= 1; --k) {
+      const Eigen::Vector3f* m = at(-k * step);
+      if (!m || !((*m - p).squaredNorm() <= near2[k])) continue;
+      const Eigen::Vector3f* q = at(k * step);
+      if (q && (*q - p).squaredNorm() <= near2[k]) {
+        d = *q - *m;
+        return true;
+      }
+    }
+    const Eigen::Vector3f* m = at(-step);
+    const Eigen::Vector3f* q = at(step);
+    if (q && (*q - p).squaredNorm() <= near2[1]) { d = *q - p; return true; }
+    if (m && (*m - p).squaredNorm() <= near2[1]) { d = p - *m; return true; }
+    return false;
+  };
+  Eigen::Vector3f dx, dy;
+  if (!diff(1, dx) || !diff(wp, dy)) return false;
+  n = dx.cross(dy);
+  const float len = n.norm();
+  if (len < 1e-12f) return false;
+  n /= len;
+  if (n.dot(p) > 0) n = -n;
+  return true;
+}
+
+// One sweep over the object points: the normals among all finite points
+// (`normals`) with the veil (mixed) pixels at depth edges (surface almost
+// parallel to the ray), and, when `object_normals` is given, the normals among
+// the object points only (the crease test's, see cluster_organized). A point
+// whose window (3 pixels out along each axis) holds no table pixel sees the same
+// points in both planes, so its object normal is the other one (segment()'s
+// object points are finite, so `valid` holds their pixels and the object plane
+// is `valid` without the table pixels; were one not, `object_plane` is built and
+// looked up instead).
+[[gnu::noinline]] void normals_and_veil(const PaddedGrid& g, double tol2, std::vector<Eigen::Vector3f>& normals,
+                                        std::vector<unsigned char>& veil,
+                                        std::vector<Eigen::Vector3f>* object_normals) {
+  const float cos_veil = float_at_least(std::cos(84.0 * M_PI / 180.0));
+  float near2[4] = {0.f, 0.f, 0.f, 0.f};
+  for (int k = 1; k <= 3; ++k) near2[k] = float_at_most(static_cast<double>(static_cast<float>(k * k)) * tol2);
+  const Eigen::Vector3f* pts = g.pts->data();
+  const std::int32_t* valid = g.valid.data();
   const std::int32_t* table = g.table.data();
+  const std::int32_t wp = g.WP;
+  std::vector<std::int32_t> object_plane;
+  if (object_normals && !g.objects_valid) {
+    object_plane.assign(g.valid.size(), -1);
+    for (std::size_t i = 0; i < g.obj->size(); ++i) object_plane[g.pos[i]] = static_cast<std::int32_t>((*g.obj)[i]);
+  }
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     const std::int32_t pp = g.pos[i];
-    if (same_as && g.objects_valid) {
+    const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
+    const std::int32_t* vrow = valid + pp;
+    auto at_valid = [&](std::int32_t off) -> const Eigen::Vector3f* {
+      const std::int32_t k = vrow[off];
+      return k >= 0 ? pts + k : nullptr;
+    };
+    Eigen::Vector3f n;
+    if (point_normal(at_valid, p, wp, near2, n)) {
+      normals[i] = n;
+      if (std::abs(n.dot(p.normalized())) < cos_veil) veil[i] = 1;
+    }
+    if (!object_normals) continue;
+    if (g.objects_valid) {
       const std::int32_t* row = table + pp;
-      const std::int32_t wp = g.WP;
       // -1 everywhere (no table pixel) iff the AND of the twelve is negative.
       const std::int32_t none = row[-3] & row[-2] & row[-1] & row[1] & row[2] & row[3] & row[-3 * wp] &
                                 row[-2 * wp] & row[-wp] & row[wp] & row[2 * wp] & row[3 * wp];
       if (none < 0) {
-        normals[i] = (*same_as)[i];
+        (*object_normals)[i] = normals[i];
         continue;
       }
+      // The object plane: `valid` without the table pixels.
+      auto at_object = [&](std::int32_t off) -> const Eigen::Vector3f* {
+        const std::int32_t k = vrow[off];
+        return k >= 0 && row[off] < 0 ? pts + k : nullptr;
+      };
+      if (point_normal(at_object, p, wp, near2, n)) (*object_normals)[i] = n;
+    } else {
+      const std::int32_t* orow = object_plane.data() + pp;
+      auto at_object = [&](std::int32_t off) -> const Eigen::Vector3f* {
+        const std::int32_t k = orow[off];
+        return k >= 0 ? pts + k : nullptr;
+      };
+      if (point_normal(at_object, p, wp, near2, n)) (*object_normals)[i] = n;
     }
-    const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
-    auto at = [&](std::int32_t off) -> const Eigen::Vector3f* {
-      const std::int32_t k = plane[pp + off];
-      return k >= 0 ? &pts[k] : nullptr;
-    };
-    // Baseline of three pixels where the surface continues (less noise, and
-    // smooths the terraces of disparity quantisation), else fewer.
-    auto near = [&](const Eigen::Vector3f* q, float k) { return q && (*q - p).squaredNorm() <= k * k * tol2; };
-    auto diff = [&](std::int32_t step, Eigen::Vector3f& d) {
-      for (int k = 3; k >= 1; --k) {
-        const Eigen::Vector3f* m = at(-k * step);
-        const Eigen::Vector3f* q = at(k * step);
-        if (near(m, k) && near(q, k)) { d = *q - *m; return true; }
-      }
-      const Eigen::Vector3f* m = at(-step);
-      const Eigen::Vector3f* q = at(step);
-      if (near(q, 1)) { d = *q - p; return true; }
-      if (near(m, 1)) { d = p - *m; return true; }
-      return false;
-    };
-    Eigen::Vector3f dx, dy;
-    if (!diff(1, dx) || !diff(g.WP, dy)) continue;
-    Eigen::Vector3f n = dx.cross(dy);
-    const float len = n.norm();
-    if (len < 1e-12f) continue;
-    n /= len;
-    if (n.dot(p) > 0) n = -n;
-    normals[i] = n;
-    if (veil && std::abs(n.dot(p.normalized())) < cos_veil) (*veil)[i] = 1;
   }
 }
 
 // An image neighbour (at padded offset `off`) that is an object point, not veil,
 // within the tolerance in 3-D; else -1.
-inline std::int32_t neighbour(const PaddedGrid& g, const std::vector<unsigned char>& veil, double tol2,
+inline std::int32_t neighbour(const PaddedGrid& g, const std::vector<unsigned char>& veil, float tol2,
                               std::int32_t i, std::int32_t off) {
   const std::int32_t j = g.cand[g.pos[i] + off];
   if (j < 0 || veil[j]) return -1;
@@ -159,8 +219,11 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
 [[gnu::noinline]] void crease_barrier(const PaddedGrid& g, const std::vector<Eigen::Vector3f>& normals,
                                       const std::vector<unsigned char>& veil, const SegmenterConfig& config,
                                       double tol2, std::vector<unsigned char>& crease) {
-  const double cos_split = std::cos(config.split_normal_angle_deg * M_PI / 180.0);
-  static const Eigen::Vector3f kNone = Eigen::Vector3f::Zero();
+  // Float thresholds that decide as the double ones (float_at_most/least).
+  const float cos_split = float_at_least(std::cos(config.split_normal_angle_deg * M_PI / 180.0));
+  const float tol2f = float_at_most(tol2);
+  float near2[4] = {0.f, 0.f, 0.f, 0.f};
+  for (int r = 1; r <= 3; ++r) near2[r] = float_at_most(static_cast<double>(r * r) * tol2);
   // Whether the normal window of object point k reaches, along the edge
   // direction `step`, a point that is not the object's (the table) within the
   // reach of the normals' differences (k pixels, k * tolerance).
@@ -177,7 +240,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     for (int r = 1; r <= 3; ++r)
       for (int s = 0; s < 2; ++s) {
         const std::int32_t v = t[2 * (r - 1) + s];
-        if (v >= 0 && (pts[v] - p).squaredNorm() <= r * r * tol2) return true;
+        if (v >= 0 && (pts[v] - p).squaredNorm() <= near2[r]) return true;
       }
     return false;
   };
@@ -206,11 +269,13 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     }
     usable[k] = bits;
   }
-  auto normal_at = [&](std::int32_t padded, std::size_t fallback, int d) -> const Eigen::Vector3f& {
+  // The normal, or null where there is none to use (a usable normal is never
+  // zero: bit d is set only with kHasNormal).
+  auto normal_at = [&](std::int32_t padded, std::size_t fallback, int d) -> const Eigen::Vector3f* {
     const std::int32_t k = g.cand[padded];
-    if (k >= 0 && (usable[k] >> d & 1u)) return normals[k];
-    if (usable[fallback] >> d & 1u) return normals[fallback];
-    return kNone;
+    if (k >= 0 && (usable[k] >> d & 1u)) return &normals[k];
+    if (usable[fallback] >> d & 1u) return &normals[fallback];
+    return nullptr;
   };
   // A surface beyond an end: an object point with a normal there.
   auto surface_at = [&](std::int32_t padded) {
@@ -230,10 +295,13 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
       const std::int32_t j = g.cand[g.pos[i] + step];
       if (j < 0 || veil[j]) continue;
       // Normals two pixels beyond each end, so neither window straddles the crease.
-      const Eigen::Vector3f& np = normal_at(g.pos[i] - 2 * step, i, d);
-      const Eigen::Vector3f& nq = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j), d);
-      if (!(np.squaredNorm() > 0 && nq.squaredNorm() > 0 && np.dot(nq) < cos_split)) continue;
-      if ((g.point(ii) - g.point(j)).squaredNorm() > tol2) continue;
+      const Eigen::Vector3f* npp = normal_at(g.pos[i] - 2 * step, i, d);
+      if (!npp) continue;
+      const Eigen::Vector3f* nqp = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j), d);
+      if (!nqp || !(npp->dot(*nqp) < cos_split)) continue;
+      const Eigen::Vector3f& np = *npp;
+      const Eigen::Vector3f& nq = *nqp;
+      if ((g.point(ii) - g.point(j)).squaredNorm() > tol2f) continue;
       // A seam lies between two surfaces: at least one of them must be seen
       // beyond its end. An object narrower than the window (a 2 cm stick at
       // 0.9 m is 3-4 working pixels across) has no point there on either side,
@@ -253,7 +321,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     if (!crease[i]) continue;
     for (int dv = -1; dv <= 1; ++dv)
       for (int du = -1; du <= 1; ++du) {
-        const std::int32_t j = neighbour(g, veil, tol2, static_cast<std::int32_t>(i), g.offset(du, dv));
+        const std::int32_t j = neighbour(g, veil, tol2f, static_cast<std::int32_t>(i), g.offset(du, dv));
         if (j >= 0) grown[j] = 1;
       }
   }
@@ -262,7 +330,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
 
 // Pass 2: union of neighbours within the tolerance, barrier excluded.
 [[gnu::noinline]] void union_neighbours(const PaddedGrid& g, const std::vector<unsigned char>& veil,
-                                        const std::vector<unsigned char>& crease, double tol2, DisjointSets& sets) {
+                                        const std::vector<unsigned char>& crease, float tol2, DisjointSets& sets) {
   std::int32_t steps[4];
   for (int d = 0; d < 4; ++d) steps[d] = g.offset(kDirs[d][0], kDirs[d][1]);
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
@@ -284,7 +352,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
 // kept when the seam is long (a few crease pixels are noise or the inside of a
 // concave object, a cup, not two objects). Also each point's first root.
 [[gnu::noinline]] std::set<std::pair<std::int32_t, std::int32_t>> seam_pairs(
-    const PaddedGrid& g, const std::vector<unsigned char>& veil, const std::vector<unsigned char>& crease, double tol2,
+    const PaddedGrid& g, const std::vector<unsigned char>& veil, const std::vector<unsigned char>& crease, float tol2,
     DisjointSets& sets, std::vector<std::int32_t>& first_root) {
   const std::size_t n = g.obj->size();
   std::map<std::pair<std::int32_t, std::int32_t>, int> seam_pixels;
@@ -324,7 +392,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
 // growing a few rings so the seam is not lost, without merging clusters;
 // isolated seam pixels are dropped (veil).
 [[gnu::noinline]] void absorb_barrier(const PaddedGrid& g, std::vector<unsigned char>& veil,
-                                      std::vector<unsigned char>& crease, double tol2, DisjointSets& sets) {
+                                      std::vector<unsigned char>& crease, float tol2, DisjointSets& sets) {
   const std::size_t n = g.obj->size();
   // The barrier pixels in increasing order (each ring visits only those left,
   // in the order of the plain scan over every point).
@@ -364,6 +432,42 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   for (const std::int32_t i : barrier) veil[i] = 1;
 }
 
+// Whether the window of window_closure (rows 0..3 below a point, columns -3..3;
+// on row 0 only columns 2, 3, on row 1 only |column| >= 2) holds a first root
+// other than `own` (>= 0, not own): the only pixels its loop can unite with. A
+// point inside one first segment (almost every point) is skipped by this test
+// alone, four rows of seven roots compared at once; it is exact (a point it
+// keeps runs the plain loop).
+inline bool other_root_in_window(const std::int32_t* roots, std::int32_t wp, std::int32_t own) {
+#if defined(__SSE2__)
+  const __m128i r = _mm_set1_epi32(own);
+  const __m128i none = _mm_set1_epi32(-1);
+  auto other = [&](const std::int32_t* at) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(at));
+    return _mm_andnot_si128(_mm_cmpeq_epi32(x, r), _mm_cmpgt_epi32(x, none));
+  };
+  const __m128i right = _mm_set_epi32(-1, -1, 0, 0);  // columns 2, 3 of [0, 3]
+  const __m128i left = _mm_set_epi32(0, 0, -1, -1);   // columns -3, -2 of [-3, 0]
+  __m128i any = _mm_and_si128(other(roots), right);
+  any = _mm_or_si128(any, _mm_and_si128(other(roots + wp), right));
+  any = _mm_or_si128(any, _mm_and_si128(other(roots + wp - 3), left));
+  for (int dv = 2; dv <= 3; ++dv) {
+    any = _mm_or_si128(any, other(roots + dv * wp - 3));
+    any = _mm_or_si128(any, other(roots + dv * wp));
+  }
+  return _mm_movemask_epi8(any) != 0;
+#else
+  auto other = [&](std::int32_t x) { return x >= 0 && x != own; };
+  if (other(roots[2]) || other(roots[3]) || other(roots[wp - 3]) || other(roots[wp - 2]) || other(roots[wp + 2]) ||
+      other(roots[wp + 3]))
+    return true;
+  for (int dv = 2; dv <= 3; ++dv)
+    for (int du = -3; du <= 3; ++du)
+      if (other(roots[dv * wp + du])) return true;
+  return false;
+#endif
+}
+
 // Pass 4: true Euclidean closure. Image neighbours miss points that are close in
 // 3-D but a few pixels apart (a cup's rim across the dropped grazing-angle
 // pixels); segments within the tolerance inside a small window join, unless a
@@ -372,7 +476,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
 // ones) come first. The unions, and their order, are the plain loop's.
 [[gnu::noinline]] void window_closure(const PaddedGrid& g, const std::vector<unsigned char>& veil,
                                       const std::vector<std::int32_t>& first_root,
-                                      const std::set<std::pair<std::int32_t, std::int32_t>>& split_pairs, double tol2,
+                                      const std::set<std::pair<std::int32_t, std::int32_t>>& split_pairs, float tol2,
                                       DisjointSets& sets) {
   const int R = 3;
   std::vector<std::int32_t> window;
@@ -395,6 +499,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     const std::int32_t ii = static_cast<std::int32_t>(i);
     const Eigen::Vector3f& p = g.point(ii);
     const std::int32_t* roots = root_plane.data() + g.pos[i];
+    if (!other_root_in_window(roots, g.WP, ri0)) continue;
     for (const std::int32_t off : window) {
       const std::int32_t rj0 = roots[off];
       if (rj0 < 0 || rj0 == ri0) continue;  // one first segment: in one set already
@@ -410,7 +515,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
 // Fragments a seam cut off (smaller than cluster_min_points) go back to the
 // largest neighbouring segment instead of being lost as noise.
 [[gnu::noinline]] void absorb_fragments(const PaddedGrid& g, const std::vector<unsigned char>& veil,
-                                        const SegmenterConfig& config, double tol2, DisjointSets& sets) {
+                                        const SegmenterConfig& config, float tol2, DisjointSets& sets) {
   const std::size_t n = g.obj->size();
   std::vector<int> size(n, 0);
   for (std::size_t i = 0; i < n; ++i)
@@ -442,31 +547,30 @@ void cluster_organized(int W, int H, const std::vector<Eigen::Vector3f>& pts, co
                        const std::vector<std::int32_t>& candidate, const SegmenterConfig& config, DisjointSets& sets,
                        std::vector<unsigned char>& veil) {
   const double tol2 = config.cluster_tolerance_m * config.cluster_tolerance_m;
+  // The 3-D neighbour tests compare a float squared distance with tol2: in
+  // float, exactly as in double (float_at_most).
+  const float tol2f = float_at_most(tol2);
   PaddedGrid g;
   build_padded(W, H, pts, obj, candidate, g);
   std::vector<Eigen::Vector3f> normals(obj.size(), Eigen::Vector3f::Zero());
-  normals_and_veil(g, g.valid, tol2, normals, &veil);
+  // The crease test compares object surfaces, so its normals come from object
+  // points only (one-sided differences where the object ends). A window that
+  // reaches the table measures the corner between object and table, concave
+  // for everything standing on it; on a narrow object (a 2 cm batten, its side
+  // face 2-3 working pixels high) that corner tilts the normals across the
+  // whole face and cuts the object across. One-sided object normals still
+  // exist where a seam meets the table, so the seam keeps its ends.
+  std::vector<Eigen::Vector3f> object_normals;
+  if (config.split_touching) object_normals.assign(obj.size(), Eigen::Vector3f::Zero());
+  normals_and_veil(g, tol2, normals, veil, config.split_touching ? &object_normals : nullptr);
   std::vector<unsigned char> crease(obj.size(), 0);
-  if (config.split_touching) {
-    // The crease test compares object surfaces, so its normals come from object
-    // points only (one-sided differences where the object ends). A window that
-    // reaches the table measures the corner between object and table, concave
-    // for everything standing on it; on a narrow object (a 2 cm batten, its side
-    // face 2-3 working pixels high) that corner tilts the normals across the
-    // whole face and cuts the object across. One-sided object normals still
-    // exist where a seam meets the table, so the seam keeps its ends.
-    std::vector<std::int32_t> object_plane(g.valid.size(), -1);
-    for (std::size_t i = 0; i < obj.size(); ++i) object_plane[g.pos[i]] = static_cast<std::int32_t>(obj[i]);
-    std::vector<Eigen::Vector3f> object_normals(obj.size(), Eigen::Vector3f::Zero());
-    normals_and_veil(g, object_plane, tol2, object_normals, nullptr, &normals);
-    crease_barrier(g, object_normals, veil, config, tol2, crease);
-  }
-  union_neighbours(g, veil, crease, tol2, sets);
+  if (config.split_touching) crease_barrier(g, object_normals, veil, config, tol2, crease);
+  union_neighbours(g, veil, crease, tol2f, sets);
   std::vector<std::int32_t> first_root;
-  const auto split_pairs = seam_pairs(g, veil, crease, tol2, sets, first_root);
-  absorb_barrier(g, veil, crease, tol2, sets);
-  window_closure(g, veil, first_root, split_pairs, tol2, sets);
-  if (config.split_touching) absorb_fragments(g, veil, config, tol2, sets);
+  const auto split_pairs = seam_pairs(g, veil, crease, tol2f, sets, first_root);
+  absorb_barrier(g, veil, crease, tol2f, sets);
+  window_closure(g, veil, first_root, split_pairs, tol2f, sets);
+  if (config.split_touching) absorb_fragments(g, veil, config, tol2f, sets);
 }
 
 }  // namespace vacgrasp::perception::detail

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <utility>
 
@@ -33,19 +34,80 @@ namespace {
 // normals 3 beyond an edge, the window closure 3.
 constexpr int kPad = 3;
 
+// Sets `bytes` bytes at p to `value`, 16 at a time where SSE2 is there. Not
+// memset: glibc's memset of a plane this size is `rep stosb`, which valgrind
+// counts as one instruction per byte (callgrind is this code's yardstick); not
+// std::vector's fill either, a scalar loop of a few instructions per element.
+void fill_bytes(void* p, unsigned char value, std::size_t bytes) {
+  unsigned char* b = static_cast<unsigned char*>(p);
+  std::size_t x = 0;
+#if defined(__SSE2__)
+  const __m128i v = _mm_set1_epi8(static_cast<char>(value));
+  for (; x + 16 <= bytes; x += 16) _mm_storeu_si128(reinterpret_cast<__m128i*>(b + x), v);
+#endif
+  for (; x < bytes; ++x) b[x] = value;
+}
+
+// A padded plane, every byte `byte` to begin with (fill_bytes; new[] leaves
+// it uninitialised, where std::vector would fill it first).
+template <class T>
+class Plane {
+ public:
+  void assign_bytes(std::size_t n, unsigned char byte) {
+    v_.reset(new T[n]);
+    n_ = n;
+    fill_bytes(v_.get(), byte, n * sizeof(T));
+  }
+  std::size_t size() const { return n_; }
+  T* data() { return v_.get(); }
+  const T* data() const { return v_.get(); }
+  T& operator[](std::size_t i) { return v_[i]; }
+  T operator[](std::size_t i) const { return v_[i]; }
+
+ private:
+  std::unique_ptr<T[]> v_;
+  std::size_t n_ = 0;
+};
+using IndexPlane = Plane<std::int32_t>;  // assign_bytes(n, 0xFF): all -1 (two's complement)
+
 // The grid's index planes, padded, and each object point's padded position.
 struct PaddedGrid {
   int W = 0, H = 0, WP = 0;                 // grid size and padded row length
   const std::vector<Eigen::Vector3f>* pts = nullptr;
   const std::vector<std::uint32_t>* obj = nullptr;
-  std::vector<std::int32_t> valid;          // grid index of a finite point, else -1
-  std::vector<std::int32_t> cand;           // object-point index, else -1
-  std::vector<std::int32_t> table;          // grid index of a finite point that is not an object point, else -1
+  IndexPlane valid;                         // grid index of a finite point, else -1
+  IndexPlane cand;                          // object-point index, else -1
+  Plane<unsigned char> table;               // 1: a finite point that is not an object point (the table)
+  Plane<unsigned char> near_table;          // 1: a table pixel within 3 pixels along u and v (7 x 7 box)
   std::vector<std::int32_t> pos;            // padded position of each object point
   bool objects_valid = true;                // every object point has its pixel in `valid` (finite x)
   const Eigen::Vector3f& point(std::int32_t i) const { return (*pts)[(*obj)[i]]; }
   std::int32_t offset(int du, int dv) const { return dv * WP + du; }
+  // The table pixel's grid index at padded position x, else -1.
+  std::int32_t table_at(std::int32_t x) const { return table[x] ? valid[x] : -1; }
 };
+
+// out[x] = in[x - r * stride] | ... | in[x + r * stride] for x in [lo, hi)
+// (bytes; 16 at a time where SSE2 is there): one axis of a box dilation.
+void or_window(const unsigned char* in, unsigned char* out, std::size_t lo, std::size_t hi, std::size_t stride,
+               int r) {
+  std::size_t x = lo;
+#if defined(__SSE2__)
+  for (; x + 16 <= hi; x += 16) {
+    __m128i acc = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + x));
+    for (int s = 1; s <= r; ++s) {
+      acc = _mm_or_si128(acc, _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + x - s * stride)));
+      acc = _mm_or_si128(acc, _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + x + s * stride)));
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x), acc);
+  }
+#endif
+  for (; x < hi; ++x) {
+    unsigned char acc = in[x];
+    for (int s = 1; s <= r; ++s) acc |= in[x - s * stride] | in[x + s * stride];
+    out[x] = acc;
+  }
+}
 
 // One pass over the grid fills both padded planes.
 [[gnu::noinline]] void build_padded(int W, int H, const std::vector<Eigen::Vector3f>& pts,
@@ -57,15 +119,18 @@ struct PaddedGrid {
   g.pts = &pts;
   g.obj = &obj;
   const std::size_t n = static_cast<std::size_t>(g.WP) * (H + 2 * kPad);
-  g.valid.assign(n, -1);
-  g.cand.assign(n, -1);
-  g.table.assign(n, -1);
+  g.valid.assign_bytes(n, 0xFF);
+  g.cand.assign_bytes(n, 0xFF);
+  g.table.assign_bytes(n, 0);
   for (int v = 0; v < H; ++v) {
     const std::size_t row = static_cast<std::size_t>(v) * W;
     const std::size_t prow = static_cast<std::size_t>(v + kPad) * g.WP + kPad;
     for (int u = 0; u < W; ++u) {
       const std::size_t k = row + u;
-      if (std::isfinite(pts[k].x())) g.valid[prow + u] = g.table[prow + u] = static_cast<std::int32_t>(k);
+      if (std::isfinite(pts[k].x())) {
+        g.valid[prow + u] = static_cast<std::int32_t>(k);
+        g.table[prow + u] = 1;
+      }
     }
   }
   // The object points are the candidates (candidate[obj[i]] = i, -1 elsewhere)
@@ -75,9 +140,20 @@ struct PaddedGrid {
     const int u = static_cast<int>(obj[i] % W), v = static_cast<int>(obj[i] / W);
     g.pos[i] = (v + kPad) * g.WP + u + kPad;
     g.cand[g.pos[i]] = candidate[obj[i]];
-    g.table[g.pos[i]] = -1;
+    g.table[g.pos[i]] = 0;
     g.objects_valid &= g.valid[g.pos[i]] >= 0;
   }
+  // Whether a table pixel lies in the 7 x 7 box around a pixel: every window
+  // the passes test for table pixels (the normals' 3 pixels along each axis,
+  // the crease test's 3 along each of four directions) lies in that box, so a
+  // point without one skips those tests whole (exact). Rows, then columns; the
+  // padding (no table) is only read, never needed as output.
+  Plane<unsigned char> rows;
+  rows.assign_bytes(n, 0);
+  const std::size_t wp = static_cast<std::size_t>(g.WP);
+  or_window(g.table.data(), rows.data(), kPad * wp, n - kPad * wp, 1, kPad);
+  g.near_table.assign_bytes(n, 0);
+  or_window(rows.data(), g.near_table.data(), kPad * wp, n - kPad * wp, wp, kPad);
 }
 
 // The largest float f with double(f) <= t: for a float s, double(s) <= t iff
@@ -103,8 +179,11 @@ float float_at_least(double t) {
 // Baseline of three pixels where the surface continues (less noise, and
 // smooths the terraces of disparity quantisation), else fewer.
 template <class At>
-[[gnu::always_inline]] inline bool point_normal(const At& at, const Eigen::Vector3f& p, std::int32_t wp,
-                                                const float near2[4], Eigen::Vector3f& n) {
+// p and the reaches are taken by value: copies the compiler knows no store
+// can change (through a reference it reloads them after every store).
+[[gnu::always_inline]] inline bool point_normal(const At at, const Eigen::Vector3f p, std::int32_t wp,
+                                                const float r1, const float r2, const float r3, Eigen::Vector3f& n) {
+  const float near2[4] = {0.f, r1, r2, r3};
   auto diff = [&](std::int32_t step, Eigen::Vector3f& d) {
     for (int k = 3; k >= 1; --k) {
       const Eigen::Vector3f* m = at(-k * step);
@@ -123,11 +202,12 @@ template <class At>
   };
   Eigen::Vector3f dx, dy;
   if (!diff(1, dx) || !diff(wp, dy)) return false;
-  n = dx.cross(dy);
-  const float len = n.norm();
+  Eigen::Vector3f m = dx.cross(dy);
+  const float len = m.norm();
   if (len < 1e-12f) return false;
-  n /= len;
-  if (n.dot(p) > 0) n = -n;
+  m /= len;
+  if (m.dot(p) > 0) m = -m;
+  n = m;
   return true;
 }
 
@@ -148,7 +228,8 @@ template <class At>
   for (int k = 1; k <= 3; ++k) near2[k] = float_at_most(static_cast<double>(static_cast<float>(k * k)) * tol2);
   const Eigen::Vector3f* pts = g.pts->data();
   const std::int32_t* valid = g.valid.data();
-  const std::int32_t* table = g.table.data();
+  const unsigned char* table = g.table.data();
+  const unsigned char* near_table = g.near_table.data();
   const std::int32_t wp = g.WP;
   std::vector<std::int32_t> object_plane;
   if (object_normals && !g.objects_valid) {
@@ -157,40 +238,40 @@ template <class At>
   }
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     const std::int32_t pp = g.pos[i];
-    const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
+    const Eigen::Vector3f p = g.point(static_cast<std::int32_t>(i));  // a copy: see point_normal
     const std::int32_t* vrow = valid + pp;
-    auto at_valid = [&](std::int32_t off) -> const Eigen::Vector3f* {
+    auto at_valid = [vrow, pts](std::int32_t off) -> const Eigen::Vector3f* {
       const std::int32_t k = vrow[off];
       return k >= 0 ? pts + k : nullptr;
     };
     Eigen::Vector3f n;
-    if (point_normal(at_valid, p, wp, near2, n)) {
+    if (point_normal(at_valid, p, wp, near2[1], near2[2], near2[3], n)) {
       normals[i] = n;
       if (std::abs(n.dot(p.normalized())) < cos_veil) veil[i] = 1;
     }
     if (!object_normals) continue;
     if (g.objects_valid) {
-      const std::int32_t* row = table + pp;
-      // -1 everywhere (no table pixel) iff the AND of the twelve is negative.
-      const std::int32_t none = row[-3] & row[-2] & row[-1] & row[1] & row[2] & row[3] & row[-3 * wp] &
-                                row[-2 * wp] & row[-wp] & row[wp] & row[2 * wp] & row[3 * wp];
-      if (none < 0) {
+      // No table pixel in the 7 x 7 box, or (a box is coarse: most points
+      // near an object's border have one) none among the twelve.
+      const unsigned char* row = table + pp;
+      if (!near_table[pp] || !(row[-3] | row[-2] | row[-1] | row[1] | row[2] | row[3] | row[-3 * wp] | row[-2 * wp] |
+                               row[-wp] | row[wp] | row[2 * wp] | row[3 * wp])) {
         (*object_normals)[i] = normals[i];
         continue;
       }
       // The object plane: `valid` without the table pixels.
-      auto at_object = [&](std::int32_t off) -> const Eigen::Vector3f* {
+      auto at_object = [vrow, row, pts](std::int32_t off) -> const Eigen::Vector3f* {
         const std::int32_t k = vrow[off];
-        return k >= 0 && row[off] < 0 ? pts + k : nullptr;
+        return k >= 0 && !row[off] ? pts + k : nullptr;
       };
-      if (point_normal(at_object, p, wp, near2, n)) (*object_normals)[i] = n;
+      if (point_normal(at_object, p, wp, near2[1], near2[2], near2[3], n)) (*object_normals)[i] = n;
     } else {
       const std::int32_t* orow = object_plane.data() + pp;
-      auto at_object = [&](std::int32_t off) -> const Eigen::Vector3f* {
+      auto at_object = [orow, pts](std::int32_t off) -> const Eigen::Vector3f* {
         const std::int32_t k = orow[off];
         return k >= 0 ? pts + k : nullptr;
       };
-      if (point_normal(at_object, p, wp, near2, n)) (*object_normals)[i] = n;
+      if (point_normal(at_object, p, wp, near2[1], near2[2], near2[3], n)) (*object_normals)[i] = n;
     }
   }
 }
@@ -227,14 +308,14 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   // Whether the normal window of object point k reaches, along the edge
   // direction `step`, a point that is not the object's (the table) within the
   // reach of the normals' differences (k pixels, k * tolerance).
-  // The six pixels are loaded first and tested together: almost every object
-  // point has no table pixel among them (`table` is -1 wherever a pixel is an
-  // object point, invalid or padding, so the AND of six -1 is negative).
+  // The six pixels are loaded first and tested together (table_at is -1
+  // wherever a pixel is an object point, invalid or padding, so the AND of six
+  // -1 is negative).
   const std::vector<Eigen::Vector3f>& pts = *g.pts;
   auto table_along = [&](std::int32_t k, std::int32_t step) {
     const std::int32_t pp = g.pos[k];
-    const std::int32_t t[6] = {g.table[pp - step],     g.table[pp + step],     g.table[pp - 2 * step],
-                               g.table[pp + 2 * step], g.table[pp - 3 * step], g.table[pp + 3 * step]};
+    const std::int32_t t[6] = {g.table_at(pp - step),     g.table_at(pp + step),     g.table_at(pp - 2 * step),
+                               g.table_at(pp + 2 * step), g.table_at(pp - 3 * step), g.table_at(pp + 3 * step)};
     if ((t[0] & t[1] & t[2] & t[3] & t[4] & t[5]) < 0) return false;
     const Eigen::Vector3f& p = g.point(k);
     for (int r = 1; r <= 3; ++r)
@@ -247,8 +328,8 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   // Per object point, computed once (normal_at asks for each point about
   // eight times per direction): bit d (0..3, kDirs) = it has a normal and its
   // window does not reach the table along direction d; bit 4 = it has a normal.
-  // A point with no table pixel among all 24 pixels of the four directions (the
-  // AND of their `table` entries negative) is usable in all four.
+  // A point with no table pixel in its 7 x 7 box (near_table, which holds all
+  // 24 pixels of the four directions) is usable in all four.
   const std::size_t n = g.obj->size();
   std::int32_t steps[4];
   for (int d = 0; d < 4; ++d) steps[d] = g.offset(kDirs[d][0], kDirs[d][1]);
@@ -256,16 +337,19 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   std::vector<unsigned char> usable(n, 0);
   for (std::size_t k = 0; k < n; ++k) {
     if (!(normals[k].squaredNorm() > 0)) continue;
-    const std::int32_t* t = g.table.data() + g.pos[k];
-    std::int32_t none = -1;
-    for (const std::int32_t step : steps)
-      none &= t[-step] & t[step] & t[-2 * step] & t[2 * step] & t[-3 * step] & t[3 * step];
     unsigned char bits = kHasNormal;
-    if (none < 0) {
+    if (!g.near_table[g.pos[k]]) {
       bits |= 0xF;
     } else {
-      for (int d = 0; d < 4; ++d)
-        if (!table_along(static_cast<std::int32_t>(k), steps[d])) bits |= static_cast<unsigned char>(1u << d);
+      // The box is coarse: most points near an object's border have no table
+      // pixel along a given direction (the OR of its six table bytes zero).
+      const unsigned char* t = g.table.data() + g.pos[k];
+      for (int d = 0; d < 4; ++d) {
+        const std::int32_t s = steps[d];
+        if (!(t[-s] | t[s] | t[-2 * s] | t[2 * s] | t[-3 * s] | t[3 * s]) ||
+            !table_along(static_cast<std::int32_t>(k), s))
+          bits |= static_cast<unsigned char>(1u << d);
+      }
     }
     usable[k] = bits;
   }
@@ -490,7 +574,8 @@ inline bool other_root_in_window(const std::int32_t* roots, std::int32_t wp, std
   // first root): a point without one is veil or was barrier when the roots were
   // taken, and every point veiled since was barrier then, so this one lookup is
   // the plain loop's tests of `cand`, `veil` and `first_root`.
-  std::vector<std::int32_t> root_plane(g.cand.size(), -1);
+  IndexPlane root_plane;
+  root_plane.assign_bytes(g.cand.size(), 0xFF);
   for (std::size_t i = 0; i < g.obj->size(); ++i) root_plane[g.pos[i]] = first_root[i];
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     if (veil[i]) continue;

@@ -9,9 +9,12 @@
 // run once per frame, so the calls cost nothing. Every test and every
 // floating-point expression are those of the plain loops, and so is the order
 // of every union; tests joined by AND, which have no side effects, are at places
-// made cheapest or most selective first, and lookups that do not change within a
-// pass are made once (per-point flags, padded planes): the segments (and their
-// roots) are the same bit for bit.
+// made cheapest or most selective first, lookups that do not change within a
+// pass are made once (per-point flags, padded planes), a compare of a float
+// with a double threshold is made in float against a threshold that decides
+// identically (float_at_most), and a window is skipped whole only where a
+// pre-test proves it cannot act (the table box, the closure's roots): the
+// segments (and their roots) are the same bit for bit.
 #include "organized_clusters.hpp"
 
 #include <algorithm>
@@ -174,13 +177,13 @@ float float_at_least(double t) {
 
 // The normal of one point p at padded position pp from image neighbours
 // (central differences) among the points `at` returns (padded offset -> point
-// or null), oriented to the camera. near2[k]: the squared reach of a k-pixel
+// or null), oriented to the camera. r1, r2, r3: the squared reach of a k-pixel
 // baseline, k * k * tol2 (float_at_most, so the test is the double one's).
 // Baseline of three pixels where the surface continues (less noise, and
-// smooths the terraces of disparity quantisation), else fewer.
+// smooths the terraces of disparity quantisation), else fewer. p and the
+// reaches are taken by value: copies the compiler knows no store can change
+// (through a reference it reloads them after every store).
 template <class At>
-// p and the reaches are taken by value: copies the compiler knows no store
-// can change (through a reference it reloads them after every store).
 [[gnu::always_inline]] inline bool point_normal(const At at, const Eigen::Vector3f p, std::int32_t wp,
                                                 const float r1, const float r2, const float r3, Eigen::Vector3f& n) {
   const float near2[4] = {0.f, r1, r2, r3};

@@ -9,16 +9,25 @@
 // run once per frame, so the calls cost nothing. Every test and every
 // floating-point expression are those of the plain loops, and so is the order
 // of every union; tests joined by AND, which have no side effects, are at places
-// made cheapest or most selective first, and lookups that do not change within a
-// pass are made once (per-point flags, padded planes): the segments (and their
-// roots) are the same bit for bit.
+// made cheapest or most selective first, lookups that do not change within a
+// pass are made once (per-point flags, padded planes), a compare of a float
+// with a double threshold is made in float against a threshold that decides
+// identically (float_at_most), and a window is skipped whole only where a
+// pre-test proves it cannot act (the table box, the closure's roots): the
+// segments (and their roots) are the same bit for bit.
 #include "organized_clusters.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <utility>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace vacgrasp::perception::detail {
 
@@ -28,19 +37,80 @@ namespace {
 // normals 3 beyond an edge, the window closure 3.
 constexpr int kPad = 3;
 
+// Sets `bytes` bytes at p to `value`, 16 at a time where SSE2 is there. Not
+// memset: glibc's memset of a plane this size is `rep stosb`, which valgrind
+// counts as one instruction per byte (callgrind is this code's yardstick); not
+// std::vector's fill either, a scalar loop of a few instructions per element.
+void fill_bytes(void* p, unsigned char value, std::size_t bytes) {
+  unsigned char* b = static_cast<unsigned char*>(p);
+  std::size_t x = 0;
+#if defined(__SSE2__)
+  const __m128i v = _mm_set1_epi8(static_cast<char>(value));
+  for (; x + 16 <= bytes; x += 16) _mm_storeu_si128(reinterpret_cast<__m128i*>(b + x), v);
+#endif
+  for (; x < bytes; ++x) b[x] = value;
+}
+
+// A padded plane, every byte `byte` to begin with (fill_bytes; new[] leaves
+// it uninitialised, where std::vector would fill it first).
+template <class T>
+class Plane {
+ public:
+  void assign_bytes(std::size_t n, unsigned char byte) {
+    v_.reset(new T[n]);
+    n_ = n;
+    fill_bytes(v_.get(), byte, n * sizeof(T));
+  }
+  std::size_t size() const { return n_; }
+  T* data() { return v_.get(); }
+  const T* data() const { return v_.get(); }
+  T& operator[](std::size_t i) { return v_[i]; }
+  T operator[](std::size_t i) const { return v_[i]; }
+
+ private:
+  std::unique_ptr<T[]> v_;
+  std::size_t n_ = 0;
+};
+using IndexPlane = Plane<std::int32_t>;  // assign_bytes(n, 0xFF): all -1 (two's complement)
+
 // The grid's index planes, padded, and each object point's padded position.
 struct PaddedGrid {
   int W = 0, H = 0, WP = 0;                 // grid size and padded row length
   const std::vector<Eigen::Vector3f>* pts = nullptr;
   const std::vector<std::uint32_t>* obj = nullptr;
-  std::vector<std::int32_t> valid;          // grid index of a finite point, else -1
-  std::vector<std::int32_t> cand;           // object-point index, else -1
-  std::vector<std::int32_t> table;          // grid index of a finite point that is not an object point, else -1
+  IndexPlane valid;                         // grid index of a finite point, else -1
+  IndexPlane cand;                          // object-point index, else -1
+  Plane<unsigned char> table;               // 1: a finite point that is not an object point (the table)
+  Plane<unsigned char> near_table;          // 1: a table pixel within 3 pixels along u and v (7 x 7 box)
   std::vector<std::int32_t> pos;            // padded position of each object point
   bool objects_valid = true;                // every object point has its pixel in `valid` (finite x)
   const Eigen::Vector3f& point(std::int32_t i) const { return (*pts)[(*obj)[i]]; }
   std::int32_t offset(int du, int dv) const { return dv * WP + du; }
+  // The table pixel's grid index at padded position x, else -1.
+  std::int32_t table_at(std::int32_t x) const { return table[x] ? valid[x] : -1; }
 };
+
+// out[x] = in[x - r * stride] | ... | in[x + r * stride] for x in [lo, hi)
+// (bytes; 16 at a time where SSE2 is there): one axis of a box dilation.
+void or_window(const unsigned char* in, unsigned char* out, std::size_t lo, std::size_t hi, std::size_t stride,
+               int r) {
+  std::size_t x = lo;
+#if defined(__SSE2__)
+  for (; x + 16 <= hi; x += 16) {
+    __m128i acc = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + x));
+    for (int s = 1; s <= r; ++s) {
+      acc = _mm_or_si128(acc, _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + x - s * stride)));
+      acc = _mm_or_si128(acc, _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + x + s * stride)));
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x), acc);
+  }
+#endif
+  for (; x < hi; ++x) {
+    unsigned char acc = in[x];
+    for (int s = 1; s <= r; ++s) acc |= in[x - s * stride] | in[x + s * stride];
+    out[x] = acc;
+  }
+}
 
 // One pass over the grid fills both padded planes.
 [[gnu::noinline]] void build_padded(int W, int H, const std::vector<Eigen::Vector3f>& pts,
@@ -52,15 +122,18 @@ struct PaddedGrid {
   g.pts = &pts;
   g.obj = &obj;
   const std::size_t n = static_cast<std::size_t>(g.WP) * (H + 2 * kPad);
-  g.valid.assign(n, -1);
-  g.cand.assign(n, -1);
-  g.table.assign(n, -1);
+  g.valid.assign_bytes(n, 0xFF);
+  g.cand.assign_bytes(n, 0xFF);
+  g.table.assign_bytes(n, 0);
   for (int v = 0; v < H; ++v) {
     const std::size_t row = static_cast<std::size_t>(v) * W;
     const std::size_t prow = static_cast<std::size_t>(v + kPad) * g.WP + kPad;
     for (int u = 0; u < W; ++u) {
       const std::size_t k = row + u;
-      if (std::isfinite(pts[k].x())) g.valid[prow + u] = g.table[prow + u] = static_cast<std::int32_t>(k);
+      if (std::isfinite(pts[k].x())) {
+        g.valid[prow + u] = static_cast<std::int32_t>(k);
+        g.table[prow + u] = 1;
+      }
     }
   }
   // The object points are the candidates (candidate[obj[i]] = i, -1 elsewhere)
@@ -70,74 +143,145 @@ struct PaddedGrid {
     const int u = static_cast<int>(obj[i] % W), v = static_cast<int>(obj[i] / W);
     g.pos[i] = (v + kPad) * g.WP + u + kPad;
     g.cand[g.pos[i]] = candidate[obj[i]];
-    g.table[g.pos[i]] = -1;
+    g.table[g.pos[i]] = 0;
     g.objects_valid &= g.valid[g.pos[i]] >= 0;
   }
+  // Whether a table pixel lies in the 7 x 7 box around a pixel: every window
+  // the passes test for table pixels (the normals' 3 pixels along each axis,
+  // the crease test's 3 along each of four directions) lies in that box, so a
+  // point without one skips those tests whole (exact). Rows, then columns; the
+  // padding (no table) is only read, never needed as output.
+  Plane<unsigned char> rows;
+  rows.assign_bytes(n, 0);
+  const std::size_t wp = static_cast<std::size_t>(g.WP);
+  or_window(g.table.data(), rows.data(), kPad * wp, n - kPad * wp, 1, kPad);
+  g.near_table.assign_bytes(n, 0);
+  or_window(rows.data(), g.near_table.data(), kPad * wp, n - kPad * wp, wp, kPad);
 }
 
-// Normals from image neighbours (central differences) among the points of
-// `plane` (padded: grid index, else -1), oriented to the camera; when `veil` is
-// given, the veil (mixed) pixels at depth edges: surface almost parallel to the ray.
-// When `same_as` is given (normals of the same points from g.valid, and `plane`
-// equal to g.valid but for the table pixels, which it leaves out), a point whose
-// window (3 pixels out along each axis) holds no table pixel sees the same
-// points in both planes, so its normal is copied instead of computed again
-// (segment()'s object points are finite, so `valid` holds their pixels; were
-// one not, the planes would differ there too, and nothing is copied).
-[[gnu::noinline]] void normals_and_veil(const PaddedGrid& g, const std::vector<std::int32_t>& plane, double tol2,
-                                        std::vector<Eigen::Vector3f>& normals, std::vector<unsigned char>* veil,
-                                        const std::vector<Eigen::Vector3f>* same_as = nullptr) {
-  const double cos_veil = std::cos(84.0 * M_PI / 180.0);
-  const std::vector<Eigen::Vector3f>& pts = *g.pts;
-  const std::int32_t* table = g.table.data();
-  for (std::size_t i = 0; i < g.obj->size(); ++i) {
-    const std::int32_t pp = g.pos[i];
-    if (same_as && g.objects_valid) {
-      const std::int32_t* row = table + pp;
-      const std::int32_t wp = g.WP;
-      // -1 everywhere (no table pixel) iff the AND of the twelve is negative.
-      const std::int32_t none = row[-3] & row[-2] & row[-1] & row[1] & row[2] & row[3] & row[-3 * wp] &
-                                row[-2 * wp] & row[-wp] & row[wp] & row[2 * wp] & row[3 * wp];
-      if (none < 0) {
-        normals[i] = (*same_as)[i];
-        continue;
+// The largest float f with double(f) <= t: for a float s, double(s) <= t iff
+// s <= f (the conversion is monotonic), so a float compare replaces the
+// double one exactly.
+float float_at_most(double t) {
+  float f = static_cast<float>(t);
+  if (static_cast<double>(f) > t) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+
+// The smallest float f with double(f) >= t: for a float s, double(s) < t iff s < f.
+float float_at_least(double t) {
+  float f = static_cast<float>(t);
+  if (static_cast<double>(f) < t) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
+// The normal of one point p at padded position pp from image neighbours
+// (central differences) among the points `at` returns (padded offset -> point
+// or null), oriented to the camera. r1, r2, r3: the squared reach of a k-pixel
+// baseline, k * k * tol2 (float_at_most, so the test is the double one's).
+// Baseline of three pixels where the surface continues (less noise, and
+// smooths the terraces of disparity quantisation), else fewer. p and the
+// reaches are taken by value: copies the compiler knows no store can change
+// (through a reference it reloads them after every store).
+template <class At>
+[[gnu::always_inline]] inline bool point_normal(const At at, const Eigen::Vector3f p, std::int32_t wp,
+                                                const float r1, const float r2, const float r3, Eigen::Vector3f& n) {
+  const float near2[4] = {0.f, r1, r2, r3};
+  auto diff = [&](std::int32_t step, Eigen::Vector3f& d) {
+    for (int k = 3; k >= 1; --k) {
+      const Eigen::Vector3f* m = at(-k * step);
+      if (!m || !((*m - p).squaredNorm() <= near2[k])) continue;
+      const Eigen::Vector3f* q = at(k * step);
+      if (q && (*q - p).squaredNorm() <= near2[k]) {
+        d = *q - *m;
+        return true;
       }
     }
-    const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
-    auto at = [&](std::int32_t off) -> const Eigen::Vector3f* {
-      const std::int32_t k = plane[pp + off];
-      return k >= 0 ? &pts[k] : nullptr;
+    const Eigen::Vector3f* m = at(-step);
+    const Eigen::Vector3f* q = at(step);
+    if (q && (*q - p).squaredNorm() <= near2[1]) { d = *q - p; return true; }
+    if (m && (*m - p).squaredNorm() <= near2[1]) { d = p - *m; return true; }
+    return false;
+  };
+  Eigen::Vector3f dx, dy;
+  if (!diff(1, dx) || !diff(wp, dy)) return false;
+  Eigen::Vector3f m = dx.cross(dy);
+  const float len = m.norm();
+  if (len < 1e-12f) return false;
+  m /= len;
+  if (m.dot(p) > 0) m = -m;
+  n = m;
+  return true;
+}
+
+// One sweep over the object points: the normals among all finite points
+// (`normals`) with the veil (mixed) pixels at depth edges (surface almost
+// parallel to the ray), and, when `object_normals` is given, the normals among
+// the object points only (the crease test's, see cluster_organized). A point
+// whose window (3 pixels out along each axis) holds no table pixel sees the same
+// points in both planes, so its object normal is the other one (segment()'s
+// object points are finite, so `valid` holds their pixels and the object plane
+// is `valid` without the table pixels; were one not, `object_plane` is built and
+// looked up instead).
+[[gnu::noinline]] void normals_and_veil(const PaddedGrid& g, double tol2, std::vector<Eigen::Vector3f>& normals,
+                                        std::vector<unsigned char>& veil,
+                                        std::vector<Eigen::Vector3f>* object_normals) {
+  const float cos_veil = float_at_least(std::cos(84.0 * M_PI / 180.0));
+  float near2[4] = {0.f, 0.f, 0.f, 0.f};
+  for (int k = 1; k <= 3; ++k) near2[k] = float_at_most(static_cast<double>(static_cast<float>(k * k)) * tol2);
+  const Eigen::Vector3f* pts = g.pts->data();
+  const std::int32_t* valid = g.valid.data();
+  const unsigned char* table = g.table.data();
+  const unsigned char* near_table = g.near_table.data();
+  const std::int32_t wp = g.WP;
+  std::vector<std::int32_t> object_plane;
+  if (object_normals && !g.objects_valid) {
+    object_plane.assign(g.valid.size(), -1);
+    for (std::size_t i = 0; i < g.obj->size(); ++i) object_plane[g.pos[i]] = static_cast<std::int32_t>((*g.obj)[i]);
+  }
+  for (std::size_t i = 0; i < g.obj->size(); ++i) {
+    const std::int32_t pp = g.pos[i];
+    const Eigen::Vector3f p = g.point(static_cast<std::int32_t>(i));  // a copy: see point_normal
+    const std::int32_t* vrow = valid + pp;
+    auto at_valid = [vrow, pts](std::int32_t off) -> const Eigen::Vector3f* {
+      const std::int32_t k = vrow[off];
+      return k >= 0 ? pts + k : nullptr;
     };
-    // Baseline of three pixels where the surface continues (less noise, and
-    // smooths the terraces of disparity quantisation), else fewer.
-    auto near = [&](const Eigen::Vector3f* q, float k) { return q && (*q - p).squaredNorm() <= k * k * tol2; };
-    auto diff = [&](std::int32_t step, Eigen::Vector3f& d) {
-      for (int k = 3; k >= 1; --k) {
-        const Eigen::Vector3f* m = at(-k * step);
-        const Eigen::Vector3f* q = at(k * step);
-        if (near(m, k) && near(q, k)) { d = *q - *m; return true; }
+    Eigen::Vector3f n;
+    if (point_normal(at_valid, p, wp, near2[1], near2[2], near2[3], n)) {
+      normals[i] = n;
+      if (std::abs(n.dot(p.normalized())) < cos_veil) veil[i] = 1;
+    }
+    if (!object_normals) continue;
+    if (g.objects_valid) {
+      // No table pixel in the 7 x 7 box, or (a box is coarse: most points
+      // near an object's border have one) none among the twelve.
+      const unsigned char* row = table + pp;
+      if (!near_table[pp] || !(row[-3] | row[-2] | row[-1] | row[1] | row[2] | row[3] | row[-3 * wp] | row[-2 * wp] |
+                               row[-wp] | row[wp] | row[2 * wp] | row[3 * wp])) {
+        (*object_normals)[i] = normals[i];
+        continue;
       }
-      const Eigen::Vector3f* m = at(-step);
-      const Eigen::Vector3f* q = at(step);
-      if (near(q, 1)) { d = *q - p; return true; }
-      if (near(m, 1)) { d = p - *m; return true; }
-      return false;
-    };
-    Eigen::Vector3f dx, dy;
-    if (!diff(1, dx) || !diff(g.WP, dy)) continue;
-    Eigen::Vector3f n = dx.cross(dy);
-    const float len = n.norm();
-    if (len < 1e-12f) continue;
-    n /= len;
-    if (n.dot(p) > 0) n = -n;
-    normals[i] = n;
-    if (veil && std::abs(n.dot(p.normalized())) < cos_veil) (*veil)[i] = 1;
+      // The object plane: `valid` without the table pixels.
+      auto at_object = [vrow, row, pts](std::int32_t off) -> const Eigen::Vector3f* {
+        const std::int32_t k = vrow[off];
+        return k >= 0 && !row[off] ? pts + k : nullptr;
+      };
+      if (point_normal(at_object, p, wp, near2[1], near2[2], near2[3], n)) (*object_normals)[i] = n;
+    } else {
+      const std::int32_t* orow = object_plane.data() + pp;
+      auto at_object = [orow, pts](std::int32_t off) -> const Eigen::Vector3f* {
+        const std::int32_t k = orow[off];
+        return k >= 0 ? pts + k : nullptr;
+      };
+      if (point_normal(at_object, p, wp, near2[1], near2[2], near2[3], n)) (*object_normals)[i] = n;
+    }
   }
 }
 
 // An image neighbour (at padded offset `off`) that is an object point, not veil,
 // within the tolerance in 3-D; else -1.
-inline std::int32_t neighbour(const PaddedGrid& g, const std::vector<unsigned char>& veil, double tol2,
+inline std::int32_t neighbour(const PaddedGrid& g, const std::vector<unsigned char>& veil, float tol2,
                               std::int32_t i, std::int32_t off) {
   const std::int32_t j = g.cand[g.pos[i] + off];
   if (j < 0 || veil[j]) return -1;
@@ -159,33 +303,36 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
 [[gnu::noinline]] void crease_barrier(const PaddedGrid& g, const std::vector<Eigen::Vector3f>& normals,
                                       const std::vector<unsigned char>& veil, const SegmenterConfig& config,
                                       double tol2, std::vector<unsigned char>& crease) {
-  const double cos_split = std::cos(config.split_normal_angle_deg * M_PI / 180.0);
-  static const Eigen::Vector3f kNone = Eigen::Vector3f::Zero();
+  // Float thresholds that decide as the double ones (float_at_most/least).
+  const float cos_split = float_at_least(std::cos(config.split_normal_angle_deg * M_PI / 180.0));
+  const float tol2f = float_at_most(tol2);
+  float near2[4] = {0.f, 0.f, 0.f, 0.f};
+  for (int r = 1; r <= 3; ++r) near2[r] = float_at_most(static_cast<double>(r * r) * tol2);
   // Whether the normal window of object point k reaches, along the edge
   // direction `step`, a point that is not the object's (the table) within the
   // reach of the normals' differences (k pixels, k * tolerance).
-  // The six pixels are loaded first and tested together: almost every object
-  // point has no table pixel among them (`table` is -1 wherever a pixel is an
-  // object point, invalid or padding, so the AND of six -1 is negative).
+  // The six pixels are loaded first and tested together (table_at is -1
+  // wherever a pixel is an object point, invalid or padding, so the AND of six
+  // -1 is negative).
   const std::vector<Eigen::Vector3f>& pts = *g.pts;
   auto table_along = [&](std::int32_t k, std::int32_t step) {
     const std::int32_t pp = g.pos[k];
-    const std::int32_t t[6] = {g.table[pp - step],     g.table[pp + step],     g.table[pp - 2 * step],
-                               g.table[pp + 2 * step], g.table[pp - 3 * step], g.table[pp + 3 * step]};
+    const std::int32_t t[6] = {g.table_at(pp - step),     g.table_at(pp + step),     g.table_at(pp - 2 * step),
+                               g.table_at(pp + 2 * step), g.table_at(pp - 3 * step), g.table_at(pp + 3 * step)};
     if ((t[0] & t[1] & t[2] & t[3] & t[4] & t[5]) < 0) return false;
     const Eigen::Vector3f& p = g.point(k);
     for (int r = 1; r <= 3; ++r)
       for (int s = 0; s < 2; ++s) {
         const std::int32_t v = t[2 * (r - 1) + s];
-        if (v >= 0 && (pts[v] - p).squaredNorm() <= r * r * tol2) return true;
+        if (v >= 0 && (pts[v] - p).squaredNorm() <= near2[r]) return true;
       }
     return false;
   };
   // Per object point, computed once (normal_at asks for each point about
   // eight times per direction): bit d (0..3, kDirs) = it has a normal and its
   // window does not reach the table along direction d; bit 4 = it has a normal.
-  // A point with no table pixel among all 24 pixels of the four directions (the
-  // AND of their `table` entries negative) is usable in all four.
+  // A point with no table pixel in its 7 x 7 box (near_table, which holds all
+  // 24 pixels of the four directions) is usable in all four.
   const std::size_t n = g.obj->size();
   std::int32_t steps[4];
   for (int d = 0; d < 4; ++d) steps[d] = g.offset(kDirs[d][0], kDirs[d][1]);
@@ -193,24 +340,29 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   std::vector<unsigned char> usable(n, 0);
   for (std::size_t k = 0; k < n; ++k) {
     if (!(normals[k].squaredNorm() > 0)) continue;
-    const std::int32_t* t = g.table.data() + g.pos[k];
-    std::int32_t none = -1;
-    for (const std::int32_t step : steps)
-      none &= t[-step] & t[step] & t[-2 * step] & t[2 * step] & t[-3 * step] & t[3 * step];
     unsigned char bits = kHasNormal;
-    if (none < 0) {
+    if (!g.near_table[g.pos[k]]) {
       bits |= 0xF;
     } else {
-      for (int d = 0; d < 4; ++d)
-        if (!table_along(static_cast<std::int32_t>(k), steps[d])) bits |= static_cast<unsigned char>(1u << d);
+      // The box is coarse: most points near an object's border have no table
+      // pixel along a given direction (the OR of its six table bytes zero).
+      const unsigned char* t = g.table.data() + g.pos[k];
+      for (int d = 0; d < 4; ++d) {
+        const std::int32_t s = steps[d];
+        if (!(t[-s] | t[s] | t[-2 * s] | t[2 * s] | t[-3 * s] | t[3 * s]) ||
+            !table_along(static_cast<std::int32_t>(k), s))
+          bits |= static_cast<unsigned char>(1u << d);
+      }
     }
     usable[k] = bits;
   }
-  auto normal_at = [&](std::int32_t padded, std::size_t fallback, int d) -> const Eigen::Vector3f& {
+  // The normal, or null where there is none to use (a usable normal is never
+  // zero: bit d is set only with kHasNormal).
+  auto normal_at = [&](std::int32_t padded, std::size_t fallback, int d) -> const Eigen::Vector3f* {
     const std::int32_t k = g.cand[padded];
-    if (k >= 0 && (usable[k] >> d & 1u)) return normals[k];
-    if (usable[fallback] >> d & 1u) return normals[fallback];
-    return kNone;
+    if (k >= 0 && (usable[k] >> d & 1u)) return &normals[k];
+    if (usable[fallback] >> d & 1u) return &normals[fallback];
+    return nullptr;
   };
   // A surface beyond an end: an object point with a normal there.
   auto surface_at = [&](std::int32_t padded) {
@@ -230,10 +382,13 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
       const std::int32_t j = g.cand[g.pos[i] + step];
       if (j < 0 || veil[j]) continue;
       // Normals two pixels beyond each end, so neither window straddles the crease.
-      const Eigen::Vector3f& np = normal_at(g.pos[i] - 2 * step, i, d);
-      const Eigen::Vector3f& nq = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j), d);
-      if (!(np.squaredNorm() > 0 && nq.squaredNorm() > 0 && np.dot(nq) < cos_split)) continue;
-      if ((g.point(ii) - g.point(j)).squaredNorm() > tol2) continue;
+      const Eigen::Vector3f* npp = normal_at(g.pos[i] - 2 * step, i, d);
+      if (!npp) continue;
+      const Eigen::Vector3f* nqp = normal_at(g.pos[i] + 3 * step, static_cast<std::size_t>(j), d);
+      if (!nqp || !(npp->dot(*nqp) < cos_split)) continue;
+      const Eigen::Vector3f& np = *npp;
+      const Eigen::Vector3f& nq = *nqp;
+      if ((g.point(ii) - g.point(j)).squaredNorm() > tol2f) continue;
       // A seam lies between two surfaces: at least one of them must be seen
       // beyond its end. An object narrower than the window (a 2 cm stick at
       // 0.9 m is 3-4 working pixels across) has no point there on either side,
@@ -253,7 +408,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     if (!crease[i]) continue;
     for (int dv = -1; dv <= 1; ++dv)
       for (int du = -1; du <= 1; ++du) {
-        const std::int32_t j = neighbour(g, veil, tol2, static_cast<std::int32_t>(i), g.offset(du, dv));
+        const std::int32_t j = neighbour(g, veil, tol2f, static_cast<std::int32_t>(i), g.offset(du, dv));
         if (j >= 0) grown[j] = 1;
       }
   }
@@ -262,7 +417,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
 
 // Pass 2: union of neighbours within the tolerance, barrier excluded.
 [[gnu::noinline]] void union_neighbours(const PaddedGrid& g, const std::vector<unsigned char>& veil,
-                                        const std::vector<unsigned char>& crease, double tol2, DisjointSets& sets) {
+                                        const std::vector<unsigned char>& crease, float tol2, DisjointSets& sets) {
   std::int32_t steps[4];
   for (int d = 0; d < 4; ++d) steps[d] = g.offset(kDirs[d][0], kDirs[d][1]);
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
@@ -284,7 +439,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
 // kept when the seam is long (a few crease pixels are noise or the inside of a
 // concave object, a cup, not two objects). Also each point's first root.
 [[gnu::noinline]] std::set<std::pair<std::int32_t, std::int32_t>> seam_pairs(
-    const PaddedGrid& g, const std::vector<unsigned char>& veil, const std::vector<unsigned char>& crease, double tol2,
+    const PaddedGrid& g, const std::vector<unsigned char>& veil, const std::vector<unsigned char>& crease, float tol2,
     DisjointSets& sets, std::vector<std::int32_t>& first_root) {
   const std::size_t n = g.obj->size();
   std::map<std::pair<std::int32_t, std::int32_t>, int> seam_pixels;
@@ -324,7 +479,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
 // growing a few rings so the seam is not lost, without merging clusters;
 // isolated seam pixels are dropped (veil).
 [[gnu::noinline]] void absorb_barrier(const PaddedGrid& g, std::vector<unsigned char>& veil,
-                                      std::vector<unsigned char>& crease, double tol2, DisjointSets& sets) {
+                                      std::vector<unsigned char>& crease, float tol2, DisjointSets& sets) {
   const std::size_t n = g.obj->size();
   // The barrier pixels in increasing order (each ring visits only those left,
   // in the order of the plain scan over every point).
@@ -364,6 +519,42 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   for (const std::int32_t i : barrier) veil[i] = 1;
 }
 
+// Whether the window of window_closure (rows 0..3 below a point, columns -3..3;
+// on row 0 only columns 2, 3, on row 1 only |column| >= 2) holds a first root
+// other than `own` (>= 0, not own): the only pixels its loop can unite with. A
+// point inside one first segment (almost every point) is skipped by this test
+// alone, four rows of seven roots compared at once; it is exact (a point it
+// keeps runs the plain loop).
+inline bool other_root_in_window(const std::int32_t* roots, std::int32_t wp, std::int32_t own) {
+#if defined(__SSE2__)
+  const __m128i r = _mm_set1_epi32(own);
+  const __m128i none = _mm_set1_epi32(-1);
+  auto other = [&](const std::int32_t* at) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(at));
+    return _mm_andnot_si128(_mm_cmpeq_epi32(x, r), _mm_cmpgt_epi32(x, none));
+  };
+  const __m128i right = _mm_set_epi32(-1, -1, 0, 0);  // columns 2, 3 of [0, 3]
+  const __m128i left = _mm_set_epi32(0, 0, -1, -1);   // columns -3, -2 of [-3, 0]
+  __m128i any = _mm_and_si128(other(roots), right);
+  any = _mm_or_si128(any, _mm_and_si128(other(roots + wp), right));
+  any = _mm_or_si128(any, _mm_and_si128(other(roots + wp - 3), left));
+  for (int dv = 2; dv <= 3; ++dv) {
+    any = _mm_or_si128(any, other(roots + dv * wp - 3));
+    any = _mm_or_si128(any, other(roots + dv * wp));
+  }
+  return _mm_movemask_epi8(any) != 0;
+#else
+  auto other = [&](std::int32_t x) { return x >= 0 && x != own; };
+  if (other(roots[2]) || other(roots[3]) || other(roots[wp - 3]) || other(roots[wp - 2]) || other(roots[wp + 2]) ||
+      other(roots[wp + 3]))
+    return true;
+  for (int dv = 2; dv <= 3; ++dv)
+    for (int du = -3; du <= 3; ++du)
+      if (other(roots[dv * wp + du])) return true;
+  return false;
+#endif
+}
+
 // Pass 4: true Euclidean closure. Image neighbours miss points that are close in
 // 3-D but a few pixels apart (a cup's rim across the dropped grazing-angle
 // pixels); segments within the tolerance inside a small window join, unless a
@@ -372,7 +563,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
 // ones) come first. The unions, and their order, are the plain loop's.
 [[gnu::noinline]] void window_closure(const PaddedGrid& g, const std::vector<unsigned char>& veil,
                                       const std::vector<std::int32_t>& first_root,
-                                      const std::set<std::pair<std::int32_t, std::int32_t>>& split_pairs, double tol2,
+                                      const std::set<std::pair<std::int32_t, std::int32_t>>& split_pairs, float tol2,
                                       DisjointSets& sets) {
   const int R = 3;
   std::vector<std::int32_t> window;
@@ -386,7 +577,8 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   // first root): a point without one is veil or was barrier when the roots were
   // taken, and every point veiled since was barrier then, so this one lookup is
   // the plain loop's tests of `cand`, `veil` and `first_root`.
-  std::vector<std::int32_t> root_plane(g.cand.size(), -1);
+  IndexPlane root_plane;
+  root_plane.assign_bytes(g.cand.size(), 0xFF);
   for (std::size_t i = 0; i < g.obj->size(); ++i) root_plane[g.pos[i]] = first_root[i];
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     if (veil[i]) continue;
@@ -395,6 +587,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     const std::int32_t ii = static_cast<std::int32_t>(i);
     const Eigen::Vector3f& p = g.point(ii);
     const std::int32_t* roots = root_plane.data() + g.pos[i];
+    if (!other_root_in_window(roots, g.WP, ri0)) continue;
     for (const std::int32_t off : window) {
       const std::int32_t rj0 = roots[off];
       if (rj0 < 0 || rj0 == ri0) continue;  // one first segment: in one set already
@@ -410,7 +603,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
 // Fragments a seam cut off (smaller than cluster_min_points) go back to the
 // largest neighbouring segment instead of being lost as noise.
 [[gnu::noinline]] void absorb_fragments(const PaddedGrid& g, const std::vector<unsigned char>& veil,
-                                        const SegmenterConfig& config, double tol2, DisjointSets& sets) {
+                                        const SegmenterConfig& config, float tol2, DisjointSets& sets) {
   const std::size_t n = g.obj->size();
   std::vector<int> size(n, 0);
   for (std::size_t i = 0; i < n; ++i)
@@ -442,31 +635,30 @@ void cluster_organized(int W, int H, const std::vector<Eigen::Vector3f>& pts, co
                        const std::vector<std::int32_t>& candidate, const SegmenterConfig& config, DisjointSets& sets,
                        std::vector<unsigned char>& veil) {
   const double tol2 = config.cluster_tolerance_m * config.cluster_tolerance_m;
+  // The 3-D neighbour tests compare a float squared distance with tol2: in
+  // float, exactly as in double (float_at_most).
+  const float tol2f = float_at_most(tol2);
   PaddedGrid g;
   build_padded(W, H, pts, obj, candidate, g);
   std::vector<Eigen::Vector3f> normals(obj.size(), Eigen::Vector3f::Zero());
-  normals_and_veil(g, g.valid, tol2, normals, &veil);
+  // The crease test compares object surfaces, so its normals come from object
+  // points only (one-sided differences where the object ends). A window that
+  // reaches the table measures the corner between object and table, concave
+  // for everything standing on it; on a narrow object (a 2 cm batten, its side
+  // face 2-3 working pixels high) that corner tilts the normals across the
+  // whole face and cuts the object across. One-sided object normals still
+  // exist where a seam meets the table, so the seam keeps its ends.
+  std::vector<Eigen::Vector3f> object_normals;
+  if (config.split_touching) object_normals.assign(obj.size(), Eigen::Vector3f::Zero());
+  normals_and_veil(g, tol2, normals, veil, config.split_touching ? &object_normals : nullptr);
   std::vector<unsigned char> crease(obj.size(), 0);
-  if (config.split_touching) {
-    // The crease test compares object surfaces, so its normals come from object
-    // points only (one-sided differences where the object ends). A window that
-    // reaches the table measures the corner between object and table, concave
-    // for everything standing on it; on a narrow object (a 2 cm batten, its side
-    // face 2-3 working pixels high) that corner tilts the normals across the
-    // whole face and cuts the object across. One-sided object normals still
-    // exist where a seam meets the table, so the seam keeps its ends.
-    std::vector<std::int32_t> object_plane(g.valid.size(), -1);
-    for (std::size_t i = 0; i < obj.size(); ++i) object_plane[g.pos[i]] = static_cast<std::int32_t>(obj[i]);
-    std::vector<Eigen::Vector3f> object_normals(obj.size(), Eigen::Vector3f::Zero());
-    normals_and_veil(g, object_plane, tol2, object_normals, nullptr, &normals);
-    crease_barrier(g, object_normals, veil, config, tol2, crease);
-  }
-  union_neighbours(g, veil, crease, tol2, sets);
+  if (config.split_touching) crease_barrier(g, object_normals, veil, config, tol2, crease);
+  union_neighbours(g, veil, crease, tol2f, sets);
   std::vector<std::int32_t> first_root;
-  const auto split_pairs = seam_pairs(g, veil, crease, tol2, sets, first_root);
-  absorb_barrier(g, veil, crease, tol2, sets);
-  window_closure(g, veil, first_root, split_pairs, tol2, sets);
-  if (config.split_touching) absorb_fragments(g, veil, config, tol2, sets);
+  const auto split_pairs = seam_pairs(g, veil, crease, tol2f, sets, first_root);
+  absorb_barrier(g, veil, crease, tol2f, sets);
+  window_closure(g, veil, first_root, split_pairs, tol2f, sets);
+  if (config.split_touching) absorb_fragments(g, veil, config, tol2f, sets);
 }
 
 }  // namespace vacgrasp::perception::detail

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <map>
 #include <memory>
@@ -18,6 +19,8 @@
 #include <sstream>
 #include <type_traits>
 #include <unordered_map>
+
+#include <xmmintrin.h>
 
 #include "band_join.hpp"
 #include "internal.hpp"
@@ -85,13 +88,44 @@ struct WorkSet {
   int step = 1;                          // organized pixel step
   double area_per_point_scale = 0.0;     // organized: step^2 / (fx fy); unorganized: leaf^2
   std::size_t valid = 0;
+  // Organized: the valid points' grid indices, ascending, and their coordinates
+  // as three columns (the table passes' input), gathered by build_organized's
+  // one pass; unorganized: empty (every point is valid).
+  std::vector<std::uint32_t> valid_idx;
+  // (Raw buffers of room for every cell plus padding: a std::vector's
+  // value-initialising fill of 3 x 4 bytes per cell is not needed.)
+  std::unique_ptr<float[]> valid_x, valid_y, valid_z;
   bool organized() const { return grid_w > 0; }
 };
 
-bool in_crop(const float* p, const SegmenterConfig& c) {
-  return p[0] >= c.crop_min_m.x() && p[0] <= c.crop_max_m.x() && p[1] >= c.crop_min_m.y() &&
-         p[1] <= c.crop_max_m.y() && p[2] >= c.crop_min_m.z() && p[2] <= c.crop_max_m.z();
-}
+// The workspace crop box, tested on the float coordinates. For a float x and a
+// double bound b, x >= b exactly when x >= lo, the least float not below b, and
+// x <= b exactly when x <= hi, the greatest float not above b: the same test as
+// the double comparisons, without converting every coordinate. A NaN fails
+// every comparison; an infinite coordinate fails one unless a bound is itself
+// infinite, so with finite bounds the box test is also the finiteness test.
+class CropBox {
+ public:
+  explicit CropBox(const SegmenterConfig& c) {
+    for (int a = 0; a < 3; ++a) {
+      const double bl = c.crop_min_m[a], bh = c.crop_max_m[a];
+      float l = static_cast<float>(bl), h = static_cast<float>(bh);  // within one ulp of the bound
+      if (static_cast<double>(l) < bl) l = std::nextafter(l, std::numeric_limits<float>::infinity());
+      if (static_cast<double>(h) > bh) h = std::nextafter(h, -std::numeric_limits<float>::infinity());
+      lo_[a] = l, hi_[a] = h;
+      finite_ = finite_ && std::isfinite(l) && std::isfinite(h);
+    }
+  }
+  // finite3(p) && p inside the box (the double comparisons).
+  bool accepts(const float* p) const {
+    return p[0] >= lo_[0] && p[0] <= hi_[0] && p[1] >= lo_[1] && p[1] <= hi_[1] && p[2] >= lo_[2] &&
+           p[2] <= hi_[2] && (finite_ || finite3(p));
+  }
+
+ private:
+  float lo_[3], hi_[3];
+  bool finite_ = true;
+};
 
 // Focal length in pixels: from the intrinsics, else from the data (z / spacing
 // of horizontal neighbours, median), else the Kinect value.
@@ -129,20 +163,36 @@ WorkSet build_organized(const CloudView& cloud, const SegmenterConfig& c, double
   ws.grid_h = static_cast<int>((cloud.height + step - 1) / step);
   ws.area_per_point_scale = static_cast<double>(step) * step / (fx * fy);
   const std::size_t n = static_cast<std::size_t>(ws.grid_w) * ws.grid_h;
-  ws.pts.assign(n, Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
-  ws.source.assign(n, 0);
+  // One pass writes every cell (so no fill first): the point or NaN, its source
+  // pixel, and for a valid point its index and its coordinates' columns (room
+  // for every cell, cut to the valid ones after).
+  ws.pts.resize(n);
+  ws.source.resize(n);
+  ws.valid_idx.resize(n);
+  ws.valid_x.reset(new float[n + 3]), ws.valid_y.reset(new float[n + 3]), ws.valid_z.reset(new float[n + 3]);
+  const CropBox crop(c);
+  const Eigen::Vector3f none = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  std::size_t valid = 0;
   for (int v = 0; v < ws.grid_h; ++v) {
+    const std::size_t row_src = static_cast<std::size_t>(v) * step * cloud.width;
+    const std::size_t row_k = static_cast<std::size_t>(v) * ws.grid_w;
     for (int u = 0; u < ws.grid_w; ++u) {
-      const std::size_t src = static_cast<std::size_t>(v) * step * cloud.width + static_cast<std::size_t>(u) * step;
-      const std::size_t k = static_cast<std::size_t>(v) * ws.grid_w + u;
+      const std::size_t src = row_src + static_cast<std::size_t>(u) * step;
+      const std::size_t k = row_k + u;
       ws.source[k] = static_cast<std::uint32_t>(src);
       const float* p = cloud.xyz + 3 * src;
-      if (finite3(p) && in_crop(p, c)) {
+      if (crop.accepts(p)) {
         ws.pts[k] = Eigen::Vector3f(p[0], p[1], p[2]);
-        ++ws.valid;
+        ws.valid_idx[valid] = static_cast<std::uint32_t>(k);
+        ws.valid_x[valid] = p[0], ws.valid_y[valid] = p[1], ws.valid_z[valid] = p[2];
+        ++valid;
+      } else {
+        ws.pts[k] = none;
       }
     }
   }
+  ws.valid = valid;
+  ws.valid_idx.resize(valid);
   return ws;
 }
 
@@ -162,9 +212,10 @@ WorkSet build_voxels(const CloudView& cloud, const SegmenterConfig& c) {
   std::vector<Eigen::Vector3d> sums;
   std::vector<int> counts;
   const double inv = 1.0 / c.leaf_size_m;
+  const CropBox crop(c);
   for (std::size_t i = 0; i < n; i += stride) {
     const float* p = cloud.xyz + 3 * i;
-    if (!finite3(p) || !in_crop(p, c)) continue;
+    if (!crop.accepts(p)) continue;
     const auto ix = static_cast<std::int64_t>(std::floor((p[0] - c.crop_min_m.x()) * inv));
     const auto iy = static_cast<std::int64_t>(std::floor((p[1] - c.crop_min_m.y()) * inv));
     const auto iz = static_cast<std::int64_t>(std::floor((p[2] - c.crop_min_m.z()) * inv));
@@ -200,34 +251,50 @@ struct PlaneCandidate {
 class Columns {
  public:
   Columns(const WorkSet& ws, const std::vector<std::uint32_t>& idx) : n_(idx.size()) {
-    const std::size_t padded = (n_ + 3) / 4 * 4;
-    x_.assign(padded, 0.0f), y_.assign(padded, 0.0f), z_.assign(padded, 0.0f);
+    allocate(padded(n_));
     for (std::size_t i = 0; i < n_; ++i) {
       const Eigen::Vector3f& p = ws.pts[idx[i]];
       x_[i] = p.x(), y_[i] = p.y(), z_[i] = p.z();
     }
+    clear_padding();
   }
+  // Takes the n points of the given buffers (room for padded(n) each).
+  Columns(std::unique_ptr<float[]> x, std::unique_ptr<float[]> y, std::unique_ptr<float[]> z, std::size_t n)
+      : n_(n), x_(std::move(x)), y_(std::move(y)), z_(std::move(z)) {
+    clear_padding();
+  }
+  Columns(const Columns& o) : n_(o.n_) {
+    allocate(padded(n_));
+    std::copy(o.x_.get(), o.x_.get() + padded(n_), x_.get());
+    std::copy(o.y_.get(), o.y_.get() + padded(n_), y_.get());
+    std::copy(o.z_.get(), o.z_.get() + padded(n_), z_.get());
+  }
+  Columns& operator=(const Columns&) = delete;
   std::size_t size() const { return n_; }
   Eigen::Vector3d point(std::size_t i) const { return Eigen::Vector3d(x_[i], y_[i], z_[i]); }
-  const float* x() const { return x_.data(); }
-  const float* y() const { return y_.data(); }
-  const float* z() const { return z_.data(); }
+  const float* x() const { return x_.get(); }
+  const float* y() const { return y_.get(); }
+  const float* z() const { return z_.get(); }
   // In-place compaction: the pass writes the kept points to the front (never
   // past the one it reads), then cuts the columns to them.
-  float* x() { return x_.data(); }
-  float* y() { return y_.data(); }
-  float* z() { return z_.data(); }
+  float* x() { return x_.get(); }
+  float* y() { return y_.get(); }
+  float* z() { return z_.get(); }
   void cut(std::size_t n) {
-    n_ = n;
-    const std::size_t padded = (n_ + 3) / 4 * 4;
-    x_.resize(padded), y_.resize(padded), z_.resize(padded);
-    std::fill(x_.begin() + n_, x_.end(), 0.0f), std::fill(y_.begin() + n_, y_.end(), 0.0f);
-    std::fill(z_.begin() + n_, z_.end(), 0.0f);
+    n_ = n;  // (never more than before: the buffers have room)
+    clear_padding();
   }
+  static std::size_t padded(std::size_t n) { return (n + 3) / 4 * 4; }
 
  private:
+  void allocate(std::size_t m) { x_.reset(new float[m]), y_.reset(new float[m]), z_.reset(new float[m]); }
+  // The lanes after the last point up to the multiple of 4 are zeros (a pass
+  // reads whole groups of 4 and masks these out).
+  void clear_padding() {
+    for (std::size_t i = n_; i < padded(n_); ++i) x_[i] = 0.0f, y_[i] = 0.0f, z_[i] = 0.0f;
+  }
   std::size_t n_;
-  std::vector<float> x_, y_, z_;
+  std::unique_ptr<float[]> x_, y_, z_;
 };
 
 using Lane = Eigen::Array4f;
@@ -366,10 +433,20 @@ BandSums band_sums(std::conditional_t<kClaim, Columns&, const Columns&> cols, co
         float* cx = cols.x();
         float* cy = cols.y();
         float* cz = cols.z();
-        for (int j = 0; j < 4; ++j) {
-          cx[kept] = px[j], cy[kept] = py[j], cz[kept] = pz[j];
-          kept += m[j] == 0.0f;
+        // Lanes in the band (bit j set for lane j).
+        const int claimed = _mm_movemask_ps(_mm_cmpneq_ps(_mm_load_ps(m.data()), _mm_setzero_ps()));
+        if (claimed == 0) {
+          // All four kept: one store of each column (the scalar loop's writes).
+          Eigen::Map<Lane>(cx + kept) = px, Eigen::Map<Lane>(cy + kept) = py, Eigen::Map<Lane>(cz + kept) = pz;
+          kept += 4;
+        } else if (claimed != 0xF) {
+          for (int j = 0; j < 4; ++j) {
+            cx[kept] = px[j], cy[kept] = py[j], cz[kept] = pz[j];
+            kept += m[j] == 0.0f;
+          }
         }
+        // (All four claimed: the loop would only write at the cursor, which a
+        // later kept point overwrites or cut() clears: nothing to do.)
       }
     }
     out.inliers += static_cast<std::size_t>(cnt.sum());
@@ -503,9 +580,18 @@ std::vector<PlaneCandidate> plane_candidates(const WorkSet& ws, const std::vecto
 // of each cluster, whose own group is itself; it keeps its footprint analysis).
 // reasons[c] is added to the merge reason of c's group. clear_notch: the notch of
 // a regrouped cluster is explained by the join (the occluded middle of pieces).
-void regroup_clusters(const std::vector<int>& group, const std::vector<std::string>& reasons, bool clear_notch,
+// Returns whether any cluster joined another: when none did (every group[c] ==
+// c), the regrouping would rebuild every list as it was, so only the reasons
+// are added, and the label grid needs no rewrite.
+bool regroup_clusters(const std::vector<int>& group, const std::vector<std::string>& reasons, bool clear_notch,
                       std::vector<std::vector<std::int32_t>>& kept, std::vector<bool>& suspected,
                       std::vector<std::string>& merge_reason, std::vector<detail::MergeAnalysis>& footprint) {
+  bool joins = false;
+  for (std::size_t c = 0; c < kept.size() && !joins; ++c) joins = group[c] != static_cast<int>(c);
+  if (!joins) {
+    for (std::size_t c = 0; c < kept.size(); ++c) merge_reason[c] += reasons[c];
+    return false;
+  }
   std::vector<int> slot(kept.size(), -1);
   std::vector<std::vector<std::int32_t>> joined;
   std::vector<bool> joined_suspected;
@@ -531,6 +617,7 @@ void regroup_clusters(const std::vector<int>& group, const std::vector<std::stri
   suspected.swap(joined_suspected);
   merge_reason.swap(joined_reason);
   footprint.swap(joined_footprint);
+  return true;
 }
 
 // The working-grid label of every cluster point (-1 elsewhere), shared by the
@@ -597,8 +684,8 @@ void attach_side_wall_clusters(const WorkSet& ws, const std::vector<std::uint32_
   std::vector<std::string> reasons(kept.size());
   const std::vector<int> group = detail::attach_side_walls(ws.grid_w, ws.grid_h, ws.pts, grid.label,
                                                            static_cast<int>(kept.size()), table, config, &reasons);
-  regroup_clusters(group, reasons, false, kept, suspected, merge_reason, footprint);
-  relabel_members(obj, kept, grid.label);
+  if (regroup_clusters(group, reasons, false, kept, suspected, merge_reason, footprint))
+    relabel_members(obj, kept, grid.label);
 }
 
 // Fragments of one surface cut off by a seam of noise rejoin (surface_fragment.cc).
@@ -611,8 +698,8 @@ void join_surface_fragment_clusters(const WorkSet& ws, const std::vector<std::ui
   const std::vector<int> group = detail::join_surface_fragments(ws.grid_w, ws.grid_h, ws.pts, grid.label,
                                                                 static_cast<int>(kept.size()), grid.colours(ws, rgb),
                                                                 table, config, &reasons);
-  regroup_clusters(group, reasons, false, kept, suspected, merge_reason, footprint);
-  relabel_members(obj, kept, grid.label);
+  if (regroup_clusters(group, reasons, false, kept, suspected, merge_reason, footprint))
+    relabel_members(obj, kept, grid.label);
 }
 
 // Pieces of one top split by an object resting on it rejoin (resting_join.cc).
@@ -625,8 +712,8 @@ void join_resting_split_top_clusters(const WorkSet& ws, const std::vector<std::u
   const std::vector<int> group = detail::join_resting_split_tops(ws.grid_w, ws.grid_h, ws.pts, grid.label,
                                                                  static_cast<int>(kept.size()), grid.colours(ws, rgb),
                                                                  table, config, &reasons);
-  regroup_clusters(group, reasons, true, kept, suspected, merge_reason, footprint);
-  relabel_members(obj, kept, grid.label);
+  if (regroup_clusters(group, reasons, true, kept, suspected, merge_reason, footprint))
+    relabel_members(obj, kept, grid.label);
 }
 
 // A band of one top in a leaning object's cluster goes back to the top's
@@ -643,17 +730,20 @@ void hand_back_top_band_clusters(const WorkSet& ws, const std::vector<std::uint3
                                                              table, config, &reasons);
   // Members whose pixel changed cluster move there before the regrouping.
   std::vector<std::vector<std::int32_t>> arriving(kept.size());
+  bool any_moved = false;
   for (std::size_t c = 0; c < kept.size(); ++c) {
     auto& members = kept[c];
     const auto stays = std::stable_partition(members.begin(), members.end(), [&](std::int32_t i) {
       return moved[obj[i]] == static_cast<std::int32_t>(c);
     });
+    any_moved = any_moved || stays != members.end();
     for (auto it = stays; it != members.end(); ++it) arriving[moved[obj[*it]]].push_back(*it);
     members.erase(stays, members.end());
   }
   for (std::size_t c = 0; c < kept.size(); ++c) kept[c].insert(kept[c].end(), arriving[c].begin(), arriving[c].end());
-  regroup_clusters(group, reasons, true, kept, suspected, merge_reason, footprint);
-  relabel_members(obj, kept, grid.label);
+  // (The labels need a rewrite when a member moved or a cluster joined another.)
+  if (regroup_clusters(group, reasons, true, kept, suspected, merge_reason, footprint) || any_moved)
+    relabel_members(obj, kept, grid.label);
 }
 
 Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config, StageTiming* timing, WorkerPool* pool) {
@@ -694,15 +784,20 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     if (!seg.warnings.empty()) seg.status += " (" + seg.warnings.front() + ")";
     return seg;
   }
-  // Written in place, not push_back (an out-of-line call per point here).
-  std::vector<std::uint32_t> valid_idx(ws.pts.size());
-  std::size_t valid_count = 0;
-  for (std::size_t k = 0; k < ws.pts.size(); ++k)
-    if (std::isfinite(ws.pts[k].x())) valid_idx[valid_count++] = static_cast<std::uint32_t>(k);
-  valid_idx.resize(valid_count);
+  // The valid working points, ascending (organized: gathered by
+  // build_organized, with their columns).
+  std::vector<std::uint32_t> valid_idx;
+  if (ws.organized()) {
+    valid_idx = std::move(ws.valid_idx);
+  } else {
+    for (std::size_t k = 0; k < ws.pts.size(); ++k)
+      if (std::isfinite(ws.pts[k].x())) valid_idx.push_back(static_cast<std::uint32_t>(k));
+  }
 
   // Table: nearest large up-facing plane.
-  const Columns all_columns(ws, valid_idx);
+  const Columns all_columns = ws.organized() ? Columns(std::move(ws.valid_x), std::move(ws.valid_y),
+                                                     std::move(ws.valid_z), valid_idx.size())
+                                             : Columns(ws, valid_idx);
   const std::vector<PlaneCandidate> cands = plane_candidates(ws, valid_idx, all_columns, config);
   // Large candidates, nearest first. Two candidates are compared by where one's
   // points lie relative to the other's plane (its inliers' centroid), not by
@@ -958,6 +1053,7 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
 
   // Input indices of every cluster.
   if (ws.organized()) {
+    const CropBox crop(config);
     // Each input pixel joins the cluster of its nearest working point when it is
     // itself an object point close to that working point.
     // Only the s x s blocks around labelled working points are visited.
@@ -987,7 +1083,7 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
         for (int u = u0; u < u1; ++u) {
           const std::size_t src = static_cast<std::size_t>(v) * cloud.width + u;
           const float* p = cloud.xyz + 3 * src;
-          if (!finite3(p) || !in_crop(p, config)) continue;
+          if (!crop.accepts(p)) continue;
           const Eigen::Vector3f q(p[0], p[1], p[2]);
           const double h = plane.distance(q.cast<double>());
           if (h < config.min_object_height_m || h > config.max_object_height_m) continue;

@@ -82,16 +82,18 @@ namespace {
 // The working set after crop and down-sampling.
 struct WorkSet {
   std::vector<Eigen::Vector3f> pts;      // NaN when invalid (organized) / always valid (unorganized)
-  std::vector<std::uint32_t> source;     // input index of each working point (organized)
+  // Input index of each working point (organized; every cell written by
+  // build_organized, so a raw buffer: a vector's zero fill is not needed).
+  std::unique_ptr<std::uint32_t[]> source;
   std::vector<std::int32_t> voxel_of_input;  // unorganized: working point of each input point, -1 none
   int grid_w = 0, grid_h = 0;            // organized sub-grid size, 0 for unorganized
   int step = 1;                          // organized pixel step
   double area_per_point_scale = 0.0;     // organized: step^2 / (fx fy); unorganized: leaf^2
   std::size_t valid = 0;
-  // Organized: the valid points' grid indices, ascending, and their coordinates
-  // as three columns (the table passes' input), gathered by build_organized's
-  // one pass; unorganized: empty (every point is valid).
-  std::vector<std::uint32_t> valid_idx;
+  // Organized: the `valid` valid points' grid indices, ascending, and their
+  // coordinates as three columns (the table passes' input), gathered by
+  // build_organized's one pass; unorganized: empty (every point is valid).
+  std::unique_ptr<std::uint32_t[]> valid_idx;
   // (Raw buffers of room for every cell plus padding: a std::vector's
   // value-initialising fill of 3 x 4 bytes per cell is not needed.)
   std::unique_ptr<float[]> valid_x, valid_y, valid_z;
@@ -167,8 +169,8 @@ WorkSet build_organized(const CloudView& cloud, const SegmenterConfig& c, double
   // pixel, and for a valid point its index and its coordinates' columns (room
   // for every cell, cut to the valid ones after).
   ws.pts.resize(n);
-  ws.source.resize(n);
-  ws.valid_idx.resize(n);
+  ws.source.reset(new std::uint32_t[n]);
+  ws.valid_idx.reset(new std::uint32_t[n]);
   ws.valid_x.reset(new float[n + 3]), ws.valid_y.reset(new float[n + 3]), ws.valid_z.reset(new float[n + 3]);
   const CropBox crop(c);
   const Eigen::Vector3f none = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
@@ -192,7 +194,6 @@ WorkSet build_organized(const CloudView& cloud, const SegmenterConfig& c, double
     }
   }
   ws.valid = valid;
-  ws.valid_idx.resize(valid);
   return ws;
 }
 
@@ -788,7 +789,7 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
   // build_organized, with their columns).
   std::vector<std::uint32_t> valid_idx;
   if (ws.organized()) {
-    valid_idx = std::move(ws.valid_idx);
+    valid_idx.assign(ws.valid_idx.get(), ws.valid_idx.get() + ws.valid);
   } else {
     for (std::size_t k = 0; k < ws.pts.size(); ++k)
       if (std::isfinite(ws.pts[k].x())) valid_idx.push_back(static_cast<std::uint32_t>(k));

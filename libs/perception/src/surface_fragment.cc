@@ -102,7 +102,12 @@ void row_label_range(int W, int H, const std::int32_t* label, int half, std::int
     for (int s = 0; s < W;) {
       const std::int32_t l = row[s] < 0 ? -1 : row[s];
       int e = s + 1;
-      while (e < W && (row[e] < 0 ? -1 : row[e]) == l) ++e;
+      // (The run of one value as (row[e] < 0 ? -1 : row[e]) == l, one test each.)
+      if (l < 0) {
+        while (e < W && row[e] < 0) ++e;
+      } else {
+        while (e < W && row[e] == l) ++e;
+      }
       // Run [s, e): its pixels u with s <= u - half and u + half < e, or with
       // the window clipped by the row's end instead, see it alone.
       const int in_s = s == 0 ? 0 : s + half, in_e = e == W ? W : e - half;

@@ -116,10 +116,14 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
   // Each cluster's pixels in scan order: the passes below visit one cluster's
   // pixels in the order a scan of the whole grid visits them.
   std::vector<std::vector<std::size_t>> pix(static_cast<std::size_t>(clusters));
-  for (std::size_t k = 0; k < label.size(); ++k)
-    if (label[k] >= 0) {
-      heights[label[k]].push_back(height_of[k] = table.distance(pts[k].cast<double>()));
-      pix[label[k]].push_back(k);
+  // (The grid's size and data in locals: the push_backs' stores may alias the
+  // vector, which the loop would read again for every pixel.)
+  const std::size_t n_px = label.size();
+  const std::int32_t* const grid = label.data();
+  for (std::size_t k = 0; k < n_px; ++k)
+    if (grid[k] >= 0) {
+      heights[grid[k]].push_back(height_of[k] = table.distance(pts[k].cast<double>()));
+      pix[grid[k]].push_back(k);
     }
   std::vector<Piece> piece(static_cast<std::size_t>(clusters));
   for (int l = 0; l < clusters; ++l) {

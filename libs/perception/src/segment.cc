@@ -420,6 +420,20 @@ BandSums band_sums(std::conditional_t<kClaim, Columns&, const Columns&> cols, co
       Lane w = lp.weight(px, py, pz);
       if (i + 4 > n) w *= live(i, n);
       const Lane m = in_band(w);
+      // Lanes in the band (bit j set for lane j).
+      const int claimed = _mm_movemask_ps(_mm_cmpneq_ps(_mm_load_ps(m.data()), _mm_setzero_ps()));
+      if (claimed == 0) {
+        // None in the band: every sum below would add +0 or -0 (m = 0 times a
+        // finite value; the area's |z|^3 is finite for any |z| < 6.9e12 m),
+        // which leaves a sum that is never -0 unchanged, so they are skipped.
+        // All four are kept: one store of each column (the scalar loop's writes).
+        if constexpr (kClaim) {
+          Eigen::Map<Lane>(cols.x() + kept) = px, Eigen::Map<Lane>(cols.y() + kept) = py;
+          Eigen::Map<Lane>(cols.z() + kept) = pz;
+          kept += 4;
+        }
+        continue;
+      }
       const Lane qx = (px - rx) * m, qy = (py - ry) * m, qz = (pz - rz) * m;
       cnt += m, sx += qx, sy += qy, sz += qz;
       sxx += qx * qx, sxy += qx * qy, sxz += qx * qz, syy += qy * qy, syz += qy * qz, szz += qz * qz;
@@ -431,23 +445,17 @@ BandSums band_sums(std::conditional_t<kClaim, Columns&, const Columns&> cols, co
       if constexpr (kClaim) {
         // Every lane written, the cursor advanced past the kept ones (the
         // padding lanes count as kept: they are the last, taken off below).
-        float* cx = cols.x();
-        float* cy = cols.y();
-        float* cz = cols.z();
-        // Lanes in the band (bit j set for lane j).
-        const int claimed = _mm_movemask_ps(_mm_cmpneq_ps(_mm_load_ps(m.data()), _mm_setzero_ps()));
-        if (claimed == 0) {
-          // All four kept: one store of each column (the scalar loop's writes).
-          Eigen::Map<Lane>(cx + kept) = px, Eigen::Map<Lane>(cy + kept) = py, Eigen::Map<Lane>(cz + kept) = pz;
-          kept += 4;
-        } else if (claimed != 0xF) {
+        // All four claimed: the loop would only write at the cursor, which a
+        // later kept point overwrites or cut() clears: nothing to do.
+        if (claimed != 0xF) {
+          float* cx = cols.x();
+          float* cy = cols.y();
+          float* cz = cols.z();
           for (int j = 0; j < 4; ++j) {
             cx[kept] = px[j], cy[kept] = py[j], cz[kept] = pz[j];
             kept += m[j] == 0.0f;
           }
         }
-        // (All four claimed: the loop would only write at the cursor, which a
-        // later kept point overwrites or cut() clears: nothing to do.)
       }
     }
     out.inliers += static_cast<std::size_t>(cnt.sum());

@@ -157,10 +157,11 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
   // within the window and the tolerance; its normals compared on both sides.
   std::map<std::pair<int, int>, Contact> contact;
   constexpr int kWindow = (2 * kWindowPx + 1) * (2 * kWindowPx + 1);
+  const std::int32_t* const grid = label.data();  // (in a local: the loop's stores may alias the vector)
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const std::size_t k = static_cast<std::size_t>(v) * W + u;
-      const std::int32_t a = label[k];
+      const std::int32_t a = grid[k];
       if (a < 0 || !near_contact(u, v)) continue;
       std::int32_t seen[kWindow];
       int best_u[kWindow], best_v[kWindow];

@@ -103,30 +103,29 @@ struct WorkSet {
 // The workspace crop box, tested on the float coordinates. For a float x and a
 // double bound b, x >= b exactly when x >= lo, the least float not below b, and
 // x <= b exactly when x <= hi, the greatest float not above b: the same test as
-// the double comparisons, without converting every coordinate. A NaN fails
-// every comparison; an infinite coordinate fails one unless a bound is itself
-// infinite, so with finite bounds the box test is also the finiteness test.
+// the double comparisons, without converting every coordinate. The finiteness
+// test comes with it: a NaN fails every comparison, and a bound of -inf (+inf)
+// is replaced by the lowest (greatest) finite float, which every finite
+// coordinate passes and an infinite one fails, as finite3() && inside did.
 class CropBox {
  public:
   explicit CropBox(const SegmenterConfig& c) {
+    constexpr float kInf = std::numeric_limits<float>::infinity(), kMax = std::numeric_limits<float>::max();
     for (int a = 0; a < 3; ++a) {
       const double bl = c.crop_min_m[a], bh = c.crop_max_m[a];
       float l = static_cast<float>(bl), h = static_cast<float>(bh);  // within one ulp of the bound
-      if (static_cast<double>(l) < bl) l = std::nextafter(l, std::numeric_limits<float>::infinity());
-      if (static_cast<double>(h) > bh) h = std::nextafter(h, -std::numeric_limits<float>::infinity());
-      lo_[a] = l, hi_[a] = h;
-      finite_ = finite_ && std::isfinite(l) && std::isfinite(h);
+      if (static_cast<double>(l) < bl) l = std::nextafter(l, kInf);
+      if (static_cast<double>(h) > bh) h = std::nextafter(h, -kInf);
+      lo_[a] = l == -kInf ? -kMax : l, hi_[a] = h == kInf ? kMax : h;
     }
   }
   // finite3(p) && p inside the box (the double comparisons).
   bool accepts(const float* p) const {
-    return p[0] >= lo_[0] && p[0] <= hi_[0] && p[1] >= lo_[1] && p[1] <= hi_[1] && p[2] >= lo_[2] &&
-           p[2] <= hi_[2] && (finite_ || finite3(p));
+    return p[0] >= lo_[0] && p[0] <= hi_[0] && p[1] >= lo_[1] && p[1] <= hi_[1] && p[2] >= lo_[2] && p[2] <= hi_[2];
   }
 
  private:
   float lo_[3], hi_[3];
-  bool finite_ = true;
 };
 
 // Focal length in pixels: from the intrinsics, else from the data (z / spacing

@@ -102,7 +102,12 @@ void row_label_range(int W, int H, const std::int32_t* label, int half, std::int
     for (int s = 0; s < W;) {
       const std::int32_t l = row[s] < 0 ? -1 : row[s];
       int e = s + 1;
-      while (e < W && (row[e] < 0 ? -1 : row[e]) == l) ++e;
+      // (The run of one value as (row[e] < 0 ? -1 : row[e]) == l, one test each.)
+      if (l < 0) {
+        while (e < W && row[e] < 0) ++e;
+      } else {
+        while (e < W && row[e] == l) ++e;
+      }
       // Run [s, e): its pixels u with s <= u - half and u + half < e, or with
       // the window clipped by the row's end instead, see it alone.
       const int in_s = s == 0 ? 0 : s + half, in_e = e == W ? W : e - half;
@@ -152,10 +157,11 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
   // within the window and the tolerance; its normals compared on both sides.
   std::map<std::pair<int, int>, Contact> contact;
   constexpr int kWindow = (2 * kWindowPx + 1) * (2 * kWindowPx + 1);
+  const std::int32_t* const grid = label.data();  // (in a local: the loop's stores may alias the vector)
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const std::size_t k = static_cast<std::size_t>(v) * W + u;
-      const std::int32_t a = label[k];
+      const std::int32_t a = grid[k];
       if (a < 0 || !near_contact(u, v)) continue;
       std::int32_t seen[kWindow];
       int best_u[kWindow], best_v[kWindow];

@@ -263,6 +263,99 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
   std::vector<std::vector<Eigen::Vector3f>> points;  // built for the first pair that holds a band
   std::function<int(int)> find = [&](int x) { return group[x] == x ? x : group[x] = find(group[x]); };
   std::vector<std::uint8_t> seen(n_px, 0);
+  // What both loops ask of a candidate R between pieces a and b once R rises
+  // off their plane, and the hand-back when it passes: R's pixels on the plane
+  // (off[i]: the signed distance of pix[r][i] to it, the only thing the two
+  // loops' planes differ in) in 8-connected sets, those next to both pieces
+  // the band; the band the smaller part of R and at least kMinPoints; R's rest
+  // off the plane (median distance above cluster_tolerance_m); the band's
+  // chromaticity the pieces'; the union one object (analyse_merge). On
+  // success the band is relabelled to a, the groups of a and b joined, the
+  // point and pixel lists updated, and the figures of the reason returned.
+  struct BandFound {
+    std::size_t band_px = 0;
+    double rest_median_m = 0, band_chroma_m = 0;
+  };
+  auto hand_back = [&](int a, int b, int r, const std::vector<double>& off, double spread_m, BandFound& found) {
+    std::vector<std::size_t> on_plane, band_px;
+    for (std::size_t i = 0; i < pix[r].size(); ++i)
+      if (std::abs(off[i]) <= band) on_plane.push_back(pix[r][i]);
+    if (on_plane.size() < kMinPoints) return false;
+    for (std::size_t k : on_plane) seen[k] = 1;  // 1: on the plane, not yet visited
+    for (std::size_t start : on_plane) {
+      if (seen[start] != 1) continue;
+      std::vector<std::size_t> comp{start};
+      seen[start] = 2;
+      for (std::size_t i = 0; i < comp.size(); ++i) {
+        const int u = static_cast<int>(comp[i] % W), v = static_cast<int>(comp[i] / W);
+        for (int y = std::max(0, v - 1); y <= std::min(H - 1, v + 1); ++y)
+          for (int x = std::max(0, u - 1); x <= std::min(W - 1, u + 1); ++x) {
+            const std::size_t q = static_cast<std::size_t>(y) * W + x;
+            if (seen[q] == 1) {
+              seen[q] = 2;
+              comp.push_back(q);
+            }
+          }
+      }
+      bool by_a = false, by_b = false;
+      for (std::size_t k : comp) {
+        by_a = by_a || near_label(k, a);
+        by_b = by_b || near_label(k, b);
+        if (by_a && by_b) break;
+      }
+      if (by_a && by_b) band_px.insert(band_px.end(), comp.begin(), comp.end());
+    }
+    for (std::size_t k : on_plane) seen[k] = 0;
+    if (band_px.size() < kMinPoints || 2 * band_px.size() >= pix[r].size()) return false;
+    // The rest of R is off the plane. (R's distances are those of labelled,
+    // hence finite, points: the flat loop's `<= margin` and the tilted loop's
+    // `!(> margin)` were one test.)
+    std::sort(band_px.begin(), band_px.end());
+    std::vector<double> rest;
+    for (std::size_t i = 0; i < pix[r].size(); ++i)
+      if (!std::binary_search(band_px.begin(), band_px.end(), pix[r][i])) rest.push_back(std::abs(off[i]));
+    const double rest_median_m = median_of(rest);
+    if (!(rest_median_m > margin)) return false;
+    // The band's colour is the pieces'.
+    Eigen::Vector3d band_chroma;
+    double band_chroma_m = 0;
+    if (colour && chroma_n[a] > 0 && chroma_n[b] > 0 && chroma_of_pixels(rgb, band_px, band_chroma)) {
+      const Eigen::Vector3d pieces = (chroma_n[a] * chroma_of[a] + chroma_n[b] * chroma_of[b]) / (chroma_n[a] + chroma_n[b]);
+      band_chroma_m = (band_chroma - pieces).norm();
+      if (band_chroma_m > kChromaSpreads * spread_m) return false;
+    }
+    // The union must be one object for the touching-objects analysis.
+    const int ra = find(a), rb = find(b);
+    if (points.empty()) {
+      points.resize(static_cast<std::size_t>(clusters));
+      for (std::size_t k = 0; k < n_px; ++k)
+        if (label[k] >= 0) points[find(label[k])].push_back(pts[k]);
+    }
+    std::vector<Eigen::Vector3f> both = points[ra];
+    both.insert(both.end(), points[rb].begin(), points[rb].end());
+    for (std::size_t k : band_px) both.push_back(pts[k]);
+    if (analyse_merge(both, table, c, true, false).parts > 1) return false;
+    const int root = std::min(ra, rb), other = std::max(ra, rb);
+    group[other] = root;
+    points[root].swap(both);
+    points[other].clear();
+    // The band leaves R's points (rebuilt without it) and pixel list.
+    for (std::size_t k : band_px) label[k] = a;
+    std::vector<std::size_t> kept_r;
+    for (std::size_t k : pix[r])
+      if (!std::binary_search(band_px.begin(), band_px.end(), k)) kept_r.push_back(k);
+    pix[r].swap(kept_r);
+    pix[a].insert(pix[a].end(), band_px.begin(), band_px.end());
+    const int rr = find(r);
+    points[rr].clear();
+    for (int l = 0; l < clusters; ++l)
+      if (find(l) == rr)
+        for (std::size_t k : pix[l]) points[rr].push_back(pts[k]);
+    found.band_px = band_px.size();
+    found.rest_median_m = rest_median_m;
+    found.band_chroma_m = band_chroma_m;
+    return true;
+  };
   for (int a = 0; a < clusters; ++a) {
     if (!flat[a]) continue;
     for (int b = a + 1; b < clusters; ++b) {
@@ -279,87 +372,18 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
         if (r == b || std::find(next_to[b].begin(), next_to[b].end(), r) == next_to[b].end()) continue;
         if (find(r) == find(a) || find(r) == find(b)) continue;
         if (top_m[r] <= h + margin) continue;  // R does not rise off the plane: not a leaning object
-        // R's pixels on the plane, in connected sets; a set next to both A and B is the band.
-        std::vector<std::size_t> on_plane, band_px;
-        for (std::size_t k : pix[r])
-          if (std::abs(height[k] - h) <= band) on_plane.push_back(k);
-        if (on_plane.size() < kMinPoints) continue;
-        for (std::size_t k : on_plane) seen[k] = 1;  // 1: on the plane, not yet visited
-        for (std::size_t start : on_plane) {
-          if (seen[start] != 1) continue;
-          std::vector<std::size_t> comp{start};
-          seen[start] = 2;
-          for (std::size_t i = 0; i < comp.size(); ++i) {
-            const int u = static_cast<int>(comp[i] % W), v = static_cast<int>(comp[i] / W);
-            for (int y = std::max(0, v - 1); y <= std::min(H - 1, v + 1); ++y)
-              for (int x = std::max(0, u - 1); x <= std::min(W - 1, u + 1); ++x) {
-                const std::size_t q = static_cast<std::size_t>(y) * W + x;
-                if (seen[q] == 1) {
-                  seen[q] = 2;
-                  comp.push_back(q);
-                }
-              }
-          }
-          bool by_a = false, by_b = false;
-          for (std::size_t k : comp) {
-            by_a = by_a || near_label(k, a);
-            by_b = by_b || near_label(k, b);
-            if (by_a && by_b) break;
-          }
-          if (by_a && by_b) band_px.insert(band_px.end(), comp.begin(), comp.end());
-        }
-        for (std::size_t k : on_plane) seen[k] = 0;
-        if (band_px.size() < kMinPoints || 2 * band_px.size() >= pix[r].size()) continue;
-        // The rest of R is off the plane.
-        std::sort(band_px.begin(), band_px.end());
-        std::vector<double> rest;
-        for (std::size_t k : pix[r])
-          if (!std::binary_search(band_px.begin(), band_px.end(), k)) rest.push_back(std::abs(height[k] - h));
-        std::nth_element(rest.begin(), rest.begin() + rest.size() / 2, rest.end());
-        const double rest_median_m = rest[rest.size() / 2];
-        if (rest_median_m <= margin) continue;
-        // The band's colour is the pieces'.
-        Eigen::Vector3d band_chroma;
-        double band_chroma_m = 0;
-        if (colour && chroma_n[a] > 0 && chroma_n[b] > 0 && chroma_of_pixels(rgb, band_px, band_chroma)) {
-          const Eigen::Vector3d pieces = (chroma_n[a] * chroma_of[a] + chroma_n[b] * chroma_of[b]) / (chroma_n[a] + chroma_n[b]);
-          band_chroma_m = (band_chroma - pieces).norm();
-          if (band_chroma_m > kChromaSpreads * spread_m) continue;
-        }
-        // The union must be one object for the touching-objects analysis.
-        const int ra = find(a), rb = find(b);
-        if (points.empty()) {
-          points.resize(static_cast<std::size_t>(clusters));
-          for (std::size_t k = 0; k < n_px; ++k)
-            if (label[k] >= 0) points[find(label[k])].push_back(pts[k]);
-        }
-        std::vector<Eigen::Vector3f> both = points[ra];
-        both.insert(both.end(), points[rb].begin(), points[rb].end());
-        for (std::size_t k : band_px) both.push_back(pts[k]);
-        if (analyse_merge(both, table, c, true, false).parts > 1) continue;
-        const int root = std::min(ra, rb), other = std::max(ra, rb);
-        group[other] = root;
-        points[root].swap(both);
-        points[other].clear();
-        // The band leaves R's points (rebuilt without it) and pixel list.
-        for (std::size_t k : band_px) label[k] = a;
-        std::vector<std::size_t> kept_r;
-        for (std::size_t k : pix[r])
-          if (!std::binary_search(band_px.begin(), band_px.end(), k)) kept_r.push_back(k);
-        pix[r].swap(kept_r);
-        pix[a].insert(pix[a].end(), band_px.begin(), band_px.end());
-        const int rr = find(r);
-        points[rr].clear();
-        for (int l = 0; l < clusters; ++l)
-          if (find(l) == rr)
-            for (std::size_t k : pix[l]) points[rr].push_back(pts[k]);
+        std::vector<double> off;  // R's pixels' heights above the plane of the tops
+        off.reserve(pix[r].size());
+        for (std::size_t k : pix[r]) off.push_back(height[k] - h);
+        BandFound found;
+        if (!hand_back(a, b, r, off, spread_m, found)) continue;
         if (reasons) {
           std::ostringstream why;
           why.precision(2);
-          why << "pieces of one top with a band of it (" << band_px.size()
-              << " px on their plane) in a leaning object's cluster, the rest of that cluster " << rest_median_m
+          why << "pieces of one top with a band of it (" << found.band_px
+              << " px on their plane) in a leaning object's cluster, the rest of that cluster " << found.rest_median_m
               << " m off it";
-          if (colour) why << ", chromaticity difference " << chroma_m << " / band " << band_chroma_m << " vs spread " << spread_m;
+          if (colour) why << ", chromaticity difference " << chroma_m << " / band " << found.band_chroma_m << " vs spread " << spread_m;
           why << "; ";
           (*reasons)[b] += why.str();
         }
@@ -420,82 +444,16 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
           const auto low = static_cast<std::size_t>(std::count_if(up.begin(), up.end(), [&](double d) { return d <= margin; }));
           if (low > i98) continue;
         }
-        std::vector<std::size_t> on_plane, band_px;
-        for (std::size_t i = 0; i < pix[r].size(); ++i)
-          if (std::abs(up[i]) <= band) on_plane.push_back(pix[r][i]);
-        if (on_plane.size() < kMinPoints) continue;
-        for (std::size_t k : on_plane) seen[k] = 1;
-        for (std::size_t start : on_plane) {
-          if (seen[start] != 1) continue;
-          std::vector<std::size_t> comp{start};
-          seen[start] = 2;
-          for (std::size_t i = 0; i < comp.size(); ++i) {
-            const int u = static_cast<int>(comp[i] % W), v = static_cast<int>(comp[i] / W);
-            for (int y = std::max(0, v - 1); y <= std::min(H - 1, v + 1); ++y)
-              for (int x = std::max(0, u - 1); x <= std::min(W - 1, u + 1); ++x) {
-                const std::size_t q = static_cast<std::size_t>(y) * W + x;
-                if (seen[q] == 1) {
-                  seen[q] = 2;
-                  comp.push_back(q);
-                }
-              }
-          }
-          bool by_a = false, by_b = false;
-          for (std::size_t k : comp) {
-            by_a = by_a || near_label(k, a);
-            by_b = by_b || near_label(k, b);
-            if (by_a && by_b) break;
-          }
-          if (by_a && by_b) band_px.insert(band_px.end(), comp.begin(), comp.end());
-        }
-        for (std::size_t k : on_plane) seen[k] = 0;
-        if (band_px.size() < kMinPoints || 2 * band_px.size() >= pix[r].size()) continue;
-        std::sort(band_px.begin(), band_px.end());
-        std::vector<double> rest;
-        for (std::size_t i = 0; i < pix[r].size(); ++i)
-          if (!std::binary_search(band_px.begin(), band_px.end(), pix[r][i])) rest.push_back(std::abs(up[i]));
-        const double rest_median_m = median_of(rest);
-        if (!(rest_median_m > margin)) continue;
-        Eigen::Vector3d band_chroma;
-        double band_chroma_m = 0;
-        if (colour && chroma_n[a] > 0 && chroma_n[b] > 0 && chroma_of_pixels(rgb, band_px, band_chroma)) {
-          const Eigen::Vector3d pieces = (chroma_n[a] * chroma_of[a] + chroma_n[b] * chroma_of[b]) / (chroma_n[a] + chroma_n[b]);
-          band_chroma_m = (band_chroma - pieces).norm();
-          if (band_chroma_m > kChromaSpreads * spread_m) continue;
-        }
-        const int ra = find(a), rb = find(b);
-        if (points.empty()) {
-          points.resize(static_cast<std::size_t>(clusters));
-          for (std::size_t k = 0; k < n_px; ++k)
-            if (label[k] >= 0) points[find(label[k])].push_back(pts[k]);
-        }
-        std::vector<Eigen::Vector3f> both = points[ra];
-        both.insert(both.end(), points[rb].begin(), points[rb].end());
-        for (std::size_t k : band_px) both.push_back(pts[k]);
-        if (analyse_merge(both, table, c, true, false).parts > 1) continue;
-        const int root = std::min(ra, rb), other = std::max(ra, rb);
-        group[other] = root;
-        points[root].swap(both);
-        points[other].clear();
-        for (std::size_t k : band_px) label[k] = a;
-        std::vector<std::size_t> kept_r;
-        for (std::size_t k : pix[r])
-          if (!std::binary_search(band_px.begin(), band_px.end(), k)) kept_r.push_back(k);
-        pix[r].swap(kept_r);
-        pix[a].insert(pix[a].end(), band_px.begin(), band_px.end());
-        const int rr = find(r);
-        points[rr].clear();
-        for (int l = 0; l < clusters; ++l)
-          if (find(l) == rr)
-            for (std::size_t k : pix[l]) points[rr].push_back(pts[k]);
+        BandFound found;
+        if (!hand_back(a, b, r, up, spread_m, found)) continue;
         if (reasons) {
           std::ostringstream why;
           why.precision(2);
           why << "pieces of one tilted top (" << std::acos(std::min(1.0, plane.normal.dot(table.normal))) * 180.0 / M_PI
               << " deg; pieces " << med_a << " / " << med_b << " m median off one plane) with a band of it ("
-              << band_px.size() << " px) in a leaning object's cluster, the rest of that cluster " << rest_median_m
+              << found.band_px << " px) in a leaning object's cluster, the rest of that cluster " << found.rest_median_m
               << " m off it";
-          if (colour) why << ", chromaticity difference " << chroma_m << " / band " << band_chroma_m << " vs spread " << spread_m;
+          if (colour) why << ", chromaticity difference " << chroma_m << " / band " << found.band_chroma_m << " vs spread " << spread_m;
           why << "; ";
           (*reasons)[b] += why.str();
         }

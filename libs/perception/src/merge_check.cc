@@ -16,6 +16,7 @@
 // multiples of the noise measured on the patches themselves, so it follows the
 // camera distance and the sensor instead of the scenes it was tried on.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -42,6 +43,26 @@ Eigen::Vector2d cell_plane_slope(const Eigen::Matrix3d& A, const Eigen::Vector3d
   }
   const Eigen::Vector3d c = A.ldlt().solve(rhs);
   return {c(1), c(2)};
+}
+
+bool cell_slope_within(const Eigen::Matrix3d& A, const Eigen::Vector3d& rhs, double tan_max) {
+  const bool symmetric = A(1, 0) == 0 && A(2, 0) == 0 && A(2, 1) == 0;
+  if (!symmetric) {
+    // Cramer's rule: rows 1 and 2 of the adjugate of the symmetric A.
+    const double a = A(0, 0), b = A(0, 1), cc = A(0, 2), d = A(1, 1), e = A(1, 2), f = A(2, 2);
+    const double c10 = cc * e - b * f, c11 = a * f - cc * cc, c12 = b * cc - a * e;
+    const double c20 = b * e - cc * d, c22 = a * d - b * b;
+    const double det = a * (d * f - e * e) + b * c10 + cc * c20;
+    const double s1 = (c10 * rhs(0) + c11 * rhs(1) + c12 * rhs(2)) / det;
+    const double s2 = (c20 * rhs(0) + c12 * rhs(1) + c22 * rhs(2)) / det;
+    const double mag = std::sqrt(s1 * s1 + s2 * s2);
+    // Decided here only when the slope is clear of the limit by far more than
+    // the two solves can differ (kSlopeAgreement); a near or non-finite case
+    // goes to the LDLT below.
+    if (std::isfinite(mag) && std::abs(mag - tan_max) > kSlopeAgreement) return mag < tan_max;
+  }
+  const Eigen::Vector2d slope = cell_plane_slope(A, rhs);
+  return std::hypot(slope(0), slope(1)) <= tan_max;
 }
 
 namespace {
@@ -164,7 +185,19 @@ struct Patch {
 std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double min_step_m) {
   const int nx = tv.occ.nx, ny = tv.occ.ny;
   const double cell = tv.occ.cell;
-  auto occupied = [&](int a, int b) { return tv.occ.inside(a, b) && tv.occ.at(a, b); };
+  // Whether the raster's two outer rings are empty (make_top_view leaves a
+  // 2-cell margin, which rounding at the low edge can shave to 1 cell): then
+  // every cell within 2 of an occupied cell is inside, and the windows below
+  // (3 x 3 around occupied cells, 5 x 5 around patch cells, all occupied) need
+  // no bounds test. Checked, not assumed; when not, every test is made.
+  bool border_empty = nx >= 5 && ny >= 5;
+  for (int b = 0; b < ny && border_empty; ++b)
+    for (int a = 0; a < nx; ++a) {
+      if (b >= 2 && b < ny - 2 && a >= 2 && a < nx - 2) a = nx - 3;  // the inner cells of the row
+      else if (tv.occ.at(a, b)) { border_empty = false; break; }
+    }
+  auto near_inside = [&](int a, int b) { return border_empty || tv.occ.inside(a, b); };
+  auto occupied = [&](int a, int b) { return near_inside(a, b) && tv.occ.at(a, b); };
   auto hm = [&](int a, int b) { return static_cast<double>(tv.hmax[static_cast<std::size_t>(b) * nx + a]); };
 
   // Height noise between neighbouring cells (flat tops dominate a top view; a
@@ -180,23 +213,48 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
   const double grow_tol = 4.0 * neighbour_noise + cell * tan_max + 1e-4;
 
   // Flat cells: local least-squares plane of the 3x3 cell heights, slope below the limit.
+  // The window's geometry (s, sx, sy, sxx, sxy, syy, hence A and its determinant)
+  // depends only on which of its 9 cells are occupied: computed once per
+  // occupancy mask, by the same additions in the same order as a per-cell sum
+  // (each sum is its own chain of additions, so splitting the heights' sums off
+  // leaves every bit as it was); only sh, sxh, syh are summed per cell.
+  struct WindowGeometry {
+    bool ready = false, usable = false;  // usable: s >= 5 and |det A| >= 1e-18
+    Eigen::Matrix3d A;
+  };
+  std::array<WindowGeometry, 512> geometry;
+  auto geometry_of = [&](unsigned mask) -> const WindowGeometry& {
+    WindowGeometry& g = geometry[mask];
+    if (g.ready) return g;
+    g.ready = true;
+    double s = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+    for (int db = -1; db <= 1; ++db)
+      for (int da = -1; da <= 1; ++da) {
+        if (!(mask >> (da + 1 + 3 * (db + 1)) & 1u)) continue;
+        const double x = da * cell, y = db * cell;
+        s += 1; sx += x; sy += y; sxx += x * x; sxy += x * y; syy += y * y;
+      }
+    if (s < 5) return g;
+    g.A << s, sx, sy, sx, sxx, sxy, sy, sxy, syy;
+    g.usable = !(std::abs(g.A.determinant()) < 1e-18);
+    return g;
+  };
   std::vector<unsigned char> flat(tv.occ.on.size(), 0);
   for (int b = 0; b < ny; ++b)
     for (int a = 0; a < nx; ++a) {
       if (!occupied(a, b)) continue;
-      double s = 0, sx = 0, sy = 0, sh = 0, sxx = 0, sxy = 0, syy = 0, sxh = 0, syh = 0;
+      unsigned mask = 0;
+      double sh = 0, sxh = 0, syh = 0;
       for (int db = -1; db <= 1; ++db)
         for (int da = -1; da <= 1; ++da) {
           if (!occupied(a + da, b + db)) continue;
+          mask |= 1u << (da + 1 + 3 * (db + 1));
           const double x = da * cell, y = db * cell, z = hm(a + da, b + db);
-          s += 1; sx += x; sy += y; sh += z; sxx += x * x; sxy += x * y; syy += y * y; sxh += x * z; syh += y * z;
+          sh += z; sxh += x * z; syh += y * z;
         }
-      if (s < 5) continue;
-      Eigen::Matrix3d A;
-      A << s, sx, sy, sx, sxx, sxy, sy, sxy, syy;
-      if (std::abs(A.determinant()) < 1e-18) continue;
-      const Eigen::Vector2d slope = cell_plane_slope(A, Eigen::Vector3d(sh, sxh, syh));
-      if (std::hypot(slope(0), slope(1)) <= tan_max) flat[static_cast<std::size_t>(b) * nx + a] = 1;
+      const WindowGeometry& g = geometry_of(mask);
+      if (!g.usable) continue;
+      if (cell_slope_within(g.A, Eigen::Vector3d(sh, sxh, syh), tan_max)) flat[static_cast<std::size_t>(b) * nx + a] = 1;
     }
 
   // Connected flat cells with continuous heights.
@@ -217,7 +275,7 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
       for (int db = -1; db <= 1; ++db)
         for (int da = -1; da <= 1; ++da) {
           const int aa = a + da, bb = b + db;
-          if (!tv.occ.inside(aa, bb)) continue;
+          if (!near_inside(aa, bb)) continue;
           const int kk = bb * nx + aa;
           if (!flat[kk] || label[kk] >= 0 || std::abs(hm(aa, bb) - hm(a, b)) > grow_tol) continue;
           label[kk] = id;
@@ -241,7 +299,7 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
         int in = 0;
         for (int db = -half; db <= half; ++db)
           for (int da = -half; da <= half; ++da)
-            if (tv.occ.inside(a + da, b + db) && label[static_cast<std::size_t>(b + db) * nx + a + da] == static_cast<int>(id)) ++in;
+            if (near_inside(a + da, b + db) && label[static_cast<std::size_t>(b + db) * nx + a + da] == static_cast<int>(id)) ++in;
         if (in >= min_in) return true;
       }
       return false;
@@ -275,7 +333,7 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
       for (int db = -1; db <= 1; ++db)
         for (int da = -1; da <= 1; ++da) {
           const int aa = a + da, bb = b + db;
-          if (!tv.occ.inside(aa, bb)) { p.reaches_outside = true; continue; }
+          if (!near_inside(aa, bb)) { p.reaches_outside = true; continue; }
           const int kk = bb * nx + aa;
           if (label[kk] == static_cast<int>(id)) continue;
           if (!tv.occ.on[kk]) { p.reaches_outside = true; continue; }
@@ -396,17 +454,26 @@ bool non_convex_footprint(const TopView& tv, double notch_height_m, std::string*
     auto on = [&](int a, int b) { return a >= 0 && b >= 0 && a < nx && b < ny && occ.on[static_cast<std::size_t>(b) * nx + a]; };
     // Erosion (3x3): only its first and last cell per row are needed, since
     // the dilation of the opening then spans one more cell each way and row.
+    // Each row's first eroded cell is found scanning from the left, its last
+    // from the right, each stopping at the first hit: the same two cells as
+    // testing every cell of the row.
+    auto eroded = [&](int a, int b) {
+      if (!occ.on[static_cast<std::size_t>(b) * nx + a]) return false;
+      for (int db = -1; db <= 1; ++db)
+        for (int da = -1; da <= 1; ++da)
+          if (!on(a + da, b + db)) return false;
+      return true;
+    };
     std::vector<int> eroded_first(ny, nx), eroded_last(ny, -1);
-    for (int b = 0; b < ny; ++b)
-      for (int a = 0; a < nx; ++a) {
-        if (!occ.on[static_cast<std::size_t>(b) * nx + a]) continue;
-        bool all = true;
-        for (int db = -1; db <= 1 && all; ++db)
-          for (int da = -1; da <= 1 && all; ++da) all = on(a + da, b + db);
-        if (!all) continue;
-        eroded_first[b] = std::min(eroded_first[b], a);
-        eroded_last[b] = std::max(eroded_last[b], a);
-      }
+    for (int b = 0; b < ny; ++b) {
+      int first = 0;
+      while (first < nx && !eroded(first, b)) ++first;
+      if (first == nx) continue;
+      int last = nx - 1;
+      while (last > first && !eroded(last, b)) --last;
+      eroded_first[b] = first;
+      eroded_last[b] = last;
+    }
     std::vector<int> row_first(ny, nx), row_last(ny, -1);
     for (int b = 0; b < ny; ++b)
       for (int db = -1; db <= 1; ++db) {

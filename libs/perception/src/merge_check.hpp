@@ -16,4 +16,20 @@ namespace vacgrasp::perception::detail {
 // quotient) goes to the LDLT.
 Eigen::Vector2d cell_plane_slope(const Eigen::Matrix3d& A, const Eigen::Vector3d& rhs);
 
+// How far (in slope, rise over run) Cramer's rule and the LDLT may be trusted to
+// agree on a top-view window's slope. Both solve a 3 x 3 system whose scaled form
+// (x, y in cells) has a condition number of at most ~100 for any 5..9 of the 9
+// cells, so they differ by ~1e2 x 2.2e-16 x (height / cell) <= ~1e-11 for heights
+// of a metre at a 2 mm cell; 1e-7 leaves four orders of magnitude (the test
+// CellSlopeWithinIsTheLdltDecision measures the largest difference).
+constexpr double kSlopeAgreement = 1e-7;
+
+// Whether the window's slope is within tan_max: exactly
+// std::hypot(cell_plane_slope(A, rhs)) <= tan_max. A window not symmetric about
+// its cell (the LDLT case of cell_plane_slope, the costly one) is solved by
+// Cramer's rule first and decided by it when its slope is more than
+// kSlopeAgreement away from tan_max; otherwise (or a non-finite result) the
+// LDLT decides, as before.
+bool cell_slope_within(const Eigen::Matrix3d& A, const Eigen::Vector3d& rhs, double tan_max);
+
 }  // namespace vacgrasp::perception::detail

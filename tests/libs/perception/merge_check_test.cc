@@ -1,5 +1,6 @@
 // merge_check.cc's helpers on their own.
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -57,6 +58,56 @@ TEST(MergeCheck, CellPlaneSlopeIsWhatTheLdltSolveGives) {
   }
   EXPECT_GT(tested, 10000);
   EXPECT_GE(symmetric, 40);  // the full window at least: the fast path was exercised
+}
+
+// cell_slope_within() decides as std::hypot(cell_plane_slope()) <= tan_max does:
+// every occupancy of 5..9 cells, cell sizes of 2..20 mm, heights up to a metre,
+// random planes with slopes spread around the limit (many within 1e-6 of it,
+// some exactly on it) plus noise of 0..2 mm, and flat, tilted and noisy windows.
+// Also measured: the largest difference between a cofactor solve
+// (Eigen's 3x3 inverse) and the LDLT's slope magnitude, which must be far
+// below kSlopeAgreement for the early decision to be the LDLT's.
+TEST(MergeCheck, CellSlopeWithinIsTheLdltDecision) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> base(-0.05, 1.0), cell(0.002, 0.02), unit(0.0, 1.0), angle(0.0, 2 * M_PI);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const double tan_max = std::tan(15.0 * M_PI / 180.0);
+  int tested = 0, near = 0;
+  double worst = 0;
+  for (unsigned occupied = 0; occupied < 512; ++occupied) {
+    if (__builtin_popcount(occupied) < 5) continue;
+    for (int trial = 0; trial < 200; ++trial) {
+      const double cs = cell(rng);
+      // Slope magnitude: around the limit (a quarter within 1e-6 of it, a few
+      // exactly at it), else anywhere in 0..2 tan_max.
+      double slope = 2 * tan_max * unit(rng);
+      if (trial % 4 == 0) slope = tan_max * (1 + 1e-6 * gauss(rng));
+      if (trial % 50 == 1) slope = tan_max;
+      const double dir = angle(rng), h0 = base(rng);
+      const double noise = trial % 3 == 0 ? 0.0 : 0.002 * unit(rng);
+      double h[9];
+      for (int db = -1; db <= 1; ++db)
+        for (int da = -1; da <= 1; ++da)
+          h[da + 1 + 3 * (db + 1)] =
+              h0 + slope * cs * (da * std::cos(dir) + db * std::sin(dir)) + noise * gauss(rng);
+      Eigen::Matrix3d A;
+      Eigen::Vector3d rhs;
+      window_sums(occupied, h, cs, A, rhs);
+      if (std::abs(A.determinant()) < 1e-18) continue;
+      const Eigen::Vector2d ldlt = vd::cell_plane_slope(A, rhs);
+      const bool want = std::hypot(ldlt(0), ldlt(1)) <= tan_max;
+      ASSERT_EQ(vd::cell_slope_within(A, rhs, tan_max), want) << "occupancy " << occupied << " trial " << trial;
+      const Eigen::Vector3d cof = A.inverse() * rhs;
+      worst = std::max(worst, std::abs(std::hypot(cof(1), cof(2)) - std::hypot(ldlt(0), ldlt(1))));
+      near += std::abs(std::hypot(ldlt(0), ldlt(1)) - tan_max) <= vd::kSlopeAgreement;
+      ++tested;
+    }
+  }
+  EXPECT_GT(tested, 50000);
+  EXPECT_GT(near, 1000);  // the fallback was exercised
+  EXPECT_LT(worst, 1e-3 * vd::kSlopeAgreement) << "largest cofactor vs LDLT slope difference " << worst;
+  std::printf("cofactor vs LDLT slope magnitude: largest difference %.3g over %d windows (%d near the limit)\n", worst,
+              tested, near);
 }
 
 namespace {

@@ -169,7 +169,19 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
   // comes from pix), so the array is not filled first.
   const std::unique_ptr<double[]> height(new double[n_px]);
   std::vector<std::vector<std::size_t>> pix(static_cast<std::size_t>(clusters));
-  for (std::size_t k = 0; k < n_px; ++k)
+  // Most of the grid is unlabelled: four labels at a time are skipped when
+  // all are negative (their AND has the sign bit), the same pixels visited in
+  // the same order otherwise.
+  std::size_t k = 0;
+  for (; k + 4 <= n_px; k += 4) {
+    if ((label[k] & label[k + 1] & label[k + 2] & label[k + 3]) < 0) continue;
+    for (std::size_t j = k; j < k + 4; ++j)
+      if (label[j] >= 0) {
+        height[j] = table.distance(pts[j].cast<double>());
+        pix[label[j]].push_back(j);
+      }
+  }
+  for (; k < n_px; ++k)
     if (label[k] >= 0) {
       height[k] = table.distance(pts[k].cast<double>());
       pix[label[k]].push_back(k);
@@ -241,17 +253,29 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
     for (std::size_t k : pix[a]) {
       const int u = static_cast<int>(k % W), v = static_cast<int>(k / W);
       bool boundary = false;
-      for (int y = std::max(0, v - 1); y <= std::min(H - 1, v + 1) && !boundary; ++y)
-        for (int x = std::max(0, u - 1); x <= std::min(W - 1, u + 1); ++x)
-          if (label[static_cast<std::size_t>(y) * W + x] != a) boundary = true;
+      if (u >= 1 && v >= 1 && u + 1 < W && v + 1 < H) {
+        // Away from the grid's edge: the 8 neighbours by offset, no clamping.
+        const std::int32_t* up = &label[k - W];
+        const std::int32_t* row = &label[k];
+        const std::int32_t* down = &label[k + W];
+        boundary = up[-1] != a || up[0] != a || up[1] != a || row[-1] != a || row[1] != a || down[-1] != a ||
+                   down[0] != a || down[1] != a;
+      } else {
+        for (int y = std::max(0, v - 1); y <= std::min(H - 1, v + 1) && !boundary; ++y)
+          for (int x = std::max(0, u - 1); x <= std::min(W - 1, u + 1); ++x)
+            if (label[static_cast<std::size_t>(y) * W + x] != a) boundary = true;
+      }
       if (!boundary) continue;
-      for (int y = std::max(0, v - kNextToPx); y <= std::min(H - 1, v + kNextToPx); ++y)
-        for (int x = std::max(0, u - kNextToPx); x <= std::min(W - 1, u + kNextToPx); ++x) {
-          const std::int32_t b = label[static_cast<std::size_t>(y) * W + x];
+      const int x0 = std::max(0, u - kNextToPx), x1 = std::min(W - 1, u + kNextToPx);
+      for (int y = std::max(0, v - kNextToPx); y <= std::min(H - 1, v + kNextToPx); ++y) {
+        const std::int32_t* row = &label[static_cast<std::size_t>(y) * W];
+        for (int x = x0; x <= x1; ++x) {
+          const std::int32_t b = row[x];
           if (b < 0 || b == a || listed[b] == a) continue;
           listed[b] = a;
           next_to[a].push_back(b);
         }
+      }
     }
   }
 

@@ -196,9 +196,17 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
       if (b >= 2 && b < ny - 2 && a >= 2 && a < nx - 2) a = nx - 3;  // the inner cells of the row
       else if (tv.occ.at(a, b)) { border_empty = false; break; }
     }
-  auto near_inside = [&](int a, int b) { return border_empty || tv.occ.inside(a, b); };
-  auto occupied = [&](int a, int b) { return near_inside(a, b) && tv.occ.at(a, b); };
-  auto hm = [&](int a, int b) { return static_cast<double>(tv.hmax[static_cast<std::size_t>(b) * nx + a]); };
+  // The lambdas hold copies (flag, sizes, data pointers), not references: the
+  // loops below store to unsigned char arrays, which may alias anything, so
+  // values read through references would be reloaded after every store.
+  const bool no_bounds = border_empty;
+  const unsigned char* const on_cells = tv.occ.on.data();
+  const float* const hmax = tv.hmax.data();
+  auto near_inside = [no_bounds, nx, ny](int a, int b) { return no_bounds || (a >= 0 && b >= 0 && a < nx && b < ny); };
+  auto occupied = [near_inside, on_cells, nx](int a, int b) {
+    return near_inside(a, b) && on_cells[static_cast<std::size_t>(b) * nx + a];
+  };
+  auto hm = [hmax, nx](int a, int b) { return static_cast<double>(hmax[static_cast<std::size_t>(b) * nx + a]); };
 
   // Height noise between neighbouring cells (flat tops dominate a top view; a
   // slope only makes this larger, i.e. the test more cautious).

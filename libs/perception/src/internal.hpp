@@ -223,6 +223,16 @@ void cluster_chromaticity(const std::vector<std::int32_t>& label, int clusters, 
                           std::vector<Eigen::Vector3d>& chroma_of, std::vector<int>& chroma_n, std::vector<double>& spread);
 bool grid_patch_normal(int W, int H, const std::vector<Eigen::Vector3f>& pts, const std::vector<std::int32_t>& label,
                        int u, int v, std::int32_t l, Eigen::Vector3d& n);
+// The unit eigenvector of the smallest eigenvalue of a symmetric positive
+// semi-definite 3 x 3 matrix (a patch covariance: only its lower triangle is
+// read), in closed form (occlusion_join.cc): the smallest root of the
+// characteristic cubic by Newton's method, the vector from the cofactors of
+// (cov - lambda I). Where the two smallest eigenvalues are too close for that
+// (a relative gap under 1e-3: the vector is ill-defined, a line or a blob of
+// points) and on non-finite input it is Eigen's iterative solver's column 0.
+// Either sign. Within 1e-8 rad of the iterative solver's vector
+// (internals_test.cc); false where that solver fails.
+bool smallest_eigenvector(const Eigen::Matrix3d& cov, Eigen::Vector3d& n);
 
 // Tops split by an object resting on them (resting_join.cc): clusters of the
 // organized working grid (as join_occluded_parts) that are pieces of one flat

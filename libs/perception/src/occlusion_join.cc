@@ -132,9 +132,7 @@ bool local_normal(const Grid& g, int u, int v, std::int32_t l, Eigen::Vector3d& 
   }
   Eigen::Matrix3d cov;
   cov << c00, c10, c20, c10, c11, c21, c20, c21, c22;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-  if (es.info() != Eigen::Success) return false;
-  n = es.eigenvectors().col(0).normalized();
+  if (!smallest_eigenvector(cov, n)) return false;
   if (n.dot(mean) > 0) n = -n;
   return true;
 }
@@ -235,6 +233,62 @@ struct PairEvidence {
 };
 
 }  // namespace
+
+// The closed form (internal.hpp). Eigen's iterative solver (Householder
+// tridiagonalisation and implicit QR) cost ~1,800 instructions per 3 x 3
+// covariance, most of the patch normals' cost in this join and the side walls;
+// this ~150. With the trace scaled to 1 the eigenvalues l0 <= l1 <= l2 are the
+// roots of f(x) = x^3 - x^2 + m x - d (m the sum of the principal 2 x 2
+// minors, d the determinant), all in [0, 1]. Newton's method from x = 0 (left
+// of the smallest root) converges to l0 monotonically: f is real-rooted. The
+// cofactor columns of M = cov - l0 I (the cross products of its rows) are each
+// (l1 - l0)(l2 - l0) v0 v0_k plus an error of the rounding of M (~1e-16 per
+// entry) and of l0's error delta along v1 and v2 (delta / (l1 - l0) in angle):
+// the largest of them is v0 to within ~1e-9 rad where l1 - l0 >= kMinGap and
+// delta <= kMaxRootError (l1 - l0). Elsewhere (two near-equal small
+// eigenvalues: v0 hardly defined, the iterative solver's answer is as
+// arbitrary) it is the iterative solver, so those patches keep their normal.
+bool smallest_eigenvector(const Eigen::Matrix3d& cov, Eigen::Vector3d& n) {
+  // The relative gap (l1 - l0) / trace below which the iterative solver decides.
+  constexpr double kMinGap = 1e-3;
+  // l0's error allowed, a fraction of the gap: its angle error in radians.
+  constexpr double kMaxRootError = 1e-11;
+  constexpr int kMaxNewtonSteps = 24;
+  auto iterative = [&] {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    if (es.info() != Eigen::Success) return false;
+    n = es.eigenvectors().col(0).normalized();
+    return true;
+  };
+  const double t = cov(0, 0) + cov(1, 1) + cov(2, 2);
+  if (!(t > 0) || !std::isfinite(t)) return iterative();
+  const double s = 1.0 / t;
+  const double a00 = cov(0, 0) * s, a11 = cov(1, 1) * s, a22 = cov(2, 2) * s;
+  const double a10 = cov(1, 0) * s, a20 = cov(2, 0) * s, a21 = cov(2, 1) * s;
+  if (!std::isfinite(a10 + a20 + a21)) return iterative();
+  const double m = a00 * a11 - a10 * a10 + a00 * a22 - a20 * a20 + a11 * a22 - a21 * a21;
+  const double d = a00 * (a11 * a22 - a21 * a21) - a10 * (a10 * a22 - a21 * a20) + a20 * (a10 * a21 - a11 * a20);
+  double x = 0, step = INFINITY;
+  for (int i = 0; i < kMaxNewtonSteps; ++i) {
+    const double f = ((x - 1) * x + m) * x - d, df = (3 * x - 2) * x + m;
+    if (!(df > 0)) return iterative();  // f' > 0 left of a simple smallest root
+    step = f / df;
+    x -= step;
+    if (std::abs(step) <= 1e-16) break;
+  }
+  // l1 and l2 are the roots of y^2 - (1 - l0) y + (m - l0 (1 - l0)).
+  const double rest = 1 - x, prod = m - x * rest;
+  const double l1 = 2 * prod / (rest + std::sqrt(std::max(0.0, rest * rest - 4 * prod)));
+  const double gap = l1 - x;
+  if (!(gap >= kMinGap) || !(std::abs(step) <= kMaxRootError * gap)) return iterative();
+  const Eigen::Vector3d r0(a00 - x, a10, a20), r1(a10, a11 - x, a21), r2(a20, a21, a22 - x);
+  const Eigen::Vector3d c01 = r0.cross(r1), c02 = r0.cross(r2), c12 = r1.cross(r2);
+  const double n01 = c01.squaredNorm(), n02 = c02.squaredNorm(), n12 = c12.squaredNorm();
+  if (n01 >= n02 && n01 >= n12) n = c01 / std::sqrt(n01);
+  else if (n02 >= n12) n = c02 / std::sqrt(n02);
+  else n = c12 / std::sqrt(n12);
+  return n.allFinite() ? true : iterative();
+}
 
 // Mean chromaticity (r, g, b) / (r + g + b) of each cluster: independent of
 // the light's intensity (a shadow scales r, g and b alike), and its spread (RMS

@@ -222,9 +222,11 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
       mean /= k;
       Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
       for (int i = 0; i < k; ++i) cov += (q[i] - mean) * (q[i] - mean).transpose();
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-      if (es.info() != Eigen::Success) continue;
-      if (std::abs(es.eigenvectors().col(0).dot(f.Z)) >= cos_flat) ++st.flat;
+      // The closed form (internal.hpp): within 1e-8 rad of the iterative
+      // solver, so only a surface within that of kFlatSlopeDeg can count otherwise.
+      Eigen::Vector3d normal;
+      if (!smallest_eigenvector(cov, normal)) continue;
+      if (std::abs(normal.dot(f.Z)) >= cos_flat) ++st.flat;
     }
   // Every join below is of a wall (touches[l] is filled for walls only): with
   // none, every cluster is its own group, and the heights, top views and hulls

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 
 #include "geometry2d.hpp"
 #include "cluster_geometry.hpp"
@@ -320,4 +321,94 @@ TEST(Internals, RowLabelRangeIsTheDirectScanOfEachWindow) {
             ASSERT_EQ(hi[k], want_hi) << w << "x" << h << " half " << half << " at " << u << "," << v;
           }
       }
+}
+
+// The closed-form smallest eigenvector (occlusion_join.cc, used by the
+// occlusion join's patch normals and the side walls' flat test) against Eigen's
+// iterative solver, which it replaced: on covariances of patches as the grid
+// gives them (7 x 7 or 5 x 5 points: planar with sensor noise from none to
+// 10 % of the patch, at any orientation and scale), thin ones (points along a
+// line: the two small eigenvalues nearly equal), blobs, random positive
+// semi-definite matrices and the degenerate ones (zero, one point repeated,
+// exactly planar, exactly collinear, diagonal, isotropic). Tolerance 1e-8 rad:
+// the closed form is taken only where the relative eigenvalue gap is at least
+// 1e-3, and there its error is ~1e-9 rad at worst (the comment on the
+// function); elsewhere the answer is the iterative solver's. The tests the
+// normals decide compare angles of degrees, so 1e-8 rad flips one only at a
+// threshold hit to within that.
+TEST(Internals, SmallestEigenvectorIsTheIterativeSolversToWithin1e8Rad) {
+  std::mt19937 rng(20261218);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  auto random_rotation = [&] {
+    Eigen::Quaterniond q(uni(rng), uni(rng), uni(rng), uni(rng));
+    if (q.norm() < 1e-3) q = Eigen::Quaterniond::Identity();
+    return Eigen::Matrix3d(q.normalized());
+  };
+  auto covariance = [](const std::vector<Eigen::Vector3d>& pts) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& p : pts) mean += p;
+    mean /= static_cast<double>(pts.size());
+    Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+    for (const auto& p : pts) c += (p - mean) * (p - mean).transpose();
+    return c;
+  };
+  std::vector<Eigen::Matrix3d> cases;
+  // Patches: a grid of side x side points spaced `spacing` on a random plane at
+  // ~1 m, depth noise a fraction of the spacing; some stretched (a grazing wall).
+  for (int trial = 0; trial < 20000; ++trial) {
+    const int side = trial % 2 ? 7 : 5;
+    const double spacing = 1e-3 * (1 + 9 * (uni(rng) + 1) / 2);
+    const double noise = spacing * std::pow(10.0, -4 + 3 * (uni(rng) + 1) / 2) * (trial % 7 == 0 ? 0 : 1);
+    const double stretch = trial % 3 == 0 ? 1 + 20 * (uni(rng) + 1) / 2 : 1;
+    const Eigen::Matrix3d r = random_rotation();
+    const Eigen::Vector3d centre(uni(rng), uni(rng), 1 + uni(rng) / 2);
+    std::vector<Eigen::Vector3d> pts;
+    for (int i = 0; i < side; ++i)
+      for (int j = 0; j < side; ++j) {
+        if (trial % 5 == 0 && uni(rng) > 0.4) continue;  // a patch with holes (other clusters' pixels)
+        pts.push_back(centre + r * Eigen::Vector3d(i * spacing, j * spacing * stretch, noise * uni(rng)));
+      }
+    if (pts.size() >= 3) cases.push_back(covariance(pts));
+  }
+  // Thin (a line of points with noise across it) and blobs (isotropic noise).
+  for (int trial = 0; trial < 5000; ++trial) {
+    const Eigen::Matrix3d r = random_rotation();
+    const double across = std::pow(10.0, -6 + 5 * (uni(rng) + 1) / 2);
+    std::vector<Eigen::Vector3d> pts;
+    for (int i = 0; i < 25; ++i)
+      pts.push_back(r * Eigen::Vector3d(trial % 2 ? 1e-3 * i : across * uni(rng), across * uni(rng), across * uni(rng)));
+    cases.push_back(covariance(pts));
+  }
+  // Random positive semi-definite matrices A A^T of eigenvalue spreads up to 1e12.
+  for (int trial = 0; trial < 5000; ++trial) {
+    const Eigen::Matrix3d r = random_rotation();
+    const Eigen::Vector3d l(std::pow(10.0, -12 * (uni(rng) + 1) / 2), std::pow(10.0, -6 * (uni(rng) + 1) / 2), 1.0);
+    cases.push_back(std::pow(10.0, 4 * uni(rng)) * r * l.asDiagonal() * r.transpose());
+  }
+  // Degenerate.
+  cases.push_back(Eigen::Matrix3d::Zero());
+  cases.push_back(Eigen::Matrix3d::Identity());
+  cases.push_back(Eigen::Vector3d(3, 2, 1).asDiagonal());
+  cases.push_back(Eigen::Vector3d(1, 2, 3).asDiagonal());
+  cases.push_back(Eigen::Vector3d(1, 1, 0).asDiagonal());
+  cases.push_back(Eigen::Vector3d(0, 1, 0).asDiagonal());
+  cases.push_back(Eigen::Vector3d(1e-300, 1e-300, 0).asDiagonal());
+  cases.push_back(covariance({Eigen::Vector3d(0.1, 0.2, 0.9), Eigen::Vector3d(0.1, 0.2, 0.9), Eigen::Vector3d(0.1, 0.2, 0.9)}));
+  cases.push_back(covariance({Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0.01, 0, 1), Eigen::Vector3d(0.02, 0, 1), Eigen::Vector3d(0.03, 0, 1)}));
+  cases.push_back(covariance({Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0.01, 0, 1), Eigen::Vector3d(0, 0.01, 1), Eigen::Vector3d(0.01, 0.01, 1)}));
+  int worse = 0;
+  double worst = 0;
+  for (const Eigen::Matrix3d& c : cases) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c);
+    Eigen::Vector3d n(0, 0, 0);
+    const bool ok = vd::smallest_eigenvector(c, n);
+    ASSERT_EQ(ok, es.info() == Eigen::Success);
+    if (!ok) continue;
+    const Eigen::Vector3d e = es.eigenvectors().col(0).normalized();
+    ASSERT_NEAR(n.norm(), 1.0, 1e-12);
+    const double angle = n.cross(e).norm();  // sin of the angle between them, either sign
+    worst = std::max(worst, angle);
+    if (angle > 1e-8) ++worse;
+  }
+  EXPECT_EQ(worse, 0) << "worst " << worst << " rad of " << cases.size();
 }

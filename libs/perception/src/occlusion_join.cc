@@ -235,10 +235,11 @@ struct PairEvidence {
 }  // namespace
 
 // The closed form (internal.hpp). Eigen's iterative solver (Householder
-// tridiagonalisation and implicit QR) cost ~1,800 instructions per 3 x 3
-// covariance, most of the patch normals' cost in this join and the side walls;
-// this ~150. With the trace scaled to 1 the eigenvalues l0 <= l1 <= l2 are the
-// roots of f(x) = x^3 - x^2 + m x - d (m the sum of the principal 2 x 2
+// tridiagonalisation and implicit QR) cost ~1,700 instructions per 3 x 3
+// covariance (callgrind, 640x480 seed 1), most of the patch normals' cost in
+// this join and the side walls; this ~210. With the trace scaled to 1 the
+// eigenvalues l0 <= l1 <= l2 are the roots of f(x) = x^3 - x^2 + m x - d (m
+// the sum of the principal 2 x 2
 // minors, d the determinant), all in [0, 1]. Newton's method from x = 0 (left
 // of the smallest root) converges to l0 monotonically: f is real-rooted. The
 // cofactor columns of M = cov - l0 I (the cross products of its rows) are each

@@ -206,22 +206,33 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
       Stats& st = s[l];
       ++st.points;
       if (st.flat > kMaxFlatFraction * cluster_points[l]) continue;  // not a wall already
-      // Local surface: PCA of the 5 x 5 pixels of the same cluster within the tolerance.
-      std::array<Eigen::Vector3d, 25> q;
+      // Local surface: PCA of the 5 x 5 pixels of the same cluster within the
+      // tolerance, in one pass: the moments of r - p (p is one of them: the
+      // window's centre), the covariance from them: the same normal to
+      // ~1e-13 rad (the window spans a few cm: the moments' rounding is ~1e-16
+      // of its extent squared), without storing the points and reading them
+      // twice; inside the grid the window's labels are read without bounds tests.
       int k = 0;
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      double sx = 0, sy = 0, sz = 0, xx = 0, yx = 0, zx = 0, yy = 0, zy = 0, zz = 0;
+      const bool inside = u >= kHalfWindow && v >= kHalfWindow && u + kHalfWindow < W && v + kHalfWindow < H;
       for (int dv = -kHalfWindow; dv <= kHalfWindow; ++dv)
         for (int du = -kHalfWindow; du <= kHalfWindow; ++du) {
-          if (lab(u + du, v + dv) != l) continue;
-          const Eigen::Vector3d r = pts[static_cast<std::size_t>(v + dv) * W + u + du].cast<double>();
-          if ((r - p).squaredNorm() > 4 * tol2) continue;
-          q[k] = r;
-          mean += q[k++];
+          // Inside the grid the window needs no bounds tests (lab() gives -1 outside).
+          const std::size_t at = static_cast<std::size_t>(v + dv) * W + u + du;
+          if ((inside ? label[at] : lab(u + du, v + dv)) != l) continue;
+          const Eigen::Vector3d d = pts[at].cast<double>() - p;
+          if (d.squaredNorm() > 4 * tol2) continue;
+          ++k;
+          sx += d.x(), sy += d.y(), sz += d.z();
+          xx += d.x() * d.x(), yx += d.y() * d.x(), zx += d.z() * d.x();
+          yy += d.y() * d.y(), zy += d.z() * d.y(), zz += d.z() * d.z();
         }
       if (k < 6) continue;
-      mean /= k;
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (int i = 0; i < k; ++i) cov += (q[i] - mean) * (q[i] - mean).transpose();
+      const double inv = 1.0 / k;
+      Eigen::Matrix3d cov;  // the lower triangle: all the solver reads
+      cov(0, 0) = xx - sx * sx * inv, cov(1, 0) = yx - sy * sx * inv, cov(2, 0) = zx - sz * sx * inv;
+      cov(1, 1) = yy - sy * sy * inv, cov(2, 1) = zy - sz * sy * inv, cov(2, 2) = zz - sz * sz * inv;
+      cov(0, 1) = cov(1, 0), cov(0, 2) = cov(2, 0), cov(1, 2) = cov(2, 1);
       // The closed form (internal.hpp): within 1e-8 rad of the iterative
       // solver, so only a surface within that of kFlatSlopeDeg can count otherwise.
       Eigen::Vector3d normal;

@@ -195,66 +195,69 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
   // walls), so a cluster's local-surface PCAs stop once its flat count has passed
   // kMaxFlatFraction of its points: it is not a wall whatever the rest gives. The
   // PCAs were most of this function's cost on an object's flat top.
+  // The labelled pixels' grid indices too, in the grid's order: the passes
+  // below visit them (and only them) as the walks over the whole grid did; a
+  // 640 x 480 frame of 20 objects has ~8,400 of its 307,200 (callgrind: each
+  // whole-grid walk cost ~0.5-0.7 M instructions).
   std::vector<int> cluster_points(static_cast<std::size_t>(clusters), 0);
+  std::vector<std::int32_t> labelled;
   for (std::size_t k = 0; k < label.size(); ++k)
-    if (label[k] >= 0) ++cluster_points[label[k]];
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      const std::int32_t l = label[static_cast<std::size_t>(v) * W + u];  // (u, v) is on the grid
-      if (l < 0) continue;
-      const Eigen::Vector3d p = pts[static_cast<std::size_t>(v) * W + u].cast<double>();
-      Stats& st = s[l];
-      ++st.points;
-      if (st.flat > kMaxFlatFraction * cluster_points[l]) continue;  // not a wall already
-      // Local surface: PCA of the 5 x 5 pixels of the same cluster within the
-      // tolerance, in one pass: the moments of r - p (p is one of them: the
-      // window's centre), the covariance from them: the same normal to
-      // ~1e-13 rad (the window spans a few cm: the moments' rounding is ~1e-16
-      // of its extent squared), without storing the points and reading them
-      // twice; inside the grid the window's labels are read without bounds tests.
-      int k = 0;
-      double sx = 0, sy = 0, sz = 0, xx = 0, yx = 0, zx = 0, yy = 0, zy = 0, zz = 0;
-      const bool inside = u >= kHalfWindow && v >= kHalfWindow && u + kHalfWindow < W && v + kHalfWindow < H;
-      for (int dv = -kHalfWindow; dv <= kHalfWindow; ++dv)
-        for (int du = -kHalfWindow; du <= kHalfWindow; ++du) {
-          // Inside the grid the window needs no bounds tests (lab() gives -1 outside).
-          const std::size_t at = static_cast<std::size_t>(v + dv) * W + u + du;
-          if ((inside ? label[at] : lab(u + du, v + dv)) != l) continue;
-          const Eigen::Vector3d d = pts[at].cast<double>() - p;
-          if (d.squaredNorm() > 4 * tol2) continue;
-          ++k;
-          sx += d.x(), sy += d.y(), sz += d.z();
-          xx += d.x() * d.x(), yx += d.y() * d.x(), zx += d.z() * d.x();
-          yy += d.y() * d.y(), zy += d.z() * d.y(), zz += d.z() * d.z();
-        }
-      if (k < 6) continue;
-      const double inv = 1.0 / k;
-      Eigen::Matrix3d cov;  // the lower triangle: all the solver reads
-      cov(0, 0) = xx - sx * sx * inv, cov(1, 0) = yx - sy * sx * inv, cov(2, 0) = zx - sz * sx * inv;
-      cov(1, 1) = yy - sy * sy * inv, cov(2, 1) = zy - sz * sy * inv, cov(2, 2) = zz - sz * sz * inv;
-      cov(0, 1) = cov(1, 0), cov(0, 2) = cov(2, 0), cov(1, 2) = cov(2, 1);
-      // The closed form (internal.hpp): within 1e-8 rad of the iterative
-      // solver, so only a surface within that of kFlatSlopeDeg can count otherwise.
-      Eigen::Vector3d normal;
-      if (!smallest_eigenvector(cov, normal)) continue;
-      if (std::abs(normal.dot(f.Z)) >= cos_flat) ++st.flat;
-    }
+    if (label[k] >= 0) ++cluster_points[label[k]], labelled.push_back(static_cast<std::int32_t>(k));
+  for (const std::int32_t at : labelled) {
+    const int v = at / W, u = at % W;
+    const std::int32_t l = label[at];
+    const Eigen::Vector3d p = pts[at].cast<double>();
+    Stats& st = s[l];
+    ++st.points;
+    if (st.flat > kMaxFlatFraction * cluster_points[l]) continue;  // not a wall already
+    // Local surface: PCA of the 5 x 5 pixels of the same cluster within the
+    // tolerance, in one pass: the moments of r - p (p is one of them: the
+    // window's centre), the covariance from them: the same normal to
+    // ~1e-13 rad (the window spans a few cm: the moments' rounding is ~1e-16
+    // of its extent squared), without storing the points and reading them
+    // twice; inside the grid the window's labels are read without bounds tests.
+    int k = 0;
+    double sx = 0, sy = 0, sz = 0, xx = 0, yx = 0, zx = 0, yy = 0, zy = 0, zz = 0;
+    const bool inside = u >= kHalfWindow && v >= kHalfWindow && u + kHalfWindow < W && v + kHalfWindow < H;
+    for (int dv = -kHalfWindow; dv <= kHalfWindow; ++dv)
+      for (int du = -kHalfWindow; du <= kHalfWindow; ++du) {
+        // Inside the grid the window needs no bounds tests (lab() gives -1 outside).
+        const std::size_t w = static_cast<std::size_t>(v + dv) * W + u + du;
+        if ((inside ? label[w] : lab(u + du, v + dv)) != l) continue;
+        const Eigen::Vector3d d = pts[w].cast<double>() - p;
+        if (d.squaredNorm() > 4 * tol2) continue;
+        ++k;
+        sx += d.x(), sy += d.y(), sz += d.z();
+        xx += d.x() * d.x(), yx += d.y() * d.x(), zx += d.z() * d.x();
+        yy += d.y() * d.y(), zy += d.z() * d.y(), zz += d.z() * d.z();
+      }
+    if (k < 6) continue;
+    const double inv = 1.0 / k;
+    Eigen::Matrix3d cov;  // the lower triangle: all the solver reads
+    cov(0, 0) = xx - sx * sx * inv, cov(1, 0) = yx - sy * sx * inv, cov(2, 0) = zx - sz * sx * inv;
+    cov(1, 1) = yy - sy * sy * inv, cov(2, 1) = zy - sz * sy * inv, cov(2, 2) = zz - sz * sz * inv;
+    cov(0, 1) = cov(1, 0), cov(0, 2) = cov(2, 0), cov(1, 2) = cov(2, 1);
+    // The closed form (internal.hpp): within 1e-8 rad of the iterative
+    // solver, so only a surface within that of kFlatSlopeDeg can count otherwise.
+    Eigen::Vector3d normal;
+    if (!smallest_eigenvector(cov, normal)) continue;
+    if (std::abs(normal.dot(f.Z)) >= cos_flat) ++st.flat;
+  }
   // Every join below is of a wall (touches[l] is filled for walls only): with
   // none, every cluster is its own group, and the heights, top views and hulls
   // (most of this function's cost when no cluster is steep) are not needed.
   if (std::none_of(s.begin(), s.end(), [](const Stats& st) { return st.wall(); })) return group;
   // The heights, top views and image boxes, in the grid order (as the clusters' points).
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      const std::int32_t l = label[static_cast<std::size_t>(v) * W + u];
-      if (l < 0) continue;
-      const Eigen::Vector3d p = pts[static_cast<std::size_t>(v) * W + u].cast<double>();
-      Stats& st = s[l];
-      heights[l].push_back(table.distance(p));
-      st.height.push_back(heights[l].back());
-      st.top_view.emplace_back((p - f.p0).dot(f.e1), (p - f.p0).dot(f.e2));
-      st.u0 = std::min(st.u0, u), st.u1 = std::max(st.u1, u), st.v0 = std::min(st.v0, v), st.v1 = std::max(st.v1, v);
-    }
+  for (const std::int32_t at : labelled) {
+    const int v = at / W, u = at % W;
+    const std::int32_t l = label[at];
+    const Eigen::Vector3d p = pts[at].cast<double>();
+    Stats& st = s[l];
+    heights[l].push_back(table.distance(p));
+    st.height.push_back(heights[l].back());
+    st.top_view.emplace_back((p - f.p0).dot(f.e1), (p - f.p0).dot(f.e2));
+    st.u0 = std::min(st.u0, u), st.u1 = std::max(st.u1, u), st.v0 = std::min(st.v0, v), st.v1 = std::max(st.v1, v);
+  }
   for (int l = 0; l < clusters; ++l) {
     std::vector<double>& h = heights[l];
     if (h.empty()) continue;
@@ -272,19 +275,19 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
   std::vector<std::vector<char>> touches(static_cast<std::size_t>(clusters));
   for (int l = 0; l < clusters; ++l)
     if (s[l].wall()) touches[l].assign(static_cast<std::size_t>(clusters), 0);
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      const std::int32_t l = label[static_cast<std::size_t>(v) * W + u];
-      if (l < 0 || touches[l].empty()) continue;
-      const Eigen::Vector3f& p = pts[static_cast<std::size_t>(v) * W + u];
-      // The window clipped to the grid by its bounds (lab() gave -1 outside it).
-      for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y)
-        for (int x = std::max(0, u - kWindowPx); x <= std::min(W - 1, u + kWindowPx); ++x) {
-          const std::int32_t t = label[static_cast<std::size_t>(y) * W + x];
-          if (t < 0 || t == l || touches[l][t] == 2) continue;
-          touches[l][t] = (pts[static_cast<std::size_t>(y) * W + x] - p).squaredNorm() <= gap2 ? 2 : 1;
-        }
-    }
+  for (const std::int32_t at : labelled) {
+    const int v = at / W, u = at % W;
+    const std::int32_t l = label[at];
+    if (touches[l].empty()) continue;
+    const Eigen::Vector3f& p = pts[at];
+    // The window clipped to the grid by its bounds (lab() gave -1 outside it).
+    for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y)
+      for (int x = std::max(0, u - kWindowPx); x <= std::min(W - 1, u + kWindowPx); ++x) {
+        const std::int32_t t = label[static_cast<std::size_t>(y) * W + x];
+        if (t < 0 || t == l || touches[l][t] == 2) continue;
+        touches[l][t] = (pts[static_cast<std::size_t>(y) * W + x] - p).squaredNorm() <= gap2 ? 2 : 1;
+      }
+  }
   // The last fallback: a wall under a HIDDEN part of its host's top. An object
   // O stacked on T (or standing in front of it) hides the part of T's top
   // behind it, so T's visible footprint stops short of the wall F that hangs

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <random>
 #include <string>
@@ -233,6 +234,17 @@ bool grid_patch_normal(int W, int H, const std::vector<Eigen::Vector3f>& pts, co
 // Either sign. Within 1e-8 rad of the iterative solver's vector
 // (internals_test.cc); false where that solver fails.
 bool smallest_eigenvector(const Eigen::Matrix3d& cov, Eigen::Vector3d& n);
+// The first u' >= u of a grid row (W labels, -1 none) from which the next 8
+// labels are not all -1: the walks over a whole label grid skip the unlabelled
+// pixels (most of a frame) 8 at a time and test the rest one by one as before.
+inline int skip_unlabelled(const std::int32_t* row, int u, int W) {
+  for (; u + 8 <= W; u += 8) {
+    std::uint64_t w[4];
+    std::memcpy(w, row + u, sizeof w);
+    if ((w[0] & w[1] & w[2] & w[3]) != ~std::uint64_t{0}) break;  // all bits set: all four pairs -1
+  }
+  return u;
+}
 
 // Tops split by an object resting on them (resting_join.cc): clusters of the
 // organized working grid (as join_occluded_parts) that are pieces of one flat

@@ -420,7 +420,8 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
     return b;
   };
   for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
+    for (int u = skip_unlabelled(label.data() + static_cast<std::size_t>(v) * W, 0, W); u < W;
+         u = skip_unlabelled(label.data() + static_cast<std::size_t>(v) * W, u + 1, W)) {
       const std::int32_t a = g.lab(u, v);
       if (a < 0) continue;
       // A pixel inside the grid whose 8 neighbours are all A's is no boundary

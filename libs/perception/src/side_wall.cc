@@ -201,8 +201,11 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
   // whole-grid walk cost ~0.5-0.7 M instructions).
   std::vector<int> cluster_points(static_cast<std::size_t>(clusters), 0);
   std::vector<std::int32_t> labelled;
-  for (std::size_t k = 0; k < label.size(); ++k)
-    if (label[k] >= 0) ++cluster_points[label[k]], labelled.push_back(static_cast<std::int32_t>(k));
+  for (int v = 0; v < H; ++v) {
+    const std::int32_t* row = label.data() + static_cast<std::size_t>(v) * W;
+    for (int u = skip_unlabelled(row, 0, W); u < W; u = skip_unlabelled(row, u + 1, W))
+      if (row[u] >= 0) ++cluster_points[row[u]], labelled.push_back(v * W + u);
+  }
   for (const std::int32_t at : labelled) {
     const int v = at / W, u = at % W;
     const std::int32_t l = label[at];

@@ -90,49 +90,46 @@ struct Grid {
 };
 
 // Local plane normal (PCA of the 7 x 7 pixels of the same cluster), oriented to the camera.
-bool local_normal(const Grid& g, int u, int v, std::int32_t l, Eigen::Vector3d& n) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  std::array<Eigen::Vector3d, 49> q;
+// One pass: the first and second moments of the points about the window's
+// centre point (the patch spans a few cm: their rounding is ~1e-16 of its
+// extent squared, far below the noise-level smallest eigenvalue), the
+// covariance from them; the two-pass form stored the points and read them twice.
+struct Moments {
+  Eigen::Vector3d o = Eigen::Vector3d::Zero();  // the origin of the moments
+  double sx = 0, sy = 0, sz = 0, xx = 0, yx = 0, zx = 0, yy = 0, zy = 0, zz = 0;
   int k = 0;
+  void add(const Eigen::Vector3f& p) {
+    const double x = p.x() - o.x(), y = p.y() - o.y(), z = p.z() - o.z();
+    ++k;
+    sx += x, sy += y, sz += z;
+    xx += x * x, yx += y * x, zx += z * x, yy += y * y, zy += z * y, zz += z * z;
+  }
+};
+bool local_normal(const Grid& g, int u, int v, std::int32_t l, Eigen::Vector3d& n) {
+  Moments m;
+  if (g.valid(u, v)) m.o = g.at(u, v).cast<double>();  // else about the camera: still ~1e-12 rad in double
   if (u >= kHalfWindow && v >= kHalfWindow && u + kHalfWindow < g.W && v + kHalfWindow < g.H) {
     // The patch inside the grid: the same pixels in the same order, without the bounds tests.
     for (int dv = -kHalfWindow; dv <= kHalfWindow; ++dv) {
       const std::size_t row = static_cast<std::size_t>(v + dv) * g.W + u;
       for (int du = -kHalfWindow; du <= kHalfWindow; ++du) {
         const Eigen::Vector3f& p = (*g.pts)[row + du];
-        if (std::isfinite(p.x()) && (*g.label)[row + du] == l) {
-          q[k] = p.cast<double>();
-          mean += q[k++];
-        }
+        if ((*g.label)[row + du] == l && std::isfinite(p.x())) m.add(p);
       }
     }
   } else {
     for (int dv = -kHalfWindow; dv <= kHalfWindow; ++dv)
       for (int du = -kHalfWindow; du <= kHalfWindow; ++du)
-        if (g.valid(u + du, v + dv) && g.lab(u + du, v + dv) == l) {
-          q[k] = g.at(u + du, v + dv).cast<double>();
-          mean += q[k++];
-        }
+        if (g.valid(u + du, v + dv) && g.lab(u + du, v + dv) == l) m.add(g.at(u + du, v + dv));
   }
-  if (k < 12) return false;
-  mean /= k;
-  // The solver reads only the lower triangle (it takes
-  // matrix.triangularView<Lower>()), so only those six sums are accumulated:
-  // each the same products added in the same order as the full outer-product
-  // sum, so the same bits; the upper triangle mirrors them.
-  double c00 = 0, c10 = 0, c20 = 0, c11 = 0, c21 = 0, c22 = 0;
-  for (int i = 0; i < k; ++i) {
-    const Eigen::Vector3d d = q[i] - mean;
-    c00 += d.x() * d.x();
-    c10 += d.y() * d.x();
-    c20 += d.z() * d.x();
-    c11 += d.y() * d.y();
-    c21 += d.z() * d.y();
-    c22 += d.z() * d.z();
-  }
-  Eigen::Matrix3d cov;
-  cov << c00, c10, c20, c10, c11, c21, c20, c21, c22;
+  if (m.k < 12) return false;
+  const double inv = 1.0 / m.k;
+  Eigen::Matrix3d cov;  // the lower triangle: all the solver reads; the upper mirrors it
+  cov(0, 0) = m.xx - m.sx * m.sx * inv, cov(1, 0) = m.yx - m.sy * m.sx * inv, cov(2, 0) = m.zx - m.sz * m.sx * inv;
+  cov(1, 1) = m.yy - m.sy * m.sy * inv, cov(2, 1) = m.zy - m.sz * m.sy * inv, cov(2, 2) = m.zz - m.sz * m.sz * inv;
+  cov(0, 1) = cov(1, 0), cov(0, 2) = cov(2, 0), cov(1, 2) = cov(2, 1);
   if (!smallest_eigenvector(cov, n)) return false;
+  const Eigen::Vector3d mean = m.o + Eigen::Vector3d(m.sx, m.sy, m.sz) * inv;
   if (n.dot(mean) > 0) n = -n;
   return true;
 }
@@ -301,7 +298,9 @@ void cluster_chromaticity(const std::vector<std::int32_t>& label, int clusters, 
   chroma_n.assign(static_cast<std::size_t>(clusters), 0);
   spread.assign(static_cast<std::size_t>(clusters), 0.0);
   if (rgb.size() != 3 * label.size()) return;
-  for (std::size_t k = 0; k < label.size(); ++k) {
+  // The unlabelled pixels (most of a frame) are skipped 8 at a time (internal.hpp).
+  const int n = static_cast<int>(label.size());
+  for (int k = skip_unlabelled(label.data(), 0, n); k < n; k = skip_unlabelled(label.data(), k + 1, n)) {
     const std::int32_t l = label[k];
     const double sum = 1.0 * rgb[3 * k] + rgb[3 * k + 1] + rgb[3 * k + 2];
     if (l < 0 || sum < 30) continue;  // too dark for a chromaticity
@@ -310,7 +309,7 @@ void cluster_chromaticity(const std::vector<std::int32_t>& label, int clusters, 
   }
   for (int l = 0; l < clusters; ++l)
     if (chroma_n[l] > 0) chroma_of[l] /= chroma_n[l];
-  for (std::size_t k = 0; k < label.size(); ++k) {
+  for (int k = skip_unlabelled(label.data(), 0, n); k < n; k = skip_unlabelled(label.data(), k + 1, n)) {
     const std::int32_t l = label[k];
     const double sum = 1.0 * rgb[3 * k] + rgb[3 * k + 1] + rgb[3 * k + 2];
     if (l < 0 || sum < 30) continue;
@@ -507,9 +506,11 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
     // one convex object too), each group's pixels in scan order.
     if (pixels_of.empty()) {
       pixels_of.resize(static_cast<std::size_t>(clusters));
-      for (int v = 0; v < H; ++v)
-        for (int u = 0; u < W; ++u)
-          if (g.lab(u, v) >= 0 && g.valid(u, v)) pixels_of[g.lab(u, v)].emplace_back(u, v);
+      for (int v = 0; v < H; ++v) {
+        const std::int32_t* row = label.data() + static_cast<std::size_t>(v) * W;
+        for (int u = skip_unlabelled(row, 0, W); u < W; u = skip_unlabelled(row, u + 1, W))
+          if (row[u] >= 0 && g.valid(u, v)) pixels_of[row[u]].emplace_back(u, v);
+      }
     }
     auto pixels_of_group = [&](int root) {
       Pixels px;

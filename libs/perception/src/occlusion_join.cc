@@ -90,51 +90,46 @@ struct Grid {
 };
 
 // Local plane normal (PCA of the 7 x 7 pixels of the same cluster), oriented to the camera.
-bool local_normal(const Grid& g, int u, int v, std::int32_t l, Eigen::Vector3d& n) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  std::array<Eigen::Vector3d, 49> q;
+// One pass: the first and second moments of the points about the window's
+// centre point (the patch spans a few cm: their rounding is ~1e-16 of its
+// extent squared, far below the noise-level smallest eigenvalue), the
+// covariance from them; the two-pass form stored the points and read them twice.
+struct Moments {
+  Eigen::Vector3d o = Eigen::Vector3d::Zero();  // the origin of the moments
+  double sx = 0, sy = 0, sz = 0, xx = 0, yx = 0, zx = 0, yy = 0, zy = 0, zz = 0;
   int k = 0;
+  void add(const Eigen::Vector3f& p) {
+    const double x = p.x() - o.x(), y = p.y() - o.y(), z = p.z() - o.z();
+    ++k;
+    sx += x, sy += y, sz += z;
+    xx += x * x, yx += y * x, zx += z * x, yy += y * y, zy += z * y, zz += z * z;
+  }
+};
+bool local_normal(const Grid& g, int u, int v, std::int32_t l, Eigen::Vector3d& n) {
+  Moments m;
+  if (g.valid(u, v)) m.o = g.at(u, v).cast<double>();  // else about the camera: still ~1e-12 rad in double
   if (u >= kHalfWindow && v >= kHalfWindow && u + kHalfWindow < g.W && v + kHalfWindow < g.H) {
     // The patch inside the grid: the same pixels in the same order, without the bounds tests.
     for (int dv = -kHalfWindow; dv <= kHalfWindow; ++dv) {
       const std::size_t row = static_cast<std::size_t>(v + dv) * g.W + u;
       for (int du = -kHalfWindow; du <= kHalfWindow; ++du) {
         const Eigen::Vector3f& p = (*g.pts)[row + du];
-        if (std::isfinite(p.x()) && (*g.label)[row + du] == l) {
-          q[k] = p.cast<double>();
-          mean += q[k++];
-        }
+        if ((*g.label)[row + du] == l && std::isfinite(p.x())) m.add(p);
       }
     }
   } else {
     for (int dv = -kHalfWindow; dv <= kHalfWindow; ++dv)
       for (int du = -kHalfWindow; du <= kHalfWindow; ++du)
-        if (g.valid(u + du, v + dv) && g.lab(u + du, v + dv) == l) {
-          q[k] = g.at(u + du, v + dv).cast<double>();
-          mean += q[k++];
-        }
+        if (g.valid(u + du, v + dv) && g.lab(u + du, v + dv) == l) m.add(g.at(u + du, v + dv));
   }
-  if (k < 12) return false;
-  mean /= k;
-  // The solver reads only the lower triangle (it takes
-  // matrix.triangularView<Lower>()), so only those six sums are accumulated:
-  // each the same products added in the same order as the full outer-product
-  // sum, so the same bits; the upper triangle mirrors them.
-  double c00 = 0, c10 = 0, c20 = 0, c11 = 0, c21 = 0, c22 = 0;
-  for (int i = 0; i < k; ++i) {
-    const Eigen::Vector3d d = q[i] - mean;
-    c00 += d.x() * d.x();
-    c10 += d.y() * d.x();
-    c20 += d.z() * d.x();
-    c11 += d.y() * d.y();
-    c21 += d.z() * d.y();
-    c22 += d.z() * d.z();
-  }
-  Eigen::Matrix3d cov;
-  cov << c00, c10, c20, c10, c11, c21, c20, c21, c22;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-  if (es.info() != Eigen::Success) return false;
-  n = es.eigenvectors().col(0).normalized();
+  if (m.k < 12) return false;
+  const double inv = 1.0 / m.k;
+  Eigen::Matrix3d cov;  // the lower triangle: all the solver reads; the upper mirrors it
+  cov(0, 0) = m.xx - m.sx * m.sx * inv, cov(1, 0) = m.yx - m.sy * m.sx * inv, cov(2, 0) = m.zx - m.sz * m.sx * inv;
+  cov(1, 1) = m.yy - m.sy * m.sy * inv, cov(2, 1) = m.zy - m.sz * m.sy * inv, cov(2, 2) = m.zz - m.sz * m.sz * inv;
+  cov(0, 1) = cov(1, 0), cov(0, 2) = cov(2, 0), cov(1, 2) = cov(2, 1);
+  if (!smallest_eigenvector(cov, n)) return false;
+  const Eigen::Vector3d mean = m.o + Eigen::Vector3d(m.sx, m.sy, m.sz) * inv;
   if (n.dot(mean) > 0) n = -n;
   return true;
 }
@@ -236,6 +231,63 @@ struct PairEvidence {
 
 }  // namespace
 
+// The closed form (internal.hpp). Eigen's iterative solver (Householder
+// tridiagonalisation and implicit QR) cost ~1,700 instructions per 3 x 3
+// covariance (callgrind, 640x480 seed 1), most of the patch normals' cost in
+// this join and the side walls; this ~210. With the trace scaled to 1 the
+// eigenvalues l0 <= l1 <= l2 are the roots of f(x) = x^3 - x^2 + m x - d (m
+// the sum of the principal 2 x 2
+// minors, d the determinant), all in [0, 1]. Newton's method from x = 0 (left
+// of the smallest root) converges to l0 monotonically: f is real-rooted. The
+// cofactor columns of M = cov - l0 I (the cross products of its rows) are each
+// (l1 - l0)(l2 - l0) v0 v0_k plus an error of the rounding of M (~1e-16 per
+// entry) and of l0's error delta along v1 and v2 (delta / (l1 - l0) in angle):
+// the largest of them is v0 to within ~1e-9 rad where l1 - l0 >= kMinGap and
+// delta <= kMaxRootError (l1 - l0). Elsewhere (two near-equal small
+// eigenvalues: v0 hardly defined, the iterative solver's answer is as
+// arbitrary) it is the iterative solver, so those patches keep their normal.
+bool smallest_eigenvector(const Eigen::Matrix3d& cov, Eigen::Vector3d& n) {
+  // The relative gap (l1 - l0) / trace below which the iterative solver decides.
+  constexpr double kMinGap = 1e-3;
+  // l0's error allowed, a fraction of the gap: its angle error in radians.
+  constexpr double kMaxRootError = 1e-11;
+  constexpr int kMaxNewtonSteps = 24;
+  auto iterative = [&] {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    if (es.info() != Eigen::Success) return false;
+    n = es.eigenvectors().col(0).normalized();
+    return true;
+  };
+  const double t = cov(0, 0) + cov(1, 1) + cov(2, 2);
+  if (!(t > 0) || !std::isfinite(t)) return iterative();
+  const double s = 1.0 / t;
+  const double a00 = cov(0, 0) * s, a11 = cov(1, 1) * s, a22 = cov(2, 2) * s;
+  const double a10 = cov(1, 0) * s, a20 = cov(2, 0) * s, a21 = cov(2, 1) * s;
+  if (!std::isfinite(a10 + a20 + a21)) return iterative();
+  const double m = a00 * a11 - a10 * a10 + a00 * a22 - a20 * a20 + a11 * a22 - a21 * a21;
+  const double d = a00 * (a11 * a22 - a21 * a21) - a10 * (a10 * a22 - a21 * a20) + a20 * (a10 * a21 - a11 * a20);
+  double x = 0, step = INFINITY;
+  for (int i = 0; i < kMaxNewtonSteps; ++i) {
+    const double f = ((x - 1) * x + m) * x - d, df = (3 * x - 2) * x + m;
+    if (!(df > 0)) return iterative();  // f' > 0 left of a simple smallest root
+    step = f / df;
+    x -= step;
+    if (std::abs(step) <= 1e-16) break;
+  }
+  // l1 and l2 are the roots of y^2 - (1 - l0) y + (m - l0 (1 - l0)).
+  const double rest = 1 - x, prod = m - x * rest;
+  const double l1 = 2 * prod / (rest + std::sqrt(std::max(0.0, rest * rest - 4 * prod)));
+  const double gap = l1 - x;
+  if (!(gap >= kMinGap) || !(std::abs(step) <= kMaxRootError * gap)) return iterative();
+  const Eigen::Vector3d r0(a00 - x, a10, a20), r1(a10, a11 - x, a21), r2(a20, a21, a22 - x);
+  const Eigen::Vector3d c01 = r0.cross(r1), c02 = r0.cross(r2), c12 = r1.cross(r2);
+  const double n01 = c01.squaredNorm(), n02 = c02.squaredNorm(), n12 = c12.squaredNorm();
+  if (n01 >= n02 && n01 >= n12) n = c01 / std::sqrt(n01);
+  else if (n02 >= n12) n = c02 / std::sqrt(n02);
+  else n = c12 / std::sqrt(n12);
+  return n.allFinite() ? true : iterative();
+}
+
 // Mean chromaticity (r, g, b) / (r + g + b) of each cluster: independent of
 // the light's intensity (a shadow scales r, g and b alike), and its spread (RMS
 // distance to the mean): a printed carton spreads widely, a plain one hardly
@@ -246,7 +298,9 @@ void cluster_chromaticity(const std::vector<std::int32_t>& label, int clusters, 
   chroma_n.assign(static_cast<std::size_t>(clusters), 0);
   spread.assign(static_cast<std::size_t>(clusters), 0.0);
   if (rgb.size() != 3 * label.size()) return;
-  for (std::size_t k = 0; k < label.size(); ++k) {
+  // The unlabelled pixels (most of a frame) are skipped 8 at a time (internal.hpp).
+  const int n = static_cast<int>(label.size());
+  for (int k = skip_unlabelled(label.data(), 0, n); k < n; k = skip_unlabelled(label.data(), k + 1, n)) {
     const std::int32_t l = label[k];
     const double sum = 1.0 * rgb[3 * k] + rgb[3 * k + 1] + rgb[3 * k + 2];
     if (l < 0 || sum < 30) continue;  // too dark for a chromaticity
@@ -255,7 +309,7 @@ void cluster_chromaticity(const std::vector<std::int32_t>& label, int clusters, 
   }
   for (int l = 0; l < clusters; ++l)
     if (chroma_n[l] > 0) chroma_of[l] /= chroma_n[l];
-  for (std::size_t k = 0; k < label.size(); ++k) {
+  for (int k = skip_unlabelled(label.data(), 0, n); k < n; k = skip_unlabelled(label.data(), k + 1, n)) {
     const std::int32_t l = label[k];
     const double sum = 1.0 * rgb[3 * k] + rgb[3 * k + 1] + rgb[3 * k + 2];
     if (l < 0 || sum < 30) continue;
@@ -365,7 +419,8 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
     return b;
   };
   for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
+    for (int u = skip_unlabelled(label.data() + static_cast<std::size_t>(v) * W, 0, W); u < W;
+         u = skip_unlabelled(label.data() + static_cast<std::size_t>(v) * W, u + 1, W)) {
       const std::int32_t a = g.lab(u, v);
       if (a < 0) continue;
       // A pixel inside the grid whose 8 neighbours are all A's is no boundary
@@ -451,9 +506,11 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
     // one convex object too), each group's pixels in scan order.
     if (pixels_of.empty()) {
       pixels_of.resize(static_cast<std::size_t>(clusters));
-      for (int v = 0; v < H; ++v)
-        for (int u = 0; u < W; ++u)
-          if (g.lab(u, v) >= 0 && g.valid(u, v)) pixels_of[g.lab(u, v)].emplace_back(u, v);
+      for (int v = 0; v < H; ++v) {
+        const std::int32_t* row = label.data() + static_cast<std::size_t>(v) * W;
+        for (int u = skip_unlabelled(row, 0, W); u < W; u = skip_unlabelled(row, u + 1, W))
+          if (row[u] >= 0 && g.valid(u, v)) pixels_of[row[u]].emplace_back(u, v);
+      }
     }
     auto pixels_of_group = [&](int root) {
       Pixels px;

@@ -691,6 +691,8 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   const int K = std::min(config.fill_samples, fill_points.size());
   // The hulls' edges once per object, not per sample (detail::ConvexEdges).
   const detail::ConvexEdges top_edges(top_hull), side_edges(side_hull);
+  // The edges that decide a whole raster cell judged once per cell (detail::CellConvexTest): the same answers.
+  detail::CellConvexTest top_cells(top_edges, top), side_cells(side_edges, side);
   // A lying cylinder: its fill rate in closed form, the section's share of its
   // box (a disc in its square: pi/4; a square section: 1) times the share of the
   // length its body covers (detail::cylinder_length_fraction). The K_T draws
@@ -721,8 +723,8 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     const Vec2 side_p(n_is_major ? sy_ : sx_, sz_);
     const int sa = side.ix(side_p.x()), sb = side.iy(side_p.y());
     if (!side.inside(sa, sb) || !side.at(sa, sb)) continue;
-    if (!top_core[static_cast<std::size_t>(tb) * top.nx + ta] && !top_edges.contains(Vec2(sx_, sy_))) continue;
-    if (!side_core[static_cast<std::size_t>(sb) * side.nx + sa] && !side_edges.contains(side_p)) continue;
+    if (!top_core[static_cast<std::size_t>(tb) * top.nx + ta] && !top_cells.contains(ta, tb, Vec2(sx_, sy_))) continue;
+    if (!side_core[static_cast<std::size_t>(sb) * side.nx + sa] && !side_cells.contains(sa, sb, side_p)) continue;
     ++matched;
   }
   est.fill_rate = cylinder ? cylinder_fill : K > 0 ? static_cast<double>(matched) / K : 0.0;

@@ -17,8 +17,100 @@ inline double cross2(const Vec2& o, const Vec2& a, const Vec2& b) {
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
 
-// Andrew's monotone chain; counter-clockwise, no repeated last point.
+// Drops the points that lie deep inside a convex octagon whose corners are
+// points of the set (the extreme points, in eight directions, of every 4th
+// point: x, x + y, y, y - x and their opposites; Akl and Toussaint's throw-away
+// step): more than 1e-9 of the set's scale (its extent plus its largest
+// coordinate: ~1 nm on a metre) inside every edge. Such a point is no vertex of
+// the hull: the octagon's corners are points of the set, so the octagon lies in
+// the hull. The margin keeps every point rounding could place on the hull's
+// boundary (the chain's cross products err by ~1e-16 of the scale). Most points
+// are decided by an axis-aligned box inside the octagon (its four corners
+// checked deep inside every edge by twice the margin, so every point of the box
+// is deep by the margin), the rest by the eight edges. A set with a coordinate
+// beyond 1e300, inf or NaN, or whose octagon has under 3 corners, is kept
+// whole. The order of the kept points is the input's.
+inline void drop_deep_interior(std::vector<Vec2>& pts) {
+  const std::size_t n = pts.size();
+  bool finite = true;
+  for (const Vec2& p : pts) finite &= std::abs(p.x()) <= 1e300 && std::abs(p.y()) <= 1e300;
+  if (!finite) return;
+  // Corners: 0 max x, 1 max x+y, 2 max y, 3 max y-x, 4 min x, 5 min x+y, 6 min y, 7 max x-y (CCW).
+  std::size_t v[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  double best[8];
+  {
+    const double x = pts[0].x(), y = pts[0].y();
+    best[0] = x; best[1] = x + y; best[2] = y; best[3] = y - x;
+    best[4] = -x; best[5] = -(x + y); best[6] = -y; best[7] = x - y;
+  }
+  constexpr std::size_t kStride = 4;  // the corners from a quarter of the points: a slightly smaller octagon
+  for (std::size_t i = 0; i < n; i += kStride) {
+    const double x = pts[i].x(), y = pts[i].y();
+    const double key[8] = {x, x + y, y, y - x, -x, -(x + y), -y, x - y};
+    for (int d = 0; d < 8; ++d)
+      if (key[d] > best[d]) { best[d] = key[d]; v[d] = i; }
+  }
+  double lo_x = 1e300, hi_x = -1e300, lo_y = 1e300, hi_y = -1e300;
+  for (const std::size_t i : v) {
+    lo_x = std::min(lo_x, pts[i].x()); hi_x = std::max(hi_x, pts[i].x());
+    lo_y = std::min(lo_y, pts[i].y()); hi_y = std::max(hi_y, pts[i].y());
+  }
+  const double scale = (hi_x - lo_x) + (hi_y - lo_y) +
+                       std::max(std::max(std::abs(lo_x), std::abs(hi_x)), std::max(std::abs(lo_y), std::abs(hi_y)));
+  const double margin = 1e-9 * scale;
+  // The octagon's edges, a zero-length one (a corner extreme in two directions) left out.
+  struct Edge { double ox, oy, dx, dy, limit; };
+  Edge edges[8];
+  int m = 0;
+  for (int d = 0; d < 8; ++d) {
+    const Vec2& o = pts[v[d]];
+    const Vec2& a = pts[v[(d + 1) % 8]];
+    const double dx = a.x() - o.x(), dy = a.y() - o.y();
+    if (dx == 0 && dy == 0) continue;
+    // cross / |edge| is the distance inside; |dx| + |dy| >= |edge|.
+    edges[m++] = {o.x(), o.y(), dx, dy, margin * (std::abs(dx) + std::abs(dy))};
+  }
+  if (m < 3) return;
+  auto deep = [&](double x, double y, double times) {
+    bool in = true;
+    for (int j = 0; j < m; ++j) {
+      const Edge& e = edges[j];
+      in &= e.dx * (y - e.oy) - e.dy * (x - e.ox) > times * e.limit;
+    }
+    return in;
+  };
+  // The box: x between the left corners' largest x and the right corners' least, y likewise,
+  // shrunk about its middle until its corners are deep (a tilted octagon holds less of it).
+  const double cx0 = std::max({pts[v[3]].x(), pts[v[4]].x(), pts[v[5]].x()}), cx1 = std::min({pts[v[7]].x(), pts[v[0]].x(), pts[v[1]].x()});
+  const double cy0 = std::max({pts[v[5]].y(), pts[v[6]].y(), pts[v[7]].y()}), cy1 = std::min({pts[v[1]].y(), pts[v[2]].y(), pts[v[3]].y()});
+  double bx0 = 1e300, bx1 = -1e300, by0 = 1e300, by1 = -1e300;  // no box: every point to the edges
+  if (cx0 < cx1 && cy0 < cy1) {
+    const double mx = 0.5 * (cx0 + cx1), my = 0.5 * (cy0 + cy1), hx = 0.5 * (cx1 - cx0), hy = 0.5 * (cy1 - cy0);
+    for (const double f : {1.0, 0.85, 0.7, 0.55, 0.4}) {
+      const double x0 = mx - f * hx, x1 = mx + f * hx, y0 = my - f * hy, y1 = my + f * hy;
+      if (deep(x0, y0, 2) && deep(x1, y0, 2) && deep(x1, y1, 2) && deep(x0, y1, 2)) {
+        bx0 = x0, bx1 = x1, by0 = y0, by1 = y1;
+        break;
+      }
+    }
+  }
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 p = pts[i];
+    if (p.x() > bx0 && p.x() < bx1 && p.y() > by0 && p.y() < by1) continue;
+    if (!deep(p.x(), p.y(), 1)) pts[kept++] = p;
+  }
+  pts.resize(kept);
+}
+
+// Andrew's monotone chain; counter-clockwise, no repeated last point. Sets of
+// 32 points or more lose their deep interior first (drop_deep_interior): the
+// sort of every point was most of the estimator's hull cost. Test
+// Internals.ConvexHullIsTheWholeSetsHull (the same hull, bit for bit, as the
+// chain on every point).
 inline std::vector<Vec2> convex_hull(std::vector<Vec2> pts) {
+  if (pts.size() < 3) return pts;
+  if (pts.size() >= 32) drop_deep_interior(pts);
   if (pts.size() < 3) return pts;
   std::sort(pts.begin(), pts.end(), [](const Vec2& a, const Vec2& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
@@ -99,11 +191,17 @@ class ConvexEdges {
       if (e.dx * (p.y() - e.oy) - e.dy * (p.x() - e.ox) < 0) return false;
     return true;
   }
-
- private:
+  // Edge i's test alone: contains(p) is the AND of passes(i, p) over every i.
+  bool passes(std::size_t i, const Vec2& p) const {
+    const Edge& e = edges_[i];
+    return !(e.dx * (p.y() - e.oy) - e.dy * (p.x() - e.ox) < 0);
+  }
   struct Edge {
     double ox, oy, dx, dy;
   };
+  const std::vector<Edge>& edges() const { return edges_; }
+
+ private:
   std::vector<Edge> edges_;
 };
 
@@ -188,6 +286,90 @@ struct Raster {
   }
   double cell_center_x(int i) const { return origin_x + (i + 0.5) * cell; }
   double cell_center_y(int j) const { return origin_y + (j + 0.5) * cell; }
+};
+
+// ConvexEdges::contains(p) for points p known to fall in one cell of a raster
+// (r.ix(p.x()) == a, r.iy(p.y()) == b), the same answer for every such p, with
+// the edges that decide the whole cell judged once per cell, not per point.
+// Why: the filling rate tests its samples of a silhouette's border cells
+// against every hull edge (~15 edges, ~29 000 tests per 20-object frame, 4 M
+// instructions); a cell a few millimetres wide is crossed by one or two of them.
+// Per cell (on its first test): an edge whose value is >= 0 at every point of
+// the cell is dropped, an edge < 0 at every point makes the cell out; the rest
+// (the undecided) are tested per point as contains() tests them, so the answer
+// is contains()'s bit for bit. "Every point": the edge's linear function
+// f = dx (y - oy) - dy (x - ox) at the cell rectangle's corner where it is
+// least (by dx's and dy's signs: A b + B a + C, the coefficients per edge once)
+// and its range over the rectangle (R = |dx| h + |dy| w), the rectangle widened
+// by 1e-6 cell plus 1e-12 of the raster's coordinates (a point's computed ix/iy
+// put it in the cell, its true place is within rounding of it: ~1e-16
+// relative), and a decision needs a margin of 1e-10 of the magnitudes the sums
+// hold (both this value and the one contains() computes at the point are within
+// ~10 ulps of that magnitude of the true one: 1e5 times over; as a distance,
+// 1e-10 of the coordinates: sub-nanometre). NaN or inf anywhere: the edge stays
+// undecided (every comparison with NaN is false). Test
+// Internals.CellConvexTestIsContainsForEveryPoint.
+class CellConvexTest {
+ public:
+  CellConvexTest(const ConvexEdges& edges, const Raster& r) : edges_(edges), nx_(r.nx), ny_(r.ny) {
+    const double wx = 1e-6 * r.cell + 1e-12 * (std::abs(r.origin_x) + (r.nx + 1) * r.cell);
+    const double wy = 1e-6 * r.cell + 1e-12 * (std::abs(r.origin_y) + (r.ny + 1) * r.cell);
+    const double ax = std::abs(r.origin_x) + (r.nx + 1) * r.cell + wx, ay = std::abs(r.origin_y) + (r.ny + 1) * r.cell + wy;
+    for (const ConvexEdges::Edge& e : edges.edges()) {
+      // Least f over cell (a, b): y at its bottom (dx >= 0) or top, x at its right (dy >= 0) or left.
+      const double yoff = e.dx >= 0 ? -wy : r.cell + wy, xoff = e.dy >= 0 ? r.cell + wx : -wx;
+      CellEdge c;
+      c.A = e.dx * r.cell;
+      c.B = -e.dy * r.cell;
+      c.C = e.dx * (r.origin_y + yoff - e.oy) - e.dy * (r.origin_x + xoff - e.ox);
+      c.R = std::abs(e.dx) * (r.cell + 2 * wy) + std::abs(e.dy) * (r.cell + 2 * wx);
+      c.tol = 1e-10 * (std::abs(e.dx) * (ay + std::abs(e.oy)) + std::abs(e.dy) * (ax + std::abs(e.ox)) + c.R) + 1e-290;
+      cell_edges_.push_back(c);
+    }
+  }
+  // contains(p) of the edges, for p in cell (a, b) of the raster (inside it).
+  bool contains(int a, int b, const Vec2& p) {
+    if (cell_edges_.empty()) return false;
+    if (first_.empty()) first_.assign(static_cast<std::size_t>(nx_) * ny_, kUnknown);  // on the first test only
+    const std::size_t k = static_cast<std::size_t>(b) * nx_ + a;
+    if (first_[k] == kUnknown) first_[k] = classify(a, b);
+    const int f = first_[k];
+    if (f == kOut) return false;
+    const int count = pool_[static_cast<std::size_t>(f)];
+    for (int j = 1; j <= count; ++j)
+      if (!edges_.passes(static_cast<std::size_t>(pool_[static_cast<std::size_t>(f + j)]), p)) return false;
+    return true;
+  }
+
+ private:
+  static constexpr int kUnknown = -2, kOut = -1;
+  struct CellEdge {
+    double A, B, C, R, tol;
+  };
+  int classify(int a, int b) {
+    const int start = static_cast<int>(pool_.size());
+    pool_.push_back(0);
+    int count = 0;
+    const double da = a, db = b;
+    for (std::size_t i = 0; i < cell_edges_.size(); ++i) {
+      const CellEdge& e = cell_edges_[i];
+      const double lo = e.A * db + e.B * da + e.C;
+      if (lo > e.tol) continue;  // every point of the cell passes this edge
+      if (lo + e.R < -e.tol) {   // every point fails it: the cell is out
+        pool_.resize(static_cast<std::size_t>(start));
+        return kOut;
+      }
+      pool_.push_back(static_cast<int>(i));
+      ++count;
+    }
+    pool_[static_cast<std::size_t>(start)] = count;
+    return start;
+  }
+  const ConvexEdges& edges_;
+  int nx_, ny_;
+  std::vector<CellEdge> cell_edges_;
+  std::vector<int> first_;  // per cell: kUnknown, kOut, or its entry in pool_ (count, then edge indices)
+  std::vector<int> pool_;
 };
 
 // Morphological closing (square structuring element of radius r) then hole filling.

@@ -168,6 +168,159 @@ TEST(Internals, ConvexEdgesContainsIsInConvexForEveryPoint) {
 }
 
 namespace {
+// The chain as it was before drop_deep_interior (geometry2d.hpp at 4f8b1b4): every point sorted.
+std::vector<vd::Vec2> chain_on_every_point(std::vector<vd::Vec2> pts) {
+  using vd::Vec2;
+  if (pts.size() < 3) return pts;
+  std::sort(pts.begin(), pts.end(), [](const Vec2& a, const Vec2& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  std::vector<Vec2> hull(2 * pts.size());
+  std::size_t k = 0;
+  for (const Vec2& p : pts) {
+    while (k >= 2 && vd::cross2(hull[k - 2], hull[k - 1], p) <= 0) --k;
+    hull[k++] = p;
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
+    const Vec2& p = pts[i - 1];
+    while (k >= t && vd::cross2(hull[k - 2], hull[k - 1], p) <= 0) --k;
+    hull[k++] = p;
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+bool same_points(const std::vector<vd::Vec2>& a, const std::vector<vd::Vec2>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(vd::Vec2)) == 0);
+}
+}  // namespace
+
+// convex_hull with its deep interior dropped first (drop_deep_interior) gives
+// the chain's hull on every point, bit for bit: random sets in boxes, discs,
+// rings and thin strips at the estimator's scales and far from the origin;
+// points on a lattice (many collinear and repeated points, where rounding
+// decides which boundary points the chain keeps); a cluster-like set (a top
+// sampled in rows and its walls seen edge-on, dense at the border); all on one
+// line, all equal, and sets holding inf or NaN (kept whole).
+TEST(Internals, ConvexHullIsTheWholeSetsHull) {
+  using vd::Vec2;
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int sets = 0, dropped_sets = 0;
+  for (int shape = 0; shape < 6000; ++shape) {
+    const std::size_t n = 3 + static_cast<std::size_t>(rng() % (shape % 10 == 0 ? 5000 : 400));
+    const double scale = std::pow(10.0, -4 + static_cast<int>(rng() % 7));  // 1e-4 .. 1e2
+    const Vec2 offset = (shape % 3 == 0) ? Vec2(0, 0) : Vec2(3.0 * u(rng), 3.0 * u(rng)) * (1 + scale);
+    std::vector<Vec2> pts(n);
+    const int kind = shape % 7;
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec2 p;
+      if (kind == 0) {
+        p = Vec2(u(rng), 0.3 * u(rng));
+      } else if (kind == 1) {
+        do p = Vec2(u(rng), u(rng)); while (p.squaredNorm() > 1);
+      } else if (kind == 2) {
+        const double t = 3.14159 * u(rng), r = 1 - 0.01 * std::abs(u(rng));
+        p = Vec2(r * std::cos(t), r * std::sin(t));
+      } else if (kind == 3) {
+        p = Vec2(std::round(20 * u(rng)) / 20, std::round(10 * u(rng)) / 20);  // a lattice
+      } else if (kind == 4) {
+        p = Vec2(u(rng), 1e-7 * u(rng));  // a strip: nearly collinear
+      } else if (kind == 5) {
+        // Rows of a top plus its border walls, rotated.
+        const double a = std::round(30 * u(rng)) / 30, b = u(rng);
+        p = (i % 3 == 0) ? Vec2(a, 0.5 * b) : Vec2(i % 2 ? 1.0 + 1e-3 * u(rng) : a, i % 2 ? 0.5 * b : 0.5 + 1e-3 * u(rng));
+        const double c = std::cos(0.3 + shape), s = std::sin(0.3 + shape);
+        p = Vec2(c * p.x() - s * p.y(), s * p.x() + c * p.y());
+      } else {
+        p = Vec2(u(rng), u(rng));
+      }
+      pts[i] = offset + scale * p;
+    }
+    std::vector<Vec2> copy = pts;
+    vd::drop_deep_interior(copy);
+    if (copy.size() < pts.size()) ++dropped_sets;
+    ASSERT_TRUE(same_points(vd::convex_hull(pts), chain_on_every_point(pts))) << "set " << shape << " of " << n;
+    ++sets;
+  }
+  EXPECT_GT(dropped_sets, sets / 2);  // the filter did work on most sets
+  // Degenerate sets.
+  std::vector<std::vector<Vec2>> odd;
+  odd.push_back(std::vector<Vec2>(100, Vec2(0.2, -0.1)));  // all equal
+  {
+    std::vector<Vec2> line;
+    for (int i = 0; i < 100; ++i) line.emplace_back(0.01 * i, 0.02 * i + 0.3);
+    odd.push_back(line);
+    std::shuffle(line.begin(), line.end(), rng);
+    odd.push_back(line);
+  }
+  for (double bad : {std::nan(""), std::numeric_limits<double>::infinity(), 1e301}) {
+    std::vector<Vec2> pts;
+    for (int i = 0; i < 100; ++i) pts.emplace_back(u(rng), u(rng));
+    pts[37] = Vec2(bad, 0.1);
+    odd.push_back(pts);
+  }
+  for (const auto& pts : odd) {
+    std::vector<Vec2> copy = pts;
+    vd::drop_deep_interior(copy);
+    if (!(std::abs(pts[37].x()) <= 1e300)) {
+      EXPECT_EQ(copy.size(), pts.size());  // inf, NaN, beyond 1e300: kept whole
+    }
+    ASSERT_TRUE(same_points(vd::convex_hull(pts), chain_on_every_point(pts)));
+  }
+}
+
+// CellConvexTest (geometry2d.hpp) answers as ConvexEdges::contains for every
+// point of a raster cell: random hulls over rasters of several cell sizes,
+// points anywhere in the raster, on the hull's vertices and within 1e-12 of
+// its edges (where rounding decides), on cell borders, the same cell asked
+// many times (its cached verdict), and a hull of under 3 vertices.
+TEST(Internals, CellConvexTestIsContainsForEveryPoint) {
+  using vd::Vec2;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), unit(0.0, 1.0), jitter(-1e-12, 1e-12);
+  long in = 0, out = 0;
+  for (int shape = 0; shape < 400; ++shape) {
+    std::vector<Vec2> pts(3 + shape % 80);
+    const double w = 0.02 + 0.3 * unit(rng), hgt = 0.02 + 0.2 * unit(rng);
+    const Vec2 c(2 * u(rng), u(rng));
+    for (Vec2& p : pts) p = c + Vec2(w * u(rng), hgt * u(rng));
+    const std::vector<Vec2> hull = vd::convex_hull(pts);
+    const vd::ConvexEdges edges(hull);
+    vd::Raster r;
+    r.init(c.x() - w, c.y() - hgt, c.x() + w, c.y() + hgt, (shape % 4 == 0 ? 0.001 : 0.003) * (1 + shape % 3), 3);
+    vd::CellConvexTest cells(edges, r);
+    std::vector<Vec2> probes;
+    for (int k = 0; k < 3000; ++k)
+      probes.push_back(Vec2(r.origin_x + r.nx * r.cell * unit(rng), r.origin_y + r.ny * r.cell * unit(rng)));
+    for (std::size_t i = 0; i < hull.size(); ++i) {
+      const Vec2& a = hull[i];
+      const Vec2& b = hull[(i + 1) % hull.size()];
+      probes.push_back(a);
+      for (int k = 0; k < 40; ++k) probes.push_back(a + (b - a) * unit(rng) + Vec2(jitter(rng), jitter(rng)));
+    }
+    for (int k = 0; k < 200; ++k) {  // on a cell's border
+      const int a = static_cast<int>(rng() % r.nx), b = static_cast<int>(rng() % r.ny);
+      probes.push_back(Vec2(r.origin_x + a * r.cell, r.origin_y + (b + unit(rng)) * r.cell));
+      probes.push_back(Vec2(r.origin_x + (a + unit(rng)) * r.cell, r.origin_y + b * r.cell));
+    }
+    for (const Vec2& p : probes) {
+      const int a = r.ix(p.x()), b = r.iy(p.y());
+      if (!r.inside(a, b)) continue;
+      const bool expected = edges.contains(p);
+      ASSERT_EQ(cells.contains(a, b, p), expected) << "shape " << shape << " point " << p.x() << ", " << p.y();
+      (expected ? in : out) += 1;
+    }
+  }
+  EXPECT_GT(in, 100000);  // both answers exercised
+  EXPECT_GT(out, 100000);
+  vd::Raster r;
+  r.init(0, 0, 1, 1, 0.1, 1);
+  const vd::ConvexEdges two(std::vector<Vec2>{{0, 0}, {1, 0}});
+  vd::CellConvexTest none(two, r);
+  EXPECT_FALSE(none.contains(r.ix(0.5), r.iy(0.0), Vec2(0.5, 0)));  // under 3 vertices: none
+}
+
+namespace {
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 }  // namespace
 

@@ -311,7 +311,8 @@ struct Raster {
 // Internals.CellConvexTestIsContainsForEveryPoint.
 class CellConvexTest {
  public:
-  CellConvexTest(const ConvexEdges& edges, const Raster& r) : edges_(edges), nx_(r.nx), ny_(r.ny) {
+  CellConvexTest(const ConvexEdges& edges, const Raster& r)
+      : edges_(edges), nx_(r.nx), first_(static_cast<std::size_t>(r.nx) * r.ny, kUnknown) {
     const double wx = 1e-6 * r.cell + 1e-12 * (std::abs(r.origin_x) + (r.nx + 1) * r.cell);
     const double wy = 1e-6 * r.cell + 1e-12 * (std::abs(r.origin_y) + (r.ny + 1) * r.cell);
     const double ax = std::abs(r.origin_x) + (r.nx + 1) * r.cell + wx, ay = std::abs(r.origin_y) + (r.ny + 1) * r.cell + wy;
@@ -328,16 +329,17 @@ class CellConvexTest {
     }
   }
   // contains(p) of the edges, for p in cell (a, b) of the raster (inside it).
+  // Small, to be inlined into the sample loop; the cell's first test classifies it.
   bool contains(int a, int b, const Vec2& p) {
-    if (cell_edges_.empty()) return false;
-    if (first_.empty()) first_.assign(static_cast<std::size_t>(nx_) * ny_, kUnknown);  // on the first test only
-    const std::size_t k = static_cast<std::size_t>(b) * nx_ + a;
-    if (first_[k] == kUnknown) first_[k] = classify(a, b);
-    const int f = first_[k];
-    if (f == kOut) return false;
-    const int count = pool_[static_cast<std::size_t>(f)];
-    for (int j = 1; j <= count; ++j)
-      if (!edges_.passes(static_cast<std::size_t>(pool_[static_cast<std::size_t>(f + j)]), p)) return false;
+    int& f = first_[static_cast<std::size_t>(b) * nx_ + a];
+    if (f < 0) {
+      if (f == kOut) return false;
+      f = classify(a, b);
+      if (f == kOut) return false;
+    }
+    const int* undecided = pool_.data() + f;
+    for (int j = 1, count = undecided[0]; j <= count; ++j)
+      if (!edges_.passes(static_cast<std::size_t>(undecided[j]), p)) return false;
     return true;
   }
 
@@ -347,6 +349,7 @@ class CellConvexTest {
     double A, B, C, R, tol;
   };
   int classify(int a, int b) {
+    if (cell_edges_.empty()) return kOut;  // under 3 vertices: contains() is false
     const int start = static_cast<int>(pool_.size());
     pool_.push_back(0);
     int count = 0;
@@ -366,7 +369,7 @@ class CellConvexTest {
     return start;
   }
   const ConvexEdges& edges_;
-  int nx_, ny_;
+  int nx_;
   std::vector<CellEdge> cell_edges_;
   std::vector<int> first_;  // per cell: kUnknown, kOut, or its entry in pool_ (count, then edge indices)
   std::vector<int> pool_;

@@ -348,7 +348,8 @@ class CellConvexTest {
   struct CellEdge {
     double A, B, C, R, tol;
   };
-  int classify(int a, int b) {
+  // Out of line: the few thousand first tests of a cell only; contains() stays small enough to inline.
+  [[gnu::noinline]] int classify(int a, int b) {
     if (cell_edges_.empty()) return kOut;  // under 3 vertices: contains() is false
     const int start = static_cast<int>(pool_.size());
     pool_.push_back(0);

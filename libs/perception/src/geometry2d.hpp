@@ -98,7 +98,14 @@ inline void drop_deep_interior(std::vector<Vec2>& pts) {
   for (std::size_t i = 0; i < n; ++i) {
     const Vec2 p = pts[i];
     if (p.x() > bx0 && p.x() < bx1 && p.y() > by0 && p.y() < by1) continue;
-    if (!deep(p.x(), p.y(), 1)) pts[kept++] = p;
+    // Kept at the first edge it is not deep inside (most points left here lie near the border).
+    for (int j = 0; j < m; ++j) {
+      const Edge& e = edges[j];
+      if (!(e.dx * (p.y() - e.oy) - e.dy * (p.x() - e.ox) > e.limit)) {
+        pts[kept++] = p;
+        break;
+      }
+    }
   }
   pts.resize(kept);
 }

@@ -415,34 +415,56 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   crease.swap(grown);
 }
 
-// Pass 2: union of neighbours within the tolerance, barrier excluded.
+// Pass 2: union of neighbours within the tolerance, barrier excluded. The root
+// of point i's set is kept across its four edges (after a union it is the
+// smaller root, unite()'s rule), and an edge whose ends are in one set already
+// is skipped before its 3-D test: unite() would do nothing there (most edges
+// inside a surface: the row above has joined both ends). Roots are the smallest
+// index of their set whatever the order of unions, so the sets are unite()'s.
 [[gnu::noinline]] void union_neighbours(const PaddedGrid& g, const std::vector<unsigned char>& veil,
                                         const std::vector<unsigned char>& crease, float tol2, DisjointSets& sets) {
   std::int32_t steps[4];
   for (int d = 0; d < 4; ++d) steps[d] = g.offset(kDirs[d][0], kDirs[d][1]);
+  std::int32_t* parent = sets.parent.data();
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     if (veil[i] || crease[i]) continue;
     const std::int32_t ii = static_cast<std::int32_t>(i);
-    const Eigen::Vector3f& p = g.point(ii);
     const std::int32_t* cand = g.cand.data() + g.pos[i];
+    std::int32_t ri = -1;  // find(ii), taken at the first edge that needs it
     for (const std::int32_t step : steps) {
       // neighbour()'s tests, the barrier test (no arithmetic) before the 3-D one.
       const std::int32_t j = cand[step];
       if (j < 0 || veil[j] || crease[j]) continue;
-      if ((p - g.point(j)).squaredNorm() > tol2) continue;
-      sets.unite(ii, j);
+      const std::int32_t rj = sets.find(j);
+      if (ri < 0) ri = sets.find(ii);
+      if (rj == ri) continue;
+      if ((g.point(ii) - g.point(j)).squaredNorm() > tol2) continue;
+      parent[std::max(ri, rj)] = std::min(ri, rj);
+      ri = std::min(ri, rj);
     }
   }
 }
 
 // Segments a seam separated: pairs of roots seen around the same barrier pixel,
 // kept when the seam is long (a few crease pixels are noise or the inside of a
-// concave object, a cup, not two objects). Also each point's first root.
+// concave object, a cup, not two objects). Also each point's first root, and
+// those padded (`root_plane`, -1: no object point, or one without a first root).
+// The sets do not change here, so the first roots are taken first and the
+// window's root is looked up (a pixel with one is exactly an object point that
+// is not veil or barrier: neighbour()'s tests but the 3-D one); a root already
+// seen around the pixel skips its 3-D test (it adds nothing). The pixel counts
+// per pair are sorted pairs counted in runs, the order of the map they replace.
 [[gnu::noinline]] std::set<std::pair<std::int32_t, std::int32_t>> seam_pairs(
     const PaddedGrid& g, const std::vector<unsigned char>& veil, const std::vector<unsigned char>& crease, float tol2,
-    DisjointSets& sets, std::vector<std::int32_t>& first_root) {
+    DisjointSets& sets, std::vector<std::int32_t>& first_root, IndexPlane& root_plane) {
   const std::size_t n = g.obj->size();
-  std::map<std::pair<std::int32_t, std::int32_t>, int> seam_pixels;
+  first_root.assign(n, -1);
+  std::vector<int> first_size(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!veil[i] && !crease[i]) ++first_size[first_root[i] = sets.find(static_cast<std::int32_t>(i))];
+  root_plane.assign_bytes(g.cand.size(), 0xFF);
+  for (std::size_t i = 0; i < n; ++i) root_plane[g.pos[i]] = first_root[i];
+  std::vector<std::pair<std::int32_t, std::int32_t>> seam;  // one per pair and barrier pixel
   std::int32_t window[25];
   for (int dv = -2, w = 0; dv <= 2; ++dv)
     for (int du = -2; du <= 2; ++du) window[w++] = g.offset(du, dv);
@@ -452,25 +474,26 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     int nroots = 0;
     const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
     const std::int32_t* cand = g.cand.data() + g.pos[i];
+    const std::int32_t* rp = root_plane.data() + g.pos[i];
     for (const std::int32_t off : window) {
-      // neighbour()'s tests, the barrier test (no arithmetic) before the 3-D one.
-      const std::int32_t j = cand[off];
-      if (j < 0 || veil[j] || crease[j]) continue;
-      if ((p - g.point(j)).squaredNorm() > tol2) continue;
-      const std::int32_t r = sets.find(j);
-      if (std::find(roots, roots + nroots, r) == roots + nroots) roots[nroots++] = r;
+      const std::int32_t r = rp[off];
+      if (r < 0 || std::find(roots, roots + nroots, r) != roots + nroots) continue;
+      if ((p - g.point(cand[off])).squaredNorm() > tol2) continue;
+      roots[nroots++] = r;
     }
     for (int a = 0; a < nroots; ++a)
-      for (int b = a + 1; b < nroots; ++b) ++seam_pixels[{std::min(roots[a], roots[b]), std::max(roots[a], roots[b])}];
+      for (int b = a + 1; b < nroots; ++b) seam.emplace_back(std::min(roots[a], roots[b]), std::max(roots[a], roots[b]));
   }
-  first_root.assign(n, -1);
-  std::vector<int> first_size(n, 0);
-  for (std::size_t i = 0; i < n; ++i)
-    if (!veil[i] && !crease[i]) ++first_size[first_root[i] = sets.find(static_cast<std::int32_t>(i))];
+  std::sort(seam.begin(), seam.end());
   std::set<std::pair<std::int32_t, std::int32_t>> split_pairs;
-  for (const auto& [pair, count] : seam_pixels) {
+  for (std::size_t a = 0; a < seam.size();) {
+    std::size_t b = a + 1;
+    while (b < seam.size() && seam[b] == seam[a]) ++b;
+    const int count = static_cast<int>(b - a);
+    const auto& pair = seam[a];
     const int smaller = std::min(first_size[pair.first], first_size[pair.second]);
-    if (count >= 8 && count * count >= smaller) split_pairs.insert(pair);
+    if (count >= 8 && count * count >= smaller) split_pairs.insert(split_pairs.end(), pair);
+    a = b;
   }
   return split_pairs;
 }
@@ -563,6 +586,7 @@ inline bool other_root_in_window(const std::int32_t* roots, std::int32_t wp, std
 // ones) come first. The unions, and their order, are the plain loop's.
 [[gnu::noinline]] void window_closure(const PaddedGrid& g, const std::vector<unsigned char>& veil,
                                       const std::vector<std::int32_t>& first_root,
+                                      const IndexPlane& root_plane,
                                       const std::set<std::pair<std::int32_t, std::int32_t>>& split_pairs, float tol2,
                                       DisjointSets& sets) {
   const int R = 3;
@@ -573,13 +597,10 @@ inline bool other_root_in_window(const std::int32_t* roots, std::int32_t wp, std
       if (std::abs(du) <= 1 && dv <= 1) continue;  // immediate neighbours: done by the union
       window.push_back(g.offset(du, dv));
     }
-  // Each pixel's first root, padded (-1: no object point, or one without a
-  // first root): a point without one is veil or was barrier when the roots were
-  // taken, and every point veiled since was barrier then, so this one lookup is
-  // the plain loop's tests of `cand`, `veil` and `first_root`.
-  IndexPlane root_plane;
-  root_plane.assign_bytes(g.cand.size(), 0xFF);
-  for (std::size_t i = 0; i < g.obj->size(); ++i) root_plane[g.pos[i]] = first_root[i];
+  // Each pixel's first root, padded (seam_pairs; -1: no object point, or one
+  // without a first root): a point without one is veil or was barrier when the
+  // roots were taken, and every point veiled since was barrier then, so this one
+  // lookup is the plain loop's tests of `cand`, `veil` and `first_root`.
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     if (veil[i]) continue;
     const std::int32_t ri0 = first_root[i];
@@ -605,20 +626,22 @@ inline bool other_root_in_window(const std::int32_t* roots, std::int32_t wp, std
 [[gnu::noinline]] void absorb_fragments(const PaddedGrid& g, const std::vector<unsigned char>& veil,
                                         const SegmenterConfig& config, float tol2, DisjointSets& sets) {
   const std::size_t n = g.obj->size();
+  // Each point's root, taken once (the sets do not change until the end).
   std::vector<int> size(n, 0);
+  std::vector<std::int32_t> root(n, -1);
   for (std::size_t i = 0; i < n; ++i)
-    if (!veil[i]) ++size[sets.find(static_cast<std::int32_t>(i))];
+    if (!veil[i]) ++size[root[i] = sets.find(static_cast<std::int32_t>(i))];
   std::vector<std::int32_t> target(n, -1);
   std::vector<int> target_size(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     if (veil[i]) continue;
-    const std::int32_t ri = sets.find(static_cast<std::int32_t>(i));
+    const std::int32_t ri = root[i];
     if (size[ri] >= config.cluster_min_points) continue;
     for (int dv = -2; dv <= 2; ++dv)
       for (int du = -2; du <= 2; ++du) {
         const std::int32_t j = neighbour(g, veil, tol2, static_cast<std::int32_t>(i), g.offset(du, dv));
-        if (j < 0 || veil[j]) continue;
-        const std::int32_t rj = sets.find(j);
+        if (j < 0) continue;  // neighbour() is not veil
+        const std::int32_t rj = root[j];
         if (rj != ri && size[rj] >= config.cluster_min_points && size[rj] > target_size[ri]) {
           target[ri] = rj;
           target_size[ri] = size[rj];
@@ -655,9 +678,10 @@ void cluster_organized(int W, int H, const std::vector<Eigen::Vector3f>& pts, co
   if (config.split_touching) crease_barrier(g, object_normals, veil, config, tol2, crease);
   union_neighbours(g, veil, crease, tol2f, sets);
   std::vector<std::int32_t> first_root;
-  const auto split_pairs = seam_pairs(g, veil, crease, tol2f, sets, first_root);
+  IndexPlane root_plane;
+  const auto split_pairs = seam_pairs(g, veil, crease, tol2f, sets, first_root, root_plane);
   absorb_barrier(g, veil, crease, tol2f, sets);
-  window_closure(g, veil, first_root, split_pairs, tol2f, sets);
+  window_closure(g, veil, first_root, root_plane, split_pairs, tol2f, sets);
   if (config.split_touching) absorb_fragments(g, veil, config, tol2f, sets);
 }
 

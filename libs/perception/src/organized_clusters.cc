@@ -20,7 +20,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <memory>
 #include <set>
 #include <utility>
@@ -505,10 +504,21 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
                                       std::vector<unsigned char>& crease, float tol2, DisjointSets& sets) {
   const std::size_t n = g.obj->size();
   // The barrier pixels in increasing order (each ring visits only those left,
-  // in the order of the plain scan over every point).
+  // in the order of the plain scan over every point), and, padded, whether a
+  // pixel is an object point neither veil nor barrier (`joinable`: neighbour()'s
+  // tests but the 3-D one, and not crease), kept as the rings clear the barrier.
+  // Most barrier pixels have none around them (the inside of a seam): eight
+  // bytes tell, before the window's loop (exact: it would find nothing).
   std::vector<std::int32_t> barrier;
-  for (std::size_t i = 0; i < n; ++i)
-    if (crease[i]) barrier.push_back(static_cast<std::int32_t>(i));
+  Plane<unsigned char> joinable;
+  joinable.assign_bytes(g.cand.size(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (crease[i])
+      barrier.push_back(static_cast<std::int32_t>(i));
+    else if (!veil[i])
+      joinable[g.pos[i]] = 1;
+  }
+  const std::int32_t wp = g.WP;
   std::int32_t window[9];
   for (int dv = -1, w = 0; dv <= 1; ++dv)
     for (int du = -1; du <= 1; ++du) window[w++] = g.offset(du, dv);
@@ -516,6 +526,8 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   for (int ring = 0; ring < 4; ++ring) {
     joins.clear();
     for (const std::int32_t i : barrier) {
+      const unsigned char* jp = joinable.data() + g.pos[i];
+      if (!(jp[-wp - 1] | jp[-wp] | jp[-wp + 1] | jp[-1] | jp[1] | jp[wp - 1] | jp[wp] | jp[wp + 1])) continue;
       const Eigen::Vector3f& p = g.point(i);
       const std::int32_t* cand = g.cand.data() + g.pos[i];
       float best = 1e30f;
@@ -523,8 +535,8 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
       for (const std::int32_t off : window) {
         // neighbour()'s tests (the centre is barrier: skipped), its squared
         // distance computed once for the test and the nearest.
+        if (!jp[off]) continue;
         const std::int32_t j = cand[off];
-        if (j < 0 || veil[j] || crease[j]) continue;
         const float d2 = (p - g.point(j)).squaredNorm();
         if (d2 > tol2) continue;
         if (d2 < best) { best = d2; best_j = j; }
@@ -535,6 +547,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     for (const auto& [i, j] : joins) {
       sets.parent[i] = sets.find(j);
       crease[i] = 0;
+      joinable[g.pos[i]] = 1;  // not veil: a barrier pixel never is
     }
     barrier.erase(std::remove_if(barrier.begin(), barrier.end(), [&](std::int32_t i) { return !crease[i]; }),
                   barrier.end());

@@ -85,8 +85,6 @@ struct PaddedGrid {
   bool objects_valid = true;                // every object point has its pixel in `valid` (finite x)
   const Eigen::Vector3f& point(std::int32_t i) const { return (*pts)[(*obj)[i]]; }
   std::int32_t offset(int du, int dv) const { return dv * WP + du; }
-  // The table pixel's grid index at padded position x, else -1.
-  std::int32_t table_at(std::int32_t x) const { return table[x] ? valid[x] : -1; }
 };
 
 // out[x] = in[x - r * stride] | ... | in[x + r * stride] for x in [lo, hi)
@@ -309,23 +307,20 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   for (int r = 1; r <= 3; ++r) near2[r] = float_at_most(static_cast<double>(r * r) * tol2);
   // Whether the normal window of object point k reaches, along the edge
   // direction `step`, a point that is not the object's (the table) within the
-  // reach of the normals' differences (k pixels, k * tolerance).
-  // The six pixels are loaded first and tested together (table_at is -1
-  // wherever a pixel is an object point, invalid or padding, so the AND of six
-  // -1 is negative).
+  // reach of the normals' differences (k pixels, k * tolerance). Only table
+  // pixels are looked up and measured (the test is an OR: which pixel is
+  // measured first changes nothing; nearest first, most often within reach).
   const std::vector<Eigen::Vector3f>& pts = *g.pts;
+  const unsigned char* table = g.table.data();
+  const std::int32_t* valid = g.valid.data();
   auto table_along = [&](std::int32_t k, std::int32_t step) {
     const std::int32_t pp = g.pos[k];
-    const std::int32_t t[6] = {g.table_at(pp - step),     g.table_at(pp + step),     g.table_at(pp - 2 * step),
-                               g.table_at(pp + 2 * step), g.table_at(pp - 3 * step), g.table_at(pp + 3 * step)};
-    if ((t[0] & t[1] & t[2] & t[3] & t[4] & t[5]) < 0) return false;
+    const unsigned char* t = table + pp;
+    const std::int32_t* vl = valid + pp;
     const Eigen::Vector3f& p = g.point(k);
-    for (int r = 1; r <= 3; ++r)
-      for (int s = 0; s < 2; ++s) {
-        const std::int32_t v = t[2 * (r - 1) + s];
-        if (v >= 0 && (pts[v] - p).squaredNorm() <= near2[r]) return true;
-      }
-    return false;
+    auto reaches = [&](std::int32_t x, float reach2) { return t[x] && (pts[vl[x]] - p).squaredNorm() <= reach2; };
+    return reaches(-step, near2[1]) || reaches(step, near2[1]) || reaches(-2 * step, near2[2]) ||
+           reaches(2 * step, near2[2]) || reaches(-3 * step, near2[3]) || reaches(3 * step, near2[3]);
   };
   // Per object point, computed once (normal_at asks for each point about
   // eight times per direction): bit d (0..3, kDirs) = it has a normal and its
@@ -345,7 +340,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     } else {
       // The box is coarse: most points near an object's border have no table
       // pixel along a given direction (the OR of its six table bytes zero).
-      const unsigned char* t = g.table.data() + g.pos[k];
+      const unsigned char* t = table + g.pos[k];
       for (int d = 0; d < 4; ++d) {
         const std::int32_t s = steps[d];
         if (!(t[-s] | t[s] | t[-2 * s] | t[2 * s] | t[-3 * s] | t[3 * s]) ||

@@ -459,6 +459,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   root_plane.assign_bytes(g.cand.size(), 0xFF);
   for (std::size_t i = 0; i < n; ++i) root_plane[g.pos[i]] = first_root[i];
   std::vector<std::pair<std::int32_t, std::int32_t>> seam;  // one per pair and barrier pixel
+  const std::int32_t wp = g.WP;
   std::int32_t window[25];
   for (int dv = -2, w = 0; dv <= 2; ++dv)
     for (int du = -2; du <= 2; ++du) window[w++] = g.offset(du, dv);
@@ -469,9 +470,30 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
     const std::int32_t* cand = g.cand.data() + g.pos[i];
     const std::int32_t* rp = root_plane.data() + g.pos[i];
-    for (const std::int32_t off : window) {
+    // Bit w: window pixel w (the window's order, row by row) has a first root;
+    // five rows of five, four at a time where SSE2 is there. Fewer than two
+    // such pixels make no pair (exact); the others are visited in order.
+    std::uint32_t mask = 0;
+    for (int dv = -2; dv <= 2; ++dv) {
+      const std::int32_t* row = rp + dv * wp - 2;
+#if defined(__SSE2__)
+      const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row));
+      std::uint32_t m =
+          static_cast<std::uint32_t>(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(x, _mm_set1_epi32(-1)))));
+#else
+      std::uint32_t m = 0;
+      for (int c = 0; c < 4; ++c) m |= static_cast<std::uint32_t>(row[c] >= 0) << c;
+#endif
+      m |= static_cast<std::uint32_t>(row[4] >= 0) << 4;
+      mask |= m << (5 * (dv + 2));
+    }
+    if (!(mask & (mask - 1))) continue;
+    for (; mask; mask &= mask - 1) {
+      const std::int32_t off = window[__builtin_ctz(mask)];
       const std::int32_t r = rp[off];
-      if (r < 0 || std::find(roots, roots + nroots, r) != roots + nroots) continue;
+      int a = 0;
+      while (a < nroots && roots[a] != r) ++a;
+      if (a < nroots) continue;  // seen: adds nothing
       if ((p - g.point(cand[off])).squaredNorm() > tol2) continue;
       roots[nroots++] = r;
     }

@@ -667,15 +667,20 @@ inline bool other_root_in_window(const std::int32_t* roots, std::int32_t wp, std
     if (veil[i]) continue;
     const std::int32_t ri = root[i];
     if (size[ri] >= config.cluster_min_points) continue;
+    // neighbour()'s tests, its 3-D one last: the conditions are pure and
+    // joined by AND, and most neighbours of a fragment's point are in its own
+    // segment (root[j] is -1 for a veil point).
+    const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
+    const std::int32_t* cand = g.cand.data() + g.pos[i];
     for (int dv = -2; dv <= 2; ++dv)
       for (int du = -2; du <= 2; ++du) {
-        const std::int32_t j = neighbour(g, veil, tol2, static_cast<std::int32_t>(i), g.offset(du, dv));
-        if (j < 0) continue;  // neighbour() is not veil
+        const std::int32_t j = cand[g.offset(du, dv)];
+        if (j < 0) continue;
         const std::int32_t rj = root[j];
-        if (rj != ri && size[rj] >= config.cluster_min_points && size[rj] > target_size[ri]) {
-          target[ri] = rj;
-          target_size[ri] = size[rj];
-        }
+        if (rj < 0 || rj == ri || size[rj] < config.cluster_min_points || !(size[rj] > target_size[ri])) continue;
+        if ((p - g.point(j)).squaredNorm() > tol2) continue;
+        target[ri] = rj;
+        target_size[ri] = size[rj];
       }
   }
   for (std::size_t r = 0; r < n; ++r)

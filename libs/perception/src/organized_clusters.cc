@@ -20,7 +20,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <memory>
 #include <set>
 #include <utility>
@@ -86,8 +85,6 @@ struct PaddedGrid {
   bool objects_valid = true;                // every object point has its pixel in `valid` (finite x)
   const Eigen::Vector3f& point(std::int32_t i) const { return (*pts)[(*obj)[i]]; }
   std::int32_t offset(int du, int dv) const { return dv * WP + du; }
-  // The table pixel's grid index at padded position x, else -1.
-  std::int32_t table_at(std::int32_t x) const { return table[x] ? valid[x] : -1; }
 };
 
 // out[x] = in[x - r * stride] | ... | in[x + r * stride] for x in [lo, hi)
@@ -310,23 +307,20 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   for (int r = 1; r <= 3; ++r) near2[r] = float_at_most(static_cast<double>(r * r) * tol2);
   // Whether the normal window of object point k reaches, along the edge
   // direction `step`, a point that is not the object's (the table) within the
-  // reach of the normals' differences (k pixels, k * tolerance).
-  // The six pixels are loaded first and tested together (table_at is -1
-  // wherever a pixel is an object point, invalid or padding, so the AND of six
-  // -1 is negative).
+  // reach of the normals' differences (k pixels, k * tolerance). Only table
+  // pixels are looked up and measured (the test is an OR: which pixel is
+  // measured first changes nothing; nearest first, most often within reach).
   const std::vector<Eigen::Vector3f>& pts = *g.pts;
+  const unsigned char* table = g.table.data();
+  const std::int32_t* valid = g.valid.data();
   auto table_along = [&](std::int32_t k, std::int32_t step) {
     const std::int32_t pp = g.pos[k];
-    const std::int32_t t[6] = {g.table_at(pp - step),     g.table_at(pp + step),     g.table_at(pp - 2 * step),
-                               g.table_at(pp + 2 * step), g.table_at(pp - 3 * step), g.table_at(pp + 3 * step)};
-    if ((t[0] & t[1] & t[2] & t[3] & t[4] & t[5]) < 0) return false;
+    const unsigned char* t = table + pp;
+    const std::int32_t* vl = valid + pp;
     const Eigen::Vector3f& p = g.point(k);
-    for (int r = 1; r <= 3; ++r)
-      for (int s = 0; s < 2; ++s) {
-        const std::int32_t v = t[2 * (r - 1) + s];
-        if (v >= 0 && (pts[v] - p).squaredNorm() <= near2[r]) return true;
-      }
-    return false;
+    auto reaches = [&](std::int32_t x, float reach2) { return t[x] && (pts[vl[x]] - p).squaredNorm() <= reach2; };
+    return reaches(-step, near2[1]) || reaches(step, near2[1]) || reaches(-2 * step, near2[2]) ||
+           reaches(2 * step, near2[2]) || reaches(-3 * step, near2[3]) || reaches(3 * step, near2[3]);
   };
   // Per object point, computed once (normal_at asks for each point about
   // eight times per direction): bit d (0..3, kDirs) = it has a normal and its
@@ -346,7 +340,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     } else {
       // The box is coarse: most points near an object's border have no table
       // pixel along a given direction (the OR of its six table bytes zero).
-      const unsigned char* t = g.table.data() + g.pos[k];
+      const unsigned char* t = table + g.pos[k];
       for (int d = 0; d < 4; ++d) {
         const std::int32_t s = steps[d];
         if (!(t[-s] | t[s] | t[-2 * s] | t[2 * s] | t[-3 * s] | t[3 * s]) ||
@@ -415,34 +409,57 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   crease.swap(grown);
 }
 
-// Pass 2: union of neighbours within the tolerance, barrier excluded.
+// Pass 2: union of neighbours within the tolerance, barrier excluded. The root
+// of point i's set is kept across its four edges (after a union it is the
+// smaller root, unite()'s rule), and an edge whose ends are in one set already
+// is skipped before its 3-D test: unite() would do nothing there (most edges
+// inside a surface: the row above has joined both ends). Roots are the smallest
+// index of their set whatever the order of unions, so the sets are unite()'s.
 [[gnu::noinline]] void union_neighbours(const PaddedGrid& g, const std::vector<unsigned char>& veil,
                                         const std::vector<unsigned char>& crease, float tol2, DisjointSets& sets) {
   std::int32_t steps[4];
   for (int d = 0; d < 4; ++d) steps[d] = g.offset(kDirs[d][0], kDirs[d][1]);
+  std::int32_t* parent = sets.parent.data();
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     if (veil[i] || crease[i]) continue;
     const std::int32_t ii = static_cast<std::int32_t>(i);
-    const Eigen::Vector3f& p = g.point(ii);
     const std::int32_t* cand = g.cand.data() + g.pos[i];
+    std::int32_t ri = -1;  // find(ii), taken at the first edge that needs it
     for (const std::int32_t step : steps) {
       // neighbour()'s tests, the barrier test (no arithmetic) before the 3-D one.
       const std::int32_t j = cand[step];
       if (j < 0 || veil[j] || crease[j]) continue;
-      if ((p - g.point(j)).squaredNorm() > tol2) continue;
-      sets.unite(ii, j);
+      const std::int32_t rj = sets.find(j);
+      if (ri < 0) ri = sets.find(ii);
+      if (rj == ri) continue;
+      if ((g.point(ii) - g.point(j)).squaredNorm() > tol2) continue;
+      parent[std::max(ri, rj)] = std::min(ri, rj);
+      ri = std::min(ri, rj);
     }
   }
 }
 
 // Segments a seam separated: pairs of roots seen around the same barrier pixel,
 // kept when the seam is long (a few crease pixels are noise or the inside of a
-// concave object, a cup, not two objects). Also each point's first root.
+// concave object, a cup, not two objects). Also each point's first root, and
+// those padded (`root_plane`, -1: no object point, or one without a first root).
+// The sets do not change here, so the first roots are taken first and the
+// window's root is looked up (a pixel with one is exactly an object point that
+// is not veil or barrier: neighbour()'s tests but the 3-D one); a root already
+// seen around the pixel skips its 3-D test (it adds nothing). The pixel counts
+// per pair are sorted pairs counted in runs, the order of the map they replace.
 [[gnu::noinline]] std::set<std::pair<std::int32_t, std::int32_t>> seam_pairs(
     const PaddedGrid& g, const std::vector<unsigned char>& veil, const std::vector<unsigned char>& crease, float tol2,
-    DisjointSets& sets, std::vector<std::int32_t>& first_root) {
+    DisjointSets& sets, std::vector<std::int32_t>& first_root, IndexPlane& root_plane) {
   const std::size_t n = g.obj->size();
-  std::map<std::pair<std::int32_t, std::int32_t>, int> seam_pixels;
+  first_root.assign(n, -1);
+  std::vector<int> first_size(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!veil[i] && !crease[i]) ++first_size[first_root[i] = sets.find(static_cast<std::int32_t>(i))];
+  root_plane.assign_bytes(g.cand.size(), 0xFF);
+  for (std::size_t i = 0; i < n; ++i) root_plane[g.pos[i]] = first_root[i];
+  std::vector<std::pair<std::int32_t, std::int32_t>> seam;  // one per pair and barrier pixel
+  const std::int32_t wp = g.WP;
   std::int32_t window[25];
   for (int dv = -2, w = 0; dv <= 2; ++dv)
     for (int du = -2; du <= 2; ++du) window[w++] = g.offset(du, dv);
@@ -452,25 +469,47 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     int nroots = 0;
     const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
     const std::int32_t* cand = g.cand.data() + g.pos[i];
-    for (const std::int32_t off : window) {
-      // neighbour()'s tests, the barrier test (no arithmetic) before the 3-D one.
-      const std::int32_t j = cand[off];
-      if (j < 0 || veil[j] || crease[j]) continue;
-      if ((p - g.point(j)).squaredNorm() > tol2) continue;
-      const std::int32_t r = sets.find(j);
-      if (std::find(roots, roots + nroots, r) == roots + nroots) roots[nroots++] = r;
+    const std::int32_t* rp = root_plane.data() + g.pos[i];
+    // Bit w: window pixel w (the window's order, row by row) has a first root;
+    // five rows of five, four at a time where SSE2 is there. Fewer than two
+    // such pixels make no pair (exact); the others are visited in order.
+    std::uint32_t mask = 0;
+    for (int dv = -2; dv <= 2; ++dv) {
+      const std::int32_t* row = rp + dv * wp - 2;
+#if defined(__SSE2__)
+      const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row));
+      std::uint32_t m =
+          static_cast<std::uint32_t>(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(x, _mm_set1_epi32(-1)))));
+#else
+      std::uint32_t m = 0;
+      for (int c = 0; c < 4; ++c) m |= static_cast<std::uint32_t>(row[c] >= 0) << c;
+#endif
+      m |= static_cast<std::uint32_t>(row[4] >= 0) << 4;
+      mask |= m << (5 * (dv + 2));
+    }
+    if (!(mask & (mask - 1))) continue;
+    for (; mask; mask &= mask - 1) {
+      const std::int32_t off = window[__builtin_ctz(mask)];
+      const std::int32_t r = rp[off];
+      int a = 0;
+      while (a < nroots && roots[a] != r) ++a;
+      if (a < nroots) continue;  // seen: adds nothing
+      if ((p - g.point(cand[off])).squaredNorm() > tol2) continue;
+      roots[nroots++] = r;
     }
     for (int a = 0; a < nroots; ++a)
-      for (int b = a + 1; b < nroots; ++b) ++seam_pixels[{std::min(roots[a], roots[b]), std::max(roots[a], roots[b])}];
+      for (int b = a + 1; b < nroots; ++b) seam.emplace_back(std::min(roots[a], roots[b]), std::max(roots[a], roots[b]));
   }
-  first_root.assign(n, -1);
-  std::vector<int> first_size(n, 0);
-  for (std::size_t i = 0; i < n; ++i)
-    if (!veil[i] && !crease[i]) ++first_size[first_root[i] = sets.find(static_cast<std::int32_t>(i))];
+  std::sort(seam.begin(), seam.end());
   std::set<std::pair<std::int32_t, std::int32_t>> split_pairs;
-  for (const auto& [pair, count] : seam_pixels) {
+  for (std::size_t a = 0; a < seam.size();) {
+    std::size_t b = a + 1;
+    while (b < seam.size() && seam[b] == seam[a]) ++b;
+    const int count = static_cast<int>(b - a);
+    const auto& pair = seam[a];
     const int smaller = std::min(first_size[pair.first], first_size[pair.second]);
-    if (count >= 8 && count * count >= smaller) split_pairs.insert(pair);
+    if (count >= 8 && count * count >= smaller) split_pairs.insert(split_pairs.end(), pair);
+    a = b;
   }
   return split_pairs;
 }
@@ -482,10 +521,21 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
                                       std::vector<unsigned char>& crease, float tol2, DisjointSets& sets) {
   const std::size_t n = g.obj->size();
   // The barrier pixels in increasing order (each ring visits only those left,
-  // in the order of the plain scan over every point).
+  // in the order of the plain scan over every point), and, padded, whether a
+  // pixel is an object point neither veil nor barrier (`joinable`: neighbour()'s
+  // tests but the 3-D one, and not crease), kept as the rings clear the barrier.
+  // Most barrier pixels have none around them (the inside of a seam): eight
+  // bytes tell, before the window's loop (exact: it would find nothing).
   std::vector<std::int32_t> barrier;
-  for (std::size_t i = 0; i < n; ++i)
-    if (crease[i]) barrier.push_back(static_cast<std::int32_t>(i));
+  Plane<unsigned char> joinable;
+  joinable.assign_bytes(g.cand.size(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (crease[i])
+      barrier.push_back(static_cast<std::int32_t>(i));
+    else if (!veil[i])
+      joinable[g.pos[i]] = 1;
+  }
+  const std::int32_t wp = g.WP;
   std::int32_t window[9];
   for (int dv = -1, w = 0; dv <= 1; ++dv)
     for (int du = -1; du <= 1; ++du) window[w++] = g.offset(du, dv);
@@ -493,6 +543,8 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
   for (int ring = 0; ring < 4; ++ring) {
     joins.clear();
     for (const std::int32_t i : barrier) {
+      const unsigned char* jp = joinable.data() + g.pos[i];
+      if (!(jp[-wp - 1] | jp[-wp] | jp[-wp + 1] | jp[-1] | jp[1] | jp[wp - 1] | jp[wp] | jp[wp + 1])) continue;
       const Eigen::Vector3f& p = g.point(i);
       const std::int32_t* cand = g.cand.data() + g.pos[i];
       float best = 1e30f;
@@ -500,8 +552,8 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
       for (const std::int32_t off : window) {
         // neighbour()'s tests (the centre is barrier: skipped), its squared
         // distance computed once for the test and the nearest.
+        if (!jp[off]) continue;
         const std::int32_t j = cand[off];
-        if (j < 0 || veil[j] || crease[j]) continue;
         const float d2 = (p - g.point(j)).squaredNorm();
         if (d2 > tol2) continue;
         if (d2 < best) { best = d2; best_j = j; }
@@ -512,6 +564,7 @@ const int kDirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {-1, 1}};
     for (const auto& [i, j] : joins) {
       sets.parent[i] = sets.find(j);
       crease[i] = 0;
+      joinable[g.pos[i]] = 1;  // not veil: a barrier pixel never is
     }
     barrier.erase(std::remove_if(barrier.begin(), barrier.end(), [&](std::int32_t i) { return !crease[i]; }),
                   barrier.end());
@@ -563,6 +616,7 @@ inline bool other_root_in_window(const std::int32_t* roots, std::int32_t wp, std
 // ones) come first. The unions, and their order, are the plain loop's.
 [[gnu::noinline]] void window_closure(const PaddedGrid& g, const std::vector<unsigned char>& veil,
                                       const std::vector<std::int32_t>& first_root,
+                                      const IndexPlane& root_plane,
                                       const std::set<std::pair<std::int32_t, std::int32_t>>& split_pairs, float tol2,
                                       DisjointSets& sets) {
   const int R = 3;
@@ -573,13 +627,10 @@ inline bool other_root_in_window(const std::int32_t* roots, std::int32_t wp, std
       if (std::abs(du) <= 1 && dv <= 1) continue;  // immediate neighbours: done by the union
       window.push_back(g.offset(du, dv));
     }
-  // Each pixel's first root, padded (-1: no object point, or one without a
-  // first root): a point without one is veil or was barrier when the roots were
-  // taken, and every point veiled since was barrier then, so this one lookup is
-  // the plain loop's tests of `cand`, `veil` and `first_root`.
-  IndexPlane root_plane;
-  root_plane.assign_bytes(g.cand.size(), 0xFF);
-  for (std::size_t i = 0; i < g.obj->size(); ++i) root_plane[g.pos[i]] = first_root[i];
+  // Each pixel's first root, padded (seam_pairs; -1: no object point, or one
+  // without a first root): a point without one is veil or was barrier when the
+  // roots were taken, and every point veiled since was barrier then, so this one
+  // lookup is the plain loop's tests of `cand`, `veil` and `first_root`.
   for (std::size_t i = 0; i < g.obj->size(); ++i) {
     if (veil[i]) continue;
     const std::int32_t ri0 = first_root[i];
@@ -605,24 +656,31 @@ inline bool other_root_in_window(const std::int32_t* roots, std::int32_t wp, std
 [[gnu::noinline]] void absorb_fragments(const PaddedGrid& g, const std::vector<unsigned char>& veil,
                                         const SegmenterConfig& config, float tol2, DisjointSets& sets) {
   const std::size_t n = g.obj->size();
+  // Each point's root, taken once (the sets do not change until the end).
   std::vector<int> size(n, 0);
+  std::vector<std::int32_t> root(n, -1);
   for (std::size_t i = 0; i < n; ++i)
-    if (!veil[i]) ++size[sets.find(static_cast<std::int32_t>(i))];
+    if (!veil[i]) ++size[root[i] = sets.find(static_cast<std::int32_t>(i))];
   std::vector<std::int32_t> target(n, -1);
   std::vector<int> target_size(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     if (veil[i]) continue;
-    const std::int32_t ri = sets.find(static_cast<std::int32_t>(i));
+    const std::int32_t ri = root[i];
     if (size[ri] >= config.cluster_min_points) continue;
+    // neighbour()'s tests, its 3-D one last: the conditions are pure and
+    // joined by AND, and most neighbours of a fragment's point are in its own
+    // segment (root[j] is -1 for a veil point).
+    const Eigen::Vector3f& p = g.point(static_cast<std::int32_t>(i));
+    const std::int32_t* cand = g.cand.data() + g.pos[i];
     for (int dv = -2; dv <= 2; ++dv)
       for (int du = -2; du <= 2; ++du) {
-        const std::int32_t j = neighbour(g, veil, tol2, static_cast<std::int32_t>(i), g.offset(du, dv));
-        if (j < 0 || veil[j]) continue;
-        const std::int32_t rj = sets.find(j);
-        if (rj != ri && size[rj] >= config.cluster_min_points && size[rj] > target_size[ri]) {
-          target[ri] = rj;
-          target_size[ri] = size[rj];
-        }
+        const std::int32_t j = cand[g.offset(du, dv)];
+        if (j < 0) continue;
+        const std::int32_t rj = root[j];
+        if (rj < 0 || rj == ri || size[rj] < config.cluster_min_points || !(size[rj] > target_size[ri])) continue;
+        if ((p - g.point(j)).squaredNorm() > tol2) continue;
+        target[ri] = rj;
+        target_size[ri] = size[rj];
       }
   }
   for (std::size_t r = 0; r < n; ++r)
@@ -655,9 +713,10 @@ void cluster_organized(int W, int H, const std::vector<Eigen::Vector3f>& pts, co
   if (config.split_touching) crease_barrier(g, object_normals, veil, config, tol2, crease);
   union_neighbours(g, veil, crease, tol2f, sets);
   std::vector<std::int32_t> first_root;
-  const auto split_pairs = seam_pairs(g, veil, crease, tol2f, sets, first_root);
+  IndexPlane root_plane;
+  const auto split_pairs = seam_pairs(g, veil, crease, tol2f, sets, first_root, root_plane);
   absorb_barrier(g, veil, crease, tol2f, sets);
-  window_closure(g, veil, first_root, split_pairs, tol2f, sets);
+  window_closure(g, veil, first_root, root_plane, split_pairs, tol2f, sets);
   if (config.split_touching) absorb_fragments(g, veil, config, tol2f, sets);
 }
 

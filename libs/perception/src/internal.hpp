@@ -230,10 +230,14 @@ bool grid_patch_normal(int W, int H, const std::vector<Eigen::Vector3f>& pts, co
 // (none of it below the top), no line between them seeing past the top, colour
 // and the touching-objects analysis agreeing. Returns the group of each
 // cluster; reasons[c] says why c was joined.
+// `cells`, when given: the grid cells, ascending, outside which no pixel is
+// labelled (segment.cc's object points); the passes over the labelled pixels
+// visit these instead of the whole grid, in the same order.
 std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::Vector3f>& pts,
                                          const std::vector<std::int32_t>& label, int clusters,
                                          const std::vector<std::uint8_t>& rgb, const Plane& table,
-                                         const SegmenterConfig& c, std::vector<std::string>* reasons);
+                                         const SegmenterConfig& c, std::vector<std::string>* reasons,
+                                         const std::vector<std::uint32_t>* cells = nullptr);
 
 // Surface fragments (surface_fragment.cc): clusters of the organized working
 // grid (as join_occluded_parts) that touch another within cluster_tolerance_m
@@ -241,10 +245,12 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
 // them apart, and whose union the touching-objects analysis keeps as one object
 // and colour does not separate. Returns the group of each cluster; reasons[c]
 // says why c was joined.
+// `cells`: as join_resting_split_tops'.
 std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::Vector3f>& pts,
                                         const std::vector<std::int32_t>& label, int clusters,
                                         const std::vector<std::uint8_t>& rgb, const Plane& table,
-                                        const SegmenterConfig& c, std::vector<std::string>* reasons);
+                                        const SegmenterConfig& c, std::vector<std::string>* reasons,
+                                        const std::vector<std::uint32_t>* cells = nullptr);
 // The row pass of its contact filter: for each pixel (u, v) of a W x H label
 // grid (-1 none), the least and the greatest label >= 0 among the pixels
 // u - half .. u + half of its row (clipped to the grid), or INT32_MAX and -1

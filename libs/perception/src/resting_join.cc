@@ -98,7 +98,8 @@ struct Piece {
 std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::Vector3f>& pts,
                                          const std::vector<std::int32_t>& label, int clusters,
                                          const std::vector<std::uint8_t>& rgb, const Plane& table,
-                                         const SegmenterConfig& c, std::vector<std::string>* reasons) {
+                                         const SegmenterConfig& c, std::vector<std::string>* reasons,
+                                         const std::vector<std::uint32_t>* cells) {
   std::vector<int> group(static_cast<std::size_t>(clusters));
   std::iota(group.begin(), group.end(), 0);
   if (clusters < 3 || W <= 0 || H <= 0) return group;  // two pieces and what rests on them
@@ -120,11 +121,19 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
   // vector, which the loop would read again for every pixel.)
   const std::size_t n_px = label.size();
   const std::int32_t* const grid = label.data();
-  for (std::size_t k = 0; k < n_px; ++k)
+  auto take = [&](std::size_t k) {
     if (grid[k] >= 0) {
       heights[grid[k]].push_back(height_of[k] = table.distance(pts[k].cast<double>()));
       pix[grid[k]].push_back(k);
     }
+  };
+  // (The ascending cells that may be labelled, when given: the same pixels in
+  // the same order as the whole grid's scan, fewer tested.)
+  if (cells) {
+    for (const std::uint32_t k : *cells) take(k);
+  } else {
+    for (std::size_t k = 0; k < n_px; ++k) take(k);
+  }
   std::vector<Piece> piece(static_cast<std::size_t>(clusters));
   for (int l = 0; l < clusters; ++l) {
     std::vector<double>& h = heights[l];
@@ -310,8 +319,11 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
       // The union must be one object for the touching-objects analysis.
       if (points.empty()) {
         points.resize(static_cast<std::size_t>(clusters));
-        for (std::size_t k = 0; k < label.size(); ++k)
-          if (label[k] >= 0) points[label[k]].push_back(pts[k]);
+        // (Each cluster's pixels in scan order are pix[l]: no scan of the grid.)
+        for (int l = 0; l < clusters; ++l) {
+          points[l].reserve(pix[l].size());
+          for (const std::size_t k : pix[l]) points[l].push_back(pts[k]);
+        }
       }
       std::vector<Eigen::Vector3f> both = points[ra];
       both.insert(both.end(), points[rb].begin(), points[rb].end());

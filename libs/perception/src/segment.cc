@@ -705,7 +705,7 @@ void join_surface_fragment_clusters(const WorkSet& ws, const std::vector<std::ui
   std::vector<std::string> reasons(kept.size());
   const std::vector<int> group = detail::join_surface_fragments(ws.grid_w, ws.grid_h, ws.pts, grid.label,
                                                                 static_cast<int>(kept.size()), grid.colours(ws, rgb),
-                                                                table, config, &reasons);
+                                                                table, config, &reasons, &obj);
   if (regroup_clusters(group, reasons, false, kept, suspected, merge_reason, footprint))
     relabel_members(obj, kept, grid.label);
 }
@@ -719,7 +719,7 @@ void join_resting_split_top_clusters(const WorkSet& ws, const std::vector<std::u
   std::vector<std::string> reasons(kept.size());
   const std::vector<int> group = detail::join_resting_split_tops(ws.grid_w, ws.grid_h, ws.pts, grid.label,
                                                                  static_cast<int>(kept.size()), grid.colours(ws, rgb),
-                                                                 table, config, &reasons);
+                                                                 table, config, &reasons, &obj);
   if (regroup_clusters(group, reasons, true, kept, suspected, merge_reason, footprint))
     relabel_members(obj, kept, grid.label);
 }

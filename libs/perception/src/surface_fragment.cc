@@ -122,7 +122,8 @@ void row_label_range(int W, int H, const std::int32_t* label, int half, std::int
 std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::Vector3f>& pts,
                                         const std::vector<std::int32_t>& label, int clusters,
                                         const std::vector<std::uint8_t>& rgb, const Plane& table,
-                                        const SegmenterConfig& c, std::vector<std::string>* reasons) {
+                                        const SegmenterConfig& c, std::vector<std::string>* reasons,
+                                        const std::vector<std::uint32_t>* cells) {
   std::vector<int> group(static_cast<std::size_t>(clusters));
   std::iota(group.begin(), group.end(), 0);
   if (clusters < 2 || W <= 0 || H <= 0) return group;
@@ -212,8 +213,14 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
     return x.second.consistent != y.second.consistent ? x.second.consistent > y.second.consistent : x.first < y.first;
   });
   std::vector<std::vector<Eigen::Vector3f>> points(static_cast<std::size_t>(clusters));
-  for (std::size_t k = 0; k < label.size(); ++k)
-    if (label[k] >= 0) points[label[k]].push_back(pts[k]);
+  // (Over the cells that may be labelled, when given: same points, same order.)
+  if (cells) {
+    for (const std::uint32_t k : *cells)
+      if (label[k] >= 0) points[label[k]].push_back(pts[k]);
+  } else {
+    for (std::size_t k = 0; k < label.size(); ++k)
+      if (label[k] >= 0) points[label[k]].push_back(pts[k]);
+  }
   std::function<int(int)> find = [&](int x) { return group[x] == x ? x : group[x] = find(group[x]); };
   // The analysis of a group's points: one object, and whether it is suspected.
   auto one_object = [&](const std::vector<Eigen::Vector3f>& p) {

@@ -718,11 +718,10 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     // Rasters first (one lookup each, both views); the hull tests (a cross
     // product per edge) only near a raster's border and only for a sample both
     // rasters hold. The tests have no side effects: any order counts the same.
-    const int ta = top.ix(sx_), tb = top.iy(sy_);
-    if (!top.inside(ta, tb) || !top.at(ta, tb)) continue;
+    int ta, tb, sa, sb;
+    if (!top.locate(sx_, sy_, ta, tb) || !top.at(ta, tb)) continue;
     const Vec2 side_p(n_is_major ? sy_ : sx_, sz_);
-    const int sa = side.ix(side_p.x()), sb = side.iy(side_p.y());
-    if (!side.inside(sa, sb) || !side.at(sa, sb)) continue;
+    if (!side.locate(side_p.x(), side_p.y(), sa, sb) || !side.at(sa, sb)) continue;
     if (!top_core[static_cast<std::size_t>(tb) * top.nx + ta] && !top_cells.contains(ta, tb, Vec2(sx_, sy_))) continue;
     if (!side_core[static_cast<std::size_t>(sb) * side.nx + sa] && !side_cells.contains(sa, sb, side_p)) continue;
     ++matched;

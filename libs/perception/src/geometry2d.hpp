@@ -281,6 +281,20 @@ struct Raster {
     return i > t && i != std::numeric_limits<int>::min() ? i - 1 : i;
   }
   bool inside(int i, int j) const { return i >= 0 && j >= 0 && i < nx && j < ny; }
+  // inside(ix(x), iy(y)), and then i = ix(x), j = iy(y), in fewer instructions
+  // (the filling rate asks it twice for each of its 80 000 samples a frame):
+  // t = (x - origin_x) / cell, the same double as ix's, lies in [0, nx) exactly
+  // when floor(t) does (nx is an integer), and for t >= 0 the truncation is the
+  // floor. NaN or inf: false, as before. Test Internals.RasterLocateIsIxIyInside.
+  bool locate(double x, double y, int& i, int& j) const {
+    const double tx = (x - origin_x) / cell;
+    if (!(tx >= 0 && tx < nx)) return false;
+    const double ty = (y - origin_y) / cell;
+    if (!(ty >= 0 && ty < ny)) return false;
+    i = static_cast<int>(tx);
+    j = static_cast<int>(ty);
+    return true;
+  }
   unsigned char& at(int i, int j) { return on[static_cast<std::size_t>(j) * nx + i]; }
   unsigned char at(int i, int j) const { return on[static_cast<std::size_t>(j) * nx + i]; }
   bool test(double x, double y) const {

@@ -123,6 +123,51 @@ TEST(Internals, RasterFloorToIntIsTheIntegerFloor) {
   EXPECT_EQ(Raster::floor_to_int(-2147483647.5), -2147483648);
 }
 
+// Raster::locate (geometry2d.hpp) is inside(ix(x), iy(y)) with i = ix(x), j = iy(y):
+// rasters of odd origins and cells, coordinates on and next to every cell border
+// and the raster's ends, far outside, and NaN/inf.
+TEST(Internals, RasterLocateIsIxIyInside) {
+  using vacgrasp::perception::detail::Raster;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), c(0.0005, 0.01);
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  long checked = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    Raster r;
+    const double x0 = u(rng), y0 = u(rng), cell = c(rng);
+    r.init(x0, y0, x0 + 0.3 * (u(rng) + 1.0), y0 + 0.3 * (u(rng) + 1.0), cell, trial % 3);
+    std::vector<double> xs = {inf, -inf, nan, 1e300, -1e300, 0.0, -0.0}, ys = xs;
+    for (int i = -2; i <= r.nx + 2; ++i) {
+      const double x = r.origin_x + i * r.cell;
+      xs.insert(xs.end(), {x, std::nextafter(x, -1e9), std::nextafter(x, 1e9), r.cell_center_x(i)});
+    }
+    for (int j = -2; j <= r.ny + 2; ++j) {
+      const double y = r.origin_y + j * r.cell;
+      ys.insert(ys.end(), {y, std::nextafter(y, -1e9), std::nextafter(y, 1e9), r.cell_center_y(j)});
+    }
+    for (int k = 0; k < 200; ++k) xs.push_back(x0 + 2 * u(rng)), ys.push_back(y0 + 2 * u(rng));
+    for (std::size_t k = 0; k < xs.size(); ++k)
+      for (std::size_t l = k % 7; l < ys.size(); l += 7) {
+        const double x = xs[k], y = ys[l];
+        int i = -7, j = -7;
+        const bool in = r.locate(x, y, i, j);
+        if (!(std::abs(x) < 1e9 && std::abs(y) < 1e9)) {  // ix/iy's int conversion undefined there: out
+          ASSERT_FALSE(in) << x << " " << y;
+          ++checked;
+          continue;
+        }
+        const bool want = r.inside(r.ix(x), r.iy(y));
+        ASSERT_EQ(in, want) << x << " " << y;
+        if (in) {
+          ASSERT_EQ(i, r.ix(x));
+          ASSERT_EQ(j, r.iy(y));
+        }
+        ++checked;
+      }
+  }
+  EXPECT_GT(checked, 100000);
+}
+
 // in_convex (geometry2d.hpp) tests the closing edge apart: a point outside only
 // that edge is out, points on any edge (the closing one too) are in.
 TEST(Internals, InConvexTestsEveryEdgeTheClosingOneToo) {

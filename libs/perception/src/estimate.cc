@@ -712,19 +712,31 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   // +1.9 % from the (y, z) pairs of std::mt19937(7)); the sequence's error on
   // such a shape is ~(log K)^3 / K, under 0.5 % at K = 4000. The frame's
   // FillPoints hold them (the same for every object).
-  for (int k = 0; k < (cylinder ? 0 : K); ++k) {
-    const std::array<double, 3>& unit = fill_points[k];
-    const double sx_ = x0 + (x1 - x0) * unit[0], sy_ = y0 + (y1 - y0) * unit[1], sz_ = top_level * unit[2];
-    // Rasters first (one lookup each, both views); the hull tests (a cross
-    // product per edge) only near a raster's border and only for a sample both
-    // rasters hold. The tests have no side effects: any order counts the same.
-    int ta, tb, sa, sb;
-    if (!top.locate(sx_, sy_, ta, tb) || !top.at(ta, tb)) continue;
-    const Vec2 side_p(n_is_major ? sy_ : sx_, sz_);
-    if (!side.locate(side_p.x(), side_p.y(), sa, sb) || !side.at(sa, sb)) continue;
-    if (!top_core[static_cast<std::size_t>(tb) * top.nx + ta] && !top_cells.contains(ta, tb, Vec2(sx_, sy_))) continue;
-    if (!side_core[static_cast<std::size_t>(sb) * side.nx + sa] && !side_cells.contains(sa, sb, side_p)) continue;
-    ++matched;
+  {
+    // The loop's invariants as fresh locals (the rasters' windows, the box, the
+    // core maps): the hull tests' out-of-line calls would otherwise make the
+    // compiler reload them per sample (x0, x1, ... are captured by reference
+    // above). The same values, the same arithmetic.
+    const detail::RasterLookup top_l(top), side_l(side);
+    const double bx0 = x0, bdx = x1 - x0, by0 = y0, bdy = y1 - y0, bz = top_level;
+    const bool side_from_y = n_is_major;
+    const unsigned char* const top_core_p = top_core.data();
+    const unsigned char* const side_core_p = side_core.data();
+    const std::array<double, 3>* const units = K > 0 ? &fill_points[0] : nullptr;
+    for (int k = 0; k < (cylinder ? 0 : K); ++k) {
+      const std::array<double, 3>& unit = units[k];
+      const double sx_ = bx0 + bdx * unit[0], sy_ = by0 + bdy * unit[1], sz_ = bz * unit[2];
+      // Rasters first (one lookup each, both views); the hull tests (a cross
+      // product per edge) only near a raster's border and only for a sample both
+      // rasters hold. The tests have no side effects: any order counts the same.
+      int ta, tb, sa, sb;
+      if (!top_l.locate(sx_, sy_, ta, tb) || !top_l.at(ta, tb)) continue;
+      const Vec2 side_p(side_from_y ? sy_ : sx_, sz_);
+      if (!side_l.locate(side_p.x(), side_p.y(), sa, sb) || !side_l.at(sa, sb)) continue;
+      if (!top_core_p[static_cast<std::size_t>(tb) * top_l.nx + ta] && !top_cells.contains(ta, tb, Vec2(sx_, sy_))) continue;
+      if (!side_core_p[static_cast<std::size_t>(sb) * side_l.nx + sa] && !side_cells.contains(sa, sb, side_p)) continue;
+      ++matched;
+    }
   }
   est.fill_rate = cylinder ? cylinder_fill : K > 0 ? static_cast<double>(matched) / K : 0.0;
   const double box_volume = est.dimensions_m.prod();

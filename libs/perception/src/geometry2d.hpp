@@ -309,6 +309,30 @@ struct Raster {
   double cell_center_y(int j) const { return origin_y + (j + 0.5) * cell; }
 };
 
+// A raster's locate() and at() for a hot loop, its window copied into the
+// object: the filling-rate loop calls out-of-line code (CellConvexTest's
+// classify), after which the compiler reloads every field of a Raster it cannot
+// prove unchanged (origin, cell, nx, ny, on's data: ~10 loads and an int to
+// double conversion per sample); the copy's fields stay in registers. The same
+// doubles and comparisons as Raster::locate, so the same answers.
+struct RasterLookup {
+  explicit RasterLookup(const Raster& r)
+      : origin_x(r.origin_x), origin_y(r.origin_y), cell(r.cell), nx_d(r.nx), ny_d(r.ny), nx(r.nx), on(r.on.data()) {}
+  bool locate(double x, double y, int& i, int& j) const {
+    const double tx = (x - origin_x) / cell;
+    if (!(tx >= 0 && tx < nx_d)) return false;
+    const double ty = (y - origin_y) / cell;
+    if (!(ty >= 0 && ty < ny_d)) return false;
+    i = static_cast<int>(tx);
+    j = static_cast<int>(ty);
+    return true;
+  }
+  unsigned char at(int i, int j) const { return on[static_cast<std::size_t>(j) * nx + i]; }
+  double origin_x, origin_y, cell, nx_d, ny_d;  // nx_d, ny_d: nx, ny as doubles, exact
+  int nx;
+  const unsigned char* on;
+};
+
 // ConvexEdges::contains(p) for points p known to fall in one cell of a raster
 // (r.ix(p.x()) == a, r.iy(p.y()) == b), the same answer for every such p, with
 // the edges that decide the whole cell judged once per cell, not per point.

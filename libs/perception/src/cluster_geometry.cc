@@ -26,7 +26,11 @@ Fit gauss_newton_on_table(const std::vector<Eigen::Vector2d>& pts, double c, dou
     JtJ.setZero();
     Eigen::Vector2d Jte = Eigen::Vector2d::Zero();
     for (const Eigen::Vector2d& p : pts) {
-      const double du = p.x() - c, dh = p.y() - r, d = std::max(1e-9, std::hypot(du, dh));
+      // sqrt of the sum of squares, not std::hypot (~57 instructions a call, the
+      // estimator's largest item on lying cylinders: 7.9 M of test57's 43 M): du,
+      // dh are metres, far from overflow and underflow, and the two are within
+      // 2 ulp (test Internals.CircleFitDistanceSqrtIsHypotWithinTwoUlp).
+      const double du = p.x() - c, dh = p.y() - r, d = std::max(1e-9, std::sqrt(du * du + dh * dh));
       const Eigen::Vector2d J(-du / d, -dh / d - 1.0);
       JtJ += J * J.transpose();
       Jte += J * (d - r);

@@ -168,6 +168,29 @@ TEST(Internals, RasterLocateIsIxIyInside) {
   EXPECT_GT(checked, 100000);
 }
 
+// fit_circle_on_table's Gauss-Newton distance (cluster_geometry.cc) is
+// std::sqrt(du * du + dh * dh), not std::hypot(du, dh): for the end-view offsets
+// it sees (metres: 1e-9 .. 1e3, where the squares neither overflow nor lose bits
+// to underflow) both are within 2 ulp of each other: the squares and their sum are
+// rounded once each (1.5 ulp of the sum, halved by the root) plus the root's own
+// 0.5 ulp, and hypot is within 1 ulp. A relative 4.5e-16 on distances of a few
+// centimetres moves the fitted centre and radius by far under a nanometre.
+TEST(Internals, CircleFitDistanceSqrtIsHypotWithinTwoUlp) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> e(-9.0, 3.0), sgn(-1.0, 1.0);
+  auto check = [](double du, double dh) {
+    const double h = std::hypot(du, dh), s = std::sqrt(du * du + dh * dh);
+    ASSERT_LE(std::abs(s - h), 2.0 * (std::nextafter(h, 1e300) - h)) << du << " " << dh;
+  };
+  for (int k = 0; k < 1000000; ++k) {
+    const double du = std::copysign(std::pow(10.0, e(rng)), sgn(rng)), dh = std::copysign(std::pow(10.0, e(rng)), sgn(rng));
+    check(du, dh);
+  }
+  // Degenerate: one or both zero, equal magnitudes, the range's ends.
+  for (double a : {0.0, -0.0, 1e-9, 1e3, 0.05, -0.05}) for (double b : {0.0, 1e-9, -1e3, 0.05}) check(a, b);
+  EXPECT_EQ(std::sqrt(0.0 * 0.0 + 0.0 * 0.0), std::hypot(0.0, 0.0));
+}
+
 // in_convex (geometry2d.hpp) tests the closing edge apart: a point outside only
 // that edge is out, points on any edge (the closing one too) are in.
 TEST(Internals, InConvexTestsEveryEdgeTheClosingOneToo) {

@@ -110,14 +110,9 @@ inline void drop_deep_interior(std::vector<Vec2>& pts) {
   pts.resize(kept);
 }
 
-// Andrew's monotone chain; counter-clockwise, no repeated last point. Sets of
-// 32 points or more lose their deep interior first (drop_deep_interior): the
-// sort of every point was most of the estimator's hull cost. Test
-// Internals.ConvexHullIsTheWholeSetsHull (the same hull, bit for bit, as the
-// chain on every point).
-inline std::vector<Vec2> convex_hull(std::vector<Vec2> pts) {
-  if (pts.size() < 3) return pts;
-  if (pts.size() >= 32) drop_deep_interior(pts);
+// Andrew's monotone chain on every point given; counter-clockwise, no repeated
+// last point. convex_hull() below is what callers use.
+inline std::vector<Vec2> monotone_chain(std::vector<Vec2> pts) {
   if (pts.size() < 3) return pts;
   std::sort(pts.begin(), pts.end(), [](const Vec2& a, const Vec2& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
@@ -135,6 +130,15 @@ inline std::vector<Vec2> convex_hull(std::vector<Vec2> pts) {
   }
   hull.resize(k - 1);
   return hull;
+}
+
+// The convex hull: sets of 32 points or more lose their deep interior first
+// (drop_deep_interior), since the chain's sort of every point was most of the
+// estimator's hull cost. Test Internals.ConvexHullIsTheWholeSetsHull (the same
+// hull, bit for bit, as monotone_chain on every point).
+inline std::vector<Vec2> convex_hull(std::vector<Vec2> pts) {
+  if (pts.size() >= 32) drop_deep_interior(pts);
+  return monotone_chain(std::move(pts));
 }
 
 // Area (positive for CCW) and area centroid of a simple polygon.
@@ -281,20 +285,6 @@ struct Raster {
     return i > t && i != std::numeric_limits<int>::min() ? i - 1 : i;
   }
   bool inside(int i, int j) const { return i >= 0 && j >= 0 && i < nx && j < ny; }
-  // inside(ix(x), iy(y)), and then i = ix(x), j = iy(y), in fewer instructions
-  // (the filling rate asks it twice for each of its 80 000 samples a frame):
-  // t = (x - origin_x) / cell, the same double as ix's, lies in [0, nx) exactly
-  // when floor(t) does (nx is an integer), and for t >= 0 the truncation is the
-  // floor. NaN or inf: false, as before. Test Internals.RasterLocateIsIxIyInside.
-  bool locate(double x, double y, int& i, int& j) const {
-    const double tx = (x - origin_x) / cell;
-    if (!(tx >= 0 && tx < nx)) return false;
-    const double ty = (y - origin_y) / cell;
-    if (!(ty >= 0 && ty < ny)) return false;
-    i = static_cast<int>(tx);
-    j = static_cast<int>(ty);
-    return true;
-  }
   unsigned char& at(int i, int j) { return on[static_cast<std::size_t>(j) * nx + i]; }
   unsigned char at(int i, int j) const { return on[static_cast<std::size_t>(j) * nx + i]; }
   bool test(double x, double y) const {
@@ -314,7 +304,11 @@ struct Raster {
 // classify), after which the compiler reloads every field of a Raster it cannot
 // prove unchanged (origin, cell, nx, ny, on's data: ~10 loads and an int to
 // double conversion per sample); the copy's fields stay in registers. The same
-// doubles and comparisons as Raster::locate, so the same answers.
+// locate(x, y, i, j) is inside(ix(x), iy(y)) and then i = ix(x), j = iy(y), in
+// fewer instructions (the filling rate asks it twice for each of its 80 000
+// samples a frame): t = (x - origin_x) / cell, the same double as ix's, lies in
+// [0, nx) exactly when floor(t) does (nx is an integer), and for t >= 0 the
+// truncation is the floor. NaN or inf: false. Test Internals.RasterLocateIsIxIyInside.
 struct RasterLookup {
   explicit RasterLookup(const Raster& r)
       : origin_x(r.origin_x), origin_y(r.origin_y), cell(r.cell), nx_d(r.nx), ny_d(r.ny), nx(r.nx), on(r.on.data()) {}

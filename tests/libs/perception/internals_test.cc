@@ -123,7 +123,7 @@ TEST(Internals, RasterFloorToIntIsTheIntegerFloor) {
   EXPECT_EQ(Raster::floor_to_int(-2147483647.5), -2147483648);
 }
 
-// Raster::locate (geometry2d.hpp) is inside(ix(x), iy(y)) with i = ix(x), j = iy(y):
+// RasterLookup::locate (geometry2d.hpp) is inside(ix(x), iy(y)) with i = ix(x), j = iy(y):
 // rasters of odd origins and cells, coordinates on and next to every cell border
 // and the raster's ends, far outside, and NaN/inf.
 TEST(Internals, RasterLocateIsIxIyInside) {
@@ -150,7 +150,7 @@ TEST(Internals, RasterLocateIsIxIyInside) {
       for (std::size_t l = k % 7; l < ys.size(); l += 7) {
         const double x = xs[k], y = ys[l];
         int i = -7, j = -7;
-        const bool in = r.locate(x, y, i, j);
+        const bool in = vacgrasp::perception::detail::RasterLookup(r).locate(x, y, i, j);
         if (!(std::abs(x) < 1e9 && std::abs(y) < 1e9)) {  // ix/iy's int conversion undefined there: out
           ASSERT_FALSE(in) << x << " " << y;
           ++checked;
@@ -237,27 +237,6 @@ TEST(Internals, ConvexEdgesContainsIsInConvexForEveryPoint) {
 }
 
 namespace {
-// The chain as it was before drop_deep_interior (geometry2d.hpp at 4f8b1b4): every point sorted.
-std::vector<vd::Vec2> chain_on_every_point(std::vector<vd::Vec2> pts) {
-  using vd::Vec2;
-  if (pts.size() < 3) return pts;
-  std::sort(pts.begin(), pts.end(), [](const Vec2& a, const Vec2& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  std::vector<Vec2> hull(2 * pts.size());
-  std::size_t k = 0;
-  for (const Vec2& p : pts) {
-    while (k >= 2 && vd::cross2(hull[k - 2], hull[k - 1], p) <= 0) --k;
-    hull[k++] = p;
-  }
-  for (std::size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
-    const Vec2& p = pts[i - 1];
-    while (k >= t && vd::cross2(hull[k - 2], hull[k - 1], p) <= 0) --k;
-    hull[k++] = p;
-  }
-  hull.resize(k - 1);
-  return hull;
-}
 bool same_points(const std::vector<vd::Vec2>& a, const std::vector<vd::Vec2>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(vd::Vec2)) == 0);
 }
@@ -308,7 +287,7 @@ TEST(Internals, ConvexHullIsTheWholeSetsHull) {
     std::vector<Vec2> copy = pts;
     vd::drop_deep_interior(copy);
     if (copy.size() < pts.size()) ++dropped_sets;
-    ASSERT_TRUE(same_points(vd::convex_hull(pts), chain_on_every_point(pts))) << "set " << shape << " of " << n;
+    ASSERT_TRUE(same_points(vd::convex_hull(pts), vd::monotone_chain(pts))) << "set " << shape << " of " << n;
     ++sets;
   }
   EXPECT_GT(dropped_sets, sets / 2);  // the filter did work on most sets
@@ -334,7 +313,7 @@ TEST(Internals, ConvexHullIsTheWholeSetsHull) {
     if (!(std::abs(pts[37].x()) <= 1e300)) {
       EXPECT_EQ(copy.size(), pts.size());  // inf, NaN, beyond 1e300: kept whole
     }
-    ASSERT_TRUE(same_points(vd::convex_hull(pts), chain_on_every_point(pts)));
+    ASSERT_TRUE(same_points(vd::convex_hull(pts), vd::monotone_chain(pts)));
   }
 }
 

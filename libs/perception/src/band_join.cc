@@ -169,22 +169,14 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
   // comes from pix), so the array is not filled first.
   const std::unique_ptr<double[]> height(new double[n_px]);
   std::vector<std::vector<std::size_t>> pix(static_cast<std::size_t>(clusters));
-  // Most of the grid is unlabelled: four labels at a time are skipped when
-  // all are negative (their AND has the sign bit), the same pixels visited in
-  // the same order otherwise.
-  std::size_t k = 0;
-  for (; k + 4 <= n_px; k += 4) {
-    if ((label[k] & label[k + 1] & label[k + 2] & label[k + 3]) < 0) continue;
-    for (std::size_t j = k; j < k + 4; ++j)
-      if (label[j] >= 0) {
-        height[j] = table.distance(pts[j].cast<double>());
-        pix[label[j]].push_back(j);
-      }
-  }
-  for (; k < n_px; ++k)
+  // Most of the grid is unlabelled: skipped 8 at a time (internal.hpp's
+  // skip_unlabelled, as the other joins' walks); the same pixels visited in the
+  // same order.
+  const int n_cells = static_cast<int>(n_px);
+  for (int k = skip_unlabelled(label.data(), 0, n_cells); k < n_cells; k = skip_unlabelled(label.data(), k + 1, n_cells))
     if (label[k] >= 0) {
       height[k] = table.distance(pts[k].cast<double>());
-      pix[label[k]].push_back(k);
+      pix[label[k]].push_back(static_cast<std::size_t>(k));
     }
   std::vector<double> top_m(static_cast<std::size_t>(clusters), 0.0);
   std::vector<bool> flat(static_cast<std::size_t>(clusters), false);

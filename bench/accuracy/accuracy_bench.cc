@@ -24,6 +24,8 @@
 #include "vacgrasp/perception/perception.hpp"
 #include "vacgrasp/synthetic/synthetic_camera.hpp"
 
+#include "synthetic_cloud.hpp"  // tests/libs/perception
+
 namespace vs = vacgrasp::synthetic;
 namespace vp = vacgrasp::perception;
 
@@ -113,12 +115,7 @@ int run_scene(const std::string& path, int seeds, bool verbose, const std::strin
   std::vector<double> estimates_per_frame;
   for (int seed = 1; seed <= seeds; ++seed) {
     const vs::Frame frame = vs::render(scene, static_cast<std::uint64_t>(seed));
-    vp::Cloud cloud;
-    cloud.xyz = frame.xyz;
-    cloud.width = static_cast<std::uint32_t>(frame.width());
-    cloud.height = static_cast<std::uint32_t>(frame.height());
-    cloud.intrinsics = {frame.intrinsics.fx, frame.intrinsics.fy, frame.intrinsics.cx, frame.intrinsics.cy};
-    const vp::SceneEstimate est = vp::perceive(cloud.view(), config);
+    const vp::SceneEstimate est = vp::perceive(vg_test::view_of(frame), config);
     estimates_per_frame.push_back(static_cast<double>(est.objects.size()));
     if (verbose) {
       const Eigen::Vector3d n_true = frame.truth.table_ccs.normal;
@@ -275,12 +272,7 @@ int main(int argc, char** argv) {
         const auto t0 = std::chrono::steady_clock::now();
         const vs::Frame frame = vs::render(scene, static_cast<std::uint64_t>(seed));
         const auto t1 = std::chrono::steady_clock::now();
-        vp::Cloud cloud;
-        cloud.xyz = frame.xyz;
-        cloud.width = static_cast<std::uint32_t>(frame.width());
-        cloud.height = static_cast<std::uint32_t>(frame.height());
-        cloud.intrinsics = {frame.intrinsics.fx, frame.intrinsics.fy, frame.intrinsics.cx, frame.intrinsics.cy};
-        const vp::SceneEstimate est = vp::perceive(cloud.view(), config);
+        const vp::SceneEstimate est = vp::perceive(vg_test::view_of(frame), config);
         const auto t2 = std::chrono::steady_clock::now();
         s.render_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
         s.perceive_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());

@@ -21,6 +21,8 @@
 #include <vacgrasp/perception/to_message.hpp>
 #include <vacgrasp/synthetic/synthetic_camera.hpp>
 
+#include "synthetic_cloud.hpp"  // tests/libs/perception
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -287,10 +289,7 @@ class Loop {
       now += kMs;
       const vs::Frame frame = vs::render(visible, scene.seed, static_cast<std::uint64_t>(job));
       const auto c0 = std::chrono::steady_clock::now();
-      vp::CloudView view{frame.xyz.data(), static_cast<std::uint32_t>(frame.width()),
-                         static_cast<std::uint32_t>(frame.height()),
-                         {frame.intrinsics.fx, frame.intrinsics.fy, frame.intrinsics.cx, frame.intrinsics.cy}};
-      const vp::SceneEstimate est = vp::perceive(view, pc);
+      const vp::SceneEstimate est = vp::perceive(vg_test::view_of(frame), pc);
       vg::ObjectEstimate msg;
       vp::to_message(est, msg);
       msg.header().source_stamp(stamp(now));

@@ -13,6 +13,7 @@ if(TARGET vacgrasp_perception_params AND TARGET vacgrasp_perception_msgs AND TAR
   add_executable(vacgrasp_planner_scene_bench planner_scene_bench.cc)
   target_link_libraries(vacgrasp_planner_scene_bench PRIVATE vacgrasp_grasp_planner vacgrasp_perception_params vacgrasp_perception_msgs
                                                              vacgrasp_synthetic vacgrasp_allocator)
+  target_include_directories(vacgrasp_planner_scene_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/libs/perception)  # synthetic_cloud.hpp
   target_compile_options(vacgrasp_planner_scene_bench PRIVATE ${VACGRASP_WARNINGS})
   target_compile_definitions(vacgrasp_planner_scene_bench PRIVATE VACGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

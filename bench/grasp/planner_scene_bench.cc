@@ -31,6 +31,8 @@
 #include "vacgrasp/perception/to_message.hpp"
 #include "vacgrasp/synthetic/synthetic_camera.hpp"
 
+#include "synthetic_cloud.hpp"  // tests/libs/perception
+
 using namespace vacgrasp;
 
 namespace {
@@ -58,10 +60,7 @@ std::string scene_path(const std::string& objects) {
 vg::ObjectEstimate perceive_frame(const synthetic::Scene& scene, const perception::PerceptionConfig& config,
                                   std::uint64_t index) {
   const synthetic::Frame frame = synthetic::render(scene, scene.seed, index);
-  perception::CloudView view{frame.xyz.data(), static_cast<std::uint32_t>(frame.width()),
-                             static_cast<std::uint32_t>(frame.height()),
-                             {frame.intrinsics.fx, frame.intrinsics.fy, frame.intrinsics.cx, frame.intrinsics.cy}};
-  const perception::SceneEstimate estimate = perception::perceive(view, config);
+  const perception::SceneEstimate estimate = perception::perceive(vg_test::view_of(frame), config);
   vg::ObjectEstimate out;
   perception::to_message(estimate, out);
   out.header().source_stamp().sec(static_cast<std::int32_t>(index));

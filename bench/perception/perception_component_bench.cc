@@ -50,6 +50,7 @@
 #include "vacgrasp/synthetic/synthetic_camera.hpp"
 
 #include "scene_dump.hpp"  // tests/libs/perception: the exact text of an estimate set
+#include "synthetic_cloud.hpp"  // tests/libs/perception
 
 namespace vp = vacgrasp::perception;
 namespace vs = vacgrasp::synthetic;
@@ -74,15 +75,6 @@ std::string mosd_category(const std::string& scene) {
   for (int i = 0; i < nb; ++i)
     if (n <= b[i]) return names[i];
   return names[nb];
-}
-
-vp::Cloud from_synthetic(const vs::Frame& f) {
-  vp::Cloud c;
-  c.xyz = f.xyz;
-  c.width = static_cast<std::uint32_t>(f.width());
-  c.height = static_cast<std::uint32_t>(f.height());
-  c.intrinsics = {f.intrinsics.fx, f.intrinsics.fy, f.intrinsics.cx, f.intrinsics.cy};
-  return c;
 }
 
 vg::PointCloud to_msg(const vp::Cloud& c) {
@@ -175,7 +167,7 @@ int main(int argc, char** argv) {
         Frame f;
         f.name = "e2e_20_objects " + label + " seed " + std::to_string(seed);
         if (!only.empty() && f.name.find(only) == std::string::npos) continue;
-        f.cloud = from_synthetic(vs::render(scene, seed));
+        f.cloud = vg_test::cloud_of(vs::render(scene, seed));
         f.groups = {"synthetic 20 objects " + label};
         frames.push_back(std::move(f));
       }

@@ -10,6 +10,8 @@
 #include "vacgrasp/perception/perception.hpp"
 #include "vacgrasp/synthetic/synthetic_camera.hpp"
 
+#include "synthetic_cloud.hpp"
+
 namespace vp = vacgrasp::perception;
 namespace vs = vacgrasp::synthetic;
 
@@ -27,15 +29,6 @@ vs::Scene box_scene(const vs::NoiseModel& noise, double distance_m = 0.8) {
   s.objects.push_back(o);
   s.camera = vs::CameraPose::orbit({0, 0, 0.05}, distance_m, 50.0, 0.0);
   return s;
-}
-
-vp::Cloud to_cloud(const vs::Frame& f) {
-  vp::Cloud c;
-  c.xyz = f.xyz;
-  c.width = static_cast<std::uint32_t>(f.width());
-  c.height = static_cast<std::uint32_t>(f.height());
-  c.intrinsics = {f.intrinsics.fx, f.intrinsics.fy, f.intrinsics.cx, f.intrinsics.cy};
-  return c;
 }
 
 // Pixels more than 1 cm in depth from the surface at their centre: mixed. (A pixel at
@@ -60,7 +53,7 @@ TEST(MixedPixels, ToFFlyingPixelsAreRejectedAndSurfacesKept) {
     e.noise = vs::NoiseModel::none();
     const vs::Frame f = vs::render(s, 2), exact = vs::render(e, 2);
     const std::set<std::uint32_t> mixed = mid_air_pixels(f, exact);
-    const vp::Cloud cloud = to_cloud(f);
+    const vp::Cloud cloud = vg_test::cloud_of(f);
     const std::vector<std::uint32_t> rejected = vp::find_mixed_pixels(cloud.view(), {});
     std::size_t hit = 0;
     for (std::uint32_t i : rejected) hit += mixed.count(i);
@@ -75,14 +68,14 @@ TEST(MixedPixels, StructuredLightFrameLosesFewPixels) {
   // No mixed pixels in this model: what is rejected is noise on steep table parts.
   for (double d : {0.6, 1.0}) {
     const vs::Frame f = vs::render(box_scene(vs::NoiseModel::kinect(), d), 2);
-    const vp::Cloud cloud = to_cloud(f);
+    const vp::Cloud cloud = vg_test::cloud_of(f);
     EXPECT_LT(vp::find_mixed_pixels(cloud.view(), {}).size(), 0.03 * f.valid_points()) << d << " m";
   }
 }
 
 TEST(MixedPixels, PerceiveRejectsThemOnlyWhenEnabledAndNotOnTheClassicChain) {
   const vs::Frame f = vs::render(box_scene(vs::NoiseModel::time_of_flight()), 1);
-  const vp::Cloud cloud = to_cloud(f);
+  const vp::Cloud cloud = vg_test::cloud_of(f);
   vp::PerceptionConfig config;
   EXPECT_FALSE(config.mixed_pixels.enabled);  // off by default
   EXPECT_EQ(vp::perceive(cloud.view(), config).mixed_pixels_rejected, 0u);
@@ -106,7 +99,7 @@ TEST(MixedPixels, SurfaceSeenAtGrazingIncidenceKeepsItsInterior) {
   s.table.size_y_m = 8.0;
   s.camera = vs::CameraPose::orbit({0, 0, 0}, 1.0, 10.0, 0.0);
   const vs::Frame f = vs::render(s, 1);
-  const vp::Cloud cloud = to_cloud(f);
+  const vp::Cloud cloud = vg_test::cloud_of(f);
   vp::MixedPixelFilterConfig c;
   c.max_ray_angle_deg = 15.0;
   // About half the image sees the table beyond 75 deg; only the rows where the incidence

@@ -13,6 +13,8 @@
 #include "vacgrasp/perception/perception.hpp"
 #include "vacgrasp/synthetic/synthetic_camera.hpp"
 
+#include "synthetic_cloud.hpp"
+
 namespace vp = vacgrasp::perception;
 namespace vs = vacgrasp::synthetic;
 
@@ -44,12 +46,7 @@ Measured measure(const std::string& scene_file, const std::string& noise, double
   const Eigen::Vector3d target = truth0.T_world_camera * truth0.objects[0].scs_origin_ccs;
   scene.camera = vs::CameraPose::orbit(target, distance_m, 50.0, 0.0);
   const vs::Frame frame = vs::render(scene, static_cast<std::uint64_t>(seed));
-  vp::Cloud cloud;
-  cloud.xyz = frame.xyz;
-  cloud.width = static_cast<std::uint32_t>(frame.width());
-  cloud.height = static_cast<std::uint32_t>(frame.height());
-  cloud.intrinsics = {frame.intrinsics.fx, frame.intrinsics.fy, frame.intrinsics.cx, frame.intrinsics.cy};
-  const vp::SceneEstimate est = vp::perceive(cloud.view(), config);
+  const vp::SceneEstimate est = vp::perceive(vg_test::view_of(frame), config);
   const vs::ObjectTruth& t = frame.truth.objects[0];
   Measured m;
   double best = 0.10;

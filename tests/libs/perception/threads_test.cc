@@ -19,6 +19,8 @@
 #include "vacgrasp/perception/worker_pool.hpp"
 #include "vacgrasp/synthetic/synthetic_camera.hpp"
 
+#include "synthetic_cloud.hpp"
+
 namespace vp = vacgrasp::perception;
 namespace vs = vacgrasp::synthetic;
 
@@ -34,13 +36,7 @@ std::string real_dir() {
 vp::Cloud render(const std::string& scene_file, std::uint64_t seed, const vs::Intrinsics* intrinsics = nullptr) {
   vs::Scene scene = vs::load_scene(std::string(VACGRASP_SOURCE_DIR) + "/config/scenes/" + scene_file);
   if (intrinsics) scene.intrinsics = *intrinsics;
-  const vs::Frame f = vs::render(scene, seed);
-  vp::Cloud c;
-  c.xyz = f.xyz;
-  c.width = static_cast<std::uint32_t>(f.width());
-  c.height = static_cast<std::uint32_t>(f.height());
-  c.intrinsics = {f.intrinsics.fx, f.intrinsics.fy, f.intrinsics.cx, f.intrinsics.cy};
-  return c;
+  return vg_test::cloud_of(vs::render(scene, seed));
 }
 
 // segment() + estimate_objects() with `pool` (null: sequential), as exact text.

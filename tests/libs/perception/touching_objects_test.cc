@@ -13,6 +13,8 @@
 #include "vacgrasp/perception/perception.hpp"
 #include "vacgrasp/synthetic/synthetic_camera.hpp"
 
+#include "synthetic_cloud.hpp"
+
 namespace vp = vacgrasp::perception;
 namespace vs = vacgrasp::synthetic;
 
@@ -21,11 +23,7 @@ namespace {
 const std::string kSource = VACGRASP_SOURCE_DIR;
 
 vp::Cloud to_cloud(const vs::Frame& f, bool organized) {
-  vp::Cloud c;
-  c.xyz = f.xyz;
-  c.width = static_cast<std::uint32_t>(f.width());
-  c.height = static_cast<std::uint32_t>(f.height());
-  c.intrinsics = {f.intrinsics.fx, f.intrinsics.fy, f.intrinsics.cx, f.intrinsics.cy};
+  vp::Cloud c = vg_test::cloud_of(f);
   if (!organized) {
     // An unorganized cloud of the valid points (what a fused or filtered cloud looks like).
     std::vector<float> xyz;

@@ -36,9 +36,7 @@ int main(int argc, char** argv) {
       const auto t0 = std::chrono::steady_clock::now();
       const vp::Segmentation seg = vp::segment(cloud.view(), cfg, &t);
       (void)t0;
-      std::vector<std::vector<std::uint32_t>> cl;
-      for (const auto& c : seg.clusters) cl.push_back(c.indices);
-      const vg_test::SegmentationScore s = vg_test::score_segmentation(labels, cl);
+      const vg_test::SegmentationScore s = vg_test::score_segmentation(labels, seg);
       if (m == 0) tot_obj += s.objects;
       found[m] += s.found;
       falses[m] += s.false_clusters;

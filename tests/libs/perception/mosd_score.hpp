@@ -65,6 +65,15 @@ inline SegmentationScore score_segmentation(const std::vector<int>& labels,
   return s;
 }
 
+// The same for a segmentation's clusters (their point indices).
+inline SegmentationScore score_segmentation(const std::vector<int>& labels, const vacgrasp::perception::Segmentation& seg,
+                                            Grouping grouping = Grouping::kObject) {
+  std::vector<std::vector<std::uint32_t>> clusters;
+  clusters.reserve(seg.clusters.size());
+  for (const auto& c : seg.clusters) clusters.push_back(c.indices);
+  return score_segmentation(labels, clusters, grouping);
+}
+
 // The table plane fitted (least squares) to the table-labelled points (labels
 // 1-9), oriented towards the camera at the CCS origin, with two in-plane axes.
 struct LabelledTable {

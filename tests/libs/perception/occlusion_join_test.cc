@@ -136,9 +136,7 @@ TEST(OcclusionJoin, RealOccludedMosdBoxesAreOneClusterEach) {
       vp::SegmenterConfig config;
       config.join_occluded = join;
       const vp::Segmentation seg = vp::segment(cloud.view(), config);
-      std::vector<std::vector<std::uint32_t>> clusters;
-      for (const auto& c : seg.clusters) clusters.push_back(c.indices);
-      const vg_test::SegmentationScore s = vg_test::score_segmentation(labels, clusters, vg_test::Grouping::kObject);
+      const vg_test::SegmentationScore s = vg_test::score_segmentation(labels, seg, vg_test::Grouping::kObject);
       if (join) {
         EXPECT_EQ(s.found, s.objects) << name;
         EXPECT_EQ(s.false_clusters, 0) << name;

@@ -32,9 +32,7 @@ TEST(RealData, MosdObjectsAreFoundAsTheirOwnClusters) {
     ASSERT_EQ(labels.size(), cloud.view().size()) << name;
     const vp::Segmentation seg = vp::segment(cloud.view(), {});
     ASSERT_TRUE(seg.table_found) << name << ": " << seg.status;
-    std::vector<std::vector<std::uint32_t>> clusters;
-    for (const auto& c : seg.clusters) clusters.push_back(c.indices);
-    const vg_test::SegmentationScore s = vg_test::score_segmentation(labels, clusters);
+    const vg_test::SegmentationScore s = vg_test::score_segmentation(labels, seg);
     objects += s.objects;
     found += s.found;
     falses += s.false_clusters;
@@ -51,9 +49,7 @@ TEST(RealData, StackedMosdBoxesAreSeparated) {
   SKIP_WITHOUT(path);
   const vp::Cloud cloud = vp::read_cloud_file(path, {}, 0.001);
   const vp::Segmentation seg = vp::segment(cloud.view(), {});
-  std::vector<std::vector<std::uint32_t>> clusters;
-  for (const auto& c : seg.clusters) clusters.push_back(c.indices);
-  const vg_test::SegmentationScore s = vg_test::score_segmentation(vp::read_pcd_labels(path), clusters);
+  const vg_test::SegmentationScore s = vg_test::score_segmentation(vp::read_pcd_labels(path), seg);
   EXPECT_EQ(s.found, s.objects);
 }
 

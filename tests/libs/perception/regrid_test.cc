@@ -390,9 +390,7 @@ TEST(Regrid, RealUnorganizedMosdScenesGetAGridAndTheirObjects) {
     off.regrid_unorganized = false;
     const vp::Segmentation voxel = vp::segment(cloud.view(), off);
     auto found = [&](const vp::Segmentation& s) {
-      std::vector<std::vector<std::uint32_t>> clusters;
-      for (const auto& c : s.clusters) clusters.push_back(c.indices);
-      return vg_test::score_segmentation(labels, clusters, vg_test::Grouping::kObject).found;
+      return vg_test::score_segmentation(labels, s, vg_test::Grouping::kObject).found;
     };
     EXPECT_GE(found(seg), found(voxel)) << name;
   }

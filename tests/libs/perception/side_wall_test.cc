@@ -184,9 +184,7 @@ TEST(SideWall, MosdContainersAreOneClusterEach) {
       vp::SegmenterConfig c;
       c.attach_side_walls = on;
       const vp::Segmentation seg = vp::segment(cloud.view(), c);
-      std::vector<std::vector<std::uint32_t>> clusters;
-      for (const auto& cl : seg.clusters) clusters.push_back(cl.indices);
-      const vg_test::SegmentationScore sc = vg_test::score_segmentation(labels, clusters);
+      const vg_test::SegmentationScore sc = vg_test::score_segmentation(labels, seg);
       (on ? false_on : false_off) += sc.false_clusters;
       if (on) found_on += sc.found, objects += sc.objects;
     }

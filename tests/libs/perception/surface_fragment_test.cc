@@ -157,9 +157,7 @@ TEST(SurfaceFragment, MosdFragmentsRejoinOnlyTheirOwnObject) {
                                                   << pieces.begin()->second;
     }
     auto false_of = [&](const vp::Segmentation& seg) {
-      std::vector<std::vector<std::uint32_t>> clusters;
-      for (const auto& c : seg.clusters) clusters.push_back(c.indices);
-      return vg_test::score_segmentation(labels, clusters).false_clusters;
+      return vg_test::score_segmentation(labels, seg).false_clusters;
     };
     false_before += false_of(before);
     false_after += false_of(after);

@@ -60,6 +60,23 @@ bool cell_slope_within(const Eigen::Matrix3d& A, const Eigen::Vector3d& rhs, dou
     // the two solves can differ (kSlopeAgreement); a near or non-finite case
     // goes to the LDLT below.
     if (std::isfinite(mag) && std::abs(mag - tan_max) > kSlopeAgreement) return mag < tan_max;
+  } else if (A(0, 1) == 0 && A(0, 2) == 0 && A(1, 2) == 0 && tan_max > 0) {
+    // cell_plane_slope's diagonal case: the slope is (rhs1 / A11, rhs2 / A22),
+    // the same divisions. Its hypot is decided from the sum of squares when
+    // that is clear of tan_max^2 by a relative 1e-9: the sum of squares carries
+    // a relative error of at most 3 ulp (~7e-16) and hypot one ulp, so the
+    // comparison cannot come out otherwise; nearer, or anything cell_plane_slope
+    // would hand to the LDLT (a tiny diagonal, a non-finite value), falls through.
+    const double tiny = std::numeric_limits<double>::min();
+    if (std::abs(A(0, 0)) > tiny && std::abs(A(1, 1)) > tiny && std::abs(A(2, 2)) > tiny) {
+      const double c0 = rhs(0) / A(0, 0), c1 = rhs(1) / A(1, 1), c2 = rhs(2) / A(2, 2);
+      const double q = c1 * c1 + c2 * c2, t2 = tan_max * tan_max;
+      if (std::isfinite(rhs(0)) && std::isfinite(rhs(1)) && std::isfinite(rhs(2)) && std::isfinite(c0) &&
+          std::isfinite(c1) && std::isfinite(c2) && std::isfinite(t2)) {
+        if (q <= t2 * (1 - 1e-9)) return true;
+        if (q >= t2 * (1 + 1e-9)) return false;
+      }
+    }
   }
   const Eigen::Vector2d slope = cell_plane_slope(A, rhs);
   return std::hypot(slope(0), slope(1)) <= tan_max;
@@ -248,6 +265,51 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
     return g;
   };
   std::vector<unsigned char> flat(tv.occ.on.size(), 0);
+  if (no_bounds) {
+    // The same windows through row pointers (every window of an occupied cell
+    // is inside). A full window (all 9 cells, the inside of a top) is summed
+    // written out: the same additions in the same order, less those of the
+    // centre column's x = 0 and the centre row's y = 0 terms, which add +0 or
+    // -0 to a sum that is never -0 (it starts at +0, and a round-to-nearest sum
+    // is -0 only when both terms are), i.e. leave it unchanged.
+    const double neg = -1 * cell;  // da * cell for da = -1, as the loop computes it
+    for (int b = 2; b < ny - 2; ++b) {
+      const std::size_t row = static_cast<std::size_t>(b) * nx;
+      const unsigned char* const o1 = on_cells + row;
+      const unsigned char* const o0 = o1 - nx;
+      const unsigned char* const o2 = o1 + nx;
+      const float* const h1 = hmax + row;
+      const float* const h0 = h1 - nx;
+      const float* const h2 = h1 + nx;
+      for (int a = 2; a < nx - 2; ++a) {
+        if (!o1[a]) continue;
+        const unsigned mask = (o0[a - 1] ? 1u : 0u) | (o0[a] ? 2u : 0u) | (o0[a + 1] ? 4u : 0u) |
+                              (o1[a - 1] ? 8u : 0u) | 16u | (o1[a + 1] ? 32u : 0u) | (o2[a - 1] ? 64u : 0u) |
+                              (o2[a] ? 128u : 0u) | (o2[a + 1] ? 256u : 0u);
+        double sh = 0, sxh = 0, syh = 0;
+        if (mask == 511u) {
+          const double z00 = h0[a - 1], z01 = h0[a], z02 = h0[a + 1];
+          const double z10 = h1[a - 1], z11 = h1[a], z12 = h1[a + 1];
+          const double z20 = h2[a - 1], z21 = h2[a], z22 = h2[a + 1];
+          sh += z00; sh += z01; sh += z02; sh += z10; sh += z11; sh += z12; sh += z20; sh += z21; sh += z22;
+          sxh += neg * z00; sxh += cell * z02; sxh += neg * z10; sxh += cell * z12; sxh += neg * z20; sxh += cell * z22;
+          syh += neg * z00; syh += neg * z01; syh += neg * z02; syh += cell * z20; syh += cell * z21; syh += cell * z22;
+        } else {
+          const unsigned char* const o[3] = {o0, o1, o2};
+          const float* const hr[3] = {h0, h1, h2};
+          for (int db = -1; db <= 1; ++db)
+            for (int da = -1; da <= 1; ++da) {
+              if (!o[db + 1][a + da]) continue;
+              const double x = da * cell, y = db * cell, z = hr[db + 1][a + da];
+              sh += z; sxh += x * z; syh += y * z;
+            }
+        }
+        const WindowGeometry& g = geometry_of(mask);
+        if (!g.usable) continue;
+        if (cell_slope_within(g.A, Eigen::Vector3d(sh, sxh, syh), tan_max)) flat[row + a] = 1;
+      }
+    }
+  } else
   for (int b = 0; b < ny; ++b)
     for (int a = 0; a < nx; ++a) {
       if (!occupied(a, b)) continue;
@@ -267,6 +329,7 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
 
   // Connected flat cells with continuous heights.
   std::vector<int> label(flat.size(), -1);
+  const int window_offsets[9] = {-nx - 1, -nx, -nx + 1, -1, 0, 1, nx - 1, nx, nx + 1};
   std::vector<Patch> patches;
   std::vector<int> stack;
   for (std::size_t k0 = 0; k0 < flat.size(); ++k0) {
@@ -279,6 +342,18 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
       const int k = stack.back();
       stack.pop_back();
       p.cells.push_back(k);
+      if (no_bounds) {
+        // A flat cell is occupied, so its 3 x 3 window is inside: the same
+        // neighbours in the same order, by offset.
+        const double hk = hmax[k];
+        for (const int off : window_offsets) {
+          const int kk = k + off;
+          if (!flat[kk] || label[kk] >= 0 || std::abs(static_cast<double>(hmax[kk]) - hk) > grow_tol) continue;
+          label[kk] = id;
+          stack.push_back(kk);
+        }
+        continue;
+      }
       const int a = k % nx, b = k / nx;
       for (int db = -1; db <= 1; ++db)
         for (int da = -1; da <= 1; ++da) {

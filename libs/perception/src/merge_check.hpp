@@ -29,7 +29,9 @@ constexpr double kSlopeAgreement = 1e-7;
 // its cell (the LDLT case of cell_plane_slope, the costly one) is solved by
 // Cramer's rule first and decided by it when its slope is more than
 // kSlopeAgreement away from tan_max; otherwise (or a non-finite result) the
-// LDLT decides, as before.
+// LDLT decides, as before. A diagonal A (the full window) is decided from the
+// sum of the slope's squares when it is clear of tan_max^2 by a relative 1e-9
+// (far beyond its rounding), else by the hypot as before.
 bool cell_slope_within(const Eigen::Matrix3d& A, const Eigen::Vector3d& rhs, double tan_max);
 
 }  // namespace vacgrasp::perception::detail

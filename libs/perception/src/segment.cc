@@ -20,6 +20,7 @@
 #include <type_traits>
 #include <unordered_map>
 
+#include <emmintrin.h>
 #include <xmmintrin.h>
 
 #include "band_join.hpp"
@@ -339,21 +340,68 @@ struct BandScore {
 // stops if even every point left counting 1 could not lift the soft score above
 // soft_to_beat AND the count above count_to_beat: the caller would ignore such a
 // plane, so stopping changes nothing but the cost.
+//
+// The same sums as a loop that masks every group with live(): only the last
+// group can hold padding lanes, so it is masked on its own after the loop (its
+// weights and in-band flags are added in the same lane order). The in-band
+// count is kept as integers (w > 0 as a compare mask; in_band(w) is 1 exactly
+// when w > 0, and a block's float count lanes hold small integers exactly, so
+// the count is the same). Inside a block the stop test is also made every
+// kProbe points once the points left could no longer reach soft_to_beat
+// unaided, on the block's partial float lane sums with a relative margin
+// (kProbeMargin) far above their rounding (each lane sums at most kBlock / 4
+// terms of [0, 1]: relative error below kBlock * 2^-24 ~ 1.5e-5, and the block
+// sums the caller would have seen carry the same): it stops only where the full
+// score and count are certainly within soft_to_beat and count_to_beat, i.e.
+// where the plane would be ignored anyway.
 BandScore band_score(const Columns& cols, const LanePlane& lp, double soft_to_beat, double count_to_beat) {
+  constexpr std::size_t kProbe = 64;
+  constexpr double kProbeMargin = 1e-3;
   BandScore out;
   const std::size_t n = cols.size();
+  const std::size_t full = n / 4 * 4;  // points in whole groups of real points
   const float *x = cols.x(), *y = cols.y(), *z = cols.z();
+  // Before this point the points left alone could lift either total past its
+  // bar, so no probe can stop (n - i > soft_to_beat; the count bar is tested too).
+  const double bar = std::min(soft_to_beat, count_to_beat);
+  const std::size_t probe_from =
+      bar < 0 ? n : (bar >= static_cast<double>(n) ? 0 : n - static_cast<std::size_t>(bar));
+  const __m128 zero = _mm_setzero_ps();
   for (std::size_t b = 0; b < n; b += kBlock) {
     const std::size_t e = std::min(n, b + kBlock);
-    Lane soft = Lane::Zero(), count = Lane::Zero();
-    for (std::size_t i = b; i < e; i += 4) {
-      Lane w = lp.weight(load(x + i), load(y + i), load(z + i));
-      if (i + 4 > n) w *= live(i, n);
-      soft += w;
-      count += in_band(w);
+    const std::size_t e_full = std::min(e, full);
+    Lane soft = Lane::Zero();
+    __m128i count = _mm_setzero_si128();
+    std::size_t i = b;
+    while (i < e_full) {
+      const std::size_t stop = std::min(e_full, i + kProbe);
+      for (; i < stop; i += 4) {
+        const Lane w = lp.weight(load(x + i), load(y + i), load(z + i));
+        soft += w;
+        count = _mm_sub_epi32(count, _mm_castps_si128(_mm_cmpgt_ps(_mm_loadu_ps(w.data()), zero)));
+      }
+      if (i < e_full && i >= probe_from) {
+        alignas(16) std::int32_t c[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(c), count);
+        const double left = static_cast<double>(n - i);
+        const double soft_hi = out.soft + (static_cast<double>(soft.sum()) + left) * (1.0 + kProbeMargin);
+        const double count_hi = static_cast<double>(out.inliers + c[0] + c[1] + c[2] + c[3]) + left;
+        if (soft_hi <= soft_to_beat && count_hi <= count_to_beat) {
+          out.abandoned = true;
+          return out;
+        }
+      }
     }
+    if (e_full < e) {  // the last group, padding lanes masked out
+      Lane w = lp.weight(load(x + e_full), load(y + e_full), load(z + e_full));
+      w *= live(e_full, n);
+      soft += w;
+      count = _mm_sub_epi32(count, _mm_castps_si128(_mm_cmpgt_ps(_mm_loadu_ps(w.data()), zero)));
+    }
+    alignas(16) std::int32_t c[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(c), count);
     out.soft += static_cast<double>(soft.sum());
-    out.inliers += static_cast<std::size_t>(count.sum());
+    out.inliers += static_cast<std::size_t>(c[0] + c[1] + c[2] + c[3]);
     const double left = static_cast<double>(n - e);
     if (e < n && out.soft + left <= soft_to_beat && static_cast<double>(out.inliers) + left <= count_to_beat) {
       out.abandoned = true;

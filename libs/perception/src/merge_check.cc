@@ -217,6 +217,12 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
   // loops below store to unsigned char arrays, which may alias anything, so
   // values read through references would be reloaded after every store.
   const bool no_bounds = border_empty;
+  // Whether the outer ring alone is empty (what a 3 x 3 window of an occupied
+  // cell needs; the two-ring test above fails whenever rounding shaved the
+  // margin to one cell).
+  bool ring_empty = nx >= 3 && ny >= 3;
+  for (int a = 0; a < nx && ring_empty; ++a) ring_empty = !tv.occ.at(a, 0) && !tv.occ.at(a, ny - 1);
+  for (int b = 0; b < ny && ring_empty; ++b) ring_empty = !tv.occ.at(0, b) && !tv.occ.at(nx - 1, b);
   const unsigned char* const on_cells = tv.occ.on.data();
   const float* const hmax = tv.hmax.data();
   auto near_inside = [no_bounds, nx, ny](int a, int b) { return no_bounds || (a >= 0 && b >= 0 && a < nx && b < ny); };
@@ -230,7 +236,8 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
   std::vector<double> diffs;
   for (int b = 0; b < ny; ++b)
     for (int a = 0; a + 1 < nx; ++a)
-      if (occupied(a, b) && occupied(a + 1, b)) diffs.push_back(std::abs(hm(a, b) - hm(a + 1, b)));
+      if (on_cells[static_cast<std::size_t>(b) * nx + a] && on_cells[static_cast<std::size_t>(b) * nx + a + 1])
+        diffs.push_back(std::abs(hm(a, b) - hm(a + 1, b)));  // (both inside: no bounds test)
   if (diffs.size() < 10) return {};
   const double neighbour_noise = 1.4826 * median(diffs);  // ~ sqrt(2) sigma of one cell
   const double tan_max = std::tan(max_slope_rad);
@@ -265,7 +272,7 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
     return g;
   };
   std::vector<unsigned char> flat(tv.occ.on.size(), 0);
-  if (no_bounds) {
+  if (ring_empty) {
     // The same windows through row pointers (every window of an occupied cell
     // is inside). A full window (all 9 cells, the inside of a top) is summed
     // written out: the same additions in the same order, less those of the
@@ -273,7 +280,7 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
     // -0 to a sum that is never -0 (it starts at +0, and a round-to-nearest sum
     // is -0 only when both terms are), i.e. leave it unchanged.
     const double neg = -1 * cell;  // da * cell for da = -1, as the loop computes it
-    for (int b = 2; b < ny - 2; ++b) {
+    for (int b = 1; b < ny - 1; ++b) {
       const std::size_t row = static_cast<std::size_t>(b) * nx;
       const unsigned char* const o1 = on_cells + row;
       const unsigned char* const o0 = o1 - nx;
@@ -281,7 +288,7 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
       const float* const h1 = hmax + row;
       const float* const h0 = h1 - nx;
       const float* const h2 = h1 + nx;
-      for (int a = 2; a < nx - 2; ++a) {
+      for (int a = 1; a < nx - 1; ++a) {
         if (!o1[a]) continue;
         const unsigned mask = (o0[a - 1] ? 1u : 0u) | (o0[a] ? 2u : 0u) | (o0[a + 1] ? 4u : 0u) |
                               (o1[a - 1] ? 8u : 0u) | 16u | (o1[a + 1] ? 32u : 0u) | (o2[a - 1] ? 64u : 0u) |
@@ -342,7 +349,7 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
       const int k = stack.back();
       stack.pop_back();
       p.cells.push_back(k);
-      if (no_bounds) {
+      if (ring_empty) {
         // A flat cell is occupied, so its 3 x 3 window is inside: the same
         // neighbours in the same order, by offset.
         const double hk = hmax[k];
@@ -416,7 +423,7 @@ std::vector<Patch> find_patches(const TopView& tv, double max_slope_rad, double 
       for (int db = -1; db <= 1; ++db)
         for (int da = -1; da <= 1; ++da) {
           const int aa = a + da, bb = b + db;
-          if (!near_inside(aa, bb)) { p.reaches_outside = true; continue; }
+          if (!ring_empty && !tv.occ.inside(aa, bb)) { p.reaches_outside = true; continue; }  // (a 3 x 3 window)
           const int kk = bb * nx + aa;
           if (label[kk] == static_cast<int>(id)) continue;
           if (!tv.occ.on[kk]) { p.reaches_outside = true; continue; }

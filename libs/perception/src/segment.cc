@@ -1164,8 +1164,16 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     std::unique_ptr<detail::OccluderIndex> occluders;
     std::size_t cluster_points = 0;
     for (const Cluster& c : seg.clusters) cluster_points += c.points.size();
+    // Which is cheaper, by its worst case in point tests: the plain scan tests
+    // every notch point against every cluster point (a point not hidden, most
+    // of them, scans all); the index bins every cluster point once (about as
+    // dear as kIndexPerPoint tests each, plus its 80 k bins) and then visits
+    // only the points near each ray. A fixed notch count (64) let the plain
+    // scan cost ~22 M instructions on a 187 k-point unorganized frame (test58).
+    constexpr std::size_t kIndexPerPoint = 4;
+    constexpr std::size_t kIndexFixed = 80000;
     auto hidden_fraction = [&](const std::vector<Eigen::Vector3f>& pts, std::size_t oc, double cell_m) {
-      if (!occluders && pts.size() < 64) {
+      if (!occluders && pts.size() * cluster_points <= kIndexPerPoint * cluster_points + kIndexFixed) {
         std::vector<const Cluster*> others;
         for (std::size_t j = 0; j < seg.clusters.size(); ++j)
           if (j != oc) others.push_back(&seg.clusters[j]);

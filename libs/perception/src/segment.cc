@@ -1162,8 +1162,6 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     // A few notch points: the plain scan is cheaper than binning every point;
     // many (clutter): the index, built once for the frame. Same fractions.
     std::unique_ptr<detail::OccluderIndex> occluders;
-    std::size_t cluster_points = 0;
-    for (const Cluster& c : seg.clusters) cluster_points += c.points.size();
     // Which is cheaper, by its worst case in point tests: the plain scan tests
     // every notch point against every cluster point (a point not hidden, most
     // of them, scans all); the index bins every cluster point once (about as
@@ -1172,8 +1170,13 @@ Segmentation segment_cloud(const CloudView& cloud, const SegmenterConfig& config
     // scan cost ~22 M instructions on a 187 k-point unorganized frame (test58).
     constexpr std::size_t kIndexPerPoint = 4;
     constexpr std::size_t kIndexFixed = 80000;
+    auto plain_is_cheaper = [&seg, kIndexPerPoint, kIndexFixed](std::size_t notch_points) {
+      std::size_t cluster_points = 0;  // (counted here, when asked: a handful of clusters)
+      for (const Cluster& c : seg.clusters) cluster_points += c.points.size();
+      return notch_points * cluster_points <= kIndexPerPoint * cluster_points + kIndexFixed;
+    };
     auto hidden_fraction = [&](const std::vector<Eigen::Vector3f>& pts, std::size_t oc, double cell_m) {
-      if (!occluders && pts.size() * cluster_points <= kIndexPerPoint * cluster_points + kIndexFixed) {
+      if (!occluders && plain_is_cheaper(pts.size())) {
         std::vector<const Cluster*> others;
         for (std::size_t j = 0; j < seg.clusters.size(); ++j)
           if (j != oc) others.push_back(&seg.clusters[j]);

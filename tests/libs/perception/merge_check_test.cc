@@ -110,6 +110,45 @@ TEST(MergeCheck, CellSlopeWithinIsTheLdltDecision) {
               tested, near);
 }
 
+// The diagonal windows (all 9 cells, or any occupancy symmetric about its cell)
+// that cell_slope_within() decides from the sum of the slope's squares: the
+// same decision as std::hypot(cell_plane_slope()) <= tan_max for slopes spread
+// over 0..2 tan_max, within 1e-12..1e-6 (relative) of the limit on both sides,
+// exactly on it, tiny (underflowing squares) and huge (overflowing ones).
+TEST(MergeCheck, DiagonalSlopeDecisionIsTheHypots) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> base(-0.05, 1.0), cell(0.002, 0.02), unit(0.0, 1.0), angle(0.0, 2 * M_PI);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const double tan_max = std::tan(15.0 * M_PI / 180.0);
+  const unsigned symmetric_masks[] = {511u, 0b101111101u, 0b111101111u, 0b010111010u, 0b101010101u | 0b000010000u};
+  int tested = 0;
+  for (unsigned occupied : symmetric_masks)
+    for (int trial = 0; trial < 40000; ++trial) {
+      const double cs = cell(rng);
+      double slope = 2 * tan_max * unit(rng);
+      const int kind = trial % 8;
+      if (kind == 1) slope = tan_max * (1 + std::pow(10.0, -12 + 6 * unit(rng)) * (unit(rng) < 0.5 ? -1 : 1));
+      if (kind == 2) slope = tan_max;
+      if (kind == 3) slope = 1e-170 * unit(rng);
+      if (kind == 4) slope = 1e160 * (1 + unit(rng));
+      const double dir = angle(rng), h0 = kind == 4 ? 0.0 : base(rng);
+      const double noise = kind >= 1 && kind <= 4 ? 0.0 : 0.002 * unit(rng);
+      double h[9];
+      for (int db = -1; db <= 1; ++db)
+        for (int da = -1; da <= 1; ++da)
+          h[da + 1 + 3 * (db + 1)] = h0 + slope * cs * (da * std::cos(dir) + db * std::sin(dir)) + noise * gauss(rng);
+      Eigen::Matrix3d A;
+      Eigen::Vector3d rhs;
+      window_sums(occupied, h, cs, A, rhs);
+      ASSERT_TRUE(A(0, 1) == 0 && A(0, 2) == 0 && A(1, 2) == 0) << "occupancy " << occupied;
+      const Eigen::Vector2d c = vd::cell_plane_slope(A, rhs);
+      const bool want = std::hypot(c(0), c(1)) <= tan_max;
+      ASSERT_EQ(vd::cell_slope_within(A, rhs, tan_max), want) << "occupancy " << occupied << " trial " << trial;
+      ++tested;
+    }
+  EXPECT_EQ(tested, 200000);
+}
+
 namespace {
 
 // Points of boxes seen from above and from the front (y = y_front), table z = 0,

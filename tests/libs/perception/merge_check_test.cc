@@ -124,9 +124,12 @@ TEST(MergeCheck, DiagonalSlopeDecisionIsTheHypots) {
   int tested = 0;
   for (unsigned occupied : symmetric_masks)
     for (int trial = 0; trial < 40000; ++trial) {
-      const double cs = cell(rng);
+      // A window's sums are exactly symmetric only when they cancel exactly
+      // (-c - c - c + c + c + c is 0 only if 3c is exact): half the cells are
+      // multiples of 2^-12 m, which always cancel; the others when they do.
+      const double cs = trial % 2 ? cell(rng) : std::ldexp(std::round(cell(rng) * 4096), -12);
       double slope = 2 * tan_max * unit(rng);
-      const int kind = trial % 8;
+      const int kind = trial / 2 % 8;  // every kind with both kinds of cell
       if (kind == 1) slope = tan_max * (1 + std::pow(10.0, -12 + 6 * unit(rng)) * (unit(rng) < 0.5 ? -1 : 1));
       if (kind == 2) slope = tan_max;
       if (kind == 3) slope = 1e-170 * unit(rng);
@@ -140,13 +143,13 @@ TEST(MergeCheck, DiagonalSlopeDecisionIsTheHypots) {
       Eigen::Matrix3d A;
       Eigen::Vector3d rhs;
       window_sums(occupied, h, cs, A, rhs);
-      ASSERT_TRUE(A(0, 1) == 0 && A(0, 2) == 0 && A(1, 2) == 0) << "occupancy " << occupied;
+      if (!(A(0, 1) == 0 && A(0, 2) == 0 && A(1, 2) == 0)) continue;  // not diagonal: the other tests' case
       const Eigen::Vector2d c = vd::cell_plane_slope(A, rhs);
       const bool want = std::hypot(c(0), c(1)) <= tan_max;
       ASSERT_EQ(vd::cell_slope_within(A, rhs, tan_max), want) << "occupancy " << occupied << " trial " << trial;
       ++tested;
     }
-  EXPECT_EQ(tested, 200000);
+  EXPECT_GE(tested, 100000);  // at least the 2^-12 m cells of the five occupancies
 }
 
 namespace {

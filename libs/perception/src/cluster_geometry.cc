@@ -23,18 +23,29 @@ Fit gauss_newton_on_table(const std::vector<Eigen::Vector2d>& pts, double c, dou
   if (pts.size() < 3) return f;
   Eigen::Matrix2d JtJ = Eigen::Matrix2d::Zero();
   for (int it = 0; it < 20; ++it) {
-    JtJ.setZero();
-    Eigen::Vector2d Jte = Eigen::Vector2d::Zero();
-    for (const Eigen::Vector2d& p : pts) {
+    // The normal equations' sums as scalars: J J^T's two off-diagonal entries
+    // are the same product (j0 j1 == j1 j0), so three sums, not Eigen's four,
+    // each with the products and the order of additions Eigen's
+    // `JtJ += J * J.transpose(); Jte += J * (d - r);` had (bit for bit).
+    double s00 = 0, s01 = 0, s11 = 0, e0 = 0, e1 = 0;
+    const Eigen::Vector2d* const data = pts.data();
+    const std::size_t count = pts.size();
+    for (std::size_t i = 0; i < count; ++i) {
+      const Eigen::Vector2d& p = data[i];
       // sqrt of the sum of squares, not std::hypot (~57 instructions a call, the
       // estimator's largest item on lying cylinders: 7.9 M of test57's 43 M): du,
       // dh are metres, far from overflow and underflow, and the two are within
       // 2 ulp (test Internals.CircleFitDistanceSqrtIsHypotWithinTwoUlp).
       const double du = p.x() - c, dh = p.y() - r, d = std::max(1e-9, std::sqrt(du * du + dh * dh));
-      const Eigen::Vector2d J(-du / d, -dh / d - 1.0);
-      JtJ += J * J.transpose();
-      Jte += J * (d - r);
+      const double j0 = -du / d, j1 = -dh / d - 1.0, e = d - r;
+      s00 += j0 * j0;
+      s01 += j0 * j1;
+      s11 += j1 * j1;
+      e0 += j0 * e;
+      e1 += j1 * e;
     }
+    JtJ << s00, s01, s01, s11;
+    const Eigen::Vector2d Jte(e0, e1);
     if (std::abs(JtJ.determinant()) < 1e-30) return f;
     const Eigen::Vector2d step = JtJ.ldlt().solve(-Jte);
     if (!step.allFinite()) return f;
@@ -44,7 +55,12 @@ Fit gauss_newton_on_table(const std::vector<Eigen::Vector2d>& pts, double c, dou
   }
   if (!(std::isfinite(c) && std::isfinite(r) && r > 0)) return f;
   double e2 = 0;
-  for (const Eigen::Vector2d& p : pts) e2 += std::pow(std::hypot(p.x() - c, p.y() - r) - r, 2);
+  // The residuals' distance as in the loop (sqrt of the sum of squares, within
+  // 2 ulp of hypot, which cost 1.0 M of test57's 36.7 M here).
+  for (const Eigen::Vector2d& p : pts) {
+    const double du = p.x() - c, dh = p.y() - r, e = std::sqrt(du * du + dh * dh) - r;
+    e2 += e * e;
+  }
   f.ok = true;
   f.c = c;
   f.r = r;
@@ -308,11 +324,77 @@ double cylinder_length_fraction(const std::vector<unsigned char>& on, int nx, in
   return std::clamp(covered / (x1 - x0), 0.0, 1.0);
 }
 
+namespace {
+// visible_top() by the cells' order found with a counting sort: band points
+// grouped by cell, ascending, each group in the band's order (what the stable
+// sort by cell gives), with no comparison sort (the two sorts were 2.5 M of
+// 40 M estimation instructions on mOSD test59). Per cell group the distinct
+// regions are found with a per-region stamp: the same (region, cell) pairs as
+// the sorted unique list. The same counts, and the same sums in the same order.
+// Returns false (nothing written) when a cell is negative or the cells span
+// more than 8 per band point plus 4096 (the bucket array would cost more than
+// the sort; the caller then sorts).
+bool visible_top_by_cells(const std::vector<TopBandPoint>& band, int regions, int largest_region,
+                          std::size_t min_region_cells, bool join_pieces, VisibleTop& out) {
+  int max_cell = -1;
+  for (const TopBandPoint& p : band) {
+    if (p.cell < 0) return false;
+    max_cell = std::max(max_cell, p.cell);
+  }
+  const std::size_t span = static_cast<std::size_t>(max_cell) + 1;
+  if (span > 8 * band.size() + 4096) return false;
+  // Counting sort of the band's indices by cell (stable).
+  std::vector<int> start(span + 1, 0);
+  for (const TopBandPoint& p : band) ++start[static_cast<std::size_t>(p.cell) + 1];
+  for (std::size_t c = 0; c < span; ++c) start[c + 1] += start[c];
+  std::vector<int> order(band.size());
+  {
+    std::vector<int> next(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < band.size(); ++i) order[static_cast<std::size_t>(next[static_cast<std::size_t>(band[i].cell)]++)] = static_cast<int>(i);
+  }
+  // Distinct cells per region: a region counts a cell once (stamped with the cell).
+  std::vector<std::size_t> cells_of_region(out.region_in_top.size(), 0);
+  std::vector<int> stamp(out.region_in_top.size(), -1);
+  for (std::size_t c = 0; c < span; ++c)
+    for (int k = start[c]; k < start[c + 1]; ++k) {
+      const int r = band[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])].region;
+      if (r < 0 || r >= regions || stamp[static_cast<std::size_t>(r)] == static_cast<int>(c)) continue;
+      stamp[static_cast<std::size_t>(r)] = static_cast<int>(c);
+      ++cells_of_region[static_cast<std::size_t>(r)];
+    }
+  for (int r = 0; r < regions; ++r) {
+    const bool piece = r == largest_region || (join_pieces && cells_of_region[r] >= min_region_cells);
+    out.region_in_top[r] = piece;
+    out.pieces += piece;
+  }
+  auto in_top = [&](const TopBandPoint& p) { return p.region >= 0 && p.region < regions && out.region_in_top[p.region]; };
+  const std::size_t in_pieces = static_cast<std::size_t>(std::count_if(band.begin(), band.end(), in_top));
+  out.rim = join_pieces && 2 * in_pieces < band.size();
+  // Mean of the per-cell means of the top's points, cells ascending.
+  for (std::size_t c = 0; c < span; ++c) {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    int count = 0;
+    for (int k = start[c]; k < start[c + 1]; ++k) {
+      const TopBandPoint& p = band[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
+      if (!out.rim && !in_top(p)) continue;
+      sum += p.xy;
+      ++count;
+    }
+    if (count == 0) continue;
+    out.centroid += sum / count;
+    ++out.cells;
+  }
+  if (out.cells > 0) out.centroid /= static_cast<double>(out.cells);
+  return true;
+}
+}  // namespace
+
 VisibleTop visible_top(const std::vector<TopBandPoint>& band, int regions, int largest_region,
                        std::size_t min_region_cells, bool join_pieces) {
   VisibleTop out;
   out.region_in_top.assign(static_cast<std::size_t>(std::max(0, regions)), 0);
   if (largest_region < 0 || largest_region >= regions) return out;
+  if (visible_top_by_cells(band, regions, largest_region, min_region_cells, join_pieces, out)) return out;
   // Distinct cells per region, and below the per-cell sums in ascending cell
   // order, from sorted arrays instead of a std::set per region and a std::map of
   // cells (a node allocation per point: 3.4 M of a 20-object frame's 49 M

@@ -177,9 +177,14 @@ TEST(VisibleTop, SortedCellsGiveWhatTheSetsAndTheCellMapGave) {
     for (int& r : region_of_cell) r = static_cast<int>(rng() % (regions + 1)) - 1;  // -1: not flat
     std::vector<vd::TopBandPoint> band(10 + rng() % 400);
     std::uniform_real_distribution<double> xy(-0.1, 0.1);
+    // Every third trial spreads the cells far apart (the cells' span beyond
+    // what visible_top's counting sort takes: its sorting path), one in six
+    // near the largest int.
+    const int spread = trial % 3 == 1 ? 1000 : 1;
+    const int offset = trial % 6 == 4 ? 2147483647 - 1000 * cells : 0;
     for (auto& p : band) {
-      p.cell = static_cast<int>(rng() % static_cast<unsigned>(cells));
-      p.region = region_of_cell[static_cast<std::size_t>(p.cell)];
+      p.cell = offset + spread * static_cast<int>(rng() % static_cast<unsigned>(cells));
+      p.region = region_of_cell[static_cast<std::size_t>((p.cell - offset) / spread)];
       p.xy = Eigen::Vector2d(xy(rng), xy(rng));
     }
     const int largest = static_cast<int>(rng() % static_cast<unsigned>(regions));

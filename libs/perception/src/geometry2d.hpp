@@ -4,10 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <utility>
 #include <vector>
 
 #include <Eigen/Core>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace vacgrasp::perception::detail {
 
@@ -94,13 +98,40 @@ inline void drop_deep_interior(std::vector<Vec2>& pts) {
       }
     }
   }
+  // A point beside the box (right of it with y in the box's closed y range,
+  // or left, above, below) needs only the edges its side faces: with q the
+  // box's point at p's y (or x), an edge's f(p) = f(q) + (the edge's slope
+  // term) x (p's distance from the box), and where that term is >= 0, f(p) >=
+  // f(q) > twice the margin (the box's corners are deep by twice it, so all
+  // of the box is): that edge passes, computed or exact (rounding ~1e-16 of
+  // the scale, the margin 1e-9). Right (x >= bx1): the edges with dy > 0; left:
+  // dy < 0; above: dx < 0; below: dx > 0. The kept set is the one the eight
+  // tests give (an edge left out passes them), at fewer tests per point; a
+  // corner point, or no box, tests every edge.
+  int side_edges[4][8];
+  int side_count[4] = {0, 0, 0, 0};
+  for (int j = 0; j < m; ++j) {
+    if (edges[j].dy > 0) side_edges[0][side_count[0]++] = j;
+    if (edges[j].dy < 0) side_edges[1][side_count[1]++] = j;
+    if (edges[j].dx < 0) side_edges[2][side_count[2]++] = j;
+    if (edges[j].dx > 0) side_edges[3][side_count[3]++] = j;
+  }
+  int all_edges[8];
+  for (int j = 0; j < m; ++j) all_edges[j] = j;
   std::size_t kept = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const Vec2 p = pts[i];
     if (p.x() > bx0 && p.x() < bx1 && p.y() > by0 && p.y() < by1) continue;
+    const bool in_x = p.x() >= bx0 && p.x() <= bx1, in_y = p.y() >= by0 && p.y() <= by1;
+    const int* list = all_edges;
+    int count = m;
+    if (in_y && p.x() >= bx1) { list = side_edges[0]; count = side_count[0]; }
+    else if (in_y && p.x() <= bx0) { list = side_edges[1]; count = side_count[1]; }
+    else if (in_x && p.y() >= by1) { list = side_edges[2]; count = side_count[2]; }
+    else if (in_x && p.y() <= by0) { list = side_edges[3]; count = side_count[3]; }
     // Kept at the first edge it is not deep inside (most points left here lie near the border).
-    for (int j = 0; j < m; ++j) {
-      const Edge& e = edges[j];
+    for (int j = 0; j < count; ++j) {
+      const Edge& e = edges[list[j]];
       if (!(e.dx * (p.y() - e.oy) - e.dy * (p.x() - e.ox) > e.limit)) {
         pts[kept++] = p;
         break;
@@ -423,11 +454,28 @@ inline void close_and_fill(Raster& r, int radius) {
   // a window loop per cell: the same values, a fraction of the instructions
   // (the closing was 7 % of a 20-object frame's).
   auto morph = [&](bool dilate) {
+    // 16 cells at a time (SSE2's unsigned byte max/min: the same bytes as
+    // std::max/std::min per cell; -O2 left the byte loops scalar, ~4
+    // instructions a cell), the row's rest one by one. d and s never overlap.
     auto combine = [dilate](unsigned char* d, const unsigned char* s, int count) {
-      if (dilate)
-        for (int i = 0; i < count; ++i) d[i] = std::max(d[i], s[i]);
-      else
-        for (int i = 0; i < count; ++i) d[i] = std::min(d[i], s[i]);
+      int i = 0;
+      if (dilate) {
+#if defined(__SSE2__)
+        for (; i + 16 <= count; i += 16)
+          _mm_storeu_si128(reinterpret_cast<__m128i*>(d + i),
+                           _mm_max_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(d + i)),
+                                        _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + i))));
+#endif
+        for (; i < count; ++i) d[i] = std::max(d[i], s[i]);
+      } else {
+#if defined(__SSE2__)
+        for (; i + 16 <= count; i += 16)
+          _mm_storeu_si128(reinterpret_cast<__m128i*>(d + i),
+                           _mm_min_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(d + i)),
+                                        _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + i))));
+#endif
+        for (; i < count; ++i) d[i] = std::min(d[i], s[i]);
+      }
     };
     std::vector<unsigned char> tmp(r.on.size());
     for (int j = 0; j < ny; ++j) {
@@ -468,19 +516,24 @@ inline void close_and_fill(Raster& r, int radius) {
   // once (marked when pushed), so the stack is one array of the raster's size with
   // a top index: no growth and no out-of-line emplace_back per cell.
   std::vector<unsigned char> outside(r.on.size(), 0);
-  std::vector<std::pair<int, int>> stack(r.on.size());
+  // Not value-initialised (a vector of pairs zeroed 8 bytes a cell, every one
+  // written before it is read): two ints a cell, i then j.
+  const std::unique_ptr<int[]> stack(new int[2 * r.on.size()]);
   std::size_t top = 0;
   auto push = [&](int i, int j) {
     const std::size_t k = static_cast<std::size_t>(j) * nx + i;
     if (!r.on[k] && !outside[k]) {
       outside[k] = 1;
-      stack[top++] = {i, j};
+      stack[2 * top] = i;
+      stack[2 * top + 1] = j;
+      ++top;
     }
   };
   for (int i = 0; i < nx; ++i) { push(i, 0); push(i, ny - 1); }
   for (int j = 0; j < ny; ++j) { push(0, j); push(nx - 1, j); }
   while (top > 0) {
-    const auto [i, j] = stack[--top];
+    --top;
+    const int i = stack[2 * top], j = stack[2 * top + 1];
     if (i > 0) push(i - 1, j);
     if (i + 1 < nx) push(i + 1, j);
     if (j > 0) push(i, j - 1);

@@ -674,16 +674,21 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   for (const Vec2& p : hull) top_hull.emplace_back(p.dot(ax_major), p.dot(ax_minor));
   if (detail::polygon_area(top_hull) < 0) std::reverse(top_hull.begin(), top_hull.end());
   // Cells whose 8 neighbours are all on: inside both the raster and the hull.
+  // Separably: per row the AND of the three rows' cells (column by column),
+  // then of three neighbouring columns of that; the same 3 x 3 AND per cell
+  // (a cell's "on" is any non-zero byte) without the nine lookups each.
   auto core_of = [](const Raster& r) {
     std::vector<unsigned char> core(r.on.size(), 0);
-    for (int b = 1; b + 1 < r.ny; ++b)
-      for (int a = 1; a + 1 < r.nx; ++a) {
-        bool all = true;
-        for (int db = -1; db <= 1 && all; ++db)
-          for (int da = -1; da <= 1; ++da)
-            if (!r.at(a + da, b + db)) { all = false; break; }
-        core[static_cast<std::size_t>(b) * r.nx + a] = all;
-      }
+    if (r.nx < 3 || r.ny < 3) return core;
+    std::vector<unsigned char> col(static_cast<std::size_t>(r.nx));
+    for (int b = 1; b + 1 < r.ny; ++b) {
+      const unsigned char* up = r.on.data() + static_cast<std::size_t>(b - 1) * r.nx;
+      const unsigned char* mid = up + r.nx;
+      const unsigned char* down = mid + r.nx;
+      for (int a = 0; a < r.nx; ++a) col[a] = (up[a] != 0) & (mid[a] != 0) & (down[a] != 0);
+      unsigned char* out = core.data() + static_cast<std::size_t>(b) * r.nx;
+      for (int a = 1; a + 1 < r.nx; ++a) out[a] = col[a - 1] & col[a] & col[a + 1];
+    }
     return core;
   };
   const std::vector<unsigned char> top_core = core_of(top), side_core = core_of(side);
@@ -725,12 +730,13 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     const std::array<double, 3>* const units = K > 0 ? &fill_points[0] : nullptr;
     for (int k = 0; k < (cylinder ? 0 : K); ++k) {
       const std::array<double, 3>& unit = units[k];
-      const double sx_ = bx0 + bdx * unit[0], sy_ = by0 + bdy * unit[1], sz_ = bz * unit[2];
+      const double sx_ = bx0 + bdx * unit[0], sy_ = by0 + bdy * unit[1];
       // Rasters first (one lookup each, both views); the hull tests (a cross
       // product per edge) only near a raster's border and only for a sample both
       // rasters hold. The tests have no side effects: any order counts the same.
       int ta, tb, sa, sb;
       if (!top_l.locate(sx_, sy_, ta, tb) || !top_l.at(ta, tb)) continue;
+      const double sz_ = bz * unit[2];  // only for the samples the top view holds
       const Vec2 side_p(side_from_y ? sy_ : sx_, sz_);
       if (!side_l.locate(side_p.x(), side_p.y(), sa, sb) || !side_l.at(sa, sb)) continue;
       if (!top_core_p[static_cast<std::size_t>(tb) * top_l.nx + ta] && !top_cells.contains(ta, tb, Vec2(sx_, sy_))) continue;

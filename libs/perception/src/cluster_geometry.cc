@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Dense>
 
@@ -303,6 +304,20 @@ TopTilt top_tilt(const std::vector<Eigen::Vector3d>& xyh) {
 
 double halton_unit(unsigned i, unsigned base, double shift_unit) {
   double f = 1.0 / base, r = 0;
+  if (base == 2 && std::numeric_limits<unsigned>::digits == 32) {
+    // Base 2: every term of the digit loop below is a power of two (exact) and
+    // every partial sum has at most 32 significant bits (exact in a double), so
+    // the loop's r is exactly the bit-reversed i times 2^-32: the same double,
+    // without ~8 instructions a digit (the first frame's 4000 points).
+    unsigned v = i;
+    v = ((v >> 1) & 0x55555555u) | ((v & 0x55555555u) << 1);
+    v = ((v >> 2) & 0x33333333u) | ((v & 0x33333333u) << 2);
+    v = ((v >> 4) & 0x0f0f0f0fu) | ((v & 0x0f0f0f0fu) << 4);
+    v = ((v >> 8) & 0x00ff00ffu) | ((v & 0x00ff00ffu) << 8);
+    v = (v >> 16) | (v << 16);
+    r = static_cast<double>(v) * 0x1p-32;
+    i = 0;
+  }
   for (; i > 0; i /= base, f /= base) r += f * (i % base);
   r += shift_unit;
   return r >= 1.0 ? r - 1.0 : r;

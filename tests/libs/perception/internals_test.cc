@@ -64,6 +64,28 @@ TEST(Internals, FillPointsAreTheShiftedHaltonSequence) {
   EXPECT_EQ(vd::FillPoints(7, -3).size(), 0);
 }
 
+// halton_unit's base 2 by bit reversal (exact: every term of the digit loop a
+// power of two, every partial sum under 33 significant bits) is the digit
+// loop's double, bit for bit: every i to 2^17, random ones, the largest, with
+// shifts 0, random ones and just under 1 (the wrap).
+TEST(Internals, HaltonBaseTwoByBitReversalIsTheDigitLoop) {
+  auto loop = [](unsigned i, double shift) {
+    double f = 0.5, r = 0;
+    for (; i > 0; i /= 2, f /= 2) r += f * (i % 2);
+    r += shift;
+    return r >= 1.0 ? r - 1.0 : r;
+  };
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<unsigned> is;
+  for (unsigned i = 0; i <= (1u << 17); ++i) is.push_back(i);
+  for (int k = 0; k < 100000; ++k) is.push_back(static_cast<unsigned>(rng()));
+  for (unsigned i : {0xffffffffu, 0x80000000u, 0x7fffffffu, 0xaaaaaaaau}) is.push_back(i);
+  for (unsigned i : is)
+    for (double shift : {0.0, unit(rng), std::nextafter(1.0, 0.0)})
+      ASSERT_EQ(vd::halton_unit(i, 2, shift), loop(i, shift)) << i << " " << shift;
+}
+
 // The merge check's occlusion test (segment.cc): the binned index gives the
 // same fraction as the plain scan over every other cluster, for notch points
 // behind, beside and in front of the clusters, at cell sizes from 2 mm to 20 cm,

@@ -403,6 +403,17 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     const double x = oxy[i].x() - x0, y = oxy[i].y() - y0, z = h[i];
     m.n += 1; m.x += x; m.y += y; m.h += z; m.xx += x * x; m.xy += x * y; m.yy += y * y; m.xh += x * z; m.yh += y * z;
   }
+  // Per row, for each column a, the first column >= a whose cell holds band
+  // points (nx when none): nx + 1 entries a row (the last nx), row b's at
+  // b * (nx + 1). The window sums below visit those cells only, in the same
+  // order (ascending rows, ascending columns), so the same sums.
+  std::vector<int> next_full(static_cast<std::size_t>(top.ny) * (top.nx + 1));
+  for (int b = 0; b < top.ny; ++b) {
+    int* next = next_full.data() + static_cast<std::size_t>(b) * (top.nx + 1);
+    const Moments* row = mom.data() + static_cast<std::size_t>(b) * top.nx;
+    next[top.nx] = top.nx;
+    for (int a = top.nx - 1; a >= 0; --a) next[a] = row[a].n != 0 ? a : next[a + 1];
+  }
   for (int b = 0; b < top.ny; ++b)
     for (int a = 0; a < top.nx; ++a) {
       // Every silhouette cell, with or without its own points: an exact sensor
@@ -413,14 +424,16 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       // band point skipped: their moments are all +0.0, and s + (+0.0) == s for
       // every s the sum can hold (it starts at +0.0, so never -0.0). The same
       // sums, bit for bit, in a fraction of the instructions.
+      // The row's next cell with band points (next_full) steps over the empty ones.
       Moments s;
       const int b_lo = std::max(-w, -b), b_hi = std::min(w, top.ny - 1 - b);
       const int a_lo = std::max(-w, -a), a_hi = std::min(w, top.nx - 1 - a);
       for (int db = b_lo; db <= b_hi; ++db) {
-        const Moments* row = mom.data() + static_cast<std::size_t>(b + db) * top.nx + a;
-        for (int da = a_lo; da <= a_hi; ++da) {
-          const Moments& m = row[da];
-          if (m.n == 0) continue;
+        const std::size_t row0 = static_cast<std::size_t>(b + db) * top.nx;
+        const Moments* row = mom.data() + row0;
+        const int* next = next_full.data() + row0 + (b + db);  // nx + 1 entries per row
+        for (int x = next[a + a_lo]; x <= a + a_hi; x = next[x + 1]) {
+          const Moments& m = row[x];
           s.n += m.n; s.x += m.x; s.y += m.y; s.h += m.h; s.xx += m.xx; s.xy += m.xy; s.yy += m.yy; s.xh += m.xh; s.yh += m.yh;
         }
       }

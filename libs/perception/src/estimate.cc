@@ -403,6 +403,17 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     const double x = oxy[i].x() - x0, y = oxy[i].y() - y0, z = h[i];
     m.n += 1; m.x += x; m.y += y; m.h += z; m.xx += x * x; m.xy += x * y; m.yy += y * y; m.xh += x * z; m.yh += y * z;
   }
+  // Per row, for each column a, the first column >= a whose cell holds band
+  // points (nx when none): nx + 1 entries a row (the last nx), row b's at
+  // b * (nx + 1). The window sums below visit those cells only, in the same
+  // order (ascending rows, ascending columns), so the same sums.
+  std::vector<int> next_full(static_cast<std::size_t>(top.ny) * (top.nx + 1));
+  for (int b = 0; b < top.ny; ++b) {
+    int* next = next_full.data() + static_cast<std::size_t>(b) * (top.nx + 1);
+    const Moments* row = mom.data() + static_cast<std::size_t>(b) * top.nx;
+    next[top.nx] = top.nx;
+    for (int a = top.nx - 1; a >= 0; --a) next[a] = row[a].n != 0 ? a : next[a + 1];
+  }
   for (int b = 0; b < top.ny; ++b)
     for (int a = 0; a < top.nx; ++a) {
       // Every silhouette cell, with or without its own points: an exact sensor
@@ -413,14 +424,16 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
       // band point skipped: their moments are all +0.0, and s + (+0.0) == s for
       // every s the sum can hold (it starts at +0.0, so never -0.0). The same
       // sums, bit for bit, in a fraction of the instructions.
+      // The row's next cell with band points (next_full) steps over the empty ones.
       Moments s;
       const int b_lo = std::max(-w, -b), b_hi = std::min(w, top.ny - 1 - b);
       const int a_lo = std::max(-w, -a), a_hi = std::min(w, top.nx - 1 - a);
       for (int db = b_lo; db <= b_hi; ++db) {
-        const Moments* row = mom.data() + static_cast<std::size_t>(b + db) * top.nx + a;
-        for (int da = a_lo; da <= a_hi; ++da) {
-          const Moments& m = row[da];
-          if (m.n == 0) continue;
+        const std::size_t row0 = static_cast<std::size_t>(b + db) * top.nx;
+        const Moments* row = mom.data() + row0;
+        const int* next = next_full.data() + row0 + (b + db);  // nx + 1 entries per row
+        for (int x = next[a + a_lo]; x <= a + a_hi; x = next[x + 1]) {
+          const Moments& m = row[x];
           s.n += m.n; s.x += m.x; s.y += m.y; s.h += m.h; s.xx += m.xx; s.xy += m.xy; s.yy += m.yy; s.xh += m.xh; s.yh += m.yh;
         }
       }
@@ -674,16 +687,21 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
   for (const Vec2& p : hull) top_hull.emplace_back(p.dot(ax_major), p.dot(ax_minor));
   if (detail::polygon_area(top_hull) < 0) std::reverse(top_hull.begin(), top_hull.end());
   // Cells whose 8 neighbours are all on: inside both the raster and the hull.
+  // Separably: per row the AND of the three rows' cells (column by column),
+  // then of three neighbouring columns of that; the same 3 x 3 AND per cell
+  // (a cell's "on" is any non-zero byte) without the nine lookups each.
   auto core_of = [](const Raster& r) {
     std::vector<unsigned char> core(r.on.size(), 0);
-    for (int b = 1; b + 1 < r.ny; ++b)
-      for (int a = 1; a + 1 < r.nx; ++a) {
-        bool all = true;
-        for (int db = -1; db <= 1 && all; ++db)
-          for (int da = -1; da <= 1; ++da)
-            if (!r.at(a + da, b + db)) { all = false; break; }
-        core[static_cast<std::size_t>(b) * r.nx + a] = all;
-      }
+    if (r.nx < 3 || r.ny < 3) return core;
+    std::vector<unsigned char> col(static_cast<std::size_t>(r.nx));
+    for (int b = 1; b + 1 < r.ny; ++b) {
+      const unsigned char* up = r.on.data() + static_cast<std::size_t>(b - 1) * r.nx;
+      const unsigned char* mid = up + r.nx;
+      const unsigned char* down = mid + r.nx;
+      for (int a = 0; a < r.nx; ++a) col[a] = (up[a] != 0) & (mid[a] != 0) & (down[a] != 0);
+      unsigned char* out = core.data() + static_cast<std::size_t>(b) * r.nx;
+      for (int a = 1; a + 1 < r.nx; ++a) out[a] = col[a - 1] & col[a] & col[a + 1];
+    }
     return core;
   };
   const std::vector<unsigned char> top_core = core_of(top), side_core = core_of(side);
@@ -725,12 +743,13 @@ ObjectEstimate detail::estimate_object(const Cluster& cluster, const Plane& tabl
     const std::array<double, 3>* const units = K > 0 ? &fill_points[0] : nullptr;
     for (int k = 0; k < (cylinder ? 0 : K); ++k) {
       const std::array<double, 3>& unit = units[k];
-      const double sx_ = bx0 + bdx * unit[0], sy_ = by0 + bdy * unit[1], sz_ = bz * unit[2];
+      const double sx_ = bx0 + bdx * unit[0], sy_ = by0 + bdy * unit[1];
       // Rasters first (one lookup each, both views); the hull tests (a cross
       // product per edge) only near a raster's border and only for a sample both
       // rasters hold. The tests have no side effects: any order counts the same.
       int ta, tb, sa, sb;
       if (!top_l.locate(sx_, sy_, ta, tb) || !top_l.at(ta, tb)) continue;
+      const double sz_ = bz * unit[2];  // only for the samples the top view holds
       const Vec2 side_p(side_from_y ? sy_ : sx_, sz_);
       if (!side_l.locate(side_p.x(), side_p.y(), sa, sb) || !side_l.at(sa, sb)) continue;
       if (!top_core_p[static_cast<std::size_t>(tb) * top_l.nx + ta] && !top_cells.contains(ta, tb, Vec2(sx_, sy_))) continue;

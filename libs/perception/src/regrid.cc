@@ -28,7 +28,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <memory>
 #include <sstream>
+#include <tuple>
+#include <utility>
 
 #include "internal.hpp"
 
@@ -100,25 +104,89 @@ std::string percent(double share) {
   return s.str();
 }
 
-// Pixel coordinate of every ray on one axis: the least-squares line
-// ray = pitch * k + offset through the rounded pixel numbers k (ray / pitch -
-// phase), refined once. Returns the refined pitch and offset.
-void fit_axis(const std::vector<double>& ray, double& pitch, double& offset) {
-  for (int pass = 0; pass < 2; ++pass) {
+// Scratch buffers the pass writes in full before reading: not value-initialized
+// (zeroing is a memset of several MB per frame, for nothing).
+template <class T>
+std::unique_ptr<T[]> scratch(std::size_t n) {
+  return std::unique_ptr<T[]>(new T[n]);
+}
+
+// v = n copies of `value`, built by appending a 1 KiB block: std::vector's own
+// fill is a scalar loop (one element a store), and a memset / memmove of
+// several MB runs as `rep stos` / `rep movs`, which callgrind counts per byte
+// (a 640 x 480 grid's NaN fill alone: 3.7 M); blocks below glibc's 2 KiB
+// rep-threshold take its 32-byte vector stores.
+template <class T>
+void assign_filled(std::vector<T>& v, std::size_t n, T value) {
+  constexpr std::size_t kBlock = 1024 / sizeof(T);
+  T block[kBlock];
+  std::fill_n(block, kBlock, value);
+  v.clear();
+  v.reserve(n);
+  while (v.size() < n) v.insert(v.end(), block, block + std::min(kBlock, n - v.size()));
+}
+
+// Pixel numbers on one axis: the least-squares line ray = pitch * k + offset
+// through the rounded pixel numbers k = round((ray - offset) / pitch), refined
+// once (two fits, then every point's k from the result). On return `k` holds
+// every point's pixel number for the returned pitch and offset.
+//
+// Each fit sums over every point in input order, so pitch and offset are
+// exactly those of fitting twice and rounding a third time; the rounding passes
+// are skipped where they provably give the k already held: if every x = (ray -
+// offset) / pitch of the last rounding was within d of its k, and the new
+// pitch and offset move x by at most D (x changes linearly in the ray, so D is
+// the larger move at the rays' two ends), d + D < 0.5 leaves every k as it was
+// (0.25: far beyond the rounding of x, ~1e-16 of it). On an image's rays d is
+// about 0 and a pass costs ~20 instructions a point; a lens-distorted lattice
+// (d up to 0.5) takes the passes.
+void fit_axis(const double* ray, std::size_t n, double rmin, double rmax, double& pitch, double& offset, long* k) {
+  struct Sums {
     double sk = 0, sr = 0, skk = 0, skr = 0;
-    const double inv = 1.0 / pitch;
-    for (double r : ray) {
-      const auto k = static_cast<double>(round_to_long((r - offset) * inv));
-      sk += k, sr += r, skk += k * k, skr += k * r;
+  };
+  // Every ray's k for the current pitch and offset; returns max |x - k|.
+  auto round_all = [&](Sums* sums) {
+    const double inv = 1.0 / pitch, o = offset;
+    double d = 0;
+    Sums s;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = ray[i], x = (r - o) * inv;
+      const long ki = round_to_long(x);
+      k[i] = ki;
+      const auto kd = static_cast<double>(ki);
+      d = std::max(d, std::abs(x - kd));
+      if (sums) s.sk += kd, s.sr += r, s.skk += kd * kd, s.skr += kd * r;
     }
-    const double n = static_cast<double>(ray.size());
-    const double det = n * skk - sk * sk;
-    if (!(det > 0)) return;
-    const double p = (n * skr - sk * sr) / det;
-    if (!(p > 0) || std::abs(p / pitch - 1.0) > 0.05) return;  // a fit that moves the pitch 5 % is not a refinement
+    if (sums) *sums = s;
+    return d;
+  };
+  // One fit from the k held: false when it is no refinement (pitch and offset
+  // stay); else pitch and offset move to it, and true when k still holds their
+  // rounding (see above).
+  auto refit = [&](const Sums& s, double d) {
+    const double nd = static_cast<double>(n);
+    const double det = nd * s.skk - s.sk * s.sk;
+    if (!(det > 0)) return std::pair{false, true};
+    const double p = (nd * s.skr - s.sk * s.sr) / det;
+    if (!(p > 0) || std::abs(p / pitch - 1.0) > 0.05) return std::pair{false, true};  // a fit that moves the pitch 5 % is not a refinement
+    const double o = (s.sr - p * s.sk) / nd;
+    const double inv0 = 1.0 / pitch, inv1 = 1.0 / p;
+    auto x_move = [&](double r) { return std::abs((r - o) * inv1 - (r - offset) * inv0); };
+    const double reach = std::max(std::abs((rmin - o) * inv1), std::abs((rmax - o) * inv1));
+    // (x beyond 1e12 pixels: its own rounding is no longer small; take the pass.)
+    const bool kept = reach < 1e12 && d + std::max(x_move(rmin), x_move(rmax)) < 0.25;
     pitch = p;
-    offset = (sr - p * sk) / n;
-  }
+    offset = o;
+    return std::pair{true, kept};
+  };
+  Sums s;
+  double d = round_all(&s);
+  auto [moved, kept] = refit(s, d);
+  // The second fit: from the same k the same sums, so the same fit (nothing to do).
+  if (!moved || kept) return;
+  d = round_all(&s);
+  std::tie(moved, kept) = refit(s, d);
+  if (!kept) round_all(nullptr);
 }
 
 }  // namespace
@@ -133,11 +201,11 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
   if (n_in > options.max_points)
     return refuse(std::move(out), std::to_string(n_in) + " points, more than max_input_points (" +
                                       std::to_string(options.max_points) + ")");
-  // Rays of the finite points.
-  std::vector<double> ra, rb;
-  std::vector<std::uint32_t> idx;
-  ra.reserve(n_in), rb.reserve(n_in), idx.reserve(n_in);
-  std::size_t behind = 0, wide = 0;
+  // Rays of the finite points, and their bounding box (one pass).
+  const auto ra = scratch<double>(n_in), rb = scratch<double>(n_in);
+  const auto idx = scratch<std::uint32_t>(n_in);
+  std::size_t n = 0, behind = 0, wide = 0;
+  double amin = INFINITY, amax = -INFINITY, bmin = INFINITY, bmax = -INFINITY;
   for (std::size_t i = 0; i < n_in; ++i) {
     const float* p = cloud.xyz + 3 * i;
     if (!detail::finite3(p)) continue;
@@ -150,9 +218,9 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
       ++wide;
       continue;
     }
-    ra.push_back(a), rb.push_back(b), idx.push_back(static_cast<std::uint32_t>(i));
+    ra[n] = a, rb[n] = b, idx[n] = static_cast<std::uint32_t>(i), ++n;
+    amin = std::min(amin, a), amax = std::max(amax, a), bmin = std::min(bmin, b), bmax = std::max(bmax, b);
   }
-  const std::size_t n = idx.size();
   out.stats.points = n;
   if (behind > 0)
     return refuse(std::move(out), std::to_string(behind) + " point(s) at or behind the camera plane (z <= 0): not a cloud in the camera frame");
@@ -164,48 +232,57 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
 
   // 1. Pitch. Ray cells of the mean spacing the bounding box allows (not finer
   // than the real pitch, since the points cannot fill more than their box).
-  const auto [amin_it, amax_it] = std::minmax_element(ra.begin(), ra.end());
-  const auto [bmin_it, bmax_it] = std::minmax_element(rb.begin(), rb.end());
-  const double amin = *amin_it, bmin = *bmin_it;
-  const double span_a = *amax_it - amin, span_b = *bmax_it - bmin;
+  const double span_a = amax - amin, span_b = bmax - bmin;
   if (!(span_a > 0) || !(span_b > 0))
     return refuse(std::move(out), "all rays on one line (ray extent " + std::to_string(span_a) + " x " +
                                       std::to_string(span_b) + "): no image to grid");
   const double cell = std::sqrt(span_a * span_b / static_cast<double>(n));
   const auto cw = static_cast<std::size_t>(span_a / cell) + 1, ch = static_cast<std::size_t>(span_b / cell) + 1;
-  std::vector<std::uint32_t> start(cw * ch + 1, 0), order(n);
-  std::vector<std::uint32_t> cell_of(n);
+  // Cell column / row of a ray (a signed conversion: cheaper than to size_t, and
+  // the values are small and >= 0).
   const double inv_cell = 1.0 / cell;
+  auto col_of = [&](double a) { return std::min(cw - 1, static_cast<std::size_t>(static_cast<std::int64_t>((a - amin) * inv_cell))); };
+  auto row_of = [&](double b) { return std::min(ch - 1, static_cast<std::size_t>(static_cast<std::int64_t>((b - bmin) * inv_cell))); };
+  std::vector<std::uint32_t> start(cw * ch + 1, 0);
+  const auto order = scratch<std::uint32_t>(n), cell_of = scratch<std::uint32_t>(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t cx = std::min(cw - 1, static_cast<std::size_t>((ra[i] - amin) * inv_cell));
-    const std::size_t cy = std::min(ch - 1, static_cast<std::size_t>((rb[i] - bmin) * inv_cell));
-    cell_of[i] = static_cast<std::uint32_t>(cy * cw + cx);
+    cell_of[i] = static_cast<std::uint32_t>(row_of(rb[i]) * cw + col_of(ra[i]));
     ++start[cell_of[i] + 1];
   }
   for (std::size_t c = 0; c < cw * ch; ++c) start[c + 1] += start[c];
   {
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    const auto fill = scratch<std::uint32_t>(cw * ch);
+    std::copy(start.begin(), start.end() - 1, fill.get());
     for (std::size_t i = 0; i < n; ++i) order[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
   }
   // The 5 x 5 cells around a sample reach 2 cells: the axis pitch is found even
-  // when one axis' pitch is up to 4x the other's (the cell is their mean).
+  // when one axis' pitch is up to 4x the other's (the cell is their mean). The
+  // inner 3 x 3 first: a point of the outer ring is more than a cell away along
+  // one axis (and, to count for the other axis, more than two cells along it), so
+  // once both spacings are below a cell the ring cannot shorten them (0.99: the
+  // cell edges' rounding).
   std::vector<double> spacing_a, spacing_b;
   const std::size_t stride = std::max<std::size_t>(1, n / kPitchSamples);
   for (std::size_t i = 0; i < n; i += stride) {
     const long cx = static_cast<long>(cell_of[i] % cw), cy = static_cast<long>(cell_of[i] / cw);
     double best_a = INFINITY, best_b = INFINITY;
-    for (long dy = -2; dy <= 2; ++dy)
-      for (long dx = -2; dx <= 2; ++dx) {
-        const long x = cx + dx, y = cy + dy;
-        if (x < 0 || y < 0 || x >= static_cast<long>(cw) || y >= static_cast<long>(ch)) continue;
-        const std::size_t c = static_cast<std::size_t>(y) * cw + static_cast<std::size_t>(x);
-        for (std::uint32_t k = start[c]; k < start[c + 1]; ++k) {
-          const std::uint32_t j = order[k];
-          const double da = std::abs(ra[j] - ra[i]), db = std::abs(rb[j] - rb[i]);
-          if (db < kConeTan * da) best_a = std::min(best_a, da);
-          if (da < kConeTan * db) best_b = std::min(best_b, db);
+    auto scan = [&](long reach, bool ring_only) {
+      for (long dy = -reach; dy <= reach; ++dy)
+        for (long dx = -reach; dx <= reach; ++dx) {
+          if (ring_only && std::abs(dx) < reach && std::abs(dy) < reach) continue;
+          const long x = cx + dx, y = cy + dy;
+          if (x < 0 || y < 0 || x >= static_cast<long>(cw) || y >= static_cast<long>(ch)) continue;
+          const std::size_t c = static_cast<std::size_t>(y) * cw + static_cast<std::size_t>(x);
+          for (std::uint32_t k = start[c]; k < start[c + 1]; ++k) {
+            const std::uint32_t j = order[k];
+            const double da = std::abs(ra[j] - ra[i]), db = std::abs(rb[j] - rb[i]);
+            if (db < kConeTan * da) best_a = std::min(best_a, da);
+            if (da < kConeTan * db) best_b = std::min(best_b, db);
+          }
         }
-      }
+    };
+    scan(1, false);
+    if (!(best_a <= 0.99 * cell && best_b <= 0.99 * cell)) scan(2, true);
     if (std::isfinite(best_a)) spacing_a.push_back(best_a);
     if (std::isfinite(best_b)) spacing_b.push_back(best_b);
   }
@@ -223,8 +300,9 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
     return refuse(std::move(out), "no regular pixel spacing: " + percent(out.stats.regularity) +
                                       " of the neighbour spacings within 25 % of the median (a depth image: > 80 %)");
 
-  // 2. Phase (circular mean over the sample), then the least-squares lattice.
-  auto phase = [&](const std::vector<double>& ray, double pitch, double& coherence) {
+  // 2. Phase (circular mean over the sample), then the least-squares lattice,
+  // which leaves every point's pixel numbers in ku, kv.
+  auto phase = [&](const double* ray, double pitch, double& coherence) {
     double c = 0, s = 0;
     std::size_t m = 0;
     for (std::size_t i = 0; i < n; i += stride, ++m) {
@@ -234,33 +312,43 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
     coherence = std::hypot(c, s) / static_cast<double>(m);
     return std::atan2(s, c) / (2.0 * M_PI) * pitch;  // the offset of pixel 0's ray
   };
-  double offset_a = phase(ra, pitch_a, out.stats.lattice_u), offset_b = phase(rb, pitch_b, out.stats.lattice_v);
-  fit_axis(ra, pitch_a, offset_a);
-  fit_axis(rb, pitch_b, offset_b);
+  double offset_a = phase(ra.get(), pitch_a, out.stats.lattice_u), offset_b = phase(rb.get(), pitch_b, out.stats.lattice_v);
+  const auto ku = scratch<long>(n), kv = scratch<long>(n);
+  fit_axis(ra.get(), n, amin, amax, pitch_a, offset_a, ku.get());
+  fit_axis(rb.get(), n, bmin, bmax, pitch_b, offset_b, kv.get());
 
-  // 3. Placement.
-  std::vector<long> ku(n), kv(n);
-  long umin = 0, umax = 0, vmin = 0, vmax = 0;
+  // 3. Placement. k rises with the ray, so the extreme rays give the extreme
+  // pixel numbers.
   const double inv_a = 1.0 / pitch_a, inv_b = 1.0 / pitch_b;
-  for (std::size_t i = 0; i < n; ++i) {
-    ku[i] = round_to_long((ra[i] - offset_a) * inv_a);
-    kv[i] = round_to_long((rb[i] - offset_b) * inv_b);
-    if (i == 0 || ku[i] < umin) umin = ku[i];
-    if (i == 0 || ku[i] > umax) umax = ku[i];
-    if (i == 0 || kv[i] < vmin) vmin = kv[i];
-    if (i == 0 || kv[i] > vmax) vmax = kv[i];
-  }
+  long umin = round_to_long((amin - offset_a) * inv_a), umax = round_to_long((amax - offset_a) * inv_a);
+  long vmin = round_to_long((bmin - offset_b) * inv_b), vmax = round_to_long((bmax - offset_b) * inv_b);
   // The grid's border: the organized path flags a cluster on it as cut by the
   // image border (QUALITY_CUT_BY_BORDER). An outermost line at least half full
   // is where the sensor's field of view cut the scene (the table runs into it);
   // a sparser one is only where the points end (out of range, cropped, NaNs
   // removed: a bottle top that is the cloud's highest point is not cut), so
   // that side gets one empty line and a cluster there is not flagged.
+  // The points of an outermost line lie in the ray cells within its ray range
+  // (0.01 pixel and one cell of margin): only those cells are counted.
   {
+    auto cells_before = [&](double r, double r0) {  // cell lines [0, c] hold every ray <= r
+      return std::min<std::size_t>(static_cast<std::size_t>(std::max(0.0, (r - r0) * inv_cell)) + 1, 1u << 31);
+    };
+    auto cells_from = [&](double r, double r0) {  // cell lines [c, end) hold every ray >= r
+      const double c = (r - r0) * inv_cell - 1.0;
+      return c <= 0 ? std::size_t{0} : static_cast<std::size_t>(std::min(c, 4.0e9));
+    };
+    const std::size_t left_to = std::min(cw - 1, cells_before(offset_a + (static_cast<double>(umin) + 0.51) * pitch_a, amin));
+    const std::size_t right_from = std::min(cw - 1, cells_from(offset_a + (static_cast<double>(umax) - 0.51) * pitch_a, amin));
+    const std::size_t top_to = std::min(ch - 1, cells_before(offset_b + (static_cast<double>(vmin) + 0.51) * pitch_b, bmin));
+    const std::size_t bottom_from = std::min(ch - 1, cells_from(offset_b + (static_cast<double>(vmax) - 0.51) * pitch_b, bmin));
     std::size_t left = 0, right = 0, top = 0, bottom = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      left += ku[i] == umin, right += ku[i] == umax, top += kv[i] == vmin, bottom += kv[i] == vmax;
+    for (std::size_t y = 0; y < ch; ++y) {
+      for (std::uint32_t k = start[y * cw]; k < start[y * cw + left_to + 1]; ++k) left += ku[order[k]] == umin;
+      for (std::uint32_t k = start[y * cw + right_from]; k < start[(y + 1) * cw]; ++k) right += ku[order[k]] == umax;
     }
+    for (std::uint32_t k = start[0]; k < start[(top_to + 1) * cw]; ++k) top += kv[order[k]] == vmin;
+    for (std::uint32_t k = start[bottom_from * cw]; k < start[ch * cw]; ++k) bottom += kv[order[k]] == vmax;
     const auto full_column = static_cast<double>(vmax - vmin + 1), full_row = static_cast<double>(umax - umin + 1);
     umin -= 2 * left < full_column ? 1 : 0;
     umax += 2 * right < full_column ? 1 : 0;
@@ -282,42 +370,43 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
     return refuse(std::move(out), "the grid (" + std::to_string(W) + " x " + std::to_string(H) + ") would hold " +
                                       percent(static_cast<double>(n) / static_cast<double>(W * H)) +
                                       " points per pixel (at least 6.25 %): the points do not form an image");
-  const float nan = std::numeric_limits<float>::quiet_NaN();
   out.cloud.width = static_cast<std::uint32_t>(W);
   out.cloud.height = static_cast<std::uint32_t>(H);
   out.cloud.intrinsics = out.stats.intrinsics;
-  out.cloud.xyz.assign(3 * W * H, nan);
-  out.source.assign(W * H, RegriddedCloud::kHole);
-  std::vector<float> range(W * H, INFINITY);
+  assign_filled(out.cloud.xyz, 3 * W * H, std::numeric_limits<float>::quiet_NaN());
+  assign_filled(out.source, W * H, RegriddedCloud::kHole);
+  if (cloud.rgb) assign_filled(out.cloud.rgb, 3 * W * H, std::uint8_t{0});
+  // A pixel's range is that of the point it holds, computed again on a
+  // collision (rare) rather than kept per pixel.
+  auto range = [](const float* p) { return std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]); };
   const double hidden_step = kHiddenSlope * std::sqrt(pitch_a * pitch_b);
+  float* xyz = out.cloud.xyz.data();
+  std::uint32_t* source = out.source.data();
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t px = static_cast<std::size_t>(kv[i] - vmin) * W + static_cast<std::size_t>(ku[i] - umin);
     const float* p = cloud.xyz + 3 * static_cast<std::size_t>(idx[i]);
-    const float r = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-    if (out.source[px] != RegriddedCloud::kHole) {
+    if (source[px] != RegriddedCloud::kHole) {
       ++out.stats.collisions;
-      const float near = std::min(r, range[px]), far = std::max(r, range[px]);
+      const float r = range(p), kept = range(cloud.xyz + 3 * static_cast<std::size_t>(source[px]));
+      const float near = std::min(r, kept), far = std::max(r, kept);
       if (far - near > hidden_step * near) ++out.stats.hidden;
-      if (r >= range[px]) continue;
+      if (r >= kept) continue;
     } else {
       ++out.stats.placed;
     }
-    range[px] = r;
-    out.source[px] = idx[i];
-    std::copy(p, p + 3, out.cloud.xyz.begin() + 3 * px);
+    source[px] = idx[i];
+    xyz[3 * px] = p[0], xyz[3 * px + 1] = p[1], xyz[3 * px + 2] = p[2];
+    if (cloud.rgb) {
+      const std::uint8_t* c = cloud.rgb + 3 * static_cast<std::size_t>(idx[i]);
+      std::uint8_t* q = out.cloud.rgb.data() + 3 * px;
+      q[0] = c[0], q[1] = c[1], q[2] = c[2];
+    }
   }
   const double hidden_share = static_cast<double>(out.stats.hidden) / static_cast<double>(n);
   if (hidden_share > kMaxHiddenShare)
     return refuse(std::move(out), percent(hidden_share) +
                                       " of the points lie behind a nearer surface on their own ray (one viewpoint: < 1 %): "
                                       "not a single view from the origin (merged views, or not the camera frame)");
-  if (cloud.rgb) {
-    out.cloud.rgb.assign(3 * W * H, 0);
-    for (std::size_t px = 0; px < W * H; ++px)
-      if (out.source[px] != RegriddedCloud::kHole)
-        std::copy(cloud.rgb + 3 * static_cast<std::size_t>(out.source[px]),
-                  cloud.rgb + 3 * static_cast<std::size_t>(out.source[px]) + 3, out.cloud.rgb.begin() + 3 * px);
-  }
   out.ok = true;
   out.stats.gridded = true;
   return out;

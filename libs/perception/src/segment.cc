@@ -1169,9 +1169,18 @@ bool wants_regrid(const CloudView& cloud, const SegmenterConfig& config) {
 }
 
 void map_to_input(const RegriddedCloud& grid, Segmentation& seg) {
+  // A cluster's pixels ascend; a point list that kept the image's row-major
+  // order (a NaN-stripped PCD) maps them to ascending point indices already, so
+  // the sort runs only when they do not.
   for (Cluster& c : seg.clusters) {
-    for (std::uint32_t& i : c.indices) i = grid.source[i];
-    std::sort(c.indices.begin(), c.indices.end());
+    bool ascending = true;
+    std::uint32_t last = 0;
+    for (std::uint32_t& i : c.indices) {
+      i = grid.source[i];
+      ascending = ascending && i >= last;
+      last = i;
+    }
+    if (!ascending) std::sort(c.indices.begin(), c.indices.end());
   }
   seg.regrid = grid.stats;
 }

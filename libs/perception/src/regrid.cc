@@ -140,30 +140,33 @@ void assign_filled(std::vector<T>& v, std::size_t n, T value) {
 // (0.25: far beyond the rounding of x, ~1e-16 of it). On an image's rays d is
 // about 0 and a pass costs ~20 instructions a point; a lens-distorted lattice
 // (d up to 0.5) takes the passes.
+struct LatticeSums {
+  double sk = 0, sr = 0, skk = 0, skr = 0;
+};
+
+// Every ray's k for (pitch, offset) into k, the fit's sums into s when kSum;
+// returns max |x - k|.
+template <bool kSum>
+double round_all(const double* ray, std::size_t n, double pitch, double offset, long* k, LatticeSums& s) {
+  const double inv = 1.0 / pitch;
+  double d = 0, sk = 0, sr = 0, skk = 0, skr = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = ray[i], x = (r - offset) * inv;
+    const long ki = round_to_long(x);
+    k[i] = ki;
+    const auto kd = static_cast<double>(ki);
+    d = std::max(d, std::abs(x - kd));
+    if (kSum) sk += kd, sr += r, skk += kd * kd, skr += kd * r;
+  }
+  if (kSum) s = {sk, sr, skk, skr};
+  return d;
+}
+
 void fit_axis(const double* ray, std::size_t n, double rmin, double rmax, double& pitch, double& offset, long* k) {
-  struct Sums {
-    double sk = 0, sr = 0, skk = 0, skr = 0;
-  };
-  // Every ray's k for the current pitch and offset; returns max |x - k|.
-  auto round_all = [&](Sums* sums) {
-    const double inv = 1.0 / pitch, o = offset;
-    double d = 0;
-    Sums s;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double r = ray[i], x = (r - o) * inv;
-      const long ki = round_to_long(x);
-      k[i] = ki;
-      const auto kd = static_cast<double>(ki);
-      d = std::max(d, std::abs(x - kd));
-      if (sums) s.sk += kd, s.sr += r, s.skk += kd * kd, s.skr += kd * r;
-    }
-    if (sums) *sums = s;
-    return d;
-  };
   // One fit from the k held: false when it is no refinement (pitch and offset
   // stay); else pitch and offset move to it, and true when k still holds their
   // rounding (see above).
-  auto refit = [&](const Sums& s, double d) {
+  auto refit = [&](const LatticeSums& s, double d) {
     const double nd = static_cast<double>(n);
     const double det = nd * s.skk - s.sk * s.sk;
     if (!(det > 0)) return std::pair{false, true};
@@ -179,14 +182,51 @@ void fit_axis(const double* ray, std::size_t n, double rmin, double rmax, double
     offset = o;
     return std::pair{true, kept};
   };
-  Sums s;
-  double d = round_all(&s);
+  LatticeSums s;
+  double d = round_all<true>(ray, n, pitch, offset, k, s);
   auto [moved, kept] = refit(s, d);
   // The second fit: from the same k the same sums, so the same fit (nothing to do).
   if (!moved || kept) return;
-  d = round_all(&s);
+  d = round_all<true>(ray, n, pitch, offset, k, s);
   std::tie(moved, kept) = refit(s, d);
-  if (!kept) round_all(nullptr);
+  if (!kept) round_all<false>(ray, n, pitch, offset, k, s);
+}
+
+// Step 3's placement: each point to its pixel, the nearer one where two meet.
+// A pixel's range is that of the point it holds, computed again on a collision
+// (rare) rather than kept per pixel. Everything in locals: the colour stores
+// (bytes) could alias anything the loop reads from memory.
+template <bool kRgb>
+void place_points(const CloudView& cloud, const std::uint32_t* idx, const long* ku, const long* kv, std::size_t n,
+                  long umin, long vmin, std::size_t W, double hidden_step, RegriddedCloud& out) {
+  auto range = [](const float* p) { return std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]); };
+  const float* const in = cloud.xyz;
+  const std::uint8_t* const in_rgb = cloud.rgb;
+  float* const xyz = out.cloud.xyz.data();
+  std::uint8_t* const rgb = kRgb ? out.cloud.rgb.data() : nullptr;
+  std::uint32_t* const source = out.source.data();
+  std::size_t placed = 0, collisions = 0, hidden = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t px = static_cast<std::size_t>(kv[i] - vmin) * W + static_cast<std::size_t>(ku[i] - umin);
+    const std::uint32_t j = idx[i];
+    const float* p = in + 3 * static_cast<std::size_t>(j);
+    if (source[px] != RegriddedCloud::kHole) {
+      ++collisions;
+      const float r = range(p), kept = range(in + 3 * static_cast<std::size_t>(source[px]));
+      const float near = std::min(r, kept), far = std::max(r, kept);
+      if (far - near > hidden_step * near) ++hidden;
+      if (r >= kept) continue;
+    } else {
+      ++placed;
+    }
+    source[px] = j;
+    xyz[3 * px] = p[0], xyz[3 * px + 1] = p[1], xyz[3 * px + 2] = p[2];
+    if (kRgb) {
+      const std::uint8_t* c = in_rgb + 3 * static_cast<std::size_t>(j);
+      rgb[3 * px] = c[0], rgb[3 * px + 1] = c[1], rgb[3 * px + 2] = c[2];
+    }
+  }
+  out.stats.placed = placed, out.stats.collisions = collisions, out.stats.hidden = hidden;
 }
 
 }  // namespace
@@ -208,14 +248,15 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
   double amin = INFINITY, amax = -INFINITY, bmin = INFINITY, bmax = -INFINITY;
   for (std::size_t i = 0; i < n_in; ++i) {
     const float* p = cloud.xyz + 3 * i;
-    if (!detail::finite3(p)) continue;
-    if (!(p[2] > 0.0f)) {
-      ++behind;
-      continue;
-    }
     const double a = p[0] / static_cast<double>(p[2]), b = p[1] / static_cast<double>(p[2]);
-    if (std::abs(a) > kMaxRayTan || std::abs(b) > kMaxRayTan) {
-      ++wide;
+    // 0 < z < inf and both rays within the bound: the point is finite (x = a z),
+    // in front and not too wide; anything else is sorted out as it fails.
+    if (!(p[2] > 0.0f && p[2] < INFINITY && std::abs(a) <= kMaxRayTan && std::abs(b) <= kMaxRayTan)) {
+      if (!detail::finite3(p)) continue;
+      if (!(p[2] > 0.0f))
+        ++behind;
+      else
+        ++wide;
       continue;
     }
     ra[n] = a, rb[n] = b, idx[n] = static_cast<std::uint32_t>(i), ++n;
@@ -243,18 +284,18 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
   const double inv_cell = 1.0 / cell;
   auto col_of = [&](double a) { return std::min(cw - 1, static_cast<std::size_t>(static_cast<std::int64_t>((a - amin) * inv_cell))); };
   auto row_of = [&](double b) { return std::min(ch - 1, static_cast<std::size_t>(static_cast<std::int64_t>((b - bmin) * inv_cell))); };
-  std::vector<std::uint32_t> start(cw * ch + 1, 0);
+  // Counting sort of the points by cell: counted into start[c + 2], summed so
+  // start[c + 1] is where cell c begins, and each point placed advances it, so
+  // that afterwards start[c] is where cell c begins (no copy of the offsets).
+  std::vector<std::uint32_t> start(cw * ch + 2, 0);
   const auto order = scratch<std::uint32_t>(n), cell_of = scratch<std::uint32_t>(n);
   for (std::size_t i = 0; i < n; ++i) {
-    cell_of[i] = static_cast<std::uint32_t>(row_of(rb[i]) * cw + col_of(ra[i]));
-    ++start[cell_of[i] + 1];
+    const auto c = static_cast<std::uint32_t>(row_of(rb[i]) * cw + col_of(ra[i]));
+    cell_of[i] = c;
+    ++start[c + 2];
   }
-  for (std::size_t c = 0; c < cw * ch; ++c) start[c + 1] += start[c];
-  {
-    const auto fill = scratch<std::uint32_t>(cw * ch);
-    std::copy(start.begin(), start.end() - 1, fill.get());
-    for (std::size_t i = 0; i < n; ++i) order[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
-  }
+  for (std::size_t c = 2; c < cw * ch + 2; ++c) start[c] += start[c - 1];
+  for (std::size_t i = 0; i < n; ++i) order[start[cell_of[i] + 1]++] = static_cast<std::uint32_t>(i);
   // The 5 x 5 cells around a sample reach 2 cells: the axis pitch is found even
   // when one axis' pitch is up to 4x the other's (the cell is their mean). The
   // inner 3 x 3 first: a point of the outer ring is more than a cell away along
@@ -376,32 +417,11 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
   assign_filled(out.cloud.xyz, 3 * W * H, std::numeric_limits<float>::quiet_NaN());
   assign_filled(out.source, W * H, RegriddedCloud::kHole);
   if (cloud.rgb) assign_filled(out.cloud.rgb, 3 * W * H, std::uint8_t{0});
-  // A pixel's range is that of the point it holds, computed again on a
-  // collision (rare) rather than kept per pixel.
-  auto range = [](const float* p) { return std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]); };
   const double hidden_step = kHiddenSlope * std::sqrt(pitch_a * pitch_b);
-  float* xyz = out.cloud.xyz.data();
-  std::uint32_t* source = out.source.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t px = static_cast<std::size_t>(kv[i] - vmin) * W + static_cast<std::size_t>(ku[i] - umin);
-    const float* p = cloud.xyz + 3 * static_cast<std::size_t>(idx[i]);
-    if (source[px] != RegriddedCloud::kHole) {
-      ++out.stats.collisions;
-      const float r = range(p), kept = range(cloud.xyz + 3 * static_cast<std::size_t>(source[px]));
-      const float near = std::min(r, kept), far = std::max(r, kept);
-      if (far - near > hidden_step * near) ++out.stats.hidden;
-      if (r >= kept) continue;
-    } else {
-      ++out.stats.placed;
-    }
-    source[px] = idx[i];
-    xyz[3 * px] = p[0], xyz[3 * px + 1] = p[1], xyz[3 * px + 2] = p[2];
-    if (cloud.rgb) {
-      const std::uint8_t* c = cloud.rgb + 3 * static_cast<std::size_t>(idx[i]);
-      std::uint8_t* q = out.cloud.rgb.data() + 3 * px;
-      q[0] = c[0], q[1] = c[1], q[2] = c[2];
-    }
-  }
+  if (cloud.rgb)
+    place_points<true>(cloud, idx.get(), ku.get(), kv.get(), n, umin, vmin, W, hidden_step, out);
+  else
+    place_points<false>(cloud, idx.get(), ku.get(), kv.get(), n, umin, vmin, W, hidden_step, out);
   const double hidden_share = static_cast<double>(out.stats.hidden) / static_cast<double>(n);
   if (hidden_share > kMaxHiddenShare)
     return refuse(std::move(out), percent(hidden_share) +

@@ -1169,18 +1169,45 @@ bool wants_regrid(const CloudView& cloud, const SegmenterConfig& config) {
 }
 
 void map_to_input(const RegriddedCloud& grid, Segmentation& seg) {
-  // A cluster's pixels ascend; a point list that kept the image's row-major
-  // order (a NaN-stripped PCD) maps them to ascending point indices already, so
-  // the sort runs only when they do not.
+  // A cluster's point indices, ascending. They are distinct and a cluster
+  // spans a band of the cloud (for a point list in the image's row-major order:
+  // its rows), so they sort through a bitmap over their range: one bit set per
+  // point, then the set bits read out in order (a sort where the range is
+  // sparser than 16 points a 64-bit word). Already ascending: nothing to do.
+  // The same order as std::sort gives.
+  std::vector<std::uint64_t> bits;
   for (Cluster& c : seg.clusters) {
+    if (c.indices.empty()) continue;
     bool ascending = true;
-    std::uint32_t last = 0;
+    std::uint32_t last = 0, lo = std::numeric_limits<std::uint32_t>::max(), hi = 0;
     for (std::uint32_t& i : c.indices) {
       i = grid.source[i];
       ascending = ascending && i >= last;
       last = i;
+      lo = std::min(lo, i), hi = std::max(hi, i);
     }
-    if (!ascending) std::sort(c.indices.begin(), c.indices.end());
+    if (ascending) continue;
+    const std::size_t words = (hi - lo) / 64 + 1;
+    if (words > 4 * c.indices.size()) {
+      std::sort(c.indices.begin(), c.indices.end());
+      continue;
+    }
+    bits.assign(words, 0);
+    bool repeated = false;  // (a point twice: kept twice, as the sort keeps it)
+    for (std::uint32_t i : c.indices) {
+      std::uint64_t& word = bits[(i - lo) / 64];
+      const std::uint64_t bit = std::uint64_t{1} << ((i - lo) % 64);
+      repeated = repeated || (word & bit) != 0;
+      word |= bit;
+    }
+    if (repeated) {
+      std::sort(c.indices.begin(), c.indices.end());
+      continue;
+    }
+    std::uint32_t* out = c.indices.data();
+    for (std::size_t w = 0; w < words; ++w)
+      for (std::uint64_t b = bits[w]; b != 0; b &= b - 1)
+        *out++ = lo + static_cast<std::uint32_t>(64 * w) + static_cast<std::uint32_t>(__builtin_ctzll(b));
   }
   seg.regrid = grid.stats;
 }

@@ -145,14 +145,18 @@ struct LatticeSums {
 };
 
 // Every ray's k for (pitch, offset) into k, the fit's sums into s when kSum;
-// returns max |x - k|.
-template <bool kSum>
+// returns max |x - k|. kCheap: k = floor(x + 0.5) by one addition of
+// 2^21 + 0.5 (x within +-2^20; the caller checks), which differs from
+// round_to_long only where x is within 1e-9 of a half pixel: then the returned
+// max |x - k| is about 0.5 and the caller takes the exact rounding instead.
+template <bool kSum, bool kCheap>
 double round_all(const double* ray, std::size_t n, double pitch, double offset, long* k, LatticeSums& s) {
+  constexpr double kShift = 2097152.0;  // 2^21
   const double inv = 1.0 / pitch;
   double d = 0, sk = 0, sr = 0, skk = 0, skr = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double r = ray[i], x = (r - offset) * inv;
-    const long ki = round_to_long(x);
+    const long ki = kCheap ? static_cast<long>(x + (kShift + 0.5)) - static_cast<long>(kShift) : round_to_long(x);
     k[i] = ki;
     const auto kd = static_cast<double>(ki);
     d = std::max(d, std::abs(x - kd));
@@ -160,6 +164,18 @@ double round_all(const double* ray, std::size_t n, double pitch, double offset, 
   }
   if (kSum) s = {sk, sr, skk, skr};
   return d;
+}
+
+// round_all with the cheap rounding where it is provably the same.
+template <bool kSum>
+double round_all(const double* ray, std::size_t n, double rmin, double rmax, double pitch, double offset, long* k,
+                 LatticeSums& s) {
+  const double inv = 1.0 / pitch;  // x rises with the ray: its extremes are at the extreme rays
+  if (std::max(std::abs((rmin - offset) * inv), std::abs((rmax - offset) * inv)) < 1048576.0) {
+    const double d = round_all<kSum, true>(ray, n, pitch, offset, k, s);
+    if (d < 0.49) return d;
+  }
+  return round_all<kSum, false>(ray, n, pitch, offset, k, s);
 }
 
 void fit_axis(const double* ray, std::size_t n, double rmin, double rmax, double& pitch, double& offset, long* k) {
@@ -183,13 +199,13 @@ void fit_axis(const double* ray, std::size_t n, double rmin, double rmax, double
     return std::pair{true, kept};
   };
   LatticeSums s;
-  double d = round_all<true>(ray, n, pitch, offset, k, s);
+  double d = round_all<true>(ray, n, rmin, rmax, pitch, offset, k, s);
   auto [moved, kept] = refit(s, d);
   // The second fit: from the same k the same sums, so the same fit (nothing to do).
   if (!moved || kept) return;
-  d = round_all<true>(ray, n, pitch, offset, k, s);
+  d = round_all<true>(ray, n, rmin, rmax, pitch, offset, k, s);
   std::tie(moved, kept) = refit(s, d);
-  if (!kept) round_all<false>(ray, n, pitch, offset, k, s);
+  if (!kept) round_all<false>(ray, n, rmin, rmax, pitch, offset, k, s);
 }
 
 // Step 3's placement: each point to its pixel, the nearer one where two meet.

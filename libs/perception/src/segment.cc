@@ -1169,45 +1169,44 @@ bool wants_regrid(const CloudView& cloud, const SegmenterConfig& config) {
 }
 
 void map_to_input(const RegriddedCloud& grid, Segmentation& seg) {
-  // A cluster's point indices, ascending. They are distinct and a cluster
-  // spans a band of the cloud (for a point list in the image's row-major order:
-  // its rows), so they sort through a bitmap over their range: one bit set per
-  // point, then the set bits read out in order (a sort where the range is
-  // sparser than 16 points a 64-bit word). Already ascending: nothing to do.
-  // The same order as std::sort gives.
-  std::vector<std::uint64_t> bits;
-  for (Cluster& c : seg.clusters) {
-    if (c.indices.empty()) continue;
-    bool ascending = true;
-    std::uint32_t last = 0, lo = std::numeric_limits<std::uint32_t>::max(), hi = 0;
-    for (std::uint32_t& i : c.indices) {
-      i = grid.source[i];
-      ascending = ascending && i >= last;
-      last = i;
-      lo = std::min(lo, i), hi = std::max(hi, i);
+  // Every cluster's point indices, ascending (std::sort's order). The clusters'
+  // pixels are marked in one bitmap over the grid, each with its cluster; the
+  // set bits read out in pixel order hand every cluster its pixels ascending,
+  // mapped to their points. A point list that kept the image's row-major order
+  // (a NaN-stripped PCD) maps ascending pixels to ascending points, so only a
+  // cluster whose points come out of order is sorted; a pixel in two clusters
+  // (or twice in one) makes the bitmap useless and every cluster is sorted.
+  const std::size_t pixels = grid.source.size(), nc = seg.clusters.size();
+  std::vector<std::uint64_t> bits(pixels / 64 + 1, 0);
+  const std::unique_ptr<std::uint32_t[]> owner(new std::uint32_t[pixels]);  // read only where a bit is set
+  bool overlap = false;
+  for (std::size_t c = 0; c < nc && !overlap; ++c)
+    for (std::uint32_t px : seg.clusters[c].indices) {
+      const std::uint64_t bit = std::uint64_t{1} << (px % 64);
+      overlap = overlap || (bits[px / 64] & bit) != 0;
+      bits[px / 64] |= bit;
+      owner[px] = static_cast<std::uint32_t>(c);
     }
-    if (ascending) continue;
-    const std::size_t words = (hi - lo) / 64 + 1;
-    if (words > 4 * c.indices.size()) {
+  if (overlap) {
+    for (Cluster& c : seg.clusters) {
+      for (std::uint32_t& i : c.indices) i = grid.source[i];
       std::sort(c.indices.begin(), c.indices.end());
-      continue;
     }
-    bits.assign(words, 0);
-    bool repeated = false;  // (a point twice: kept twice, as the sort keeps it)
-    for (std::uint32_t i : c.indices) {
-      std::uint64_t& word = bits[(i - lo) / 64];
-      const std::uint64_t bit = std::uint64_t{1} << ((i - lo) % 64);
-      repeated = repeated || (word & bit) != 0;
-      word |= bit;
-    }
-    if (repeated) {
-      std::sort(c.indices.begin(), c.indices.end());
-      continue;
-    }
-    std::uint32_t* out = c.indices.data();
-    for (std::size_t w = 0; w < words; ++w)
-      for (std::uint64_t b = bits[w]; b != 0; b &= b - 1)
-        *out++ = lo + static_cast<std::uint32_t>(64 * w) + static_cast<std::uint32_t>(__builtin_ctzll(b));
+  } else {
+    std::vector<std::uint32_t*> next(nc);
+    std::vector<std::uint32_t> last(nc, 0);
+    std::vector<unsigned char> unsorted(nc, 0);
+    for (std::size_t c = 0; c < nc; ++c) next[c] = seg.clusters[c].indices.data();
+    for (std::size_t w = 0; w < bits.size(); ++w)
+      for (std::uint64_t b = bits[w]; b != 0; b &= b - 1) {
+        const std::size_t px = 64 * w + static_cast<std::size_t>(__builtin_ctzll(b));
+        const std::uint32_t c = owner[px], i = grid.source[px];
+        unsorted[c] |= i < last[c];
+        last[c] = i;
+        *next[c]++ = i;
+      }
+    for (std::size_t c = 0; c < nc; ++c)
+      if (unsorted[c]) std::sort(seg.clusters[c].indices.begin(), seg.clusters[c].indices.end());
   }
   seg.regrid = grid.stats;
 }

@@ -27,6 +27,7 @@
 #include "vacgrasp/perception/regrid.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -178,34 +179,92 @@ double round_all(const double* ray, std::size_t n, double rmin, double rmax, dou
   return round_all<kSum, false>(ray, n, pitch, offset, k, s);
 }
 
+// One fit from the sums of k rounded with (pitch, offset), max |x - k| = d:
+// first = false when it is no refinement (pitch and offset stay); else pitch
+// and offset move to it, and second = true when k still holds their rounding
+// (see above).
+std::pair<bool, bool> refit(const LatticeSums& s, double d, std::size_t n, double rmin, double rmax, double& pitch,
+                            double& offset) {
+  const double nd = static_cast<double>(n);
+  const double det = nd * s.skk - s.sk * s.sk;
+  if (!(det > 0)) return {false, true};
+  const double p = (nd * s.skr - s.sk * s.sr) / det;
+  if (!(p > 0) || std::abs(p / pitch - 1.0) > 0.05) return {false, true};  // a fit that moves the pitch 5 % is not a refinement
+  const double o = (s.sr - p * s.sk) / nd;
+  const double inv0 = 1.0 / pitch, inv1 = 1.0 / p;
+  auto x_move = [&](double r) { return std::abs((r - o) * inv1 - (r - offset) * inv0); };
+  const double reach = std::max(std::abs((rmin - o) * inv1), std::abs((rmax - o) * inv1));
+  // (x beyond 1e12 pixels: its own rounding is no longer small; take the pass.)
+  const bool kept = reach < 1e12 && d + std::max(x_move(rmin), x_move(rmax)) < 0.25;
+  pitch = p;
+  offset = o;
+  return {true, kept};
+}
+
 void fit_axis(const double* ray, std::size_t n, double rmin, double rmax, double& pitch, double& offset, long* k) {
-  // One fit from the k held: false when it is no refinement (pitch and offset
-  // stay); else pitch and offset move to it, and true when k still holds their
-  // rounding (see above).
-  auto refit = [&](const LatticeSums& s, double d) {
-    const double nd = static_cast<double>(n);
-    const double det = nd * s.skk - s.sk * s.sk;
-    if (!(det > 0)) return std::pair{false, true};
-    const double p = (nd * s.skr - s.sk * s.sr) / det;
-    if (!(p > 0) || std::abs(p / pitch - 1.0) > 0.05) return std::pair{false, true};  // a fit that moves the pitch 5 % is not a refinement
-    const double o = (s.sr - p * s.sk) / nd;
-    const double inv0 = 1.0 / pitch, inv1 = 1.0 / p;
-    auto x_move = [&](double r) { return std::abs((r - o) * inv1 - (r - offset) * inv0); };
-    const double reach = std::max(std::abs((rmin - o) * inv1), std::abs((rmax - o) * inv1));
-    // (x beyond 1e12 pixels: its own rounding is no longer small; take the pass.)
-    const bool kept = reach < 1e12 && d + std::max(x_move(rmin), x_move(rmax)) < 0.25;
-    pitch = p;
-    offset = o;
-    return std::pair{true, kept};
-  };
   LatticeSums s;
   double d = round_all<true>(ray, n, rmin, rmax, pitch, offset, k, s);
-  auto [moved, kept] = refit(s, d);
+  auto [moved, kept] = refit(s, d, n, rmin, rmax, pitch, offset);
   // The second fit: from the same k the same sums, so the same fit (nothing to do).
   if (!moved || kept) return;
   d = round_all<true>(ray, n, rmin, rmax, pitch, offset, k, s);
-  std::tie(moved, kept) = refit(s, d);
+  std::tie(moved, kept) = refit(s, d, n, rmin, rmax, pitch, offset);
   if (!kept) round_all<false>(ray, n, rmin, rmax, pitch, offset, k, s);
+}
+
+// The cheap rounding of round_all (kCheap).
+inline long floor_half(double x) {
+  constexpr double kShift = 2097152.0;  // 2^21
+  return static_cast<long>(x + (kShift + 0.5)) - static_cast<long>(kShift);
+}
+
+// Placement and the first fit's rounding in one pass (regrid_unorganized's
+// common case, see there): every point's k on both axes from the phase's pitch
+// and offset (floor_half), the fit's sums and max |x - k| per axis, and the
+// point to pixel (ku - umin, kv - vmin). Where two points meet the nearer
+// stays; the pair's ranges go to near_far, since which of them counts as
+// hidden depends on the final pitch.
+template <bool kRgb>
+void place_fused(const CloudView& cloud, const double* ra, const double* rb, const std::uint32_t* idx, std::size_t n,
+                 const double (&lattice)[4], long umin, long vmin, std::size_t W, LatticeSums (&sums)[2], double (&d)[2],
+                 std::vector<std::pair<float, float>>& near_far, RegriddedCloud& out) {
+  auto range = [](const float* p) { return std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]); };
+  const double oa = lattice[1], inva = 1.0 / lattice[0], ob = lattice[3], invb = 1.0 / lattice[2];
+  const float* const in = cloud.xyz;
+  const std::uint8_t* const in_rgb = cloud.rgb;
+  float* const xyz = out.cloud.xyz.data();
+  std::uint8_t* const rgb = kRgb ? out.cloud.rgb.data() : nullptr;
+  std::uint32_t* const source = out.source.data();
+  std::size_t placed = 0, collisions = 0;
+  double da = 0, db = 0, ska = 0, sra = 0, skka = 0, skra = 0, skb = 0, srb = 0, skkb = 0, skrb = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = ra[i], b = rb[i], xa = (a - oa) * inva, xb = (b - ob) * invb;
+    const long ku = floor_half(xa), kv = floor_half(xb);
+    const auto kda = static_cast<double>(ku), kdb = static_cast<double>(kv);
+    da = std::max(da, std::abs(xa - kda)), db = std::max(db, std::abs(xb - kdb));
+    ska += kda, sra += a, skka += kda * kda, skra += kda * a;
+    skb += kdb, srb += b, skkb += kdb * kdb, skrb += kdb * b;
+    const std::size_t px = static_cast<std::size_t>(kv - vmin) * W + static_cast<std::size_t>(ku - umin);
+    const std::uint32_t j = idx[i];
+    const float* p = in + 3 * static_cast<std::size_t>(j);
+    if (source[px] != RegriddedCloud::kHole) {
+      ++collisions;
+      const float r = range(p), kept = range(in + 3 * static_cast<std::size_t>(source[px]));
+      near_far.emplace_back(std::min(r, kept), std::max(r, kept));
+      if (r >= kept) continue;
+    } else {
+      ++placed;
+    }
+    source[px] = j;
+    xyz[3 * px] = p[0], xyz[3 * px + 1] = p[1], xyz[3 * px + 2] = p[2];
+    if (kRgb) {
+      const std::uint8_t* c = in_rgb + 3 * static_cast<std::size_t>(j);
+      rgb[3 * px] = c[0], rgb[3 * px + 1] = c[1], rgb[3 * px + 2] = c[2];
+    }
+  }
+  sums[0] = {ska, sra, skka, skra}, sums[1] = {skb, srb, skkb, skrb};
+  d[0] = da, d[1] = db;
+  out.stats.placed = placed, out.stats.collisions = collisions;
 }
 
 // Step 3's placement: each point to its pixel, the nearer one where two meet.
@@ -357,8 +416,8 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
     return refuse(std::move(out), "no regular pixel spacing: " + percent(out.stats.regularity) +
                                       " of the neighbour spacings within 25 % of the median (a depth image: > 80 %)");
 
-  // 2. Phase (circular mean over the sample), then the least-squares lattice,
-  // which leaves every point's pixel numbers in ku, kv.
+  // 2. Phase (circular mean over the sample); the least-squares lattice
+  // follows with the placement (3).
   auto phase = [&](const double* ray, double pitch, double& coherence) {
     double c = 0, s = 0;
     std::size_t m = 0;
@@ -370,24 +429,19 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
     return std::atan2(s, c) / (2.0 * M_PI) * pitch;  // the offset of pixel 0's ray
   };
   double offset_a = phase(ra.get(), pitch_a, out.stats.lattice_u), offset_b = phase(rb.get(), pitch_b, out.stats.lattice_v);
-  const auto ku = scratch<long>(n), kv = scratch<long>(n);
-  fit_axis(ra.get(), n, amin, amax, pitch_a, offset_a, ku.get());
-  fit_axis(rb.get(), n, bmin, bmax, pitch_b, offset_b, kv.get());
 
   // 3. Placement. k rises with the ray, so the extreme rays give the extreme
-  // pixel numbers.
-  const double inv_a = 1.0 / pitch_a, inv_b = 1.0 / pitch_b;
-  long umin = round_to_long((amin - offset_a) * inv_a), umax = round_to_long((amax - offset_a) * inv_a);
-  long vmin = round_to_long((bmin - offset_b) * inv_b), vmax = round_to_long((bmax - offset_b) * inv_b);
-  // The grid's border: the organized path flags a cluster on it as cut by the
-  // image border (QUALITY_CUT_BY_BORDER). An outermost line at least half full
-  // is where the sensor's field of view cut the scene (the table runs into it);
-  // a sparser one is only where the points end (out of range, cropped, NaNs
-  // removed: a bottle top that is the cloud's highest point is not cut), so
-  // that side gets one empty line and a cluster there is not flagged.
-  // The points of an outermost line lie in the ray cells within its ray range
-  // (0.01 pixel and one cell of margin): only those cells are counted.
-  {
+  // pixel numbers. The grid's border: the organized path flags a cluster on it
+  // as cut by the image border (QUALITY_CUT_BY_BORDER). An outermost line at
+  // least half full is where the sensor's field of view cut the scene (the
+  // table runs into it); a sparser one is only where the points end (out of
+  // range, cropped, NaNs removed: a bottle top that is the cloud's highest
+  // point is not cut), so that side gets one empty line and a cluster there is
+  // not flagged. The points of an outermost line lie in the ray cells within its
+  // ray range (0.01 pixel and one cell of margin): only those cells are counted.
+  // Returns umin, umax, vmin, vmax of the grid (padding included) for the
+  // lattice {pitch_a, offset_a, pitch_b, offset_b} and its k of point j.
+  auto grid_frame = [&](const double (&lat)[4], long umin, long umax, long vmin, long vmax, auto&& k_u, auto&& k_v) {
     auto cells_before = [&](double r, double r0) {  // cell lines [0, c] hold every ray <= r
       return std::min<std::size_t>(static_cast<std::size_t>(std::max(0.0, (r - r0) * inv_cell)) + 1, 1u << 31);
     };
@@ -395,26 +449,90 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
       const double c = (r - r0) * inv_cell - 1.0;
       return c <= 0 ? std::size_t{0} : static_cast<std::size_t>(std::min(c, 4.0e9));
     };
-    const std::size_t left_to = std::min(cw - 1, cells_before(offset_a + (static_cast<double>(umin) + 0.51) * pitch_a, amin));
-    const std::size_t right_from = std::min(cw - 1, cells_from(offset_a + (static_cast<double>(umax) - 0.51) * pitch_a, amin));
-    const std::size_t top_to = std::min(ch - 1, cells_before(offset_b + (static_cast<double>(vmin) + 0.51) * pitch_b, bmin));
-    const std::size_t bottom_from = std::min(ch - 1, cells_from(offset_b + (static_cast<double>(vmax) - 0.51) * pitch_b, bmin));
+    const std::size_t left_to = std::min(cw - 1, cells_before(lat[1] + (static_cast<double>(umin) + 0.51) * lat[0], amin));
+    const std::size_t right_from = std::min(cw - 1, cells_from(lat[1] + (static_cast<double>(umax) - 0.51) * lat[0], amin));
+    const std::size_t top_to = std::min(ch - 1, cells_before(lat[3] + (static_cast<double>(vmin) + 0.51) * lat[2], bmin));
+    const std::size_t bottom_from = std::min(ch - 1, cells_from(lat[3] + (static_cast<double>(vmax) - 0.51) * lat[2], bmin));
     std::size_t left = 0, right = 0, top = 0, bottom = 0;
     for (std::size_t y = 0; y < ch; ++y) {
-      for (std::uint32_t k = start[y * cw]; k < start[y * cw + left_to + 1]; ++k) left += ku[order[k]] == umin;
-      for (std::uint32_t k = start[y * cw + right_from]; k < start[(y + 1) * cw]; ++k) right += ku[order[k]] == umax;
+      for (std::uint32_t k = start[y * cw]; k < start[y * cw + left_to + 1]; ++k) left += k_u(order[k]) == umin;
+      for (std::uint32_t k = start[y * cw + right_from]; k < start[(y + 1) * cw]; ++k) right += k_u(order[k]) == umax;
     }
-    for (std::uint32_t k = start[0]; k < start[(top_to + 1) * cw]; ++k) top += kv[order[k]] == vmin;
-    for (std::uint32_t k = start[bottom_from * cw]; k < start[ch * cw]; ++k) bottom += kv[order[k]] == vmax;
+    for (std::uint32_t k = start[0]; k < start[(top_to + 1) * cw]; ++k) top += k_v(order[k]) == vmin;
+    for (std::uint32_t k = start[bottom_from * cw]; k < start[ch * cw]; ++k) bottom += k_v(order[k]) == vmax;
     const auto full_column = static_cast<double>(vmax - vmin + 1), full_row = static_cast<double>(umax - umin + 1);
     umin -= 2 * left < full_column ? 1 : 0;
     umax += 2 * right < full_column ? 1 : 0;
     vmin -= 2 * top < full_row ? 1 : 0;
     vmax += 2 * bottom < full_row ? 1 : 0;
+    // The grid as a camera whose image starts that many pixels earlier (RegridOptions).
+    umin -= static_cast<long>(options.pad_left_px);
+    vmin -= static_cast<long>(options.pad_top_px);
+    return std::array<long, 4>{umin, umax, vmin, vmax};
+  };
+  auto fits = [&](const std::array<long, 4>& f) {
+    const auto w = static_cast<std::size_t>(f[1] - f[0] + 1), h = static_cast<std::size_t>(f[3] - f[2] + 1);
+    return w * h <= options.max_pixels && h >= 2 && !(static_cast<double>(n) < kMinFill * static_cast<double>(w * h));
+  };
+  auto allocate = [&](const std::array<long, 4>& f) {
+    const auto w = static_cast<std::size_t>(f[1] - f[0] + 1), h = static_cast<std::size_t>(f[3] - f[2] + 1);
+    assign_filled(out.cloud.xyz, 3 * w * h, std::numeric_limits<float>::quiet_NaN());
+    assign_filled(out.source, w * h, RegriddedCloud::kHole);
+    if (cloud.rgb) assign_filled(out.cloud.rgb, 3 * w * h, std::uint8_t{0});
+  };
+  // The common case in one pass: if the fit keeps every k of the phase's
+  // lattice (fit_axis: not moved, or moved and kept on both axes) and
+  // floor_half is round_to_long there (max |x - k| < 0.49), the grid is that of
+  // those k, so the points are placed while the fit's sums are taken, into the
+  // grid those k give. Otherwise (a distorted lattice, a pitch far off) the
+  // grid is made again the long way.
+  std::array<long, 4> frame{};
+  bool placed = false;
+  std::size_t hidden = 0;
+  {
+    const double lat0[4] = {pitch_a, offset_a, pitch_b, offset_b};
+    const double inva = 1.0 / pitch_a, invb = 1.0 / pitch_b;
+    auto reach = [](double r0, double r1, double o, double inv) { return std::max(std::abs((r0 - o) * inv), std::abs((r1 - o) * inv)); };
+    if (reach(amin, amax, offset_a, inva) < 1048576.0 && reach(bmin, bmax, offset_b, invb) < 1048576.0) {
+      auto k_u = [&](std::uint32_t j) { return floor_half((ra[j] - offset_a) * inva); };
+      auto k_v = [&](std::uint32_t j) { return floor_half((rb[j] - offset_b) * invb); };
+      const std::array<long, 4> f =
+          grid_frame(lat0, floor_half((amin - offset_a) * inva), floor_half((amax - offset_a) * inva),
+                     floor_half((bmin - offset_b) * invb), floor_half((bmax - offset_b) * invb), k_u, k_v);
+      if (fits(f)) {
+        allocate(f);
+        LatticeSums sums[2];
+        double d[2];
+        std::vector<std::pair<float, float>> near_far;
+        const auto W = static_cast<std::size_t>(f[1] - f[0] + 1);
+        if (cloud.rgb)
+          place_fused<true>(cloud, ra.get(), rb.get(), idx.get(), n, lat0, f[0], f[2], W, sums, d, near_far, out);
+        else
+          place_fused<false>(cloud, ra.get(), rb.get(), idx.get(), n, lat0, f[0], f[2], W, sums, d, near_far, out);
+        double pa = pitch_a, oa = offset_a, pb = pitch_b, ob = offset_b;
+        const auto [moved_a, kept_a] = refit(sums[0], d[0], n, amin, amax, pa, oa);
+        const auto [moved_b, kept_b] = refit(sums[1], d[1], n, bmin, bmax, pb, ob);
+        if (d[0] < 0.49 && d[1] < 0.49 && (!moved_a || kept_a) && (!moved_b || kept_b)) {
+          pitch_a = pa, offset_a = oa, pitch_b = pb, offset_b = ob;
+          const double hidden_step = kHiddenSlope * std::sqrt(pitch_a * pitch_b);
+          for (const auto& [near, far] : near_far) hidden += far - near > hidden_step * near ? 1 : 0;
+          frame = f;
+          placed = true;
+        }
+      }
+    }
   }
-  // The grid as a camera whose image starts that many pixels earlier (RegridOptions).
-  umin -= static_cast<long>(options.pad_left_px);
-  vmin -= static_cast<long>(options.pad_top_px);
+  const auto ku = scratch<long>(placed ? 0 : n), kv = scratch<long>(placed ? 0 : n);
+  if (!placed) {
+    fit_axis(ra.get(), n, amin, amax, pitch_a, offset_a, ku.get());
+    fit_axis(rb.get(), n, bmin, bmax, pitch_b, offset_b, kv.get());
+    const double inv_a = 1.0 / pitch_a, inv_b = 1.0 / pitch_b;
+    const double lat[4] = {pitch_a, offset_a, pitch_b, offset_b};
+    frame = grid_frame(lat, round_to_long((amin - offset_a) * inv_a), round_to_long((amax - offset_a) * inv_a),
+                       round_to_long((bmin - offset_b) * inv_b), round_to_long((bmax - offset_b) * inv_b),
+                       [&](std::uint32_t j) { return ku[j]; }, [&](std::uint32_t j) { return kv[j]; });
+  }
+  const long umin = frame[0], umax = frame[1], vmin = frame[2], vmax = frame[3];
   const auto W = static_cast<std::size_t>(umax - umin + 1), H = static_cast<std::size_t>(vmax - vmin + 1);
   out.stats.width = static_cast<std::uint32_t>(W);
   out.stats.height = static_cast<std::uint32_t>(H);
@@ -430,14 +548,16 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
   out.cloud.width = static_cast<std::uint32_t>(W);
   out.cloud.height = static_cast<std::uint32_t>(H);
   out.cloud.intrinsics = out.stats.intrinsics;
-  assign_filled(out.cloud.xyz, 3 * W * H, std::numeric_limits<float>::quiet_NaN());
-  assign_filled(out.source, W * H, RegriddedCloud::kHole);
-  if (cloud.rgb) assign_filled(out.cloud.rgb, 3 * W * H, std::uint8_t{0});
-  const double hidden_step = kHiddenSlope * std::sqrt(pitch_a * pitch_b);
-  if (cloud.rgb)
-    place_points<true>(cloud, idx.get(), ku.get(), kv.get(), n, umin, vmin, W, hidden_step, out);
-  else
-    place_points<false>(cloud, idx.get(), ku.get(), kv.get(), n, umin, vmin, W, hidden_step, out);
+  if (placed) {
+    out.stats.hidden = hidden;
+  } else {
+    allocate(frame);
+    const double hidden_step = kHiddenSlope * std::sqrt(pitch_a * pitch_b);
+    if (cloud.rgb)
+      place_points<true>(cloud, idx.get(), ku.get(), kv.get(), n, umin, vmin, W, hidden_step, out);
+    else
+      place_points<false>(cloud, idx.get(), ku.get(), kv.get(), n, umin, vmin, W, hidden_step, out);
+  }
   const double hidden_share = static_cast<double>(out.stats.hidden) / static_cast<double>(n);
   if (hidden_share > kMaxHiddenShare)
     return refuse(std::move(out), percent(hidden_share) +

@@ -157,6 +157,21 @@ bool parallel_to_table(const Eigen::Vector3d& na, const Eigen::Vector3d& nb, con
   return std::abs(na.dot(table.normal)) >= cos_normal && std::abs(nb.dot(table.normal)) >= cos_normal;
 }
 
+// The image line's pixels: x_s = u0 + round(s d / n) for s = 1 .. n - 1 (|d| <=
+// n), rounded half away from zero as std::lround(double(s) * d / n) rounds
+// (that quotient is exact where it is a half, and elsewhere at least 1 / (2 n)
+// from one, far beyond its rounding), stepped in integers: floor((2 s |d| + n)
+// / (2 n)), its remainder carried from step to step. The two lround calls were
+// ~50 of the ~110 instructions per pixel of the see-through test.
+struct LineStep {
+  int sign, d2, n2, q = 0, rem;
+  LineStep(int d, int n) : sign(d < 0 ? -1 : 1), d2(2 * std::abs(d)), n2(2 * n), rem(n) {}
+  int next() {
+    rem += d2;
+    if (rem >= n2) rem -= n2, ++q;
+    return sign * q;
+  }
+};
 // Seen through (the fourth test above): pixel a and pixel b on one convex
 // object see no surface farther than the segment between their points on the
 // image line between them. A pixel whose point lies behind the segment by more
@@ -165,16 +180,24 @@ bool parallel_to_table(const Eigen::Vector3d& na, const Eigen::Vector3d& nb, con
 // lies in the plane of the camera centre, p and q, up to the pixel's rounding).
 // Pixels without a point (shadows, holes) say nothing.
 bool seen_through(const Grid& g, int ua, int va, int ub, int vb, double margin_m) {
-  const Eigen::Vector3d p = g.at(ua, va).cast<double>(), pq = g.at(ub, vb).cast<double>() - p;
+  const Eigen::Vector3d p = g.at(ua, va).cast<double>(), q = g.at(ub, vb).cast<double>(), pq = q - p;
   const int n = std::max(std::abs(ub - ua), std::abs(vb - va));
+  LineStep su(ub - ua, n), sv(vb - va, n);
   for (int s = 1; s < n; ++s) {
-    const int x = ua + static_cast<int>(std::lround(static_cast<double>(s) * (ub - ua) / n));
-    const int y = va + static_cast<int>(std::lround(static_cast<double>(s) * (vb - va) / n));
-    if (!g.valid(x, y)) continue;
-    const Eigen::Vector3d seen = g.at(x, y).cast<double>();
+    // Between two grid pixels: inside the grid, only the point's validity to test.
+    const int x = ua + su.next(), y = va + sv.next();
+    const Eigen::Vector3f& at = g.at(x, y);
+    if (!std::isfinite(at.x())) continue;
+    const Eigen::Vector3d seen = at.cast<double>();
     const double range = seen.norm();
     if (!(range > 0)) continue;
-    const Eigen::Vector3d ray = seen / range, across = pq.cross(ray);
+    const Eigen::Vector3d ray = seen / range;
+    // The segment's point's depth along the ray, (p + t pq) . ray for t in [0, 1],
+    // lies between p's and q's: a point nearer than both plus the margin (the
+    // occluder, most pixels of a line) cannot be behind it; the exact point is
+    // found only for the others.
+    if (range <= std::min(p.dot(ray), q.dot(ray)) + margin_m) continue;
+    const Eigen::Vector3d across = pq.cross(ray);
     if (!(across.squaredNorm() > 0)) continue;  // the segment along the ray: no point to compare
     const double t = std::clamp(-p.cross(ray).dot(across) / across.squaredNorm(), 0.0, 1.0);
     if (range > (p + t * pq).dot(ray) + margin_m) return true;
@@ -337,10 +360,6 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
   const double slope = std::tan(kSlopeDeg * M_PI / 180.0);
   const double margin = c.cluster_tolerance_m;
   auto range = [&](int u, int v) { return static_cast<double>(g.at(u, v).norm()); };
-  std::vector<Eigen::Vector3d> chroma_of;
-  std::vector<int> chroma_n;
-  std::vector<double> spread;
-  cluster_chromaticity(label, clusters, rgb, chroma_of, chroma_n, spread);
   std::map<std::pair<int, int>, PairEvidence> evidence;
   // Each pixel's patch normal (of its own cluster's pixels), computed the first
   // time a walk needs it: the top test and the same-surface test of many walks
@@ -490,37 +509,85 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
       }
     }
 
-  std::vector<Pixels> pixels_of;  // each cluster's pixels, built for the first pair that passes the tests above
+  // Each cluster's pixels in scan order, built for the first pair that passes
+  // the line counts (real clutter has hundreds of pairs; few pass).
+  std::vector<Pixels> pixels_of;
+  bool all_valid = true;  // every labelled pixel has a point (the clusters are of points)
+  auto build_pixels = [&] {
+    if (!pixels_of.empty()) return;
+    pixels_of.resize(static_cast<std::size_t>(clusters));
+    for (int v = 0; v < H; ++v) {
+      const std::int32_t* row = label.data() + static_cast<std::size_t>(v) * W;
+      for (int u = skip_unlabelled(row, 0, W); u < W; u = skip_unlabelled(row, u + 1, W)) {
+        if (row[u] < 0) continue;
+        if (g.valid(u, v)) pixels_of[row[u]].emplace_back(u, v);
+        else all_valid = false;
+      }
+    }
+  };
+  // Each cluster's chromaticity (cluster_chromaticity's figures: the same sums in
+  // the same grid order over its own pixels), computed for the clusters of the
+  // pairs that pass the line counts only; two whole-grid passes did every
+  // cluster's before (~6 M instructions on a real clutter frame).
+  std::vector<Eigen::Vector3d> chroma_of(static_cast<std::size_t>(clusters), Eigen::Vector3d::Zero());
+  std::vector<int> chroma_n(static_cast<std::size_t>(clusters), 0);
+  std::vector<double> spread(static_cast<std::size_t>(clusters), 0.0);
+  std::vector<char> chroma_known(static_cast<std::size_t>(clusters), 0);
+  auto chroma = [&](int l) {
+    if (!colour || chroma_known[l]) return;
+    chroma_known[l] = 1;
+    build_pixels();
+    if (!all_valid) {  // a labelled pixel without a point: the whole-grid figures, as before
+      cluster_chromaticity(label, clusters, rgb, chroma_of, chroma_n, spread);
+      std::fill(chroma_known.begin(), chroma_known.end(), 1);
+      return;
+    }
+    auto chromaticity = [&](const std::pair<int, int>& px, Eigen::Vector3d& x) {
+      const std::size_t k = static_cast<std::size_t>(px.second) * W + px.first;
+      const double sum = 1.0 * rgb[3 * k] + rgb[3 * k + 1] + rgb[3 * k + 2];
+      if (sum < 30) return false;  // too dark for a chromaticity
+      x = Eigen::Vector3d(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]) / sum;
+      return true;
+    };
+    Eigen::Vector3d x;
+    for (const auto& px : pixels_of[l])
+      if (chromaticity(px, x)) chroma_of[l] += x, ++chroma_n[l];
+    if (chroma_n[l] == 0) return;
+    chroma_of[l] /= chroma_n[l];
+    for (const auto& px : pixels_of[l])
+      if (chromaticity(px, x)) spread[l] += (x - chroma_of[l]).squaredNorm();
+    spread[l] = std::sqrt(spread[l] / chroma_n[l]);
+  };
   std::function<int(int)> find = [&](int x) { return group[x] == x ? x : group[x] = find(group[x]); };
+  Pixels joined_a, joined_b;
   for (const auto& [pair, e] : evidence) {
     const bool by_range = e.consistent >= kMinLines && e.consistent >= kMinConsistentFraction * e.lines;
     const bool by_top = e.consistent_top >= kMinLines && e.consistent_top >= kMinConsistentFraction * e.lines_top;
     if (!by_range && !by_top) continue;
     const int ca = pair.first, cb = pair.second;
+    chroma(ca), chroma(cb);
     const double chroma_m = colour && chroma_n[ca] > 0 && chroma_n[cb] > 0 ? (chroma_of[ca] - chroma_of[cb]).norm() : 0.0;
     const double spread_m = std::max(spread[ca], spread[cb]);
     if (chroma_m > kChromaSpreads * spread_m && chroma_m > 0) continue;  // two colours: two objects
     const int ra = find(ca), rb = find(cb);
     if (ra == rb) continue;
     // Seen through: the groups as joined so far (a chain of joins must stay
-    // one convex object too), each group's pixels in scan order.
-    if (pixels_of.empty()) {
-      pixels_of.resize(static_cast<std::size_t>(clusters));
-      for (int v = 0; v < H; ++v) {
-        const std::int32_t* row = label.data() + static_cast<std::size_t>(v) * W;
-        for (int u = skip_unlabelled(row, 0, W); u < W; u = skip_unlabelled(row, u + 1, W))
-          if (row[u] >= 0 && g.valid(u, v)) pixels_of[row[u]].emplace_back(u, v);
-      }
-    }
-    auto pixels_of_group = [&](int root) {
-      Pixels px;
+    // one convex object too), each group's pixels in scan order: a group of one
+    // cluster is its list as built; only a group of several is merged and sorted.
+    build_pixels();
+    auto pixels_of_group = [&](int root, Pixels& px) -> const Pixels& {
+      int members = 0, only = -1;
+      for (int i = 0; i < clusters; ++i)
+        if (find(i) == root) ++members, only = i;
+      if (members == 1) return pixels_of[only];
+      px.clear();
       for (int i = 0; i < clusters; ++i)
         if (find(i) == root) px.insert(px.end(), pixels_of[i].begin(), pixels_of[i].end());
       std::sort(px.begin(), px.end(), [](const auto& x, const auto& y) { return std::tie(x.second, x.first) < std::tie(y.second, y.first); });
       return px;
     };
     const double limit = by_range ? kMaxSeenThroughFraction : kMaxSeenThroughFractionTopPlane;
-    const double through = seen_through_fraction(g, pixels_of_group(ra), pixels_of_group(rb), margin, limit);
+    const double through = seen_through_fraction(g, pixels_of_group(ra, joined_a), pixels_of_group(rb, joined_b), margin, limit);
     if (through > limit) continue;  // two objects side by side
     group[std::max(ra, rb)] = std::min(ra, rb);
     if (reasons) {

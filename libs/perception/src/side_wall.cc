@@ -96,6 +96,49 @@ double outside_distance(const std::vector<Vec2>& hull, const Vec2& p) {
   return d;
 }
 
+// The pixels within kWindowPx (Chebyshev: the square window the passes below
+// scan) of a pixel of `src` (an image box, inclusive) for which in(x, y) holds:
+// over `src` grown by kWindowPx and clipped to the grid (`out`), row by row
+// (out.x1 - out.x0 + 1 per row). A square window is a row window of a column
+// window, so two passes of prefix counts give it at a few instructions per pixel
+// of the box, where the window scan read 81 labels per pixel of the cluster.
+struct Box {
+  int x0 = 0, x1 = -1, y0 = 0, y1 = -1;
+};
+template <class In>
+std::vector<char> near_mask(int W, int H, const Box& src, In in, Box& out) {
+  constexpr int r = kWindowPx;
+  out = {std::max(0, src.x0 - r), std::min(W - 1, src.x1 + r), std::max(0, src.y0 - r), std::min(H - 1, src.y1 + r)};
+  const int sw = src.x1 - src.x0 + 1, sh = src.y1 - src.y0 + 1, w = out.x1 - out.x0 + 1, h = out.y1 - out.y0 + 1;
+  std::vector<char> mask(static_cast<std::size_t>(std::max(0, w)) * std::max(0, h), 0);
+  if (sw <= 0 || sh <= 0) return mask;
+  // Row pass: for each row of src and column x of out, whether in() holds within r columns.
+  std::vector<int> prefix(static_cast<std::size_t>(sw) + 1);
+  std::vector<int> column(static_cast<std::size_t>(sh + 1) * w, 0);  // column prefix counts over src's rows
+  for (int j = 0; j < sh; ++j) {
+    const int y = src.y0 + j;
+    prefix[0] = 0;
+    for (int i = 0; i < sw; ++i) prefix[i + 1] = prefix[i] + (in(src.x0 + i, y) ? 1 : 0);
+    for (int i = 0; i < w; ++i) {
+      const int x = out.x0 + i;
+      const int a = std::max(src.x0, x - r) - src.x0, b = std::min(src.x1, x + r) - src.x0;
+      const int row_hit = a <= b && prefix[b + 1] > prefix[a] ? 1 : 0;
+      column[static_cast<std::size_t>(j + 1) * w + i] = column[static_cast<std::size_t>(j) * w + i] + row_hit;
+    }
+  }
+  // Column pass: whether any row within r rows of y had a hit in that column.
+  for (int k = 0; k < h; ++k) {
+    const int y = out.y0 + k;
+    const int a = std::max(src.y0, y - r) - src.y0, b = std::min(src.y1, y + r) - src.y0;
+    if (a > b) continue;
+    const int* hi = column.data() + static_cast<std::size_t>(b + 1) * w;
+    const int* lo = column.data() + static_cast<std::size_t>(a) * w;
+    char* m = mask.data() + static_cast<std::size_t>(k) * w;
+    for (int i = 0; i < w; ++i) m[i] = hi[i] > lo[i];
+  }
+  return mask;
+}
+
 // The median distance of `points` outside `hull` (0 inside).
 double median_outside(const std::vector<Vec2>& hull, const std::vector<Vec2>& points) {
   std::vector<double> out;
@@ -278,10 +321,25 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
   std::vector<std::vector<char>> touches(static_cast<std::size_t>(clusters));
   for (int l = 0; l < clusters; ++l)
     if (s[l].wall()) touches[l].assign(static_cast<std::size_t>(clusters), 0);
+  // A wall pixel whose window holds no other cluster's pixel adds nothing: most
+  // of a wall's pixels. Which do, from the wall's box (near_mask), before the scan.
+  std::vector<std::vector<char>> foreign_near(static_cast<std::size_t>(clusters));
+  std::vector<Box> foreign_box(static_cast<std::size_t>(clusters));
+  for (int l = 0; l < clusters; ++l) {
+    if (touches[l].empty()) continue;
+    const Box src{std::max(0, s[l].u0 - kWindowPx), std::min(W - 1, s[l].u1 + kWindowPx), std::max(0, s[l].v0 - kWindowPx),
+                  std::min(H - 1, s[l].v1 + kWindowPx)};
+    foreign_near[l] = near_mask(W, H, src, [&](int x, int y) {
+      const std::int32_t t = label[static_cast<std::size_t>(y) * W + x];
+      return t >= 0 && t != l;
+    }, foreign_box[l]);
+  }
   for (const std::int32_t at : labelled) {
     const int v = at / W, u = at % W;
     const std::int32_t l = label[at];
     if (touches[l].empty()) continue;
+    const Box& fb = foreign_box[l];
+    if (!foreign_near[l][static_cast<std::size_t>(v - fb.y0) * (fb.x1 - fb.x0 + 1) + (u - fb.x0)]) continue;
     const Eigen::Vector3f& p = pts[at];
     // The window clipped to the grid by its bounds (lab() gave -1 outside it).
     for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y)
@@ -312,15 +370,19 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
     std::vector<char>& a = image_adjacent[o];
     if (!a.empty()) return a;
     a.assign(static_cast<std::size_t>(clusters), 0);
-    // O's pixels lie in its image box: the box's rows in order visit them as the whole grid's did.
-    for (int v = s[o].v0; v <= s[o].v1; ++v)
-      for (int u = s[o].u0; u <= s[o].u1; ++u) {
-        if (label[static_cast<std::size_t>(v) * W + u] != o) continue;
-        for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y)
-          for (int x = std::max(0, u - kWindowPx); x <= std::min(W - 1, u + kWindowPx); ++x) {
-            const std::int32_t t = label[static_cast<std::size_t>(y) * W + x];
-            if (t >= 0 && t != o) a[t] = 1;
-          }
+    // The clusters with a pixel within the window of one of O's: over O's box
+    // grown by the window, from near_mask (the window scan around each of O's
+    // pixels cost ~4 M instructions on a real clutter frame).
+    Box box;
+    const std::vector<char> near = near_mask(W, H, Box{s[o].u0, s[o].u1, s[o].v0, s[o].v1}, [&](int x, int y) {
+      return label[static_cast<std::size_t>(y) * W + x] == o;
+    }, box);
+    const int w = box.x1 - box.x0 + 1;
+    for (int y = box.y0; y <= box.y1; ++y)
+      for (int x = box.x0; x <= box.x1; ++x) {
+        if (!near[static_cast<std::size_t>(y - box.y0) * w + (x - box.x0)]) continue;
+        const std::int32_t t = label[static_cast<std::size_t>(y) * W + x];
+        if (t >= 0 && t != o) a[t] = 1;
       }
     return a;
   };

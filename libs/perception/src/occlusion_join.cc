@@ -188,15 +188,21 @@ bool seen_through(const Grid& g, int ua, int va, int ub, int vb, double margin_m
     const int x = ua + su.next(), y = va + sv.next();
     const Eigen::Vector3f& at = g.at(x, y);
     if (!std::isfinite(at.x())) continue;
+    const double sx = at.x(), sy = at.y(), sz = at.z();
+    const double range2 = sx * sx + sy * sy + sz * sz;
+    if (!(range2 > 0)) continue;
+    // The segment's point's depth along the ray, (p + t pq) . ray for t in [0, 1],
+    // lies between p's and q's: a point nearer than both plus the margin (the
+    // occluder, most pixels of a line) cannot be behind it; the exact point is
+    // found only for the others. In scalars, times the range (no division):
+    // range^2 <= min(p . seen, q . seen) + margin range.
+    const double range_s = std::sqrt(range2);
+    if (range2 <= std::min(p.x() * sx + p.y() * sy + p.z() * sz, q.x() * sx + q.y() * sy + q.z() * sz) + margin_m * range_s)
+      continue;
     const Eigen::Vector3d seen = at.cast<double>();
     const double range = seen.norm();
     if (!(range > 0)) continue;
     const Eigen::Vector3d ray = seen / range;
-    // The segment's point's depth along the ray, (p + t pq) . ray for t in [0, 1],
-    // lies between p's and q's: a point nearer than both plus the margin (the
-    // occluder, most pixels of a line) cannot be behind it; the exact point is
-    // found only for the others.
-    if (range <= std::min(p.dot(ray), q.dot(ray)) + margin_m) continue;
     const Eigen::Vector3d across = pq.cross(ray);
     if (!(across.squaredNorm() > 0)) continue;  // the segment along the ray: no point to compare
     const double t = std::clamp(-p.cross(ray).dot(across) / across.squaredNorm(), 0.0, 1.0);
@@ -411,10 +417,16 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
     nearer.clear();
     hit_u = -1, hit_v = -1;
     int hit_step = 0;
-    for (int s = 1; s <= max_steps; ++s) {
+    // The walk ends at the grid's edge: the steps to it bound the loop, so the
+    // pixels inside need no bounds tests.
+    int last = max_steps;
+    if (d[0] > 0) last = std::min(last, W - 1 - u);
+    if (d[0] < 0) last = std::min(last, u);
+    if (d[1] > 0) last = std::min(last, H - 1 - v);
+    if (d[1] < 0) last = std::min(last, v);
+    for (int s = 1; s <= last; ++s) {
       const int x = u + s * d[0], y = v + s * d[1];
-      if (x < 0 || y < 0 || x >= W || y >= H) break;
-      if (!g.valid(x, y)) continue;  // shadow or hole: part of the gap
+      if (!std::isfinite(g.at(x, y).x())) continue;  // shadow or hole: part of the gap
       const std::int32_t l = g.lab(x, y);
       const double rq = range(x, y), rh = hidden_range(x, y);
       if (l >= 0 && l != a && rq > rh - margin) {

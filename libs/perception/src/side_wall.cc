@@ -313,8 +313,15 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
     const std::size_t low = static_cast<std::size_t>(0.02 * static_cast<double>(h.size() - 1));
     std::nth_element(h.begin(), h.begin() + static_cast<long>(low), h.end());
     s[l].bottom_m = h[low];
-    s[l].hull = convex_hull(s[l].top_view);
   }
+  // Each cluster's top-view hull, built when a wall first tests it as its host
+  // (the same hull of the same points): most clusters of a real clutter frame
+  // are no wall's candidate, and the hulls were ~1.5 M instructions there.
+  std::vector<char> hull_built(static_cast<std::size_t>(clusters), 0);
+  auto hull_of = [&](int t) -> const std::vector<Vec2>& {
+    if (!hull_built[t]) s[t].hull = convex_hull(s[t].top_view), hull_built[t] = 1;
+    return s[t].hull;
+  };
   // Hosts in the image neighbourhood of each wall, within the gap in 3-D.
   const double gap2 = kMaxGapTolerances * kMaxGapTolerances * tol2;
   // 1: image neighbours; 2: image neighbours within the gap in 3-D.
@@ -416,7 +423,8 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
         if (s[l].top_m > s[t].top_m + c.ransac_distance_m || s[l].top_m < s[t].top_m - gap_m) continue;
         std::vector<Vec2> under = hidden_plane_points(o, s[t].top_m);
         if (under.empty()) continue;
-        under.insert(under.end(), s[t].hull.begin(), s[t].hull.end());
+        const std::vector<Vec2>& hull_t = hull_of(t);
+        under.insert(under.end(), hull_t.begin(), hull_t.end());
         const double median_out = median_outside(convex_hull(std::move(under)), s[l].top_view);
         if (median_out <= c.cluster_tolerance_m && median_out < best_out) best = t, best_occluder = o, best_out = median_out;
       }
@@ -426,7 +434,7 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
       r.precision(3);
       r << "side wall joined under a hidden top (" << s[l].points << " points, top " << s[l].top_m << " m under the host's "
         << s[best].top_m << " m, " << 1000 * best_out << " mm outside its footprint extended under occluder cluster "
-        << best_occluder << ", " << 1000 * median_outside(s[best].hull, s[l].top_view) << " mm outside the visible one); ";
+        << best_occluder << ", " << 1000 * median_outside(hull_of(best), s[l].top_view) << " mm outside the visible one); ";
       why = r.str();
     }
     return best;
@@ -450,7 +458,7 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
       // cluster is its top face alone.)
       if (s[l].top_m > s[t].top_m + c.ransac_distance_m) continue;
       if (s[l].top_m < s[t].bottom_m + c.ransac_distance_m && s[l].top_m < s[t].top_m - c.ransac_distance_m) continue;
-      const double median_out = median_outside(s[t].hull, s[l].top_view);
+      const double median_out = median_outside(hull_of(t), s[l].top_view);
       if (median_out <= c.cluster_tolerance_m && median_out < best_out) {
         best = t;
         best_out = median_out;
@@ -498,7 +506,7 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
       for (int t = 0; t < clusters; ++t) {
         if (touches[l][t] != 2 || !s[t].wall()) continue;
         if (std::abs(s[l].bottom_m - s[t].top_m) > c.ransac_distance_m || s[l].top_m <= s[t].top_m) continue;
-        const double median_out = median_outside(s[t].hull, s[l].top_view);
+        const double median_out = median_outside(hull_of(t), s[l].top_view);
         if (median_out <= c.cluster_tolerance_m && median_out < best_out_cont) best = t, best_out_cont = median_out;
       }
       if (best >= 0) {

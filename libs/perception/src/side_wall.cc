@@ -294,6 +294,11 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
   // (most of this function's cost when no cluster is steep) are not needed.
   if (std::none_of(s.begin(), s.end(), [](const Stats& st) { return st.wall(); })) return group;
   // The heights, top views and image boxes, in the grid order (as the clusters' points).
+  // Each list's size is its cluster's point count: reserved, not grown by doubling.
+  for (int l = 0; l < clusters; ++l) {
+    const std::size_t n = static_cast<std::size_t>(cluster_points[l]);
+    heights[l].reserve(n), s[l].height.reserve(n), s[l].top_view.reserve(n);
+  }
   for (const std::int32_t at : labelled) {
     const int v = at / W, u = at % W;
     const std::int32_t l = label[at];

@@ -161,15 +161,17 @@ bool parallel_to_table(const Eigen::Vector3d& na, const Eigen::Vector3d& nb, con
 // n), rounded half away from zero as std::lround(double(s) * d / n) rounds
 // (that quotient is exact where it is a half, and elsewhere at least 1 / (2 n)
 // from one, far beyond its rounding), stepped in integers: floor((2 s |d| + n)
-// / (2 n)), its remainder carried from step to step. The two lround calls were
-// ~50 of the ~110 instructions per pixel of the see-through test.
+// / (2 n)), its remainder carried from step to step (the line's major axis, |d|
+// = n, steps every time). The two lround calls were ~50 of the ~110
+// instructions per pixel of the see-through test.
 struct LineStep {
-  int sign, d2, n2, q = 0, rem;
-  LineStep(int d, int n) : sign(d < 0 ? -1 : 1), d2(2 * std::abs(d)), n2(2 * n), rem(n) {}
-  int next() {
+  int d2, n2, rem;
+  LineStep(int d, int n) : d2(2 * std::abs(d)), n2(2 * n), rem(n) {}
+  bool next() {  // whether round(s |d| / n) went up by one at this step
     rem += d2;
-    if (rem >= n2) rem -= n2, ++q;
-    return sign * q;
+    if (rem < n2) return false;
+    rem -= n2;
+    return true;
   }
 };
 // Seen through (the fourth test above): pixel a and pixel b on one convex
@@ -181,12 +183,19 @@ struct LineStep {
 // Pixels without a point (shadows, holes) say nothing.
 bool seen_through(const Grid& g, int ua, int va, int ub, int vb, double margin_m) {
   const Eigen::Vector3d p = g.at(ua, va).cast<double>(), q = g.at(ub, vb).cast<double>(), pq = q - p;
-  const int n = std::max(std::abs(ub - ua), std::abs(vb - va));
-  LineStep su(ub - ua, n), sv(vb - va, n);
+  const int du = ub - ua, dv = vb - va, n = std::max(std::abs(du), std::abs(dv));
+  // The grid index walked along the line: the major axis steps each time, the
+  // minor one when its rounded coordinate goes up.
+  const bool along_u = std::abs(du) >= std::abs(dv);
+  const std::ptrdiff_t step_u = du < 0 ? -1 : 1, step_v = dv < 0 ? -g.W : g.W;
+  const std::ptrdiff_t major = along_u ? step_u : step_v, minor = along_u ? step_v : step_u;
+  LineStep minor_axis(along_u ? dv : du, n);
+  std::ptrdiff_t k = static_cast<std::ptrdiff_t>(va) * g.W + ua;
   for (int s = 1; s < n; ++s) {
     // Between two grid pixels: inside the grid, only the point's validity to test.
-    const int x = ua + su.next(), y = va + sv.next();
-    const Eigen::Vector3f& at = g.at(x, y);
+    k += major;
+    if (minor_axis.next()) k += minor;
+    const Eigen::Vector3f& at = (*g.pts)[static_cast<std::size_t>(k)];
     if (!std::isfinite(at.x())) continue;
     const double sx = at.x(), sy = at.y(), sz = at.z();
     const double range2 = sx * sx + sy * sy + sz * sz;

@@ -341,6 +341,11 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
     if (touches[l].empty()) continue;
     const Box src{std::max(0, s[l].u0 - kWindowPx), std::min(W - 1, s[l].u1 + kWindowPx), std::max(0, s[l].v0 - kWindowPx),
                   std::min(H - 1, s[l].v1 + kWindowPx)};
+    // The mask costs a few instructions per pixel of the box grown by the window
+    // twice, the scan it saves ~81 label reads per wall pixel: only where the
+    // box is not mostly empty (a small or thin diagonal wall scans as before).
+    const long box_px = static_cast<long>(src.x1 - src.x0 + 1 + 2 * kWindowPx) * (src.y1 - src.y0 + 1 + 2 * kWindowPx);
+    if (box_px > 8L * s[l].points) continue;
     foreign_near[l] = near_mask(W, H, src, [&](int x, int y) {
       const std::int32_t t = label[static_cast<std::size_t>(y) * W + x];
       return t >= 0 && t != l;
@@ -351,7 +356,8 @@ std::vector<int> attach_side_walls(int W, int H, const std::vector<Eigen::Vector
     const std::int32_t l = label[at];
     if (touches[l].empty()) continue;
     const Box& fb = foreign_box[l];
-    if (!foreign_near[l][static_cast<std::size_t>(v - fb.y0) * (fb.x1 - fb.x0 + 1) + (u - fb.x0)]) continue;
+    if (!foreign_near[l].empty() && !foreign_near[l][static_cast<std::size_t>(v - fb.y0) * (fb.x1 - fb.x0 + 1) + (u - fb.x0)])
+      continue;
     const Eigen::Vector3f& p = pts[at];
     // The window clipped to the grid by its bounds (lab() gave -1 outside it).
     for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y)

@@ -157,6 +157,23 @@ bool parallel_to_table(const Eigen::Vector3d& na, const Eigen::Vector3d& nb, con
   return std::abs(na.dot(table.normal)) >= cos_normal && std::abs(nb.dot(table.normal)) >= cos_normal;
 }
 
+// The image line's pixels: x_s = u0 + round(s d / n) for s = 1 .. n - 1 (|d| <=
+// n), rounded half away from zero as std::lround(double(s) * d / n) rounds
+// (that quotient is exact where it is a half, and elsewhere at least 1 / (2 n)
+// from one, far beyond its rounding), stepped in integers: floor((2 s |d| + n)
+// / (2 n)), its remainder carried from step to step (the line's major axis, |d|
+// = n, steps every time). The two lround calls were ~50 of the ~110
+// instructions per pixel of the see-through test.
+struct LineStep {
+  int d2, n2, rem;
+  LineStep(int d, int n) : d2(2 * std::abs(d)), n2(2 * n), rem(n) {}
+  bool next() {  // whether round(s |d| / n) went up by one at this step
+    rem += d2;
+    if (rem < n2) return false;
+    rem -= n2;
+    return true;
+  }
+};
 // Seen through (the fourth test above): pixel a and pixel b on one convex
 // object see no surface farther than the segment between their points on the
 // image line between them. A pixel whose point lies behind the segment by more
@@ -165,16 +182,37 @@ bool parallel_to_table(const Eigen::Vector3d& na, const Eigen::Vector3d& nb, con
 // lies in the plane of the camera centre, p and q, up to the pixel's rounding).
 // Pixels without a point (shadows, holes) say nothing.
 bool seen_through(const Grid& g, int ua, int va, int ub, int vb, double margin_m) {
-  const Eigen::Vector3d p = g.at(ua, va).cast<double>(), pq = g.at(ub, vb).cast<double>() - p;
-  const int n = std::max(std::abs(ub - ua), std::abs(vb - va));
+  const Eigen::Vector3d p = g.at(ua, va).cast<double>(), q = g.at(ub, vb).cast<double>(), pq = q - p;
+  const int du = ub - ua, dv = vb - va, n = std::max(std::abs(du), std::abs(dv));
+  // The grid index walked along the line: the major axis steps each time, the
+  // minor one when its rounded coordinate goes up.
+  const bool along_u = std::abs(du) >= std::abs(dv);
+  const std::ptrdiff_t step_u = du < 0 ? -1 : 1, step_v = dv < 0 ? -g.W : g.W;
+  const std::ptrdiff_t major = along_u ? step_u : step_v, minor = along_u ? step_v : step_u;
+  LineStep minor_axis(along_u ? dv : du, n);
+  std::ptrdiff_t k = static_cast<std::ptrdiff_t>(va) * g.W + ua;
   for (int s = 1; s < n; ++s) {
-    const int x = ua + static_cast<int>(std::lround(static_cast<double>(s) * (ub - ua) / n));
-    const int y = va + static_cast<int>(std::lround(static_cast<double>(s) * (vb - va) / n));
-    if (!g.valid(x, y)) continue;
-    const Eigen::Vector3d seen = g.at(x, y).cast<double>();
+    // Between two grid pixels: inside the grid, only the point's validity to test.
+    k += major;
+    if (minor_axis.next()) k += minor;
+    const Eigen::Vector3f& at = (*g.pts)[static_cast<std::size_t>(k)];
+    if (!std::isfinite(at.x())) continue;
+    const double sx = at.x(), sy = at.y(), sz = at.z();
+    const double range2 = sx * sx + sy * sy + sz * sz;
+    if (!(range2 > 0)) continue;
+    // The segment's point's depth along the ray, (p + t pq) . ray for t in [0, 1],
+    // lies between p's and q's: a point nearer than both plus the margin (the
+    // occluder, most pixels of a line) cannot be behind it; the exact point is
+    // found only for the others. In scalars, times the range (no division):
+    // range^2 <= min(p . seen, q . seen) + margin range.
+    const double range_s = std::sqrt(range2);
+    if (range2 <= std::min(p.x() * sx + p.y() * sy + p.z() * sz, q.x() * sx + q.y() * sy + q.z() * sz) + margin_m * range_s)
+      continue;
+    const Eigen::Vector3d seen = at.cast<double>();
     const double range = seen.norm();
     if (!(range > 0)) continue;
-    const Eigen::Vector3d ray = seen / range, across = pq.cross(ray);
+    const Eigen::Vector3d ray = seen / range;
+    const Eigen::Vector3d across = pq.cross(ray);
     if (!(across.squaredNorm() > 0)) continue;  // the segment along the ray: no point to compare
     const double t = std::clamp(-p.cross(ray).dot(across) / across.squaredNorm(), 0.0, 1.0);
     if (range > (p + t * pq).dot(ray) + margin_m) return true;
@@ -337,10 +375,6 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
   const double slope = std::tan(kSlopeDeg * M_PI / 180.0);
   const double margin = c.cluster_tolerance_m;
   auto range = [&](int u, int v) { return static_cast<double>(g.at(u, v).norm()); };
-  std::vector<Eigen::Vector3d> chroma_of;
-  std::vector<int> chroma_n;
-  std::vector<double> spread;
-  cluster_chromaticity(label, clusters, rgb, chroma_of, chroma_n, spread);
   std::map<std::pair<int, int>, PairEvidence> evidence;
   // Each pixel's patch normal (of its own cluster's pixels), computed the first
   // time a walk needs it: the top test and the same-surface test of many walks
@@ -392,10 +426,16 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
     nearer.clear();
     hit_u = -1, hit_v = -1;
     int hit_step = 0;
-    for (int s = 1; s <= max_steps; ++s) {
+    // The walk ends at the grid's edge: the steps to it bound the loop, so the
+    // pixels inside need no bounds tests.
+    int last = max_steps;
+    if (d[0] > 0) last = std::min(last, W - 1 - u);
+    if (d[0] < 0) last = std::min(last, u);
+    if (d[1] > 0) last = std::min(last, H - 1 - v);
+    if (d[1] < 0) last = std::min(last, v);
+    for (int s = 1; s <= last; ++s) {
       const int x = u + s * d[0], y = v + s * d[1];
-      if (x < 0 || y < 0 || x >= W || y >= H) break;
-      if (!g.valid(x, y)) continue;  // shadow or hole: part of the gap
+      if (!std::isfinite(g.at(x, y).x())) continue;  // shadow or hole: part of the gap
       const std::int32_t l = g.lab(x, y);
       const double rq = range(x, y), rh = hidden_range(x, y);
       if (l >= 0 && l != a && rq > rh - margin) {
@@ -490,37 +530,85 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
       }
     }
 
-  std::vector<Pixels> pixels_of;  // each cluster's pixels, built for the first pair that passes the tests above
+  // Each cluster's pixels in scan order, built for the first pair that passes
+  // the line counts (real clutter has hundreds of pairs; few pass).
+  std::vector<Pixels> pixels_of;
+  bool all_valid = true;  // every labelled pixel has a point (the clusters are of points)
+  auto build_pixels = [&] {
+    if (!pixels_of.empty()) return;
+    pixels_of.resize(static_cast<std::size_t>(clusters));
+    for (int v = 0; v < H; ++v) {
+      const std::int32_t* row = label.data() + static_cast<std::size_t>(v) * W;
+      for (int u = skip_unlabelled(row, 0, W); u < W; u = skip_unlabelled(row, u + 1, W)) {
+        if (row[u] < 0) continue;
+        if (g.valid(u, v)) pixels_of[row[u]].emplace_back(u, v);
+        else all_valid = false;
+      }
+    }
+  };
+  // Each cluster's chromaticity (cluster_chromaticity's figures: the same sums in
+  // the same grid order over its own pixels), computed for the clusters of the
+  // pairs that pass the line counts only; two whole-grid passes did every
+  // cluster's before (~6 M instructions on a real clutter frame).
+  std::vector<Eigen::Vector3d> chroma_of(static_cast<std::size_t>(clusters), Eigen::Vector3d::Zero());
+  std::vector<int> chroma_n(static_cast<std::size_t>(clusters), 0);
+  std::vector<double> spread(static_cast<std::size_t>(clusters), 0.0);
+  std::vector<char> chroma_known(static_cast<std::size_t>(clusters), 0);
+  auto chroma = [&](int l) {
+    if (!colour || chroma_known[l]) return;
+    chroma_known[l] = 1;
+    build_pixels();
+    if (!all_valid) {  // a labelled pixel without a point: the whole-grid figures, as before
+      cluster_chromaticity(label, clusters, rgb, chroma_of, chroma_n, spread);
+      std::fill(chroma_known.begin(), chroma_known.end(), 1);
+      return;
+    }
+    auto chromaticity = [&](const std::pair<int, int>& px, Eigen::Vector3d& x) {
+      const std::size_t k = static_cast<std::size_t>(px.second) * W + px.first;
+      const double sum = 1.0 * rgb[3 * k] + rgb[3 * k + 1] + rgb[3 * k + 2];
+      if (sum < 30) return false;  // too dark for a chromaticity
+      x = Eigen::Vector3d(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]) / sum;
+      return true;
+    };
+    Eigen::Vector3d x;
+    for (const auto& px : pixels_of[l])
+      if (chromaticity(px, x)) chroma_of[l] += x, ++chroma_n[l];
+    if (chroma_n[l] == 0) return;
+    chroma_of[l] /= chroma_n[l];
+    for (const auto& px : pixels_of[l])
+      if (chromaticity(px, x)) spread[l] += (x - chroma_of[l]).squaredNorm();
+    spread[l] = std::sqrt(spread[l] / chroma_n[l]);
+  };
   std::function<int(int)> find = [&](int x) { return group[x] == x ? x : group[x] = find(group[x]); };
+  Pixels joined_a, joined_b;
   for (const auto& [pair, e] : evidence) {
     const bool by_range = e.consistent >= kMinLines && e.consistent >= kMinConsistentFraction * e.lines;
     const bool by_top = e.consistent_top >= kMinLines && e.consistent_top >= kMinConsistentFraction * e.lines_top;
     if (!by_range && !by_top) continue;
     const int ca = pair.first, cb = pair.second;
+    chroma(ca), chroma(cb);
     const double chroma_m = colour && chroma_n[ca] > 0 && chroma_n[cb] > 0 ? (chroma_of[ca] - chroma_of[cb]).norm() : 0.0;
     const double spread_m = std::max(spread[ca], spread[cb]);
     if (chroma_m > kChromaSpreads * spread_m && chroma_m > 0) continue;  // two colours: two objects
     const int ra = find(ca), rb = find(cb);
     if (ra == rb) continue;
     // Seen through: the groups as joined so far (a chain of joins must stay
-    // one convex object too), each group's pixels in scan order.
-    if (pixels_of.empty()) {
-      pixels_of.resize(static_cast<std::size_t>(clusters));
-      for (int v = 0; v < H; ++v) {
-        const std::int32_t* row = label.data() + static_cast<std::size_t>(v) * W;
-        for (int u = skip_unlabelled(row, 0, W); u < W; u = skip_unlabelled(row, u + 1, W))
-          if (row[u] >= 0 && g.valid(u, v)) pixels_of[row[u]].emplace_back(u, v);
-      }
-    }
-    auto pixels_of_group = [&](int root) {
-      Pixels px;
+    // one convex object too), each group's pixels in scan order: a group of one
+    // cluster is its list as built; only a group of several is merged and sorted.
+    build_pixels();
+    auto pixels_of_group = [&](int root, Pixels& px) -> const Pixels& {
+      int members = 0, only = -1;
+      for (int i = 0; i < clusters; ++i)
+        if (find(i) == root) ++members, only = i;
+      if (members == 1) return pixels_of[only];
+      px.clear();
       for (int i = 0; i < clusters; ++i)
         if (find(i) == root) px.insert(px.end(), pixels_of[i].begin(), pixels_of[i].end());
       std::sort(px.begin(), px.end(), [](const auto& x, const auto& y) { return std::tie(x.second, x.first) < std::tie(y.second, y.first); });
       return px;
     };
     const double limit = by_range ? kMaxSeenThroughFraction : kMaxSeenThroughFractionTopPlane;
-    const double through = seen_through_fraction(g, pixels_of_group(ra), pixels_of_group(rb), margin, limit);
+    const double through = seen_through_fraction(g, pixels_of_group(ra, joined_a), pixels_of_group(rb, joined_b), margin, limit);
     if (through > limit) continue;  // two objects side by side
     group[std::max(ra, rb)] = std::min(ra, rb);
     if (reasons) {

@@ -224,6 +224,21 @@ void cluster_chromaticity(const std::vector<std::int32_t>& label, int clusters, 
                           std::vector<Eigen::Vector3d>& chroma_of, std::vector<int>& chroma_n, std::vector<double>& spread);
 bool grid_patch_normal(int W, int H, const std::vector<Eigen::Vector3f>& pts, const std::vector<std::int32_t>& label,
                        int u, int v, std::int32_t l, Eigen::Vector3d& n);
+// cluster_chromaticity's figures for one cluster at a time, computed the first
+// time a join asks for them (surface_fragment.cc): the fragment, band and resting
+// joins compare the colours of a few candidate pairs, not of every cluster.
+// `pix`: the cluster's grid pixels, ascending (the whole-grid pass's order, so
+// every sum is the same bit for bit); n_px: the grid's size.
+struct LazyChroma {
+  LazyChroma(int clusters, const std::vector<std::uint8_t>& rgb, std::size_t n_px);
+  void ensure(int l, const std::vector<std::size_t>& pix);
+  const std::vector<std::uint8_t>& rgb;
+  bool colour;  // rgb holds 3 bytes a grid pixel
+  std::vector<Eigen::Vector3d> chroma_of;
+  std::vector<int> chroma_n;
+  std::vector<double> spread;
+  std::vector<char> done;
+};
 // The unit eigenvector of the smallest eigenvalue of a symmetric positive
 // semi-definite 3 x 3 matrix (a patch covariance: only its lower triangle is
 // read), in closed form (occlusion_join.cc): the smallest root of the
@@ -278,8 +293,11 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
 // u - half .. u + half of its row (clipped to the grid), or INT32_MAX and -1
 // when there is none. What the direct scan of the 2 half + 1 pixels gives; the
 // scan runs only within `half` pixels of a change of value along the row (a
-// pixel deeper inside a run of one value sees that run alone).
-void row_label_range(int W, int H, const std::int32_t* label, int half, std::int32_t* lo, std::int32_t* hi);
+// pixel deeper inside a run of one value sees that run alone). run_end, when
+// given: for each pixel, the column one past the end of its run (one label, or
+// none) along its row.
+void row_label_range(int W, int H, const std::int32_t* label, int half, std::int32_t* lo, std::int32_t* hi,
+                     std::int32_t* run_end = nullptr);
 
 // Side-wall fragments (side_wall.cc): clusters of the organized working grid
 // (as join_occluded_parts) that are steep pieces of another cluster's side,

@@ -78,7 +78,41 @@ struct Contact {
 
 }  // namespace
 
-void row_label_range(int W, int H, const std::int32_t* label, int half, std::int32_t* lo, std::int32_t* hi) {
+LazyChroma::LazyChroma(int clusters, const std::vector<std::uint8_t>& rgb_in, std::size_t n_px)
+    : rgb(rgb_in),
+      colour(rgb_in.size() == 3 * n_px),
+      chroma_of(static_cast<std::size_t>(clusters), Eigen::Vector3d::Zero()),
+      chroma_n(static_cast<std::size_t>(clusters), 0),
+      spread(static_cast<std::size_t>(clusters), 0.0),
+      done(static_cast<std::size_t>(clusters), 0) {}
+
+void LazyChroma::ensure(int l, const std::vector<std::size_t>& pix) {
+  if (done[l]) return;
+  done[l] = 1;
+  if (!colour) return;  // all zero, as cluster_chromaticity leaves them
+  // cluster_chromaticity's two passes over this cluster's pixels, in its order
+  // (ascending grid index) and with its expressions: the same doubles.
+  Eigen::Vector3d& chroma = chroma_of[l];
+  int& n = chroma_n[l];
+  for (const std::size_t k : pix) {
+    const double sum = 1.0 * rgb[3 * k] + rgb[3 * k + 1] + rgb[3 * k + 2];
+    if (sum < 30) continue;  // too dark for a chromaticity
+    chroma += Eigen::Vector3d(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]) / sum;
+    ++n;
+  }
+  if (n == 0) return;
+  chroma /= n;
+  double s = 0.0;
+  for (const std::size_t k : pix) {
+    const double sum = 1.0 * rgb[3 * k] + rgb[3 * k + 1] + rgb[3 * k + 2];
+    if (sum < 30) continue;
+    s += (Eigen::Vector3d(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]) / sum - chroma).squaredNorm();
+  }
+  spread[l] = std::sqrt(s / n);
+}
+
+void row_label_range(int W, int H, const std::int32_t* label, int half, std::int32_t* lo, std::int32_t* hi,
+                     std::int32_t* run_end) {
   constexpr std::int32_t kNone = std::numeric_limits<std::int32_t>::max();
   if (W <= 0 || H <= 0) return;
   half = std::max(half, 0);
@@ -114,6 +148,7 @@ void row_label_range(int W, int H, const std::int32_t* label, int half, std::int
       for (int u = s; u < std::min(in_s, e); ++u) scan(u);
       for (int u = in_s; u < in_e; ++u) out_lo[u] = l < 0 ? kNone : l, out_hi[u] = l;
       for (int u = std::max(in_s, in_e); u < e; ++u) scan(u);
+      if (run_end) std::fill(run_end + static_cast<std::size_t>(v) * W + s, run_end + static_cast<std::size_t>(v) * W + e, e);
       s = e;
     }
   }
@@ -129,21 +164,15 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
   if (clusters < 2 || W <= 0 || H <= 0) return group;
   const float tol2 = static_cast<float>(c.cluster_tolerance_m * c.cluster_tolerance_m);
   const double cos_normal = std::cos(kMaxNormalAngleDeg * M_PI / 180.0);
-  // Pixels with two clusters in their window: a separable min / max of the
-  // labels over the window (rows, then columns), so the full window scan below
-  // runs only near contacts (a few % of the pixels), not over every cluster pixel.
-  constexpr std::int32_t kNone = std::numeric_limits<std::int32_t>::max();
-  // (Every entry is written by row_label_range: no fill first.)
-  const std::unique_ptr<std::int32_t[]> row_min(new std::int32_t[label.size()]), row_max(new std::int32_t[label.size()]);
-  row_label_range(W, H, label.data(), kWindowPx, row_min.get(), row_max.get());
-  auto near_contact = [&](int u, int v) {
-    std::int32_t lo = kNone, hi = -1;
-    for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y) {
-      lo = std::min(lo, row_min[static_cast<std::size_t>(y) * W + u]);
-      hi = std::max(hi, row_max[static_cast<std::size_t>(y) * W + u]);
-    }
-    return hi >= 0 && lo != hi;
-  };
+  // Pixels with two clusters in their window: the labels' range along each row
+  // of the window (row_label_range), so the window scan below reads only the
+  // rows that hold another cluster (near contacts, a few % of the pixels), not
+  // every row around every cluster pixel. (Every entry is written by
+  // row_label_range: no fill first. run_end lets the scans step over a run of
+  // one label, or of none, at once.)
+  const std::unique_ptr<std::int32_t[]> row_min(new std::int32_t[label.size()]), row_max(new std::int32_t[label.size()]),
+      run_end(new std::int32_t[label.size()]);
+  row_label_range(W, H, label.data(), kWindowPx, row_min.get(), row_max.get(), run_end.get());
   // Normals of the contact pixels, each computed once (PCA of its 7 x 7 window).
   std::vector<Eigen::Vector3d> normal_cache(label.size());
   std::vector<std::uint8_t> normal_state(label.size(), 0);  // 0 not yet, 1 valid, 2 none
@@ -159,19 +188,34 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
   std::map<std::pair<int, int>, Contact> contact;
   constexpr int kWindow = (2 * kWindowPx + 1) * (2 * kWindowPx + 1);
   const std::int32_t* const grid = label.data();  // (in a local: the loop's stores may alias the vector)
+  const std::int32_t* const ends = run_end.get();
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const std::size_t k = static_cast<std::size_t>(v) * W + u;
       const std::int32_t a = grid[k];
-      if (a < 0 || !near_contact(u, v)) continue;
+      if (a < 0) {  // a run of unlabelled pixels: to its end at once
+        u = ends[k] - 1;
+        continue;
+      }
       std::int32_t seen[kWindow];
       int best_u[kWindow], best_v[kWindow];
       float best_d2[kWindow];
       int nseen = 0;
-      for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y)
-        for (int x = std::max(0, u - kWindowPx); x <= std::min(W - 1, u + kWindowPx); ++x) {
-          const std::int32_t b = label[static_cast<std::size_t>(y) * W + x];  // a labelled pixel is a valid point
-          if (b < 0 || b == a) continue;
+      // (A pixel with no other label in its window, the contact filter's
+      // "not near a contact", scans no row here and finds nothing.)
+      for (int y = std::max(0, v - kWindowPx); y <= std::min(H - 1, v + kWindowPx); ++y) {
+        // The row's window holds no label but a's (or none): nothing to find in
+        // it (row_min / row_max are its labels' range, exactly).
+        const std::size_t yk = static_cast<std::size_t>(y) * W + u;
+        if (row_max[yk] < 0 || (row_min[yk] == a && row_max[yk] == a)) continue;
+        const std::size_t row = static_cast<std::size_t>(y) * W;
+        const int x1 = std::min(W - 1, u + kWindowPx);
+        for (int x = std::max(0, u - kWindowPx); x <= x1; ++x) {
+          const std::int32_t b = grid[row + x];  // a labelled pixel is a valid point
+          if (b < 0 || b == a) {  // a's run or a run of none: the same pixels skipped, at once
+            x = ends[row + x] - 1;
+            continue;
+          }
           const float d2 = (pts[static_cast<std::size_t>(y) * W + x] - pts[k]).squaredNorm();
           if (d2 > tol2) continue;
           int s = 0;
@@ -179,6 +223,7 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
           if (s == nseen) seen[nseen] = b, best_d2[nseen] = 1e30f, ++nseen;
           if (d2 < best_d2[s]) best_d2[s] = d2, best_u[s] = x, best_v[s] = y;
         }
+      }
       if (nseen == 0) continue;
       Eigen::Vector3d na;
       if (!normal_of(u, v, na)) continue;
@@ -199,10 +244,6 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
       }
     }
   if (contact.empty()) return group;
-  std::vector<Eigen::Vector3d> chroma_of;
-  std::vector<int> chroma_n;
-  std::vector<double> spread;
-  cluster_chromaticity(label, clusters, rgb, chroma_of, chroma_n, spread);
   const bool colour = rgb.size() == 3 * pts.size();
   // Candidate pairs, the strongest contact first.
   std::vector<std::pair<std::pair<int, int>, Contact>> pairs;
@@ -213,14 +254,21 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
     return x.second.consistent != y.second.consistent ? x.second.consistent > y.second.consistent : x.first < y.first;
   });
   std::vector<std::vector<Eigen::Vector3f>> points(static_cast<std::size_t>(clusters));
+  // Each cluster's pixels, ascending, for its chromaticity (computed only for the
+  // clusters of candidate pairs: LazyChroma).
+  std::vector<std::vector<std::size_t>> pix(static_cast<std::size_t>(clusters));
   // (Over the cells that may be labelled, when given: same points, same order.)
   if (cells) {
     for (const std::uint32_t k : *cells)
-      if (label[k] >= 0) points[label[k]].push_back(pts[k]);
+      if (label[k] >= 0) points[label[k]].push_back(pts[k]), pix[label[k]].push_back(k);
   } else {
     for (std::size_t k = 0; k < label.size(); ++k)
-      if (label[k] >= 0) points[label[k]].push_back(pts[k]);
+      if (label[k] >= 0) points[label[k]].push_back(pts[k]), pix[label[k]].push_back(k);
   }
+  LazyChroma chroma(clusters, rgb, label.size());
+  const std::vector<Eigen::Vector3d>& chroma_of = chroma.chroma_of;
+  const std::vector<int>& chroma_n = chroma.chroma_n;
+  const std::vector<double>& spread = chroma.spread;
   std::function<int(int)> find = [&](int x) { return group[x] == x ? x : group[x] = find(group[x]); };
   // The analysis of a group's points: one object, and whether it is suspected.
   auto one_object = [&](const std::vector<Eigen::Vector3f>& p) {
@@ -237,6 +285,8 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
     const int ca = pair.first, cb = pair.second;
     const int ra = find(ca), rb = find(cb);
     if (ra == rb) continue;
+    chroma.ensure(ca, pix[ca]);
+    chroma.ensure(cb, pix[cb]);
     const double chroma_m = colour && chroma_n[ca] > 0 && chroma_n[cb] > 0 ? (chroma_of[ca] - chroma_of[cb]).norm() : 0.0;
     const double spread_m = std::max(spread[ca], spread[cb]);
     if (chroma_m > 0 && chroma_m > kChromaSpreads * spread_m) continue;  // two colours: two objects

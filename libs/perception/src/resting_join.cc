@@ -201,17 +201,28 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
       // neighbours) needs the window: a pixel of b within kNextToPx of an inner
       // pixel of a is as near to a boundary pixel between them. Exact, cheaper.
       bool boundary = false;
-      for (int y = std::max(0, v - 1); y <= std::min(H - 1, v + 1) && !boundary; ++y)
-        for (int x = std::max(0, u - 1); x <= std::min(W - 1, u + 1); ++x)
-          if (lab(x, y) != a) boundary = true;
+      if (u >= 1 && v >= 1 && u + 1 < W && v + 1 < H) {  // the 8 neighbours by offset (the band join's test)
+        const std::int32_t* up = grid + k - W;
+        const std::int32_t* row = grid + k;
+        const std::int32_t* down = grid + k + W;
+        boundary = up[-1] != a || up[0] != a || up[1] != a || row[-1] != a || row[1] != a || down[-1] != a ||
+                   down[0] != a || down[1] != a;
+      } else {
+        for (int y = std::max(0, v - 1); y <= std::min(H - 1, v + 1) && !boundary; ++y)
+          for (int x = std::max(0, u - 1); x <= std::min(W - 1, u + 1); ++x)
+            if (lab(x, y) != a) boundary = true;
+      }
       if (!boundary) continue;
-      for (int y = std::max(0, v - kNextToPx); y <= std::min(H - 1, v + kNextToPx); ++y)
-        for (int x = std::max(0, u - kNextToPx); x <= std::min(W - 1, u + kNextToPx); ++x) {
-          const std::int32_t b = lab(x, y);
+      const int x0 = std::max(0, u - kNextToPx), x1 = std::min(W - 1, u + kNextToPx);
+      for (int y = std::max(0, v - kNextToPx); y <= std::min(H - 1, v + kNextToPx); ++y) {
+        const std::int32_t* row = grid + static_cast<std::size_t>(y) * W;
+        for (int x = x0; x <= x1; ++x) {
+          const std::int32_t b = row[x];
           if (b < 0 || b == a || listed[b] == a || !rests_at(b, piece[a].top_m)) continue;
           listed[b] = a;
           next_to[a].push_back(b);
         }
+      }
     }
   }
 
@@ -232,9 +243,19 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
     const Eigen::Vector3d p = at(ua, va).cast<double>(), pq = at(ub, vb).cast<double>() - p;
     const int n = std::max(std::abs(ub - ua), std::abs(vb - va));
     bool rest = false, other = false;
+    // Step s's pixel is (ua, va) + lround(s * (ub - ua, vb - va) / n), rounded
+    // half away from zero. In integers: round(s |d| / n) = floor((2 s |d| + n) /
+    // (2 n)), kept as a quotient and a remainder that grow by 2 |d| a step (at
+    // most one carry: |d| <= n). The same pixels as lround of the double
+    // quotient: that quotient is exact when s d / n is a half-integer, and
+    // otherwise at least 1 / (2 n) from one, far beyond its rounding error.
+    const int adu = std::abs(ub - ua), adv = std::abs(vb - va), sx = ub < ua ? -1 : 1, sy = vb < va ? -1 : 1;
+    int qx = 0, rx = n, qy = 0, ry = n;
     for (int s = 1; s < n; ++s) {
-      const int x = ua + static_cast<int>(std::lround(static_cast<double>(s) * (ub - ua) / n));
-      const int y = va + static_cast<int>(std::lround(static_cast<double>(s) * (vb - va) / n));
+      rx += 2 * adu, ry += 2 * adv;
+      if (rx >= 2 * n) rx -= 2 * n, ++qx;
+      if (ry >= 2 * n) ry -= 2 * n, ++qy;
+      const int x = ua + sx * qx, y = va + sy * qy;
       const Eigen::Vector3f& q = at(x, y);
       if (!std::isfinite(q.x())) continue;  // a shadow or a hole says nothing
       const std::int32_t l = lab(x, y);
@@ -274,10 +295,12 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
     return some;
   };
 
-  std::vector<Eigen::Vector3d> chroma_of;
-  std::vector<int> chroma_n;
-  std::vector<double> spread;
-  cluster_chromaticity(label, clusters, rgb, chroma_of, chroma_n, spread);
+  // Each cluster's chromaticity when a pair first asks for it (pix[l] is
+  // ascending: cluster_chromaticity's figures bit for bit).
+  LazyChroma chroma(clusters, rgb, label.size());
+  const std::vector<Eigen::Vector3d>& chroma_of = chroma.chroma_of;
+  const std::vector<int>& chroma_n = chroma.chroma_n;
+  const std::vector<double>& spread = chroma.spread;
   const bool colour = rgb.size() == 3 * pts.size();
   std::vector<std::vector<Eigen::Vector3f>> points;  // built for the first pair that passes the line test
   std::function<int(int)> find = [&](int x) { return group[x] == x ? x : group[x] = find(group[x]); };
@@ -303,17 +326,32 @@ std::vector<int> join_resting_split_tops(int W, int H, const std::vector<Eigen::
       if (!next_to_resting(a) || !next_to_resting(b)) continue;
       const int ra = find(a), rb = find(b);
       if (ra == rb) continue;
+      chroma.ensure(a, pix[a]);
+      chroma.ensure(b, pix[b]);
       const double chroma_m = colour && chroma_n[a] > 0 && chroma_n[b] > 0 ? (chroma_of[a] - chroma_of[b]).norm() : 0.0;
       const double spread_m = std::max(spread[a], spread[b]);
       if (chroma_m > 0 && chroma_m > kChromaSpreads * spread_m) continue;  // two colours: two objects
       int lines = 0, resting = 0, through = 0;
-      for (const auto& [ua, va] : pick(piece[a].top))
-        for (const auto& [ub, vb] : pick(piece[b].top)) {
-          const int kind = line_kind(ua, va, ub, vb, a, b, top_m);
+      const Pixels from_a = pick(piece[a].top), from_b = pick(piece[b].top);
+      const int all_lines = static_cast<int>(from_a.size() * from_b.size());
+      // The pair is refused as soon as the lines left cannot save it (too many
+      // seen through, or too few resting even if all the rest were): the tests
+      // below would refuse it, and a refused pair's counts are not used.
+      bool refused = false;
+      for (std::size_t i = 0; i < from_a.size() && !refused; ++i)
+        for (std::size_t j = 0; j < from_b.size(); ++j) {
+          const int kind = line_kind(from_a[i].first, from_a[i].second, from_b[j].first, from_b[j].second, a, b, top_m);
           ++lines;
           resting += kind == 0 ? 1 : 0;
           through += kind == 2 ? 1 : 0;
+          const int best = resting + (all_lines - lines);
+          if (through > kMaxSeenThroughFraction * all_lines || best < kMinLines ||
+              best < kMinConsistentFraction * all_lines) {
+            refused = true;
+            break;
+          }
         }
+      if (refused) continue;
       if (resting < kMinLines || resting < kMinConsistentFraction * lines) continue;
       if (through > kMaxSeenThroughFraction * lines) continue;
       // The union must be one object for the touching-objects analysis.

@@ -271,10 +271,14 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
     }
   }
 
-  std::vector<Eigen::Vector3d> chroma_of;
-  std::vector<int> chroma_n;
-  std::vector<double> spread;
-  cluster_chromaticity(label, clusters, rgb, chroma_of, chroma_n, spread);
+  // Each cluster's chromaticity when a pair first asks for it, from its pixel
+  // list (ascending until a hand-back changes it: a hand-back first fixes the
+  // figures of the two clusters it changes, so all are the labels' before any
+  // band moved, cluster_chromaticity's bit for bit).
+  LazyChroma chroma(clusters, rgb, n_px);
+  const std::vector<Eigen::Vector3d>& chroma_of = chroma.chroma_of;
+  const std::vector<int>& chroma_n = chroma.chroma_n;
+  const std::vector<double>& spread = chroma.spread;
   const bool colour = rgb.size() == 3 * pts.size();
   std::vector<std::vector<Eigen::Vector3f>> points;  // built for the first pair that holds a band
   std::function<int(int)> find = [&](int x) { return group[x] == x ? x : group[x] = find(group[x]); };
@@ -297,6 +301,21 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
     for (std::size_t i = 0; i < pix[r].size(); ++i)
       if (std::abs(off[i]) <= band) on_plane.push_back(pix[r][i]);
     if (on_plane.size() < kMinPoints) return false;
+    // A bound before the connected sets: R's rest (R without the band, B of
+    // its on-plane pixels) has its median |off| above margin only if at most
+    // (P - B) / 2 of the rest are within margin (P = R's size; median_of's
+    // element (n / 2)). With band <= margin every band pixel is within margin,
+    // so the rest has C - B of them (C: all of R's within margin); C - B -
+    // (P - B) / 2 does not grow with B, so if it is positive at the largest B
+    // the tests below allow (min(on-plane, (P - 1) / 2)), every band fails.
+    if (band <= margin) {
+      const std::size_t P = pix[r].size();
+      const std::size_t b_max = std::min(on_plane.size(), (P - 1) / 2);
+      if (b_max < kMinPoints) return false;  // the band-size tests below fail
+      std::size_t C = 0;
+      for (const double d : off) C += std::abs(d) <= margin ? 1 : 0;
+      if (C - b_max > (P - b_max) / 2) return false;
+    }
     for (std::size_t k : on_plane) seen[k] = 1;  // 1: on the plane, not yet visited
     for (std::size_t start : on_plane) {
       if (seen[start] != 1) continue;
@@ -356,6 +375,8 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
     points[root].swap(both);
     points[other].clear();
     // The band leaves R's points (rebuilt without it) and pixel list.
+    chroma.ensure(a, pix[a]);
+    chroma.ensure(r, pix[r]);
     for (std::size_t k : band_px) label[k] = a;
     std::vector<std::size_t> kept_r;
     for (std::size_t k : pix[r])
@@ -381,6 +402,8 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
       // of their own between them (the fragment pass's case, or two objects).
       if (std::find(next_to[a].begin(), next_to[a].end(), b) != next_to[a].end()) continue;
       const double h = 0.5 * (top_m[a] + top_m[b]);
+      chroma.ensure(a, pix[a]);
+      chroma.ensure(b, pix[b]);
       const double chroma_m = colour && chroma_n[a] > 0 && chroma_n[b] > 0 ? (chroma_of[a] - chroma_of[b]).norm() : 0.0;
       const double spread_m = std::max(spread[a], spread[b]);
       if (chroma_m > 0 && chroma_m > kChromaSpreads * spread_m) continue;  // two colours: two objects
@@ -426,10 +449,18 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
       if (flat[a] && flat[b] && std::abs(top_m[a] - top_m[b]) <= band) continue;  // the horizontal case, above
       if (find(a) == find(b)) continue;
       if (std::find(next_to[a].begin(), next_to[a].end(), b) != next_to[a].end()) continue;
+      // A candidate R before the plane fit: the R loop's tests that do not
+      // depend on the plane, and hand_back's (at least kMinPoints band pixels,
+      // fewer than half of R's: R has more than 2 kMinPoints). Without one the
+      // loop below finds nothing, so the fit is not made.
       bool any_r = false;
       for (int r : next_to[a])
-        any_r = any_r || (r != b && std::find(next_to[b].begin(), next_to[b].end(), r) != next_to[b].end());
+        any_r = any_r || (r != b && pix[r].size() > 2 * kMinPoints &&
+                          std::find(next_to[b].begin(), next_to[b].end(), r) != next_to[b].end() &&
+                          find(r) != find(a) && find(r) != find(b));
       if (!any_r) continue;
+      chroma.ensure(a, pix[a]);
+      chroma.ensure(b, pix[b]);
       const double chroma_m = colour && chroma_n[a] > 0 && chroma_n[b] > 0 ? (chroma_of[a] - chroma_of[b]).norm() : 0.0;
       const double spread_m = std::max(spread[a], spread[b]);
       if (chroma_m > 0 && chroma_m > kChromaSpreads * spread_m) continue;  // two colours: two objects

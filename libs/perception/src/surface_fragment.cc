@@ -185,7 +185,12 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
   };
   // Contacts: for each pixel of a, the nearest pixel of every other cluster b
   // within the window and the tolerance; its normals compared on both sides.
-  std::map<std::pair<int, int>, Contact> contact;
+  struct Record {
+    std::uint32_t k, kb;  // the contact pixel and the other cluster's nearest
+  };
+  std::vector<std::vector<std::pair<int, int>>> ids_of(static_cast<std::size_t>(clusters));  // lo: (hi, its records)
+  std::vector<std::pair<int, int>> pair_of;
+  std::vector<std::vector<Record>> records;
   constexpr int kWindow = (2 * kWindowPx + 1) * (2 * kWindowPx + 1);
   const std::int32_t* const grid = label.data();  // (in a local: the loop's stores may alias the vector)
   const std::int32_t* const ends = run_end.get();
@@ -224,31 +229,57 @@ std::vector<int> join_surface_fragments(int W, int H, const std::vector<Eigen::V
           if (d2 < best_d2[s]) best_d2[s] = d2, best_u[s] = x, best_v[s] = y;
         }
       }
-      if (nseen == 0) continue;
-      Eigen::Vector3d na;
-      if (!normal_of(u, v, na)) continue;
+      // The contact pixel and its nearest pixel of each other cluster, kept per
+      // pair; the normals are compared below, pair by pair.
       for (int s = 0; s < nseen; ++s) {
-        Eigen::Vector3d nb;
-        if (!normal_of(best_u[s], best_v[s], nb)) continue;
-        Contact& e = contact[{std::min(a, seen[s]), std::max(a, seen[s])}];
-        ++e.lines;
-        const Eigen::Vector3d p = pts[k].cast<double>();
-        const Eigen::Vector3d q = pts[static_cast<std::size_t>(best_v[s]) * W + best_u[s]].cast<double>();
-        const Eigen::Vector3d nm = (na + nb).normalized();
-        const bool coplanar = na.dot(nb) >= cos_normal && std::abs(nm.dot(q - p)) <= c.ransac_distance_m;
-        // A clear convex edge (normals diverge, the crease rule's clarity mirrored):
-        // one solid's top and side; two solids touching meet in a concave valley.
-        const Eigen::Vector3d dpq = (p - q).normalized();
-        const bool convex = na.dot(nb) < cos_normal && (na - nb).dot(dpq) > kClearEdge;
-        if (coplanar || convex) ++e.consistent;
+        const int lo = std::min(a, seen[s]), hi = std::max(a, seen[s]);
+        std::vector<std::pair<int, int>>& ids = ids_of[lo];
+        std::size_t j = 0;
+        while (j < ids.size() && ids[j].first != hi) ++j;
+        if (j == ids.size()) ids.emplace_back(hi, static_cast<int>(pair_of.size())), pair_of.emplace_back(lo, hi), records.emplace_back();
+        const int id = ids[j].second;
+        records[id].push_back({static_cast<std::uint32_t>(k),
+                               static_cast<std::uint32_t>(static_cast<std::size_t>(best_v[s]) * W + best_u[s])});
       }
     }
-  if (contact.empty()) return group;
-  const bool colour = rgb.size() == 3 * pts.size();
-  // Candidate pairs, the strongest contact first.
+  // Each pair's contact lines: a line is a record with a normal on both sides,
+  // consistent when coplanar or a clear convex edge. A pair that cannot pass the
+  // candidate test below even if all its records still to come were consistent
+  // lines is dropped there (its counts are not used; a consistent line is the
+  // best a record can add to both tests, so the best case bounds every case).
   std::vector<std::pair<std::pair<int, int>, Contact>> pairs;
-  for (const auto& [pair, e] : contact)
-    if (e.consistent >= kMinContactLines && e.consistent >= kMinConsistentFraction * e.lines) pairs.emplace_back(pair, e);
+  for (std::size_t id = 0; id < records.size(); ++id) {
+    Contact e;
+    bool dropped = false;
+    const std::vector<Record>& rec = records[id];
+    for (std::size_t i = 0; i < rec.size(); ++i) {
+      const int rest = static_cast<int>(rec.size() - i);
+      const int best = e.consistent + rest, best_lines = e.lines + rest;
+      if (best < kMinContactLines || best < kMinConsistentFraction * best_lines) {
+        dropped = true;
+        break;
+      }
+      const std::size_t k = rec[i].k, kb = rec[i].kb;
+      Eigen::Vector3d na, nb;
+      if (!normal_of(static_cast<int>(k % W), static_cast<int>(k / W), na)) continue;
+      if (!normal_of(static_cast<int>(kb % W), static_cast<int>(kb / W), nb)) continue;
+      ++e.lines;
+      const Eigen::Vector3d p = pts[k].cast<double>();
+      const Eigen::Vector3d q = pts[kb].cast<double>();
+      const Eigen::Vector3d nm = (na + nb).normalized();
+      const bool coplanar = na.dot(nb) >= cos_normal && std::abs(nm.dot(q - p)) <= c.ransac_distance_m;
+      // A clear convex edge (normals diverge, the crease rule's clarity mirrored):
+      // one solid's top and side; two solids touching meet in a concave valley.
+      const Eigen::Vector3d dpq = (p - q).normalized();
+      const bool convex = na.dot(nb) < cos_normal && (na - nb).dot(dpq) > kClearEdge;
+      if (coplanar || convex) ++e.consistent;
+    }
+    if (!dropped && e.consistent >= kMinContactLines && e.consistent >= kMinConsistentFraction * e.lines)
+      pairs.emplace_back(pair_of[id], e);
+  }
+  const bool colour = rgb.size() == 3 * pts.size();
+  // Candidate pairs, the strongest contact first (the order is the sort's
+  // alone: no two pairs are equal).
   if (pairs.empty()) return group;
   std::sort(pairs.begin(), pairs.end(), [](const auto& x, const auto& y) {
     return x.second.consistent != y.second.consistent ? x.second.consistent > y.second.consistent : x.first < y.first;

@@ -107,6 +107,31 @@ double median_of(std::vector<double> v) {
 // One plane through two pieces' sampled pixels: least squares, refitted to the
 // points within max(band, the median residual) of it (trimmed least squares,
 // deterministic). False when too few points are left.
+// fit_plane (internal.hpp) with only the covariance's lower triangle summed:
+// SelfAdjointEigenSolver reads only that triangle (it copies it with
+// triangularView<Lower> and zeroes the rest), and each of its six entries is the
+// same sum of the same products in the same order, so the plane is fit_plane's
+// bit for bit at two thirds of the multiply-adds.
+bool fit_plane_lower(const std::vector<Eigen::Vector3f>& pts, Plane& plane) {
+  if (pts.size() < 3) return false;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) mean += p.cast<double>();
+  mean /= static_cast<double>(pts.size());
+  double c00 = 0, c10 = 0, c20 = 0, c11 = 0, c21 = 0, c22 = 0;
+  for (const auto& p : pts) {
+    const Eigen::Vector3d q = p.cast<double>() - mean;
+    c00 += q(0) * q(0), c10 += q(1) * q(0), c20 += q(2) * q(0);
+    c11 += q(1) * q(1), c21 += q(2) * q(1), c22 += q(2) * q(2);
+  }
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  cov(0, 0) = c00, cov(1, 0) = c10, cov(2, 0) = c20, cov(1, 1) = c11, cov(2, 1) = c21, cov(2, 2) = c22;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  if (es.info() != Eigen::Success) return false;
+  plane.normal = es.eigenvectors().col(0).normalized();
+  plane.d = -plane.normal.dot(mean);
+  return true;
+}
+
 bool fit_common_plane(const std::vector<Eigen::Vector3f>& pts, const std::vector<std::size_t>& sa,
                       const std::vector<std::size_t>& sb, double band, Plane& plane) {
   std::vector<Eigen::Vector3f> all;
@@ -120,7 +145,7 @@ bool fit_common_plane(const std::vector<Eigen::Vector3f>& pts, const std::vector
     set.clear();
     for (std::size_t i = 0; i < all.size(); ++i)
       if (in[i]) set.push_back(all[i]);
-    if (set.size() < kMinPoints || !fit_plane(set, plane)) return false;
+    if (set.size() < kMinPoints || !fit_plane_lower(set, plane)) return false;
     if (round == kFitRounds) break;
     for (std::size_t i = 0; i < all.size(); ++i) r[i] = std::abs(plane.distance(all[i].cast<double>()));
     const double keep = std::max(band, median_of(r));
@@ -151,7 +176,7 @@ bool piece_on_plane(const std::vector<Eigen::Vector3f>& pts, const std::vector<s
   median_m = median_of(r);
   if (!(median_m <= band)) return false;
   Plane own;
-  return on.size() >= kMinPoints && fit_plane(on, own) && std::abs(own.normal.dot(plane.normal)) >= cos_normal;
+  return on.size() >= kMinPoints && fit_plane_lower(on, own) && std::abs(own.normal.dot(plane.normal)) >= cos_normal;
 }
 }  // namespace
 

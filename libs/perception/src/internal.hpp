@@ -238,6 +238,7 @@ struct LazyChroma {
   std::vector<int> chroma_n;
   std::vector<double> spread;
   std::vector<char> done;
+  std::vector<Eigen::Vector3d> scratch;  // ensure's per-pixel chromaticities
 };
 // The unit eigenvector of the smallest eigenvalue of a symmetric positive
 // semi-definite 3 x 3 matrix (a patch covariance: only its lower triangle is

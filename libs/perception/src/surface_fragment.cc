@@ -92,22 +92,22 @@ void LazyChroma::ensure(int l, const std::vector<std::size_t>& pix) {
   if (!colour) return;  // all zero, as cluster_chromaticity leaves them
   // cluster_chromaticity's two passes over this cluster's pixels, in its order
   // (ascending grid index) and with its expressions: the same doubles.
+  // (Each pixel's chromaticity is kept from the first pass for the second:
+  // the same doubles, one division each instead of two.)
   Eigen::Vector3d& chroma = chroma_of[l];
   int& n = chroma_n[l];
+  scratch.clear();
   for (const std::size_t k : pix) {
     const double sum = 1.0 * rgb[3 * k] + rgb[3 * k + 1] + rgb[3 * k + 2];
     if (sum < 30) continue;  // too dark for a chromaticity
-    chroma += Eigen::Vector3d(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]) / sum;
+    scratch.push_back(Eigen::Vector3d(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]) / sum);
+    chroma += scratch.back();
     ++n;
   }
   if (n == 0) return;
   chroma /= n;
   double s = 0.0;
-  for (const std::size_t k : pix) {
-    const double sum = 1.0 * rgb[3 * k] + rgb[3 * k + 1] + rgb[3 * k + 2];
-    if (sum < 30) continue;
-    s += (Eigen::Vector3d(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]) / sum - chroma).squaredNorm();
-  }
+  for (const Eigen::Vector3d& x : scratch) s += (x - chroma).squaredNorm();
   spread[l] = std::sqrt(s / n);
 }
 

@@ -358,7 +358,15 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
           }
       }
       bool by_a = false, by_b = false;
+      // Only the set's edge pixels are asked (an 8-neighbour off the plane or
+      // off the grid): the set's pixel nearest (Chebyshev) to a pixel of a or
+      // b is on its edge, as an inner pixel's neighbour towards it is in the
+      // set and nearer; so "within kNextToPx of a" is the same answer.
       for (std::size_t k : comp) {
+        const int u = static_cast<int>(k % W), v = static_cast<int>(k / W);
+        if (u >= 1 && v >= 1 && u + 1 < W && v + 1 < H && seen[k - W - 1] && seen[k - W] && seen[k - W + 1] &&
+            seen[k - 1] && seen[k + 1] && seen[k + W - 1] && seen[k + W] && seen[k + W + 1])
+          continue;
         by_a = by_a || near_label(k, a);
         by_b = by_b || near_label(k, b);
         if (by_a && by_b) break;

@@ -107,6 +107,31 @@ double median_of(std::vector<double> v) {
 // One plane through two pieces' sampled pixels: least squares, refitted to the
 // points within max(band, the median residual) of it (trimmed least squares,
 // deterministic). False when too few points are left.
+// fit_plane (internal.hpp) with only the covariance's lower triangle summed:
+// SelfAdjointEigenSolver reads only that triangle (it copies it with
+// triangularView<Lower> and zeroes the rest), and each of its six entries is the
+// same sum of the same products in the same order, so the plane is fit_plane's
+// bit for bit at two thirds of the multiply-adds.
+bool fit_plane_lower(const std::vector<Eigen::Vector3f>& pts, Plane& plane) {
+  if (pts.size() < 3) return false;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) mean += p.cast<double>();
+  mean /= static_cast<double>(pts.size());
+  double c00 = 0, c10 = 0, c20 = 0, c11 = 0, c21 = 0, c22 = 0;
+  for (const auto& p : pts) {
+    const Eigen::Vector3d q = p.cast<double>() - mean;
+    c00 += q(0) * q(0), c10 += q(1) * q(0), c20 += q(2) * q(0);
+    c11 += q(1) * q(1), c21 += q(2) * q(1), c22 += q(2) * q(2);
+  }
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  cov(0, 0) = c00, cov(1, 0) = c10, cov(2, 0) = c20, cov(1, 1) = c11, cov(2, 1) = c21, cov(2, 2) = c22;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  if (es.info() != Eigen::Success) return false;
+  plane.normal = es.eigenvectors().col(0).normalized();
+  plane.d = -plane.normal.dot(mean);
+  return true;
+}
+
 bool fit_common_plane(const std::vector<Eigen::Vector3f>& pts, const std::vector<std::size_t>& sa,
                       const std::vector<std::size_t>& sb, double band, Plane& plane) {
   std::vector<Eigen::Vector3f> all;
@@ -120,7 +145,7 @@ bool fit_common_plane(const std::vector<Eigen::Vector3f>& pts, const std::vector
     set.clear();
     for (std::size_t i = 0; i < all.size(); ++i)
       if (in[i]) set.push_back(all[i]);
-    if (set.size() < kMinPoints || !fit_plane(set, plane)) return false;
+    if (set.size() < kMinPoints || !fit_plane_lower(set, plane)) return false;
     if (round == kFitRounds) break;
     for (std::size_t i = 0; i < all.size(); ++i) r[i] = std::abs(plane.distance(all[i].cast<double>()));
     const double keep = std::max(band, median_of(r));
@@ -151,7 +176,7 @@ bool piece_on_plane(const std::vector<Eigen::Vector3f>& pts, const std::vector<s
   median_m = median_of(r);
   if (!(median_m <= band)) return false;
   Plane own;
-  return on.size() >= kMinPoints && fit_plane(on, own) && std::abs(own.normal.dot(plane.normal)) >= cos_normal;
+  return on.size() >= kMinPoints && fit_plane_lower(on, own) && std::abs(own.normal.dot(plane.normal)) >= cos_normal;
 }
 }  // namespace
 
@@ -271,10 +296,14 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
     }
   }
 
-  std::vector<Eigen::Vector3d> chroma_of;
-  std::vector<int> chroma_n;
-  std::vector<double> spread;
-  cluster_chromaticity(label, clusters, rgb, chroma_of, chroma_n, spread);
+  // Each cluster's chromaticity when a pair first asks for it, from its pixel
+  // list (ascending until a hand-back changes it: a hand-back first fixes the
+  // figures of the two clusters it changes, so all are the labels' before any
+  // band moved, cluster_chromaticity's bit for bit).
+  LazyChroma chroma(clusters, rgb, n_px);
+  const std::vector<Eigen::Vector3d>& chroma_of = chroma.chroma_of;
+  const std::vector<int>& chroma_n = chroma.chroma_n;
+  const std::vector<double>& spread = chroma.spread;
   const bool colour = rgb.size() == 3 * pts.size();
   std::vector<std::vector<Eigen::Vector3f>> points;  // built for the first pair that holds a band
   std::function<int(int)> find = [&](int x) { return group[x] == x ? x : group[x] = find(group[x]); };
@@ -297,6 +326,21 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
     for (std::size_t i = 0; i < pix[r].size(); ++i)
       if (std::abs(off[i]) <= band) on_plane.push_back(pix[r][i]);
     if (on_plane.size() < kMinPoints) return false;
+    // A bound before the connected sets: R's rest (R without the band, B of
+    // its on-plane pixels) has its median |off| above margin only if at most
+    // (P - B) / 2 of the rest are within margin (P = R's size; median_of's
+    // element (n / 2)). With band <= margin every band pixel is within margin,
+    // so the rest has C - B of them (C: all of R's within margin); C - B -
+    // (P - B) / 2 does not grow with B, so if it is positive at the largest B
+    // the tests below allow (min(on-plane, (P - 1) / 2)), every band fails.
+    if (band <= margin) {
+      const std::size_t P = pix[r].size();
+      const std::size_t b_max = std::min(on_plane.size(), (P - 1) / 2);
+      if (b_max < kMinPoints) return false;  // the band-size tests below fail
+      std::size_t C = 0;
+      for (const double d : off) C += std::abs(d) <= margin ? 1 : 0;
+      if (C - b_max > (P - b_max) / 2) return false;
+    }
     for (std::size_t k : on_plane) seen[k] = 1;  // 1: on the plane, not yet visited
     for (std::size_t start : on_plane) {
       if (seen[start] != 1) continue;
@@ -314,7 +358,15 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
           }
       }
       bool by_a = false, by_b = false;
+      // Only the set's edge pixels are asked (an 8-neighbour off the plane or
+      // off the grid): the set's pixel nearest (Chebyshev) to a pixel of a or
+      // b is on its edge, as an inner pixel's neighbour towards it is in the
+      // set and nearer; so "within kNextToPx of a" is the same answer.
       for (std::size_t k : comp) {
+        const int u = static_cast<int>(k % W), v = static_cast<int>(k / W);
+        if (u >= 1 && v >= 1 && u + 1 < W && v + 1 < H && seen[k - W - 1] && seen[k - W] && seen[k - W + 1] &&
+            seen[k - 1] && seen[k + 1] && seen[k + W - 1] && seen[k + W] && seen[k + W + 1])
+          continue;
         by_a = by_a || near_label(k, a);
         by_b = by_b || near_label(k, b);
         if (by_a && by_b) break;
@@ -356,6 +408,8 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
     points[root].swap(both);
     points[other].clear();
     // The band leaves R's points (rebuilt without it) and pixel list.
+    chroma.ensure(a, pix[a]);
+    chroma.ensure(r, pix[r]);
     for (std::size_t k : band_px) label[k] = a;
     std::vector<std::size_t> kept_r;
     for (std::size_t k : pix[r])
@@ -381,6 +435,8 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
       // of their own between them (the fragment pass's case, or two objects).
       if (std::find(next_to[a].begin(), next_to[a].end(), b) != next_to[a].end()) continue;
       const double h = 0.5 * (top_m[a] + top_m[b]);
+      chroma.ensure(a, pix[a]);
+      chroma.ensure(b, pix[b]);
       const double chroma_m = colour && chroma_n[a] > 0 && chroma_n[b] > 0 ? (chroma_of[a] - chroma_of[b]).norm() : 0.0;
       const double spread_m = std::max(spread[a], spread[b]);
       if (chroma_m > 0 && chroma_m > kChromaSpreads * spread_m) continue;  // two colours: two objects
@@ -426,10 +482,18 @@ std::vector<int> hand_back_top_bands(int W, int H, const std::vector<Eigen::Vect
       if (flat[a] && flat[b] && std::abs(top_m[a] - top_m[b]) <= band) continue;  // the horizontal case, above
       if (find(a) == find(b)) continue;
       if (std::find(next_to[a].begin(), next_to[a].end(), b) != next_to[a].end()) continue;
+      // A candidate R before the plane fit: the R loop's tests that do not
+      // depend on the plane, and hand_back's (at least kMinPoints band pixels,
+      // fewer than half of R's: R has more than 2 kMinPoints). Without one the
+      // loop below finds nothing, so the fit is not made.
       bool any_r = false;
       for (int r : next_to[a])
-        any_r = any_r || (r != b && std::find(next_to[b].begin(), next_to[b].end(), r) != next_to[b].end());
+        any_r = any_r || (r != b && pix[r].size() > 2 * kMinPoints &&
+                          std::find(next_to[b].begin(), next_to[b].end(), r) != next_to[b].end() &&
+                          find(r) != find(a) && find(r) != find(b));
       if (!any_r) continue;
+      chroma.ensure(a, pix[a]);
+      chroma.ensure(b, pix[b]);
       const double chroma_m = colour && chroma_n[a] > 0 && chroma_n[b] > 0 ? (chroma_of[a] - chroma_of[b]).norm() : 0.0;
       const double spread_m = std::max(spread[a], spread[b]);
       if (chroma_m > 0 && chroma_m > kChromaSpreads * spread_m) continue;  // two colours: two objects

@@ -340,6 +340,22 @@ double cylinder_length_fraction(const std::vector<unsigned char>& on, int nx, in
 }
 
 namespace {
+// The top's pieces (the largest region and, joining pieces, each region of at
+// least min_region_cells distinct cells) and whether the top is a rim: what both
+// ways of finding the cells (counting sort, comparison sort) decide the same way.
+void mark_pieces(const std::vector<TopBandPoint>& band, int regions, int largest_region,
+                 const std::vector<std::size_t>& cells_of_region, std::size_t min_region_cells, bool join_pieces,
+                 VisibleTop& out) {
+  for (int r = 0; r < regions; ++r) {
+    const bool piece = r == largest_region || (join_pieces && cells_of_region[r] >= min_region_cells);
+    out.region_in_top[r] = piece;
+    out.pieces += piece;
+  }
+  std::size_t in_pieces = 0;
+  for (const TopBandPoint& p : band) in_pieces += p.region >= 0 && p.region < regions && out.region_in_top[p.region];
+  out.rim = join_pieces && 2 * in_pieces < band.size();
+}
+
 // visible_top() by the cells' order found with a counting sort: band points
 // grouped by cell, ascending, each group in the band's order (what the stable
 // sort by cell gives), with no comparison sort (the two sorts were 2.5 M of
@@ -377,14 +393,8 @@ bool visible_top_by_cells(const std::vector<TopBandPoint>& band, int regions, in
       stamp[static_cast<std::size_t>(r)] = static_cast<int>(c);
       ++cells_of_region[static_cast<std::size_t>(r)];
     }
-  for (int r = 0; r < regions; ++r) {
-    const bool piece = r == largest_region || (join_pieces && cells_of_region[r] >= min_region_cells);
-    out.region_in_top[r] = piece;
-    out.pieces += piece;
-  }
+  mark_pieces(band, regions, largest_region, cells_of_region, min_region_cells, join_pieces, out);
   auto in_top = [&](const TopBandPoint& p) { return p.region >= 0 && p.region < regions && out.region_in_top[p.region]; };
-  const std::size_t in_pieces = static_cast<std::size_t>(std::count_if(band.begin(), band.end(), in_top));
-  out.rim = join_pieces && 2 * in_pieces < band.size();
   // Mean of the per-cell means of the top's points, cells ascending.
   for (std::size_t c = 0; c < span; ++c) {
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();
@@ -423,14 +433,8 @@ VisibleTop visible_top(const std::vector<TopBandPoint>& band, int regions, int l
   region_cell.erase(std::unique(region_cell.begin(), region_cell.end()), region_cell.end());
   std::vector<std::size_t> cells_of_region(out.region_in_top.size(), 0);
   for (const auto& rc : region_cell) ++cells_of_region[rc.first];
-  for (int r = 0; r < regions; ++r) {
-    const bool piece = r == largest_region || (join_pieces && cells_of_region[r] >= min_region_cells);
-    out.region_in_top[r] = piece;
-    out.pieces += piece;
-  }
+  mark_pieces(band, regions, largest_region, cells_of_region, min_region_cells, join_pieces, out);
   auto in_top = [&](const TopBandPoint& p) { return p.region >= 0 && p.region < regions && out.region_in_top[p.region]; };
-  const std::size_t in_pieces = static_cast<std::size_t>(std::count_if(band.begin(), band.end(), in_top));
-  out.rim = join_pieces && 2 * in_pieces < band.size();
   // Mean of the per-cell means of the top's points.
   std::vector<const TopBandPoint*> top;
   top.reserve(band.size());

@@ -218,6 +218,39 @@ inline long floor_half(double x) {
   return static_cast<long>(x + (kShift + 0.5)) - static_cast<long>(kShift);
 }
 
+// One input point to its grid pixel, for both placements. Where the pixel holds
+// a point already (a collision: true returned, with both points' ranges) the
+// nearer stays, as the camera would have seen it. Pointers copied into the
+// object (locals of the caller once inlined): the colour stores (bytes) could
+// alias anything the loop reads through `out`.
+template <bool kRgb>
+struct PixelPlacer {
+  PixelPlacer(const CloudView& cloud, RegriddedCloud& out)
+      : in(cloud.xyz), in_rgb(cloud.rgb), xyz(out.cloud.xyz.data()), rgb(kRgb ? out.cloud.rgb.data() : nullptr),
+        source(out.source.data()) {}
+  static float range(const float* p) { return std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]); }
+  bool put(std::size_t px, std::uint32_t j, float& r, float& kept) const {
+    const float* p = in + 3 * static_cast<std::size_t>(j);
+    const bool collision = source[px] != RegriddedCloud::kHole;
+    if (collision) {
+      r = range(p), kept = range(in + 3 * static_cast<std::size_t>(source[px]));
+      if (r >= kept) return true;
+    }
+    source[px] = j;
+    xyz[3 * px] = p[0], xyz[3 * px + 1] = p[1], xyz[3 * px + 2] = p[2];
+    if (kRgb) {
+      const std::uint8_t* c = in_rgb + 3 * static_cast<std::size_t>(j);
+      rgb[3 * px] = c[0], rgb[3 * px + 1] = c[1], rgb[3 * px + 2] = c[2];
+    }
+    return collision;
+  }
+  const float* const in;
+  const std::uint8_t* const in_rgb;
+  float* const xyz;
+  std::uint8_t* const rgb;
+  std::uint32_t* const source;
+};
+
 // Placement and the first fit's rounding in one pass (regrid_unorganized's
 // common case, see there): every point's k on both axes from the phase's pitch
 // and offset (floor_half), the fit's sums and max |x - k| per axis, and the
@@ -228,13 +261,8 @@ template <bool kRgb>
 void place_fused(const CloudView& cloud, const double* ra, const double* rb, const std::uint32_t* idx, std::size_t n,
                  const double (&lattice)[4], long umin, long vmin, std::size_t W, LatticeSums (&sums)[2], double (&d)[2],
                  std::vector<std::pair<float, float>>& near_far, RegriddedCloud& out) {
-  auto range = [](const float* p) { return std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]); };
   const double oa = lattice[1], inva = 1.0 / lattice[0], ob = lattice[3], invb = 1.0 / lattice[2];
-  const float* const in = cloud.xyz;
-  const std::uint8_t* const in_rgb = cloud.rgb;
-  float* const xyz = out.cloud.xyz.data();
-  std::uint8_t* const rgb = kRgb ? out.cloud.rgb.data() : nullptr;
-  std::uint32_t* const source = out.source.data();
+  const PixelPlacer<kRgb> placer(cloud, out);
   std::size_t placed = 0, collisions = 0;
   double da = 0, db = 0, ska = 0, sra = 0, skka = 0, skra = 0, skb = 0, srb = 0, skkb = 0, skrb = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -245,21 +273,12 @@ void place_fused(const CloudView& cloud, const double* ra, const double* rb, con
     ska += kda, sra += a, skka += kda * kda, skra += kda * a;
     skb += kdb, srb += b, skkb += kdb * kdb, skrb += kdb * b;
     const std::size_t px = static_cast<std::size_t>(kv - vmin) * W + static_cast<std::size_t>(ku - umin);
-    const std::uint32_t j = idx[i];
-    const float* p = in + 3 * static_cast<std::size_t>(j);
-    if (source[px] != RegriddedCloud::kHole) {
+    float r = 0, kept = 0;
+    if (placer.put(px, idx[i], r, kept)) {
       ++collisions;
-      const float r = range(p), kept = range(in + 3 * static_cast<std::size_t>(source[px]));
       near_far.emplace_back(std::min(r, kept), std::max(r, kept));
-      if (r >= kept) continue;
     } else {
       ++placed;
-    }
-    source[px] = j;
-    xyz[3 * px] = p[0], xyz[3 * px + 1] = p[1], xyz[3 * px + 2] = p[2];
-    if (kRgb) {
-      const std::uint8_t* c = in_rgb + 3 * static_cast<std::size_t>(j);
-      rgb[3 * px] = c[0], rgb[3 * px + 1] = c[1], rgb[3 * px + 2] = c[2];
     }
   }
   sums[0] = {ska, sra, skka, skra}, sums[1] = {skb, srb, skkb, skrb};
@@ -274,31 +293,17 @@ void place_fused(const CloudView& cloud, const double* ra, const double* rb, con
 template <bool kRgb>
 void place_points(const CloudView& cloud, const std::uint32_t* idx, const long* ku, const long* kv, std::size_t n,
                   long umin, long vmin, std::size_t W, double hidden_step, RegriddedCloud& out) {
-  auto range = [](const float* p) { return std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]); };
-  const float* const in = cloud.xyz;
-  const std::uint8_t* const in_rgb = cloud.rgb;
-  float* const xyz = out.cloud.xyz.data();
-  std::uint8_t* const rgb = kRgb ? out.cloud.rgb.data() : nullptr;
-  std::uint32_t* const source = out.source.data();
+  const PixelPlacer<kRgb> placer(cloud, out);
   std::size_t placed = 0, collisions = 0, hidden = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t px = static_cast<std::size_t>(kv[i] - vmin) * W + static_cast<std::size_t>(ku[i] - umin);
-    const std::uint32_t j = idx[i];
-    const float* p = in + 3 * static_cast<std::size_t>(j);
-    if (source[px] != RegriddedCloud::kHole) {
+    float r = 0, kept = 0;
+    if (placer.put(px, idx[i], r, kept)) {
       ++collisions;
-      const float r = range(p), kept = range(in + 3 * static_cast<std::size_t>(source[px]));
       const float near = std::min(r, kept), far = std::max(r, kept);
       if (far - near > hidden_step * near) ++hidden;
-      if (r >= kept) continue;
     } else {
       ++placed;
-    }
-    source[px] = j;
-    xyz[3 * px] = p[0], xyz[3 * px + 1] = p[1], xyz[3 * px + 2] = p[2];
-    if (kRgb) {
-      const std::uint8_t* c = in_rgb + 3 * static_cast<std::size_t>(j);
-      rgb[3 * px] = c[0], rgb[3 * px + 1] = c[1], rgb[3 * px + 2] = c[2];
     }
   }
   out.stats.placed = placed, out.stats.collisions = collisions, out.stats.hidden = hidden;

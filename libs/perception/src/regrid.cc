@@ -30,10 +30,15 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <sstream>
 #include <tuple>
 #include <utility>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "internal.hpp"
 
@@ -237,11 +242,10 @@ struct PixelPlacer {
       if (r >= kept) return true;
     }
     source[px] = j;
-    xyz[3 * px] = p[0], xyz[3 * px + 1] = p[1], xyz[3 * px + 2] = p[2];
-    if (kRgb) {
-      const std::uint8_t* c = in_rgb + 3 * static_cast<std::size_t>(j);
-      rgb[3 * px] = c[0], rgb[3 * px + 1] = c[1], rgb[3 * px + 2] = c[2];
-    }
+    // Fixed-size copies: inlined as one 8 + one 4 byte (2 + 1 for the colour)
+    // load and store, instead of one per element.
+    std::memcpy(xyz + 3 * px, p, 3 * sizeof(float));
+    if (kRgb) std::memcpy(rgb + 3 * px, in_rgb + 3 * static_cast<std::size_t>(j), 3);
     return collision;
   }
   const float* const in;
@@ -264,14 +268,7 @@ void place_fused(const CloudView& cloud, const double* ra, const double* rb, con
   const double oa = lattice[1], inva = 1.0 / lattice[0], ob = lattice[3], invb = 1.0 / lattice[2];
   const PixelPlacer<kRgb> placer(cloud, out);
   std::size_t placed = 0, collisions = 0;
-  double da = 0, db = 0, ska = 0, sra = 0, skka = 0, skra = 0, skb = 0, srb = 0, skkb = 0, skrb = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double a = ra[i], b = rb[i], xa = (a - oa) * inva, xb = (b - ob) * invb;
-    const long ku = floor_half(xa), kv = floor_half(xb);
-    const auto kda = static_cast<double>(ku), kdb = static_cast<double>(kv);
-    da = std::max(da, std::abs(xa - kda)), db = std::max(db, std::abs(xb - kdb));
-    ska += kda, sra += a, skka += kda * kda, skra += kda * a;
-    skb += kdb, srb += b, skkb += kdb * kdb, skrb += kdb * b;
+  auto put = [&](long ku, long kv, std::size_t i) {
     const std::size_t px = static_cast<std::size_t>(kv - vmin) * W + static_cast<std::size_t>(ku - umin);
     float r = 0, kept = 0;
     if (placer.put(px, idx[i], r, kept)) {
@@ -280,9 +277,47 @@ void place_fused(const CloudView& cloud, const double* ra, const double* rb, con
     } else {
       ++placed;
     }
+  };
+#if defined(__SSE2__)
+  // Both axes in one SSE2 register (lane 0: u, lane 1: v): every lane does the
+  // scalar loop's operations in the scalar loop's order (IEEE-exact per lane,
+  // no FMA at this target), so sums, d and k are bit for bit the scalar ones.
+  // floor_half's truncation: x + 2^21 + 0.5 is in (2^20, 3 * 2^20 + 1) for
+  // |x| < 2^20 (the caller checks), so the 32-bit truncation is the 64-bit one.
+  const __m128d o = _mm_set_pd(ob, oa), inv = _mm_set_pd(invb, inva), shift = _mm_set1_pd(2097152.0 + 0.5);
+  const __m128i unshift = _mm_set1_epi32(2097152);
+  const __m128d no_sign = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
+  __m128d dd = _mm_setzero_pd(), sk = dd, sr = dd, skk = dd, skr = dd;
+  for (std::size_t i = 0; i < n; ++i) {
+    const __m128d r = _mm_loadh_pd(_mm_load_sd(ra + i), rb + i);
+    const __m128d x = _mm_mul_pd(_mm_sub_pd(r, o), inv);
+    const __m128i k = _mm_sub_epi32(_mm_cvttpd_epi32(_mm_add_pd(x, shift)), unshift);
+    const __m128d kd = _mm_cvtepi32_pd(k);
+    dd = _mm_max_pd(_mm_and_pd(_mm_sub_pd(x, kd), no_sign), dd);  // std::max(d, |x - k|)
+    sk = _mm_add_pd(sk, kd), sr = _mm_add_pd(sr, r);
+    skk = _mm_add_pd(skk, _mm_mul_pd(kd, kd)), skr = _mm_add_pd(skr, _mm_mul_pd(kd, r));
+    put(_mm_cvtsi128_si32(k), _mm_cvtsi128_si32(_mm_shuffle_epi32(k, 1)), i);
+  }
+  double lo[4], hi[4], dl[2];
+  _mm_storel_pd(lo, sk), _mm_storeh_pd(hi, sk), _mm_storel_pd(lo + 1, sr), _mm_storeh_pd(hi + 1, sr);
+  _mm_storel_pd(lo + 2, skk), _mm_storeh_pd(hi + 2, skk), _mm_storel_pd(lo + 3, skr), _mm_storeh_pd(hi + 3, skr);
+  _mm_storel_pd(dl, dd), _mm_storeh_pd(dl + 1, dd);
+  sums[0] = {lo[0], lo[1], lo[2], lo[3]}, sums[1] = {hi[0], hi[1], hi[2], hi[3]};
+  d[0] = dl[0], d[1] = dl[1];
+#else
+  double da = 0, db = 0, ska = 0, sra = 0, skka = 0, skra = 0, skb = 0, srb = 0, skkb = 0, skrb = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = ra[i], b = rb[i], xa = (a - oa) * inva, xb = (b - ob) * invb;
+    const long ku = floor_half(xa), kv = floor_half(xb);
+    const auto kda = static_cast<double>(ku), kdb = static_cast<double>(kv);
+    da = std::max(da, std::abs(xa - kda)), db = std::max(db, std::abs(xb - kdb));
+    ska += kda, sra += a, skka += kda * kda, skra += kda * a;
+    skb += kdb, srb += b, skkb += kdb * kdb, skrb += kdb * b;
+    put(ku, kv, i);
   }
   sums[0] = {ska, sra, skka, skra}, sums[1] = {skb, srb, skkb, skrb};
   d[0] = da, d[1] = db;
+#endif
   out.stats.placed = placed, out.stats.collisions = collisions;
 }
 
@@ -326,6 +361,32 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
   const auto idx = scratch<std::uint32_t>(n_in);
   std::size_t n = 0, behind = 0, wide = 0;
   double amin = INFINITY, amax = -INFINITY, bmin = INFINITY, bmax = -INFINITY;
+#if defined(__SSE2__)
+  // Both rays of a point in one register (lane 0: a, lane 1: b): the same
+  // divisions, tests and min / max as the scalar loop below, lane by lane.
+  {
+    const __m128d no_sign = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL)), bound = _mm_set1_pd(kMaxRayTan);
+    __m128d lo = _mm_set1_pd(INFINITY), hi = _mm_set1_pd(-INFINITY);
+    for (std::size_t i = 0; i < n_in; ++i) {
+      const float* p = cloud.xyz + 3 * i;
+      const __m128d xy = _mm_cvtps_pd(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(p)));
+      const __m128d ab = _mm_div_pd(xy, _mm_set1_pd(static_cast<double>(p[2])));
+      const int within = _mm_movemask_pd(_mm_cmple_pd(_mm_and_pd(ab, no_sign), bound));
+      if (!(p[2] > 0.0f && p[2] < INFINITY && within == 3)) {
+        if (!detail::finite3(p)) continue;
+        if (!(p[2] > 0.0f))
+          ++behind;
+        else
+          ++wide;
+        continue;
+      }
+      _mm_storel_pd(ra.get() + n, ab), _mm_storeh_pd(rb.get() + n, ab);
+      idx[n] = static_cast<std::uint32_t>(i), ++n;
+      lo = _mm_min_pd(ab, lo), hi = _mm_max_pd(ab, hi);  // std::min(lo, ab), std::max(hi, ab)
+    }
+    _mm_storel_pd(&amin, lo), _mm_storeh_pd(&bmin, lo), _mm_storel_pd(&amax, hi), _mm_storeh_pd(&bmax, hi);
+  }
+#else
   for (std::size_t i = 0; i < n_in; ++i) {
     const float* p = cloud.xyz + 3 * i;
     const double a = p[0] / static_cast<double>(p[2]), b = p[1] / static_cast<double>(p[2]);
@@ -342,6 +403,7 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
     ra[n] = a, rb[n] = b, idx[n] = static_cast<std::uint32_t>(i), ++n;
     amin = std::min(amin, a), amax = std::max(amax, a), bmin = std::min(bmin, b), bmax = std::max(bmax, b);
   }
+#endif
   out.stats.points = n;
   if (behind > 0)
     return refuse(std::move(out), std::to_string(behind) + " point(s) at or behind the camera plane (z <= 0): not a cloud in the camera frame");
@@ -367,12 +429,30 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
   // Counting sort of the points by cell: counted into start[c + 2], summed so
   // start[c + 1] is where cell c begins, and each point placed advances it, so
   // that afterwards start[c] is where cell c begins (no copy of the offsets).
-  std::vector<std::uint32_t> start(cw * ch + 2, 0);
+  std::vector<std::uint32_t> start;
+  assign_filled(start, cw * ch + 2, std::uint32_t{0});  // (not a memset: see assign_filled)
   const auto order = scratch<std::uint32_t>(n), cell_of = scratch<std::uint32_t>(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto c = static_cast<std::uint32_t>(row_of(rb[i]) * cw + col_of(ra[i]));
+  auto count_cell = [&](std::size_t i, std::uint32_t c) {
     cell_of[i] = c;
     ++start[c + 2];
+  };
+#if defined(__SSE2__)
+  // Column and row in one register: min(cw - 1, trunc(t)) = trunc(min(t, cw - 1))
+  // for t >= 0, and the 32-bit truncation is the 64-bit one below 2^30.
+  if (cw < (std::size_t{1} << 30) && ch < (std::size_t{1} << 30)) {
+    const __m128d box0 = _mm_set_pd(bmin, amin), inv_c = _mm_set1_pd(inv_cell);
+    const __m128d last = _mm_set_pd(static_cast<double>(ch - 1), static_cast<double>(cw - 1));
+    for (std::size_t i = 0; i < n; ++i) {
+      const __m128d r = _mm_loadh_pd(_mm_load_sd(ra.get() + i), rb.get() + i);
+      const __m128i cr = _mm_cvttpd_epi32(_mm_min_pd(_mm_mul_pd(_mm_sub_pd(r, box0), inv_c), last));
+      const auto col = static_cast<std::uint32_t>(_mm_cvtsi128_si32(cr));
+      const auto row = static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_shuffle_epi32(cr, 1)));
+      count_cell(i, row * static_cast<std::uint32_t>(cw) + col);
+    }
+  } else
+#endif
+  {
+    for (std::size_t i = 0; i < n; ++i) count_cell(i, static_cast<std::uint32_t>(row_of(rb[i]) * cw + col_of(ra[i])));
   }
   for (std::size_t c = 2; c < cw * ch + 2; ++c) start[c] += start[c - 1];
   for (std::size_t i = 0; i < n; ++i) order[start[cell_of[i] + 1]++] = static_cast<std::uint32_t>(i);

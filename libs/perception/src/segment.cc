@@ -1238,14 +1238,18 @@ void map_to_input(const RegriddedCloud& grid, Segmentation& seg) {
   const std::size_t pixels = grid.source.size(), nc = seg.clusters.size();
   std::vector<std::uint64_t> bits(pixels / 64 + 1, 0);
   const std::unique_ptr<std::uint32_t[]> owner(new std::uint32_t[pixels]);  // read only where a bit is set
-  bool overlap = false;
-  for (std::size_t c = 0; c < nc && !overlap; ++c)
+  // No test per pixel for a pixel met twice: then fewer bits are set than
+  // pixels were listed (one count at the end).
+  std::size_t listed = 0, set = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    listed += seg.clusters[c].indices.size();
     for (std::uint32_t px : seg.clusters[c].indices) {
-      const std::uint64_t bit = std::uint64_t{1} << (px % 64);
-      overlap = overlap || (bits[px / 64] & bit) != 0;
-      bits[px / 64] |= bit;
+      bits[px / 64] |= std::uint64_t{1} << (px % 64);
       owner[px] = static_cast<std::uint32_t>(c);
     }
+  }
+  for (std::uint64_t w : bits) set += static_cast<std::size_t>(__builtin_popcountll(w));
+  const bool overlap = set != listed;
   if (overlap) {
     for (Cluster& c : seg.clusters) {
       for (std::uint32_t& i : c.indices) i = grid.source[i];

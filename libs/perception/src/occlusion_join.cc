@@ -413,19 +413,33 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
       coplanar = std::abs(table->distance(q) - table->distance(p)) <= c.ransac_distance_m;
     return coplanar || cocylindrical(p, na, q, nb, tol);
   };
-  // Returns B's label (or -1) and its hit pixel.
-  auto walk = [&](int u, int v, const int* d, std::int32_t a, double rp, const auto& hidden_range, int& hit_u,
-                  int& hit_v) -> std::int32_t {
-    const int u1 = u + d[0], v1 = v + d[1];
-    if (g.valid(u1, v1) && range(u1, v1) > hidden_range(u1, v1) - margin) return -1;  // not an occluder: a depth gap or a neighbour
+  // The two walks from A's boundary pixel (u, v) along d: against A's range
+  // (the hidden surface at range rp on every ray) and, where A is a top,
+  // against the plane through p parallel to the table (`plane_range`), in ONE
+  // pass over the line's pixels. They read the same pixels (the same point,
+  // label and range at each step) and differ only in the hidden range each
+  // compares with and where each stops; the pass goes on while either walks.
+  // Each walk's gap pixels are the pass's first ones up to where it stopped
+  // (both record every pixel with a point that stops neither), so one list
+  // serves both. Exact: each walk sees the same pixels in the same order and
+  // decides as when walked alone. Were two walks over the same pixels (the
+  // range walk 4.6 M, the top-plane walk 4.0 M on test59).
+  // `range_walk` / `plane_walk`: whether each walks (the caller has made each
+  // one's first-pixel test). Each end: B's label (or -1) and its hit pixel.
+  struct WalkEnd {
+    std::int32_t b = -1;
+    int hit_u = -1, hit_v = -1, hit_step = 0;
+    std::size_t gap = 0;  // its gap pixels: the first `gap` of `nearer`
+  };
+  auto walks = [&](int u, int v, const int* d, std::int32_t a, double rp, bool range_walk, bool plane_walk,
+                   const auto& plane_range, WalkEnd& er, WalkEnd& ep) {
+    er = WalkEnd{}, ep = WalkEnd{};
     // Angle of one pixel step: the gap in metres on A's surface is about steps x rp x angle.
     const double step_rad =
         std::acos(std::clamp(static_cast<double>(g.at(u, v).normalized().dot(g.at(u - d[0], v - d[1]).normalized())), -1.0, 1.0));
-    if (!(step_rad > 0)) return -1;
+    if (!(step_rad > 0)) return;
     const int max_steps = static_cast<int>(kMaxGapM / (rp * step_rad));
     nearer.clear();
-    hit_u = -1, hit_v = -1;
-    int hit_step = 0;
     // The walk ends at the grid's edge: the steps to it bound the loop, so the
     // pixels inside need no bounds tests.
     int last = max_steps;
@@ -433,30 +447,42 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
     if (d[0] < 0) last = std::min(last, u);
     if (d[1] > 0) last = std::min(last, H - 1 - v);
     if (d[1] < 0) last = std::min(last, v);
-    for (int s = 1; s <= last; ++s) {
+    bool on_r = range_walk, on_p = plane_walk;
+    // One walk's step at a pixel with a point: whether it goes on.
+    auto step = [&](WalkEnd& e, std::int32_t l, double rq, double rh, int x, int y, int s) {
+      if (l >= 0 && l != a && rq > rh - margin) {
+        e.hit_u = x, e.hit_v = y, e.hit_step = s;
+        e.gap = nearer.size();
+        return false;
+      }
+      // A surface as far as A's that is no cluster (a depth gap), or back on A
+      // (a hole in A, not a gap between pieces): no hit.
+      return !(rq > rh - margin) && l != a;
+    };
+    for (int s = 1; s <= last && (on_r || on_p); ++s) {
       const int x = u + s * d[0], y = v + s * d[1];
       if (!std::isfinite(g.at(x, y).x())) continue;  // shadow or hole: part of the gap
       const std::int32_t l = g.lab(x, y);
-      const double rq = range(x, y), rh = hidden_range(x, y);
-      if (l >= 0 && l != a && rq > rh - margin) {
-        hit_u = x, hit_v = y, hit_step = s;
-        break;
+      const double rq = range(x, y);
+      if (on_r) on_r = step(er, l, rq, rp, x, y, s);
+      if (on_p) on_p = step(ep, l, rq, plane_range(x, y), x, y, s);
+      if (on_r || on_p) nearer.emplace_back(s, rq);
+    }
+    auto finish = [&](WalkEnd& e) {
+      if (e.hit_u < 0 || e.gap == 0) return;
+      const std::int32_t b = g.lab(e.hit_u, e.hit_v);
+      // The hit pixel must be inside B (its next pixel along d is B too), not B's edge grazing.
+      if (!g.valid(e.hit_u + d[0], e.hit_v + d[1]) || g.lab(e.hit_u + d[0], e.hit_v + d[1]) != b) return;
+      const double rb = range(e.hit_u, e.hit_v);
+      // Every point in the gap is in front of the line from p to b (the hidden surface).
+      for (std::size_t i = 0; i < e.gap; ++i) {
+        const double t = static_cast<double>(nearer[i].first) / e.hit_step;
+        if (nearer[i].second > (1 - t) * rp + t * rb - margin) return;
       }
-      if (rq > rh - margin) break;  // a surface as far as A's that is no cluster: a depth gap
-      if (l == a) break;            // back on A: a hole in A, not a gap between pieces
-      nearer.emplace_back(s, rq);
-    }
-    if (hit_u < 0 || nearer.empty()) return -1;
-    const std::int32_t b = g.lab(hit_u, hit_v);
-    // The hit pixel must be inside B (its next pixel along d is B too), not B's edge grazing.
-    if (!g.valid(hit_u + d[0], hit_v + d[1]) || g.lab(hit_u + d[0], hit_v + d[1]) != b) return -1;
-    const double rb = range(hit_u, hit_v);
-    // Every point in the gap is in front of the line from p to b (the hidden surface).
-    for (const auto& [s, rq] : nearer) {
-      const double t = static_cast<double>(s) / hit_step;
-      if (rq > (1 - t) * rp + t * rb - margin) return -1;
-    }
-    return b;
+      e.b = b;
+    };
+    if (range_walk) finish(er);
+    if (plane_walk) finish(ep);
   };
   for (int v = 0; v < H; ++v)
     for (int u = skip_unlabelled(label.data() + static_cast<std::size_t>(v) * W, 0, W); u < W;
@@ -483,46 +509,55 @@ std::vector<int> join_occluded_parts(int W, int H, const std::vector<Eigen::Vect
         if (u1 < 0 || v1 < 0 || u1 >= W || v1 >= H || g.lab(u1, v1) == a) continue;
         if (!g.valid(u - d[0], v - d[1]) || g.lab(u - d[0], v - d[1]) != a) continue;  // A continues behind p
         const double rp = range(u, v);
-        auto constant_range = [rp](int, int) { return rp; };
-        int hit_u = -1, hit_v = -1;
-        const std::int32_t b = walk(u, v, d, a, rp, constant_range, hit_u, hit_v);
-        const bool same = b >= 0 && same_surface(u, v, d, a, b, hit_u, hit_v);
-        if (b >= 0) {
-          PairEvidence& e = evidence[{std::min(a, b), std::max(a, b)}];
-          ++e.lines;
-          e.consistent += same ? 1 : 0;
-        }
+        const bool next_valid = g.valid(u1, v1);
+        const double r1 = next_valid ? range(u1, v1) : 0.0;
+        // Each walk starts only where the next pixel is nearer than its hidden
+        // surface (an occluder) or has no point: otherwise a depth gap or a neighbour.
+        const bool range_walk = !(next_valid && r1 > rp - margin);
         // Where A is a top (its patch within the normal angle of the table),
         // the hidden surface is the plane through p parallel to the table.
-        if (!table) continue;
-        const double plane_dot = table->normal.dot(g.at(u, v).cast<double>());
+        const double plane_dot = table ? table->normal.dot(g.at(u, v).cast<double>()) : 0.0;
         auto plane_range = [&](int x, int y) {
           const double along = table->normal.dot(g.at(x, y).cast<double>().normalized());
           const double t = plane_dot / along;  // the ray meets the plane at range t
           return std::abs(along) > 0.1 && t > 0 ? t : rp;  // grazing: A's range
         };
-        // The walk against the plane starts only where the next pixel is nearer
-        // than it (or has no point): when it does not and the range walk found
-        // nothing, there is nothing to count whether A is a top or not.
-        if (b < 0 && g.valid(u1, v1) && range(u1, v1) > plane_range(u1, v1) - margin) continue;
+        const bool plane_start = table && !(next_valid && r1 > plane_range(u1, v1) - margin);
+        // Whether A's end is a top: its inset patch's normal (asked only where
+        // the answer is used: the plane walk starts, or the range walk found B).
         const int iu = u - kEdgeInset * d[0], iv = v - kEdgeInset * d[1];
-        bool top = false;
-        Eigen::Vector3d na_walk;
-        if (g.valid(iu, iv) && g.lab(iu, iv) == a)
-          top = pixel_normal(iu, iv, na_walk) && std::abs(na_walk.dot(table->normal)) >= cos_normal;
+        auto is_top = [&] {
+          Eigen::Vector3d na_walk;
+          return g.valid(iu, iv) && g.lab(iu, iv) == a && pixel_normal(iu, iv, na_walk) &&
+                 std::abs(na_walk.dot(table->normal)) >= cos_normal;
+        };
+        const bool top = plane_start && is_top();
+        if (!range_walk && !top) continue;  // neither walks: nothing found, nothing to count
+        WalkEnd er, ep;
+        walks(u, v, d, a, rp, range_walk, top, plane_range, er, ep);
+        const std::int32_t b = er.b;
+        const bool same = b >= 0 && same_surface(u, v, d, a, b, er.hit_u, er.hit_v);
+        if (b >= 0) {
+          PairEvidence& e = evidence[{std::min(a, b), std::max(a, b)}];
+          ++e.lines;
+          e.consistent += same ? 1 : 0;
+        }
+        if (!table) continue;
+        // Not a top (a top whose plane walk does not start counts nothing more):
+        // the range walk's line counts for the top-plane figures too.
         if (!top) {
-          if (b >= 0) {
+          if (b >= 0 && (plane_start || !is_top())) {
             PairEvidence& e = evidence[{std::min(a, b), std::max(a, b)}];
             ++e.lines_top;
             e.consistent_top += same ? 1 : 0;
           }
           continue;
         }
-        int top_u = -1, top_v = -1;
-        const std::int32_t bt = walk(u, v, d, a, rp, plane_range, top_u, top_v);
+        const std::int32_t bt = ep.b;
         if (bt >= 0) {
           // The same hit pixel as the range walk's: the same ends, the same answer.
-          const bool same_top = top_u == hit_u && top_v == hit_v ? same : same_surface(u, v, d, a, bt, top_u, top_v);
+          const bool same_top =
+              ep.hit_u == er.hit_u && ep.hit_v == er.hit_v ? same : same_surface(u, v, d, a, bt, ep.hit_u, ep.hit_v);
           PairEvidence& e = evidence[{std::min(a, bt), std::max(a, bt)}];
           ++e.lines_top;
           e.consistent_top += same_top ? 1 : 0;

@@ -5,6 +5,10 @@
 #include <cmath>
 #include <limits>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include <Eigen/Dense>
 
 namespace vacgrasp::perception::detail {
@@ -31,7 +35,39 @@ Fit gauss_newton_on_table(const std::vector<Eigen::Vector2d>& pts, double c, dou
     double s00 = 0, s01 = 0, s11 = 0, e0 = 0, e1 = 0;
     const Eigen::Vector2d* const data = pts.data();
     const std::size_t count = pts.size();
-    for (std::size_t i = 0; i < count; ++i) {
+    std::size_t i = 0;
+#ifdef __SSE2__
+    // Two points at a time: the per-point quantities (du, dh, d, j0, j1, e and
+    // the five products) in the two lanes of SSE2 registers, each lane the
+    // scalar loop's IEEE operations (no FMA in this build, so the same
+    // roundings), then the sums in the point order, so bit for bit the scalar
+    // loop. Signs: a = du / d = -j0 and b = dh / d + 1 = -j1 exactly (rounding
+    // to nearest is symmetric), so j0 j0 = a a, j0 j1 = a b, j1 j1 = b b, and
+    // e0 += j0 e is e0 -= a e (x - y is x + (-y) by definition). std::max(1e-9, s)
+    // is s when 1e-9 < s, else 1e-9 (NaN too): _mm_max_pd(s, 1e-9) gives the same.
+    // About half the instructions of the scalar loop (~42 a point and
+    // iteration, the estimator's largest item on lying cylinders).
+    const __m128d vc = _mm_set1_pd(c), vr = _mm_set1_pd(r), tiny = _mm_set1_pd(1e-9), one = _mm_set1_pd(1.0);
+    for (; i + 2 <= count; i += 2) {
+      const __m128d p0 = _mm_loadu_pd(data[i].data()), p1 = _mm_loadu_pd(data[i + 1].data());
+      const __m128d du = _mm_sub_pd(_mm_unpacklo_pd(p0, p1), vc), dh = _mm_sub_pd(_mm_unpackhi_pd(p0, p1), vr);
+      const __m128d d = _mm_max_pd(_mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(du, du), _mm_mul_pd(dh, dh))), tiny);
+      const __m128d a = _mm_div_pd(du, d), b = _mm_add_pd(_mm_div_pd(dh, d), one), e = _mm_sub_pd(d, vr);
+      const __m128d aa = _mm_mul_pd(a, a), ab = _mm_mul_pd(a, b), bb = _mm_mul_pd(b, b);
+      const __m128d ae = _mm_mul_pd(a, e), be = _mm_mul_pd(b, e);
+      s00 += _mm_cvtsd_f64(aa);
+      s01 += _mm_cvtsd_f64(ab);
+      s11 += _mm_cvtsd_f64(bb);
+      e0 -= _mm_cvtsd_f64(ae);
+      e1 -= _mm_cvtsd_f64(be);
+      s00 += _mm_cvtsd_f64(_mm_unpackhi_pd(aa, aa));
+      s01 += _mm_cvtsd_f64(_mm_unpackhi_pd(ab, ab));
+      s11 += _mm_cvtsd_f64(_mm_unpackhi_pd(bb, bb));
+      e0 -= _mm_cvtsd_f64(_mm_unpackhi_pd(ae, ae));
+      e1 -= _mm_cvtsd_f64(_mm_unpackhi_pd(be, be));
+    }
+#endif
+    for (; i < count; ++i) {
       const Eigen::Vector2d& p = data[i];
       // sqrt of the sum of squares, not std::hypot (~57 instructions a call, the
       // estimator's largest item on lying cylinders: 7.9 M of test57's 43 M): du,
@@ -58,7 +94,22 @@ Fit gauss_newton_on_table(const std::vector<Eigen::Vector2d>& pts, double c, dou
   double e2 = 0;
   // The residuals' distance as in the loop (sqrt of the sum of squares, within
   // 2 ulp of hypot, which cost 1.0 M of test57's 36.7 M here).
-  for (const Eigen::Vector2d& p : pts) {
+  std::size_t i = 0;
+#ifdef __SSE2__
+  {  // two at a time, the sum in the point order (as the loop above)
+    const __m128d vc = _mm_set1_pd(c), vr = _mm_set1_pd(r);
+    for (; i + 2 <= pts.size(); i += 2) {
+      const __m128d p0 = _mm_loadu_pd(pts[i].data()), p1 = _mm_loadu_pd(pts[i + 1].data());
+      const __m128d du = _mm_sub_pd(_mm_unpacklo_pd(p0, p1), vc), dh = _mm_sub_pd(_mm_unpackhi_pd(p0, p1), vr);
+      const __m128d e = _mm_sub_pd(_mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(du, du), _mm_mul_pd(dh, dh))), vr);
+      const __m128d ee = _mm_mul_pd(e, e);
+      e2 += _mm_cvtsd_f64(ee);
+      e2 += _mm_cvtsd_f64(_mm_unpackhi_pd(ee, ee));
+    }
+  }
+#endif
+  for (; i < pts.size(); ++i) {
+    const Eigen::Vector2d& p = pts[i];
     const double du = p.x() - c, dh = p.y() - r, e = std::sqrt(du * du + dh * dh) - r;
     e2 += e * e;
   }

@@ -213,6 +213,141 @@ TEST(Internals, CircleFitDistanceSqrtIsHypotWithinTwoUlp) {
   EXPECT_EQ(std::sqrt(0.0 * 0.0 + 0.0 * 0.0), std::hypot(0.0, 0.0));
 }
 
+// fit_circle_on_table's Gauss-Newton sums run two points at a time in SSE2
+// lanes (cluster_geometry.cc, est15b); the answer must be the scalar loop's bit
+// for bit. The reference below is the base's scalar fit (6996428), verbatim but
+// for names: random arcs (even and odd counts, so the scalar tail runs too),
+// noisy and exact, small and large, starts near and far, and degenerate sets
+// (one point repeated, collinear, three points, a NaN), every field memcmp-equal.
+namespace {
+struct RefFit {
+  bool ok = false;
+  double c = 0, r = 0, rms = 0, sigma_c = 0;
+  int used = 0;
+};
+RefFit ref_gauss_newton(const std::vector<Eigen::Vector2d>& pts, double c, double r) {
+  RefFit f;
+  if (pts.size() < 3) return f;
+  Eigen::Matrix2d JtJ = Eigen::Matrix2d::Zero();
+  for (int it = 0; it < 20; ++it) {
+    double s00 = 0, s01 = 0, s11 = 0, e0 = 0, e1 = 0;
+    for (const Eigen::Vector2d& p : pts) {
+      const double du = p.x() - c, dh = p.y() - r, d = std::max(1e-9, std::sqrt(du * du + dh * dh));
+      const double j0 = -du / d, j1 = -dh / d - 1.0, e = d - r;
+      s00 += j0 * j0;
+      s01 += j0 * j1;
+      s11 += j1 * j1;
+      e0 += j0 * e;
+      e1 += j1 * e;
+    }
+    JtJ << s00, s01, s01, s11;
+    const Eigen::Vector2d Jte(e0, e1);
+    if (std::abs(JtJ.determinant()) < 1e-30) return f;
+    const Eigen::Vector2d step = JtJ.ldlt().solve(-Jte);
+    if (!step.allFinite()) return f;
+    c += step(0);
+    r += step(1);
+    if (step.norm() < 1e-7) break;
+  }
+  if (!(std::isfinite(c) && std::isfinite(r) && r > 0)) return f;
+  double e2 = 0;
+  for (const Eigen::Vector2d& p : pts) {
+    const double du = p.x() - c, dh = p.y() - r, e = std::sqrt(du * du + dh * dh) - r;
+    e2 += e * e;
+  }
+  f.ok = true;
+  f.c = c;
+  f.r = r;
+  f.rms = std::sqrt(e2 / static_cast<double>(pts.size()));
+  f.sigma_c = f.rms * std::sqrt(std::max(0.0, JtJ.inverse()(0, 0)));
+  f.used = static_cast<int>(pts.size());
+  return f;
+}
+std::vector<Eigen::Vector2d> ref_above(const std::vector<Eigen::Vector2d>& pts, double h_min) {
+  std::vector<Eigen::Vector2d> out;
+  for (const Eigen::Vector2d& p : pts)
+    if (p.y() >= h_min) out.push_back(p);
+  return out;
+}
+vd::TableCircle ref_fit_circle_on_table(const std::vector<Eigen::Vector2d>& pts, double c0, double r0, double spacing_m) {
+  vd::TableCircle out;
+  RefFit all = ref_gauss_newton(pts, c0, r0);
+  if (!all.ok) return out;
+  RefFit chosen = all;
+  const std::vector<Eigen::Vector2d> half = ref_above(pts, all.r);
+  if (half.size() >= 10) {
+    const RefFit h = ref_gauss_newton(half, all.c, all.r);
+    if (h.ok) chosen = h;
+  }
+  const bool cap_resolved = 2.0 * 0.70710678118654752 * chosen.r >= 4.0 * spacing_m;
+  const std::vector<Eigen::Vector2d> cap =
+      cap_resolved ? ref_above(pts, (1.0 + 0.70710678118654752) * chosen.r) : std::vector<Eigen::Vector2d>{};
+  if (cap.size() >= 10 && cap.size() < static_cast<std::size_t>(chosen.used)) {
+    const RefFit k = ref_gauss_newton(cap, chosen.c, chosen.r);
+    if (k.ok) {
+      const double sigma_diff = std::sqrt(std::max(0.0, k.sigma_c * k.sigma_c - chosen.sigma_c * chosen.sigma_c));
+      if (std::abs(k.c - chosen.c) > std::max(3.0 * sigma_diff, 0.001)) chosen = k;
+    }
+  }
+  out.ok = true;
+  out.c = chosen.c;
+  out.r = chosen.r;
+  out.rms = chosen.rms;
+  out.used = chosen.used;
+  return out;
+}
+}  // namespace
+
+TEST(Internals, CircleFitTwoPointsAtATimeIsTheScalarFitBitForBit) {
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  auto same = [](const vd::TableCircle& a, const vd::TableCircle& b) {
+    return a.ok == b.ok && a.used == b.used && std::memcmp(&a.c, &b.c, sizeof a.c) == 0 &&
+           std::memcmp(&a.r, &b.r, sizeof a.r) == 0 && std::memcmp(&a.rms, &b.rms, sizeof a.rms) == 0;
+  };
+  int fitted = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const double r = 0.005 + 0.1 * unit(rng), c = 0.2 * (unit(rng) - 0.5), noise = trial % 3 == 0 ? 0.0 : 0.003 * unit(rng);
+    const int n = 3 + static_cast<int>(unit(rng) * 600);
+    const double spread = 0.3 + 2.8 * unit(rng);  // the arc's half-angle about the crest, rad
+    std::vector<Eigen::Vector2d> pts(static_cast<std::size_t>(n));
+    for (Eigen::Vector2d& p : pts) {
+      const double t = M_PI / 2 + spread * (2 * unit(rng) - 1);
+      p = Eigen::Vector2d(c + r * std::cos(t) + noise * gauss(rng), r + r * std::sin(t) + noise * gauss(rng));
+    }
+    const double c0 = c + r * 0.5 * (unit(rng) - 0.5), r0 = r * (0.6 + 0.8 * unit(rng)), spacing = 0.001 + 0.005 * unit(rng);
+    const vd::TableCircle got = vd::fit_circle_on_table(pts, c0, r0, spacing), want = ref_fit_circle_on_table(pts, c0, r0, spacing);
+    ASSERT_TRUE(same(got, want)) << "trial " << trial << " n " << n << ": " << got.c << " " << want.c << " " << got.r << " " << want.r;
+    fitted += got.ok;
+  }
+  EXPECT_GT(fitted, 2000);
+  // Degenerate sets.
+  std::vector<std::vector<Eigen::Vector2d>> odd;
+  odd.push_back(std::vector<Eigen::Vector2d>(40, Eigen::Vector2d(0.01, 0.02)));  // one point repeated
+  {
+    std::vector<Eigen::Vector2d> line;
+    for (int i = 0; i < 31; ++i) line.emplace_back(0.001 * i, 0.03);  // collinear
+    odd.push_back(line);
+  }
+  odd.push_back({{-0.01, 0.01}, {0.0, 0.02}, {0.01, 0.01}});  // three points
+  odd.push_back({{-0.01, 0.01}, {0.0, 0.02}, {0.01, 0.01}, {0.005, 0.019}});
+  {
+    std::vector<Eigen::Vector2d> nan_in(20, Eigen::Vector2d(0.0, 0.02));
+    for (int i = 0; i < 20; ++i) nan_in[i] = Eigen::Vector2d(0.02 * std::cos(0.1 * i + 1), 0.02 + 0.02 * std::sin(0.1 * i + 1));
+    nan_in[7].x() = std::numeric_limits<double>::quiet_NaN();
+    odd.push_back(nan_in);
+  }
+  odd.push_back({});
+  odd.push_back({{0.0, 0.01}, {0.0, 0.01}});
+  for (const auto& pts : odd)
+    for (double c0 : {0.0, 0.01, -0.3})
+      for (double r0 : {0.0, 0.01, 0.5}) {
+        const vd::TableCircle got = vd::fit_circle_on_table(pts, c0, r0, 0.004), want = ref_fit_circle_on_table(pts, c0, r0, 0.004);
+        ASSERT_TRUE(same(got, want)) << pts.size() << " points, start " << c0 << " " << r0;
+      }
+}
+
 // in_convex (geometry2d.hpp) tests the closing edge apart: a point outside only
 // that edge is out, points on any edge (the closing one too) are in.
 TEST(Internals, InConvexTestsEveryEdgeTheClosingOneToo) {

@@ -22,6 +22,16 @@ struct Fit {
   int used = 0;
 };
 
+// Gauss-Newton stops once a step moves (c, r) by less than this. The fits
+// converge linearly here at a rate of about 1/4 a step (~8 steps from a
+// centimetre off to the old 1e-7 m stop), so the answer is within ~1/3 of the
+// last step (rate / (1 - rate)) of the converged one: a few micrometres,
+// far below the 2 mm an origin may be off (Table I) and the 0.1 mm the
+// accuracy bench reports; test Internals.CircleFitStopWithinMicrometresOfTheFullIteration
+// bounds it against the 1e-7 m iteration on random arcs. Each step spared is a
+// pass over every end-view point (est15b: test58's largest estimation item).
+constexpr double kStepStop_m = 1e-5;
+
 // Gauss-Newton on (c, r) of the circle centred at (c, r): residual |p - (c, r)| - r.
 Fit gauss_newton_on_table(const std::vector<Eigen::Vector2d>& pts, double c, double r) {
   Fit f;
@@ -88,7 +98,7 @@ Fit gauss_newton_on_table(const std::vector<Eigen::Vector2d>& pts, double c, dou
     if (!step.allFinite()) return f;
     c += step(0);
     r += step(1);
-    if (step.norm() < 1e-7) break;
+    if (step.norm() < kStepStop_m) break;
   }
   if (!(std::isfinite(c) && std::isfinite(r) && r > 0)) return f;
   double e2 = 0;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -216,7 +217,7 @@ TEST(Internals, CircleFitDistanceSqrtIsHypotWithinTwoUlp) {
 // fit_circle_on_table's Gauss-Newton sums run two points at a time in SSE2
 // lanes (cluster_geometry.cc, est15b); the answer must be the scalar loop's bit
 // for bit. The reference below is the base's scalar fit (6996428), verbatim but
-// for names: random arcs (even and odd counts, so the scalar tail runs too),
+// for names and the stop (a parameter: the code's 1e-5 m here): random arcs (even and odd counts, so the scalar tail runs too),
 // noisy and exact, small and large, starts near and far, and degenerate sets
 // (one point repeated, collinear, three points, a NaN), every field memcmp-equal.
 namespace {
@@ -225,7 +226,7 @@ struct RefFit {
   double c = 0, r = 0, rms = 0, sigma_c = 0;
   int used = 0;
 };
-RefFit ref_gauss_newton(const std::vector<Eigen::Vector2d>& pts, double c, double r) {
+RefFit ref_gauss_newton(const std::vector<Eigen::Vector2d>& pts, double c, double r, double stop_m) {
   RefFit f;
   if (pts.size() < 3) return f;
   Eigen::Matrix2d JtJ = Eigen::Matrix2d::Zero();
@@ -247,7 +248,7 @@ RefFit ref_gauss_newton(const std::vector<Eigen::Vector2d>& pts, double c, doubl
     if (!step.allFinite()) return f;
     c += step(0);
     r += step(1);
-    if (step.norm() < 1e-7) break;
+    if (step.norm() < stop_m) break;
   }
   if (!(std::isfinite(c) && std::isfinite(r) && r > 0)) return f;
   double e2 = 0;
@@ -269,21 +270,22 @@ std::vector<Eigen::Vector2d> ref_above(const std::vector<Eigen::Vector2d>& pts, 
     if (p.y() >= h_min) out.push_back(p);
   return out;
 }
-vd::TableCircle ref_fit_circle_on_table(const std::vector<Eigen::Vector2d>& pts, double c0, double r0, double spacing_m) {
+vd::TableCircle ref_fit_circle_on_table(const std::vector<Eigen::Vector2d>& pts, double c0, double r0, double spacing_m,
+                                        double stop_m = 1e-5) {
   vd::TableCircle out;
-  RefFit all = ref_gauss_newton(pts, c0, r0);
+  RefFit all = ref_gauss_newton(pts, c0, r0, stop_m);
   if (!all.ok) return out;
   RefFit chosen = all;
   const std::vector<Eigen::Vector2d> half = ref_above(pts, all.r);
   if (half.size() >= 10) {
-    const RefFit h = ref_gauss_newton(half, all.c, all.r);
+    const RefFit h = ref_gauss_newton(half, all.c, all.r, stop_m);
     if (h.ok) chosen = h;
   }
   const bool cap_resolved = 2.0 * 0.70710678118654752 * chosen.r >= 4.0 * spacing_m;
   const std::vector<Eigen::Vector2d> cap =
       cap_resolved ? ref_above(pts, (1.0 + 0.70710678118654752) * chosen.r) : std::vector<Eigen::Vector2d>{};
   if (cap.size() >= 10 && cap.size() < static_cast<std::size_t>(chosen.used)) {
-    const RefFit k = ref_gauss_newton(cap, chosen.c, chosen.r);
+    const RefFit k = ref_gauss_newton(cap, chosen.c, chosen.r, stop_m);
     if (k.ok) {
       const double sigma_diff = std::sqrt(std::max(0.0, k.sigma_c * k.sigma_c - chosen.sigma_c * chosen.sigma_c));
       if (std::abs(k.c - chosen.c) > std::max(3.0 * sigma_diff, 0.001)) chosen = k;
@@ -346,6 +348,46 @@ TEST(Internals, CircleFitTwoPointsAtATimeIsTheScalarFitBitForBit) {
         const vd::TableCircle got = vd::fit_circle_on_table(pts, c0, r0, 0.004), want = ref_fit_circle_on_table(pts, c0, r0, 0.004);
         ASSERT_TRUE(same(got, want)) << pts.size() << " points, start " << c0 << " " << r0;
       }
+}
+
+// The Gauss-Newton stop (cluster_geometry.cc kStepStop_m = 1e-5 m, est15b)
+// against the full iteration (the base's 1e-7 m stop): on random arcs like the
+// end views of lying cylinders (radius 5 mm .. 10 cm, noise 0 .. 3 mm, arcs of
+// 35 .. 320 deg, starts off by up to a quarter radius), the fitted centre and
+// radius within 0.1 mm (the accuracy bench's reporting step, 1/20 of the 2 mm
+// origin bar), the same ok; the largest difference seen is printed. The half and
+// cap cuts (h >= r) may keep a point more or less when r moves by a micrometre:
+// that changes the fit by one point's weight, which the bound covers too.
+TEST(Internals, CircleFitStopWithinMicrometresOfTheFullIteration) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  double worst = 0;
+  int fitted = 0, within_10um = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const double r = 0.005 + 0.1 * unit(rng), c = 0.2 * (unit(rng) - 0.5), noise = trial % 3 == 0 ? 0.0 : 0.003 * unit(rng);
+    const int n = 10 + static_cast<int>(unit(rng) * 1500);
+    const double spread = 0.3 + 2.5 * unit(rng);
+    std::vector<Eigen::Vector2d> pts(static_cast<std::size_t>(n));
+    for (Eigen::Vector2d& p : pts) {
+      const double t = M_PI / 2 + spread * (2 * unit(rng) - 1);
+      p = Eigen::Vector2d(c + r * std::cos(t) + noise * gauss(rng), r + r * std::sin(t) + noise * gauss(rng));
+    }
+    const double c0 = c + r * 0.5 * (unit(rng) - 0.5), r0 = r * (0.75 + 0.5 * unit(rng)), spacing = 0.001 + 0.005 * unit(rng);
+    const vd::TableCircle got = vd::fit_circle_on_table(pts, c0, r0, spacing);
+    const vd::TableCircle full = ref_fit_circle_on_table(pts, c0, r0, spacing, 1e-7);
+    ASSERT_EQ(got.ok, full.ok) << "trial " << trial;
+    if (!got.ok) continue;
+    ++fitted;
+    const double diff = std::max(std::abs(got.c - full.c), std::abs(got.r - full.r));
+    worst = std::max(worst, diff);
+    within_10um += diff <= 1e-5;
+    EXPECT_LE(diff, 1e-4) << "trial " << trial << " n " << n << " r " << r << " noise " << noise;
+  }
+  EXPECT_GT(fitted, 2500);
+  EXPECT_GE(within_10um, fitted * 99 / 100);  // nearly all within the stop itself
+  std::printf("circle fit stop 1e-5 m vs 1e-7 m: %d fits, largest centre/radius difference %.3g m, %d within 10 um\n", fitted,
+              worst, within_10um);
 }
 
 // in_convex (geometry2d.hpp) tests the closing edge apart: a point outside only

@@ -361,6 +361,15 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
   const auto idx = scratch<std::uint32_t>(n_in);
   std::size_t n = 0, behind = 0, wide = 0;
   double amin = INFINITY, amax = -INFINITY, bmin = INFINITY, bmax = -INFINITY;
+  // A point that fails the fast test: skipped when not finite, else counted as
+  // behind the camera or too wide (both refuse the cloud below).
+  auto sort_out = [&](const float* p) {
+    if (!detail::finite3(p)) return;
+    if (!(p[2] > 0.0f))
+      ++behind;
+    else
+      ++wide;
+  };
 #if defined(__SSE2__)
   // Both rays of a point in one register (lane 0: a, lane 1: b): the same
   // divisions, tests and min / max as the scalar loop below, lane by lane.
@@ -373,11 +382,7 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
       const __m128d ab = _mm_div_pd(xy, _mm_set1_pd(static_cast<double>(p[2])));
       const int within = _mm_movemask_pd(_mm_cmple_pd(_mm_and_pd(ab, no_sign), bound));
       if (!(p[2] > 0.0f && p[2] < INFINITY && within == 3)) {
-        if (!detail::finite3(p)) continue;
-        if (!(p[2] > 0.0f))
-          ++behind;
-        else
-          ++wide;
+        sort_out(p);
         continue;
       }
       _mm_storel_pd(ra.get() + n, ab), _mm_storeh_pd(rb.get() + n, ab);
@@ -393,11 +398,7 @@ RegriddedCloud regrid_unorganized(const CloudView& cloud, const RegridOptions& o
     // 0 < z < inf and both rays within the bound: the point is finite (x = a z),
     // in front and not too wide; anything else is sorted out as it fails.
     if (!(p[2] > 0.0f && p[2] < INFINITY && std::abs(a) <= kMaxRayTan && std::abs(b) <= kMaxRayTan)) {
-      if (!detail::finite3(p)) continue;
-      if (!(p[2] > 0.0f))
-        ++behind;
-      else
-        ++wide;
+      sort_out(p);
       continue;
     }
     ra[n] = a, rb[n] = b, idx[n] = static_cast<std::uint32_t>(i), ++n;
